@@ -1,0 +1,38 @@
+cmake_minimum_required(VERSION 3.20)
+project(sarrt VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(SARRT_HOST_TOOLS "Build host tools (precompute, hil, sar-fit; need SuiteSparse etc.)" ON)
+option(SARRT_TESTS "Build the GoogleTest suite" ON)
+option(SARRT_BENCH "Build the benchmarks (Google Benchmark)" ON)
+option(SARRT_SANITIZE "Build everything with ASan+UBSan" OFF)
+set(SARRT_PROFILE "host" CACHE STRING "Capacity profile of rt/config.hpp: host, cortex_m7")
+
+# Bit-exact across targets (see shared TARGETS.md): no fused multiply-add contraction.
+add_compile_options(-ffp-contract=off)
+if(SARRT_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+
+add_subdirectory(rt)
+if(SARRT_HOST_TOOLS)
+  add_subdirectory(precompute)
+  add_subdirectory(tools)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/hil/CMakeLists.txt)
+    add_subdirectory(hil)
+  endif()
+endif()
+if(SARRT_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(SARRT_BENCH AND SARRT_HOST_TOOLS)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,61 @@
+// sarrt/ldl.hpp: numeric sparse LDL' factorization on a precomputed pattern,
+// triangular solves, log-determinant, and the selected inverse (Takahashi).
+//
+// The symbolic work (ordering, elimination tree, pattern of L) is done
+// offline by precompute/ with CHOLMOD and shipped in the pack; these
+// functions do numeric work only (QDLDL's split).
+//
+// Storage ("value buffer"): V[0..n) holds the diagonal D (pivot order),
+// V[n + s] the strictly-lower entry s of unit-lower L (column j holds rows
+// Li[Lp[j] .. Lp[j+1]) , each > j, sorted ascending). Before ldl_factor,
+// V holds the lower triangle of the (permuted) SPD matrix in the same slots,
+// with zeros where L has fill. All routines are noexcept and do not allocate.
+#pragma once
+#include <cstdint>
+
+#include "sarrt/status.hpp"
+
+namespace sarrt {
+
+/// The pattern of L, pointers into the pack.
+struct LdlPattern {
+  std::int32_t n;               ///< dimension
+  const std::int32_t* Lp;       ///< [n+1], Lp[0] = 0, nondecreasing
+  const std::uint16_t* Li;      ///< [Lp[n]] strictly-lower row indices, sorted per column
+  const std::int32_t* parent;   ///< [n] elimination tree (parent[j] = Li[Lp[j]] or -1)
+};
+
+/// Work arrays the caller owns (from the Workspace). Lengths in doubles / ints.
+struct LdlWork {
+  double* x;                    ///< [n] dense accumulator, must be all zero on entry; left zero
+  std::int32_t* iw;             ///< [3n] integer work
+};
+
+/// Factors the matrix in V in place into L D L'. On success V holds D and L.
+/// Fails with kNotPositiveDefinite if a pivot d_j <= min_pivot (or not
+/// finite); then *failed_col (if non-null) is the column, and V is
+/// partially overwritten (the caller keeps a good copy elsewhere or refills).
+/// Time O(sum_j |L_j|^2) = O(flops of the factorization). Does not allocate.
+[[nodiscard]] Status ldl_factor(const LdlPattern& pat, double* V, const LdlWork& work,
+                                double min_pivot, std::int32_t* failed_col) noexcept;
+
+/// Solves (L D L') x = b in place on b[n] (pivot order). O(n + nnz(L)).
+void ldl_solve(const LdlPattern& pat, const double* V, double* b) noexcept;
+
+/// Solves L y = b in place (pivot order). O(n + nnz(L)).
+void ldl_lsolve(const LdlPattern& pat, const double* V, double* b) noexcept;
+/// Solves L' x = b in place (pivot order). O(n + nnz(L)).
+void ldl_ltsolve(const LdlPattern& pat, const double* V, double* b) noexcept;
+
+/// log det(L D L') = sum log d_j. O(n).
+double ldl_logdet(const LdlPattern& pat, const double* V) noexcept;
+
+/// Overwrites the factor in V with the selected inverse S = (L D L')^-1 on
+/// the pattern of L (Takahashi recursions, columns from last to first):
+/// afterwards V[j] = S(j,j) and V[n+s] = S(Li[s], j) for s in column j.
+/// Needs the L pattern to be closed under the elimination tree (validated
+/// at pack load). Time O(flops of the factorization) up to a small factor.
+/// Does not allocate; work.x must be zero on entry and is left zero.
+void ldl_selinv(const LdlPattern& pat, double* V, const LdlWork& work) noexcept;
+
+}  // namespace sarrt

@@ -1,0 +1,43 @@
+# GoogleTest from Debian's sources (/usr/src/googletest), built here so cross
+# builds work too. One test binary per tests/test_*.cpp; tests/support/ holds
+# the allocation guard and the dense reference oracles.
+if(NOT TARGET gtest)
+  set(INSTALL_GTEST OFF CACHE BOOL "" FORCE)
+  add_subdirectory(/usr/src/googletest ${CMAKE_BINARY_DIR}/googletest EXCLUDE_FROM_ALL)
+endif()
+include(GoogleTest)
+
+file(GLOB SARRT_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
+add_library(sarrt_test_support STATIC ${SARRT_TEST_SUPPORT})
+target_include_directories(sarrt_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(sarrt_test_support PUBLIC sarrt GTest::gtest)
+target_compile_definitions(sarrt_test_support PUBLIC EIGEN_RUNTIME_NO_MALLOC)
+
+# Tests of host-only code (precompute, hil) are named test_host_*.cpp.
+file(GLOB SARRT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+foreach(src ${SARRT_TESTS})
+  get_filename_component(name ${src} NAME_WE)
+  if(name MATCHES "^test_host_" AND NOT SARRT_HOST_TOOLS)
+    continue()
+  endif()
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE sarrt_test_support GTest::gtest_main)
+  if(name MATCHES "^test_host_")
+    target_link_libraries(${name} PRIVATE sarrt_host)
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endforeach()
+
+# C API exercised from C.
+file(GLOB SARRT_C_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.c)
+foreach(src ${SARRT_C_TESTS})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE sarrt m)
+  set_target_properties(${name} PROPERTIES LINKER_LANGUAGE CXX)
+  add_test(NAME ${name} COMMAND ${name} ${CMAKE_BINARY_DIR}/data/demo.sarpack)
+endforeach()
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.txt)
+  add_subdirectory(fuzz)
+endif()
