@@ -1,0 +1,26 @@
+// The allocation guard itself must be able to fail.
+#include <gtest/gtest.h>
+#include <gtest/gtest-spi.h>
+
+#include <cstdlib>
+#include <memory>
+
+#include "alloc_guard.hpp"
+
+TEST(AllocGuard, CountsOperatorNewAndMalloc) {
+  const std::size_t before = sarrt_test::allocation_count();
+  auto p = std::make_unique<int>(3);
+  void* volatile q = std::malloc(16);
+  std::free(q);
+  EXPECT_GE(sarrt_test::allocation_count() - before, 2u);
+}
+
+TEST(AllocGuard, FailsTheTestWhenSomethingAllocates) {
+  EXPECT_NONFATAL_FAILURE(
+      {
+        sarrt_test::NoAllocGuard g;
+        auto p = std::make_unique<double[]>(8);
+        p[0] = 1.0;
+      },
+      "heap allocation");
+}
