@@ -1,0 +1,27 @@
+// sarrt/belief.hpp: the belief map for planning (MODEL.md 5).
+#pragma once
+#include <cstdint>
+
+namespace sarrt {
+
+/// logistic(x) = 1 / (1 + exp(-x)), computed without overflow. Cannot fail.
+double logistic(double x) noexcept;
+
+/// E[logistic(Z)] for Z ~ N(m, v), v >= 0, by the trapezoid rule on a grid
+/// of step min(0.5, 0.6 sd) over m +- 8.5 sd (exponentially convergent for
+/// this analytic integrand; Gauss-Hermite with 32 nodes was off by 8e-4 at
+/// v = 25 because of logistic's poles at +-i pi). Absolute error below
+/// 1e-12 for v <= 25 (test_belief.cpp, against a 200k-step reference).
+/// O(min(145, 2 + 17 sd / h)) exp calls. v < 0 or NaN in: NaN out.
+double expected_logistic(double m, double v) noexcept;
+
+/// Fills mu[N]: mu_c = area_km2 * exp(eta_m + eta_v / 2) * E[logistic(zeta)]
+/// for unexplored cells and 0 for explored ones (explored[c] != 0). With
+/// zeta_m == nullptr (persons-only mission, scenario A) the injury factor is
+/// dropped. Arrays: eta_m, eta_v, zeta_m, zeta_v, explored, mu of length N.
+/// O(N) (O(32 N) with injury). Does not allocate. Cannot fail.
+void belief_map(std::int32_t N, double area_km2, const double* eta_m, const double* eta_v,
+                const double* zeta_m, const double* zeta_v, const std::uint8_t* explored,
+                double* mu) noexcept;
+
+}  // namespace sarrt
