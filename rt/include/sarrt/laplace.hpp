@@ -1,0 +1,210 @@
+// sarrt/laplace.hpp: inference of one model part (MODEL.md sections 2-4):
+// Newton mode, Laplace approximation, marginals, empirical Bayes over theta.
+//
+// Part 0 (Poisson):  n_c ~ Poisson(E_c exp(eta_c))
+// Part 1 (binomial): m_c ~ Bin(n_c, logistic(eta_c))
+// eta = A z, A = [I X], z = (xi[0..N), beta[0..p)), X from the pack's
+// FixedEffect table (cov_index -1: intercept x = 1, else covariate column).
+// Prior z ~ N(mu, Qz^-1), Qz = blockdiag(Q(theta), diag(1/s_k²)), mu = (0, m_k).
+//
+// Numerics (all on the pack's fixed pattern; one shared value buffer V):
+// - P = Qz + A'WA is assembled into V through Q2L, B2L, F2L (W only at visited
+//   cells: O(nnz_q + visited p²)), factored by ldl_factor, solved by ldl_solve.
+// - Newton with step halving on f(z) = log p(y|eta) - 1/2 (z-mu)'Qz(z-mu),
+//   warm-started from the previous mode; converged when max|dz| <= newton_tol.
+//   The factor at the returned mode is the one of the last accepted iterate.
+// - Laplace log marginal likelihood with every constant:
+//     log p(y|z*) - 1/2 (z*-mu)'Qz(z*-mu) + 1/2 log|Qz| - 1/2 log|P| ,
+//   (the 2 pi terms cancel), log|Q| in closed form (gmrf.hpp), log|P| from D.
+// - Exact gradient of F(theta) = log p(y|theta) + log pi(theta):
+//     dF/dθ_k = -1/2 xi*' dQ_k xi* + 1/2 dlog|Q|/dθ_k
+//               - 1/2 [ tr(P^-1 dQ_k) + sum_c W'_c (d eta*_c/dθ_k) Var(eta_c) ] + dlog pi/dθ_k
+//   with dz*/dθ_k = -P^-1 [dQ_k xi*; 0] (one solve per component, done before
+//   ldl_selinv overwrites the factor), tr(P^-1 dQ_k) on the Q pattern (which
+//   lies inside L's) and Var(eta_c) from the selected inverse.
+// - Marginals: sd of every latent, and Var(eta_c) = S_cc + 2 x_c'S_{c,beta}
+//   + x_c'S_{beta,beta} x_c from the selected inverse's field-fixed entries.
+//
+// Empirical Bayes step (2-D trust region, quasi-Newton):
+//   delta = -H^-1 g with H a negative-definite model Hessian of F, clipped to
+//   the trust radius (<= max_theta_step in each log unit). laplace_fit builds
+//   H by central differences of the exact gradient at each iterate (robust
+//   to start far away); laplace_update reuses the H stored in the posterior
+//   and refreshes it by a damped BFGS update (no extra factorizations). A
+//   step is accepted if F increases; otherwise the radius is halved and the
+//   posterior stays at the previous theta (still a valid, consistent result).
+// Guard against the field collapsing (sigma -> 0, i.e. log tau running off):
+//   1. the PC prior (MODEL.md 3): on the theta scale its sigma part is
+//      log l2 - l2 sigma + log sigma (Jacobian), which goes to -inf as
+//      sigma -> 0 while log p(y|theta) tends to a constant (field off), so
+//      F has an interior maximum in log sigma whatever the data;
+//   2. the step limit max_theta_step (default 0.5 per update) so one early,
+//      uninformative observation cannot throw theta far away, and the warm
+//      start cannot end up on the flat collapsed plateau in one step;
+//   3. hard box [log_rho_min, log_rho_max] x [log_sigma_min, log_sigma_max]
+//      (defaults: rho in [h/2, 10*max(W,H)], sigma in [e^-6, e^3]), so even
+//      a pack without a prior cannot collapse to sigma = 0 numerically.
+//
+// Failure: if no factorization succeeds at the current theta with the new
+// data (non-PD pivot, or Newton cannot improve f), the posterior passed in is
+// left exactly as it was (bit-for-bit) and the status says so; the report's
+// outcome is kFailedKeptLast. A failure at a trial theta of an EB step only
+// rejects that step. The posterior is written only after a successful
+// factorization, at a point where nothing can fail any more.
+//
+// Everything here is noexcept and does not allocate.
+#pragma once
+#include <cstdint>
+
+#include "sarrt/budget.hpp"
+#include "sarrt/config.hpp"
+#include "sarrt/gmrf.hpp"
+#include "sarrt/ldl.hpp"
+#include "sarrt/pack.hpp"
+#include "sarrt/status.hpp"
+
+namespace sarrt {
+
+/// Likelihood of a part (PartInfo::likelihood).
+enum Likelihood : std::int32_t { kPoisson = 0, kBinomial = 1 };
+
+/// Observations of one part. Plain arrays; part_data_clear + part_data_add.
+struct PartData {
+  std::int32_t likelihood;            ///< kPoisson or kBinomial
+  std::int32_t n_cells;               ///< N
+  std::int32_t n_visited;
+  std::int32_t visited[kMaxCells];    ///< [n_visited] visited cells, in visit order
+  std::uint8_t is_visited[kMaxCells]; ///< [N] 1 if visited
+  double y[kMaxCells];                ///< [N] Poisson: n_c; binomial: m_c (0 if unvisited)
+  double e[kMaxCells];                ///< [N] Poisson: exposure E_c; binomial: trials n_c (0 if unvisited)
+  double log_const[kMaxCells];        ///< [N] -log n_c! (Poisson) or log C(n_c, m_c) (binomial)
+};
+
+/// Empties `d` for a part with N cells. O(N). kInvalidArgument on bad args.
+[[nodiscard]] Status part_data_clear(PartData* d, std::int32_t likelihood, std::int32_t n_cells) noexcept;
+
+/// Adds one visited cell. Poisson: y = n_c (integer >= 0), e = E_c >= 0.
+/// Binomial: y = m_c, e = n_c, integers with 0 <= m_c <= n_c. Counts must be
+/// <= kMaxCount. Fails (kOutOfRange, kAlreadyExplored, kInvalidArgument) and
+/// changes nothing on bad input. O(1) (log-factorials by Stirling's series
+/// beyond 32, exact sums of log below).
+inline constexpr double kMaxCount = 1.0e6;
+[[nodiscard]] Status part_data_add(PartData* d, std::int32_t cell, double y, double e) noexcept;
+
+/// The model of one part: pointers into the validated pack plus the prior.
+struct LaplaceModel {
+  const PackView* pack;
+  const PartView* part;
+  const GmrfTable* gmrf;
+  std::int32_t likelihood;
+  std::int32_t n_cells;  ///< N
+  std::int32_t p;        ///< fixed effects
+  std::int32_t n;        ///< N + p
+  LdlPattern pat;
+  PcPriorParams pc;
+  double theta_init[2];
+};
+
+/// Binds part `part` (0, 1) of a validated pack. Fails with kInvalidArgument
+/// if the part is absent, its likelihood code is not 0/1, or the Q pattern's
+/// columns do not start with their diagonal; O(N).
+[[nodiscard]] Status laplace_model_init(const PackView& pack, std::int32_t part, const GmrfTable& gmrf,
+                                        LaplaceModel* out) noexcept;
+
+/// Posterior of one part: the Gaussian approximation at theta.
+struct PartPosterior {
+  bool valid;                    ///< false: never fitted (or cleared)
+  std::int32_t n, p, n_cells;
+  std::int32_t n_visited;        ///< observations included
+  double theta[2];               ///< (log rho, log sigma)
+  double rho, sigma, kappa, tau;
+  double z[kMaxLatent];          ///< [n] mode z*, original latent order (field, then fixed)
+  double sd[kMaxLatent];         ///< [n] marginal SD of every latent
+  double eta_mean[kMaxCells];    ///< [N] E(eta_c) = (A z*)_c
+  double eta_var[kMaxCells];     ///< [N] Var(eta_c)
+  double log_ml;                 ///< Laplace log p(y|theta), all constants
+  double log_prior;              ///< log pi(theta), theta scale (MODEL.md 3)
+  double grad[2];                ///< dF/dtheta at theta, F = log_ml + log_prior
+  double hess[3];                ///< EB model Hessian of F (h00, h01, h11), negative definite
+  bool hess_valid;
+  double trust_radius;           ///< current EB trust radius (log units)
+};
+
+/// Makes `post` an invalid (unfitted) posterior of the model. O(1).
+void laplace_posterior_clear(const LaplaceModel& m, PartPosterior* post) noexcept;
+
+/// Shared scratch: one value buffer and the work vectors (lives in the
+/// caller's Workspace; both parts use it one after the other).
+struct LaplaceScratch {
+  double V[kMaxLatent + kMaxNnzL];  ///< value buffer of ldl.hpp (D then L, then selected inverse)
+  double ldl_x[kMaxLatent];         ///< LdlWork::x (kept zero)
+  std::int32_t ldl_iw[3 * kMaxLatent];
+  double z[kMaxLatent];             ///< current Newton iterate (original order)
+  double z_try[kMaxLatent];
+  double g[kMaxLatent];             ///< gradient, then Newton step (pivot order)
+  double t1[kMaxLatent];            ///< temporaries
+  double t2[kMaxLatent];
+  double dz[2][kMaxLatent];         ///< dz*/dtheta_k (original order)
+  double eta[kMaxCells];            ///< linear predictor at visited cells
+  double w[kMaxCells];              ///< W_c at visited cells
+};
+
+struct LaplaceOptions {
+  double newton_tol;        ///< converged when max |dz| <= newton_tol
+  std::int32_t max_newton;  ///< Newton iterations per theta
+  std::int32_t max_halvings;
+  std::int32_t max_eb_steps;   ///< accepted + rejected EB trial points
+  double eb_grad_tol;       ///< EB converged when |grad F|_inf <= eb_grad_tol
+  double eb_step_tol;       ///< ... or the step is below this (log units)
+  double max_theta_step;    ///< trust radius cap, log units per component
+  double min_pivot;         ///< ldl_factor's threshold
+  double log_rho_min, log_rho_max, log_sigma_min, log_sigma_max;  ///< theta box (guard 3)
+};
+
+/// Defaults for bounded updates (laplace_update): newton_tol 1e-8,
+/// 20 Newton steps, 2 EB trial points, step cap 0.5. Box from the model.
+LaplaceOptions laplace_update_options(const LaplaceModel& m) noexcept;
+/// Defaults for fits to convergence (laplace_fit): newton_tol 1e-11,
+/// 50 Newton steps, 60 EB points, grad tol 1e-6, step cap 1.0.
+LaplaceOptions laplace_fit_options(const LaplaceModel& m) noexcept;
+
+struct LaplaceReport {
+  Status status;
+  Outcome outcome;
+  std::int32_t newton_iterations;
+  std::int32_t eb_steps;          ///< trial thetas evaluated (accepted or not)
+  std::int32_t eb_accepted;
+  std::int32_t factorizations;
+  std::int32_t selinvs;
+};
+
+/// Posterior at a fixed theta: Newton from post->z if post->valid (else from
+/// mu), then log_ml, log_prior, grad (exact, see above) and the marginals.
+/// hess/trust_radius of *post are kept. On failure *post is unchanged.
+/// Cost: Newton factorizations + 2 solves + one selected inverse.
+[[nodiscard]] Status laplace_at_theta(const LaplaceModel& m, const PartData& d, const double theta[2],
+                                      const LaplaceOptions& opt, LaplaceScratch& s, PartPosterior* post,
+                                      LaplaceReport* rep) noexcept;
+
+/// Fits to convergence from scratch (theta from the pack's init, z = mu):
+/// EB by trust-region Newton with finite-difference Hessians of the exact
+/// gradient. On failure *post is unchanged. Outcome kConverged or
+/// kIterationCap (max_eb_steps reached; *post holds the best point).
+[[nodiscard]] Status laplace_fit(const LaplaceModel& m, const PartData& d, const LaplaceOptions& opt,
+                                 LaplaceScratch& s, PartPosterior* post, LaplaceReport* rep) noexcept;
+
+/// Bounded incremental update after new observations: warm start from
+/// *post (if valid; else as laplace_fit but bounded), mode at the current
+/// theta with the new data (committed as soon as it is available), then up to
+/// opt.max_eb_steps EB trial points (BFGS-updated stored Hessian), each
+/// committed if it improves F. Budget: max_iterations (> 0) caps the number
+/// of factorizations; deadline_ns (with clock) is checked before each
+/// factorization and selected inverse. The mode at the current theta is always
+/// computed (at least one factorization); if the budget ends inside that
+/// Newton run, the last factored iterate is committed and the outcome says
+/// kIterationCap / kDeadline.
+[[nodiscard]] Status laplace_update(const LaplaceModel& m, const PartData& d, const LaplaceOptions& opt,
+                                    const Budget& budget, const Clock* clock, LaplaceScratch& s,
+                                    PartPosterior* post, LaplaceReport* rep) noexcept;
+
+}  // namespace sarrt
