@@ -1,0 +1,348 @@
+// Host pack writer: round trip through sarrt::validate_pack, the L pattern
+// against brute-force boolean elimination, Q entries against a dense
+// construction, slot maps, CRC corruption, spec validation.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <cstring>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "sarrt/pack.hpp"
+#include "sarrt_host/mission.hpp"
+#include "sarrt_host/ordering.hpp"
+#include "sarrt_host/pack_writer.hpp"
+
+namespace {
+
+using sarrt_host::Error;
+using sarrt_host::FixedSpec;
+using sarrt_host::MissionSpec;
+
+FixedSpec fixed(const std::string& name, sarrt::FixedRole role) {
+  FixedSpec f;
+  f.name = name;
+  f.intercept = role == sarrt::FixedRole::kIntercept;
+  f.role = static_cast<int>(role);
+  return f;
+}
+
+// nx x ny lattice, covariates building, road, forest, bump; population:
+// intercept + building + road, detection: forest; injury: intercept + bump.
+MissionSpec small_spec(int nx, int ny, const std::string& ordering = "best", bool injury = true) {
+  MissionSpec s;
+  s.name = "test";
+  s.nx = nx;
+  s.ny = ny;
+  s.width_m = 80.0 * nx;
+  s.height_m = 70.0 * ny;
+  s.ordering = ordering;
+  const int N = nx * ny;
+  s.cov_names = {"building", "road", "forest", "bump"};
+  s.cov.assign(4, std::vector<double>(static_cast<size_t>(N)));
+  for (int c = 0; c < N; ++c) {
+    s.cov[0][static_cast<size_t>(c)] = 0.1 * (c % 3);
+    s.cov[1][static_cast<size_t>(c)] = 0.05 * (c % 5);
+    s.cov[2][static_cast<size_t>(c)] = 0.3 * ((c / 2) % 2);
+    s.cov[3][static_cast<size_t>(c)] = std::exp(-0.01 * c);
+  }
+  for (int t = 0; t < 5; ++t) s.terrain[static_cast<size_t>(t)].assign(static_cast<size_t>(N), 0.0);
+  s.terrain[0] = s.cov[0];
+  s.terrain[1] = s.cov[1];
+  s.terrain[3] = s.cov[2];
+  s.population.fixed = {fixed("intercept", sarrt::FixedRole::kIntercept),
+                        fixed("building", sarrt::FixedRole::kPopulation),
+                        fixed("road", sarrt::FixedRole::kPopulation),
+                        fixed("forest", sarrt::FixedRole::kDetection)};
+  s.injury.present = injury;
+  s.injury.fixed = {fixed("intercept", sarrt::FixedRole::kIntercept), fixed("bump", sarrt::FixedRole::kInjury)};
+  return s;
+}
+
+struct Validated {
+  sarrt_host::PackBytes bytes;
+  std::unique_ptr<sarrt::PackScratch> scratch = std::make_unique<sarrt::PackScratch>();
+  sarrt::PackView view{};
+  sarrt::Status status = sarrt::Status::kInvalidArgument;
+};
+
+std::unique_ptr<Validated> build_and_validate(const MissionSpec& s, sarrt_host::PackReport* rep = nullptr) {
+  auto v = std::make_unique<Validated>();
+  v->bytes = sarrt_host::build_pack(s, rep);
+  v->status = sarrt::validate_pack(v->bytes.data(), v->bytes.size, *v->scratch, &v->view);
+  return v;
+}
+
+// Dense 5-point Neumann Laplacian, built independently of build_q_pattern.
+Eigen::MatrixXd dense_laplacian(int nx, int ny, double hx, double hy) {
+  const int N = nx * ny;
+  Eigen::MatrixXd L = Eigen::MatrixXd::Zero(N, N);
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const int c = j * nx + i;
+      if (i + 1 < nx) { L(c, c + 1) = L(c + 1, c) = -1.0 / (hx * hx); }
+      if (j + 1 < ny) { L(c, c + nx) = L(c + nx, c) = -1.0 / (hy * hy); }
+    }
+  for (int c = 0; c < N; ++c) L(c, c) = -(L.row(c).sum());
+  return L;
+}
+
+TEST(HostPack, RoundTripValidates) {
+  sarrt_host::PackReport rep;
+  auto v = build_and_validate(small_spec(7, 5), &rep);
+  ASSERT_EQ(v->status, sarrt::Status::kOk) << sarrt::status_name(v->status);
+  EXPECT_EQ(v->view.n_cells, 35);
+  EXPECT_TRUE(v->view.part[0].present);
+  EXPECT_TRUE(v->view.part[1].present);
+  EXPECT_EQ(v->view.part[0].p, 4);
+  EXPECT_EQ(v->view.part[1].p, 2);
+  EXPECT_EQ(rep.cells, 35);
+  EXPECT_EQ(rep.nnz_q, v->view.nnz_q);
+  EXPECT_EQ(rep.nnz_l[0], v->view.part[0].nnz_l);
+  EXPECT_EQ(rep.pack_bytes, static_cast<long>(v->bytes.size));
+  EXPECT_EQ(v->bytes.size % 8, 0u);
+  EXPECT_EQ(v->view.part[0].fixed[3].role, static_cast<std::uint32_t>(sarrt::FixedRole::kDetection));
+  EXPECT_EQ(v->view.part[0].fixed[3].cov_index, 2);
+  EXPECT_EQ(v->view.part[0].fixed[0].cov_index, -1);
+  EXPECT_STREQ(v->view.part[0].fixed[1].name, "building");
+  EXPECT_STREQ(v->view.cov_names + 3 * sarrt::kPackNameLen, "bump");
+}
+
+TEST(HostPack, PersonsOnlyHasNoInjuryPart) {
+  auto v = build_and_validate(small_spec(6, 4, "amd", false));
+  ASSERT_EQ(v->status, sarrt::Status::kOk) << sarrt::status_name(v->status);
+  EXPECT_EQ(v->view.mission->injury_enabled, 0u);
+  EXPECT_FALSE(v->view.part[1].present);
+}
+
+TEST(HostPack, Deterministic) {
+  for (const char* ord : {"amd", "metis", "best"}) {
+    const auto a = sarrt_host::build_pack(small_spec(9, 6, ord));
+    const auto b = sarrt_host::build_pack(small_spec(9, 6, ord));
+    ASSERT_EQ(a.size, b.size);
+    EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size), 0) << ord;
+  }
+}
+
+// Brute-force boolean elimination of P~'s pattern under the pack's
+// permutation: eliminating pivot k connects all its later neighbours.
+TEST(HostPack, PatternMatchesDenseSymbolicElimination) {
+  for (const char* ord : {"amd", "metis"}) {
+    const int nx = 8, ny = 6, N = nx * ny;
+    auto v = build_and_validate(small_spec(nx, ny, ord));
+    ASSERT_EQ(v->status, sarrt::Status::kOk);
+    for (int part = 0; part < 2; ++part) {
+      const sarrt::PartView& pv = v->view.part[part];
+      const int n = pv.n, p = pv.p;
+      std::vector<int> iperm(static_cast<size_t>(n));
+      for (int k = 0; k < n; ++k) iperm[static_cast<size_t>(pv.perm[k])] = k;
+      std::vector<std::vector<char>> G(static_cast<size_t>(n), std::vector<char>(static_cast<size_t>(n), 0));
+      auto set = [&](int a, int b) {
+        const int pa = iperm[static_cast<size_t>(a)], pb = iperm[static_cast<size_t>(b)];
+        G[static_cast<size_t>(pa)][static_cast<size_t>(pb)] = G[static_cast<size_t>(pb)][static_cast<size_t>(pa)] = 1;
+      };
+      // P's pattern from scratch: |di|+|dj| <= 2 on the lattice, dense border and fixed block.
+      for (int c = 0; c < N; ++c)
+        for (int d = 0; d < N; ++d) {
+          const int di = std::abs(c % nx - d % nx), dj = std::abs(c / nx - d / nx);
+          if (di + dj <= 2) set(c, d);
+        }
+      for (int a = 0; a < n; ++a)
+        for (int k = 0; k < p; ++k) set(a, N + k);
+      for (int k = 0; k < n; ++k)
+        for (int i = k + 1; i < n; ++i)
+          if (G[static_cast<size_t>(i)][static_cast<size_t>(k)])
+            for (int j = k + 1; j < n; ++j)
+              if (G[static_cast<size_t>(j)][static_cast<size_t>(k)]) G[static_cast<size_t>(i)][static_cast<size_t>(j)] = 1;
+      int s = 0;
+      for (int k = 0; k < n; ++k) {
+        ASSERT_EQ(pv.Lp[k], s);
+        int parent = -1;
+        for (int i = k + 1; i < n; ++i)
+          if (G[static_cast<size_t>(i)][static_cast<size_t>(k)]) {
+            if (parent < 0) parent = i;
+            ASSERT_LT(s, pv.nnz_l);
+            ASSERT_EQ(pv.Li[s], i) << ord << " part " << part << " column " << k;
+            ++s;
+          }
+        EXPECT_EQ(pv.parent[k], parent);
+      }
+      EXPECT_EQ(pv.Lp[n], s);
+      EXPECT_EQ(pv.nnz_l, s);
+      for (int k = 0; k < p; ++k) EXPECT_EQ(pv.perm[N + k], N + k);  // fixed effects last
+    }
+  }
+}
+
+TEST(HostPack, QEntriesMatchDenseMaternPrecision) {
+  const int nx = 6, ny = 5, N = nx * ny;
+  const MissionSpec s = small_spec(nx, ny);
+  auto v = build_and_validate(s);
+  ASSERT_EQ(v->status, sarrt::Status::kOk);
+  const double hx = s.width_m / nx, hy = s.height_m / ny, a = hx * hy;
+  const Eigen::MatrixXd L = dense_laplacian(nx, ny, hx, hy);
+  const double kappa = std::sqrt(8.0) / 150.0, tau = 0.37;
+  const Eigen::MatrixXd K = kappa * kappa * Eigen::MatrixXd::Identity(N, N) + L;
+  const Eigen::MatrixXd Qd = tau * tau * a * K * K;
+  Eigen::MatrixXd Qp = Eigen::MatrixXd::Zero(N, N);
+  const sarrt::PackView& pk = v->view;
+  for (int c = 0; c < N; ++c)
+    for (int e = pk.Qp[c]; e < pk.Qp[c + 1]; ++e) {
+      const int r = pk.Qi[e];
+      EXPECT_NEAR(pk.QL1[e], L(r, c), 1e-15);
+      const double q = tau * tau * a *
+                       ((r == c ? std::pow(kappa, 4) : 0.0) + 2.0 * kappa * kappa * pk.QL1[e] + pk.QL2[e]);
+      Qp(r, c) = Qp(c, r) = q;
+    }
+  EXPECT_LE((Qp - Qd).cwiseAbs().maxCoeff(), 1e-12 * Qd.cwiseAbs().maxCoeff());
+  // Every structurally non-zero entry of Q is in the pattern.
+  int nz = 0;
+  for (int c = 0; c < N; ++c)
+    for (int r = c; r < N; ++r)
+      if (Qd(r, c) != 0.0) ++nz;
+  EXPECT_EQ(nz, pk.nnz_q);
+}
+
+TEST(HostPack, SlotMapsPointAtRowAndColumn) {
+  const int nx = 7, ny = 4, N = nx * ny;
+  auto v = build_and_validate(small_spec(nx, ny, "metis"));
+  ASSERT_EQ(v->status, sarrt::Status::kOk);
+  for (int part = 0; part < 2; ++part) {
+    const sarrt::PartView& pv = v->view.part[part];
+    const int n = pv.n, p = pv.p;
+    std::vector<int> iperm(static_cast<size_t>(n)), col_of(static_cast<size_t>(pv.nnz_l));
+    for (int k = 0; k < n; ++k) iperm[static_cast<size_t>(pv.perm[k])] = k;
+    for (int j = 0; j < n; ++j)
+      for (int s = pv.Lp[j]; s < pv.Lp[j + 1]; ++s) col_of[static_cast<size_t>(s)] = j;
+    auto check = [&](int slot, int a, int b) {
+      const int pa = iperm[static_cast<size_t>(a)], pb = iperm[static_cast<size_t>(b)];
+      if (a == b) {
+        EXPECT_EQ(slot, pa);
+        return;
+      }
+      ASSERT_GE(slot, n);
+      const int s = slot - n;
+      EXPECT_EQ(col_of[static_cast<size_t>(s)], std::min(pa, pb));
+      EXPECT_EQ(pv.Li[s], std::max(pa, pb));
+    };
+    for (int c = 0; c < N; ++c)
+      for (int e = v->view.Qp[c]; e < v->view.Qp[c + 1]; ++e) check(pv.q2l[e], v->view.Qi[e], c);
+    for (int c = 0; c < N; ++c)
+      for (int k = 0; k < p; ++k) check(pv.b2l[c * p + k], N + k, c);
+    int e = 0;
+    for (int l = 0; l < p; ++l)
+      for (int k = l; k < p; ++k) check(pv.f2l[e++], N + k, N + l);
+  }
+}
+
+TEST(HostPack, AnyCorruptedByteFailsValidation) {
+  auto v = build_and_validate(small_spec(4, 3));
+  ASSERT_EQ(v->status, sarrt::Status::kOk);
+  sarrt::PackView out{};
+  for (size_t b = 0; b < v->bytes.size; ++b) {
+    sarrt_host::PackBytes c = v->bytes;
+    c.bytes()[b] ^= 0x5A;
+    const sarrt::Status st = sarrt::validate_pack(c.data(), c.size, *v->scratch, &out);
+    EXPECT_NE(st, sarrt::Status::kOk) << "byte " << b;
+    if (b >= 24) EXPECT_EQ(st, sarrt::Status::kBadChecksum) << "byte " << b;
+  }
+}
+
+TEST(HostPack, FileRoundTrip) {
+  const auto a = sarrt_host::build_pack(small_spec(5, 5));
+  const std::string path = ::testing::TempDir() + "host_pack_roundtrip.sarpack";
+  sarrt_host::write_pack_file(path, a);
+  const auto b = sarrt_host::read_pack_file(path);
+  ASSERT_EQ(a.size, b.size);
+  EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size), 0);
+  EXPECT_THROW(sarrt_host::read_pack_file("/nonexistent/dir/x.sarpack"), Error);
+}
+
+void expect_error(const MissionSpec& s, const std::string& needle) {
+  try {
+    sarrt_host::build_pack(s);
+    ADD_FAILURE() << "no error, expected: " << needle;
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+}
+
+TEST(HostPack, RejectsInvalidSpecs) {
+  {
+    auto s = small_spec(5, 4);
+    s.population.fixed.push_back(fixed("building", sarrt::FixedRole::kDetection));
+    expect_error(s, "both population and detection");
+  }
+  {
+    auto s = small_spec(5, 4);
+    s.cov[1].pop_back();
+    expect_error(s, "covariate 'road': 19 values, expected nx*ny = 20");
+  }
+  {
+    auto s = small_spec(5, 4);
+    s.population.fixed[1].prior.sd = 0.0;
+    expect_error(s, "prior sd must be finite and > 0");
+  }
+  {
+    auto s = small_spec(5, 4);
+    s.injury.fixed.push_back(fixed("nope", sarrt::FixedRole::kInjury));
+    expect_error(s, "'nope': unknown covariate");
+  }
+  {
+    auto s = small_spec(100, 70);
+    expect_error(s, "kMaxCells");
+  }
+  {
+    auto s = small_spec(5, 4);
+    while (static_cast<int>(s.population.fixed.size()) <= sarrt::kMaxFixed)
+      s.population.fixed.push_back(s.population.fixed.back());
+    expect_error(s, "kMaxFixed");
+  }
+  {
+    auto s = small_spec(5, 4);
+    for (int k = 0; k <= sarrt::kMaxCovariates; ++k) {
+      s.cov_names.push_back("extra" + std::to_string(k));
+      s.cov.push_back(s.cov[0]);
+    }
+    expect_error(s, "kMaxCovariates");
+  }
+  {
+    auto s = small_spec(5, 4);
+    s.start_cell = 20;
+    expect_error(s, "start cell 20 outside");
+  }
+  {
+    auto s = small_spec(5, 4);
+    s.population.pc.p_rho = 1.5;
+    expect_error(s, "p_rho must be in (0, 1)");
+  }
+  {
+    auto s = small_spec(5, 4);
+    s.terrain[2].resize(3);
+    expect_error(s, "terrain 'water': 3 values");
+  }
+  {
+    auto s = small_spec(5, 4);
+    s.ordering = "colamd";
+    expect_error(s, "ordering 'colamd' unknown");
+  }
+}
+
+TEST(HostPack, ExploreTimesFromNormalizedTerrain) {
+  auto s = small_spec(3, 2);
+  for (auto& t : s.terrain) std::fill(t.begin(), t.end(), 0.0);
+  s.terrain[3][0] = 1.0;                       // all forest: 2 min
+  s.terrain[0][1] = 0.5;                       // half building, rest field: 0.5 + 0.25
+  s.terrain[0][2] = 1.0, s.terrain[2][2] = 1.0;  // overlapping: scaled to 0.5 / 0.5
+  auto v = build_and_validate(s);
+  ASSERT_EQ(v->status, sarrt::Status::kOk);
+  EXPECT_DOUBLE_EQ(v->view.explore_time[0], 2.0);
+  EXPECT_DOUBLE_EQ(v->view.explore_time[1], 0.75);
+  EXPECT_DOUBLE_EQ(v->view.explore_time[2], 0.875);
+  EXPECT_DOUBLE_EQ(v->view.explore_time[3], 0.5);
+  EXPECT_DOUBLE_EQ(v->view.terrain[4 * 6 + 1], 0.5);
+}
+
+}  // namespace
