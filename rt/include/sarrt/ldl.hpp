@@ -10,6 +10,13 @@
 // Li[Lp[j] .. Lp[j+1]) , each > j, sorted ascending). Before ldl_factor,
 // V holds the lower triangle of the (permuted) SPD matrix in the same slots,
 // with zeros where L has fill. All routines are noexcept and do not allocate.
+//
+// Precondition of every routine (checked once by validate_pack, not here):
+// the pattern is closed under the elimination tree, i.e. for every column j
+// with parent p = Li[Lp[j]], the rows of column j other than p are rows of
+// column p. The exact symbolic pattern of L has this property; so does any
+// closed superset (explicit zeros are fine). The routines then only touch
+// x at rows of the current column and never read outside Li.
 #pragma once
 #include <cstdint>
 
@@ -28,18 +35,23 @@ struct LdlPattern {
 /// Work arrays the caller owns (from the Workspace). Lengths in doubles / ints.
 struct LdlWork {
   double* x;                    ///< [n] dense accumulator, must be all zero on entry; left zero
-  std::int32_t* iw;             ///< [3n] integer work
+  std::int32_t* iw;             ///< [3n] integer work (ldl_factor only; contents not kept)
 };
 
 /// Factors the matrix in V in place into L D L'. On success V holds D and L.
-/// Fails with kNotPositiveDefinite if a pivot d_j <= min_pivot (or not
-/// finite); then *failed_col (if non-null) is the column, and V is
-/// partially overwritten (the caller keeps a good copy elsewhere or refills).
-/// Time O(sum_j |L_j|^2) = O(flops of the factorization). Does not allocate.
+/// Fails with kNotPositiveDefinite if a pivot d_j <= min_pivot or is not
+/// finite (a NaN or Inf anywhere in the input always reaches a pivot: the
+/// first one is the pivot of the NaN's row); then *failed_col (if non-null)
+/// is that pivot column j, V is partially overwritten (the caller keeps a
+/// good copy elsewhere or refills) and work.x is still left zero. On
+/// success *failed_col = -1. kInvalidArgument for n < 0 or null arrays.
+/// Left-looking, one dense accumulator: time O(sum_j |L_j|^2) = O(flops of
+/// the factorization), exactly n divisions. Does not allocate.
 [[nodiscard]] Status ldl_factor(const LdlPattern& pat, double* V, const LdlWork& work,
                                 double min_pivot, std::int32_t* failed_col) noexcept;
 
-/// Solves (L D L') x = b in place on b[n] (pivot order). O(n + nnz(L)).
+/// Solves (L D L') x = b in place on b[n] (pivot order), V as left by a
+/// successful ldl_factor. O(n + nnz(L)). Cannot fail.
 void ldl_solve(const LdlPattern& pat, const double* V, double* b) noexcept;
 
 /// Solves L y = b in place (pivot order). O(n + nnz(L)).
@@ -47,15 +59,18 @@ void ldl_lsolve(const LdlPattern& pat, const double* V, double* b) noexcept;
 /// Solves L' x = b in place (pivot order). O(n + nnz(L)).
 void ldl_ltsolve(const LdlPattern& pat, const double* V, double* b) noexcept;
 
-/// log det(L D L') = sum log d_j. O(n).
+/// log det(L D L') = sum log d_j, V as left by a successful ldl_factor. O(n).
 double ldl_logdet(const LdlPattern& pat, const double* V) noexcept;
 
 /// Overwrites the factor in V with the selected inverse S = (L D L')^-1 on
 /// the pattern of L (Takahashi recursions, columns from last to first):
 /// afterwards V[j] = S(j,j) and V[n+s] = S(Li[s], j) for s in column j.
 /// Needs the L pattern to be closed under the elimination tree (validated
-/// at pack load). Time O(flops of the factorization) up to a small factor.
-/// Does not allocate; work.x must be zero on entry and is left zero.
+/// at pack load) and V as left by a successful ldl_factor. S(i,j) outside
+/// the pattern is not computed. Time O(sum_j |L_j|^2) plus, per column j and
+/// k in its pattern, a merge over column k when the rows of column j past k
+/// differ from those of column k. Does not allocate; work.x must be zero on
+/// entry and is left zero; work.iw is not used. Cannot fail.
 void ldl_selinv(const LdlPattern& pat, double* V, const LdlWork& work) noexcept;
 
 }  // namespace sarrt
