@@ -1,0 +1,446 @@
+// mcts.cpp: MCTS and MCTSJump (MODEL.md 6) on a caller-owned node pool.
+//
+// Certainty equivalence makes planning deterministic, so the search keeps the
+// best complete plan it has costed and returns it; the tree (UCT with mean
+// backups) decides which plans to cost. Costs enter UCT min-max normalized
+// over the plans costed in this call, q = (c_max - mean) / (c_max - c_min)
+// in [0, 1]: invariant to the scale of mu and of the explore times, so one
+// exploration constant serves every scenario (bench_planner sweeps it).
+// A subtree in which every plan has been costed is closed and skipped; when
+// the root closes the returned plan is the exact optimum (kConverged).
+#include <cmath>
+
+#include "planner_internal.hpp"
+#include "sarrt/planner.hpp"
+
+namespace sarrt {
+
+using namespace planner_detail;
+
+namespace {
+
+static_assert(kMaxNodes >= 1 + 9 + kMaxJumps, "node pool must hold the root and its children");
+
+constexpr std::uint32_t kExploredMark = 0xFFFFFFFFu;
+constexpr std::int32_t kMaxRoot = 9 + kMaxJumps;
+
+inline std::uint64_t rotl(std::uint64_t x, int k) noexcept { return (x << k) | (x >> (64 - k)); }
+
+/// One simulated plan in progress.
+struct Sim {
+  std::int32_t pos, pi, pj;
+  double R, Trest, cost;
+  std::int32_t unexplored;
+  std::int32_t depth;
+  std::int32_t cells[kMaxHorizon];
+};
+
+class Search {
+ public:
+  Search(const PlannerInput& in, const Lattice& lat, const Totals& tot, const PlannerOptions& o,
+         PlannerState& st) noexcept
+      : in_(in), lat_(lat), tot_(tot), mu_(in.mu), T_(in.explore_time), st_(st),
+        nodes_(st.nodes), H_(o.horizon), c_(o.exploration) {
+    rand_thresh_ = static_cast<std::uint64_t>(o.rollout_random * 9007199254740992.0);
+    ui_ = in.uav_cell % in.nx;
+    uj_ = in.uav_cell / in.nx;
+    for (std::int32_t c = 0; c < lat.n; ++c) st.mark[c] = in.explored[c] ? kExploredMark : 0u;
+    st.epoch = 0;
+    build_root(o.num_jumps);
+    nodes_[0] = PlannerNode{0.0, 0u, -1, static_cast<std::uint16_t>(in.uav_cell), 0, 4, 0, 0, {0, 0}};
+    used_ = 1;
+  }
+
+  /// Costs one plan: forced[0..nforced) first (truncated at the first
+  /// illegal move), then the tree policy, then the rollout policy.
+  /// Returns the number of forced actions actually taken.
+  std::int32_t iterate(const std::int32_t* forced, std::int32_t nforced, bool greedy_only) noexcept;
+
+  std::int32_t greedy_root_cell() const noexcept { return root_cell_[greedy_root_]; }
+  bool root_closed() const noexcept { return nodes_[0].closed != 0; }
+  std::int32_t nodes_used() const noexcept { return used_; }
+  const std::int32_t* best_cells() const noexcept { return best_cells_; }
+  std::int32_t best_length() const noexcept { return best_len_; }
+
+ private:
+  std::uint64_t next() noexcept {  // xoshiro256**
+    std::uint64_t* s = st_.rng;
+    const std::uint64_t result = rotl(s[1] * 5, 7) * 9;
+    const std::uint64_t t = s[1] << 17;
+    s[2] ^= s[0];
+    s[3] ^= s[1];
+    s[1] ^= s[2];
+    s[0] ^= s[3];
+    s[2] ^= t;
+    s[3] = rotl(s[3], 45);
+    return result;
+  }
+
+  void build_root(std::int32_t num_jumps) noexcept;
+  bool expand(std::int32_t node, const Sim& s) noexcept;
+  std::int32_t select(std::int32_t node) const noexcept;
+  std::int32_t rollout_dir(const Sim& s, bool greedy_only) noexcept;
+
+  void apply(Sim& s, std::int32_t c, double flight, std::int32_t ni, std::int32_t nj) noexcept {
+    const std::uint32_t epoch = st_.epoch;
+    double d = flight;
+    double Rn = s.R;
+    if (st_.mark[c] < epoch) {
+      d += T_[c];
+      Rn = s.R - mu_[c];
+      s.Trest -= T_[c];
+      --s.unexplored;
+      st_.mark[c] = epoch;
+    }
+    s.cost += d * (s.R + Rn) * 0.5;
+    s.R = Rn;
+    s.pos = c;
+    s.pi = ni;
+    s.pj = nj;
+    s.cells[s.depth++] = c;
+  }
+  void step_dir(Sim& s, std::int32_t d) noexcept {
+    apply(s, s.pos + lat_.doff[d], lat_.fl[d], s.pi + kDirDx[d], s.pj + kDirDy[d]);
+  }
+  void step_jump(Sim& s, std::int32_t c) noexcept {
+    const std::int32_t ci = c % lat_.nx, cj = c / lat_.nx;
+    apply(s, c, lat_.flight_ij(ci - s.pi, cj - s.pj), ci, cj);
+  }
+  /// Direction from s.pos to c if c is one of its 8 neighbours, else -1.
+  std::int32_t dir_to(const Sim& s, std::int32_t c) const noexcept {
+    const std::int32_t di = c % lat_.nx - s.pi, dj = c / lat_.nx - s.pj;
+    if (di < -1 || di > 1 || dj < -1 || dj > 1 || (di == 0 && dj == 0)) return -1;
+    return (dj + 1) * 3 + (di + 1);
+  }
+
+  const PlannerInput& in_;
+  const Lattice& lat_;
+  const Totals& tot_;
+  const double* mu_;
+  const double* T_;
+  PlannerState& st_;
+  PlannerNode* nodes_;
+  std::int32_t used_ = 0;
+  std::int32_t H_;
+  double c_;
+  std::uint64_t rand_thresh_ = 0;
+  std::int32_t ui_ = 0, uj_ = 0;
+
+  std::int32_t nroot_ = 0;
+  std::int32_t root_cell_[kMaxRoot] = {};
+  std::uint8_t root_dir_[kMaxRoot] = {};
+  std::int32_t greedy_root_ = 0;
+
+  double cmin_ = 0.0, cmax_ = 0.0, inv_range_ = 0.0;
+  bool have_cost_ = false;
+  std::int32_t best_cells_[kMaxHorizon] = {};
+  std::int32_t best_len_ = 0;
+  double best_cost_ = 0.0;
+};
+
+void Search::build_root(std::int32_t num_jumps) noexcept {
+  const std::int32_t u = in_.uav_cell;
+  if (!in_.explored[u]) {
+    root_cell_[nroot_] = u;
+    root_dir_[nroot_++] = 4;
+  }
+  for (std::int32_t d = 0; d < 9; ++d) {
+    const std::int32_t i = ui_ + kDirDx[d], j = uj_ + kDirDy[d];
+    if (d == 4 || i < 0 || i >= lat_.nx || j < 0 || j >= lat_.ny) continue;
+    root_cell_[nroot_] = u + lat_.doff[d];
+    root_dir_[nroot_++] = static_cast<std::uint8_t>(d);
+  }
+  // Jumps: the num_jumps unexplored cells of largest mu (ties: lower index),
+  // kept sorted by insertion; merged with the actions above (MODEL.md 6).
+  std::int32_t top[kMaxJumps];
+  std::int32_t ntop = 0;
+  for (std::int32_t c = 0; c < lat_.n && num_jumps > 0; ++c) {
+    if (in_.explored[c]) continue;
+    if (ntop == num_jumps && !(mu_[c] > mu_[top[ntop - 1]])) continue;
+    std::int32_t k = ntop < num_jumps ? ntop++ : ntop - 1;
+    while (k > 0 && mu_[c] > mu_[top[k - 1]]) {
+      top[k] = top[k - 1];
+      --k;
+    }
+    top[k] = c;
+  }
+  for (std::int32_t k = 0; k < ntop; ++k) {
+    if (lat_.adjacent_or_same(u, top[k])) continue;
+    root_cell_[nroot_] = top[k];
+    root_dir_[nroot_++] = kDirJump;
+  }
+  // The greedy root action: best mu/d among the exploring actions; if none
+  // gains anything, the action that gets nearest the global greedy target.
+  std::int32_t best = -1;
+  double best_mu = 0.0, best_d = 1.0;
+  for (std::int32_t k = 0; k < nroot_; ++k) {
+    const std::int32_t c = root_cell_[k];
+    if (in_.explored[c] || !(mu_[c] > 0.0)) continue;
+    const double d = lat_.flight(u, c) + T_[c];
+    if (best < 0 || greedy_better(mu_[c], d, best_mu, best_d)) {
+      best = k;
+      best_mu = mu_[c];
+      best_d = d;
+    }
+  }
+  if (best < 0) {
+    const std::int32_t target = greedy_target(lat_, in_, u, nullptr, 0);
+    double best_f = 0.0;
+    for (std::int32_t k = 0; k < nroot_; ++k) {
+      const double f = lat_.flight(root_cell_[k], target);
+      if (best < 0 || f < best_f) {
+        best = k;
+        best_f = f;
+      }
+    }
+  }
+  greedy_root_ = best;
+}
+
+bool Search::expand(std::int32_t node, const Sim& s) noexcept {
+  std::int32_t cells[kMaxRoot];
+  std::uint8_t dirs[kMaxRoot];
+  std::int32_t k = 0;
+  if (node == 0) {
+    for (; k < nroot_; ++k) {
+      cells[k] = root_cell_[k];
+      dirs[k] = root_dir_[k];
+    }
+  } else {
+    for (std::int32_t d = 0; d < 9; ++d) {
+      const std::int32_t i = s.pi + kDirDx[d], j = s.pj + kDirDy[d];
+      if (d == 4 || i < 0 || i >= lat_.nx || j < 0 || j >= lat_.ny) continue;
+      cells[k] = s.pos + lat_.doff[d];
+      dirs[k++] = static_cast<std::uint8_t>(d);
+    }
+  }
+  if (k == 0 || used_ + k > kMaxNodes) return false;
+  const std::int32_t first = used_;
+  used_ += k;
+  for (std::int32_t q = 0; q < k; ++q) {
+    const bool unexplored = st_.mark[cells[q]] < st_.epoch;
+    const ActionKind kind = dirs[q] == kDirJump ? ActionKind::kJump
+                            : unexplored        ? ActionKind::kExplore
+                                                : ActionKind::kFlyThrough;
+    nodes_[first + q] = PlannerNode{0.0, 0u, -1, static_cast<std::uint16_t>(cells[q]),
+                                    static_cast<std::uint8_t>(kind), dirs[q], 0, 0, {0, 0}};
+  }
+  nodes_[node].first_child = first;
+  nodes_[node].num_children = static_cast<std::uint8_t>(k);
+  return true;
+}
+
+std::int32_t Search::select(std::int32_t node) const noexcept {
+  const PlannerNode& p = nodes_[node];
+  const std::int32_t first = p.first_child, end = first + p.num_children;
+  for (std::int32_t q = first; q < end; ++q)
+    if (nodes_[q].visits == 0 && !nodes_[q].closed) return q;
+  const double logn = std::log(static_cast<double>(p.visits > 0 ? p.visits : 1u));
+  std::int32_t best = -1;
+  double best_score = 0.0;
+  for (std::int32_t q = first; q < end; ++q) {
+    const PlannerNode& ch = nodes_[q];
+    if (ch.closed) continue;
+    const double v = static_cast<double>(ch.visits);
+    const double score = (cmax_ - ch.cost_sum / v) * inv_range_ + c_ * std::sqrt(logn / v);
+    if (best < 0 || score > best_score) {
+      best = q;
+      best_score = score;
+    }
+  }
+  return best;
+}
+
+std::int32_t Search::rollout_dir(const Sim& s, bool greedy_only) noexcept {
+  const std::uint64_t r = next();
+  std::int32_t dirs[8];
+  std::int32_t nd = 0;
+  const bool w = s.pi > 0, e = s.pi < lat_.nx - 1, so = s.pj > 0, no = s.pj < lat_.ny - 1;
+  if (so && w) dirs[nd++] = 0;
+  if (so) dirs[nd++] = 1;
+  if (so && e) dirs[nd++] = 2;
+  if (w) dirs[nd++] = 3;
+  if (e) dirs[nd++] = 5;
+  if (no && w) dirs[nd++] = 6;
+  if (no) dirs[nd++] = 7;
+  if (no && e) dirs[nd++] = 8;
+  if (greedy_only || (r >> 11) >= rand_thresh_) {
+    std::int32_t best = -1;
+    double best_mu = 0.0, best_d = 1.0;
+    const std::uint32_t epoch = st_.epoch;
+    for (std::int32_t k = 0; k < nd; ++k) {
+      const std::int32_t d = dirs[k], c = s.pos + lat_.doff[d];
+      if (st_.mark[c] >= epoch) continue;
+      const double dd = lat_.fl[d] + T_[c];
+      if (best < 0 || greedy_better(mu_[c], dd, best_mu, best_d)) {
+        best = d;
+        best_mu = mu_[c];
+        best_d = dd;
+      }
+    }
+    if (best >= 0) return best;
+  }
+  return dirs[((r & 0xFFFFFFFFull) * static_cast<std::uint64_t>(nd)) >> 32];
+}
+
+std::int32_t Search::iterate(const std::int32_t* forced, std::int32_t nforced,
+                             bool greedy_only) noexcept {
+  if (st_.epoch >= kExploredMark - 1u) {  // wrap: restamp the marks
+    for (std::int32_t c = 0; c < lat_.n; ++c)
+      st_.mark[c] = in_.explored[c] ? kExploredMark : 0u;
+    st_.epoch = 0;
+  }
+  ++st_.epoch;
+  Sim s;
+  s.pos = in_.uav_cell;
+  s.pi = ui_;
+  s.pj = uj_;
+  s.R = tot_.R;
+  s.Trest = tot_.T;
+  s.cost = 0.0;
+  s.unexplored = tot_.count;
+  s.depth = 0;
+  std::int32_t path[kMaxHorizon + 1];
+  std::int32_t plen = 0;
+  path[plen++] = 0;
+  std::int32_t node = 0;
+  bool in_tree = true;
+  while (s.depth < H_ && s.unexplored > 0) {
+    bool is_forced = s.depth < nforced;
+    if (in_tree) {
+      if (nodes_[node].first_child < 0 && !expand(node, s)) in_tree = false;
+    }
+    if (in_tree) {
+      std::int32_t ch = -1;
+      if (is_forced) {
+        const PlannerNode& p = nodes_[node];
+        for (std::int32_t q = p.first_child; q < p.first_child + p.num_children; ++q)
+          if (nodes_[q].cell == forced[s.depth]) ch = q;
+        if (ch < 0 || nodes_[ch].closed) {
+          nforced = s.depth;
+          is_forced = false;
+          ch = -1;
+        }
+      }
+      if (ch < 0) ch = select(node);
+      if (ch >= 0) {
+        const bool fresh = nodes_[ch].visits == 0;
+        if (nodes_[ch].dir == kDirJump) {
+          step_jump(s, nodes_[ch].cell);
+        } else if (nodes_[ch].dir == 4) {
+          apply(s, s.pos, 0.0, s.pi, s.pj);
+        } else {
+          step_dir(s, nodes_[ch].dir);
+        }
+        path[plen++] = ch;
+        node = ch;
+        if (fresh && !is_forced) in_tree = false;
+        continue;
+      }
+      in_tree = false;
+    }
+    if (is_forced) {
+      const std::int32_t d = dir_to(s, forced[s.depth]);
+      if (d >= 0) {
+        step_dir(s, d);
+        continue;
+      }
+      nforced = s.depth;
+    }
+    step_dir(s, rollout_dir(s, greedy_only));
+  }
+  const double total = s.cost + s.R * s.Trest * 0.5;
+  bool closing = plen - 1 == s.depth;  // the last node ends the plan: nothing below it
+  for (std::int32_t k = plen - 1; k >= 0; --k) {
+    PlannerNode& nd = nodes_[path[k]];
+    ++nd.visits;
+    nd.cost_sum += total;
+    if (closing && k < plen - 1) {
+      for (std::int32_t q = nd.first_child; q < nd.first_child + nd.num_children && closing; ++q)
+        closing = nodes_[q].closed != 0;
+    }
+    if (closing) nd.closed = 1;
+  }
+  if (!have_cost_ || total < best_cost_) {
+    best_cost_ = total;
+    best_len_ = s.depth;
+    for (std::int32_t k = 0; k < s.depth; ++k) best_cells_[k] = s.cells[k];
+  }
+  if (!have_cost_ || total < cmin_ || total > cmax_) {
+    if (!have_cost_ || total < cmin_) cmin_ = total;
+    if (!have_cost_ || total > cmax_) cmax_ = total;
+    have_cost_ = true;
+    inv_range_ = cmax_ > cmin_ ? 1.0 / (cmax_ - cmin_) : 0.0;
+  }
+  return nforced;
+}
+
+}  // namespace
+
+Status plan_mcts(const PlannerInput& in, const PlannerOptions& options, PlannerState& state,
+                 const Budget& budget, const Clock* clock, Plan* out) noexcept {
+  if (out == nullptr || !options_ok(options)) return Status::kInvalidArgument;
+  if (budget.max_iterations <= 0 && budget.deadline_ns == 0) return Status::kInvalidArgument;
+  if (budget.deadline_ns != 0 && (clock == nullptr || clock->now_ns == nullptr))
+    return Status::kInvalidArgument;
+  Lattice lat;
+  Totals tot;
+  const Status s = validate(in, options.horizon, &lat, &tot);
+  if (s != Status::kOk) return s;
+
+  const bool timed = budget.deadline_ns != 0;
+  std::uint64_t last = timed ? clock->now_ns(clock->ctx) : 0u;
+  std::uint64_t pred = 0u;  // longest interval between two clock reads so far
+  Search search(in, lat, tot, options, state);
+
+  // Seed 1: the greedy plan (the answer at zero budget).
+  const std::int32_t g = search.greedy_root_cell();
+  search.iterate(&g, 1, true);
+  std::int64_t plans = 1, iterations = 0;
+  std::int32_t warm = 0;
+  Outcome outcome = Outcome::kIterationCap;
+  // Seed 2 (first iteration): the previous best plan shifted by one step.
+  const bool have_warm = state.prev_length >= 2 && state.prev[0].cell == in.uav_cell;
+  std::int32_t warm_cells[kMaxHorizon];
+  for (std::int32_t k = 1; k < state.prev_length; ++k) warm_cells[k - 1] = state.prev[k].cell;
+
+  for (;;) {
+    if (search.root_closed()) {
+      outcome = Outcome::kConverged;
+      break;
+    }
+    if (budget.max_iterations > 0 && iterations >= budget.max_iterations) {
+      outcome = Outcome::kIterationCap;
+      break;
+    }
+    if (timed) {
+      const std::uint64_t now = clock->now_ns(clock->ctx);
+      const std::uint64_t dt = now >= last ? now - last : 0u;
+      last = now;
+      if (dt > pred) pred = dt;
+      if (now >= budget.deadline_ns || pred > budget.deadline_ns - now) {
+        outcome = Outcome::kDeadline;
+        break;
+      }
+    }
+    if (iterations == 0 && have_warm) {
+      warm = search.iterate(warm_cells, state.prev_length - 1, false) > 0 ? 1 : 0;
+    } else {
+      search.iterate(nullptr, 0, false);
+    }
+    ++iterations;
+    ++plans;
+  }
+
+  replay(lat, in, tot, search.best_cells(), search.best_length(), out);
+  out->diag = PlanDiagnostics{iterations, plans, search.nodes_used(), warm, outcome};
+  for (std::int32_t k = 0; k < out->length; ++k)
+    state.prev[k] = Action{out->steps[k].cell, out->steps[k].kind};
+  state.prev_length = out->length;
+  state.nodes_used = search.nodes_used();
+  ++state.calls;
+  state.total_iterations += iterations;
+  return Status::kOk;
+}
+
+}  // namespace sarrt
