@@ -1,0 +1,492 @@
+// laplace.cpp: data of a part, Newton mode, Laplace value, exact EB gradient
+// and marginals for one model part (MODEL.md 4). The theta steps are in eb.cpp.
+#include "sarrt/laplace.hpp"
+
+#include <cmath>
+
+#include "laplace_internal.hpp"
+
+namespace sarrt {
+namespace {
+
+constexpr double kHalfLog2Pi = 0.91893853320467274178;
+
+// log(n!) for integer n >= 0: exact sum below 33, Stirling's series above
+// (first omitted term < 1e-17 there). lgamma is avoided (libm-dependent).
+double log_factorial(double n) noexcept {
+  if (n < 33.0) {
+    double s = 0.0;
+    for (double k = 2.0; k <= n; k += 1.0) s += std::log(k);
+    return s;
+  }
+  const double x = n + 1.0;
+  const double ix = 1.0 / x, ix2 = ix * ix;
+  const double series = ix * (1.0 / 12.0 - ix2 * (1.0 / 360.0 - ix2 * (1.0 / 1260.0 - ix2 * (1.0 / 1680.0))));
+  return (x - 0.5) * std::log(x) - x + kHalfLog2Pi + series;
+}
+
+bool is_count(double v) noexcept { return v >= 0.0 && v <= kMaxCount && std::floor(v) == v; }
+
+// Packed column-major lower index of fixed-fixed entry (k >= l).
+inline std::int32_t fidx(std::int32_t p, std::int32_t k, std::int32_t l) noexcept {
+  return l * p - (l * (l - 1)) / 2 + (k - l);
+}
+
+inline double xval(const LaplaceModel& m, std::int32_t c, std::int32_t k) noexcept {
+  const std::int32_t ci = m.part->fixed[k].cov_index;
+  return ci < 0 ? 1.0 : m.pack->covariates[static_cast<std::size_t>(ci) * static_cast<std::size_t>(m.n_cells) +
+                                           static_cast<std::size_t>(c)];
+}
+
+inline double eta_of(const LaplaceModel& m, const double* z, std::int32_t c) noexcept {
+  double e = z[c];
+  for (std::int32_t k = 0; k < m.p; ++k) e += xval(m, c, k) * z[m.n_cells + k];
+  return e;
+}
+
+inline double inv_var(const LaplaceModel& m, std::int32_t k) noexcept {
+  const double sd = m.part->fixed[k].prior_sd;
+  return 1.0 / (sd * sd);
+}
+
+// f(z) = log p(y|A z) - 1/2 (z-mu)'Qz(z-mu), with all constants of log p(y|eta).
+// Side effects (the "objective state" of z): s.t1[0..N) = Q xi, and at visited
+// cells s.eta, s.w = W_c, s.t2 = d log p / d eta_c. O(nnz_q + visited p).
+double objective(const LaplaceModel& m, const PartData& d, const QCoef& q, const double* z,
+                 LaplaceScratch& s) noexcept {
+  gmrf_matvec(*m.pack, q, z, s.t1);
+  double quad = 0.0;
+  for (std::int32_t i = 0; i < m.n_cells; ++i) quad += z[i] * s.t1[i];
+  for (std::int32_t k = 0; k < m.p; ++k) {
+    const double r = z[m.n_cells + k] - m.part->fixed[k].prior_mean;
+    quad += r * r * inv_var(m, k);
+  }
+  double ll = 0.0;
+  for (std::int32_t v = 0; v < d.n_visited; ++v) {
+    const std::int32_t c = d.visited[v];
+    const double eta = eta_of(m, z, c);
+    s.eta[c] = eta;
+    if (d.likelihood == kPoisson) {
+      const double mu = d.e[c] * std::exp(eta);
+      ll += d.y[c] * eta - mu + d.log_const[c];
+      s.w[c] = mu;
+      s.t2[c] = d.y[c] - mu;
+    } else {
+      // log(1 + e^eta) without overflow; p = logistic(eta).
+      double l1pe, p;
+      if (eta > 0.0) {
+        const double em = std::exp(-eta);
+        l1pe = eta + std::log(1.0 + em);
+        p = 1.0 / (1.0 + em);
+      } else {
+        const double ep = std::exp(eta);
+        l1pe = std::log(1.0 + ep);
+        p = ep / (1.0 + ep);
+      }
+      ll += d.y[c] * eta - d.e[c] * l1pe + d.log_const[c];
+      s.w[c] = d.e[c] * p * (1.0 - p);
+      s.t2[c] = d.y[c] - d.e[c] * p;
+    }
+  }
+  return ll - 0.5 * quad;
+}
+
+// Writes P = Qz + A'WA (W = s.w at visited cells) into s.V and factors it.
+Status assemble_factor(const LaplaceModel& m, const PartData& d, const QCoef& q, const LaplaceOptions& opt,
+                       LaplaceScratch& s, detail::Ctl& ctl, LaplaceReport& rep) noexcept {
+  const std::int32_t total = m.n + m.part->nnz_l;
+  double* V = s.V;
+  for (std::int32_t i = 0; i < total; ++i) V[i] = 0.0;
+  gmrf_add_to_slots(*m.pack, m.part->q2l, q, V);
+  const std::int32_t p = m.p;
+  const std::int32_t* b2l = m.part->b2l;
+  const std::int32_t* f2l = m.part->f2l;
+  for (std::int32_t k = 0; k < p; ++k) V[f2l[fidx(p, k, k)]] += inv_var(m, k);
+  double x[kMaxFixed];
+  for (std::int32_t v = 0; v < d.n_visited; ++v) {
+    const std::int32_t c = d.visited[v];
+    const double w = s.w[c];
+    V[m.part->q2l[m.pack->Qp[c]]] += w;
+    for (std::int32_t k = 0; k < p; ++k) {
+      x[k] = xval(m, c, k);
+      V[b2l[c * p + k]] += w * x[k];
+    }
+    for (std::int32_t l = 0; l < p; ++l) {
+      const double wl = w * x[l];
+      for (std::int32_t k = l; k < p; ++k) V[f2l[fidx(p, k, l)]] += wl * x[k];
+    }
+  }
+  ++ctl.used;
+  ++rep.factorizations;
+  const LdlWork work{s.ldl_x, s.ldl_iw};
+  return ldl_factor(m.pat, V, work, opt.min_pivot, nullptr);
+}
+
+// Gradient of f at z (from the objective state), permuted into s.g (pivot order).
+void gradient_pivot(const LaplaceModel& m, const PartData& d, const double* z, LaplaceScratch& s) noexcept {
+  double* g = s.dz[0];  // original-order temporary
+  const std::int32_t N = m.n_cells;
+  for (std::int32_t i = 0; i < N; ++i) g[i] = -s.t1[i];
+  for (std::int32_t k = 0; k < m.p; ++k) g[N + k] = -(z[N + k] - m.part->fixed[k].prior_mean) * inv_var(m, k);
+  for (std::int32_t v = 0; v < d.n_visited; ++v) {
+    const std::int32_t c = d.visited[v];
+    const double r = s.t2[c];
+    g[c] += r;
+    for (std::int32_t k = 0; k < m.p; ++k) g[N + k] += xval(m, c, k) * r;
+  }
+  for (std::int32_t j = 0; j < m.n; ++j) s.g[j] = g[m.part->perm[j]];
+}
+
+double var_eta_cell(const LaplaceModel& m, const double* S, std::int32_t c) noexcept {
+  const std::int32_t p = m.p;
+  double x[kMaxFixed];
+  for (std::int32_t k = 0; k < p; ++k) x[k] = xval(m, c, k);
+  double v = S[m.part->q2l[m.pack->Qp[c]]];
+  for (std::int32_t k = 0; k < p; ++k) v += 2.0 * x[k] * S[m.part->b2l[c * p + k]];
+  for (std::int32_t l = 0; l < p; ++l) {
+    v += x[l] * x[l] * S[m.part->f2l[fidx(p, l, l)]];
+    for (std::int32_t k = l + 1; k < p; ++k) v += 2.0 * x[k] * x[l] * S[m.part->f2l[fidx(p, k, l)]];
+  }
+  return v;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- data
+
+Status part_data_clear(PartData* d, std::int32_t likelihood, std::int32_t n_cells) noexcept {
+  if (d == nullptr || (likelihood != kPoisson && likelihood != kBinomial) || n_cells <= 0 || n_cells > kMaxCells)
+    return Status::kInvalidArgument;
+  d->likelihood = likelihood;
+  d->n_cells = n_cells;
+  d->n_visited = 0;
+  for (std::int32_t c = 0; c < n_cells; ++c) {
+    d->is_visited[c] = 0;
+    d->y[c] = 0.0;
+    d->e[c] = 0.0;
+    d->log_const[c] = 0.0;
+  }
+  return Status::kOk;
+}
+
+Status part_data_add(PartData* d, std::int32_t cell, double y, double e) noexcept {
+  if (d == nullptr) return Status::kInvalidArgument;
+  if (cell < 0 || cell >= d->n_cells) return Status::kOutOfRange;
+  if (d->is_visited[cell] != 0) return Status::kAlreadyExplored;
+  if (!is_count(y)) return Status::kInvalidArgument;
+  double lc;
+  if (d->likelihood == kPoisson) {
+    if (!(e >= 0.0) || !std::isfinite(e) || (e == 0.0 && y > 0.0)) return Status::kInvalidArgument;
+    // log p(n|eta) = n eta - E e^eta + [n log E - log n!]
+    lc = -log_factorial(y) + (y > 0.0 ? y * std::log(e) : 0.0);
+  } else {
+    if (!is_count(e) || y > e) return Status::kInvalidArgument;
+    lc = log_factorial(e) - log_factorial(y) - log_factorial(e - y);
+  }
+  d->is_visited[cell] = 1;
+  d->visited[d->n_visited++] = cell;
+  d->y[cell] = y;
+  d->e[cell] = e;
+  d->log_const[cell] = lc;
+  return Status::kOk;
+}
+
+// ---------------------------------------------------------------- model
+
+Status laplace_model_init(const PackView& pack, std::int32_t part, const GmrfTable& gmrf,
+                          LaplaceModel* out) noexcept {
+  if (out == nullptr || part < 0 || part >= kNumParts) return Status::kInvalidArgument;
+  const PartView& pv = pack.part[part];
+  if (!pv.present || pv.info == nullptr) return Status::kInvalidArgument;
+  if (pv.info->likelihood > 1u || gmrf.n_cells != pack.n_cells) return Status::kInvalidArgument;
+  if (pv.p < 0 || pv.p > kMaxFixed || pv.n != pack.n_cells + pv.p) return Status::kInvalidArgument;
+  for (std::int32_t c = 0; c < pack.n_cells; ++c)
+    if (pack.Qp[c] >= pack.Qp[c + 1] || pack.Qi[pack.Qp[c]] != c) return Status::kInvalidArgument;
+  for (std::int32_t k = 0; k < pv.p; ++k)
+    if (!(pv.fixed[k].prior_sd > 0.0)) return Status::kInvalidArgument;
+  LaplaceModel m{};
+  m.pack = &pack;
+  m.part = &pv;
+  m.gmrf = &gmrf;
+  m.likelihood = static_cast<std::int32_t>(pv.info->likelihood);
+  m.n_cells = pack.n_cells;
+  m.p = pv.p;
+  m.n = pv.n;
+  m.pat = LdlPattern{pv.n, pv.Lp, pv.Li, pv.parent};
+  m.pc = pc_prior_params(*pv.info);
+  m.theta_init[0] = pv.info->log_rho_init;
+  m.theta_init[1] = pv.info->log_sigma_init;
+  *out = m;
+  return Status::kOk;
+}
+
+void laplace_posterior_clear(const LaplaceModel& m, PartPosterior* post) noexcept {
+  post->valid = false;
+  post->hess_valid = false;
+  post->n = m.n;
+  post->p = m.p;
+  post->n_cells = m.n_cells;
+  post->n_visited = 0;
+  post->theta[0] = m.theta_init[0];
+  post->theta[1] = m.theta_init[1];
+  post->trust_radius = 0.0;
+}
+
+static LaplaceOptions base_options(const LaplaceModel& m) noexcept {
+  LaplaceOptions o{};
+  const MissionInfo& mi = *m.pack->mission;
+  const double hmin = mi.hx < mi.hy ? mi.hx : mi.hy;
+  const double ext = mi.width_m > mi.height_m ? mi.width_m : mi.height_m;
+  o.log_rho_min = std::log(0.5 * hmin);
+  o.log_rho_max = std::log(10.0 * ext);
+  o.log_sigma_min = -6.0;
+  o.log_sigma_max = 3.0;
+  o.min_pivot = 0.0;
+  o.max_halvings = 30;
+  return o;
+}
+
+LaplaceOptions laplace_update_options(const LaplaceModel& m) noexcept {
+  LaplaceOptions o = base_options(m);
+  o.newton_tol = 1e-8;
+  o.max_newton = 20;
+  o.max_eb_steps = 2;
+  o.eb_grad_tol = 1e-4;
+  o.eb_step_tol = 1e-4;
+  o.max_theta_step = 0.5;
+  return o;
+}
+
+LaplaceOptions laplace_fit_options(const LaplaceModel& m) noexcept {
+  LaplaceOptions o = base_options(m);
+  o.newton_tol = 1e-9;
+  o.max_newton = 50;
+  o.max_eb_steps = 60;
+  o.eb_grad_tol = 1e-6;
+  o.eb_step_tol = 1e-7;
+  o.max_theta_step = 1.0;
+  return o;
+}
+
+// ---------------------------------------------------------------- internals
+
+namespace detail {
+
+bool ctl_allow(Ctl& c) noexcept {
+  if (c.stopped) return false;
+  if (c.budget == nullptr) return true;
+  if (c.budget->max_iterations > 0 && c.used >= c.budget->max_iterations) {
+    c.stopped = true;
+    c.stop_reason = Outcome::kIterationCap;
+    return false;
+  }
+  if (c.budget->deadline_ns != 0 && c.clock != nullptr && c.clock->now_ns != nullptr &&
+      c.clock->now_ns(c.clock->ctx) >= c.budget->deadline_ns) {
+    c.stopped = true;
+    c.stop_reason = Outcome::kDeadline;
+    return false;
+  }
+  return true;
+}
+
+void scratch_begin(const LaplaceModel& m, LaplaceScratch& s) noexcept {
+  for (std::int32_t i = 0; i < m.n; ++i) s.ldl_x[i] = 0.0;
+}
+
+void prior_mean(const LaplaceModel& m, double* z) noexcept {
+  for (std::int32_t i = 0; i < m.n_cells; ++i) z[i] = 0.0;
+  for (std::int32_t k = 0; k < m.p; ++k) z[m.n_cells + k] = m.part->fixed[k].prior_mean;
+}
+
+void clamp_theta(const LaplaceOptions& opt, double theta[2]) noexcept {
+  if (theta[0] < opt.log_rho_min) theta[0] = opt.log_rho_min;
+  if (theta[0] > opt.log_rho_max) theta[0] = opt.log_rho_max;
+  if (theta[1] < opt.log_sigma_min) theta[1] = opt.log_sigma_min;
+  if (theta[1] > opt.log_sigma_max) theta[1] = opt.log_sigma_max;
+}
+
+Status eval_theta(const LaplaceModel& m, const PartData& d, const double theta[2], const LaplaceOptions& opt,
+                  LaplaceScratch& s, Ctl& ctl, LaplaceReport& rep, ThetaEval* out) noexcept {
+  const GmrfTheta t = gmrf_theta(theta[0], theta[1]);
+  const QCoef q = gmrf_coef(t, m.gmrf->a, -1);
+  const std::int32_t n = m.n;
+  const std::int32_t* perm = m.part->perm;
+  double f = objective(m, d, q, s.z, s);
+  if (!std::isfinite(f)) {  // a warm start can overflow after a large theta move
+    prior_mean(m, s.z);
+    f = objective(m, d, q, s.z, s);
+    if (!std::isfinite(f)) return Status::kNoProgress;
+  }
+  Status st = assemble_factor(m, d, q, opt, s, ctl, rep);
+  if (st != Status::kOk) return st;
+  bool converged = false;
+  for (std::int32_t it = 0; it < opt.max_newton; ++it) {
+    gradient_pivot(m, d, s.z, s);
+    ldl_solve(m.pat, s.V, s.g);
+    double maxdz = 0.0, zmax = 0.0;
+    for (std::int32_t j = 0; j < n; ++j) {
+      const double a = std::fabs(s.g[j]);
+      if (a > maxdz) maxdz = a;
+      const double b = std::fabs(s.z[perm[j]]);
+      if (b > zmax) zmax = b;
+    }
+    if (maxdz <= opt.newton_tol) {
+      // Take the (tiny) last step without refactoring: z error O(dz²), the
+      // factor stays that of the previous iterate (difference O(dz)).
+      for (std::int32_t j = 0; j < n; ++j) s.z[perm[j]] += s.g[j];
+      f = objective(m, d, q, s.z, s);
+      converged = true;
+      break;
+    }
+    if (!ctl_allow(ctl)) break;
+    double step = 1.0;
+    double ft = 0.0;
+    bool ok = false;
+    for (std::int32_t h = 0; h <= opt.max_halvings; ++h) {
+      for (std::int32_t j = 0; j < n; ++j) s.z_try[perm[j]] = s.z[perm[j]] + step * s.g[j];
+      ft = objective(m, d, q, s.z_try, s);
+      if (ft >= f) {
+        ok = true;
+        break;
+      }
+      step *= 0.5;
+    }
+    if (!ok) {
+      // Rounding floor: no strict improvement possible any more.
+      f = objective(m, d, q, s.z, s);
+      if (maxdz <= 1e-6 * (1.0 + zmax)) {
+        converged = true;
+        break;
+      }
+      return Status::kNoProgress;
+    }
+    for (std::int32_t i = 0; i < n; ++i) s.z[i] = s.z_try[i];
+    f = ft;
+    ++rep.newton_iterations;
+    st = assemble_factor(m, d, q, opt, s, ctl, rep);
+    if (st != Status::kOk) return st;
+  }
+  double logdet_qz = gmrf_logdet(*m.gmrf, t, nullptr);
+  for (std::int32_t k = 0; k < m.p; ++k) logdet_qz += std::log(inv_var(m, k));
+  ThetaEval ev{};
+  ev.theta[0] = theta[0];
+  ev.theta[1] = theta[1];
+  ev.log_ml = f + 0.5 * logdet_qz - 0.5 * ldl_logdet(m.pat, s.V);
+  ev.log_prior = pc_log_prior(m.pc, theta, nullptr, nullptr);
+  ev.F = ev.log_ml + ev.log_prior;
+  ev.converged = converged;
+  if (!std::isfinite(ev.F)) return Status::kNoProgress;
+  *out = ev;
+  return Status::kOk;
+}
+
+void finish_theta(const LaplaceModel& m, const PartData& d, const ThetaEval& ev, LaplaceScratch& s,
+                  LaplaceReport& rep, double grad[2], PartPosterior* post) noexcept {
+  const GmrfTheta t = gmrf_theta(ev.theta[0], ev.theta[1]);
+  const std::int32_t N = m.n_cells, n = m.n, p = m.p;
+  const std::int32_t* perm = m.part->perm;
+  const PackView& pk = *m.pack;
+  QCoef dq[2];
+  double expl[2];
+  // Sensitivities dz*/dθ_k = -P^-1 [dQ_k xi*; 0], while the factor is intact.
+  for (int k = 0; k < 2; ++k) {
+    dq[k] = gmrf_coef(t, m.gmrf->a, k);
+    gmrf_matvec(pk, dq[k], s.z, s.t1);
+    double quad = 0.0;
+    for (std::int32_t i = 0; i < N; ++i) quad += s.z[i] * s.t1[i];
+    expl[k] = -0.5 * quad;
+    for (std::int32_t j = 0; j < n; ++j) {
+      const std::int32_t o = perm[j];
+      s.g[j] = o < N ? s.t1[o] : 0.0;
+    }
+    ldl_solve(m.pat, s.V, s.g);
+    for (std::int32_t j = 0; j < n; ++j) s.dz[k][perm[j]] = -s.g[j];
+  }
+  const LdlWork work{s.ldl_x, s.ldl_iw};
+  ldl_selinv(m.pat, s.V, work);
+  ++rep.selinvs;
+  const double* S = s.V;
+  double tr[2] = {0.0, 0.0};
+  for (std::int32_t j = 0; j < N; ++j) {
+    for (std::int32_t e = pk.Qp[j]; e < pk.Qp[j + 1]; ++e) {
+      const bool diag = pk.Qi[e] == j;
+      const double sv = S[m.part->q2l[e]] * (diag ? 1.0 : 2.0);
+      tr[0] += sv * qcoef_entry(dq[0], pk.QL1[e], pk.QL2[e], diag);
+      tr[1] += sv * qcoef_entry(dq[1], pk.QL1[e], pk.QL2[e], diag);
+    }
+  }
+  double impl[2] = {0.0, 0.0};
+  for (std::int32_t v = 0; v < d.n_visited; ++v) {
+    const std::int32_t c = d.visited[v];
+    double wp;  // dW/deta at the mode
+    if (d.likelihood == kPoisson) {
+      wp = s.w[c];
+    } else {
+      const double pr = 1.0 / (1.0 + std::exp(-s.eta[c]));
+      wp = s.w[c] * (1.0 - 2.0 * pr);
+    }
+    const double ve = var_eta_cell(m, S, c);
+    for (int k = 0; k < 2; ++k) impl[k] += wp * eta_of(m, s.dz[k], c) * ve;
+  }
+  double gq[2], gp[2];
+  gmrf_logdet(*m.gmrf, t, gq);
+  pc_log_prior(m.pc, ev.theta, gp, nullptr);
+  for (int k = 0; k < 2; ++k) grad[k] = expl[k] + 0.5 * gq[k] - 0.5 * tr[k] - 0.5 * impl[k] + gp[k];
+  if (post == nullptr) return;
+  post->valid = true;
+  post->n = n;
+  post->p = p;
+  post->n_cells = N;
+  post->n_visited = d.n_visited;
+  post->theta[0] = ev.theta[0];
+  post->theta[1] = ev.theta[1];
+  post->rho = t.rho;
+  post->sigma = t.sigma;
+  post->kappa = t.kappa;
+  post->tau = t.tau;
+  for (std::int32_t i = 0; i < n; ++i) post->z[i] = s.z[i];
+  for (std::int32_t c = 0; c < N; ++c) {
+    post->sd[c] = std::sqrt(S[m.part->q2l[pk.Qp[c]]]);
+    post->eta_mean[c] = eta_of(m, s.z, c);
+    post->eta_var[c] = var_eta_cell(m, S, c);
+  }
+  for (std::int32_t k = 0; k < p; ++k) post->sd[N + k] = std::sqrt(S[m.part->f2l[fidx(p, k, k)]]);
+  post->log_ml = ev.log_ml;
+  post->log_prior = ev.log_prior;
+  post->grad[0] = grad[0];
+  post->grad[1] = grad[1];
+}
+
+}  // namespace detail
+
+Status laplace_at_theta(const LaplaceModel& m, const PartData& d, const double theta[2], const LaplaceOptions& opt,
+                        LaplaceScratch& s, PartPosterior* post, LaplaceReport* rep) noexcept {
+  LaplaceReport r{};
+  if (post == nullptr || theta == nullptr || d.n_cells != m.n_cells || d.likelihood != m.likelihood) {
+    r.status = Status::kInvalidArgument;
+    r.outcome = Outcome::kFailedKeptLast;
+    if (rep != nullptr) *rep = r;
+    return r.status;
+  }
+  detail::scratch_begin(m, s);
+  if (post->valid) {
+    for (std::int32_t i = 0; i < m.n; ++i) s.z[i] = post->z[i];
+  } else {
+    detail::prior_mean(m, s.z);
+  }
+  detail::Ctl ctl{nullptr, nullptr, 0, Outcome::kConverged, false};
+  detail::ThetaEval ev{};
+  const double th[2] = {theta[0], theta[1]};
+  r.status = detail::eval_theta(m, d, th, opt, s, ctl, r, &ev);
+  if (r.status == Status::kOk) {
+    double g[2];
+    detail::finish_theta(m, d, ev, s, r, g, post);
+    r.outcome = ev.converged ? Outcome::kConverged : Outcome::kIterationCap;
+  } else {
+    r.outcome = Outcome::kFailedKeptLast;
+  }
+  if (rep != nullptr) *rep = r;
+  return r.status;
+}
+
+}  // namespace sarrt
