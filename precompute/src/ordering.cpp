@@ -132,14 +132,10 @@ QPattern build_q_pattern(int nx, int ny, double hx, double hy) {
   return q;
 }
 
-FieldOrdering order_field(const QPattern& q, const std::string& method) {
-  int ordering = 0;
-  if (method == "amd")
-    ordering = CHOLMOD_AMD;
-  else if (method == "metis")
-    ordering = CHOLMOD_METIS;
-  else
-    throw Error("ordering: unknown method '" + method + "' (amd, metis)");
+namespace {
+
+// One CHOLMOD ordering of the field block, postordered (simplicial analysis).
+FieldOrdering cholmod_order(const QPattern& q, int ordering, const char* method, const char* variant) {
   Cholmod cm;
   cm.c.nmethods = 1;
   cm.c.method[0].ordering = ordering;
@@ -147,11 +143,12 @@ FieldOrdering order_field(const QPattern& q, const std::string& method) {
   cm.c.supernodal = CHOLMOD_SIMPLICIAL;
   SparsePtr a = make_lower(cm, q.n_cells, q.Qp, q.Qi);
   FactorPtr f(cholmod_analyze(a.get(), &cm.c), FactorDel{&cm.c});
-  if (!f || cm.c.status != CHOLMOD_OK)
-    throw Error("ordering: CHOLMOD analyze with " + method + " failed (status " +
+  if (!f || cm.c.status != CHOLMOD_OK || f->Perm == nullptr || f->ColCount == nullptr)
+    throw Error(std::string("ordering: CHOLMOD analyze with ") + variant + " failed (status " +
                 std::to_string(cm.c.status) + ")");
   FieldOrdering out;
   out.method = method;
+  out.variant = variant;
   const int* perm = static_cast<const int*>(f->Perm);
   const int* cc = static_cast<const int*>(f->ColCount);
   out.perm.assign(perm, perm + q.n_cells);
@@ -159,6 +156,20 @@ FieldOrdering order_field(const QPattern& q, const std::string& method) {
   for (int j = 0; j < q.n_cells; ++j) nnz += cc[j] - 1;
   out.nnz_l_field = nnz;
   return out;
+}
+
+}  // namespace
+
+FieldOrdering order_field(const QPattern& q, const std::string& method) {
+  if (method == "amd") return cholmod_order(q, CHOLMOD_AMD, "amd", "CHOLMOD_AMD");
+  if (method == "metis") {
+    // Both are METIS nested dissection; NESDIS (CHOLMOD's recursive METIS
+    // bisection + CCOLAMD on the separators) usually fills less on lattices.
+    FieldOrdering nd = cholmod_order(q, CHOLMOD_METIS, "metis", "CHOLMOD_METIS");
+    FieldOrdering nes = cholmod_order(q, CHOLMOD_NESDIS, "metis", "CHOLMOD_NESDIS");
+    return nes.nnz_l_field <= nd.nnz_l_field ? nes : nd;
+  }
+  throw Error("ordering: unknown method '" + method + "' (amd, metis)");
 }
 
 Symbolic symbolic_factor(const QPattern& q, int p, const std::vector<std::int32_t>& field_perm) {

@@ -32,12 +32,14 @@ QPattern build_q_pattern(int nx, int ny, double hx, double hy);
 /// A fill-reducing ordering of the field block (the N x N pattern of Q).
 struct FieldOrdering {
   std::string method;              ///< "amd" or "metis"
+  std::string variant;             ///< CHOLMOD ordering used: CHOLMOD_AMD, CHOLMOD_METIS or CHOLMOD_NESDIS
   std::vector<std::int32_t> perm;  ///< [N] pivot k -> cell (as CHOLMOD's L->Perm)
   long nnz_l_field = 0;            ///< strictly-lower nnz of L of Q alone
 };
 
 /// Orders the field block with CHOLMOD: "amd" (CHOLMOD_AMD) or "metis"
-/// (CHOLMOD_METIS, METIS_NodeND nested dissection), both postordered.
+/// (nested dissection: the one of CHOLMOD_METIS (METIS_NodeND) and
+/// CHOLMOD_NESDIS with less fill), postordered. Deterministic.
 /// Throws Error on an unknown method or a CHOLMOD failure.
 FieldOrdering order_field(const QPattern& q, const std::string& method);
 

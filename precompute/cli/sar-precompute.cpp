@@ -1,0 +1,142 @@
+// sar-precompute: mission.toml -> mission pack (.sarpack), with a report.
+//
+//   sar-precompute mission.toml -o out.sarpack [--ordering amd|metis|best] [--report report.json]
+//   sar-precompute --compare 50x33 [--fixed 6]     (AMD vs METIS fill on a bare lattice)
+#include <CLI/CLI.hpp>
+#include <fmt/core.h>
+
+#include <cstdio>
+#include <exception>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "sarrt_host/mission.hpp"
+#include "sarrt_host/mission_toml.hpp"
+#include "sarrt_host/ordering.hpp"
+#include "sarrt_host/pack_writer.hpp"
+
+namespace {
+
+using sarrt_host::Error;
+
+struct Fill {
+  long amd = 0, metis = 0;  // strictly-lower nnz(L) of the field block
+};
+
+Fill compare_fill(const sarrt_host::QPattern& q) {
+  return {sarrt_host::order_field(q, "amd").nnz_l_field, sarrt_host::order_field(q, "metis").nnz_l_field};
+}
+
+// nnz(L) of the whole P with p fixed effects ordered last (dense border rows).
+long full_nnz(long field_nnz, long N, long p) { return field_nnz + N * p + p * (p - 1) / 2; }
+
+int run_compare(const std::string& lattice, int p) {
+  int nx = 0, ny = 0;
+  char x = 0;
+  if (std::sscanf(lattice.c_str(), "%d%c%d", &nx, &x, &ny) != 3 || x != 'x' || nx < 1 || ny < 1)
+    throw Error("--compare: expected NXxNY, e.g. 50x33 (got '" + lattice + "')");
+  // Cell size does not change the pattern; 80 m cells as in the paper.
+  const auto q = sarrt_host::build_q_pattern(nx, ny, 80.0, 80.0);
+  const Fill f = compare_fill(q);
+  const long N = static_cast<long>(nx) * ny;
+  fmt::print("lattice {} x {} = {} cells, nnz(Q) lower = {}, {} fixed effects\n", nx, ny, N, q.nnz(), p);
+  fmt::print("  nnz(L) field block: AMD {:>9}   METIS {:>9}\n", f.amd, f.metis);
+  fmt::print("  nnz(L) full P:      AMD {:>9}   METIS {:>9}   ({} better by {:.1f} %)\n", full_nnz(f.amd, N, p),
+             full_nnz(f.metis, N, p), f.metis < f.amd ? "METIS" : "AMD",
+             100.0 * std::abs(static_cast<double>(f.amd - f.metis)) /
+                 static_cast<double>(std::max(full_nnz(f.amd, N, p), full_nnz(f.metis, N, p))));
+  return 0;
+}
+
+int run(int argc, char** argv) {
+  CLI::App app{"sar-precompute: mission.toml -> sarrt mission pack"};
+  std::string mission, out, ordering, report_path, compare;
+  int fixed = 6;
+  app.add_option("mission", mission, "mission.toml");
+  app.add_option("-o,--output", out, "output pack (.sarpack)");
+  app.add_option("--ordering", ordering, "fill-reducing ordering (overrides the mission's)")
+      ->check(CLI::IsMember({"amd", "metis", "best"}));
+  app.add_option("--report", report_path, "also write the report as JSON");
+  app.add_option("--compare", compare, "only compare AMD and METIS fill on an NXxNY lattice");
+  app.add_option("--fixed", fixed, "fixed effects for --compare")->check(CLI::Range(0, 64));
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  if (!compare.empty()) return run_compare(compare, fixed);
+  if (mission.empty() || out.empty()) {
+    fmt::print(stderr, "sar-precompute: need a mission file and -o out.sarpack (see --help)\n");
+    return 2;
+  }
+
+  sarrt_host::MissionSpec spec = sarrt_host::parse_mission_file(mission);
+  if (!ordering.empty()) spec.ordering = ordering;
+  sarrt_host::PackReport rep;
+  const sarrt_host::PackBytes pack = sarrt_host::build_pack(spec, &rep);
+  sarrt_host::write_pack_file(out, pack);
+
+  const long N = rep.cells;
+  const auto q = sarrt_host::build_q_pattern(spec.nx, spec.ny, spec.width_m / spec.nx, spec.height_m / spec.ny);
+  const Fill f = compare_fill(q);
+  const double hx = spec.width_m / spec.nx, hy = spec.height_m / spec.ny;
+  fmt::print("mission '{}': {} x {} = {} cells of {:.1f} x {:.1f} m, {} covariates\n", spec.name, spec.nx, spec.ny, N,
+             hx, hy, spec.cov.size());
+  fmt::print("  nnz(Q) lower triangle: {}\n", rep.nnz_q);
+  fmt::print("  ordering ({}): chose {}; field-block fill AMD {} vs METIS {}\n", spec.ordering, rep.ordering[0], f.amd,
+             f.metis);
+  nlohmann::json parts = nlohmann::json::array();
+  for (int part = 0; part < 2; ++part) {
+    const sarrt_host::PartSpec& ps = part == 0 ? spec.population : spec.injury;
+    if (!ps.present) {
+      fmt::print("  part {} (injury): absent (persons-only mission)\n", part);
+      continue;
+    }
+    const long p = static_cast<long>(ps.fixed.size());
+    std::string names;
+    for (const auto& fx : ps.fixed) names += (names.empty() ? "" : " ") + fx.name;
+    fmt::print("  part {} ({}): n = {} ({} fixed: {})\n", part, part == 0 ? "Poisson" : "binomial", N + p, p, names);
+    fmt::print("    nnz(L) = {} (AMD {}, METIS {}), {:.2f} MFLOP per numeric LDL'\n", rep.nnz_l[static_cast<size_t>(part)],
+               full_nnz(f.amd, N, p), full_nnz(f.metis, N, p), rep.flops[static_cast<size_t>(part)] / 1e6);
+    parts.push_back({{"part", part},
+                     {"likelihood", part == 0 ? "poisson" : "binomial"},
+                     {"n_latent", N + p},
+                     {"n_fixed", p},
+                     {"nnz_l", rep.nnz_l[static_cast<size_t>(part)]},
+                     {"nnz_l_amd", full_nnz(f.amd, N, p)},
+                     {"nnz_l_metis", full_nnz(f.metis, N, p)},
+                     {"flops", rep.flops[static_cast<size_t>(part)]},
+                     {"ordering", rep.ordering[static_cast<size_t>(part)]}});
+  }
+  fmt::print("  pack: {} bytes -> {}\n", rep.pack_bytes, out);
+  if (!report_path.empty()) {
+    const nlohmann::json j = {{"mission", spec.name},
+                              {"nx", spec.nx},
+                              {"ny", spec.ny},
+                              {"cells", rep.cells},
+                              {"nnz_q", rep.nnz_q},
+                              {"ordering_requested", spec.ordering},
+                              {"field_nnz_l_amd", f.amd},
+                              {"field_nnz_l_metis", f.metis},
+                              {"parts", parts},
+                              {"pack_bytes", rep.pack_bytes},
+                              {"flops_formula", "sum_j c_j (c_j + 2), c_j = strictly-lower count of column j"}};
+    std::ofstream os(report_path);
+    if (!os) throw Error(report_path + ": cannot open for writing");
+    os << j.dump(2) << "\n";
+    if (!os) throw Error(report_path + ": write error");
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "sar-precompute: error: %s\n", e.what());
+    return 1;
+  }
+}
