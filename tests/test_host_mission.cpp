@@ -1,0 +1,219 @@
+// mission.toml parsing: the demo mission, defaults, and one case per error.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <memory>
+#include <string>
+
+#include "sarrt/pack.hpp"
+#include "sarrt_host/mission.hpp"
+#include "sarrt_host/mission_toml.hpp"
+#include "sarrt_host/pack_writer.hpp"
+
+namespace {
+
+using sarrt_host::Error;
+using sarrt_host::MissionSpec;
+
+std::string source_dir() {
+  std::string f = __FILE__;  // .../tests/test_host_mission.cpp
+  return f.substr(0, f.rfind("/tests/"));
+}
+
+std::string tmp_dir() { return ::testing::TempDir(); }
+
+void write_file(const std::string& path, const std::string& text) {
+  std::ofstream os(path);
+  os << text;
+}
+
+// 4 x 3 lattice of 100 x 50 m cells; CSV with building, road, forest.
+std::string csv_text() {
+  std::string s = "i,j,building,road,forest\n";
+  for (int j = 0; j < 3; ++j)
+    for (int i = 0; i < 4; ++i)
+      s += std::to_string(i) + "," + std::to_string(j) + "," + std::to_string(0.1 * i) + ",0.1," +
+           std::to_string(0.2 * j) + "\n";
+  return s;
+}
+
+const char* kBase = R"(
+name = "t"
+[region]
+nx = 4
+ny = 3
+width_m = 400.0
+height_m = 150.0
+start = [1, 2]
+[covariates]
+csv = "cells.csv"
+[population]
+covariates = ["building", "road"]
+[detection]
+covariates = ["forest"]
+)";
+
+MissionSpec parse(const std::string& toml, const std::string& csv = csv_text()) {
+  const std::string dir = tmp_dir();
+  write_file(dir + "cells.csv", csv);
+  return sarrt_host::parse_mission_string(toml, dir + "m.toml");
+}
+
+void expect_error(const std::string& toml, const std::string& needle, const std::string& csv = csv_text()) {
+  try {
+    parse(toml, csv);
+    ADD_FAILURE() << "no error, expected: " << needle;
+  } catch (const Error& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find(needle), std::string::npos) << msg;
+    EXPECT_EQ(msg.find(tmp_dir()), 0u) << "message must start with the file: " << msg;
+  }
+}
+
+std::string replace(std::string s, const std::string& a, const std::string& b) {
+  const auto k = s.find(a);
+  EXPECT_NE(k, std::string::npos) << a;
+  if (k != std::string::npos) s.replace(k, a.size(), b);
+  return s;
+}
+
+TEST(HostMission, BaseAndDefaults) {
+  const MissionSpec s = parse(kBase);
+  EXPECT_EQ(s.name, "t");
+  EXPECT_EQ(s.nx, 4);
+  EXPECT_EQ(s.ny, 3);
+  EXPECT_EQ(s.start_cell, 2 * 4 + 1);
+  EXPECT_DOUBLE_EQ(s.speed_mps, 10.0);
+  EXPECT_EQ(s.ordering, "best");
+  ASSERT_EQ(s.cov_names.size(), 3u);
+  EXPECT_EQ(s.cov_names[2], "forest");
+  EXPECT_DOUBLE_EQ(s.cov[0][3 + 4], 0.3);  // cell (3, 1)
+  // population: intercept N(0, 10^2), building, road; detection forest.
+  ASSERT_EQ(s.population.fixed.size(), 4u);
+  EXPECT_TRUE(s.population.fixed[0].intercept);
+  EXPECT_DOUBLE_EQ(s.population.fixed[0].prior.sd, 10.0);
+  EXPECT_EQ(s.population.fixed[1].role, static_cast<int>(sarrt::FixedRole::kPopulation));
+  EXPECT_EQ(s.population.fixed[3].name, "forest");
+  EXPECT_EQ(s.population.fixed[3].role, static_cast<int>(sarrt::FixedRole::kDetection));
+  // PC prior defaults: rho0 = three cell widths, sigma0 = 2, p = 0.05.
+  EXPECT_DOUBLE_EQ(s.population.pc.rho0, 300.0);
+  EXPECT_DOUBLE_EQ(s.population.pc.p_rho, 0.05);
+  EXPECT_DOUBLE_EQ(s.population.pc.sigma0, 2.0);
+  EXPECT_FALSE(s.injury.present);  // no [injury]: persons only
+  // Terrain from the covariates of the class names; water and field absent -> 0.
+  EXPECT_DOUBLE_EQ(s.terrain[sarrt::kForest][8], 0.4);
+  EXPECT_DOUBLE_EQ(s.terrain[sarrt::kWater][8], 0.0);
+  EXPECT_DOUBLE_EQ(s.explore_min[sarrt::kForest], 2.0);
+  EXPECT_DOUBLE_EQ(s.explore_min[sarrt::kWater], 0.75);
+  sarrt_host::build_pack(s);
+}
+
+TEST(HostMission, PriorsBumpAndInjury) {
+  const std::string t = std::string(kBase) + R"(
+[[covariates.bump]]
+name = "site"
+x_m = 150.0
+y_m = 75.0
+width_m = 100.0
+[terrain.explore_minutes]
+forest = 3.0
+[population.field]
+rho0_m = 500
+p_rho = 0.1
+rho_init_m = 800
+[injury]
+intercept = { mean = -2.0, sd = 1.5 }
+covariates = [{ name = "site", mean = 1.0, sd = 0.5 }]
+)";
+  const MissionSpec s = parse(replace(t, "\"building\", \"road\"", "{ name = \"building\", mean = 2.0, sd = 3.0 }, \"road\""));
+  EXPECT_DOUBLE_EQ(s.population.fixed[1].prior.mean, 2.0);
+  EXPECT_DOUBLE_EQ(s.population.fixed[1].prior.sd, 3.0);
+  EXPECT_DOUBLE_EQ(s.population.pc.rho0, 500.0);
+  EXPECT_DOUBLE_EQ(s.population.pc.p_rho, 0.1);
+  EXPECT_DOUBLE_EQ(s.population.log_rho_init, std::log(800.0));
+  EXPECT_DOUBLE_EQ(s.explore_min[sarrt::kForest], 3.0);
+  ASSERT_TRUE(s.injury.present);
+  ASSERT_EQ(s.injury.fixed.size(), 2u);
+  EXPECT_DOUBLE_EQ(s.injury.fixed[0].prior.mean, -2.0);
+  EXPECT_EQ(s.injury.fixed[1].role, static_cast<int>(sarrt::FixedRole::kInjury));
+  ASSERT_EQ(s.cov_names.back(), "site");
+  // Cell (1, 1) has its centre at (150, 75): the bump peak.
+  EXPECT_DOUBLE_EQ(s.cov.back()[1 * 4 + 1], 1.0);
+  // Cell (3, 0): centre (350, 25), distance^2 = 200^2 + 50^2.
+  EXPECT_NEAR(s.cov.back()[3], std::exp(-(200.0 * 200.0 + 50.0 * 50.0) / (2.0 * 100.0 * 100.0)), 1e-15);
+}
+
+TEST(HostMission, DemoMissionBuildsAValidPack) {
+  const MissionSpec s = sarrt_host::parse_mission_file(source_dir() + "/data/missions/demo.toml");
+  EXPECT_EQ(s.nx * s.ny, 280);
+  EXPECT_TRUE(s.injury.present);
+  EXPECT_EQ(s.population.fixed.size(), 5u);
+  const auto pack = sarrt_host::build_pack(s);
+  auto scratch = std::make_unique<sarrt::PackScratch>();
+  sarrt::PackView v{};
+  ASSERT_EQ(sarrt::validate_pack(pack.data(), pack.size, *scratch, &v), sarrt::Status::kOk);
+  for (int c = 0; c < v.n_cells; ++c) {
+    double sum = 0;
+    for (int k = 0; k < 5; ++k) sum += v.terrain[k * v.n_cells + c];
+    EXPECT_NEAR(sum, 1.0, 1e-12);
+    EXPECT_GE(v.explore_time[c], 0.5);
+    EXPECT_LE(v.explore_time[c], 2.0);
+  }
+}
+
+TEST(HostMission, Errors) {
+  expect_error(replace(kBase, "nx = 4\n", ""), "key 'region.nx': missing");
+  expect_error(replace(kBase, "nx = 4", "nx = \"4\""), "key 'region.nx': expected an integer");
+  expect_error(replace(kBase, "nx = 4", "nx = 0"), "key 'region.nx': must be in [1, 65535]");
+  expect_error(replace(kBase, "width_m = 400.0", "width_m = -1"), "key 'region.width_m': must be > 0");
+  expect_error(replace(kBase, "nx = 4", "nx = 4\nnxx = 3"), "key 'region.nxx': unknown key");
+  expect_error(replace(kBase, "nx = 4\nny = 3", "nx = 100\nny = 100"), "exceed kMaxCells");
+  expect_error(replace(kBase, "start = [1, 2]", "start = [4, 0]"), "key 'region.start': cell outside");
+  expect_error(replace(kBase, "start = [1, 2]", "start = 3"), "key 'region.start': expected [i, j]");
+  expect_error(replace(kBase, "name = \"t\"", "name = \"a-very-long-mission-name\""), "key 'name'");
+  expect_error(replace(kBase, "[population]\ncovariates = [\"building\", \"road\"]\n", ""),
+               "key 'population': missing table");
+  expect_error(replace(kBase, "[\"forest\"]", "[\"building\"]"),
+               "key 'detection.covariates[0]': covariate 'building' is in both population and detection");
+  expect_error(replace(kBase, "[\"forest\"]", "[\"trees\"]"),
+               "key 'detection.covariates[0]': unknown covariate 'trees'");
+  expect_error(replace(kBase, "\"building\", \"road\"", "\"road\", \"road\""), "covariate 'road' listed twice");
+  expect_error(replace(kBase, "\"building\", \"road\"", "{ name = \"road\", sd = 0 }"),
+               "key 'population.covariates[0].sd': must be > 0");
+  expect_error(replace(kBase, "covariates = [\"forest\"]", "covariates = \"forest\""),
+               "key 'detection.covariates': expected an array");
+  expect_error(std::string(kBase) + "[population.field]\np_rho = 1.5\n", "key 'population.field.p_rho': must be in (0, 1)");
+  expect_error(std::string(kBase) + "[terrain]\nforest = \"trees\"\n", "key 'terrain.forest': unknown covariate 'trees'");
+  expect_error(std::string(kBase) + "[terrain.explore_minutes]\nroad = 0\n",
+               "key 'terrain.explore_minutes.road': must be > 0");
+  expect_error(std::string(kBase) + "[[covariates.bump]]\nname = \"g\"\nx_m = 1.0\ny_m = 2.0\n",
+               "key 'covariates.bump[0].width_m': missing");
+  expect_error(std::string(kBase) + "[[covariates.bump]]\nname = \"road\"\nx_m = 1.0\ny_m = 2.0\nwidth_m = 5\n",
+               "covariate 'road' defined twice");
+  expect_error(std::string(kBase) + "[injury]\ncovariates = [\"nope\"]\n", "key 'injury.covariates[0]': unknown covariate");
+  expect_error(replace(kBase, "[region]", "[region\n"), "TOML syntax error");
+  expect_error(replace(kBase, "cells.csv", "missing.csv"), "key 'covariates.csv': cannot open");
+}
+
+TEST(HostMission, CsvErrors) {
+  const std::string csv = csv_text();
+  expect_error(kBase, "cells.csv:1: header must be 'i,j,<covariate>,...'", replace(csv, "i,j,", "x,y,"));
+  expect_error(kBase, "cells.csv:2: 4 fields, the header has 5", replace(csv, "0,0,0.000000,0.1,", "0,0,0.1,"));
+  expect_error(kBase, "cells.csv:2: column 'road': 'abc' is not a finite number",
+               replace(csv, "0,0,0.000000,0.1,", "0,0,0.000000,abc,"));
+  expect_error(kBase, "cells.csv:2: cell (9, 0) outside the 4 x 3 lattice", replace(csv, "0,0,", "9,0,"));
+  expect_error(kBase, "cells.csv:3: cell (0, 0) given twice", replace(csv, "1,0,", "0,0,"));
+  expect_error(kBase, "cells.csv: 11 cell rows, expected nx*ny = 12",
+               csv.substr(0, csv.rfind('\n', csv.size() - 2) + 1));
+  expect_error(std::string(kBase) + "[terrain]\nroad = \"building\"\nbuilding = \"road\"\n",
+               "key 'terrain.road': covariate 'building' is not a fraction in [0, 1]", replace(csv, "3,2,0.300000", "3,2,1.5"));
+}
+
+TEST(HostMission, InjuryDisabledIsPersonsOnly) {
+  const MissionSpec s = parse(std::string(kBase) + "[injury]\nenabled = false\ncovariates = [\"building\"]\n");
+  EXPECT_FALSE(s.injury.present);
+  EXPECT_TRUE(s.injury.fixed.empty());
+}
+
+}  // namespace
