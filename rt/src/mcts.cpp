@@ -375,6 +375,21 @@ std::int32_t Search::iterate(const std::int32_t* forced, std::int32_t nforced,
   return nforced;
 }
 
+/// Writes the best plan and the diagnostics, and keeps the plan for the next
+/// call's warm start.
+void finish(const Lattice& lat, const PlannerInput& in, const Totals& tot, const Search& search,
+            Outcome outcome, std::int64_t iterations, std::int64_t plans, std::int32_t warm,
+            PlannerState& state, Plan* out) noexcept {
+  replay(lat, in, tot, search.best_cells(), search.best_length(), out);
+  out->diag = PlanDiagnostics{iterations, plans, search.nodes_used(), warm, outcome};
+  for (std::int32_t k = 0; k < out->length; ++k)
+    state.prev[k] = Action{out->steps[k].cell, out->steps[k].kind};
+  state.prev_length = out->length;
+  state.nodes_used = search.nodes_used();
+  ++state.calls;
+  state.total_iterations += iterations;
+}
+
 }  // namespace
 
 Status plan_mcts(const PlannerInput& in, const PlannerOptions& options, PlannerState& state,
@@ -391,6 +406,7 @@ Status plan_mcts(const PlannerInput& in, const PlannerOptions& options, PlannerS
   const bool timed = budget.deadline_ns != 0;
   std::uint64_t last = timed ? clock->now_ns(clock->ctx) : 0u;
   std::uint64_t pred = 0u;  // longest interval between two clock reads so far
+  const bool expired = timed && last >= budget.deadline_ns;
   Search search(in, lat, tot, options, state);
 
   // Seed 1: the greedy plan (the answer at zero budget).
@@ -399,6 +415,10 @@ Status plan_mcts(const PlannerInput& in, const PlannerOptions& options, PlannerS
   std::int64_t plans = 1, iterations = 0;
   std::int32_t warm = 0;
   Outcome outcome = Outcome::kIterationCap;
+  if (expired) {  // zero budget: no further clock read, no search
+    finish(lat, in, tot, search, Outcome::kDeadline, 0, plans, 0, state, out);
+    return Status::kOk;
+  }
   // Seed 2 (first iteration): the previous best plan shifted by one step.
   const bool have_warm = state.prev_length >= 2 && state.prev[0].cell == in.uav_cell;
   std::int32_t warm_cells[kMaxHorizon];
@@ -432,14 +452,7 @@ Status plan_mcts(const PlannerInput& in, const PlannerOptions& options, PlannerS
     ++plans;
   }
 
-  replay(lat, in, tot, search.best_cells(), search.best_length(), out);
-  out->diag = PlanDiagnostics{iterations, plans, search.nodes_used(), warm, outcome};
-  for (std::int32_t k = 0; k < out->length; ++k)
-    state.prev[k] = Action{out->steps[k].cell, out->steps[k].kind};
-  state.prev_length = out->length;
-  state.nodes_used = search.nodes_used();
-  ++state.calls;
-  state.total_iterations += iterations;
+  finish(lat, in, tot, search, outcome, iterations, plans, warm, state, out);
   return Status::kOk;
 }
 

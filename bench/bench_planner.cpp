@@ -1,0 +1,195 @@
+// bench_planner: MCTS / MCTSJump throughput, decision quality against the
+// budget, the exploration-constant sweep, and the planner's RAM.
+//
+// Lattice: the paper's 50 x 33 cells of 80 x 81.8 m, UAV at 10 m/s, explore
+// times drawn from the terrain times {1, 2, 0.5, 0.5, 0.75} min. Belief
+// ("realistic"): a smooth field (0.01..0.05 per cell) plus 4 Gaussian hot
+// spots (peak 0.4 per cell, width 2 cells) at random places; the UAV sits
+// in the middle of an explored disk of radius 4 cells near the south-west
+// corner (a search under way). Other scenarios for the sweep: "smooth" (no
+// hot spots, nothing explored, like scenario A) and "spiky" (12 narrow hot
+// spots, peak 2, width 1 cell).
+//
+// Run: build/<dir>/bench/bench_planner [--benchmark_filter=...]
+// Throughput is the median of 5 repetitions; quality and sweep figures are
+// medians over 5 belief maps (x 1 planner seed), printed as counters:
+//   cost        expected cost of the chosen plan (person-minutes)
+//   gain        greedy-plan cost minus chosen-plan cost (person-minutes; the
+//               greedy plan is what the planner returns at zero budget)
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <vector>
+
+#include "sarrt/planner.hpp"
+
+namespace {
+
+using namespace sarrt;
+
+PlannerState g_state;
+
+struct Instance {
+  std::int32_t nx = 50, ny = 33;
+  double hx = 80.0, hy = 81.8, speed = 10.0;
+  std::vector<double> mu, T;
+  std::vector<std::uint8_t> explored;
+  std::int32_t uav = 0;
+  PlannerInput input() const {
+    return PlannerInput{nx, ny, hx, hy, mu.data(), T.data(), explored.data(), uav, -1, speed};
+  }
+};
+
+enum Scenario { kRealistic = 0, kSmooth = 1, kSpiky = 2 };
+
+Instance make_instance(Scenario sc, std::uint32_t seed) {
+  Instance I;
+  std::mt19937 gen(seed);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  const double bt[5] = {1.0, 2.0, 0.5, 0.5, 0.75};
+  const int nhot = sc == kRealistic ? 4 : sc == kSpiky ? 12 : 0;
+  const double peak = sc == kSpiky ? 2.0 : 0.4, w2 = sc == kSpiky ? 1.0 : 4.0;
+  std::vector<double> hx(nhot), hy(nhot);
+  for (int h = 0; h < nhot; ++h) {
+    hx[h] = U(gen) * 50.0;
+    hy[h] = U(gen) * 33.0;
+  }
+  const double ph = U(gen) * 6.0;
+  for (int j = 0; j < 33; ++j)
+    for (int i = 0; i < 50; ++i) {
+      // smooth part: products of slow waves (sin/cos only in the bench)
+      double m = 0.03 + 0.02 * std::sin(i * 0.21 + ph) * std::cos(j * 0.17 + 0.4 * ph);
+      for (int h = 0; h < nhot; ++h) {
+        const double dx = i - hx[h], dy = j - hy[h];
+        m += peak * std::exp(-(dx * dx + dy * dy) / (2.0 * w2));
+      }
+      I.mu.push_back(m);
+      I.T.push_back(bt[gen() % 5]);
+      const double dx = i - 6.0, dy = j - 6.0;
+      I.explored.push_back(sc != kSmooth && dx * dx + dy * dy < 16.0 ? 1 : 0);
+    }
+  I.uav = 6 * 50 + 6;
+  return I;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+std::uint64_t late_clock(void*) { return 2; }
+
+/// The planner's answer at zero budget (deadline already passed): its greedy plan.
+Plan zero_budget(const Instance& I, const PlannerOptions& o) {
+  static PlannerState st;
+  planner_reset(st, 0);
+  const Clock clk{&late_clock, nullptr};
+  Plan z;
+  (void)plan_mcts(I.input(), o, st, Budget{0, 1}, &clk, &z);
+  return z;
+}
+
+PlannerOptions opts(bool jump, double c = -1.0) {
+  PlannerOptions o = jump ? default_mcts_jump_options() : default_mcts_options();
+  if (c >= 0.0) o.exploration = c;
+  return o;
+}
+
+// Plans (full horizon-20 evaluations) per second, one call of 100k iterations.
+void BM_PlansPerSecond(benchmark::State& st) {
+  const bool jump = st.range(0) != 0;
+  const Instance I = make_instance(kRealistic, 1);
+  const PlannerInput in = I.input();
+  Plan p;
+  std::int64_t plans = 0;
+  planner_reset(g_state, 1);
+  for (auto _ : st) {
+    if (plan_mcts(in, opts(jump), g_state, Budget{100000, 0}, nullptr, &p) != Status::kOk)
+      st.SkipWithError("plan_mcts failed");
+    g_state.prev_length = 0;  // same problem every call: no warm start
+    plans += p.diag.plans_evaluated;
+    benchmark::DoNotOptimize(p.expected_cost);
+  }
+  st.counters["plans_per_s"] = benchmark::Counter(static_cast<double>(plans), benchmark::Counter::kIsRate);
+  st.counters["nodes_used"] = p.diag.nodes_used;
+}
+BENCHMARK(BM_PlansPerSecond)->ArgName("jump")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)
+    ->Repetitions(5)->ReportAggregatesOnly(true);
+
+// Decision quality against the iteration budget (deterministic: one pass).
+void BM_CostVsIterations(benchmark::State& st) {
+  const bool jump = st.range(0) != 0;
+  const std::int64_t its = st.range(1);
+  std::vector<double> cost, gain;
+  for (auto _ : st) {
+    for (std::uint32_t seed = 1; seed <= 5; ++seed) {
+      const Instance I = make_instance(kRealistic, seed);
+      Plan p;
+      planner_reset(g_state, seed);
+      (void)plan_mcts(I.input(), opts(jump), g_state, Budget{its, 0}, nullptr, &p);
+      cost.push_back(p.expected_cost);
+      gain.push_back(zero_budget(I, opts(jump)).expected_cost - p.expected_cost);
+    }
+  }
+  st.counters["cost"] = median(cost);
+  st.counters["gain"] = median(gain);
+}
+BENCHMARK(BM_CostVsIterations)->ArgNames({"jump", "iters"})
+    ->ArgsProduct({{0, 1}, {1000, 10000, 100000, 1000000}})->Iterations(1)->Unit(benchmark::kMillisecond);
+
+// Baselines on the same maps, for scale.
+void BM_BaselineCost(benchmark::State& st) {
+  std::vector<double> cost;
+  for (auto _ : st) {
+    for (std::uint32_t seed = 1; seed <= 5; ++seed) {
+      const Instance I = make_instance(kRealistic, seed);
+      Plan p;
+      if (st.range(0) == 0)
+        (void)plan_greedy(I.input(), opts(false), &p);
+      else
+        (void)plan_lawnmower(I.input(), opts(false), &p);
+      cost.push_back(p.expected_cost);
+    }
+  }
+  st.counters["cost"] = median(cost);
+}
+BENCHMARK(BM_BaselineCost)->ArgName("lawnmower")->Arg(0)->Arg(1)->Iterations(1);
+
+// Exploration-constant sweep: gain over the zero-budget plan at 100k
+// iterations, MCTSJump, per scenario; c = range(0) / 1000.
+void BM_ExplorationSweep(benchmark::State& st) {
+  const double c = static_cast<double>(st.range(0)) / 1000.0;
+  const Scenario sc = static_cast<Scenario>(st.range(1));
+  std::vector<double> gain, cost;
+  for (auto _ : st) {
+    for (std::uint32_t seed = 1; seed <= 5; ++seed) {
+      const Instance I = make_instance(sc, 100 + seed);
+      Plan p;
+      planner_reset(g_state, seed);
+      (void)plan_mcts(I.input(), opts(true, c), g_state, Budget{100000, 0}, nullptr, &p);
+      gain.push_back(zero_budget(I, opts(true, c)).expected_cost - p.expected_cost);
+      cost.push_back(p.expected_cost);
+    }
+  }
+  st.counters["gain"] = median(gain);
+  st.counters["cost"] = median(cost);
+}
+BENCHMARK(BM_ExplorationSweep)->ArgNames({"c_milli", "scenario"})
+    ->ArgsProduct({{0, 30, 100, 300, 1000, 3000}, {kRealistic, kSmooth, kSpiky}})
+    ->Iterations(1)->Unit(benchmark::kMillisecond);
+
+void BM_StateSize(benchmark::State& st) {
+  for (auto _ : st) benchmark::DoNotOptimize(sizeof(PlannerState));
+  st.counters["sizeof_PlannerState"] = static_cast<double>(sizeof(PlannerState));
+  st.counters["sizeof_node_pool"] = static_cast<double>(sizeof(g_state.nodes));
+  st.counters["kMaxNodes"] = kMaxNodes;
+}
+BENCHMARK(BM_StateSize)->Iterations(1);
+
+}  // namespace
+
+BENCHMARK_MAIN();
