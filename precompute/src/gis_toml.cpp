@@ -160,8 +160,7 @@ MapLayers run_map_table(const toml::table& map, const std::string& mission_path,
   // Lattice window: [map] window / window_lonlat, else the mission's lattice.
   LatticeWindow win;
   win.epsg = int_key(map, "epsg", spec.epsg, c);
-  win.nx = int_key(map, "nx", spec.nx, c);
-  win.ny = int_key(map, "ny", spec.ny, c);
+  int map_nx = int_key(map, "nx", 0, c), map_ny = int_key(map, "ny", 0, c);
   const auto w = num_array(map, "window", 4, c);
   const auto wl = num_array(map, "window_lonlat", 4, c);
   if (!w.empty() && !wl.empty()) c.fail("window", "give window or window_lonlat, not both");
@@ -186,12 +185,16 @@ MapLayers run_map_table(const toml::table& map, const std::string& mission_path,
   double cell = 0;
   if (opt_num(map, "cell_m", cell, c)) {
     if (!(cell > 0)) c.fail("cell_m", "must be > 0");
-    if (win.nx == 0) win.nx = std::max(1, static_cast<int>(std::lround((win.xmax - win.xmin) / cell)));
-    if (win.ny == 0) win.ny = std::max(1, static_cast<int>(std::lround((win.ymax - win.ymin) / cell)));
+    if (map_nx == 0) map_nx = std::max(1, static_cast<int>(std::lround((win.xmax - win.xmin) / cell)));
+    if (map_ny == 0) map_ny = std::max(1, static_cast<int>(std::lround((win.ymax - win.ymin) / cell)));
   }
+  if (spec.nx && map_nx && spec.nx != map_nx)
+    c.fail("nx", fmt::format("{} disagrees with the mission's nx {}", map_nx, spec.nx));
+  if (spec.ny && map_ny && spec.ny != map_ny)
+    c.fail("ny", fmt::format("{} disagrees with the mission's ny {}", map_ny, spec.ny));
+  win.nx = map_nx ? map_nx : spec.nx;
+  win.ny = map_ny ? map_ny : spec.ny;
   if (win.nx < 1 || win.ny < 1) c.fail("nx", "lattice size missing: give nx and ny (or cell_m)");
-  if (spec.nx && spec.nx != win.nx) c.fail("nx", fmt::format("{} disagrees with the mission's nx {}", win.nx, spec.nx));
-  if (spec.ny && spec.ny != win.ny) c.fail("ny", fmt::format("{} disagrees with the mission's ny {}", win.ny, spec.ny));
   const double tolm = 1e-6;
   if (spec.width_m > 0 && std::fabs(spec.width_m - (win.xmax - win.xmin)) > tolm)
     c.fail("window", fmt::format("width {} m disagrees with the mission's width_m {}", win.xmax - win.xmin, spec.width_m));
