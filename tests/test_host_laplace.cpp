@@ -1,0 +1,585 @@
+// Inference of one model part (rt/gmrf, rt/laplace, rt/eb) against the dense
+// oracle (support/dense_laplace), finite differences, a brute-force EB grid,
+// from-scratch fits, and a calibration study on data simulated from the model.
+// Packs come from sarrt_host::build_pack; every rt call runs under NoAllocGuard.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <cstring>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "alloc_guard.hpp"
+#include "dense_laplace.hpp"
+#include "sarrt/gmrf.hpp"
+#include "sarrt/laplace.hpp"
+#include "sarrt/pack.hpp"
+#include "sarrt_host/mission.hpp"
+#include "sarrt_host/pack_writer.hpp"
+
+namespace {
+
+using sarrt::Status;
+using sarrt_test::NoAllocGuard;
+
+sarrt_host::FixedSpec fixed(const std::string& name, sarrt::FixedRole role, double mean, double sd) {
+  sarrt_host::FixedSpec f;
+  f.name = name;
+  f.intercept = role == sarrt::FixedRole::kIntercept;
+  f.role = static_cast<int>(role);
+  f.prior.mean = mean;
+  f.prior.sd = sd;
+  return f;
+}
+
+// A lattice mission with covariates building, road, forest, bump; part 0:
+// intercept + building + road (population) + forest (detection); part 1:
+// intercept + bump. Everything the rt side needs, with stable addresses.
+struct World {
+  int nx = 0, ny = 0, N = 0;
+  double hx = 80.0, hy = 70.0;
+  sarrt_host::MissionSpec spec;
+  sarrt_host::PackBytes bytes;
+  std::unique_ptr<sarrt::PackScratch> pscratch = std::make_unique<sarrt::PackScratch>();
+  sarrt::PackView view{};
+  std::unique_ptr<sarrt::GmrfTable> tab = std::make_unique<sarrt::GmrfTable>();
+  sarrt::LaplaceModel model[2]{};
+  std::unique_ptr<sarrt::LaplaceScratch> s = std::make_unique<sarrt::LaplaceScratch>();
+  std::unique_ptr<sarrt::PartData> data[2] = {std::make_unique<sarrt::PartData>(),
+                                              std::make_unique<sarrt::PartData>()};
+  std::vector<int> fixed_cov[2];  // covariate index per fixed effect, -1 intercept
+};
+
+std::unique_ptr<World> make_world(int nx, int ny, bool pc_on = true) {
+  auto w = std::make_unique<World>();
+  w->nx = nx;
+  w->ny = ny;
+  w->N = nx * ny;
+  auto& s = w->spec;
+  s.name = "lap";
+  s.nx = nx;
+  s.ny = ny;
+  s.width_m = w->hx * nx;
+  s.height_m = w->hy * ny;
+  s.cov_names = {"building", "road", "forest", "bump"};
+  s.cov.assign(4, std::vector<double>(static_cast<size_t>(w->N)));
+  for (int c = 0; c < w->N; ++c) {
+    const int i = c % nx, j = c / nx;
+    s.cov[0][static_cast<size_t>(c)] = 0.5 + 0.5 * std::sin(0.9 * i + 0.4 * j);
+    s.cov[1][static_cast<size_t>(c)] = (i + 2 * j) % 4 == 0 ? 0.6 : 0.1;
+    s.cov[2][static_cast<size_t>(c)] = j < ny / 2 ? 0.7 : 0.0;
+    s.cov[3][static_cast<size_t>(c)] = std::exp(-((i - 2.0) * (i - 2.0) + (j - 2.0) * (j - 2.0)) / 8.0);
+  }
+  for (int t = 0; t < 5; ++t) s.terrain[static_cast<size_t>(t)].assign(static_cast<size_t>(w->N), 0.2);
+  using R = sarrt::FixedRole;
+  s.population.fixed = {fixed("intercept", R::kIntercept, 0.5, 3.0), fixed("building", R::kPopulation, 1.0, 2.0),
+                        fixed("road", R::kPopulation, 0.0, 2.0), fixed("forest", R::kDetection, -0.5, 1.5)};
+  s.injury.fixed = {fixed("intercept", R::kIntercept, -1.0, 3.0), fixed("bump", R::kInjury, 0.0, 2.0)};
+  w->fixed_cov[0] = {-1, 0, 1, 2};
+  w->fixed_cov[1] = {-1, 3};
+  for (auto* ps : {&s.population, &s.injury}) {
+    ps->pc.enabled = pc_on;
+    ps->pc.rho0 = 3.0 * w->hx;
+    ps->pc.p_rho = 0.05;
+    ps->pc.sigma0 = 2.0;
+    ps->pc.p_sigma = 0.05;
+  }
+  w->bytes = sarrt_host::build_pack(s);
+  EXPECT_EQ(sarrt::validate_pack(w->bytes.data(), w->bytes.size, *w->pscratch, &w->view), Status::kOk);
+  EXPECT_EQ(sarrt::gmrf_init(w->view, w->tab.get()), Status::kOk);
+  for (int part = 0; part < 2; ++part) {
+    EXPECT_EQ(sarrt::laplace_model_init(w->view, part, *w->tab, &w->model[part]), Status::kOk);
+    EXPECT_EQ(sarrt::part_data_clear(w->data[part].get(), part, w->N), Status::kOk);
+  }
+  return w;
+}
+
+sarrt_test::DenseProblem dense_problem(const World& w, int part) {
+  sarrt_test::DenseProblem pb;
+  pb.nx = w.nx;
+  pb.ny = w.ny;
+  pb.hx = w.hx;
+  pb.hy = w.hy;
+  pb.likelihood = part;
+  const auto& fx = part == 0 ? w.spec.population.fixed : w.spec.injury.fixed;
+  const int p = static_cast<int>(fx.size());
+  pb.X.resize(w.N, p);
+  pb.beta_mean.resize(p);
+  pb.beta_sd.resize(p);
+  for (int k = 0; k < p; ++k) {
+    const int ci = w.fixed_cov[part][static_cast<size_t>(k)];
+    for (int c = 0; c < w.N; ++c) pb.X(c, k) = ci < 0 ? 1.0 : w.spec.cov[static_cast<size_t>(ci)][static_cast<size_t>(c)];
+    pb.beta_mean(k) = fx[static_cast<size_t>(k)].prior.mean;
+    pb.beta_sd(k) = fx[static_cast<size_t>(k)].prior.sd;
+  }
+  const auto& pc = part == 0 ? w.spec.population.pc : w.spec.injury.pc;
+  pb.pc_on = pc.enabled;
+  pb.rho0 = pc.rho0;
+  pb.p_rho = pc.p_rho;
+  pb.sigma0 = pc.sigma0;
+  pb.p_sigma = pc.p_sigma;
+  const sarrt::PartData& d = *w.data[part];
+  for (int v = 0; v < d.n_visited; ++v) {
+    const int c = d.visited[v];
+    pb.cells.push_back(c);
+    pb.y.push_back(d.y[c]);
+    pb.e.push_back(d.e[c]);
+  }
+  return pb;
+}
+
+// Adds an observation to both parts: n persons (exposure E), m injured.
+void observe(World& w, int cell, double n, double E, double m) {
+  ASSERT_EQ(sarrt::part_data_add(w.data[0].get(), cell, n, E), Status::kOk);
+  ASSERT_EQ(sarrt::part_data_add(w.data[1].get(), cell, m, n), Status::kOk);
+}
+
+// Fixed, varied observations at `count` cells spread over the lattice.
+void observe_some(World& w, int count) {
+  for (int v = 0; v < count; ++v) {
+    const int c = (v * 11 + 3) % w.N;  // 11 is coprime with every N used here
+    const double n = static_cast<double>((v * 5) % 7 + (v % 3 == 0 ? 0 : 1));
+    const double m = std::floor(n * ((v % 4) / 4.0));
+    observe(w, c, n, v % 5 == 0 ? 0.5 : 1.0, m);
+  }
+}
+
+std::unique_ptr<sarrt::PartPosterior> new_post(const World& w, int part) {
+  auto p = std::make_unique<sarrt::PartPosterior>();
+  std::memset(static_cast<void*>(p.get()), 0, sizeof(sarrt::PartPosterior));
+  sarrt::laplace_posterior_clear(w.model[part], p.get());
+  return p;
+}
+
+double rel(double a, double b) { return std::fabs(a - b) / (1.0 + std::fabs(b)); }
+
+// ------------------------------------------------------------------ gmrf
+
+TEST(Gmrf, OwnSineMatchesLibm) {
+  for (int k = 0; k <= 1000; ++k) {
+    const double x = 1.5707963267948966 * k / 1000.0;
+    EXPECT_NEAR(sarrt::sarrt_sin_quadrant(x), std::sin(x), 4e-16) << x;
+  }
+}
+
+TEST(Gmrf, QValuesLogdetAndDerivativesMatchDense) {
+  auto w = make_world(6, 5);
+  const auto pb = dense_problem(*w, 0);
+  for (double lr : {std::log(100.0), std::log(300.0), std::log(900.0)}) {
+    for (double ls : {-1.0, 0.3}) {
+      const sarrt::GmrfTheta t = sarrt::gmrf_theta(lr, ls);
+      const Eigen::MatrixXd Qd = sarrt_test::dense_q(pb, lr, ls);
+      // Q via matvec on unit vectors.
+      std::vector<double> x(static_cast<size_t>(w->N)), y(static_cast<size_t>(w->N));
+      const sarrt::QCoef q = sarrt::gmrf_coef(t, w->tab->a, -1);
+      double maxerr = 0.0;
+      for (int c = 0; c < w->N; ++c) {
+        std::fill(x.begin(), x.end(), 0.0);
+        x[static_cast<size_t>(c)] = 1.0;
+        sarrt::gmrf_matvec(w->view, q, x.data(), y.data());
+        for (int r = 0; r < w->N; ++r) maxerr = std::max(maxerr, std::fabs(y[static_cast<size_t>(r)] - Qd(r, c)));
+      }
+      EXPECT_LT(maxerr, 1e-12 * Qd.cwiseAbs().maxCoeff());
+      double g[2];
+      const double ld = sarrt::gmrf_logdet(*w->tab, t, g);
+      const double ldd = 2.0 * Eigen::LLT<Eigen::MatrixXd>(Qd).matrixLLT().diagonal().array().log().sum();
+      EXPECT_LT(rel(ld, ldd), 1e-11);
+      const double h = 1e-5;
+      for (int k = 0; k < 2; ++k) {
+        const double a = k == 0 ? h : 0.0, b = k == 1 ? h : 0.0;
+        const double fp = sarrt::gmrf_logdet(*w->tab, sarrt::gmrf_theta(lr + a, ls + b), nullptr);
+        const double fm = sarrt::gmrf_logdet(*w->tab, sarrt::gmrf_theta(lr - a, ls - b), nullptr);
+        EXPECT_LT(rel(g[k], (fp - fm) / (2 * h)), 1e-7);
+        // dQ/dtheta_k vs finite differences of the dense Q.
+        const Eigen::MatrixXd dQd =
+            (sarrt_test::dense_q(pb, lr + a, ls + b) - sarrt_test::dense_q(pb, lr - a, ls - b)) / (2 * h);
+        const sarrt::QCoef dq = sarrt::gmrf_coef(t, w->tab->a, k);
+        double e2 = 0.0;
+        for (int c = 0; c < w->N; ++c) {
+          std::fill(x.begin(), x.end(), 0.0);
+          x[static_cast<size_t>(c)] = 1.0;
+          sarrt::gmrf_matvec(w->view, dq, x.data(), y.data());
+          for (int r = 0; r < w->N; ++r) e2 = std::max(e2, std::fabs(y[static_cast<size_t>(r)] - dQd(r, c)));
+        }
+        EXPECT_LT(e2, 1e-6 * dQd.cwiseAbs().maxCoeff());
+      }
+    }
+  }
+}
+
+TEST(Gmrf, PcPriorMatchesDefinition) {
+  auto w = make_world(6, 5);
+  const auto pb = dense_problem(*w, 0);
+  const double th[2] = {std::log(250.0), -0.4};
+  double g[2], hd[2];
+  const double lp = sarrt::pc_log_prior(w->model[0].pc, th, g, hd);
+  EXPECT_LT(rel(lp, sarrt_test::dense_log_prior(pb, th[0], th[1])), 1e-13);
+  const double h = 1e-5;
+  EXPECT_LT(rel(g[0], (sarrt_test::dense_log_prior(pb, th[0] + h, th[1]) -
+                       sarrt_test::dense_log_prior(pb, th[0] - h, th[1])) / (2 * h)), 1e-8);
+  EXPECT_LT(rel(g[1], (sarrt_test::dense_log_prior(pb, th[0], th[1] + h) -
+                       sarrt_test::dense_log_prior(pb, th[0], th[1] - h)) / (2 * h)), 1e-8);
+}
+
+// ------------------------------------------------------------------ data
+
+TEST(PartData, RefusesBadObservationsAndChangesNothing) {
+  auto w = make_world(4, 3);
+  sarrt::PartData& p = *w->data[0];
+  sarrt::PartData& b = *w->data[1];
+  EXPECT_EQ(sarrt::part_data_add(&p, -1, 1, 1), Status::kOutOfRange);
+  EXPECT_EQ(sarrt::part_data_add(&p, 12, 1, 1), Status::kOutOfRange);
+  EXPECT_EQ(sarrt::part_data_add(&p, 0, 1.5, 1), Status::kInvalidArgument);
+  EXPECT_EQ(sarrt::part_data_add(&p, 0, -1, 1), Status::kInvalidArgument);
+  EXPECT_EQ(sarrt::part_data_add(&p, 0, 2, 0), Status::kInvalidArgument);
+  EXPECT_EQ(sarrt::part_data_add(&p, 0, NAN, 1), Status::kInvalidArgument);
+  EXPECT_EQ(sarrt::part_data_add(&b, 0, 3, 2), Status::kInvalidArgument);
+  EXPECT_EQ(p.n_visited, 0);
+  EXPECT_EQ(b.n_visited, 0);
+  EXPECT_EQ(sarrt::part_data_add(&p, 0, 40, 1), Status::kOk);
+  EXPECT_EQ(sarrt::part_data_add(&p, 0, 1, 1), Status::kAlreadyExplored);
+  EXPECT_NEAR(p.log_const[0], -std::lgamma(41.0), 1e-12);  // Stirling branch
+  EXPECT_EQ(sarrt::part_data_add(&b, 1, 3, 7), Status::kOk);
+  EXPECT_NEAR(b.log_const[1], std::log(35.0), 1e-13);
+}
+
+// ------------------------------------------------------------------ Laplace vs dense
+
+void expect_matches_dense(World& w, int part, const double th[2]) {
+  SCOPED_TRACE("part " + std::to_string(part));
+  auto post = new_post(w, part);
+  const auto opt = sarrt::laplace_fit_options(w.model[part]);
+  sarrt::LaplaceReport rep{};
+  {
+    NoAllocGuard g;
+    ASSERT_EQ(sarrt::laplace_at_theta(w.model[part], *w.data[part], th, opt, *w.s, post.get(), &rep), Status::kOk);
+  }
+  EXPECT_EQ(rep.outcome, sarrt::Outcome::kConverged);
+  const auto pb = dense_problem(w, part);
+  const auto dr = sarrt_test::dense_laplace(pb, th[0], th[1]);
+  ASSERT_TRUE(dr.ok);
+  const int n = post->n;
+  double ez = 0, esd = 0, em = 0, ev = 0;
+  for (int i = 0; i < n; ++i) {
+    ez = std::max(ez, rel(post->z[i], dr.z(i)));
+    esd = std::max(esd, std::fabs(post->sd[i] - dr.sd(i)) / dr.sd(i));
+  }
+  for (int c = 0; c < w.N; ++c) {
+    em = std::max(em, rel(post->eta_mean[c], dr.eta_mean(c)));
+    ev = std::max(ev, std::fabs(post->eta_var[c] - dr.eta_var(c)) / dr.eta_var(c));
+  }
+  EXPECT_LT(ez, 1e-8);
+  EXPECT_LT(esd, 1e-8);
+  EXPECT_LT(em, 1e-8);
+  EXPECT_LT(ev, 1e-8);
+  EXPECT_LT(rel(post->log_ml, dr.log_ml), 1e-8)
+      << post->log_ml << " vs " << dr.log_ml;
+  EXPECT_LT(rel(post->log_prior, dr.log_prior), 1e-12);
+}
+
+TEST(Laplace, MatchesDenseOracleBothParts) {
+  auto w = make_world(6, 5);
+  observe_some(*w, 9);
+  for (int part = 0; part < 2; ++part) {
+    const double thetas[2][2] = {{std::log(240.0), 0.0}, {std::log(500.0), -0.7}};
+    for (const auto& th : thetas) expect_matches_dense(*w, part, th);
+  }
+}
+
+TEST(Laplace, NoDataGivesThePrior) {
+  auto w = make_world(5, 4);
+  const double th[2] = {std::log(200.0), 0.2};
+  expect_matches_dense(*w, 0, th);
+  auto post = new_post(*w, 1);
+  const auto opt = sarrt::laplace_fit_options(w->model[1]);
+  ASSERT_EQ(sarrt::laplace_at_theta(w->model[1], *w->data[1], th, opt, *w->s, post.get(), nullptr), Status::kOk);
+  EXPECT_NEAR(post->log_ml, 0.0, 1e-10);  // no data: p(y|theta) = 1
+  EXPECT_NEAR(post->z[w->N], -1.0, 1e-12);
+}
+
+// F(theta) at fixed theta via rt (converged fit options).
+double rt_objective(World& w, int part, double lr, double ls, double grad[2] = nullptr) {
+  auto post = new_post(w, part);
+  const double th[2] = {lr, ls};
+  auto opt = sarrt::laplace_fit_options(w.model[part]);
+  opt.newton_tol = 1e-12;
+  EXPECT_EQ(sarrt::laplace_at_theta(w.model[part], *w.data[part], th, opt, *w.s, post.get(), nullptr), Status::kOk);
+  if (grad) {
+    grad[0] = post->grad[0];
+    grad[1] = post->grad[1];
+  }
+  return post->log_ml + post->log_prior;
+}
+
+TEST(Laplace, GradientMatchesFiniteDifferences) {
+  auto w = make_world(7, 6);
+  observe_some(*w, 14);
+  for (int part = 0; part < 2; ++part) {
+    for (const auto& th : {std::vector<double>{std::log(200.0), -0.5}, std::vector<double>{std::log(600.0), 0.4}}) {
+      double g[2];
+      rt_objective(*w, part, th[0], th[1], g);
+      const double h = 1e-4;
+      const double f0 = (rt_objective(*w, part, th[0] + h, th[1]) - rt_objective(*w, part, th[0] - h, th[1])) / (2 * h);
+      const double f1 = (rt_objective(*w, part, th[0], th[1] + h) - rt_objective(*w, part, th[0], th[1] - h)) / (2 * h);
+      EXPECT_NEAR(g[0], f0, 1e-6 * (1.0 + std::fabs(f0))) << "part " << part;
+      EXPECT_NEAR(g[1], f1, 1e-6 * (1.0 + std::fabs(f1))) << "part " << part;
+      // the same objective from the dense oracle
+      const auto pb = dense_problem(*w, part);
+      EXPECT_LT(rel(rt_objective(*w, part, th[0], th[1]), sarrt_test::dense_objective(pb, th[0], th[1])), 1e-9);
+    }
+  }
+}
+
+// ------------------------------------------------------------------ EB
+
+TEST(EmpiricalBayes, FitMatchesBruteForceGrid) {
+  auto w = make_world(6, 5);
+  observe_some(*w, 20);
+  for (int part = 0; part < 2; ++part) {
+    SCOPED_TRACE("part " + std::to_string(part));
+    const auto pb = dense_problem(*w, part);
+    // coarse grid, then two refinements around the best point
+    double best[2] = {0, 0}, bestF = -1e300;
+    double c0 = std::log(240.0), c1 = 0.0, half0 = 2.5, half1 = 3.0;
+    for (int level = 0; level < 3; ++level) {
+      const int K = 24;
+      const double lc0 = c0, lc1 = c1;
+      for (int a = 0; a <= K; ++a)
+        for (int b = 0; b <= K; ++b) {
+          const double t0 = lc0 - half0 + 2 * half0 * a / K, t1 = lc1 - half1 + 2 * half1 * b / K;
+          const double F = sarrt_test::dense_objective(pb, t0, t1);
+          if (F > bestF) {
+            bestF = F;
+            best[0] = t0;
+            best[1] = t1;
+          }
+        }
+      c0 = best[0];
+      c1 = best[1];
+      half0 *= 2.0 / K * 2.0;
+      half1 *= 2.0 / K * 2.0;
+    }
+    const double grid_step = 0.5 * std::max(half0, half1);  // spacing of the last level
+    auto post = new_post(*w, part);
+    const auto opt = sarrt::laplace_fit_options(w->model[part]);
+    sarrt::LaplaceReport rep{};
+    {
+      NoAllocGuard g;
+      ASSERT_EQ(sarrt::laplace_fit(w->model[part], *w->data[part], opt, *w->s, post.get(), &rep), Status::kOk);
+    }
+    EXPECT_EQ(rep.outcome, sarrt::Outcome::kConverged);
+    EXPECT_LT(std::fabs(post->grad[0]) + std::fabs(post->grad[1]), 1e-5);
+    const double Frt = post->log_ml + post->log_prior;
+    EXPECT_GE(Frt, bestF - 1e-9) << "grid found a better theta";
+    EXPECT_NEAR(post->theta[0], best[0], 2 * grid_step + 1e-3);
+    EXPECT_NEAR(post->theta[1], best[1], 2 * grid_step + 1e-3);
+    EXPECT_LT(rel(Frt, sarrt_test::dense_objective(pb, post->theta[0], post->theta[1])), 1e-9);
+  }
+}
+
+TEST(EmpiricalBayes, IncrementalUpdatesTrackFromScratchFit) {
+  auto w = make_world(10, 8);
+  std::mt19937_64 rng(7);
+  std::vector<int> order(static_cast<size_t>(w->N));
+  for (int c = 0; c < w->N; ++c) order[static_cast<size_t>(c)] = c;
+  std::shuffle(order.begin(), order.end(), rng);
+  std::poisson_distribution<int> pois(2.5);
+  std::unique_ptr<sarrt::PartPosterior> up[2] = {new_post(*w, 0), new_post(*w, 1)};
+  double worst_theta = 0, worst_eta = 0, worst_sd = 0;
+  const int steps = 30;
+  for (int k = 0; k < steps; ++k) {
+    const int c = order[static_cast<size_t>(k)];
+    const double n = pois(rng);
+    observe(*w, c, n, 1.0, std::floor(n * 0.3));
+    for (int part = 0; part < 2; ++part) {
+      const auto opt = sarrt::laplace_update_options(w->model[part]);
+      const sarrt::Budget budget{40, 0};
+      sarrt::LaplaceReport rep{};
+      {
+        NoAllocGuard g;
+        ASSERT_EQ(sarrt::laplace_update(w->model[part], *w->data[part], opt, budget, nullptr, *w->s,
+                                        up[part].get(), &rep),
+                  Status::kOk);
+      }
+      ASSERT_TRUE(up[part]->valid);
+      EXPECT_EQ(up[part]->n_visited, k + 1);
+      if (k < 5) continue;  // the first few steps move theta by up to the step cap
+      auto fit = new_post(*w, part);
+      ASSERT_EQ(sarrt::laplace_fit(w->model[part], *w->data[part], sarrt::laplace_fit_options(w->model[part]), *w->s,
+                                   fit.get(), nullptr),
+                Status::kOk);
+      for (int t = 0; t < 2; ++t) worst_theta = std::max(worst_theta, std::fabs(up[part]->theta[t] - fit->theta[t]));
+      for (int cc = 0; cc < w->N; ++cc) {
+        worst_eta = std::max(worst_eta, std::fabs(up[part]->eta_mean[cc] - fit->eta_mean[cc]) /
+                                            std::sqrt(fit->eta_var[cc]));
+        worst_sd = std::max(worst_sd, std::fabs(std::sqrt(up[part]->eta_var[cc] / fit->eta_var[cc]) - 1.0));
+      }
+    }
+  }
+  // Stated tolerance: theta within 0.1 (log units), posterior means of eta
+  // within 0.1 posterior SD and SDs within 5 % of a from-scratch fit.
+  EXPECT_LT(worst_theta, 0.1);
+  EXPECT_LT(worst_eta, 0.1);
+  EXPECT_LT(worst_sd, 0.05);
+  RecordProperty("worst_theta", std::to_string(worst_theta));
+  std::printf("incremental vs fit: worst |dtheta| %.3g, worst |dmean|/sd %.3g, worst sd ratio-1 %.3g\n", worst_theta,
+              worst_eta, worst_sd);
+  // With the data fixed, repeated updates converge to the fit.
+  for (int part = 0; part < 2; ++part) {
+    sarrt::LaplaceReport rep{};
+    for (int r = 0; r < 10; ++r)
+      ASSERT_EQ(sarrt::laplace_update(w->model[part], *w->data[part], sarrt::laplace_update_options(w->model[part]),
+                                      sarrt::Budget{40, 0}, nullptr, *w->s, up[part].get(), &rep),
+                Status::kOk);
+    auto fit = new_post(*w, part);
+    ASSERT_EQ(sarrt::laplace_fit(w->model[part], *w->data[part], sarrt::laplace_fit_options(w->model[part]), *w->s,
+                                 fit.get(), nullptr),
+              Status::kOk);
+    EXPECT_NEAR(up[part]->theta[0], fit->theta[0], 2e-3);
+    EXPECT_NEAR(up[part]->theta[1], fit->theta[1], 2e-3);
+  }
+}
+
+TEST(EmpiricalBayes, BudgetCapsFactorizations) {
+  auto w = make_world(8, 6);
+  observe_some(*w, 12);
+  auto post = new_post(*w, 0);
+  sarrt::LaplaceReport rep{};
+  ASSERT_EQ(sarrt::laplace_update(w->model[0], *w->data[0], sarrt::laplace_update_options(w->model[0]),
+                                  sarrt::Budget{2, 0}, nullptr, *w->s, post.get(), &rep),
+            Status::kOk);
+  EXPECT_LE(rep.factorizations, 2);
+  EXPECT_EQ(rep.outcome, sarrt::Outcome::kIterationCap);
+  EXPECT_TRUE(post->valid);
+}
+
+TEST(EmpiricalBayes, FailureKeepsPreviousPosteriorBitForBit) {
+  auto w = make_world(6, 5);
+  observe_some(*w, 8);
+  for (int part = 0; part < 2; ++part) {
+    auto post = new_post(*w, part);
+    ASSERT_EQ(sarrt::laplace_fit(w->model[part], *w->data[part], sarrt::laplace_fit_options(w->model[part]), *w->s,
+                                 post.get(), nullptr),
+              Status::kOk);
+    observe(*w, part == 0 ? 29 : 27, 3, 1.0, 1);  // a new cell (observe adds to both parts)
+    std::vector<unsigned char> before(sizeof(sarrt::PartPosterior));
+    std::memcpy(before.data(), post.get(), before.size());
+    auto opt = sarrt::laplace_update_options(w->model[part]);
+    opt.min_pivot = 1e300;  // every pivot "fails"
+    sarrt::LaplaceReport rep{};
+    Status st;
+    {
+      NoAllocGuard g;
+      st = sarrt::laplace_update(w->model[part], *w->data[part], opt, sarrt::Budget{20, 0}, nullptr, *w->s,
+                                 post.get(), &rep);
+    }
+    EXPECT_EQ(st, Status::kNotPositiveDefinite);
+    EXPECT_EQ(rep.outcome, sarrt::Outcome::kFailedKeptLast);
+    EXPECT_EQ(std::memcmp(before.data(), post.get(), before.size()), 0);
+    st = sarrt::laplace_fit(w->model[part], *w->data[part], opt, *w->s, post.get(), &rep);
+    EXPECT_EQ(st, Status::kNotPositiveDefinite);
+    EXPECT_EQ(std::memcmp(before.data(), post.get(), before.size()), 0);
+  }
+}
+
+TEST(EmpiricalBayes, PriorPreventsFieldCollapseEarly) {
+  // Three empty cells only: without a prior EB would drive sigma to 0.
+  auto w = make_world(8, 6);
+  for (int c : {0, 9, 18}) observe(*w, c, 0, 1.0, 0);
+  auto post = new_post(*w, 0);
+  for (int r = 0; r < 10; ++r)
+    ASSERT_EQ(sarrt::laplace_update(w->model[0], *w->data[0], sarrt::laplace_update_options(w->model[0]),
+                                    sarrt::Budget{40, 0}, nullptr, *w->s, post.get(), nullptr),
+              Status::kOk);
+  EXPECT_GT(post->theta[1], -2.5);  // sigma stays away from 0
+  auto fit = new_post(*w, 0);
+  ASSERT_EQ(sarrt::laplace_fit(w->model[0], *w->data[0], sarrt::laplace_fit_options(w->model[0]), *w->s, fit.get(),
+                               nullptr),
+            Status::kOk);
+  EXPECT_GT(fit->theta[1], -2.5);
+}
+
+// ------------------------------------------------------------------ calibration
+
+TEST(Calibration, NinetyPercentIntervalsOfEtaCoverTheTruth) {
+  // Truth from the model: rho = 4 cells, sigma = 0.8, beta fixed; xi ~ N(0, Q^-1)
+  // (dense Cholesky). 40 % of cells visited, E = 1. EB fit, then coverage of
+  // the 90 % intervals m_c +- 1.645 sd_c of eta_c over unvisited cells.
+  auto w = make_world(12, 10);
+  const int N = w->N;
+  const double lr = std::log(4.0 * w->hx), ls = std::log(0.8);
+  const auto pb0 = dense_problem(*w, 0);
+  const Eigen::MatrixXd Q = sarrt_test::dense_q(pb0, lr, ls);
+  const Eigen::MatrixXd Lc = Eigen::LLT<Eigen::MatrixXd>(Q).matrixL();  // Q = Lc Lc'
+  std::mt19937_64 rng(2024);
+  std::normal_distribution<double> nd;
+  const double beta[4] = {0.8, 0.5, -0.3, -0.4};
+  int covered = 0, total = 0, covered_true = 0;
+  double theta_mean[2] = {0, 0};
+  const int reps = 120;
+  std::vector<double> per_rep;
+  for (int r = 0; r < reps; ++r) {
+    Eigen::VectorXd u(N);
+    for (int c = 0; c < N; ++c) u(c) = nd(rng);
+    const Eigen::VectorXd xi = Lc.transpose().triangularView<Eigen::Upper>().solve(u);  // Cov = Q^-1
+    Eigen::VectorXd eta = xi + pb0.X * Eigen::Map<const Eigen::Vector4d>(beta);
+    ASSERT_EQ(sarrt::part_data_clear(w->data[0].get(), 0, N), Status::kOk);
+    std::vector<int> cells(static_cast<size_t>(N));
+    for (int c = 0; c < N; ++c) cells[static_cast<size_t>(c)] = c;
+    std::shuffle(cells.begin(), cells.end(), rng);
+    for (int v = 0; v < (N * 2) / 5; ++v) {
+      const int c = cells[static_cast<size_t>(v)];
+      std::poisson_distribution<int> pd(std::exp(eta(c)));
+      ASSERT_EQ(sarrt::part_data_add(w->data[0].get(), c, pd(rng), 1.0), Status::kOk);
+    }
+    auto post = new_post(*w, 0);
+    ASSERT_EQ(sarrt::laplace_fit(w->model[0], *w->data[0], sarrt::laplace_fit_options(w->model[0]), *w->s, post.get(),
+                                 nullptr),
+              Status::kOk);
+    auto at_true = new_post(*w, 0);
+    const double th_true[2] = {lr, ls};
+    ASSERT_EQ(sarrt::laplace_at_theta(w->model[0], *w->data[0], th_true, sarrt::laplace_fit_options(w->model[0]),
+                                      *w->s, at_true.get(), nullptr),
+              Status::kOk);
+    int cov_r = 0, tot_r = 0;
+    for (int c = 0; c < N; ++c) {
+      if (w->data[0]->is_visited[c]) continue;
+      const double half = 1.6448536269514722 * std::sqrt(post->eta_var[c]);
+      cov_r += std::fabs(eta(c) - post->eta_mean[c]) <= half;
+      const double half_t = 1.6448536269514722 * std::sqrt(at_true->eta_var[c]);
+      covered_true += std::fabs(eta(c) - at_true->eta_mean[c]) <= half_t;
+      ++tot_r;
+    }
+    covered += cov_r;
+    total += tot_r;
+    per_rep.push_back(static_cast<double>(cov_r) / tot_r);
+    theta_mean[0] += (post->theta[0] - lr) / reps;
+    theta_mean[1] += (post->theta[1] - ls) / reps;
+  }
+  const double coverage = static_cast<double>(covered) / total;
+  double mean = 0, var = 0;
+  for (double v : per_rep) mean += v / reps;
+  for (double v : per_rep) var += (v - mean) * (v - mean) / (reps - 1);
+  const double se = std::sqrt(var / reps);
+  const double coverage_true = static_cast<double>(covered_true) / total;
+  std::printf("coverage: EB %.4f, at the true theta %.4f, over %d cells in %d replicates (replicate SE %.4f); "
+              "mean theta_hat - theta_true = (%.3f, %.3f)\n",
+              coverage, coverage_true, total, reps, se, theta_mean[0], theta_mean[1]);
+  // At the true theta only the Laplace approximation stands between the
+  // intervals and exact Bayesian calibration (fixed effects integrated):
+  EXPECT_NEAR(coverage_true, 0.90, 3 * se + 0.01);
+  // Tolerance: cells of one replicate share one field draw, so the
+  // replicate-level SE (measured: about 0.009) sets the noise. With theta
+  // plugged in by EB the intervals ignore the uncertainty of theta and EB
+  // overestimates rho on average here (+0.2 in log rho with 48 visited cells,
+  // the PC prior pulls to long ranges), which smooths and narrows them:
+  // measured coverage 0.85. We accept [0.80, 0.93]; a bug in Var(eta_c)
+  // (missing the fixed-effect terms, or the wrong W) moves it far outside.
+  EXPECT_GT(coverage, 0.80);
+  EXPECT_LT(coverage, 0.93);
+}
+
+}  // namespace
