@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <memory>
 #include <string>
@@ -343,6 +345,37 @@ TEST(HostPack, ExploreTimesFromNormalizedTerrain) {
   EXPECT_DOUBLE_EQ(v->view.explore_time[2], 0.875);
   EXPECT_DOUBLE_EQ(v->view.explore_time[3], 0.5);
   EXPECT_DOUBLE_EQ(v->view.terrain[4 * 6 + 1], 0.5);
+}
+
+}  // namespace
+
+namespace {
+
+// The paper's lattice: AMD vs METIS fill (printed), "best" keeps the smaller,
+// and nnz(L) of P = field fill + dense border rows + dense fixed block.
+TEST(HostPack, AmdVsMetisFillOn50x33) {
+  auto s = small_spec(50, 33, "best");
+  const int N = 50 * 33;
+  const auto q = sarrt_host::build_q_pattern(50, 33, s.width_m / 50, s.height_m / 33);
+  const auto amd = sarrt_host::order_field(q, "amd");
+  const auto metis = sarrt_host::order_field(q, "metis");
+  sarrt_host::PackReport rep;
+  sarrt_host::build_pack(s, &rep);
+  const long p0 = static_cast<long>(s.population.fixed.size());
+  const auto full = [&](long f, long p) { return f + N * p + p * (p - 1) / 2; };
+  std::printf("50 x 33, p = %ld: nnz(L) AMD %ld, METIS (%s) %ld; chosen %s %ld, %.2f MFLOP\n", p0,
+              full(amd.nnz_l_field, p0), metis.variant.c_str(), full(metis.nnz_l_field, p0), rep.ordering[0].c_str(),
+              rep.nnz_l[0], rep.flops[0] / 1e6);
+  EXPECT_EQ(rep.nnz_l[0], std::min(full(amd.nnz_l_field, p0), full(metis.nnz_l_field, p0)));
+  EXPECT_EQ(rep.ordering[0], amd.nnz_l_field <= metis.nnz_l_field ? "amd" : "metis");
+  sarrt_host::PackReport ra, rm;
+  s.ordering = "amd";
+  sarrt_host::build_pack(s, &ra);
+  s.ordering = "metis";
+  sarrt_host::build_pack(s, &rm);
+  EXPECT_EQ(ra.nnz_l[0], full(amd.nnz_l_field, p0));
+  EXPECT_EQ(rm.nnz_l[0], full(metis.nnz_l_field, p0));
+  EXPECT_LT(rep.nnz_l[0], sarrt::kMaxNnzL);
 }
 
 }  // namespace

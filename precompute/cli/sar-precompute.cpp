@@ -38,14 +38,18 @@ int run_compare(const std::string& lattice, int p) {
     throw Error("--compare: expected NXxNY, e.g. 50x33 (got '" + lattice + "')");
   // Cell size does not change the pattern; 80 m cells as in the paper.
   const auto q = sarrt_host::build_q_pattern(nx, ny, 80.0, 80.0);
-  const Fill f = compare_fill(q);
   const long N = static_cast<long>(nx) * ny;
-  fmt::print("lattice {} x {} = {} cells, nnz(Q) lower = {}, {} fixed effects\n", nx, ny, N, q.nnz(), p);
-  fmt::print("  nnz(L) field block: AMD {:>9}   METIS {:>9}\n", f.amd, f.metis);
-  fmt::print("  nnz(L) full P:      AMD {:>9}   METIS {:>9}   ({} better by {:.1f} %)\n", full_nnz(f.amd, N, p),
-             full_nnz(f.metis, N, p), f.metis < f.amd ? "METIS" : "AMD",
-             100.0 * std::abs(static_cast<double>(f.amd - f.metis)) /
-                 static_cast<double>(std::max(full_nnz(f.amd, N, p), full_nnz(f.metis, N, p))));
+  fmt::print("lattice {} x {} = {} cells, nnz(Q) lower = {}, {} fixed effects (last)\n", nx, ny, N, q.nnz(), p);
+  long best = -1;
+  std::string best_name;
+  for (const char* m : {"amd", "metis"}) {
+    const auto ord = sarrt_host::order_field(q, m);
+    const auto sym = sarrt_host::symbolic_factor(q, p, ord.perm);
+    fmt::print("  {:<5} ({:<14}): nnz(L) field block {:>9}, full P {:>9}, {:8.2f} MFLOP per LDL'\n", m, ord.variant,
+               ord.nnz_l_field, sym.nnz_l, sym.flops / 1e6);
+    if (best < 0 || sym.nnz_l < best) best = sym.nnz_l, best_name = m;
+  }
+  fmt::print("  best: {}\n", best_name);
   return 0;
 }
 
@@ -84,8 +88,8 @@ int run(int argc, char** argv) {
   fmt::print("mission '{}': {} x {} = {} cells of {:.1f} x {:.1f} m, {} covariates\n", spec.name, spec.nx, spec.ny, N,
              hx, hy, spec.cov.size());
   fmt::print("  nnz(Q) lower triangle: {}\n", rep.nnz_q);
-  fmt::print("  ordering ({}): chose {}; field-block fill AMD {} vs METIS {}\n", spec.ordering, rep.ordering[0], f.amd,
-             f.metis);
+  fmt::print("  ordering ({}): chose {}; field-block nnz(L) AMD {} vs METIS {}\n", spec.ordering, rep.ordering[0],
+             f.amd, f.metis);
   nlohmann::json parts = nlohmann::json::array();
   for (int part = 0; part < 2; ++part) {
     const sarrt_host::PartSpec& ps = part == 0 ? spec.population : spec.injury;
@@ -110,6 +114,9 @@ int run(int argc, char** argv) {
                      {"ordering", rep.ordering[static_cast<size_t>(part)]}});
   }
   fmt::print("  pack: {} bytes -> {}\n", rep.pack_bytes, out);
+  if (rep.workspace_bytes > 0)
+    fmt::print("  sizeof(sarrt::Workspace) of this build: {} bytes (pack + workspace = {:.2f} MiB)\n",
+               rep.workspace_bytes, static_cast<double>(rep.workspace_bytes + rep.pack_bytes) / (1024.0 * 1024.0));
   if (!report_path.empty()) {
     const nlohmann::json j = {{"mission", spec.name},
                               {"nx", spec.nx},
@@ -121,6 +128,7 @@ int run(int argc, char** argv) {
                               {"field_nnz_l_metis", f.metis},
                               {"parts", parts},
                               {"pack_bytes", rep.pack_bytes},
+                              {"workspace_bytes", rep.workspace_bytes},
                               {"flops_formula", "sum_j c_j (c_j + 2), c_j = strictly-lower count of column j"}};
     std::ofstream os(report_path);
     if (!os) throw Error(report_path + ": cannot open for writing");

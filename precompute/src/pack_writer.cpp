@@ -14,6 +14,11 @@
 #include "sarrt/pack.hpp"
 #include "sarrt_host/ordering.hpp"
 
+#if __has_include("sarrt/rt.hpp")
+#include "sarrt/rt.hpp"
+#define SARRT_HOST_HAVE_WORKSPACE 1
+#endif
+
 namespace sarrt_host {
 namespace {
 
@@ -338,6 +343,9 @@ PackBytes build_pack(const MissionSpec& spec, PackReport* report) {
   std::memcpy(b, &h, sizeof h);
 
   rep.pack_bytes = static_cast<long>(off);
+#ifdef SARRT_HOST_HAVE_WORKSPACE
+  rep.workspace_bytes = static_cast<long>(sizeof(sarrt::Workspace));
+#endif
   if (report) *report = rep;
   return out;
 }
