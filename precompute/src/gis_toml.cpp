@@ -290,7 +290,14 @@ MapLayers run_map_table(const toml::table& map, const std::string& mission_path,
       double x = 0, y = 0, lon = 0, lat = 0, wm = 0;
       const bool has_xy = opt_num(*t, "x", x, c, "bumps.") & opt_num(*t, "y", y, c, "bumps.");
       const bool has_ll = opt_num(*t, "lon", lon, c, "bumps.") & opt_num(*t, "lat", lat, c, "bumps.");
-      if (has_xy == has_ll) c.fail("bumps." + name, "give either x, y (map CRS) or lon, lat");
+      double xm = 0, ym = 0;  // metres east / north of the window's south-west corner
+      const bool has_m = opt_num(*t, "x_m", xm, c, "bumps.") & opt_num(*t, "y_m", ym, c, "bumps.");
+      if (int(has_xy) + int(has_ll) + int(has_m) != 1)
+        c.fail("bumps." + name, "give exactly one of x, y (map CRS), lon, lat, or x_m, y_m (from the south-west corner)");
+      if (has_m) {
+        x = m.win.xmin + xm;
+        y = m.win.ymin + ym;
+      }
       if (!opt_num(*t, "width_m", wm, c, "bumps.") || !(wm > 0)) c.fail("bumps." + name + ".width_m", "must be > 0");
       if (has_ll) {
         if (m.win.epsg == 0) c.fail("bumps." + name, "lon/lat needs a lattice with an EPSG code");
