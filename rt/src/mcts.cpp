@@ -46,6 +46,7 @@ class Search {
     uj_ = in.uav_cell / in.nx;
     for (std::int32_t c = 0; c < lat.n; ++c) st.mark[c] = in.explored[c] ? kExploredMark : 0u;
     st.epoch = 0;
+    build_toward();
     build_root(o.num_jumps);
     nodes_[0] = PlannerNode{0.0, 0u, -1, static_cast<std::uint16_t>(in.uav_cell), 0, 4, 0, 0, {0, 0}};
     used_ = 1;
@@ -77,6 +78,7 @@ class Search {
   }
 
   void build_root(std::int32_t num_jumps) noexcept;
+  void build_toward() noexcept;
   bool expand(std::int32_t node, const Sim& s) noexcept;
   std::int32_t select(std::int32_t node) const noexcept;
   std::int32_t rollout_dir(const Sim& s, bool greedy_only) noexcept;
@@ -137,6 +139,31 @@ class Search {
   std::int32_t best_len_ = 0;
   double best_cost_ = 0.0;
 };
+
+// Rollouts that reach explored ground (no unexplored neighbour) follow a
+// step toward the nearest unexplored cell instead of a random walk: 8-
+// connected multi-source breadth-first search from the unexplored cells.
+void Search::build_toward() noexcept {
+  std::int32_t* q = st_.queue;
+  std::uint8_t* tw = st_.toward;
+  std::int32_t head = 0, tail = 0;
+  for (std::int32_t c = 0; c < lat_.n; ++c) {
+    tw[c] = in_.explored[c] ? 255 : 4;
+    if (!in_.explored[c]) q[tail++] = c;
+  }
+  while (head < tail) {
+    const std::int32_t u = q[head++];
+    const std::int32_t ui = u % lat_.nx, uj = u / lat_.nx;
+    for (std::int32_t d = 0; d < 9; ++d) {
+      const std::int32_t i = ui + kDirDx[d], j = uj + kDirDy[d];
+      if (d == 4 || i < 0 || i >= lat_.nx || j < 0 || j >= lat_.ny) continue;
+      const std::int32_t v = u + lat_.doff[d];
+      if (tw[v] != 255) continue;
+      tw[v] = static_cast<std::uint8_t>(8 - d);  // from v, the opposite direction leads to u
+      q[tail++] = v;
+    }
+  }
+}
 
 void Search::build_root(std::int32_t num_jumps) noexcept {
   const std::int32_t u = in_.uav_cell;
@@ -279,6 +306,8 @@ std::int32_t Search::rollout_dir(const Sim& s, bool greedy_only) noexcept {
       }
     }
     if (best >= 0) return best;
+    const std::uint8_t t = st_.toward[s.pos];
+    if (t < 9 && t != 4) return t;
   }
   return dirs[((r & 0xFFFFFFFFull) * static_cast<std::uint64_t>(nd)) >> 32];
 }

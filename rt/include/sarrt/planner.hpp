@@ -118,10 +118,12 @@ static_assert(kMaxCells <= 65535, "PlannerNode stores cells in 16 bits");
 /// Caller-owned planner state: node pool, PRNG, the previous best plan
 /// (warm start), scratch arrays and counters. Plain data; initialize with
 /// planner_reset before the first call. sizeof(PlannerState) is about
-/// 24*kMaxNodes + 4*kMaxCells bytes.
+/// 24*kMaxNodes + 9*kMaxCells bytes.
 struct PlannerState {
   PlannerNode nodes[kMaxNodes];
   std::uint32_t mark[kMaxCells];   ///< per-plan explored marks (epoch stamps)
+  std::int32_t queue[kMaxCells];   ///< breadth-first search scratch
+  std::uint8_t toward[kMaxCells];  ///< per cell: direction of a step toward the nearest unexplored cell
   std::uint32_t epoch;
   std::uint64_t rng[4];            ///< xoshiro256** state
   Action prev[kMaxHorizon];        ///< previous best plan
