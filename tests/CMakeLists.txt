@@ -22,20 +22,36 @@ foreach(src ${SARRT_TESTS})
   endif()
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE sarrt_test_support GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE SARRT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   if(name MATCHES "^test_host_")
     target_link_libraries(${name} PRIVATE sarrt_host)
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
 
-# C API exercised from C.
+# The demo mission's pack, for tests that run on a real pack file.
+if(SARRT_HOST_TOOLS)
+  set(SARRT_DEMO_PACK ${CMAKE_BINARY_DIR}/data/demo.sarpack)
+  add_custom_command(OUTPUT ${SARRT_DEMO_PACK}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/data
+    COMMAND sar-precompute ${PROJECT_SOURCE_DIR}/data/missions/demo.toml -o ${SARRT_DEMO_PACK} > /dev/null
+    DEPENDS sar-precompute ${PROJECT_SOURCE_DIR}/data/missions/demo.toml ${PROJECT_SOURCE_DIR}/data/missions/demo_cells.csv
+    COMMENT "sar-precompute demo.toml")
+  add_custom_target(demo_pack ALL DEPENDS ${SARRT_DEMO_PACK})
+endif()
+
+# C API exercised from C (needs the demo pack, so host builds only).
 file(GLOB SARRT_C_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.c)
+if(NOT SARRT_HOST_TOOLS)
+  set(SARRT_C_TESTS "")
+endif()
 foreach(src ${SARRT_C_TESTS})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE sarrt m)
   set_target_properties(${name} PROPERTIES LINKER_LANGUAGE CXX)
-  add_test(NAME ${name} COMMAND ${name} ${CMAKE_BINARY_DIR}/data/demo.sarpack)
+  add_dependencies(${name} demo_pack)
+  add_test(NAME ${name} COMMAND ${name} ${SARRT_DEMO_PACK})
 endforeach()
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.txt)
