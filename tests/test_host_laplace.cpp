@@ -380,7 +380,15 @@ TEST(EmpiricalBayes, FitMatchesBruteForceGrid) {
   }
 }
 
-TEST(EmpiricalBayes, IncrementalUpdatesTrackFromScratchFit) {
+struct Tracking {
+  double theta, eta, sd;
+};
+
+// Observes 30 cells one by one, runs laplace_update (options with
+// max_eb_steps = eb_steps) on both parts after each, compares with a
+// from-scratch laplace_fit from the 6th observation on.
+Tracking track_incremental(int eb_steps) {
+  Tracking tr{1e9, 1e9, 1e9};
   auto w = make_world(10, 8);
   std::mt19937_64 rng(7);
   std::vector<int> order(static_cast<size_t>(w->N));
@@ -395,20 +403,21 @@ TEST(EmpiricalBayes, IncrementalUpdatesTrackFromScratchFit) {
     const double n = pois(rng);
     observe(*w, c, n, 1.0, std::floor(n * 0.3));
     for (int part = 0; part < 2; ++part) {
-      const auto opt = sarrt::laplace_update_options(w->model[part]);
+      auto opt = sarrt::laplace_update_options(w->model[part]);
+      opt.max_eb_steps = eb_steps;
       const sarrt::Budget budget{40, 0};
       sarrt::LaplaceReport rep{};
       {
         NoAllocGuard g;
-        ASSERT_EQ(sarrt::laplace_update(w->model[part], *w->data[part], opt, budget, nullptr, *w->s,
+        EXPECT_EQ(sarrt::laplace_update(w->model[part], *w->data[part], opt, budget, nullptr, *w->s,
                                         up[part].get(), &rep),
                   Status::kOk);
       }
-      ASSERT_TRUE(up[part]->valid);
+      EXPECT_TRUE(up[part]->valid);
       EXPECT_EQ(up[part]->n_visited, k + 1);
       if (k < 5) continue;  // the first few steps move theta by up to the step cap
       auto fit = new_post(*w, part);
-      ASSERT_EQ(sarrt::laplace_fit(w->model[part], *w->data[part], sarrt::laplace_fit_options(w->model[part]), *w->s,
+      EXPECT_EQ(sarrt::laplace_fit(w->model[part], *w->data[part], sarrt::laplace_fit_options(w->model[part]), *w->s,
                                    fit.get(), nullptr),
                 Status::kOk);
       for (int t = 0; t < 2; ++t) worst_theta = std::max(worst_theta, std::fabs(up[part]->theta[t] - fit->theta[t]));
@@ -419,28 +428,41 @@ TEST(EmpiricalBayes, IncrementalUpdatesTrackFromScratchFit) {
       }
     }
   }
-  // Stated tolerance: theta within 0.1 (log units), posterior means of eta
-  // within 0.1 posterior SD and SDs within 5 % of a from-scratch fit.
-  EXPECT_LT(worst_theta, 0.1);
-  EXPECT_LT(worst_eta, 0.1);
-  EXPECT_LT(worst_sd, 0.05);
-  RecordProperty("worst_theta", std::to_string(worst_theta));
-  std::printf("incremental vs fit: worst |dtheta| %.3g, worst |dmean|/sd %.3g, worst sd ratio-1 %.3g\n", worst_theta,
-              worst_eta, worst_sd);
+  std::printf("max_eb_steps %d: incremental vs fit: worst |dtheta| %.3g, worst |dmean|/sd %.3g, worst |sd ratio - 1| %.3g\n",
+              eb_steps, worst_theta, worst_eta, worst_sd);
+  tr = Tracking{worst_theta, worst_eta, worst_sd};
   // With the data fixed, repeated updates converge to the fit.
   for (int part = 0; part < 2; ++part) {
     sarrt::LaplaceReport rep{};
     for (int r = 0; r < 10; ++r)
-      ASSERT_EQ(sarrt::laplace_update(w->model[part], *w->data[part], sarrt::laplace_update_options(w->model[part]),
+      EXPECT_EQ(sarrt::laplace_update(w->model[part], *w->data[part], sarrt::laplace_update_options(w->model[part]),
                                       sarrt::Budget{40, 0}, nullptr, *w->s, up[part].get(), &rep),
                 Status::kOk);
     auto fit = new_post(*w, part);
-    ASSERT_EQ(sarrt::laplace_fit(w->model[part], *w->data[part], sarrt::laplace_fit_options(w->model[part]), *w->s,
+    EXPECT_EQ(sarrt::laplace_fit(w->model[part], *w->data[part], sarrt::laplace_fit_options(w->model[part]), *w->s,
                                  fit.get(), nullptr),
               Status::kOk);
     EXPECT_NEAR(up[part]->theta[0], fit->theta[0], 2e-3);
     EXPECT_NEAR(up[part]->theta[1], fit->theta[1], 2e-3);
   }
+  return tr;
+}
+
+TEST(EmpiricalBayes, IncrementalUpdatesTrackFromScratchFit) {
+  // Default update (one EB step per observation, with the gradient lagged by
+  // one observation: one selected inverse per update). Stated tolerance:
+  // theta within 0.25 (log units) of the from-scratch fit, posterior means of
+  // eta within 0.1 posterior SD, posterior SDs of eta within 10 %.
+  const Tracking fast = track_incremental(1);
+  EXPECT_LT(fast.theta, 0.25);
+  EXPECT_LT(fast.eta, 0.1);
+  EXPECT_LT(fast.sd, 0.10);
+  // Three EB steps per observation (two with fresh gradients): theta within
+  // 0.02, means within 0.01 SD, SDs within 1 %.
+  const Tracking slow = track_incremental(3);
+  EXPECT_LT(slow.theta, 0.02);
+  EXPECT_LT(slow.eta, 0.01);
+  EXPECT_LT(slow.sd, 0.01);
 }
 
 TEST(EmpiricalBayes, BudgetCapsFactorizations) {

@@ -3,6 +3,7 @@
 // exact gradient) and laplace_update (bounded, BFGS-updated stored Hessian).
 // See laplace.hpp for the step, the guard against field collapse and the
 // failure contract.
+#include <array>
 #include <cmath>
 
 #include "laplace_internal.hpp"
@@ -111,7 +112,12 @@ bool eb_trial(const LaplaceModel& m, const PartData& d, const LaplaceOptions& op
   *step_size = inf_norm2(sv);
   if (*step_size < opt.eb_step_tol) return false;
   ++rep.eb_steps;
+  const bool predict = s.sens_valid;
   load_z(m, *post, s);
+  if (predict) {
+    // First-order predictor of the new mode: z*(theta + s) ~ z* + dz*/dtheta s.
+    for (std::int32_t i = 0; i < m.n; ++i) s.z[i] += s.dz[0][i] * sv[0] + s.dz[1][i] * sv[1];
+  }
   ThetaEval ev{};
   const Status st = detail::eval_theta(m, d, th, opt, s, ctl, rep, &ev);
   if (st != Status::kOk || !ev.converged || !(ev.F > *F)) {
@@ -239,17 +245,63 @@ Status laplace_update(const LaplaceModel& m, const PartData& d, const LaplaceOpt
     return r.status;
   }
   const bool had_hess = post->valid && post->hess_valid;
+  double radius = post->valid ? post->trust_radius : opt.max_theta_step;
+  if (!(radius > 0.0) || radius > opt.max_theta_step) radius = opt.max_theta_step;
+  std::int32_t eb_left = opt.max_eb_steps;
+  bool committed = false;
   double g[2];
-  detail::finish_theta(m, d, ev, s, r, g, post);  // commit point: nothing below can fail
+  if (had_hess && ev.converged && eb_left > 0 && inf_norm2(post->grad) > opt.eb_grad_tol && detail::ctl_allow(ctl)) {
+    // Fast path (one selected inverse per update): step theta with the
+    // gradient of the previous update (stale by the new observations) and the
+    // stored Hessian; keep the trial if F improves, else return to theta.
+    for (std::int32_t i = 0; i < m.n; ++i) s.z_keep[i] = s.z[i];
+    const ThetaEval ev0 = ev;
+    double delta[2];
+    qn_step(post->hess, post->grad, radius, delta);
+    double th1[2] = {th[0] + delta[0], th[1] + delta[1]};
+    detail::clamp_theta(opt, th1);
+    const double step = inf_norm2(std::array<double, 2>{th1[0] - th[0], th1[1] - th[1]}.data());
+    if (step >= opt.eb_step_tol) {
+      ++r.eb_steps;
+      --eb_left;
+      ThetaEval ev1{};
+      const Status st = detail::eval_theta(m, d, th1, opt, s, ctl, r, &ev1);
+      if (st == Status::kOk && ev1.converged && ev1.F > ev0.F) {
+        detail::finish_theta(m, d, ev1, s, r, g, post);  // commit point
+        ++r.eb_accepted;
+        if (step >= 0.99 * radius) radius = 2.0 * radius > opt.max_theta_step ? opt.max_theta_step : 2.0 * radius;
+        ev = ev1;
+      } else {
+        // Back to the mode at theta: the same matrix factored before, so
+        // this cannot fail (Newton stops at its first convergence check).
+        for (std::int32_t i = 0; i < m.n; ++i) s.z[i] = s.z_keep[i];
+        ThetaEval ev2{};
+        Ctl free_ctl{nullptr, nullptr, 0, Outcome::kConverged, false};
+        if (detail::eval_theta(m, d, th, opt, s, free_ctl, r, &ev2) == Status::kOk) ev = ev2;
+        else {
+          for (std::int32_t i = 0; i < m.n; ++i) s.z[i] = s.z_keep[i];
+          ev = ev0;  // unreachable in exact arithmetic; keep the first result's values
+        }
+        detail::finish_theta(m, d, ev, s, r, g, post);  // commit point
+        radius *= 0.5;
+      }
+      committed = true;
+    }
+  }
+  // With a stored Hessian the first EB slot belongs to the fast path even if
+  // the lagged gradient was already below tolerance: theta then lags the
+  // data by one observation (its fresh gradient is used by the next update).
+  if (had_hess && !committed && eb_left > 0) --eb_left;
+  if (!committed) detail::finish_theta(m, d, ev, s, r, g, post);  // commit point: nothing below can fail
   if (!had_hess) post->hess_valid = false;
-  if (!(post->trust_radius > 0.0) || post->trust_radius > opt.max_theta_step) post->trust_radius = opt.max_theta_step;
+  post->trust_radius = radius;
   double F = ev.F;
   r.outcome = ev.converged ? Outcome::kConverged : (ctl.stopped ? ctl.stop_reason : Outcome::kIterationCap);
   if (!ev.converged) {
     finish_report(r, rep);
     return Status::kOk;
   }
-  for (std::int32_t k = 0; k < opt.max_eb_steps; ++k) {
+  for (std::int32_t k = 0; k < eb_left; ++k) {
     if (inf_norm2(post->grad) <= opt.eb_grad_tol) break;
     if (!detail::ctl_allow(ctl)) {
       r.outcome = ctl.stop_reason;

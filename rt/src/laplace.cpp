@@ -125,6 +125,7 @@ Status assemble_factor(const LaplaceModel& m, const PartData& d, const QCoef& q,
 // Gradient of f at z (from the objective state), permuted into s.g (pivot order).
 void gradient_pivot(const LaplaceModel& m, const PartData& d, const double* z, LaplaceScratch& s) noexcept {
   double* g = s.dz[0];  // original-order temporary
+  s.sens_valid = false;
   const std::int32_t N = m.n_cells;
   for (std::int32_t i = 0; i < N; ++i) g[i] = -s.t1[i];
   for (std::int32_t k = 0; k < m.p; ++k) g[N + k] = -(z[N + k] - m.part->fixed[k].prior_mean) * inv_var(m, k);
@@ -248,9 +249,9 @@ static LaplaceOptions base_options(const LaplaceModel& m) noexcept {
 
 LaplaceOptions laplace_update_options(const LaplaceModel& m) noexcept {
   LaplaceOptions o = base_options(m);
-  o.newton_tol = 1e-8;
+  o.newton_tol = 1e-5;
   o.max_newton = 20;
-  o.max_eb_steps = 2;
+  o.max_eb_steps = 1;
   o.eb_grad_tol = 1e-4;
   o.eb_step_tol = 1e-4;
   o.max_theta_step = 0.5;
@@ -290,6 +291,7 @@ bool ctl_allow(Ctl& c) noexcept {
 }
 
 void scratch_begin(const LaplaceModel& m, LaplaceScratch& s) noexcept {
+  s.sens_valid = false;
   for (std::int32_t i = 0; i < m.n; ++i) s.ldl_x[i] = 0.0;
 }
 
@@ -402,6 +404,7 @@ void finish_theta(const LaplaceModel& m, const PartData& d, const ThetaEval& ev,
     ldl_solve(m.pat, s.V, s.g);
     for (std::int32_t j = 0; j < n; ++j) s.dz[k][perm[j]] = -s.g[j];
   }
+  s.sens_valid = true;
   const LdlWork work{s.ldl_x, s.ldl_iw};
   ldl_selinv(m.pat, s.V, work);
   ++rep.selinvs;

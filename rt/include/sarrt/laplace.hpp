@@ -141,12 +141,14 @@ struct LaplaceScratch {
   std::int32_t ldl_iw[3 * kMaxLatent];
   double z[kMaxLatent];             ///< current Newton iterate (original order)
   double z_try[kMaxLatent];
+  double z_keep[kMaxLatent];        ///< mode at the current theta during an update's EB trial
   double g[kMaxLatent];             ///< gradient, then Newton step (pivot order)
   double t1[kMaxLatent];            ///< temporaries
   double t2[kMaxLatent];
   double dz[2][kMaxLatent];         ///< dz*/dtheta_k (original order)
   double eta[kMaxCells];            ///< linear predictor at visited cells
   double w[kMaxCells];              ///< W_c at visited cells
+  bool sens_valid;                  ///< dz holds dz*/dtheta of the last finished theta
 };
 
 struct LaplaceOptions {
@@ -161,8 +163,9 @@ struct LaplaceOptions {
   double log_rho_min, log_rho_max, log_sigma_min, log_sigma_max;  ///< theta box (guard 3)
 };
 
-/// Defaults for bounded updates (laplace_update): newton_tol 1e-8,
-/// 20 Newton steps, 2 EB trial points, step cap 0.5. Box from the model.
+/// Defaults for bounded updates (laplace_update): newton_tol 1e-5 (the
+/// last step is still taken, so the mode is accurate to O(1e-10)),
+/// 20 Newton steps, 1 EB trial point, step cap 0.5. Box from the model.
 LaplaceOptions laplace_update_options(const LaplaceModel& m) noexcept;
 /// Defaults for fits to convergence (laplace_fit): newton_tol 1e-11,
 /// 50 Newton steps, 60 EB points, grad tol 1e-6, step cap 1.0.
