@@ -380,3 +380,38 @@ TEST(GisOutput, GeoTiffAndPng) {
   EXPECT_NE(p->GetRasterBand(1)->GetColorTable(), nullptr);
   GDALClose(p);
 }
+
+#include "sarrt_host/mission_toml.hpp"
+#include "sarrt_host/pack_writer.hpp"
+
+TEST(GisMission, KotkaMissionBuildsAPack) {
+  const MissionSpec spec = parse_mission_file((kRepo / "data/missions/kotka.toml").string());
+  EXPECT_EQ(spec.nx, 26);
+  EXPECT_EQ(spec.epsg, 32635);
+  EXPECT_DOUBLE_EQ(spec.origin_x, 496200);
+  ASSERT_EQ(spec.terrain[3].size(), 676u);
+  double forest = 0;
+  for (double f : spec.terrain[3]) forest += f / 676.0;
+  EXPECT_NEAR(forest, 0.0297 + 0.3275, 0.002);  // unmapped_as = "forest"
+  PackReport rep;
+  const PackBytes pack = build_pack(spec, &rep);
+  EXPECT_EQ(rep.cells, 676);
+  EXPECT_GT(pack.size, 0u);
+}
+
+TEST(GisMission, BadMapInMissionIsAnErrorNamingTheFile) {
+  const std::string mission = (kRepo / "data/missions/bad_map.toml").string();  // virtual
+  const std::string text = R"(
+    [map]
+    source = "osm"
+    path = "../maps/kotka_karhula_fi_2019.osm.pbf"
+    epsg = 32635
+    window = [400000, 6709400, 402080, 6711480]
+    nx = 26
+    ny = 26
+    [population]
+  )";
+  const std::string e = error_of([&] { parse_mission_string(text, mission); });
+  EXPECT_NE(e.find("kotka_karhula_fi_2019.osm.pbf: window"), std::string::npos) << e;
+  EXPECT_NE(e.find("outside the data"), std::string::npos) << e;
+}

@@ -1,6 +1,6 @@
 // sar-map: runs the map pipeline of a mission's [map] table (or of flags)
-// and writes the covariate rasters (GeoTIFF), the terrain fractions
-// (GeoTIFF) and a PNG of the map classes. See precompute/README_map.md.
+// and writes the covariate rasters (GeoTIFF), the terrain fractions and
+// explore minutes per cell (GeoTIFF) and a PNG of the map classes. See precompute/README_map.md.
 //
 //   sar-map data/missions/bayreuth.toml -o out/bayreuth
 //   sar-map --osm data/maps/kotka_karhula_fi_2019.osm.pbf --epsg 32635
@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <array>
 #include <iostream>
 
 #include <CLI/CLI.hpp>
@@ -103,9 +104,25 @@ int main(int argc, char** argv) {
     const std::filesystem::path prefix(out);
     if (prefix.has_parent_path()) std::filesystem::create_directories(prefix.parent_path());
     write_covariate_geotiff(out + "_covariates.tif", m.win, m.wkt, spec.cov_names, spec.cov);
+    // Explore minutes per cell T_c = sum_k terrain_k(c) bT_k (MODEL.md 6), with
+    // the mission's [terrain.explore_minutes] or the defaults.
+    std::array<double, 5> bt = spec.explore_min;
+    toml::table doc;
+    if (!mission.empty()) doc = toml::parse_file(mission);
+    if (const toml::table* e = doc["terrain"]["explore_minutes"].as_table()) {
+      const char* keys[5] = {"building", "road", "water", "forest", "field"};
+      for (int k = 0; k < 5; ++k)
+        if (auto v = (*e)[keys[k]].value<double>()) bt[k] = *v;
+    }
+    std::vector<std::vector<double>> tcols(spec.terrain.begin(), spec.terrain.end());
+    tcols.emplace_back(tcols[0].size(), 0.0);
+    for (std::size_t c = 0; c < tcols[5].size(); ++c)
+      for (int k = 0; k < 5; ++k) tcols[5][c] += tcols[k][c] * bt[k];
+    std::printf("explore time: mean %.3f min per cell, total %.1f min\n", mean(tcols[5]),
+                mean(tcols[5]) * static_cast<double>(tcols[5].size()));
     write_covariate_geotiff(out + "_terrain.tif", m.win, m.wkt,
-                            {"terrain_B", "terrain_R", "terrain_W", "terrain_F", "terrain_G"},
-                            {spec.terrain.begin(), spec.terrain.end()});
+                            {"terrain_B", "terrain_R", "terrain_W", "terrain_F", "terrain_G", "explore_min"},
+                            tcols);
     std::printf("wrote %s_covariates.tif, %s_terrain.tif", out.c_str(), out.c_str());
     if (!no_png) {
       write_class_png(out + "_classes.png", m);
