@@ -57,3 +57,8 @@ endforeach()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.txt)
   add_subdirectory(fuzz)
 endif()
+
+# rt may reference only an allow-list of outside symbols (no heap, no
+# exceptions, no glibc/newlib-divergent libm).
+add_test(NAME rt_symbol_allowlist
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_rt_symbols.sh $<TARGET_FILE:sarrt> ${CMAKE_NM})
