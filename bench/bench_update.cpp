@@ -9,6 +9,7 @@
 // Counters: median_ms / p90_ms over the iterations (per-iteration wall time),
 // factorizations and selected inverses per update.
 #include <benchmark/benchmark.h>
+#include <time.h>
 
 #include <algorithm>
 #include <chrono>
@@ -128,6 +129,13 @@ Setup& setup() {
   return S;
 }
 
+// CPU time of this thread (ms): robust when the machine is shared.
+double thread_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
+}
+
 void set_stats(benchmark::State& state, std::vector<double>& ms) {
   std::sort(ms.begin(), ms.end());
   if (ms.empty()) return;
@@ -138,7 +146,7 @@ void set_stats(benchmark::State& state, std::vector<double>& ms) {
 
 void BM_IncrementalUpdate(benchmark::State& state) {
   Setup& S = setup();
-  std::vector<double> ms;
+  std::vector<double> ms, cpu;
   double facts = 0, selinvs = 0, newton = 0, eb = 0;
   std::size_t k = 0;
   for (auto _ : state) {
@@ -159,6 +167,7 @@ void BM_IncrementalUpdate(benchmark::State& state) {
     (void)sarrt::part_data_add(S.data[1].get(), c, n / 3, n);
     state.ResumeTiming();
     const auto t0 = std::chrono::steady_clock::now();
+    const double c0 = thread_ms();
     for (int part = 0; part < 2; ++part) {
       sarrt::LaplaceReport rep{};
       const sarrt::Status st =
@@ -171,8 +180,12 @@ void BM_IncrementalUpdate(benchmark::State& state) {
       eb += rep.eb_steps;
     }
     const auto t1 = std::chrono::steady_clock::now();
+    cpu.push_back(thread_ms() - c0);
     ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
   }
+  std::sort(cpu.begin(), cpu.end());
+  state.counters["cpu_median_ms"] = cpu[cpu.size() / 2];
+  state.counters["cpu_p90_ms"] = cpu[(cpu.size() * 9) / 10];
   const double it = static_cast<double>(state.iterations());
   state.counters["factorizations"] = facts / it;
   state.counters["selinvs"] = selinvs / it;
@@ -223,14 +236,18 @@ void BM_FactorAndSelinv(benchmark::State& state) {
   std::vector<double> V(total), x(static_cast<std::size_t>(m.n), 0.0);
   std::vector<std::int32_t> iw(static_cast<std::size_t>(3 * m.n));
   const sarrt::LdlWork work{x.data(), iw.data()};
-  std::vector<double> fms, sms;
+  std::vector<double> fms, sms, fcpu, scpu;
   for (auto _ : state) {
     std::copy(V0.begin(), V0.end(), V.begin());
+    const double c0 = thread_ms();
     const auto t0 = std::chrono::steady_clock::now();
     if (sarrt::ldl_factor(m.pat, V.data(), work, 0.0, nullptr) != sarrt::Status::kOk) state.SkipWithError("factor");
     const auto t1 = std::chrono::steady_clock::now();
+    const double c1 = thread_ms();
     sarrt::ldl_selinv(m.pat, V.data(), work);
     const auto t2 = std::chrono::steady_clock::now();
+    fcpu.push_back(c1 - c0);
+    scpu.push_back(thread_ms() - c1);
     fms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
     sms.push_back(std::chrono::duration<double, std::milli>(t2 - t1).count());
   }
@@ -238,6 +255,10 @@ void BM_FactorAndSelinv(benchmark::State& state) {
   std::sort(sms.begin(), sms.end());
   state.counters["factor_median_ms"] = fms[fms.size() / 2];
   state.counters["selinv_median_ms"] = sms[sms.size() / 2];
+  std::sort(fcpu.begin(), fcpu.end());
+  std::sort(scpu.begin(), scpu.end());
+  state.counters["factor_cpu_median_ms"] = fcpu[fcpu.size() / 2];
+  state.counters["selinv_cpu_median_ms"] = scpu[scpu.size() / 2];
   state.counters["nnz_l"] = static_cast<double>(m.part->nnz_l);
 }
 BENCHMARK(BM_FactorAndSelinv)->Unit(benchmark::kMillisecond)->Iterations(50);
