@@ -29,10 +29,16 @@
 //   delta = -H^-1 g with H a negative-definite model Hessian of F, clipped to
 //   the trust radius (<= max_theta_step in each log unit). laplace_fit builds
 //   H by central differences of the exact gradient at each iterate (robust
-//   to start far away); laplace_update reuses the H stored in the posterior
-//   and refreshes it by a damped BFGS update (no extra factorizations). A
-//   step is accepted if F increases; otherwise the radius is halved and the
-//   posterior stays at the previous theta (still a valid, consistent result).
+//   to start far away). laplace_update with a stored H takes its first step
+//   with the gradient of the previous update (lagged by the new
+//   observations; theta thus trails the data by one observation) so that an
+//   update costs one selected inverse: mode at theta with the new data
+//   (factorizations only), mode at the trial theta, keep it if F increases,
+//   else re-factor at theta; then one selected inverse for gradient +
+//   marginals at the kept theta. Further steps (max_eb_steps > 1) use fresh
+//   gradients and BFGS updates of H (one selected inverse each). A rejected
+//   step halves the radius; the posterior stays at the previous theta (still
+//   a valid, consistent result).
 // Guard against the field collapsing (sigma -> 0, i.e. log tau running off):
 //   1. the PC prior (MODEL.md 3): on the theta scale its sigma part is
 //      log l2 - l2 sigma + log sigma (Jacobian), which goes to -inf as
