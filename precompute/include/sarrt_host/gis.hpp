@@ -101,8 +101,8 @@ struct MapLayers {
   /// Terrain B,R,W,F,G from the exclusive shares (sum to 1 per cell).
   std::array<std::vector<double>, 5> terrain;
   /// Fine exclusive label (0..5 = class, 6 = unmapped, 255 = nodata), row 0
-  /// north, for the PNG; fine_gt = GDAL geotransform in the lattice CRS
-  /// (empty if the source was reprojected).
+  /// north, for the PNG; fine_gt = its GDAL geotransform in the lattice CRS
+  /// (after reprojection: the 8x-finer warped grid).
   int fine_w = 0, fine_h = 0;
   std::array<double, 6> fine_gt{};
   std::vector<std::uint8_t> fine_label;
