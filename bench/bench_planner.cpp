@@ -24,6 +24,8 @@
 #include <random>
 #include <vector>
 
+#include <time.h>
+
 #include "sarrt/planner.hpp"
 
 namespace {
@@ -160,13 +162,13 @@ void BM_BaselineCost(benchmark::State& st) {
 BENCHMARK(BM_BaselineCost)->ArgName("lawnmower")->Arg(0)->Arg(1)->Iterations(1);
 
 // Exploration-constant sweep: gain over the zero-budget plan at 100k
-// iterations, MCTSJump, per scenario; c = range(0) / 1000.
+// iterations, MCTSJump, per scenario (median over 9 maps); c = range(0) / 1000.
 void BM_ExplorationSweep(benchmark::State& st) {
   const double c = static_cast<double>(st.range(0)) / 1000.0;
   const Scenario sc = static_cast<Scenario>(st.range(1));
   std::vector<double> gain, cost;
   for (auto _ : st) {
-    for (std::uint32_t seed = 1; seed <= 5; ++seed) {
+    for (std::uint32_t seed = 1; seed <= 9; ++seed) {
       const Instance I = make_instance(sc, 100 + seed);
       Plan p;
       planner_reset(g_state, seed);
@@ -179,8 +181,58 @@ void BM_ExplorationSweep(benchmark::State& st) {
   st.counters["cost"] = median(cost);
 }
 BENCHMARK(BM_ExplorationSweep)->ArgNames({"c_milli", "scenario"})
-    ->ArgsProduct({{0, 30, 100, 300, 1000, 3000}, {kRealistic, kSmooth, kSpiky}})
+    ->ArgsProduct({{0, 30, 100, 200, 300, 1000, 3000}, {kRealistic, kSmooth, kSpiky}})
     ->Iterations(1)->Unit(benchmark::kMillisecond);
+
+// Expansion-threshold sweep: MCTSJump, realistic maps (median over 9),
+// 100k iterations; a leaf gets children after range(0) visits.
+void BM_ExpandSweep(benchmark::State& st) {
+  std::vector<double> gain;
+  for (auto _ : st) {
+    for (std::uint32_t seed = 1; seed <= 9; ++seed) {
+      const Instance I = make_instance(kRealistic, 200 + seed);
+      PlannerOptions o = opts(true);
+      o.expand_visits = static_cast<std::int32_t>(st.range(0));
+      Plan p;
+      planner_reset(g_state, seed);
+      (void)plan_mcts(I.input(), o, g_state, Budget{st.range(1), 0}, nullptr, &p);
+      gain.push_back(zero_budget(I, o).expected_cost - p.expected_cost);
+    }
+  }
+  st.counters["gain"] = median(gain);
+}
+BENCHMARK(BM_ExpandSweep)->ArgNames({"expand_visits", "iters"})
+    ->ArgsProduct({{1, 2, 4, 8, 16}, {10000, 100000}})->Iterations(1)->Unit(benchmark::kMillisecond);
+
+std::uint64_t mono_ns(void*) {
+  timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::uint64_t>(ts.tv_sec) * 1000000000ull + static_cast<std::uint64_t>(ts.tv_nsec);
+}
+
+// Deadline on the real monotonic clock: range(0) microseconds of budget per
+// decision. Counters: overshoot past the deadline (median and max over the
+// calls, microseconds) and the iterations done per call (median).
+void BM_Deadline(benchmark::State& st) {
+  const Instance I = make_instance(kRealistic, 1);
+  const Clock clk{&mono_ns, nullptr};
+  std::vector<double> over, its;
+  Plan p;
+  planner_reset(g_state, 1);
+  for (auto _ : st) {
+    const std::uint64_t deadline = mono_ns(nullptr) + static_cast<std::uint64_t>(st.range(0)) * 1000ull;
+    (void)plan_mcts(I.input(), opts(true), g_state, Budget{0, deadline}, &clk, &p);
+    const std::uint64_t now = mono_ns(nullptr);
+    over.push_back(now > deadline ? static_cast<double>(now - deadline) * 1e-3 : -static_cast<double>(deadline - now) * 1e-3);
+    its.push_back(static_cast<double>(p.diag.iterations));
+    g_state.prev_length = 0;
+  }
+  st.counters["overshoot_us_median"] = median(over);
+  st.counters["overshoot_us_max"] = *std::max_element(over.begin(), over.end());
+  st.counters["iterations_median"] = median(its);
+}
+BENCHMARK(BM_Deadline)->ArgName("budget_us")->Arg(0)->Arg(100)->Arg(1000)->Arg(10000)->Arg(100000)
+    ->Iterations(20)->Unit(benchmark::kMillisecond);
 
 void BM_StateSize(benchmark::State& st) {
   for (auto _ : st) benchmark::DoNotOptimize(sizeof(PlannerState));

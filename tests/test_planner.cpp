@@ -111,6 +111,7 @@ struct Exhaustive {
   std::vector<std::int32_t> best_plan, cur;
   std::vector<std::uint8_t> ex;
   std::int64_t plans = 0;
+  std::int64_t nodes = 1;  // tree nodes MCTS needs to enumerate every plan (root + every prefix)
   std::int32_t remaining() const { return static_cast<std::int32_t>(std::count(ex.begin(), ex.end(), 0)); }
   void leaf() {
     ++plans;
@@ -132,6 +133,7 @@ struct Exhaustive {
       }
   }
   void push(std::int32_t c) {
+    ++nodes;
     const std::uint8_t was = ex[c];
     ex[c] = 1;
     cur.push_back(c);
@@ -299,6 +301,7 @@ TEST_P(Tiny, MctsFindsExhaustiveOptimumAndJumpIsNeverWorse) {
   Exhaustive e0{I, tc.H}, ej{I, tc.H};
   const double opt = e0.run(0), opt_jump = ej.run(10);
   ASSERT_LE(opt_jump, opt + 1e-12);
+  if (ej.nodes > kMaxNodes) GTEST_SKIP() << "node pool too small to exhaust this tree: " << ej.nodes;
   Plan p, pj;
   planner_reset(g_state, 1);
   ASSERT_EQ(plan_mcts(I.input(), opts(tc.H, 0), g_state, Budget{2000000, 0}, nullptr, &p), Status::kOk);

@@ -26,6 +26,18 @@ constexpr std::int32_t kMaxRoot = 9 + kMaxJumps;
 
 inline std::uint64_t rotl(std::uint64_t x, int k) noexcept { return (x << k) | (x >> (64 - k)); }
 
+/// The legal neighbour directions of a cell, by which sides it touches.
+struct DirList {
+  std::int32_t n;
+  std::int32_t d[8];
+};
+
+/// Index into the DirList table: bit 0 west ok, 1 east ok, 2 south ok, 3 north ok.
+inline std::int32_t side_mask(std::int32_t i, std::int32_t j, std::int32_t nx, std::int32_t ny) noexcept {
+  return static_cast<std::int32_t>(i > 0) | (static_cast<std::int32_t>(i < nx - 1) << 1) |
+         (static_cast<std::int32_t>(j > 0) << 2) | (static_cast<std::int32_t>(j < ny - 1) << 3);
+}
+
 /// One simulated plan in progress.
 struct Sim {
   std::int32_t pos, pi, pj;
@@ -40,15 +52,24 @@ class Search {
   Search(const PlannerInput& in, const Lattice& lat, const Totals& tot, const PlannerOptions& o,
          PlannerState& st) noexcept
       : in_(in), lat_(lat), tot_(tot), mu_(in.mu), T_(in.explore_time), st_(st),
-        nodes_(st.nodes), H_(o.horizon), c_(o.exploration) {
+        nodes_(st.nodes), H_(o.horizon), c_(o.exploration),
+        expand_visits_(static_cast<std::uint32_t>(o.expand_visits)) {
     rand_thresh_ = static_cast<std::uint64_t>(o.rollout_random * 9007199254740992.0);
     ui_ = in.uav_cell % in.nx;
     uj_ = in.uav_cell / in.nx;
     for (std::int32_t c = 0; c < lat.n; ++c) st.mark[c] = in.explored[c] ? kExploredMark : 0u;
     st.epoch = 0;
     build_toward();
+    for (std::int32_t m = 0; m < 16; ++m) {
+      dirlists_[m].n = 0;
+      for (std::int32_t d = 0; d < 9; ++d) {
+        const bool ok = d != 4 && (kDirDx[d] >= 0 || (m & 1)) && (kDirDx[d] <= 0 || (m & 2)) &&
+                        (kDirDy[d] >= 0 || (m & 4)) && (kDirDy[d] <= 0 || (m & 8));
+        if (ok) dirlists_[m].d[dirlists_[m].n++] = d;
+      }
+    }
     build_root(o.num_jumps);
-    nodes_[0] = PlannerNode{0.0, 0u, -1, static_cast<std::uint16_t>(in.uav_cell), 0, 4, 0, 0, {0, 0}};
+    nodes_[0] = PlannerNode{0.0, 0u, -1, 0.0f, static_cast<std::uint16_t>(in.uav_cell), 4, 0};
     used_ = 1;
   }
 
@@ -58,7 +79,7 @@ class Search {
   std::int32_t iterate(const std::int32_t* forced, std::int32_t nforced, bool greedy_only) noexcept;
 
   std::int32_t greedy_root_cell() const noexcept { return root_cell_[greedy_root_]; }
-  bool root_closed() const noexcept { return nodes_[0].closed != 0; }
+  bool root_closed() const noexcept { return closed(nodes_[0]); }
   std::int32_t nodes_used() const noexcept { return used_; }
   const std::int32_t* best_cells() const noexcept { return best_cells_; }
   std::int32_t best_length() const noexcept { return best_len_; }
@@ -76,6 +97,10 @@ class Search {
     s[3] = rotl(s[3], 45);
     return result;
   }
+
+  static constexpr std::uint8_t kClosed = 0x80;
+  static bool closed(const PlannerNode& nd) noexcept { return (nd.flags & kClosed) != 0; }
+  static std::int32_t num_children(const PlannerNode& nd) noexcept { return nd.flags & 0x7F; }
 
   void build_root(std::int32_t num_jumps) noexcept;
   void build_toward() noexcept;
@@ -125,9 +150,11 @@ class Search {
   std::int32_t used_ = 0;
   std::int32_t H_;
   double c_;
+  std::uint32_t expand_visits_;
   std::uint64_t rand_thresh_ = 0;
   std::int32_t ui_ = 0, uj_ = 0;
 
+  DirList dirlists_[16] = {};
   std::int32_t nroot_ = 0;
   std::int32_t root_cell_[kMaxRoot] = {};
   std::uint8_t root_dir_[kMaxRoot] = {};
@@ -234,42 +261,35 @@ bool Search::expand(std::int32_t node, const Sim& s) noexcept {
       dirs[k] = root_dir_[k];
     }
   } else {
-    for (std::int32_t d = 0; d < 9; ++d) {
-      const std::int32_t i = s.pi + kDirDx[d], j = s.pj + kDirDy[d];
-      if (d == 4 || i < 0 || i >= lat_.nx || j < 0 || j >= lat_.ny) continue;
-      cells[k] = s.pos + lat_.doff[d];
-      dirs[k++] = static_cast<std::uint8_t>(d);
+    const DirList& L = dirlists_[side_mask(s.pi, s.pj, lat_.nx, lat_.ny)];
+    for (; k < L.n; ++k) {
+      cells[k] = s.pos + lat_.doff[L.d[k]];
+      dirs[k] = static_cast<std::uint8_t>(L.d[k]);
     }
   }
   if (k == 0 || used_ + k > kMaxNodes) return false;
   const std::int32_t first = used_;
   used_ += k;
-  for (std::int32_t q = 0; q < k; ++q) {
-    const bool unexplored = st_.mark[cells[q]] < st_.epoch;
-    const ActionKind kind = dirs[q] == kDirJump ? ActionKind::kJump
-                            : unexplored        ? ActionKind::kExplore
-                                                : ActionKind::kFlyThrough;
-    nodes_[first + q] = PlannerNode{0.0, 0u, -1, static_cast<std::uint16_t>(cells[q]),
-                                    static_cast<std::uint8_t>(kind), dirs[q], 0, 0, {0, 0}};
-  }
+  for (std::int32_t q = 0; q < k; ++q)
+    nodes_[first + q] = PlannerNode{0.0, 0u, -1, 0.0f, static_cast<std::uint16_t>(cells[q]), dirs[q], 0};
   nodes_[node].first_child = first;
-  nodes_[node].num_children = static_cast<std::uint8_t>(k);
+  nodes_[node].flags = static_cast<std::uint8_t>(k);  // k <= 9 + kMaxJumps < 128
   return true;
 }
 
 std::int32_t Search::select(std::int32_t node) const noexcept {
   const PlannerNode& p = nodes_[node];
-  const std::int32_t first = p.first_child, end = first + p.num_children;
-  for (std::int32_t q = first; q < end; ++q)
-    if (nodes_[q].visits == 0 && !nodes_[q].closed) return q;
-  const double logn = std::log(static_cast<double>(p.visits > 0 ? p.visits : 1u));
+  const std::int32_t first = p.first_child, end = first + num_children(p);
+  // exploration term c * sqrt(ln N / n) = (c sqrt(ln N)) * (1 / sqrt(n)), the latter cached per node
+  const double cs = c_ * std::sqrt(std::log(static_cast<double>(p.visits > 0 ? p.visits : 1u)));
   std::int32_t best = -1;
   double best_score = 0.0;
   for (std::int32_t q = first; q < end; ++q) {
     const PlannerNode& ch = nodes_[q];
-    if (ch.closed) continue;
-    const double v = static_cast<double>(ch.visits);
-    const double score = (cmax_ - ch.cost_sum / v) * inv_range_ + c_ * std::sqrt(logn / v);
+    if (closed(ch)) continue;
+    if (ch.visits == 0) return q;  // unvisited first, in action order
+    const double score =
+        (cmax_ - ch.mean_cost) * inv_range_ + cs * static_cast<double>(ch.inv_sqrt_visits);
     if (best < 0 || score > best_score) {
       best = q;
       best_score = score;
@@ -280,17 +300,9 @@ std::int32_t Search::select(std::int32_t node) const noexcept {
 
 std::int32_t Search::rollout_dir(const Sim& s, bool greedy_only) noexcept {
   const std::uint64_t r = next();
-  std::int32_t dirs[8];
-  std::int32_t nd = 0;
-  const bool w = s.pi > 0, e = s.pi < lat_.nx - 1, so = s.pj > 0, no = s.pj < lat_.ny - 1;
-  if (so && w) dirs[nd++] = 0;
-  if (so) dirs[nd++] = 1;
-  if (so && e) dirs[nd++] = 2;
-  if (w) dirs[nd++] = 3;
-  if (e) dirs[nd++] = 5;
-  if (no && w) dirs[nd++] = 6;
-  if (no) dirs[nd++] = 7;
-  if (no && e) dirs[nd++] = 8;
+  const DirList& L = dirlists_[side_mask(s.pi, s.pj, lat_.nx, lat_.ny)];
+  const std::int32_t* dirs = L.d;
+  const std::int32_t nd = L.n;
   if (greedy_only || (r >> 11) >= rand_thresh_) {
     std::int32_t best = -1;
     double best_mu = 0.0, best_d = 1.0;
@@ -337,15 +349,19 @@ std::int32_t Search::iterate(const std::int32_t* forced, std::int32_t nforced,
   while (s.depth < H_ && s.unexplored > 0) {
     bool is_forced = s.depth < nforced;
     if (in_tree) {
-      if (nodes_[node].first_child < 0 && !expand(node, s)) in_tree = false;
+      // Leaves get children once visited expand_visits times (forced paths at once): the
+      // pool then lasts expand_visits times more iterations before the tree stops growing.
+      if (nodes_[node].first_child < 0 &&
+          ((node != 0 && !is_forced && nodes_[node].visits < expand_visits_) || !expand(node, s)))
+        in_tree = false;
     }
     if (in_tree) {
       std::int32_t ch = -1;
       if (is_forced) {
         const PlannerNode& p = nodes_[node];
-        for (std::int32_t q = p.first_child; q < p.first_child + p.num_children; ++q)
+        for (std::int32_t q = p.first_child; q < p.first_child + num_children(p); ++q)
           if (nodes_[q].cell == forced[s.depth]) ch = q;
-        if (ch < 0 || nodes_[ch].closed) {
+        if (ch < 0 || closed(nodes_[ch])) {
           nforced = s.depth;
           is_forced = false;
           ch = -1;
@@ -382,13 +398,15 @@ std::int32_t Search::iterate(const std::int32_t* forced, std::int32_t nforced,
   bool closing = plen - 1 == s.depth;  // the last node ends the plan: nothing below it
   for (std::int32_t k = plen - 1; k >= 0; --k) {
     PlannerNode& nd = nodes_[path[k]];
-    ++nd.visits;
-    nd.cost_sum += total;
+    const std::uint32_t v = ++nd.visits;
+    const double dv = static_cast<double>(v);
+    nd.mean_cost += (total - nd.mean_cost) / dv;
+    nd.inv_sqrt_visits = static_cast<float>(1.0 / std::sqrt(dv));
     if (closing && k < plen - 1) {
-      for (std::int32_t q = nd.first_child; q < nd.first_child + nd.num_children && closing; ++q)
-        closing = nodes_[q].closed != 0;
+      const std::int32_t end = nd.first_child + num_children(nd);
+      for (std::int32_t q = nd.first_child; q < end && closing; ++q) closing = closed(nodes_[q]);
     }
-    if (closing) nd.closed = 1;
+    if (closing) nd.flags = static_cast<std::uint8_t>(nd.flags | kClosed);
   }
   if (!have_cost_ || total < best_cost_) {
     best_cost_ = total;

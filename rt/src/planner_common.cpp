@@ -15,7 +15,8 @@ bool finite_pos(double x) noexcept { return std::isfinite(x) && x > 0.0; }
 bool options_ok(const PlannerOptions& o) noexcept {
   return o.horizon >= 1 && o.horizon <= kMaxHorizon && o.num_jumps >= 0 &&
          o.num_jumps <= kMaxJumps && std::isfinite(o.exploration) && o.exploration >= 0.0 &&
-         std::isfinite(o.rollout_random) && o.rollout_random >= 0.0 && o.rollout_random <= 1.0;
+         std::isfinite(o.rollout_random) && o.rollout_random >= 0.0 && o.rollout_random <= 1.0 &&
+         o.expand_visits >= 1 && o.expand_visits <= 1000000;
 }
 
 Status validate(const PlannerInput& in, std::int32_t horizon, Lattice* lat, Totals* tot) noexcept {
@@ -108,7 +109,7 @@ void replay(const Lattice& lat, const PlannerInput& in, const Totals& tot,
 
 using namespace planner_detail;
 
-PlannerOptions default_mcts_options() noexcept { return PlannerOptions{20, 0, 0.3, 0.3}; }
+PlannerOptions default_mcts_options() noexcept { return PlannerOptions{20, 0, 0.3, 0.3, 8}; }
 
 PlannerOptions default_mcts_jump_options() noexcept {
   PlannerOptions o = default_mcts_options();

@@ -93,24 +93,24 @@ struct PlannerOptions {
   std::int32_t num_jumps;      ///< 0: MCTS; > 0: MCTSJump with that many jump targets (paper: 10), <= kMaxJumps
   double exploration;          ///< UCT constant c on min-max normalized costs (see mcts.cpp), >= 0
   double rollout_random;       ///< probability in [0,1] of a uniform random rollout move (else locally greedy)
+  std::int32_t expand_visits;  ///< a tree leaf gets its children once visited this often, 1..1000000
 };
 
-/// MCTS defaults: horizon 20, no jumps, exploration 0.3 (see bench_planner's sweep), rollout_random 0.3.
+/// MCTS defaults: horizon 20, no jumps, exploration 0.3, rollout_random 0.3, expand_visits 8
+/// (exploration and expand_visits chosen by the sweeps in bench/bench_planner.cpp).
 PlannerOptions default_mcts_options() noexcept;
 /// MCTSJump defaults: as default_mcts_options with num_jumps = 10.
 PlannerOptions default_mcts_jump_options() noexcept;
 
 /// One MCTS tree node (24 bytes). Children of a node are contiguous.
 struct PlannerNode {
-  double cost_sum;          ///< sum of the costs of the plans through this node
+  double mean_cost;          ///< mean cost of the plans through this node
   std::uint32_t visits;
-  std::int32_t first_child; ///< index of the first child, -1 if not expanded
-  std::uint16_t cell;       ///< target cell of the action leading here
-  std::uint8_t kind;        ///< ActionKind of that action
-  std::uint8_t dir;         ///< neighbour direction 0..8 ((dj+1)*3 + di+1), 255 for a jump
-  std::uint8_t num_children;
-  std::uint8_t closed;      ///< 1: every plan below has been evaluated (subtree exhausted)
-  std::uint8_t pad[2];
+  std::int32_t first_child;  ///< index of the first child, -1 if not expanded
+  float inv_sqrt_visits;     ///< 1 / sqrt(visits), cached for UCT
+  std::uint16_t cell;        ///< target cell of the action leading here
+  std::uint8_t dir;          ///< neighbour direction 0..8 ((dj+1)*3 + di+1), 255 for a jump
+  std::uint8_t flags;        ///< bits 0..6: number of children; bit 7: closed (subtree exhausted)
 };
 static_assert(sizeof(PlannerNode) == 24, "PlannerNode layout");
 static_assert(kMaxCells <= 65535, "PlannerNode stores cells in 16 bits");
