@@ -1,0 +1,7 @@
+# targets/: cross-target rules, read after the top-level CMakeLists.txt.
+set(SARRT_TARGETS_DIR ${PROJECT_SOURCE_DIR}/targets)
+if(CMAKE_SYSTEM_NAME STREQUAL "Generic")
+  include(${SARRT_TARGETS_DIR}/cortex-m7/firmware.cmake)
+else()
+  include(${SARRT_TARGETS_DIR}/common/linux.cmake)
+endif()
