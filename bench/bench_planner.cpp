@@ -204,25 +204,29 @@ void BM_ExpandSweep(benchmark::State& st) {
 BENCHMARK(BM_ExpandSweep)->ArgNames({"expand_visits", "iters"})
     ->ArgsProduct({{1, 2, 4, 8, 16}, {10000, 100000}})->Iterations(1)->Unit(benchmark::kMillisecond);
 
-std::uint64_t mono_ns(void*) {
+std::uint64_t mono_ns(void* ctx) {
   timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
+  clock_gettime(ctx ? CLOCK_THREAD_CPUTIME_ID : CLOCK_MONOTONIC, &ts);
   return static_cast<std::uint64_t>(ts.tv_sec) * 1000000000ull + static_cast<std::uint64_t>(ts.tv_nsec);
 }
 
-// Deadline on the real monotonic clock: range(0) microseconds of budget per
-// decision. Counters: overshoot past the deadline (median and max over the
-// calls, microseconds) and the iterations done per call (median).
+// Deadline on a real clock: range(0) microseconds of budget per decision;
+// range(1) = 0: CLOCK_MONOTONIC (wall: includes preemption by other
+// processes), 1: CLOCK_THREAD_CPUTIME_ID (this thread's CPU time: the
+// planner's own overshoot). Counters: overshoot past the deadline (median and
+// max over the calls, microseconds) and the iterations per call (median).
 void BM_Deadline(benchmark::State& st) {
   const Instance I = make_instance(kRealistic, 1);
-  const Clock clk{&mono_ns, nullptr};
+  static int cpu_tag;
+  void* ctx = st.range(1) ? &cpu_tag : nullptr;
+  const Clock clk{&mono_ns, ctx};
   std::vector<double> over, its;
   Plan p;
   planner_reset(g_state, 1);
   for (auto _ : st) {
-    const std::uint64_t deadline = mono_ns(nullptr) + static_cast<std::uint64_t>(st.range(0)) * 1000ull;
+    const std::uint64_t deadline = mono_ns(ctx) + static_cast<std::uint64_t>(st.range(0)) * 1000ull;
     (void)plan_mcts(I.input(), opts(true), g_state, Budget{0, deadline}, &clk, &p);
-    const std::uint64_t now = mono_ns(nullptr);
+    const std::uint64_t now = mono_ns(ctx);
     over.push_back(now > deadline ? static_cast<double>(now - deadline) * 1e-3 : -static_cast<double>(deadline - now) * 1e-3);
     its.push_back(static_cast<double>(p.diag.iterations));
     g_state.prev_length = 0;
@@ -231,7 +235,8 @@ void BM_Deadline(benchmark::State& st) {
   st.counters["overshoot_us_max"] = *std::max_element(over.begin(), over.end());
   st.counters["iterations_median"] = median(its);
 }
-BENCHMARK(BM_Deadline)->ArgName("budget_us")->Arg(0)->Arg(100)->Arg(1000)->Arg(10000)->Arg(100000)
+BENCHMARK(BM_Deadline)->ArgNames({"budget_us", "cpu_clock"})
+    ->ArgsProduct({{0, 100, 1000, 10000, 100000}, {0, 1}})
     ->Iterations(20)->Unit(benchmark::kMillisecond);
 
 void BM_StateSize(benchmark::State& st) {

@@ -149,10 +149,13 @@ void planner_reset(PlannerState& state, std::uint64_t seed) noexcept;
 ///
 /// Budget: stops after budget.max_iterations iterations (if > 0; bit-for-bit
 /// deterministic for a given state, i.e. seed and call history) or before
-/// an iteration whose predicted duration (the longest one seen in this call)
-/// would end after budget.deadline_ns on *clock; it never returns later than
-/// the deadline by more than one iteration. If the deadline has passed on
-/// entry, the greedy plan is returned (iterations = 0, outcome kDeadline).
+/// an iteration whose predicted duration (the longest interval between two
+/// clock reads seen in this call) would end after budget.deadline_ns on
+/// *clock; it returns no later than the deadline plus one iteration (when
+/// the prediction holds: preemption of the caller's thread is not foreseen).
+/// The O(nx*ny) set-up and the greedy seed always run (about 20 us on
+/// 50 x 33 on x86-64): if the deadline has passed on entry, the greedy plan
+/// is returned (iterations = 0, outcome kDeadline, one clock read).
 /// The tree is exhausted (outcome kConverged, plan optimal) on tiny problems.
 /// When the node pool is full the search continues with rollouts.
 ///
