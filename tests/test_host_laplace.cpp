@@ -431,17 +431,28 @@ Tracking track_incremental(int eb_steps) {
   std::printf("max_eb_steps %d: incremental vs fit: worst |dtheta| %.3g, worst |dmean|/sd %.3g, worst |sd ratio - 1| %.3g\n",
               eb_steps, worst_theta, worst_eta, worst_sd);
   tr = Tracking{worst_theta, worst_eta, worst_sd};
-  // With the data fixed, repeated updates converge to the fit.
+  // With the data fixed, repeated updates converge to the fit: in theta when
+  // trials are never skipped (eb_gain_tol = 0), and in the objective F to
+  // within the default gain threshold otherwise.
   for (int part = 0; part < 2; ++part) {
-    sarrt::LaplaceReport rep{};
-    for (int r = 0; r < 10; ++r)
-      EXPECT_EQ(sarrt::laplace_update(w->model[part], *w->data[part], sarrt::laplace_update_options(w->model[part]),
-                                      sarrt::Budget{40, 0}, nullptr, *w->s, up[part].get(), &rep),
-                Status::kOk);
     auto fit = new_post(*w, part);
     EXPECT_EQ(sarrt::laplace_fit(w->model[part], *w->data[part], sarrt::laplace_fit_options(w->model[part]), *w->s,
                                  fit.get(), nullptr),
               Status::kOk);
+    const double F_fit = fit->log_ml + fit->log_prior;
+    sarrt::LaplaceReport rep{};
+    auto defaults = sarrt::laplace_update_options(w->model[part]);
+    for (int r = 0; r < 10; ++r)
+      EXPECT_EQ(sarrt::laplace_update(w->model[part], *w->data[part], defaults, sarrt::Budget{40, 0}, nullptr, *w->s,
+                                      up[part].get(), &rep),
+                Status::kOk);
+    EXPECT_GE(up[part]->log_ml + up[part]->log_prior, F_fit - 10 * defaults.eb_gain_tol);
+    auto exact = defaults;
+    exact.eb_gain_tol = 0.0;
+    for (int r = 0; r < 10; ++r)
+      EXPECT_EQ(sarrt::laplace_update(w->model[part], *w->data[part], exact, sarrt::Budget{40, 0}, nullptr, *w->s,
+                                      up[part].get(), &rep),
+                Status::kOk);
     EXPECT_NEAR(up[part]->theta[0], fit->theta[0], 2e-3);
     EXPECT_NEAR(up[part]->theta[1], fit->theta[1], 2e-3);
   }

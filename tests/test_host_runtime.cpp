@@ -231,3 +231,35 @@ TEST(Runtime, IncrementalPosteriorMatchesFromScratchAtSameTheta) {
     EXPECT_NEAR(fresh->log_ml, inc.log_ml, 1e-6 * std::fabs(fresh->log_ml) + 1e-8);
   }
 }
+
+TEST(Runtime, SkipsInjuryPartWhenNobodyWasDetected) {
+  const auto& pack = demo_pack();
+  auto ws = new_workspace();
+  ASSERT_EQ(sarrt::init(*ws, pack.data(), pack.size, sarrt::default_options()), sarrt::Status::kOk);
+  sarrt::UpdateReport rep{};
+  // Drive both parts to a converged update first.
+  ASSERT_EQ(sarrt::observe(*ws, sarrt::Observation{10, 3, 1, 1.0}), sarrt::Status::kOk);
+  for (int r = 0; r < 30 && ws->last_outcome[1] != sarrt::Outcome::kConverged; ++r)
+    ASSERT_EQ(sarrt::update(*ws, sarrt::Budget{40, 0}, nullptr, &rep), sarrt::Status::kOk);
+  ASSERT_EQ(ws->last_outcome[1], sarrt::Outcome::kConverged);
+  auto before = std::make_unique<sarrt::PartPosterior>(ws->post[1]);
+  ASSERT_EQ(sarrt::observe(*ws, sarrt::Observation{11, 0, 0, 1.0}), sarrt::Status::kOk);
+  ASSERT_EQ(sarrt::update(*ws, sarrt::Budget{40, 0}, nullptr, &rep), sarrt::Status::kOk);
+  EXPECT_GT(rep.part[0].factorizations, 0);
+  EXPECT_EQ(rep.part[1].factorizations, 0);
+  EXPECT_EQ(std::memcmp(before.get(), &ws->post[1], sizeof(sarrt::PartPosterior)), 0);
+  // ... and recomputing it with the zero-count cell included agrees.
+  auto redo = std::make_unique<sarrt::PartPosterior>(ws->post[1]);
+  sarrt::LaplaceReport lr{};
+  ASSERT_EQ(sarrt::laplace_at_theta(ws->model[1], ws->data[1], redo->theta, sarrt::laplace_fit_options(ws->model[1]),
+                                    ws->scratch.laplace, redo.get(), &lr),
+            sarrt::Status::kOk);
+  for (int c = 0; c < ws->pack.n_cells; ++c) {
+    ASSERT_NEAR(redo->eta_mean[c], before->eta_mean[c], 1e-5);
+    ASSERT_NEAR(redo->eta_var[c], before->eta_var[c], 1e-5 * before->eta_var[c]);
+  }
+  // A detection makes the injury part run again.
+  ASSERT_EQ(sarrt::observe(*ws, sarrt::Observation{12, 2, 0, 1.0}), sarrt::Status::kOk);
+  ASSERT_EQ(sarrt::update(*ws, sarrt::Budget{40, 0}, nullptr, &rep), sarrt::Status::kOk);
+  EXPECT_GT(rep.part[1].factorizations, 0);
+}

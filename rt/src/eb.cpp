@@ -5,6 +5,7 @@
 // failure contract.
 #include <array>
 #include <cmath>
+#include <limits>
 
 #include "laplace_internal.hpp"
 #include "sarrt/laplace.hpp"
@@ -49,6 +50,15 @@ void qn_step(const double h[3], const double g[2], double radius, double delta[2
     delta[0] *= sc;
     delta[1] *= sc;
   }
+}
+
+// Predicted gain of the full quasi-Newton step, -1/2 g' H^-1 g (H negative
+// definite), or +inf if H is not.
+double newton_gain(const double h[3], const double g[2]) noexcept {
+  const double det = h[0] * h[2] - h[1] * h[1];
+  if (!(h[0] < 0.0) || !(det > 0.0)) return std::numeric_limits<double>::infinity();
+  const double x0 = (h[2] * g[0] - h[1] * g[1]) / det, x1 = (-h[1] * g[0] + h[0] * g[1]) / det;
+  return -0.5 * (g[0] * x0 + g[1] * x1);
 }
 
 // Damped-free BFGS on B = -H with s = step, y = -(g_new - g_old); skipped
@@ -261,9 +271,21 @@ Status laplace_update(const LaplaceModel& m, const PartData& d, const LaplaceOpt
     double th1[2] = {th[0] + delta[0], th[1] + delta[1]};
     detail::clamp_theta(opt, th1);
     const double step = inf_norm2(std::array<double, 2>{th1[0] - th[0], th1[1] - th[1]}.data());
-    if (step >= opt.eb_step_tol) {
+    const double d0 = th1[0] - th[0], d1 = th1[1] - th[1];
+    const double gain = post->grad[0] * d0 + post->grad[1] * d1 +
+                        0.5 * (post->hess[0] * d0 * d0 + 2.0 * post->hess[1] * d0 * d1 + post->hess[2] * d1 * d1);
+    if (step >= opt.eb_step_tol && gain >= opt.eb_gain_tol) {
       ++r.eb_steps;
       --eb_left;
+      // Warm start the trial at the first-order prediction of its mode,
+      // z*(th1) ~ z*(th) + dz*/dtheta (th1 - th): two solves with the factor
+      // at th save about one Newton factorization.
+      {
+        QCoef dq[2];
+        double expl[2];
+        detail::sensitivities(m, gmrf_theta(th[0], th[1]), s, dq, expl);
+        for (std::int32_t i = 0; i < m.n; ++i) s.z[i] += s.dz[0][i] * d0 + s.dz[1][i] * d1;
+      }
       ThetaEval ev1{};
       const Status st = detail::eval_theta(m, d, th1, opt, s, ctl, r, &ev1);
       if (st == Status::kOk && ev1.converged && ev1.F > ev0.F) {
@@ -323,7 +345,10 @@ Status laplace_update(const LaplaceModel& m, const PartData& d, const LaplaceOpt
     }
     if (step < opt.eb_step_tol) break;
   }
-  if (r.outcome == Outcome::kConverged && inf_norm2(post->grad) > opt.eb_grad_tol && !ctl.stopped)
+  // Converged: the gradient is small, or the quasi-Newton model says the
+  // best step gains less than eb_gain_tol (the criterion the trials use).
+  if (r.outcome == Outcome::kConverged && inf_norm2(post->grad) > opt.eb_grad_tol && !ctl.stopped &&
+      !(post->hess_valid && newton_gain(post->hess, post->grad) < opt.eb_gain_tol))
     r.outcome = Outcome::kIterationCap;
   finish_report(r, rep);
   return Status::kOk;

@@ -254,6 +254,9 @@ LaplaceOptions laplace_update_options(const LaplaceModel& m) noexcept {
   o.max_eb_steps = 1;
   o.eb_grad_tol = 1e-4;
   o.eb_step_tol = 1e-4;
+  // A trial costs about two factorizations; a predicted gain of 1e-3 in
+  // log p(y|theta) changes the belief far below anything the planner sees.
+  o.eb_gain_tol = 1e-3;
   o.max_theta_step = 0.5;
   return o;
 }
@@ -265,6 +268,7 @@ LaplaceOptions laplace_fit_options(const LaplaceModel& m) noexcept {
   o.max_eb_steps = 60;
   o.eb_grad_tol = 1e-6;
   o.eb_step_tol = 1e-7;
+  o.eb_gain_tol = 0.0;
   o.max_theta_step = 1.0;
   return o;
 }
@@ -382,18 +386,13 @@ Status eval_theta(const LaplaceModel& m, const PartData& d, const double theta[2
   return Status::kOk;
 }
 
-void finish_theta(const LaplaceModel& m, const PartData& d, const ThetaEval& ev, LaplaceScratch& s,
-                  LaplaceReport& rep, double grad[2], PartPosterior* post) noexcept {
-  const GmrfTheta t = gmrf_theta(ev.theta[0], ev.theta[1]);
-  const std::int32_t N = m.n_cells, n = m.n, p = m.p;
+void sensitivities(const LaplaceModel& m, const GmrfTheta& t, LaplaceScratch& s, QCoef dq[2],
+                   double expl[2]) noexcept {
+  const std::int32_t N = m.n_cells, n = m.n;
   const std::int32_t* perm = m.part->perm;
-  const PackView& pk = *m.pack;
-  QCoef dq[2];
-  double expl[2];
-  // Sensitivities dz*/dθ_k = -P^-1 [dQ_k xi*; 0], while the factor is intact.
   for (int k = 0; k < 2; ++k) {
     dq[k] = gmrf_coef(t, m.gmrf->a, k);
-    gmrf_matvec(pk, dq[k], s.z, s.t1);
+    gmrf_matvec(*m.pack, dq[k], s.z, s.t1);
     double quad = 0.0;
     for (std::int32_t i = 0; i < N; ++i) quad += s.z[i] * s.t1[i];
     expl[k] = -0.5 * quad;
@@ -405,6 +404,16 @@ void finish_theta(const LaplaceModel& m, const PartData& d, const ThetaEval& ev,
     for (std::int32_t j = 0; j < n; ++j) s.dz[k][perm[j]] = -s.g[j];
   }
   s.sens_valid = true;
+}
+
+void finish_theta(const LaplaceModel& m, const PartData& d, const ThetaEval& ev, LaplaceScratch& s,
+                  LaplaceReport& rep, double grad[2], PartPosterior* post) noexcept {
+  const GmrfTheta t = gmrf_theta(ev.theta[0], ev.theta[1]);
+  const std::int32_t N = m.n_cells, n = m.n, p = m.p;
+  const PackView& pk = *m.pack;
+  QCoef dq[2];
+  double expl[2];
+  sensitivities(m, t, s, dq, expl);  // while the factor is intact
   const LdlWork work{s.ldl_x, s.ldl_iw};
   ldl_selinv(m.pat, s.V, work);
   ++rep.selinvs;

@@ -38,6 +38,13 @@ void prior_mean(const LaplaceModel& m, double* z) noexcept;
 Status eval_theta(const LaplaceModel& m, const PartData& d, const double theta[2], const LaplaceOptions& opt,
                   LaplaceScratch& s, Ctl& ctl, LaplaceReport& rep, ThetaEval* out) noexcept;
 
+/// With the factor of P at the mode of theta in s.V: the sensitivities
+/// s.dz[k] = dz*/dtheta_k = -P^-1 [dQ_k xi*; 0] (two solves), the
+/// coefficients dq[k] of dQ/dtheta_k and the explicit gradient terms
+/// expl[k] = -1/2 xi*' dQ_k xi*. O(nnz(L) + nnz(Q)). Keeps the factor.
+void sensitivities(const LaplaceModel& m, const GmrfTheta& t, LaplaceScratch& s, QCoef dq[2],
+                   double expl[2]) noexcept;
+
 /// After a successful eval_theta: the two sensitivity solves, the selected
 /// inverse (destroys the factor), the exact gradient grad[2] of F; if `post`
 /// is non-null also commits theta, mode, marginals and values into it

@@ -56,7 +56,7 @@ Options default_options() noexcept {
   o.strategy = Strategy::kMctsJump;
   o.planner = default_mcts_jump_options();
   o.seed = 1;
-  o.max_eb_steps = 2;
+  o.max_eb_steps = 1;
   return o;
 }
 
@@ -95,12 +95,15 @@ Status init(Workspace& ws, const void* pack, std::size_t pack_len, const Options
     s = part_data_clear(&ws.data[k], ws.model[k].likelihood, N);
     if (s != Status::kOk) return s;
     laplace_posterior_clear(ws.model[k], &ws.post[k]);
+    ws.dirty[k] = false;
     // The prior posterior at theta_init: the mode is the prior mean, one
     // factorization and one selected inverse give the marginals.
     LaplaceOptions lo = laplace_update_options(ws.model[k]);
     LaplaceReport rep{};
     s = laplace_at_theta(ws.model[k], ws.data[k], ws.model[k].theta_init, lo, ws.scratch.laplace, &ws.post[k], &rep);
     if (s != Status::kOk) return s;
+    // The prior fit is at theta_init, not an EB optimum: the first update runs.
+    ws.last_outcome[k] = Outcome::kIterationCap;
   }
   refresh_belief(ws);
   planner_reset(ws.planner, opt.seed);
@@ -124,6 +127,8 @@ Status observe(Workspace& ws, const Observation& obs) noexcept {
     s = part_data_add(&ws.data[1], obs.cell, obs.injured, obs.detected);
     if (s != Status::kOk) return s;  // unreachable: same cell, same checks
   }
+  ws.dirty[0] = true;
+  if (obs.detected > 0.0) ws.dirty[1] = true;
   ws.explored[obs.cell] = 1;
   ws.mu[obs.cell] = 0.0;
   ws.uav_cell = obs.cell;
@@ -144,12 +149,18 @@ Status update(Workspace& ws, const Budget& budget, const Clock* clock, UpdateRep
   UpdateReport rep{};
   rep.outcome = Outcome::kConverged;
   for (std::int32_t k = 0; k < ws.n_parts; ++k) {
+    if (!ws.dirty[k] && ws.last_outcome[k] == Outcome::kConverged) {
+      rep.part[k].outcome = Outcome::kConverged;  // nothing new: the posterior stands
+      continue;
+    }
     LaplaceOptions lo = laplace_update_options(ws.model[k]);
     lo.max_eb_steps = ws.opt.max_eb_steps;
     const Status s = laplace_update(ws.model[k], ws.data[k], lo, budget, clock, ws.scratch.laplace, &ws.post[k],
                                     &rep.part[k]);
     // A numerical failure keeps the last good posterior of the part.
     if (s != Status::kOk) rep.part[k].outcome = Outcome::kFailedKeptLast;
+    ws.last_outcome[k] = rep.part[k].outcome;
+    if (rep.part[k].outcome != Outcome::kFailedKeptLast) ws.dirty[k] = false;
     if (severity(rep.part[k].outcome) > severity(rep.outcome)) rep.outcome = rep.part[k].outcome;
   }
   ws.n_in_posterior = ws.post[0].n_visited;

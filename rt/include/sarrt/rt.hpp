@@ -31,10 +31,10 @@ struct Options {
   Strategy strategy;        ///< default kMctsJump
   PlannerOptions planner;   ///< horizon, jumps (overridden by strategy), UCT constant
   std::uint64_t seed;       ///< planner PRNG seed (deterministic for a given seed)
-  std::int32_t max_eb_steps;  ///< EB trial points per part per update (default 2)
+  std::int32_t max_eb_steps;  ///< EB trial points per part per update (default 1)
 };
 
-/// Defaults: MCTSJump with default_mcts_jump_options(), seed 1, 2 EB steps.
+/// Defaults: MCTSJump with default_mcts_jump_options(), seed 1, 1 EB step.
 Options default_options() noexcept;
 
 /// One visited cell: n detected persons, m of them injured (MODEL.md 2).
@@ -83,6 +83,8 @@ struct Workspace {
   std::int32_t n_observed;
   std::int32_t n_in_posterior;
   std::int32_t uav_cell;
+  bool dirty[kNumParts];            ///< part has information not yet in its posterior
+  Outcome last_outcome[kNumParts];  ///< of the part's last update
   std::uint8_t explored[kMaxCells];
   double mu[kMaxCells];             ///< belief map (MODEL.md 5), 0 at explored cells
   double area_km2;                  ///< A_c
@@ -117,7 +119,11 @@ struct Workspace {
 
 /// Incremental Laplace + EB update of both parts with the observations since
 /// the last update (laplace_update: warm start, bounded Newton, EB steps,
-/// marginals), then the belief map. budget.max_iterations (> 0) caps the
+/// marginals), then the belief map. A part whose data carry no new
+/// information (the injury part after cells with no detected person: a
+/// Binomial(0, q) observation has likelihood 1) and whose last update
+/// converged is skipped: recomputing would reproduce its posterior to the
+/// solver tolerances. budget.max_iterations (> 0) caps the
 /// factorizations per part; budget.deadline_ns (with clock) bounds the whole
 /// call: each part is checked before each factorization. A numerical
 /// failure keeps the last good posterior of that part (outcome
