@@ -1,0 +1,46 @@
+# hil/: hardware-in-the-loop harness (issue 5).
+#  sarrt_hil_device  the on-board side (MAVLink framing, node loop): rt rules,
+#                    -fno-exceptions -fno-rtti, no heap; reusable by targets/.
+#  sarrt_hil         host library: world truth, scenarios, UAV emulator,
+#                    link client, experiment runner.
+#  sar-node, sar-hil, sar-experiment; tests under hil/tests/.
+add_library(sarrt_hil_device STATIC device/mavlink.cpp device/node.cpp)
+target_include_directories(sarrt_hil_device PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/device)
+target_link_libraries(sarrt_hil_device PUBLIC sarrt)
+target_compile_options(sarrt_hil_device PRIVATE -fno-exceptions -fno-rtti
+  -Wall -Wextra -Werror -Wconversion -Wshadow)
+
+file(GLOB SARRT_HIL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(sarrt_hil STATIC ${SARRT_HIL_SOURCES})
+target_include_directories(sarrt_hil PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(sarrt_hil PUBLIC sarrt_hil_device sarrt_host)
+target_compile_options(sarrt_hil PRIVATE -Wall -Wextra -Werror)
+target_compile_definitions(sarrt_hil PUBLIC SARRT_HIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+foreach(name sar-node sar-hil sar-experiment)
+  add_executable(${name} cli/${name}.cpp)
+  target_link_libraries(${name} PRIVATE sarrt_hil)
+  target_compile_options(${name} PRIVATE -Wall -Wextra -Werror)
+endforeach()
+# sar-hil and sar-experiment find sar-node next to themselves.
+
+if(SARRT_TESTS)
+  if(NOT TARGET gtest)
+    set(INSTALL_GTEST OFF CACHE BOOL "" FORCE)
+    add_subdirectory(/usr/src/googletest ${CMAKE_BINARY_DIR}/googletest EXCLUDE_FROM_ALL)
+  endif()
+  include(GoogleTest)
+  file(GLOB SARRT_HIL_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_hil_*.cpp)
+  foreach(src ${SARRT_HIL_TESTS})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_link_libraries(${name} PRIVATE sarrt_hil GTest::gtest_main)
+    add_dependencies(${name} sar-node)
+    target_compile_definitions(${name} PRIVATE SAR_NODE_PATH="$<TARGET_FILE:sar-node>")
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS hil)
+  endforeach()
+  # The reduced experiment (CI): 2 replicates of A-D, all strategies, small budgets.
+  add_test(NAME hil_experiment_reduced
+    COMMAND sar-experiment --reduced --out ${CMAKE_BINARY_DIR}/hil_experiment_reduced -j 2)
+  set_tests_properties(hil_experiment_reduced PROPERTIES TIMEOUT 300 LABELS hil)
+endif()

@@ -1,0 +1,115 @@
+// hil/src/harness.hpp: the UAV emulator and the search loop (host only).
+//
+// The loop plays the UAV and the world: it asks a Brain for the next action
+// (SAR_DECISION), flies there at the mission speed, explores the cell for its
+// explore time T_c (MODEL.md 6; flying through an explored cell costs flight
+// time only), reveals the cell's detectable persons from the World, and
+// reports the observation (SAR_OBSERVATION). The clock is simulated
+// (lockstep: advanced by each action's duration, so runs are reproducible)
+// or paced against the wall clock (realtime > 0: simulated minutes per
+// wall second = 60 * realtime).
+//
+// Brains: InProcessBrain (NodeCore in this process), LinkBrain (a node over
+// a byte stream, see link.hpp) and OracleBrain (MCTSJump on the truth's
+// expected targets per cell instead of the posterior: the bound no belief
+// can beat).
+#pragma once
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "node.hpp"
+#include "world.hpp"
+
+namespace sarrt_hil {
+
+/// What the harness runs.
+enum class HilStrategy { kLawnmower, kGreedy, kMcts, kMctsJump, kOracle };
+const char* strategy_name(HilStrategy s);
+HilStrategy strategy_from_name(const std::string& s);  ///< throws sarrt_host::Error
+
+/// The brain the harness talks to: one observation in, one decision out.
+class Brain {
+ public:
+  virtual ~Brain() = default;
+  virtual SarDecision exchange(const SarObservation& obs) = 0;
+};
+
+/// NodeCore in-process (the same code the node runs).
+class InProcessBrain final : public Brain {
+ public:
+  InProcessBrain(const sarrt_host::PackBytes& pack, const NodeRunConfig& cfg);
+  SarDecision exchange(const SarObservation& obs) override;
+  const sarrt::Workspace& workspace() const { return *ws_; }
+
+ private:
+  std::unique_ptr<sarrt::Workspace> ws_;
+  NodeCore core_;
+};
+
+/// MCTSJump on the truth's expected targets (explored cells set to 0).
+class OracleBrain final : public Brain {
+ public:
+  OracleBrain(const ScenarioSetup& s, const World& w, std::uint64_t seed, std::int64_t plan_iters);
+  SarDecision exchange(const SarObservation& obs) override;
+
+ private:
+  const ScenarioSetup& s_;
+  std::vector<double> mu_;
+  std::vector<std::uint8_t> explored_;
+  std::unique_ptr<sarrt::PlannerState> st_;
+  std::int64_t iters_;
+  std::int32_t uav_;
+  std::uint32_t next_id_ = 0;
+};
+
+struct RunConfig {
+  HilStrategy strategy = HilStrategy::kMctsJump;
+  std::uint64_t seed = 1;
+  std::int64_t plan_iters = 100000;
+  std::int64_t update_iters = 20;   ///< factorizations per part per update
+  double stop_fraction = 1.0;        ///< stop when this fraction of the targets is found
+  double t_max_min = 1e9;            ///< ... or at this mission time
+  double realtime = 0.0;             ///< 0: lockstep; > 0: pacing factor (1 = real time)
+  int max_decisions = 1 << 30;
+};
+
+/// The node configuration of a strategy (lawnmower: no posterior update).
+NodeRunConfig node_config(const RunConfig& rc);
+
+struct FoundEvent {
+  double t_min;
+  int cell;
+  int found;       ///< targets found in the cell
+  int cum_found;
+};
+
+struct RunResult {
+  std::vector<FoundEvent> events;
+  std::vector<int> path;                ///< cells visited, in order (start cell first)
+  std::vector<double> path_t;           ///< mission time at arrival/end of each
+  std::vector<SarObservation> observations;  ///< everything sent (obs_id 1..)
+  std::vector<SarDecision> decisions;
+  double total_target = 0;
+  double t_half = -1;                   ///< minutes until half the targets were found (-1: never)
+  double t_end = 0;
+  double decide_s = 0;                  ///< wall seconds spent in exchange() (update + plan + link)
+};
+
+/// Runs one search. Throws sarrt_host::Error if the brain reports a failure.
+RunResult run_search(const ScenarioSetup& s, const World& w, Brain& brain, const RunConfig& rc);
+
+/// Writes per-cell maps after replaying the first `steps` observations of a
+/// run in-process (observe + update only; the posterior does not depend on
+/// the planner): truth lambda, r, q, persons, targets, posterior E[lambda r],
+/// E[q], mu_c, explored. CSV columns: cell,i,j,lambda,r,q,persons,target,
+/// expected_target,post_lambda_r,post_q,mu,explored.
+void write_maps_csv(const std::string& path, const ScenarioSetup& s, const World& w, const RunResult& run,
+                    int steps, std::int64_t update_iters);
+
+/// Writes the path (step,cell,i,j,t_min) and the found events (t_min,cell,found,cum_found,proportion).
+void write_path_csv(const std::string& path, const ScenarioSetup& s, const RunResult& run);
+void write_events_csv(const std::string& path, const RunResult& run);
+
+}  // namespace sarrt_hil

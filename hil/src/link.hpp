@@ -1,0 +1,129 @@
+// hil/src/link.hpp: the harness side of the link (host only): byte streams
+// over file descriptors and in memory, fault injection, the node process,
+// and LinkBrain (pack transfer and stop-and-wait observations with
+// retransmission; see device/node.hpp for the protocol).
+#pragma once
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "harness.hpp"
+#include "node.hpp"
+
+namespace sarrt_hil {
+
+std::uint64_t steady_ms();
+
+/// A stream over two file descriptors (pipes, a pty, a serial port).
+class FdStream final : public ByteStream {
+ public:
+  FdStream(int read_fd, int write_fd) : rfd_(read_fd), wfd_(write_fd) {}
+  std::int32_t read(std::uint8_t* dst, std::int32_t max, std::uint32_t timeout_ms) noexcept override;
+  std::int32_t write(const std::uint8_t* src, std::int32_t n) noexcept override;
+  std::uint64_t now_ms() noexcept override { return steady_ms(); }
+
+ private:
+  int rfd_, wfd_;
+};
+
+/// One direction of an in-memory channel (thread-safe byte queue).
+struct MemQueue {
+  std::mutex mu;
+  std::condition_variable cv;
+  std::deque<std::uint8_t> q;
+  bool closed = false;
+};
+
+/// An endpoint of an in-memory duplex channel (tests).
+class MemStream final : public ByteStream {
+ public:
+  MemStream(std::shared_ptr<MemQueue> in, std::shared_ptr<MemQueue> out) : in_(std::move(in)), out_(std::move(out)) {}
+  std::int32_t read(std::uint8_t* dst, std::int32_t max, std::uint32_t timeout_ms) noexcept override;
+  std::int32_t write(const std::uint8_t* src, std::int32_t n) noexcept override;
+  std::uint64_t now_ms() noexcept override { return steady_ms(); }
+  void close();
+
+ private:
+  std::shared_ptr<MemQueue> in_, out_;
+};
+
+/// Faults applied per write() call (= per frame): drop, corrupt one byte,
+/// truncate, duplicate, hold back and deliver after the next frame
+/// (reorder), and outages (every frame dropped for a number of writes).
+struct FaultSpec {
+  double drop = 0, corrupt = 0, truncate = 0, duplicate = 0, reorder = 0;
+  double outage = 0;          ///< probability per write of starting an outage
+  int outage_frames = 20;     ///< frames lost per outage
+  std::uint64_t seed = 1;
+};
+
+class FaultyStream final : public ByteStream {
+ public:
+  FaultyStream(ByteStream& inner, const FaultSpec& f) : in_(inner), f_(f), rng_(f.seed) {}
+  std::int32_t read(std::uint8_t* dst, std::int32_t max, std::uint32_t timeout_ms) noexcept override {
+    return in_.read(dst, max, timeout_ms);
+  }
+  std::int32_t write(const std::uint8_t* src, std::int32_t n) noexcept override;
+  std::uint64_t now_ms() noexcept override { return in_.now_ms(); }
+  std::uint64_t faults = 0;
+
+ private:
+  ByteStream& in_;
+  FaultSpec f_;
+  std::mt19937_64 rng_;
+  std::vector<std::uint8_t> held_;
+  int outage_left_ = 0;
+};
+
+/// sar-node as a child process over stdin/stdout pipes.
+class NodeProcess {
+ public:
+  /// Starts `exe` with `args`. Throws on failure.
+  NodeProcess(const std::string& exe, const std::vector<std::string>& args);
+  ~NodeProcess();  ///< closes the pipes and waits for the child
+  ByteStream& stream() { return *stream_; }
+  int pid() const { return pid_; }
+
+ private:
+  int pid_ = -1, to_child_ = -1, from_child_ = -1;
+  std::unique_ptr<FdStream> stream_;
+};
+
+/// The path of sar-node next to the running executable (or $SAR_NODE).
+std::string default_node_path();
+
+struct LinkStats {
+  std::uint32_t frames_out = 0, frames_in = 0, retransmissions = 0, stale = 0;
+};
+
+/// Harness side of the protocol over a stream.
+class LinkBrain final : public Brain {
+ public:
+  /// Sends the pack (or only its size+CRC if the node preloaded it) and
+  /// waits until the node is ready. retry_ms: retransmission timer;
+  /// give_up_ms: total silence after which a call throws.
+  LinkBrain(ByteStream& io, const sarrt_host::PackBytes& pack, const NodeRunConfig& cfg, std::uint32_t retry_ms = 200,
+            std::uint32_t give_up_ms = 60000);
+  SarDecision exchange(const SarObservation& obs) override;
+  LinkStats stats;
+  std::uint32_t crc_errors() const { return dec_.crc_errors; }
+
+ private:
+  void send(std::uint32_t msgid, const std::uint8_t* payload);
+  bool wait_frame(Frame* f, std::uint32_t timeout_ms);
+  ByteStream& io_;
+  Decoder dec_;
+  std::uint8_t seq_ = 0;
+  std::uint32_t retry_ms_, give_up_ms_;
+  std::vector<std::uint8_t> pending_;
+  const sarrt::MissionInfo* mission_ = nullptr;
+  std::unique_ptr<sarrt::PackScratch> scratch_;
+  sarrt::PackView view_{};
+};
+
+}  // namespace sarrt_hil
