@@ -1,0 +1,46 @@
+#include "cases.hpp"
+
+namespace sarrt_targets {
+
+sarrt::Status factor_case(const sarrt::LaplaceModel& m, double* V, const sarrt::LdlWork& work,
+                          double* logdet) noexcept {
+  const std::int32_t n = m.n;
+  const std::int32_t total = n + m.part->nnz_l;
+  for (std::int32_t k = 0; k < total; ++k) V[k] = 0.0;
+  const sarrt::GmrfTheta t = sarrt::gmrf_theta(m.theta_init[0], m.theta_init[1]);
+  sarrt::gmrf_add_to_slots(*m.pack, m.part->q2l, sarrt::gmrf_coef(t, m.gmrf->a, -1), V);
+  const std::int32_t p = m.p;
+  for (std::int32_t k = 0; k < p; ++k) {
+    // Packed column-major lower index of the diagonal (k, k) (pack.hpp kF2L).
+    const std::int32_t idx = k * p - k * (k - 1) / 2;
+    const double sd = m.part->fixed[k].prior_sd;
+    V[m.part->f2l[idx]] += 1.0 / (sd * sd);
+  }
+  std::int32_t failed = -1;
+  const sarrt::Status st = sarrt::ldl_factor(m.pat, V, work, 0.0, &failed);
+  if (st != sarrt::Status::kOk) return st;
+  *logdet = sarrt::ldl_logdet(m.pat, V);
+  return sarrt::Status::kOk;
+}
+
+sarrt::Status one_step(sarrt::Workspace& ws, const void* pack, std::size_t len, const ReplayObs& o,
+                       std::int64_t update_iterations, std::int64_t plan_iterations, std::uint64_t* post_hash,
+                       sarrt::Plan* plan) noexcept {
+  sarrt::Status st = sarrt::init(ws, pack, len, sarrt::default_options());
+  if (st != sarrt::Status::kOk) return st;
+  st = sarrt::observe(ws, {o.cell, static_cast<double>(o.detected), static_cast<double>(o.injured), 1.0});
+  if (st != sarrt::Status::kOk) return st;
+  sarrt::UpdateReport rep{};
+  st = sarrt::update(ws, {update_iterations, 0}, nullptr, &rep);
+  if (st != sarrt::Status::kOk) return st;
+  std::uint64_t h = kFnvOffset;
+  for (std::int32_t p = 0; p < ws.n_parts; ++p) {
+    h = fnv1a64(ws.post[p].theta, sizeof ws.post[p].theta, h);
+    h = fnv1a64(ws.post[p].eta_mean, sizeof(double) * static_cast<std::size_t>(ws.pack.n_cells), h);
+    h = fnv1a64(ws.post[p].eta_var, sizeof(double) * static_cast<std::size_t>(ws.pack.n_cells), h);
+  }
+  *post_hash = h;
+  return sarrt::plan(ws, {plan_iterations, 0}, nullptr, plan);
+}
+
+}  // namespace sarrt_targets

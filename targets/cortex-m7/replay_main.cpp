@@ -1,0 +1,44 @@
+// replay_main.cpp: the mission replay on the Cortex-M7 (QEMU mps2-an500):
+// the decision log over semihosting (QEMU's stderr), one line per step, the
+// same as sar-replay's on Linux. Steps and budgets are compile-time
+// (SARRT_M7_REPLAY_STEPS, _UPDATE_ITERS, _PLAN_ITERS). Exit code 0 if every
+// step ran. With -icount shift=0 each step also reports the instructions of
+// update and plan ("icount" lines, to stderr too but filtered by the compare).
+#include "replay.hpp"
+#include "semihost.hpp"
+
+extern "C" const unsigned char sarrt_pack[];
+extern "C" const std::size_t sarrt_pack_len;
+
+namespace {
+sarrt::Workspace g_ws;
+std::uint32_t g_t0;
+}  // namespace
+
+int main() {
+  const bool paper = sarrt_pack_len > 500000;  // the 50 x 33 pack
+  const sarrt_targets::ReplayConfig cfg{sarrt_pack,
+                                        sarrt_pack_len,
+                                        paper ? sarrt_targets::kReplayObsBayreuth : sarrt_targets::kReplayObsDemo,
+                                        SARRT_M7_REPLAY_STEPS,
+                                        SARRT_M7_REPLAY_UPDATE_ITERS,
+                                        SARRT_M7_REPLAY_PLAN_ITERS,
+                                        1};
+  sarrt_targets::ReplayHooks hooks{
+      [](void*, std::int32_t, std::int32_t) { g_t0 = m7::timer_ticks(); },
+      [](void*, std::int32_t step, std::int32_t phase) {
+        const std::uint32_t t = m7::timer_ticks();
+        m7::Line l;
+        l.str("icount step ").i64(step).str(phase ? " plan " : " update ").u64(40ull * (t - g_t0));
+        l.emit();
+      },
+      nullptr};
+  const auto r = sarrt_targets::replay_run(
+      g_ws, cfg,
+      [](void*, const char* line) {
+        m7::write0(line);
+        m7::write0("\n");
+      },
+      nullptr, &hooks);
+  return r.status == sarrt::Status::kOk ? 0 : 1;
+}

@@ -1,0 +1,6 @@
+// Link trap check (m7_link_trap_malloc): referencing malloc must fail the link.
+#include <cstdlib>
+int main() {
+  void* volatile p = std::malloc(16);
+  return p != nullptr;
+}
