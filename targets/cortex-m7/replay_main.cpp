@@ -40,5 +40,8 @@ int main() {
         m7::write0("\n");
       },
       nullptr, &hooks);
+  m7::Line l;
+  l.str("icount stack high-water ").u64(m7::stack_high_water()).str(" of ").u64(m7::stack_size()).str(" bytes");
+  l.emit();
   return r.status == sarrt::Status::kOk ? 0 : 1;
 }

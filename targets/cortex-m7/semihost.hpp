@@ -18,6 +18,10 @@ void write0(const char* s) noexcept;
 /// instruction count (to within 40). Starts the timer on first use.
 std::uint32_t timer_ticks() noexcept;
 
+/// Bytes of the stack ever used (painted at reset, scanned now) and its size.
+std::uint32_t stack_high_water() noexcept;
+std::uint32_t stack_size() noexcept;
+
 /// A fixed 256-byte line buffer; appends truncate silently.
 class Line {
  public:

@@ -8,7 +8,7 @@
 #include "semihost.hpp"
 
 extern "C" {
-extern std::uint32_t __data_start, __data_end, __data_load, __bss_start, __bss_end, __stack_top;
+extern std::uint32_t __data_start, __data_end, __data_load, __bss_start, __bss_end, __stack_top, __stack_limit;
 extern void (*__init_array_start[])();
 extern void (*__init_array_end[])();
 int main();
@@ -20,12 +20,30 @@ void _init() {}
 void _fini() {}
 }
 
+namespace {
+constexpr std::uint32_t kStackPaint = 0xA5A5A5A5u;
+}
+
+std::uint32_t m7::stack_high_water() noexcept {
+  const std::uint32_t* p = &__stack_limit;
+  while (p < &__stack_top && *p == kStackPaint) ++p;
+  return static_cast<std::uint32_t>(reinterpret_cast<std::uintptr_t>(&__stack_top) - reinterpret_cast<std::uintptr_t>(p));
+}
+std::uint32_t m7::stack_size() noexcept {
+  return static_cast<std::uint32_t>(reinterpret_cast<std::uintptr_t>(&__stack_top) -
+                                    reinterpret_cast<std::uintptr_t>(&__stack_limit));
+}
+
 extern "C" [[noreturn]] __attribute__((used)) void sarrt_c_reset() {
   // Plain word loops (volatile pointers keep GCC from calling memcpy/memset
   // before .data exists; the speed of start-up is irrelevant).
   volatile std::uint32_t* src = &__data_load;
   for (volatile std::uint32_t* dst = &__data_start; dst < &__data_end;) *dst++ = *src++;
   for (volatile std::uint32_t* dst = &__bss_start; dst < &__bss_end;) *dst++ = 0;
+  // Paint the free stack for the high-water mark (m7::stack_high_water).
+  std::uint32_t* sp;
+  asm volatile("mov %0, sp" : "=r"(sp));
+  for (volatile std::uint32_t* p = &__stack_limit; p < sp - 16;) *p++ = kStackPaint;
   for (auto* f = __init_array_start; f < __init_array_end; ++f) (*f)();
   m7::exit(main());
 }
