@@ -49,6 +49,27 @@ PlannerInput planner_input(const Workspace& ws) noexcept {
   return in;
 }
 
+void planner_save(const PlannerState& st, Workspace::PlannerKeep& k) noexcept {
+  for (int i = 0; i < 4; ++i) k.rng[i] = st.rng[i];
+  for (std::int32_t i = 0; i < kMaxHorizon; ++i) k.prev[i] = st.prev[i];
+  k.prev_length = st.prev_length;
+  k.nodes_used = st.nodes_used;
+  k.calls = st.calls;
+  k.total_iterations = st.total_iterations;
+}
+
+// The pool and the marks of PlannerState are rebuilt by every plan_mcts
+// call; only these fields carry over (planner.hpp).
+void planner_restore(const Workspace::PlannerKeep& k, PlannerState& st) noexcept {
+  for (int i = 0; i < 4; ++i) st.rng[i] = k.rng[i];
+  for (std::int32_t i = 0; i < kMaxHorizon; ++i) st.prev[i] = k.prev[i];
+  st.prev_length = k.prev_length;
+  st.nodes_used = k.nodes_used;
+  st.calls = k.calls;
+  st.total_iterations = k.total_iterations;
+  st.epoch = 0;
+}
+
 }  // namespace
 
 Options default_options() noexcept {
@@ -106,7 +127,8 @@ Status init(Workspace& ws, const void* pack, std::size_t pack_len, const Options
     ws.last_outcome[k] = Outcome::kIterationCap;
   }
   refresh_belief(ws);
-  planner_reset(ws.planner, opt.seed);
+  planner_reset(ws.scratch.planner, opt.seed);
+  planner_save(ws.scratch.planner, ws.planner_keep);
   ws.initialized = true;
   return Status::kOk;
 }
@@ -178,12 +200,12 @@ Status plan(Workspace& ws, const Budget& budget, const Clock* clock, Plan* out) 
   Status s = Status::kOk;
   switch (ws.opt.strategy) {
     case Strategy::kMcts:
-      po.num_jumps = 0;
-      s = plan_mcts(in, po, ws.planner, budget, clock, out);
-      break;
     case Strategy::kMctsJump:
-      if (po.num_jumps == 0) po.num_jumps = 10;
-      s = plan_mcts(in, po, ws.planner, budget, clock, out);
+      if (ws.opt.strategy == Strategy::kMcts) po.num_jumps = 0;
+      else if (po.num_jumps == 0) po.num_jumps = 10;
+      planner_restore(ws.planner_keep, ws.scratch.planner);
+      s = plan_mcts(in, po, ws.scratch.planner, budget, clock, out);
+      planner_save(ws.scratch.planner, ws.planner_keep);
       break;
     case Strategy::kGreedy: s = plan_greedy(in, po, out); break;
     case Strategy::kLawnmower: s = plan_lawnmower(in, po, out); break;

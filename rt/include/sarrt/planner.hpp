@@ -116,7 +116,10 @@ static_assert(sizeof(PlannerNode) == 24, "PlannerNode layout");
 static_assert(kMaxCells <= 65535, "PlannerNode stores cells in 16 bits");
 
 /// Caller-owned planner state: node pool, PRNG, the previous best plan
-/// (warm start), scratch arrays and counters. Plain data; initialize with
+/// (warm start), scratch arrays and counters. Contract: only rng, prev,
+/// prev_length and the counters carry information from one plan_mcts call to
+/// the next; nodes, mark and epoch are rebuilt by every call (so the runtime
+/// keeps them in scratch memory shared with the inference). Plain data; initialize with
 /// planner_reset before the first call. sizeof(PlannerState) is about
 /// 24*kMaxNodes + 9*kMaxCells bytes.
 struct PlannerState {

@@ -89,10 +89,21 @@ struct Workspace {
   double mu[kMaxCells];             ///< belief map (MODEL.md 5), 0 at explored cells
   double area_km2;                  ///< A_c
   PlanDiagnostics last_plan;
-  PlannerState planner;
-  union {                           ///< scratch: pack validation at init, inference afterwards
+  /// What the planner keeps between calls (PRNG, previous best plan for the
+  /// warm start, counters); its node pool and marks are rebuilt per call and
+  /// live in the scratch union, so they cost no RAM beyond the inference's.
+  struct PlannerKeep {
+    std::uint64_t rng[4];
+    Action prev[kMaxHorizon];
+    std::int32_t prev_length;
+    std::int32_t nodes_used;
+    std::int64_t calls;
+    std::int64_t total_iterations;
+  } planner_keep;
+  union {                           ///< scratch: validation in init, inference in update, the tree in plan
     PackScratch pack;
     LaplaceScratch laplace;
+    PlannerState planner;
   } scratch;
 };
 
