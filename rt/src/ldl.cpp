@@ -118,59 +118,127 @@ double ldl_logdet(const LdlPattern& pat, const double* V) noexcept {
   return s;
 }
 
+namespace {
+
+// One Takahashi update from column k (already inverted) to column j:
+// for the m rows i of column j past k, whose S(i,k) are sk[off[u]]:
+//   z_i += S(i,k) l_k   (into zs[u], the slots of column j),
+//   z_k += S(i,k) l_i   (returned),
+// with l dense in x. off == nullptr means off[u] = u. Four partial sums
+// for z_k: one sum would chain every add's latency (no reassociation
+// without -ffast-math).
+inline double takahashi_col(const double* sk, const int32_t* off, const std::uint16_t* rows, double* zs,
+                            int32_t m, double lk, const double* x) noexcept {
+  double z0 = 0.0, z1 = 0.0, z2 = 0.0, z3 = 0.0;
+  int32_t u = 0;
+  if (off == nullptr) {
+    for (; u + 4 <= m; u += 4) {
+      const double a0 = sk[u], a1 = sk[u + 1], a2 = sk[u + 2], a3 = sk[u + 3];
+      z0 += a0 * x[rows[u]];
+      z1 += a1 * x[rows[u + 1]];
+      z2 += a2 * x[rows[u + 2]];
+      z3 += a3 * x[rows[u + 3]];
+      zs[u] += a0 * lk;
+      zs[u + 1] += a1 * lk;
+      zs[u + 2] += a2 * lk;
+      zs[u + 3] += a3 * lk;
+    }
+    for (; u < m; ++u) {
+      z0 += sk[u] * x[rows[u]];
+      zs[u] += sk[u] * lk;
+    }
+  } else {
+    for (; u + 4 <= m; u += 4) {
+      const double a0 = sk[off[u]], a1 = sk[off[u + 1]], a2 = sk[off[u + 2]], a3 = sk[off[u + 3]];
+      z0 += a0 * x[rows[u]];
+      z1 += a1 * x[rows[u + 1]];
+      z2 += a2 * x[rows[u + 2]];
+      z3 += a3 * x[rows[u + 3]];
+      zs[u] += a0 * lk;
+      zs[u + 1] += a1 * lk;
+      zs[u + 2] += a2 * lk;
+      zs[u + 3] += a3 * lk;
+    }
+    for (; u < m; ++u) {
+      const double a = sk[off[u]];
+      z0 += a * x[rows[u]];
+      zs[u] += a * lk;
+    }
+  }
+  return (z0 + z1) + (z2 + z3);
+}
+
+}  // namespace
+
 // Takahashi: with P the pattern of column j and l = L(P,j),
 //   S(P,j) = -S(P,P) l,   S(j,j) = 1/d_j - l' S(P,j).
 // S(P,P) lies in the columns k in P (> j, already done): for k in P and
 // i in P with i > k, S(i,k) is in column k (P is a clique of the filled
-// graph). Walking column k once per k, merged with the rows of P past k,
-// gives both S(i,k) l_k (to row i) and S(i,k) l_i (to row k). The slots of
-// column j accumulate z = S(P,P) l and then receive S(P,j) = -z; l is kept
-// dense in x meanwhile. Column j of L is not needed afterwards.
+// graph), so one pass over those entries of column k gives both S(i,k) l_k
+// (to row i) and S(i,k) l_i (to row k). The slots of column j accumulate
+// z = S(P,P) l and then receive S(P,j) = -z; l is kept dense in x.
+// Finding the rows of P inside column k: if column k has exactly the rows of
+// P past k, directly; otherwise by one branch-free pass over column k that
+// records their offsets (mark[] flags the rows of P). The offsets are then
+// reused along a chain k, k+1, k+2, ... of consecutive rows of P that are
+// consecutive columns of one supernode (column k = {k+1} + column k+1):
+// row offsets in column k+c are those in column k minus c.
 void ldl_selinv(const LdlPattern& pat, double* V, const LdlWork& work) noexcept {
   const int32_t n = pat.n;
+  if (n <= 0) return;
   const int32_t* const Lp = pat.Lp;
   const std::uint16_t* const Li = pat.Li;
   double* const Lx = V + n;
   double* const x = work.x;
+  int32_t* const mark = work.iw;      // [n] 1 at the rows of column j
+  int32_t* const off = work.iw + n;   // [n] their offsets inside a column k
+  for (int32_t i = 0; i < n; ++i) mark[i] = 0;
   for (int32_t j = n - 1; j >= 0; --j) {
     const int32_t p0 = Lp[j];
     const int32_t p1 = Lp[j + 1];
     for (int32_t s = p0; s < p1; ++s) {
-      x[Li[s]] = Lx[s];
+      const int32_t i = Li[s];
+      x[i] = Lx[s];
       Lx[s] = 0.0;
+      mark[i] = 1;
     }
-    for (int32_t s = p0; s < p1; ++s) {
+    int32_t s = p0;
+    while (s < p1) {
       const int32_t k = Li[s];
-      const double lk = x[k];
-      double zk = V[k] * lk;  // S(k,k) l_k
       const int32_t rest = p1 - (s + 1);
       const int32_t q0 = Lp[k];
-      if (Lp[k + 1] - q0 == rest) {
-        // Same rows past k (the common case inside a supernode): no search.
-        for (int32_t t = 0; t < rest; ++t) {
-          const double sik = Lx[q0 + t];
-          zk += sik * x[Li[s + 1 + t]];
-          Lx[s + 1 + t] += sik * lk;
-        }
-      } else {
-        int32_t q = q0;
-        for (int32_t s2 = s + 1; s2 < p1; ++s2) {
-          const std::uint16_t i = Li[s2];
-          while (Li[q] < i) ++q;  // i is in column k (closure): stops in it
-          const double sik = Lx[q];
-          zk += sik * x[i];
-          Lx[s2] += sik * lk;
+      const int32_t len = Lp[k + 1] - q0;
+      if (len == rest) {
+        Lx[s] += V[k] * x[k] + takahashi_col(Lx + q0, nullptr, Li + s + 1, Lx + s + 1, rest, x[k], x);
+        ++s;
+        continue;
+      }
+      int32_t cnt = 0;
+      for (int32_t q = q0; q < q0 + len; ++q) {
+        off[cnt] = q - q0;
+        cnt += mark[Li[q]];
+      }
+      for (int32_t c = 0;; ++c) {
+        const int32_t kc = k + c;
+        const int32_t sc = s + c;
+        const double lk = x[kc];
+        Lx[sc] += V[kc] * lk + takahashi_col(Lx + Lp[kc] - c, off + c, Li + sc + 1, Lx + sc + 1, rest - c, lk, x);
+        const bool chain = sc + 1 < p1 && Li[sc + 1] == kc + 1 &&
+                           Lp[kc + 1] - Lp[kc] == Lp[kc + 2] - Lp[kc + 1] + 1;
+        if (!chain) {
+          s = sc + 1;
+          break;
         }
       }
-      Lx[s] += zk;
     }
     double sjj = 1.0 / V[j];
-    for (int32_t s = p0; s < p1; ++s) {
-      const int32_t i = Li[s];
-      const double sij = -Lx[s];
-      Lx[s] = sij;
+    for (int32_t t = p0; t < p1; ++t) {
+      const int32_t i = Li[t];
+      const double sij = -Lx[t];
+      Lx[t] = sij;
       sjj -= x[i] * sij;
       x[i] = 0.0;
+      mark[i] = 0;
     }
     V[j] = sjj;
   }

@@ -35,7 +35,7 @@ struct LdlPattern {
 /// Work arrays the caller owns (from the Workspace). Lengths in doubles / ints.
 struct LdlWork {
   double* x;                    ///< [n] dense accumulator, must be all zero on entry; left zero
-  std::int32_t* iw;             ///< [3n] integer work (ldl_factor only; contents not kept)
+  std::int32_t* iw;             ///< [3n] integer work (contents not kept between calls)
 };
 
 /// Factors the matrix in V in place into L D L'. On success V holds D and L.
@@ -68,9 +68,10 @@ double ldl_logdet(const LdlPattern& pat, const double* V) noexcept;
 /// Needs the L pattern to be closed under the elimination tree (validated
 /// at pack load) and V as left by a successful ldl_factor. S(i,j) outside
 /// the pattern is not computed. Time O(sum_j |L_j|^2) plus, per column j and
-/// k in its pattern, a merge over column k when the rows of column j past k
-/// differ from those of column k. Does not allocate; work.x must be zero on
-/// entry and is left zero; work.iw is not used. Cannot fail.
+/// k in its pattern, a walk over column k when the rows of column j past k
+/// differ from those of column k (about 2x the factorization's inner trips
+/// on AMD-ordered lattices). Does not allocate; work.x must be zero on entry
+/// and is left zero; work.iw[0..n) is used (contents not kept). Cannot fail.
 void ldl_selinv(const LdlPattern& pat, double* V, const LdlWork& work) noexcept;
 
 }  // namespace sarrt
