@@ -39,6 +39,8 @@ TEST(Belief, ExpectedLogisticMatchesQuadratureReference) {
       EXPECT_LT(e, 1e-12) << "m=" << m << " v=" << v;
     }
   std::printf("worst abs error %.3g\n", worst);
+  for (double m : {-6.0, 0.0, 2.5})
+    for (double v : {60.0, 100.0, 150.0}) EXPECT_LT(std::fabs(sarrt::expected_logistic(m, v) - reference(m, v)), 1e-6);
 }
 
 TEST(Belief, ExpectedLogisticSymmetryAndLimits) {
@@ -46,6 +48,21 @@ TEST(Belief, ExpectedLogisticSymmetryAndLimits) {
   EXPECT_EQ(sarrt::expected_logistic(0.4, 0.0), sarrt::logistic(0.4));
   EXPECT_TRUE(std::isnan(sarrt::expected_logistic(0.0, -1.0)));
   EXPECT_TRUE(std::isnan(sarrt::expected_logistic(0.0, NAN)));
+  EXPECT_EQ(sarrt::expected_logistic(3.0, INFINITY), 0.5);
+  const double huge = sarrt::expected_logistic(3.0, 1e7);  // degenerate: only sanity is promised
+  EXPECT_TRUE(huge >= 0.0 && huge <= 1.0);
+}
+
+TEST(Belief, MapStaysFiniteForDegeneratePosteriors) {
+  const double em[3] = {1e300, 0.0, NAN}, ev[3] = {1.0, INFINITY, 1.0};
+  const double zm[3] = {0.0, 0.0, 0.0}, zv[3] = {INFINITY, 1.0, 1.0};
+  const std::uint8_t ex[3] = {0, 0, 0};
+  double mu[3];
+  sarrt::belief_map(3, 0.0064, em, ev, zm, zv, ex, mu);
+  for (double x : mu) {
+    EXPECT_TRUE(std::isfinite(x));
+    EXPECT_GT(x, 0.0);
+  }
 }
 
 TEST(Belief, MapFollowsModelSection5) {

@@ -11,9 +11,15 @@ namespace {
 // analytic in the strip |Im z| < pi (logistic has its poles at +-i pi) the
 // error falls like exp(-2 pi^2 / h) in the step h, and like
 // exp(-2 pi^2 sd^2 / h^2) for resolving the Gaussian itself; h = min(0.5,
-// 0.6 sd) makes both below 1e-16. The grid spans +-8.5 sd (tail < 1e-16),
-// capped at kMaxHalf nodes each side (reached only for v > 52).
+// 0.6 sd) makes both below 1e-16. The grid spans +-8.5 sd (tail < 1e-16)
+// with at most kMaxHalf nodes each side: beyond v = 52 the step grows
+// (h = 1.2 at v = 100: error about 1e-7).
 constexpr int kMaxHalf = 72;
+// Beyond this variance E[logistic(Z)] is within 1e-3 of 1/2 for |m| < 10.
+constexpr double kMaxVar = 1.0e8;
+// exp argument cap of the belief: keeps mu and sums of mu finite whatever
+// the posterior (e^100 persons per cell is absurd, never infinite).
+constexpr double kMaxLogMu = 100.0;
 constexpr double kInvSqrt2Pi = 0.39894228040143267794;
 
 }  // namespace
@@ -26,10 +32,15 @@ double logistic(double x) noexcept {
 
 double expected_logistic(double m, double v) noexcept {
   if (!(v > 0.0)) return v == 0.0 ? logistic(m) : std::numeric_limits<double>::quiet_NaN();
+  if (v > kMaxVar) return std::isnan(m) ? m : 0.5;  // so diffuse the mean hardly matters
   const double sd = std::sqrt(v);
-  const double h = sd * 0.6 < 0.5 ? sd * 0.6 : 0.5;
-  int half = static_cast<int>(std::ceil(8.5 * sd / h));
-  if (half > kMaxHalf) half = kMaxHalf;
+  double h = sd * 0.6 < 0.5 ? sd * 0.6 : 0.5;
+  const double halfd = std::ceil(8.5 * sd / h);  // <= 8.5 sqrt(kMaxVar) / 0.5: no overflow
+  int half = static_cast<int>(halfd);
+  if (half > kMaxHalf) {  // keep the +-8.5 sd span, coarsen the step
+    half = kMaxHalf;
+    h = 8.5 * sd / kMaxHalf;
+  }
   const double w0 = h * kInvSqrt2Pi / sd;
   // Outermost (smallest) terms first: a fixed order, less rounding.
   double acc = 0.0;
@@ -48,7 +59,9 @@ void belief_map(std::int32_t N, double area_km2, const double* eta_m, const doub
       mu[c] = 0.0;
       continue;
     }
-    double x = area_km2 * std::exp(eta_m[c] + 0.5 * eta_v[c]);
+    double e = eta_m[c] + 0.5 * eta_v[c];
+    if (!(e <= kMaxLogMu)) e = kMaxLogMu;  // also NaN -> cap: the planner needs finite input
+    double x = area_km2 * std::exp(e);
     if (zeta_m != nullptr) x *= expected_logistic(zeta_m[c], zeta_v[c]);
     mu[c] = x;
   }

@@ -56,6 +56,8 @@ std::uint32_t struct_size(std::uint32_t id) noexcept {
   return 0;
 }
 
+constexpr double kMaxAbsCovariate = 1.0e3;
+
 bool finite(double x) noexcept { return x == x && x - x == 0.0; }
 
 bool all_finite(const double* v, std::int64_t n) noexcept {
@@ -135,7 +137,9 @@ Status validate_part(const Reader& r, std::uint32_t part, std::int32_t N, std::i
     const FixedEffect& f = v.fixed[k];
     if (f.cov_index < -1 || f.cov_index >= n_cov) return Status::kCorruptPack;
     if (f.role > static_cast<std::uint32_t>(FixedRole::kInjury)) return Status::kCorruptPack;
-    if (!finite(f.prior_mean) || !finite(f.prior_sd) || f.prior_sd <= 0.0) return Status::kCorruptPack;
+    if (!finite(f.prior_mean) || !finite(f.prior_sd) || f.prior_sd <= 0.0 || f.prior_sd > kMaxAbsCovariate ||
+        f.prior_mean < -kMaxAbsCovariate || f.prior_mean > kMaxAbsCovariate)
+      return Status::kCorruptPack;
   }
 
   // Permutation, fixed effects last.
@@ -255,6 +259,10 @@ Status validate_pack(const void* bytes, std::size_t len, PackScratch& scratch, P
   if ((m.n_cov > 0 && (v.covariates == nullptr || v.cov_names == nullptr)) || v.explore_time == nullptr ||
       v.terrain == nullptr || v.Qp == nullptr)
     return Status::kCorruptPack;
+  // Covariates are fractions, bumps or standardized values: anything beyond
+  // +-1e3 is corruption and would overflow exp(eta) downstream.
+  for (std::uint64_t k = 0; v.covariates != nullptr && k < N64 * m.n_cov; ++k)
+    if (!(v.covariates[k] >= -kMaxAbsCovariate && v.covariates[k] <= kMaxAbsCovariate)) return Status::kCorruptPack;
   if (!all_finite(v.covariates, static_cast<std::int64_t>(N64 * m.n_cov)) ||
       !all_finite(v.terrain, static_cast<std::int64_t>(N64 * kNumTerrain)))
     return Status::kCorruptPack;

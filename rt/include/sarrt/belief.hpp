@@ -11,14 +11,19 @@ double logistic(double x) noexcept;
 /// of step min(0.5, 0.6 sd) over m +- 8.5 sd (exponentially convergent for
 /// this analytic integrand; Gauss-Hermite with 32 nodes was off by 8e-4 at
 /// v = 25 because of logistic's poles at +-i pi). Absolute error below
-/// 1e-12 for v <= 25 (test_belief.cpp, against a 200k-step reference).
-/// O(min(145, 2 + 17 sd / h)) exp calls. v < 0 or NaN in: NaN out.
+/// 1e-12 for v <= 25 and below 1e-6 for v <= 150 (test_belief.cpp, against
+/// a 200k-step reference); for larger v a value in [0, 1] without accuracy
+/// promise (such a posterior is degenerate).
+/// O(min(145, 2 + 17 sd / h)) exp calls. v < 0 or NaN in: NaN out;
+/// v > 1e8 (or +inf): 1/2.
 double expected_logistic(double m, double v) noexcept;
 
 /// Fills mu[N]: mu_c = area_km2 * exp(eta_m + eta_v / 2) * E[logistic(zeta)]
 /// for unexplored cells and 0 for explored ones (explored[c] != 0). With
 /// zeta_m == nullptr (persons-only mission, scenario A) the injury factor is
-/// dropped. Arrays: eta_m, eta_v, zeta_m, zeta_v, explored, mu of length N.
+/// dropped. The exponent m + v/2 is capped at 100 (also for NaN) so that mu
+/// and its sums stay finite for the planner whatever the posterior.
+/// Arrays: eta_m, eta_v, zeta_m, zeta_v, explored, mu of length N.
 /// O(N) (O(32 N) with injury). Does not allocate. Cannot fail.
 void belief_map(std::int32_t N, double area_km2, const double* eta_m, const double* eta_v,
                 const double* zeta_m, const double* zeta_v, const std::uint8_t* explored,
