@@ -246,6 +246,33 @@ TEST(Ldl, SelectedInverseMatchesDenseInverse) {
   }
 }
 
+// A mid-size case (20 x 15 lattice, 6 fixed effects, AMD): long supernode
+// chains in the selected inverse, fill like the paper's lattice.
+TEST(Ldl, MidSizeAmdWithBorderMatchesDense) {
+  for (Order o : {Order::kAmd, Order::kRandom}) {
+    Problem pr = make_problem({20, 15, 6, o, 77});
+    std::vector<double> V = pr.V0;
+    LdlScratch ws(pr.S.n);
+    {
+      NoAllocGuard g;
+      ASSERT_EQ(sarrt::ldl_factor(pr.S.pattern(), V.data(), ws.work(), 0.0, nullptr), Status::kOk);
+    }
+    const Eigen::MatrixXd L = dense_L(pr.S, V.data());
+    const Eigen::VectorXd d = dense_D(pr.S, V.data());
+    EXPECT_LE(rel_err(L * d.asDiagonal() * L.transpose(), pr.Pt), kTol);
+    const Eigen::LLT<Eigen::MatrixXd> llt(pr.Pt);
+    EXPECT_LE(std::abs(sarrt::ldl_logdet(pr.S.pattern(), V.data()) -
+                       2.0 * llt.matrixLLT().diagonal().array().log().sum()),
+              kTol * std::abs(sarrt::ldl_logdet(pr.S.pattern(), V.data())));
+    {
+      NoAllocGuard g;
+      sarrt::ldl_selinv(pr.S.pattern(), V.data(), ws.work());
+    }
+    EXPECT_LE(rel_err_masked(dense_on_pattern(pr.S, V.data()), pr.Pt.inverse(), pattern_mask(pr.S)), kTol);
+    EXPECT_TRUE(ws.x_is_zero());
+  }
+}
+
 TEST(Ldl, FactorIsRepeatableWithSameWork) {
   Problem pr = make_problem({6, 5, 3, Order::kAmd, 3});
   LdlScratch ws(pr.S.n);

@@ -67,11 +67,13 @@ double ldl_logdet(const LdlPattern& pat, const double* V) noexcept;
 /// afterwards V[j] = S(j,j) and V[n+s] = S(Li[s], j) for s in column j.
 /// Needs the L pattern to be closed under the elimination tree (validated
 /// at pack load) and V as left by a successful ldl_factor. S(i,j) outside
-/// the pattern is not computed. Time O(sum_j |L_j|^2) plus, per column j and
-/// k in its pattern, a walk over column k when the rows of column j past k
-/// differ from those of column k (about 2x the factorization's inner trips
-/// on AMD-ordered lattices). Does not allocate; work.x must be zero on entry
-/// and is left zero; work.iw[0..n) is used (contents not kept). Cannot fail.
+/// the pattern is not computed. Time O(sum_j |L_j|^2) (the same inner
+/// trips as ldl_factor, two multiply-adds each) plus one pass over column k
+/// for each column j and chain of consecutive supernode columns k in its
+/// pattern whose rows differ from those of column j (on the 50 x 33 AMD
+/// lattice: 2.0 M updates + 0.7 M pass rows; about 1.1-1.4x ldl_factor).
+/// Does not allocate; work.x must be zero on entry and is left zero;
+/// work.iw[0..2n) is used (contents not kept). Cannot fail.
 void ldl_selinv(const LdlPattern& pat, double* V, const LdlWork& work) noexcept;
 
 }  // namespace sarrt
