@@ -27,6 +27,8 @@ foreach(t ${SARRT_FUZZ_TARGETS})
   target_link_libraries(${t}_replay PRIVATE sarrt)
   target_compile_options(${t}_replay PRIVATE -Wall -Wextra -Werror)
   add_test(NAME ${t}_replay_corpus COMMAND ${t}_replay --expect-valid ${SARRT_FUZZ_CORPUS})
+  # Reproducers of past findings (repro/): must run without crashing or tripping a sanitizer.
+  add_test(NAME ${t}_replay_repro COMMAND ${t}_replay ${CMAKE_CURRENT_SOURCE_DIR}/repro)
 endforeach()
 
 if(SARRT_FUZZ)

@@ -34,9 +34,10 @@ inline constexpr std::size_t kMaxInput = std::size_t{4} << 20;  // larger inputs
 inline int g_last_depth = 0;
 
 // plan() returns a valid action with kOk; kNoUnexplored only when every
-// cell is explored. Known finding (reported): a validated pack with extreme
-// values (a covariate of 1e246, say) gives a non-finite belief mu, which the
-// planner refuses with kInvalidArgument; accepted here only in that case.
+// cell is explored. (Found by this target and fixed in e965054: a validated
+// pack with a covariate of 1e246 gave an infinite Var(eta), UB in
+// expected_logistic and a non-finite belief that plan() refused; see
+// tests/fuzz/repro/.)
 inline void check_plan(const sarrt::Workspace& ws, sarrt::Status ps, const sarrt::Plan& plan, std::int32_t N,
                        const sarrt::Options& opt) {
   if (ps == sarrt::Status::kOk) {
@@ -44,14 +45,10 @@ inline void check_plan(const sarrt::Workspace& ws, sarrt::Status ps, const sarrt
     SARRT_FUZZ_CHECK(plan.length >= 1 && plan.length <= sarrt::kMaxHorizon);
     return;
   }
-  bool all_explored = true, mu_finite = true;
-  for (std::int32_t c = 0; c < N; ++c) {
-    if (ws.explored[c] != 0) continue;
-    all_explored = false;
-    if (!(ws.mu[c] >= 0.0 && ws.mu[c] <= 1.7976931348623157e308)) mu_finite = false;
-  }
+  bool all_explored = true;
+  for (std::int32_t c = 0; c < N; ++c)
+    if (ws.explored[c] == 0) all_explored = false;
   if (ps == sarrt::Status::kNoUnexplored && all_explored) return;
-  if (ps == sarrt::Status::kInvalidArgument && !mu_finite) return;
   std::fprintf(stderr, "fuzz_pack: plan: %s (N = %d, strategy %d)\n", sarrt::status_name(ps), N,
                static_cast<int>(opt.strategy));
   SARRT_FUZZ_CHECK(false);
