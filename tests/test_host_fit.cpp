@@ -159,7 +159,7 @@ TEST(FitOptions, PriorOption) {
   EXPECT_EQ(p.second.mean, -2.5);
   EXPECT_EQ(p.second.sd, 3.0);
   for (const char* bad : {"building", "=1,2", "building=1", "building=x,1", "building=1,0", "building=1,-2",
-                          "building=1,2,3"})
+                          "building=1,2,3", "building=0,1e4", "building=-2e3,1"})
     EXPECT_THROW(sarrt_host::parse_prior_option(bad), Error) << bad;
 }
 
@@ -176,11 +176,24 @@ TEST(FitOptions, BadModelsAreRefused) {
   o.priors.clear();
   o.priors["population.building"] = {1.0, 2.0};
   o.priors["injury.intercept"] = {-1.0, 3.0};  // injury not configured with covariates, intercept exists
+  o.priors["intercept"] = {0.0, 1e4};           // beyond the pack's limit
+  EXPECT_THROW((void)sarrt_host::fit_mission_spec(t, o), Error);
+  o.priors.erase("intercept");
   const auto spec = sarrt_host::fit_mission_spec(t, o);
   EXPECT_EQ(spec.population.fixed[1].prior.mean, 1.0);
   EXPECT_EQ(spec.injury.fixed[0].prior.sd, 3.0);
   o.hx = 0.0;
   EXPECT_THROW((void)sarrt_host::fit_mission_spec(t, o), Error);
+  // Covariates beyond the pack's +-1e3 limit: a clear error naming the line.
+  o.hx = 10.0;
+  FitTable big = t;
+  big.cov[0][2] = 1500.0;  // e.g. elevation in metres
+  try {
+    (void)sarrt_host::fit_mission_spec(big, o);
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("line 4: column 'building'"), std::string::npos) << e.what();
+  }
 }
 
 // ---------------------------------------------------------------- end to end
@@ -329,15 +342,15 @@ TEST(FitEndToEnd, ExposureIsTakenAsGiven) {
   auto o = options_6x5();
   o.part = sarrt_host::FitPart::kPopulation;
   o.priors.clear();
-  o.priors["intercept"] = {0.0, 1e4};  // nearly flat, so the shift is not pulled back by the prior
+  o.priors["intercept"] = {0.0, 1e3};  // nearly flat (the pack's widest), so the prior barely pulls the shift back
   FitTable t = sarrt_host::read_fit_csv(kData6x5, sarrt_host::fit_needs(o));
   const auto a = sarrt_host::fit_lattice(t, o);
-  const double s = 1e6;  // km² -> m²
+  const double s = 1e3;
   for (auto& e : t.E) e *= s;
   const auto b = sarrt_host::fit_lattice(t, o);
   ASSERT_EQ(a.parts.size(), 1u);
   EXPECT_NEAR(b.parts[0].fixed[0].mode, a.parts[0].fixed[0].mode - std::log(s), 1e-4);
-  EXPECT_NEAR(b.parts[0].log_ml, a.parts[0].log_ml, 1e-4);
+  EXPECT_NEAR(b.parts[0].log_ml, a.parts[0].log_ml, 2e-4);  // prior pull: about log(s)(log(s) + 2 alpha)/(2 sd²)
   EXPECT_NEAR(b.parts[0].theta[1], a.parts[0].theta[1], 1e-4);
 }
 

@@ -19,6 +19,10 @@
 namespace sarrt_host {
 namespace {
 
+// validate_pack (rt/src/pack.cpp) refuses covariates, prior means and prior
+// SDs beyond +-1e3; say so here, naming the value, instead of "corrupt pack".
+constexpr double kPackMaxAbs = 1.0e3;
+
 // ---------------------------------------------------------------- CSV
 
 std::string trim(const std::string& s) {
@@ -289,12 +293,23 @@ std::pair<std::string, CoefPrior> parse_prior_option(const std::string& s) {
   p.mean = num(trim(s.substr(eq + 1, comma - eq - 1)), "mean");
   p.sd = num(trim(s.substr(comma + 1)), "sd");
   if (!(p.sd > 0)) throw Error("--prior '" + s + "': sd must be > 0");
+  if (p.sd > kPackMaxAbs || std::fabs(p.mean) > kPackMaxAbs)
+    throw Error("--prior '" + s + "': mean and sd must be within +-1e3 (the mission pack's limit)");
   return {trim(s.substr(0, eq)), p};
 }
 
 MissionSpec fit_mission_spec(const FitTable& t, const FitOptions& opt) {
   if (!(opt.hx > 0) || !(opt.hy > 0) || !std::isfinite(opt.hx) || !std::isfinite(opt.hy))
     throw Error("--hx and --hy must be finite and > 0");
+  for (std::size_t k = 0; k < t.cov.size(); ++k)
+    for (std::size_t c = 0; c < t.cov[k].size(); ++c)
+      if (!(std::fabs(t.cov[k][c]) <= kPackMaxAbs))
+        throw Error("line " + std::to_string(t.line[c]) + ": column '" + t.cov_names[k] + "': " +
+                    std::to_string(t.cov[k][c]) +
+                    " is outside [-1e3, 1e3], the mission pack's limit for covariates: rescale or standardize it");
+  for (const auto& kv : opt.priors)
+    if (!(kv.second.sd > 0) || kv.second.sd > kPackMaxAbs || !(std::fabs(kv.second.mean) <= kPackMaxAbs))
+      throw Error("--prior '" + kv.first + "': need 0 < sd <= 1e3 and |mean| <= 1e3 (the mission pack's limit)");
   MissionSpec s;
   s.name = "sar-fit";
   s.nx = t.nx;

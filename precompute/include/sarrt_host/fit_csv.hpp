@@ -80,7 +80,8 @@ struct FitOptions {
 /// The CSV columns the options need (covariates of the fitted parts).
 FitCsvNeeds fit_needs(const FitOptions& opt);
 
-/// Parses a --prior value "NAME=MEAN,SD" into (NAME, prior). Throws Error.
+/// Parses a --prior value "NAME=MEAN,SD" into (NAME, prior). Throws Error
+/// on bad syntax, sd <= 0, or mean / sd beyond +-1e3 (the pack's limit).
 std::pair<std::string, CoefPrior> parse_prior_option(const std::string& s);
 
 struct FitFixed {
@@ -121,11 +122,11 @@ struct FitResult {
   double pack_seconds = 0;            ///< build_pack (ordering + symbolic)
 };
 
-/// Builds the pack from the table and options (build_pack: fixed effects of
-/// part 0 are intercept, population, detection covariates; of part 1
-/// intercept, injury covariates) and returns its MissionSpec. Throws Error
-/// on bad options (sizes, unknown or shared covariates, bad priors, unused
-/// --prior names).
+/// The MissionSpec build_pack gets (fixed effects of part 0: intercept,
+/// population, detection covariates; of part 1: intercept, injury
+/// covariates). Throws Error on bad options (cell size, unused --prior
+/// names) and on covariates outside +-1e3 (the pack's limit, naming the
+/// line); build_pack checks the rest (shared covariates, capacities).
 MissionSpec fit_mission_spec(const FitTable& t, const FitOptions& opt);
 
 /// Fits the requested parts with sarrt::laplace_fit (rt code, from scratch,
