@@ -46,7 +46,7 @@ struct LdlWork {
 /// good copy elsewhere or refills) and work.x is still left zero. On
 /// success *failed_col = -1. kInvalidArgument for n < 0 or null arrays.
 /// Left-looking, one dense accumulator: time O(sum_j |L_j|^2) = O(flops of
-/// the factorization), exactly n divisions. Does not allocate.
+/// the factorization), one division per entry of L. Does not allocate.
 [[nodiscard]] Status ldl_factor(const LdlPattern& pat, double* V, const LdlWork& work,
                                 double min_pivot, std::int32_t* failed_col) noexcept;
 
