@@ -17,7 +17,7 @@ using namespace sarrt_hil;
 int main(int argc, char** argv) {
   CLI::App app{"sar-hil: one HIL search run (world truth + UAV emulator + runtime)"};
   std::string scenario, strategies = "mctsjump", out = "out/hil", node = default_node_path();
-  int replicate = 0, maps_after = -1;
+  int replicate = 0, maps_after = 100;
   bool link = false;
   RunConfig rc;
   rc.stop_fraction = 0.5;
@@ -30,7 +30,7 @@ int main(int argc, char** argv) {
   app.add_option("--stop-fraction", rc.stop_fraction, "stop when this fraction of the targets is found");
   app.add_option("--t-max", rc.t_max_min, "stop at this mission time (minutes)");
   app.add_option("--realtime", rc.realtime, "pace against the wall clock (1 = real time; 0 = lockstep)");
-  app.add_option("--maps-after", maps_after, "write posterior maps after N steps (-1: at the end)");
+  app.add_option("--maps-after", maps_after, "write posterior maps after N steps (-1: at the end; default 100)");
   app.add_flag("--link", link, "run the runtime in sar-node over MAVLink (stdin/stdout pipes)");
   app.add_option("--node", node, "sar-node executable");
   app.add_option("--out", out, "output directory");

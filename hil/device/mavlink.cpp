@@ -118,6 +118,7 @@ bool Decoder::poll(Frame* f) noexcept {
       drop(1);
       continue;
     }
+    f->compat = buf_[3];
     f->seq = buf_[4];
     f->sysid = buf_[5];
     f->compid = buf_[6];

@@ -60,6 +60,7 @@ std::uint16_t crc_accumulate(const std::uint8_t* p, std::size_t n, std::uint16_t
 
 /// A decoded frame: payload zero-extended to the message's full length.
 struct Frame {
+  std::uint8_t compat;     ///< compat flags as received (incompat flags are always 0)
   std::uint8_t seq;
   std::uint8_t sysid;
   std::uint8_t compid;
