@@ -2,6 +2,8 @@
 // process or through the link (sar-node as a separate process), printing the
 // half-time of each and writing events, path and maps (CSV) to --out.
 //   sar-hil --scenario hil/scenarios/D.toml --strategies mctsjump,lawnmower --link --out out/demo
+// A target build as the node: --node-cmd "qemu-aarch64 -L /usr/aarch64-linux-gnu build/aarch64/targets/sar-node"
+// (targets/README.md). decisions_<strategy>.csv holds every decision but its timing.
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
@@ -16,8 +18,9 @@ using namespace sarrt_hil;
 
 int main(int argc, char** argv) {
   CLI::App app{"sar-hil: one HIL search run (world truth + UAV emulator + runtime)"};
-  std::string scenario, strategies = "mctsjump", out = "out/hil", node = default_node_path();
+  std::string scenario, strategies = "mctsjump", out = "out/hil", node = default_node_path(), node_cmd, write_pack;
   int replicate = 0, maps_after = 100;
+  std::uint32_t retry_ms = 200;
   bool link = false;
   RunConfig rc;
   rc.stop_fraction = 0.5;
@@ -33,12 +36,24 @@ int main(int argc, char** argv) {
   app.add_option("--maps-after", maps_after, "write posterior maps after N steps (-1: at the end; default 100)");
   app.add_flag("--link", link, "run the runtime in sar-node over MAVLink (stdin/stdout pipes)");
   app.add_option("--node", node, "sar-node executable");
+  app.add_option("--node-cmd", node_cmd, "node command line (blank-separated, e.g. an emulator and its arguments); implies --link");
+  app.add_option("--retry-ms", retry_ms, "link retransmission timer (ms of silence)");
+  app.add_option("--max-decisions", rc.max_decisions, "stop after this many decisions");
+  app.add_option("--write-pack", write_pack, "write the scenario's model pack to FILE and exit");
   app.add_option("--out", out, "output directory");
   CLI11_PARSE(app, argc, argv);
   try {
     std::filesystem::create_directories(out);
     const Scenario sc = load_scenario(scenario);
     const ScenarioSetup setup = setup_scenario(sc);
+    if (!write_pack.empty()) {
+      sarrt_host::write_pack_file(write_pack, setup.pack);
+      std::printf("%s: %zu bytes\n", write_pack.c_str(), static_cast<std::size_t>(setup.pack.size));
+      return 0;
+    }
+    std::vector<std::string> node_argv = node_cmd.empty() ? std::vector<std::string>{node} : split_command(node_cmd);
+    if (node_argv.empty()) throw std::runtime_error("empty --node-cmd");
+    if (!node_cmd.empty()) link = true;
     const World w = draw_world(setup, 1000003ull * static_cast<std::uint64_t>(replicate + 1) + 17);
     std::printf("scenario %s (%s), replicate %d: %d persons, %d detectable, %.0f targets (%s)\n", sc.name.c_str(),
                 sc.title.c_str(), replicate, [&] { int s = 0; for (int p : w.persons) s += p; return s; }(),
@@ -59,8 +74,8 @@ int main(int argc, char** argv) {
         r = run_search(setup, w, b, rc);
       } else if (link) {
         mode = "link";
-        NodeProcess proc(node, {});
-        LinkBrain b(proc.stream(), setup.pack, cfg);
+        NodeProcess proc(node_argv[0], std::vector<std::string>(node_argv.begin() + 1, node_argv.end()));
+        LinkBrain b(proc.stream(), setup.pack, cfg, retry_ms);
         r = run_search(setup, w, b, rc);
         std::printf("  link: %u frames out, %u in, %u retransmissions, %u crc errors\n", b.stats.frames_out,
                     b.stats.frames_in, b.stats.retransmissions, b.crc_errors());
@@ -75,6 +90,16 @@ int main(int argc, char** argv) {
       summary << sc.name << ',' << replicate << ',' << name << ',' << mode << ',' << r.total_target << ','
               << r.t_half << ',' << r.t_end << ',' << r.decisions.size() << ',' << dms << '\n';
       write_events_csv(out + "/events_" + name + ".csv", r);
+      {
+        std::ofstream dc(out + "/decisions_" + name + ".csv");
+        dc << "obs_id,cell,kind,expected_cost,remaining_expected,iterations,status\n";
+        char line[160];
+        for (const SarDecision& d : r.decisions) {
+          std::snprintf(line, sizeof line, "%u,%d,%u,%.9g,%.9g,%u,%u\n", d.obs_id, d.cell, d.kind, d.expected_cost,
+                        d.remaining_expected, d.iterations, d.status);
+          dc << line;
+        }
+      }
       write_path_csv(out + "/path_" + name + ".csv", setup, r);
       const int steps = maps_after < 0 ? static_cast<int>(r.observations.size()) : maps_after;
       write_maps_csv(out + "/maps_" + name + ".csv", setup, w, r, steps, rc.update_iters);

@@ -150,7 +150,8 @@ std::int32_t run_node(ByteStream& io, NodeBuffers& buf, const sarrt::Clock* cloc
     const NodeRunConfig cfg{static_cast<sarrt::Strategy>(session.strategy), session.seed,
                             static_cast<std::int64_t>(session.plan_iters),
                             static_cast<std::int64_t>(session.update_iters)};
-    init_status = core.start(buf.ws, buf.pack_buf, session.size, cfg);
+    const void* pack = buf.rom_pack != nullptr ? buf.rom_pack : static_cast<const void*>(buf.pack_buf);
+    init_status = core.start(buf.ws, pack, session.size, cfg);
     state = init_status == Status::kOk ? 1 : 2;
   };
 
@@ -184,7 +185,15 @@ std::int32_t run_node(ByteStream& io, NodeBuffers& buf, const sarrt::Clock* cloc
             received = 0;
             state = 0;
             init_status = Status::kOk;
-            if (b.size > buf.pack_cap) {
+            if (buf.rom_pack != nullptr) {  // in place (flash): that pack or none
+              if (buf.preloaded_len == b.size && sarrt::crc32(buf.rom_pack, b.size) == b.crc32) {
+                received = b.size;
+                start_core();
+              } else {
+                state = 2;
+                init_status = Status::kCapacity;
+              }
+            } else if (b.size > buf.pack_cap) {
               state = 2;
               init_status = Status::kCapacity;
             } else if (buf.preloaded_len == b.size && sarrt::crc32(buf.pack_buf, b.size) == b.crc32) {

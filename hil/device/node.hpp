@@ -84,6 +84,10 @@ struct NodeBuffers {
   std::uint64_t* pack_buf;     ///< 8-byte aligned pack storage
   std::size_t pack_cap;        ///< bytes
   std::size_t preloaded_len;   ///< > 0: a pack already in pack_buf (file, flash); a BEGIN with its size+CRC skips the transfer
+  /// Non-null: a read-only pack of preloaded_len bytes used in place (flash on
+  /// a microcontroller; 8-byte aligned) instead of pack_buf. The node never
+  /// downloads then: a BEGIN of any other pack is refused (kCapacity).
+  const void* rom_pack = nullptr;
 };
 
 /// Counters of the node loop.

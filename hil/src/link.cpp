@@ -135,7 +135,7 @@ NodeProcess::NodeProcess(const std::string& exe, const std::vector<std::string>&
     argv.push_back(const_cast<char*>(exe.c_str()));
     for (const auto& s : args) argv.push_back(const_cast<char*>(s.c_str()));
     argv.push_back(nullptr);
-    ::execv(exe.c_str(), argv.data());
+    ::execvp(exe.c_str(), argv.data());  // a bare name (an emulator) is looked up in PATH
     ::_exit(127);
   }
   ::close(a[0]);
@@ -150,9 +150,30 @@ NodeProcess::~NodeProcess() {
   if (to_child_ >= 0) ::close(to_child_);  // EOF: the node loop returns
   if (from_child_ >= 0) ::close(from_child_);
   if (pid_ > 0) {
+    // sar-node exits on EOF; an emulated target (qemu-system-arm with the
+    // node on its UART) never sees it: after 3 s it is terminated.
     int st = 0;
+    for (int k = 0; k < 300; ++k) {
+      if (::waitpid(pid_, &st, WNOHANG) == pid_) return;
+      ::usleep(10000);
+    }
+    ::kill(pid_, SIGTERM);
     ::waitpid(pid_, &st, 0);
   }
+}
+
+std::vector<std::string> split_command(const std::string& cmd) {
+  std::vector<std::string> words;
+  std::string w;
+  for (char c : cmd) {
+    if (c == ' ' || c == '\t') {
+      if (!w.empty()) words.push_back(w), w.clear();
+    } else {
+      w += c;
+    }
+  }
+  if (!w.empty()) words.push_back(w);
+  return words;
 }
 
 std::string default_node_path() {

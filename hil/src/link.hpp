@@ -83,7 +83,9 @@ class FaultyStream final : public ByteStream {
 /// sar-node as a child process over stdin/stdout pipes.
 class NodeProcess {
  public:
-  /// Starts `exe` with `args`. Throws on failure.
+  /// Starts `exe` (a path, or a name looked up in PATH) with `args`. Throws
+  /// on failure. The destructor closes the pipes, waits up to 3 s for the
+  /// child to exit, then sends SIGTERM (an emulator does not see EOF).
   NodeProcess(const std::string& exe, const std::vector<std::string>& args);
   ~NodeProcess();  ///< closes the pipes and waits for the child
   ByteStream& stream() { return *stream_; }
@@ -96,6 +98,9 @@ class NodeProcess {
 
 /// The path of sar-node next to the running executable (or $SAR_NODE).
 std::string default_node_path();
+
+/// Splits a command line at blanks (no quoting), e.g. "qemu-aarch64 -L /usr/aarch64-linux-gnu sar-node".
+std::vector<std::string> split_command(const std::string& cmd);
 
 struct LinkStats {
   std::uint32_t frames_out = 0, frames_in = 0, retransmissions = 0, stale = 0;

@@ -1,0 +1,43 @@
+#!/bin/sh
+# hil_compare.sh OUT SAR_HIL SCENARIO NAME1 CMD1 NAME2 CMD2 [NAME3 CMD3 ...]
+# Runs the same short scenario with the host harness (sar-hil) once per node
+# (CMD "-": the in-process brain, the same NodeCore code in the harness;
+# otherwise the node's command line, e.g. "qemu-aarch64 -L ... sar-node") and
+# requires every run's decisions (obs id, cell, kind, expected cost,
+# remaining expected targets, iterations, status; not the timing) to be
+# byte-identical to the first run's. Budgets: $HIL_ARGS (default below).
+set -eu
+out=$1 hil=$2 scenario=$3
+shift 3
+args=${HIL_ARGS:-"--strategies mctsjump,mcts,lawnmower --plan-iters 300 --update-iters 3 --max-decisions 8 --maps-after 0"}
+rm -rf "$out"
+mkdir -p "$out"
+first=""
+while [ $# -ge 2 ]; do
+  name=$1 cmd=$2
+  shift 2
+  t0=$(date +%s.%N)
+  if [ "$cmd" = "-" ]; then
+    # shellcheck disable=SC2086
+    "$hil" --scenario "$scenario" $args --out "$out/$name" > "$out/$name.txt" 2>&1 || { cat "$out/$name.txt"; exit 1; }
+  else
+    # shellcheck disable=SC2086
+    "$hil" --scenario "$scenario" $args --node-cmd "$cmd" --out "$out/$name" > "$out/$name.txt" 2>&1 || { cat "$out/$name.txt"; exit 1; }
+  fi
+  t1=$(date +%s.%N)
+  printf '%-20s wall %6.1f s  (%s)\n' "$name" "$(awk "BEGIN{print $t1 - $t0}")" "$cmd"
+  sed 's/^/    /' "$out/$name.txt"
+  if [ -z "$first" ]; then
+    first=$name
+    continue
+  fi
+  for f in "$out/$first"/decisions_*.csv; do
+    g="$out/$name/$(basename "$f")"
+    if ! cmp -s "$f" "$g"; then
+      echo "DIFFER: $g vs $f"
+      diff "$f" "$g" | head -20
+      exit 1
+    fi
+    echo "    identical to $first: $(basename "$f") ($(($(wc -l < "$f") - 1)) decisions)"
+  done
+done
