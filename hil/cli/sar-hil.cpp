@@ -3,7 +3,7 @@
 // half-time of each and writing events, path and maps (CSV) to --out.
 //   sar-hil --scenario hil/scenarios/D.toml --strategies mctsjump,lawnmower --link --out out/demo
 // A target build as the node: --node-cmd "qemu-aarch64 -L /usr/aarch64-linux-gnu build/aarch64/targets/sar-node"
-// (targets/README.md). decisions_<strategy>.csv holds every decision but its timing.
+// (targets/README.md). decisions_<strategy>.csv: every decision (decide_us last: the node's own clock).
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
@@ -92,11 +92,11 @@ int main(int argc, char** argv) {
       write_events_csv(out + "/events_" + name + ".csv", r);
       {
         std::ofstream dc(out + "/decisions_" + name + ".csv");
-        dc << "obs_id,cell,kind,expected_cost,remaining_expected,iterations,status\n";
+        dc << "obs_id,cell,kind,expected_cost,remaining_expected,iterations,status,decide_us\n";
         char line[160];
         for (const SarDecision& d : r.decisions) {
-          std::snprintf(line, sizeof line, "%u,%d,%u,%.9g,%.9g,%u,%u\n", d.obs_id, d.cell, d.kind, d.expected_cost,
-                        d.remaining_expected, d.iterations, d.status);
+          std::snprintf(line, sizeof line, "%u,%d,%u,%.9g,%.9g,%u,%u,%u\n", d.obs_id, d.cell, d.kind,
+                        d.expected_cost, d.remaining_expected, d.iterations, d.status, d.decide_us);
           dc << line;
         }
       }

@@ -151,9 +151,9 @@ NodeProcess::~NodeProcess() {
   if (from_child_ >= 0) ::close(from_child_);
   if (pid_ > 0) {
     // sar-node exits on EOF; an emulated target (qemu-system-arm with the
-    // node on its UART) never sees it: after 3 s it is terminated.
+    // node on its UART) never sees it: after 1 s it is terminated.
     int st = 0;
-    for (int k = 0; k < 300; ++k) {
+    for (int k = 0; k < 100; ++k) {
       if (::waitpid(pid_, &st, WNOHANG) == pid_) return;
       ::usleep(10000);
     }

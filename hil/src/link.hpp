@@ -84,7 +84,7 @@ class FaultyStream final : public ByteStream {
 class NodeProcess {
  public:
   /// Starts `exe` (a path, or a name looked up in PATH) with `args`. Throws
-  /// on failure. The destructor closes the pipes, waits up to 3 s for the
+  /// on failure. The destructor closes the pipes, waits up to 1 s for the
   /// child to exit, then sends SIGTERM (an emulator does not see EOF).
   NodeProcess(const std::string& exe, const std::vector<std::string>& args);
   ~NodeProcess();  ///< closes the pipes and waits for the child

@@ -167,3 +167,31 @@ TEST(Link, NodeRefusesOversizedPack) {
   h.close();
   th.join();
 }
+
+TEST(Link, NodeUsesReadOnlyPackInPlace) {
+  // NodeBuffers::rom_pack (a pack in flash, targets/cortex-m7/node_main.cpp):
+  // that pack starts without a transfer and is read in place; any other pack
+  // is refused, never downloaded.
+  const ScenarioSetup& s = setup_d();
+  const sarrt_host::PackBytes other =
+      sarrt_host::build_pack(sarrt_host::parse_mission_file(SARRT_HIL_SOURCE_DIR "/data/missions/demo.toml"));
+  auto a = std::make_shared<MemQueue>(), b = std::make_shared<MemQueue>();
+  MemStream h(b, a), n(a, b);
+  auto ws = std::make_unique<sarrt::Workspace>();
+  NodeStats st{};
+  std::thread th([&] {
+    NodeBuffers nb{ws.get(), nullptr, 0, s.pack.size, s.pack.data()};
+    run_node(n, nb, nullptr, &st, 50);
+  });
+  EXPECT_THROW(LinkBrain(h, other, node_config(small_run(HilStrategy::kGreedy)), 50, 2000), sarrt_host::Error);
+  LinkBrain link(h, s.pack, node_config(small_run(HilStrategy::kGreedy)), 50, 2000);
+  const SarDecision d = link.exchange(SarObservation{0, 0, 0, 0, 0.f, 1.f, 2});
+  EXPECT_EQ(d.status, 0);
+  EXPECT_GE(d.cell, 0);
+  h.close();
+  th.join();
+  EXPECT_EQ(st.chunks, 0u);
+  const char* base = static_cast<const char*>(s.pack.data());
+  const char* m = reinterpret_cast<const char*>(ws->pack.mission);
+  EXPECT_TRUE(m >= base && m < base + s.pack.size);  // read in place
+}

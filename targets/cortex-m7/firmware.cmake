@@ -31,7 +31,7 @@ ExternalProject_Add(targets_host_x86_64
   BINARY_DIR ${M7_HOST_BIN}
   CMAKE_ARGS -DCMAKE_BUILD_TYPE=Release -DCMAKE_C_COMPILER=gcc -DCMAKE_CXX_COMPILER=g++ -DSARRT_PROFILE=cortex_m7
   INSTALL_COMMAND "" BUILD_ALWAYS ON
-  BUILD_BYPRODUCTS ${M7_HOST_BIN}/sar-mkref ${M7_HOST_BIN}/sar-replay ${M7_HOST_BIN}/sar-bench-replay)
+  BUILD_BYPRODUCTS ${M7_HOST_BIN}/sar-mkref ${M7_HOST_BIN}/sar-replay ${M7_HOST_BIN}/sar-bench-replay ${M7_HOST_BIN}/sar-node)
 ExternalProject_Add(targets_host_aarch64
   SOURCE_DIR ${SARRT_TARGETS_DIR}/host
   BINARY_DIR ${M7_A64_BIN}
@@ -140,3 +140,43 @@ add_test(NAME replay_cross_full
                  ${M7_HOST_BIN}/sar-replay ${M7_A64_BIN}/sar-replay $<TARGET_FILE:sarrt-m7-replay-full> "${M7_QEMU_STR}")
 set_tests_properties(replay_cross_ci replay_cross_full PROPERTIES TIMEOUT 1500)
 set_tests_properties(replay_cross_full m7_ontarget_bayreuth PROPERTIES LABELS slow)
+
+# --- HIL node on the UART (sarrt-m7-node) ------------------------------------
+# The scenario's model pack (hil/scenarios/D.toml on the default map, written
+# by the release build's sar-hil --write-pack) in flash; hil/device's node loop
+# on UART0. Test hil_link_m7: the host harness drives the same short scenario
+# against an x86-64 sar-node built with the cortex_m7 profile (targets/host),
+# against this firmware under qemu-system-arm (UART0 on QEMU's stdio), and
+# in-process (host profile); every decision must be identical.
+set(SARRT_HOST_HIL ${PROJECT_SOURCE_DIR}/build/release/hil/sar-hil
+    CACHE FILEPATH "host sar-hil (the release preset's build) for the HIL node pack and test")
+if(EXISTS ${SARRT_HOST_HIL})
+  set(hil_pack ${CMAKE_BINARY_DIR}/targets/data/hil_D.sarpack)
+  add_custom_command(OUTPUT ${hil_pack}
+    COMMAND ${SARRT_HOST_HIL} --scenario ${PROJECT_SOURCE_DIR}/hil/scenarios/D.toml --write-pack ${hil_pack} > ${hil_pack}.txt
+    DEPENDS ${SARRT_HOST_HIL} ${PROJECT_SOURCE_DIR}/hil/scenarios/D.toml
+    COMMENT "sar-hil --write-pack (scenario D, host)")
+  add_custom_command(OUTPUT ${M7_GEN}/pack_hil_D.cpp
+    COMMAND ${SARRT_PYTHON3} ${PROJECT_SOURCE_DIR}/tools/pack2c.py ${hil_pack} ${M7_GEN}/pack_hil_D.cpp sarrt_pack
+    DEPENDS ${hil_pack} ${PROJECT_SOURCE_DIR}/tools/pack2c.py
+    COMMENT "pack2c hil_D.sarpack")
+  add_library(m7_pack_hil_D OBJECT ${M7_GEN}/pack_hil_D.cpp)
+  set(HIL_DEVICE_DIR ${PROJECT_SOURCE_DIR}/hil/device)
+  add_library(m7_hil_device STATIC ${HIL_DEVICE_DIR}/mavlink.cpp ${HIL_DEVICE_DIR}/node.cpp)
+  target_include_directories(m7_hil_device PUBLIC ${HIL_DEVICE_DIR})
+  target_link_libraries(m7_hil_device PUBLIC sarrt)
+  target_compile_options(m7_hil_device PRIVATE ${M7_SU_FLAGS} -Wall -Wextra -Werror -Wconversion -Wshadow)
+  m7_firmware(sarrt-m7-node PACK hil_D SOURCES ${M7_DIR}/node_main.cpp)
+  target_link_libraries(sarrt-m7-node PRIVATE m7_hil_device)
+
+  set(M7_NODE_QEMU "${QEMU_SYSTEM_ARM} -M mps2-an500 -display none -monitor none -serial stdio -semihosting-config enable=on,target=native -kernel")
+  add_test(NAME hil_link_m7
+           COMMAND ${M7_COMMON}/hil_compare.sh ${CMAKE_BINARY_DIR}/targets/hil-link
+                   ${SARRT_HOST_HIL} ${PROJECT_SOURCE_DIR}/hil/scenarios/D.toml
+                   x86-64-node-m7-profile ${M7_HOST_BIN}/sar-node
+                   cortex-m7-node "${M7_NODE_QEMU} $<TARGET_FILE:sarrt-m7-node>"
+                   x86-64-in-process -)
+  set_tests_properties(hil_link_m7 PROPERTIES TIMEOUT 900 LABELS hil)
+else()
+  message(WARNING "cortex-m7: ${SARRT_HOST_HIL} not found (build the release preset first): no sarrt-m7-node")
+endif()

@@ -6,6 +6,8 @@
 #   sar-replay        mission replay -> decision log on stdout
 #   sar-bench-replay  per-step update / plan times over a replay
 #   sar-mkref         references of the on-target tests (generated header)
+#   sar-node          the HIL node (hil/device over stdin/stdout), the reference
+#                     of the Cortex-M7 node firmware's link test (same profile)
 cmake_minimum_required(VERSION 3.20)
 project(sarrt_targets_host LANGUAGES C CXX)
 set(CMAKE_CXX_STANDARD 17)
@@ -36,3 +38,15 @@ foreach(t sar-replay sar-bench-replay sar-mkref)
     target_link_options(${t} PRIVATE -static)   # qemu-aarch64 without -L
   endif()
 endforeach()
+
+set(hil_device ${SARRT_ROOT}/hil/device)
+add_library(sarrt_node_device STATIC ${hil_device}/mavlink.cpp ${hil_device}/node.cpp)
+target_include_directories(sarrt_node_device PUBLIC ${hil_device})
+target_link_libraries(sarrt_node_device PUBLIC sarrt)
+target_compile_options(sarrt_node_device PRIVATE -fno-exceptions -fno-rtti -Wall -Wextra -Werror -Wconversion -Wshadow)
+add_executable(sar-node ${common}/node_posix.cpp)
+target_link_libraries(sar-node PRIVATE sarrt_node_device)
+target_compile_options(sar-node PRIVATE -fno-exceptions -fno-rtti -Wall -Wextra -Werror)
+if(CMAKE_CROSSCOMPILING)
+  target_link_options(sar-node PRIVATE -static)
+endif()
