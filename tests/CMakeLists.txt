@@ -60,5 +60,8 @@ endif()
 
 # rt may reference only an allow-list of outside symbols (no heap, no
 # exceptions, no glibc/newlib-divergent libm).
-add_test(NAME rt_symbol_allowlist
-         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_rt_symbols.sh $<TARGET_FILE:sarrt> ${CMAKE_NM})
+# (Not in sanitizer builds: the instrumentation adds its own __asan_* references.)
+if(NOT SARRT_SANITIZE)
+  add_test(NAME rt_symbol_allowlist
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_rt_symbols.sh $<TARGET_FILE:sarrt> ${CMAKE_NM})
+endif()

@@ -12,7 +12,11 @@ TEST(AllocGuard, CountsOperatorNewAndMalloc) {
   auto p = std::make_unique<int>(3);
   void* volatile q = std::malloc(16);
   std::free(q);
+#if defined(__SANITIZE_ADDRESS__)
+  EXPECT_GE(sarrt_test::allocation_count() - before, 1u);  // ASan owns malloc: operator new only
+#else
   EXPECT_GE(sarrt_test::allocation_count() - before, 2u);
+#endif
 }
 
 TEST(AllocGuard, FailsTheTestWhenSomethingAllocates) {

@@ -341,11 +341,12 @@ TEST(EmpiricalBayes, FitMatchesBruteForceGrid) {
   for (int part = 0; part < 2; ++part) {
     SCOPED_TRACE("part " + std::to_string(part));
     const auto pb = dense_problem(*w, part);
-    // coarse grid, then two refinements around the best point
+    // coarse grid, then three refinements around the best point (13 x 13
+    // points per level: the dense oracle is slow, under ASan especially)
     double best[2] = {0, 0}, bestF = -1e300;
     double c0 = std::log(240.0), c1 = 0.0, half0 = 2.5, half1 = 3.0;
-    for (int level = 0; level < 3; ++level) {
-      const int K = 24;
+    for (int level = 0; level < 4; ++level) {
+      const int K = 12;
       const double lc0 = c0, lc1 = c1;
       for (int a = 0; a <= K; ++a)
         for (int b = 0; b <= K; ++b) {
