@@ -127,45 +127,45 @@ namespace {
 // with l dense in x. off == nullptr means off[u] = u. Four partial sums
 // for z_k: one sum would chain every add's latency (no reassociation
 // without -ffast-math).
-inline double takahashi_col(const double* sk, const int32_t* off, const std::uint16_t* rows, double* zs,
-                            int32_t m, double lk, const double* x) noexcept {
+// Index maps for takahashi_col: the rows of column j sit at offsets u of
+// column k (Direct) or at off[u] (Indirect). A template, so that each
+// inner loop is compiled with its own addressing.
+struct Direct {
+  int32_t operator()(int32_t u) const noexcept { return u; }
+};
+struct Indirect {
+  const int32_t* off;
+  int32_t operator()(int32_t u) const noexcept { return off[u]; }
+};
+
+template <class Map>
+inline double takahashi_cols(const double* sk, Map at, const std::uint16_t* rows, double* zs, int32_t m, double lk,
+                             const double* x) noexcept {
   double z0 = 0.0, z1 = 0.0, z2 = 0.0, z3 = 0.0;
   int32_t u = 0;
-  if (off == nullptr) {
-    for (; u + 4 <= m; u += 4) {
-      const double a0 = sk[u], a1 = sk[u + 1], a2 = sk[u + 2], a3 = sk[u + 3];
-      z0 += a0 * x[rows[u]];
-      z1 += a1 * x[rows[u + 1]];
-      z2 += a2 * x[rows[u + 2]];
-      z3 += a3 * x[rows[u + 3]];
-      zs[u] += a0 * lk;
-      zs[u + 1] += a1 * lk;
-      zs[u + 2] += a2 * lk;
-      zs[u + 3] += a3 * lk;
-    }
-    for (; u < m; ++u) {
-      z0 += sk[u] * x[rows[u]];
-      zs[u] += sk[u] * lk;
-    }
-  } else {
-    for (; u + 4 <= m; u += 4) {
-      const double a0 = sk[off[u]], a1 = sk[off[u + 1]], a2 = sk[off[u + 2]], a3 = sk[off[u + 3]];
-      z0 += a0 * x[rows[u]];
-      z1 += a1 * x[rows[u + 1]];
-      z2 += a2 * x[rows[u + 2]];
-      z3 += a3 * x[rows[u + 3]];
-      zs[u] += a0 * lk;
-      zs[u + 1] += a1 * lk;
-      zs[u + 2] += a2 * lk;
-      zs[u + 3] += a3 * lk;
-    }
-    for (; u < m; ++u) {
-      const double a = sk[off[u]];
-      z0 += a * x[rows[u]];
-      zs[u] += a * lk;
-    }
+  for (; u + 4 <= m; u += 4) {
+    const double a0 = sk[at(u)], a1 = sk[at(u + 1)], a2 = sk[at(u + 2)], a3 = sk[at(u + 3)];
+    z0 += a0 * x[rows[u]];
+    z1 += a1 * x[rows[u + 1]];
+    z2 += a2 * x[rows[u + 2]];
+    z3 += a3 * x[rows[u + 3]];
+    zs[u] += a0 * lk;
+    zs[u + 1] += a1 * lk;
+    zs[u + 2] += a2 * lk;
+    zs[u + 3] += a3 * lk;
+  }
+  for (; u < m; ++u) {
+    const double a = sk[at(u)];
+    z0 += a * x[rows[u]];
+    zs[u] += a * lk;
   }
   return (z0 + z1) + (z2 + z3);
+}
+
+inline double takahashi_col(const double* sk, const int32_t* off, const std::uint16_t* rows, double* zs,
+                            int32_t m, double lk, const double* x) noexcept {
+  return off == nullptr ? takahashi_cols(sk, Direct{}, rows, zs, m, lk, x)
+                        : takahashi_cols(sk, Indirect{off}, rows, zs, m, lk, x);
 }
 
 }  // namespace
