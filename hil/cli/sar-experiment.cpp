@@ -92,7 +92,7 @@ int main(int argc, char** argv) {
   CLI::App app{"sar-experiment: replicates x strategies x scenarios (the paper's Table 2 / Figure 3)"};
   std::string scen = "A,B,C,D", strat = "lawnmower,greedy,mcts,mctsjump,oracle", out = "out/experiment";
   std::string scen_dir = std::string(SARRT_HIL_SOURCE_DIR) + "/hil/scenarios", node = default_node_path();
-  int jobs = 2, replicates = 0;
+  int jobs = 2, replicates = 0, max_replicates = 0, first_replicate = 0;
   bool reduced = false, link = false, quiet = false;
   RunConfig rc;
   rc.stop_fraction = 0.5;
@@ -101,6 +101,11 @@ int main(int argc, char** argv) {
   app.add_option("--scenario-dir", scen_dir, "directory of the scenario files");
   app.add_option("--strategies", strat, "comma list: lawnmower, greedy, mcts, mctsjump, oracle");
   app.add_option("--replicates", replicates, "replicates per scenario (0: the scenario file's, 30 for A, 15 B-D)");
+  app.add_option("--max-replicates", max_replicates,
+                 "cap the replicates per scenario (e.g. 20: A 20 of its 30, B-D their 15; 0: no cap)");
+  app.add_option("--first-replicate", first_replicate,
+                 "skip the replicates below this index (the rest of a protocol in a second part: a run depends "
+                 "only on the scenario's position in --scenarios, the replicate and the strategy)");
   app.add_option("--plan-iters", rc.plan_iters, "planner budget: MCTS iterations (plans) per decision");
   app.add_option("--update-iters", rc.update_iters, "update budget: factorizations per part per update");
   app.add_option("--stop-fraction", rc.stop_fraction, "stop a run when this fraction of the targets is found");
@@ -136,17 +141,22 @@ int main(int argc, char** argv) {
       setups.push_back(setup_scenario(sc, &maps[k]));
     }
     std::vector<Job> list;
+    auto n_rep = [&](const ScenarioSetup& s) {
+      const int n = replicates > 0 ? replicates : s.sc.replicates;
+      return max_replicates > 0 ? std::min(n, max_replicates) : n;
+    };
     int max_rep = 0;
-    for (const ScenarioSetup& s : setups) max_rep = std::max(max_rep, replicates > 0 ? replicates : s.sc.replicates);
+    for (const ScenarioSetup& s : setups) max_rep = std::max(max_rep, n_rep(s));
     // Replicate-major order: partial results cover every cell of the table.
-    for (int r = 0; r < max_rep; ++r)
+    for (int r = std::max(0, first_replicate); r < max_rep; ++r)
       for (size_t k = 0; k < setups.size(); ++k) {
-        if (r >= (replicates > 0 ? replicates : setups[k].sc.replicates)) continue;
+        if (r >= n_rep(setups[k])) continue;
         for (const std::string& st : split(strat)) list.push_back({static_cast<int>(k), r, strategy_from_name(st)});
       }
     {
       std::ofstream cfg(out + "/config.txt");
-      cfg << "scenarios " << scen << "\nstrategies " << strat << "\nreplicates " << replicates << " (0: file)\n"
+      cfg << "scenarios " << scen << "\nstrategies " << strat << "\nreplicates " << replicates << " (0: file)\nmax_replicates " << max_replicates
+          << " (0: no cap)\nfirst_replicate " << first_replicate << "\n"
           << "plan_iters " << rc.plan_iters << "\nupdate_iters " << rc.update_iters << "\nstop_fraction "
           << rc.stop_fraction << "\nt_max_min " << rc.t_max_min << "\njobs " << jobs << "\nlink " << link
           << "\nruns " << list.size() << "\n";
