@@ -5,7 +5,10 @@
 // faulty link, for the same seed.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
+#include <type_traits>
+#include <vector>
 #include <thread>
 
 #include "harness.hpp"
@@ -134,6 +137,33 @@ TEST(Link, InProcessAndSarNodeProcessGiveIdenticalDecisions) {
     }
     EXPECT_EQ(r0.events.size(), r1.events.size());
   }
+}
+
+// The lawnmower plans without any belief and the oracle on the truth: neither
+// pays for the inference. The lawnmower's node never runs update() (its
+// posterior stays at the prior); a belief strategy's does.
+TEST(Link, BeliefFreeStrategiesSkipTheUpdate) {
+  const ScenarioSetup& s = setup_d();
+  const World w = draw_world(s, 11);
+  for (HilStrategy st : {HilStrategy::kLawnmower, HilStrategy::kGreedy}) {
+    RunConfig rc = small_run(st);
+    rc.update_iters = 5;
+    rc.max_decisions = 15;
+    EXPECT_EQ(node_config(rc).update_iters, st == HilStrategy::kLawnmower ? 0 : 5);
+    InProcessBrain b(s.pack, node_config(rc));
+    const std::int32_t n = b.workspace().pack.n_cells;
+    const std::vector<double> prior(b.workspace().post[0].eta_mean, b.workspace().post[0].eta_mean + n);
+    const RunResult r = run_search(s, w, b, rc);
+    ASSERT_GT(r.decisions.size(), 5u);
+    double moved = 0;
+    for (std::int32_t c = 0; c < n; ++c) moved += std::abs(b.workspace().post[0].eta_mean[c] - prior[size_t(c)]);
+    if (st == HilStrategy::kLawnmower)
+      EXPECT_EQ(moved, 0.0);
+    else
+      EXPECT_GT(moved, 0.0);
+  }
+  // The oracle brain holds no runtime Workspace at all (plan_mcts on the truth).
+  static_assert(!std::is_base_of<InProcessBrain, OracleBrain>::value, "oracle must not carry a belief");
 }
 
 TEST(Link, PackTransferUnderFaults) {
