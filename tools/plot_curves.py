@@ -43,7 +43,7 @@ def single(out, png):
         if not ev: continue
         t = [0] + [e[0] for e in ev]; p = [0] + [e[1] for e in ev]
         ax.step(t, p, where="post", color=COL.get(s), label=NAMES.get(s, s))
-    ax.axhline(0.5, color="k", lw=0.5, ls="--"); ax.set_xscale("symlog", linthresh=10)
+    ax.axhline(0.5, color="k", lw=0.5, ls="--"); ax.set_xscale("symlog", linthresh=10); ax.set_xlim(left=0)
     ax.set_xlabel("mission time (min)"); ax.set_ylabel("proportion found"); ax.legend(fontsize=8)
     fig.tight_layout(); fig.savefig(png, dpi=120); print("wrote", png)
 
