@@ -111,7 +111,7 @@ struct EbState {
 };
 
 // One trust-region trial from post->theta. Returns true if accepted (post
-// then holds the new theta). Rejection halves post->trust_radius.
+// then holds the trial theta). Rejection halves post->trust_radius.
 bool eb_trial(const LaplaceModel& m, const PartData& d, const LaplaceOptions& opt, LaplaceScratch& s, Ctl& ctl,
               LaplaceReport& rep, PartPosterior* post, double* F, bool update_hess, double* step_size) noexcept {
   double delta[2];
@@ -125,7 +125,7 @@ bool eb_trial(const LaplaceModel& m, const PartData& d, const LaplaceOptions& op
   const bool predict = s.sens_valid;
   load_z(m, *post, s);
   if (predict) {
-    // First-order predictor of the new mode: z*(theta + s) ~ z* + dz*/dtheta s.
+    // First-order predictor of the trial mode: z*(theta + s) ~ z* + dz*/dtheta s.
     for (std::int32_t i = 0; i < m.n; ++i) s.z[i] += s.dz[0][i] * sv[0] + s.dz[1][i] * sv[1];
   }
   ThetaEval ev{};
@@ -262,7 +262,7 @@ Status laplace_update(const LaplaceModel& m, const PartData& d, const LaplaceOpt
   double g[2];
   if (had_hess && ev.converged && eb_left > 0 && inf_norm2(post->grad) > opt.eb_grad_tol && detail::ctl_allow(ctl)) {
     // Fast path (one selected inverse per update): step theta with the
-    // gradient of the previous update (stale by the new observations) and the
+    // gradient of the previous update (stale by the latest observations) and the
     // stored Hessian; keep the trial if F improves, else return to theta.
     for (std::int32_t i = 0; i < m.n; ++i) s.z_keep[i] = s.z[i];
     const ThetaEval ev0 = ev;

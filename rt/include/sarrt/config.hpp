@@ -2,7 +2,7 @@
 //
 // Every array in the Workspace is sized from these. A mission pack that needs
 // more is refused by init() with Status::kCapacity before anything changes;
-// a new disaster needs a new pack, never a new firmware. Each value may be
+// another disaster needs another pack, never another firmware. Each value may be
 // overridden with -DSARRT_MAX_... ; the profile (CMake SARRT_PROFILE) picks
 // the defaults.
 #pragma once

@@ -32,7 +32,7 @@
 //   to start far away). laplace_update with a stored H takes its first step
 //   with the gradient of the previous update (lagged by the new
 //   observations; theta thus trails the data by one observation) so that an
-//   update costs one selected inverse: mode at theta with the new data
+//   update costs one selected inverse: mode at theta with the latest data
 //   (factorizations only), mode at the trial theta, keep it if F increases,
 //   else re-factor at theta; then one selected inverse for gradient +
 //   marginals at the kept theta. Further steps (max_eb_steps > 1) use fresh
@@ -45,7 +45,7 @@
 //      sigma -> 0 while log p(y|theta) tends to a constant (field off), so
 //      F has an interior maximum in log sigma whatever the data;
 //   2. the step limit max_theta_step (default 0.5 per update) so one early,
-//      uninformative observation cannot throw theta far away, and the warm
+//      uninformative observation cannot move theta far away, and the warm
 //      start cannot end up on the flat collapsed plateau in one step;
 //   3. hard box [log_rho_min, log_rho_max] x [log_sigma_min, log_sigma_max]
 //      (defaults: rho in [h/2, 10*max(W,H)], sigma in [e^-6, e^3]), so even
@@ -203,9 +203,9 @@ struct LaplaceReport {
 [[nodiscard]] Status laplace_fit(const LaplaceModel& m, const PartData& d, const LaplaceOptions& opt,
                                  LaplaceScratch& s, PartPosterior* post, LaplaceReport* rep) noexcept;
 
-/// Bounded incremental update after new observations: warm start from
+/// Bounded incremental update after further observations: warm start from
 /// *post (if valid; else as laplace_fit but bounded), mode at the current
-/// theta with the new data (committed as soon as it is available), then up to
+/// theta with the latest data (committed as soon as it is available), then up to
 /// opt.max_eb_steps EB trial points (BFGS-updated stored Hessian), each
 /// committed if it improves F. Budget: max_iterations (> 0) caps the number
 /// of factorizations; deadline_ns (with clock) is checked before each
