@@ -112,6 +112,12 @@ struct EbState {
 
 // One trust-region trial from post->theta. Returns true if accepted (post
 // then holds the trial theta). Rejection halves post->trust_radius.
+// First-order predictor of the mode after a theta step sv, in place on s.z:
+// z*(theta + sv) ~ z* + dz*/dtheta sv (s.dz must hold the sensitivities).
+void predict_mode(const LaplaceModel& m, const double sv[2], LaplaceScratch& s) noexcept {
+  for (std::int32_t i = 0; i < m.n; ++i) s.z[i] += s.dz[0][i] * sv[0] + s.dz[1][i] * sv[1];
+}
+
 bool eb_trial(const LaplaceModel& m, const PartData& d, const LaplaceOptions& opt, LaplaceScratch& s, Ctl& ctl,
               LaplaceReport& rep, PartPosterior* post, double* F, bool update_hess, double* step_size) noexcept {
   double delta[2];
@@ -126,7 +132,7 @@ bool eb_trial(const LaplaceModel& m, const PartData& d, const LaplaceOptions& op
   load_z(m, *post, s);
   if (predict) {
     // First-order predictor of the trial mode: z*(theta + s) ~ z* + dz*/dtheta s.
-    for (std::int32_t i = 0; i < m.n; ++i) s.z[i] += s.dz[0][i] * sv[0] + s.dz[1][i] * sv[1];
+    predict_mode(m, sv, s);
   }
   ThetaEval ev{};
   const Status st = detail::eval_theta(m, d, th, opt, s, ctl, rep, &ev);
@@ -284,7 +290,8 @@ Status laplace_update(const LaplaceModel& m, const PartData& d, const LaplaceOpt
         QCoef dq[2];
         double expl[2];
         detail::sensitivities(m, gmrf_theta(th[0], th[1]), s, dq, expl);
-        for (std::int32_t i = 0; i < m.n; ++i) s.z[i] += s.dz[0][i] * d0 + s.dz[1][i] * d1;
+        const double dv[2] = {d0, d1};
+        predict_mode(m, dv, s);
       }
       ThetaEval ev1{};
       const Status st = detail::eval_theta(m, d, th1, opt, s, ctl, r, &ev1);
