@@ -44,7 +44,7 @@ int main(int argc, char** argv) {
   memset(ws, 0, sarrt_workspace_size());
 
   CHECK(sarrt_num_cells(ws) == -1);
-  CHECK(sarrt_observe(ws, 0, 1, 0) == SARRT_NOT_INITIALIZED);
+  CHECK(sarrt_observe(ws, 0, 1, 0, 1.0) == SARRT_NOT_INITIALIZED);
   CHECK(sarrt_init(ws, sarrt_workspace_size() - 1, pack, len, NULL) == SARRT_INVALID_ARGUMENT);
   /* A flipped byte fails the checksum. */
   ((unsigned char*)pack)[len / 2] ^= 0x40;
@@ -60,12 +60,12 @@ int main(int argc, char** argv) {
   CHECK(strcmp(sarrt_status_name(SARRT_BAD_CHECKSUM), "pack checksum mismatch") == 0);
 
   /* Bad observations change nothing. */
-  CHECK(sarrt_observe(ws, n, 1, 0) == SARRT_OUT_OF_RANGE);
-  CHECK(sarrt_observe(ws, -1, 1, 0) == SARRT_OUT_OF_RANGE);
-  CHECK(sarrt_observe(ws, 5, NAN, 0) == SARRT_INVALID_ARGUMENT);
-  CHECK(sarrt_observe(ws, 5, -1, 0) == SARRT_INVALID_ARGUMENT);
-  CHECK(sarrt_observe(ws, 5, 2, 3) == SARRT_INVALID_ARGUMENT);
-  CHECK(sarrt_observe(ws, 5, 1.5, 0) == SARRT_INVALID_ARGUMENT);
+  CHECK(sarrt_observe(ws, n, 1, 0, 1.0) == SARRT_OUT_OF_RANGE);
+  CHECK(sarrt_observe(ws, -1, 1, 0, 1.0) == SARRT_OUT_OF_RANGE);
+  CHECK(sarrt_observe(ws, 5, NAN, 0, 1.0) == SARRT_INVALID_ARGUMENT);
+  CHECK(sarrt_observe(ws, 5, -1, 0, 1.0) == SARRT_INVALID_ARGUMENT);
+  CHECK(sarrt_observe(ws, 5, 2, 3, 1.0) == SARRT_INVALID_ARGUMENT);
+  CHECK(sarrt_observe(ws, 5, 1.5, 0, 1.0) == SARRT_INVALID_ARGUMENT);
   CHECK(sarrt_belief(ws, 5) > 0.0);
   CHECK(isnan(sarrt_belief(ws, n)));
 
@@ -82,14 +82,14 @@ int main(int argc, char** argv) {
     }
     const double before = sarrt_belief(ws, a.cell);
     if (!(before >= 0.0)) steps_ok = 0;
-    rc = sarrt_observe(ws, a.cell, (double)(step % 3), (double)(step % 3 == 2));
+    rc = sarrt_observe(ws, a.cell, (double)(step % 3), (double)(step % 3 == 2), 1.0);
     if (rc != SARRT_OK) { fprintf(stderr, "observe %d: %s\n", a.cell, sarrt_status_name(rc)); steps_ok = 0; break; }
     if (sarrt_belief(ws, a.cell) != 0.0) steps_ok = 0;
-    if (sarrt_observe(ws, a.cell, 0, 0) != SARRT_ALREADY_EXPLORED) steps_ok = 0;
-    if (sarrt_update(ws, 10, 0, NULL, NULL) != SARRT_OK) { steps_ok = 0; break; }
+    if (sarrt_observe(ws, a.cell, 0, 0, 1.0) != SARRT_ALREADY_EXPLORED) steps_ok = 0;
+    if (sarrt_update(ws, 10, 0, NULL, NULL, NULL) != SARRT_OK) { steps_ok = 0; break; }
   }
   CHECK(steps_ok);
-  CHECK(sarrt_update(ws, 0, 0, NULL, NULL) == SARRT_INVALID_ARGUMENT); /* no cap, no deadline */
+  CHECK(sarrt_update(ws, 0, 0, NULL, NULL, NULL) == SARRT_INVALID_ARGUMENT); /* no cap, no deadline */
 
   printf("%d passed, %d failed\n", passed, failed);
   free(ws);

@@ -11,6 +11,8 @@
 
 #include "alloc_guard.hpp"
 #include "sarrt/rt.hpp"
+// Only for the tests of rt's internals (their names contain "Internal").
+#include "../rt/src/workspace_internal.hpp"
 #include "sarrt_host/mission_toml.hpp"
 #include "sarrt_host/pack_writer.hpp"
 
@@ -31,7 +33,8 @@ std::unique_ptr<sarrt::Workspace> new_workspace() { return std::make_unique<sarr
 struct World {
   std::mt19937_64 rng{7};
   sarrt::Observation visit(const sarrt::Workspace& ws, std::int32_t cell) {
-    const double lam = ws.area_km2 * 300.0 * std::exp(2.0 * ws.pack.covariates[cell]);
+    const double lam =
+        sarrt::geometry(ws).cell_area_km2 * 300.0 * std::exp(2.0 * sarrt::pack_view(ws)->covariates[cell]);
     const int n = std::poisson_distribution<int>(lam)(rng);
     const int m = std::binomial_distribution<int>(n, 0.3)(rng);
     return sarrt::Observation{cell, double(n), double(m), 1.0};
@@ -83,12 +86,12 @@ TEST(Runtime, InitOnDemoPack) {
   const sarrt::Diagnostics d = sarrt::diagnostics(*ws);
   EXPECT_TRUE(d.initialized);
   EXPECT_EQ(d.n_cells, 280);
-  EXPECT_EQ(ws->n_parts, 2);
+  EXPECT_EQ(sarrt::num_parts(*ws), 2);
   EXPECT_GT(d.remaining_expected, 0.0);
   EXPECT_EQ(d.workspace_bytes, sizeof(sarrt::Workspace));
   for (int c = 0; c < d.n_cells; ++c) {
-    ASSERT_TRUE(std::isfinite(ws->mu[c]));
-    ASSERT_GT(ws->mu[c], 0.0);
+    ASSERT_TRUE(std::isfinite(sarrt::belief(*ws)[c]));
+    ASSERT_GT(sarrt::belief(*ws)[c], 0.0);
   }
 }
 
@@ -96,7 +99,7 @@ TEST(Runtime, RefusesBadPackAndKeepsState) {
   auto ws = new_workspace();
   const auto& good = demo_pack();
   ASSERT_EQ(sarrt::init(*ws, good.data(), good.size, sarrt::default_options()), sarrt::Status::kOk);
-  std::vector<double> mu_before(ws->mu, ws->mu + ws->pack.n_cells);
+  std::vector<double> mu_before(sarrt::belief(*ws), sarrt::belief(*ws) + sarrt::num_cells(*ws));
 
   // Corrupt an L row index, then fix the CRC: only the structural checks can catch it.
   sarrt_host::PackBytes bad = good;
@@ -115,9 +118,9 @@ TEST(Runtime, RefusesBadPackAndKeepsState) {
     EXPECT_EQ(sarrt::init(*ws, bad.data(), bad.size, sarrt::default_options()), sarrt::Status::kBadChecksum);
     EXPECT_EQ(sarrt::init(*ws, bad.data(), 100, sarrt::default_options()), sarrt::Status::kCorruptPack);
   }
-  EXPECT_TRUE(ws->initialized);
-  EXPECT_EQ(ws->pack.mission->nx, 20u);
-  for (int c = 0; c < ws->pack.n_cells; ++c) ASSERT_EQ(ws->mu[c], mu_before[c]);
+  EXPECT_TRUE(sarrt::is_initialized(*ws));
+  EXPECT_EQ(sarrt::geometry(*ws).nx, 20);
+  for (int c = 0; c < sarrt::num_cells(*ws); ++c) ASSERT_EQ(sarrt::belief(*ws)[c], mu_before[c]);
   // Still usable on the old pack.
   sarrt::Plan plan;
   EXPECT_EQ(sarrt::plan(*ws, sarrt::Budget{100, 0}, nullptr, &plan), sarrt::Status::kOk);
@@ -137,8 +140,9 @@ TEST(Runtime, RefusesPackOverCapacity) {
   mission->nx = static_cast<std::uint32_t>(sarrt::kMaxCells);  // nx*ny > kMaxCells
   reinterpret_cast<sarrt::PackHeader*>(pack.bytes())->crc32 = sarrt::crc32(pack.bytes() + 24, pack.size - 24);
   auto ws = new_workspace();
+  std::memset(static_cast<void*>(ws.get()), 0, sizeof(sarrt::Workspace));
   EXPECT_EQ(sarrt::init(*ws, pack.data(), pack.size, sarrt::default_options()), sarrt::Status::kCapacity);
-  EXPECT_FALSE(ws->initialized);
+  EXPECT_FALSE(sarrt::is_initialized(*ws));
 }
 
 TEST(Runtime, RefusesBadObservationsAndChangesNothing) {
@@ -181,7 +185,7 @@ TEST(Runtime, RefusesBadObservationsAndChangesNothing) {
 
 TEST(Runtime, NotInitialized) {
   auto ws = new_workspace();
-  ws->initialized = false;
+  std::memset(static_cast<void*>(ws.get()), 0, sizeof(sarrt::Workspace));
   sarrt::Plan plan;
   sarrt::UpdateReport rep{};
   EXPECT_EQ(sarrt::observe(*ws, sarrt::Observation{0, 0, 0, 1.0}), sarrt::Status::kNotInitialized);
@@ -198,21 +202,26 @@ TEST(Runtime, SearchLoopIsDeterministicAndHeapFree) {
   const auto ca = run_loop(*a, 25, 3000);
   const auto cb = run_loop(*b, 25, 3000);
   EXPECT_EQ(ca, cb);
-  for (int c = 0; c < a->pack.n_cells; ++c) ASSERT_EQ(a->mu[c], b->mu[c]) << "cell " << c;
+  for (int c = 0; c < sarrt::num_cells(*a); ++c) ASSERT_EQ(sarrt::belief(*a)[c], sarrt::belief(*b)[c]) << "cell " << c;
   for (int k = 0; k < 2; ++k) {
-    EXPECT_EQ(a->post[k].theta[0], b->post[k].theta[0]);
-    EXPECT_EQ(a->post[k].theta[1], b->post[k].theta[1]);
+    double ta[2], tb[2];
+    ASSERT_EQ(sarrt::theta(*a, k, ta), sarrt::Status::kOk);
+    ASSERT_EQ(sarrt::theta(*b, k, tb), sarrt::Status::kOk);
+    EXPECT_EQ(ta[0], tb[0]);
+    EXPECT_EQ(ta[1], tb[1]);
   }
   const sarrt::Diagnostics d = sarrt::diagnostics(*a);
   EXPECT_EQ(d.n_pending, 0);
   EXPECT_GT(d.n_observed, 10);
 }
 
-TEST(Runtime, IncrementalPosteriorMatchesFromScratchAtSameTheta) {
+TEST(Runtime, InternalIncrementalPosteriorMatchesFromScratchAtSameTheta) {
   const auto& pack = demo_pack();
-  auto ws = new_workspace();
-  ASSERT_EQ(sarrt::init(*ws, pack.data(), pack.size, sarrt::default_options()), sarrt::Status::kOk);
-  run_loop(*ws, 30, 2000);
+  auto wsp = new_workspace();
+  ASSERT_EQ(sarrt::init(*wsp, pack.data(), pack.size, sarrt::default_options()), sarrt::Status::kOk);
+  run_loop(*wsp, 30, 2000);
+  sarrt::detail::WorkspaceImpl* ws = sarrt::detail::checked(*wsp);
+  ASSERT_NE(ws, nullptr);
   auto fresh = std::make_unique<sarrt::PartPosterior>();
   for (int k = 0; k < ws->n_parts; ++k) {
     const sarrt::PartPosterior& inc = ws->post[k];
@@ -232,19 +241,26 @@ TEST(Runtime, IncrementalPosteriorMatchesFromScratchAtSameTheta) {
   }
 }
 
-TEST(Runtime, SkipsInjuryPartWhenNobodyWasDetected) {
+TEST(Runtime, InternalSkipsInjuryPartWhenNobodyWasDetected) {
   const auto& pack = demo_pack();
-  auto ws = new_workspace();
-  ASSERT_EQ(sarrt::init(*ws, pack.data(), pack.size, sarrt::default_options()), sarrt::Status::kOk);
+  auto wsp = new_workspace();
+  ASSERT_EQ(sarrt::init(*wsp, pack.data(), pack.size, sarrt::default_options()), sarrt::Status::kOk);
+  sarrt::detail::WorkspaceImpl* ws = sarrt::detail::checked(*wsp);
+  ASSERT_NE(ws, nullptr);
   sarrt::UpdateReport rep{};
+  const auto outcome1 = [&] {
+    sarrt::Outcome o{};
+    EXPECT_EQ(sarrt::last_outcome(*wsp, 1, &o), sarrt::Status::kOk);
+    return o;
+  };
   // Drive both parts to a converged update first.
-  ASSERT_EQ(sarrt::observe(*ws, sarrt::Observation{10, 3, 1, 1.0}), sarrt::Status::kOk);
-  for (int r = 0; r < 30 && ws->last_outcome[1] != sarrt::Outcome::kConverged; ++r)
-    ASSERT_EQ(sarrt::update(*ws, sarrt::Budget{40, 0}, nullptr, &rep), sarrt::Status::kOk);
-  ASSERT_EQ(ws->last_outcome[1], sarrt::Outcome::kConverged);
+  ASSERT_EQ(sarrt::observe(*wsp, sarrt::Observation{10, 3, 1, 1.0}), sarrt::Status::kOk);
+  for (int r = 0; r < 30 && outcome1() != sarrt::Outcome::kConverged; ++r)
+    ASSERT_EQ(sarrt::update(*wsp, sarrt::Budget{40, 0}, nullptr, &rep), sarrt::Status::kOk);
+  ASSERT_EQ(outcome1(), sarrt::Outcome::kConverged);
   auto before = std::make_unique<sarrt::PartPosterior>(ws->post[1]);
-  ASSERT_EQ(sarrt::observe(*ws, sarrt::Observation{11, 0, 0, 1.0}), sarrt::Status::kOk);
-  ASSERT_EQ(sarrt::update(*ws, sarrt::Budget{40, 0}, nullptr, &rep), sarrt::Status::kOk);
+  ASSERT_EQ(sarrt::observe(*wsp, sarrt::Observation{11, 0, 0, 1.0}), sarrt::Status::kOk);
+  ASSERT_EQ(sarrt::update(*wsp, sarrt::Budget{40, 0}, nullptr, &rep), sarrt::Status::kOk);
   EXPECT_GT(rep.part[0].factorizations, 0);
   EXPECT_EQ(rep.part[1].factorizations, 0);
   EXPECT_EQ(std::memcmp(before.get(), &ws->post[1], sizeof(sarrt::PartPosterior)), 0);
@@ -259,7 +275,7 @@ TEST(Runtime, SkipsInjuryPartWhenNobodyWasDetected) {
     ASSERT_NEAR(redo->eta_var[c], before->eta_var[c], 1e-5 * before->eta_var[c]);
   }
   // A detection makes the injury part run again.
-  ASSERT_EQ(sarrt::observe(*ws, sarrt::Observation{12, 2, 0, 1.0}), sarrt::Status::kOk);
-  ASSERT_EQ(sarrt::update(*ws, sarrt::Budget{40, 0}, nullptr, &rep), sarrt::Status::kOk);
+  ASSERT_EQ(sarrt::observe(*wsp, sarrt::Observation{12, 2, 0, 1.0}), sarrt::Status::kOk);
+  ASSERT_EQ(sarrt::update(*wsp, sarrt::Budget{40, 0}, nullptr, &rep), sarrt::Status::kOk);
   EXPECT_GT(rep.part[1].factorizations, 0);
 }

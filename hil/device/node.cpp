@@ -65,9 +65,7 @@ NodeCore::Apply NodeCore::apply(const SarObservation& obs, const sarrt::Clock* c
     d.cell = -1;
     s = sp;
   }
-  double r = 0.0;
-  for (std::int32_t c = 0; c < ws_->pack.n_cells; ++c) r += ws_->mu[c];
-  d.remaining_expected = static_cast<float>(r);
+  d.remaining_expected = static_cast<float>(sarrt::remaining_expected(*ws_));
   d.status = static_cast<std::uint8_t>(s);
   if (clock != nullptr) d.decide_us = static_cast<std::uint32_t>((clock->now_ns(clock->ctx) - t0) / 1000u);
   last_ = d;
@@ -112,9 +110,10 @@ void send_decision(Sender& tx, const NodeCore& core, const SarDecision& d) noexc
   std::uint8_t p[kMaxPayload] = {};
   pack_sar_decision(d, p);
   tx.send(kMsgSarDecision, p);
-  if (d.cell >= 0 && core.workspace() != nullptr) {
+  const sarrt::PackView* view = core.workspace() != nullptr ? sarrt::pack_view(*core.workspace()) : nullptr;
+  if (d.cell >= 0 && view != nullptr) {
     SetPositionTargetLocalNed t{};
-    cell_to_ned(*core.workspace()->pack.mission, d.cell, &t.x, &t.y);
+    cell_to_ned(*view->mission, d.cell, &t.x, &t.y);
     t.z = -50.0f;              // 50 m above the start
     t.type_mask = 0x0DF8;      // position only (ignore velocity, acceleration, yaw rate)
     t.target_system = 255;     // the harness / GCS

@@ -182,14 +182,19 @@ void write_maps_csv(const std::string& path, const ScenarioSetup& s, const World
   std::ofstream f(path);
   if (!f) throw Error("cannot write " + path);
   f << "cell,i,j,lambda,r,q,persons,target,expected_target,post_lambda_r,post_q,mu,explored\n";
-  const bool inj = ws->n_parts == 2;
+  const bool inj = sarrt::num_parts(*ws) == 2;
+  const double* m0 = sarrt::eta_mean(*ws, 0);
+  const double* v0 = sarrt::eta_var(*ws, 0);
+  const double* m1 = sarrt::eta_mean(*ws, 1);
+  const double* v1 = sarrt::eta_var(*ws, 1);
+  const double* mu = sarrt::belief(*ws);
   for (int c = 0; c < w.nx * w.ny; ++c) {
     const size_t u = static_cast<size_t>(c);
-    const double lr = std::exp(ws->post[0].eta_mean[c] + 0.5 * ws->post[0].eta_var[c]);
-    const double q = inj ? sarrt::expected_logistic(ws->post[1].eta_mean[c], ws->post[1].eta_var[c]) : 1.0;
+    const double lr = std::exp(m0[c] + 0.5 * v0[c]);
+    const double q = inj ? sarrt::expected_logistic(m1[c], v1[c]) : 1.0;
     f << c << ',' << c % w.nx << ',' << c / w.nx << ',' << w.lambda[u] << ',' << w.r[u] << ',' << w.q[u] << ','
       << w.persons[u] << ',' << w.target(c) << ',' << w.expected_target[u] << ',' << lr << ',' << q << ','
-      << ws->mu[c] << ',' << int(ws->explored[c]) << '\n';
+      << mu[c] << ',' << int(sarrt::explored(*ws, c)) << '\n';
   }
 }
 

@@ -91,7 +91,7 @@ TEST(Link, ExactlyOnceUnderFaults) {
   // Applied exactly once: the node counted one application per observation
   // (the start included) however many copies arrived.
   EXPECT_EQ(rig.stats.observations_applied, r1.decisions.size());
-  EXPECT_EQ(ref.workspace().n_observed, [&] {
+  EXPECT_EQ(sarrt::diagnostics(ref.workspace()).n_observed, [&] {
     int n = 0;
     for (const auto& o : r1.observations)
       if (o.kind == 0) ++n;
@@ -151,12 +151,13 @@ TEST(Link, BeliefFreeStrategiesSkipTheUpdate) {
     rc.max_decisions = 15;
     EXPECT_EQ(node_config(rc).update_iters, st == HilStrategy::kLawnmower ? 0 : 5);
     InProcessBrain b(s.pack, node_config(rc));
-    const std::int32_t n = b.workspace().pack.n_cells;
-    const std::vector<double> prior(b.workspace().post[0].eta_mean, b.workspace().post[0].eta_mean + n);
+    const std::int32_t n = sarrt::num_cells(b.workspace());
+    const double* eta0 = sarrt::eta_mean(b.workspace(), 0);
+    const std::vector<double> prior(eta0, eta0 + n);
     const RunResult r = run_search(s, w, b, rc);
     ASSERT_GT(r.decisions.size(), 5u);
     double moved = 0;
-    for (std::int32_t c = 0; c < n; ++c) moved += std::abs(b.workspace().post[0].eta_mean[c] - prior[size_t(c)]);
+    for (std::int32_t c = 0; c < n; ++c) moved += std::abs(sarrt::eta_mean(b.workspace(), 0, c) - prior[size_t(c)]);
     if (st == HilStrategy::kLawnmower)
       EXPECT_EQ(moved, 0.0);
     else
@@ -222,6 +223,6 @@ TEST(Link, NodeUsesReadOnlyPackInPlace) {
   th.join();
   EXPECT_EQ(st.chunks, 0u);
   const char* base = static_cast<const char*>(s.pack.data());
-  const char* m = reinterpret_cast<const char*>(ws->pack.mission);
+  const char* m = reinterpret_cast<const char*>(sarrt::pack_view(*ws)->mission);
   EXPECT_TRUE(m >= base && m < base + s.pack.size);  // read in place
 }

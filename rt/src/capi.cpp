@@ -1,4 +1,5 @@
 // The C API (sarrt.h) over rt.hpp.
+#include <cstring>
 #include <limits>
 #include <new>
 
@@ -7,8 +8,43 @@
 
 namespace {
 
+using sarrt::Status;
+
+// The C codes are the Status values (sarrt.h promises it).
+static_assert(SARRT_OK == static_cast<int>(Status::kOk), "status code");
+static_assert(SARRT_INVALID_ARGUMENT == static_cast<int>(Status::kInvalidArgument), "status code");
+static_assert(SARRT_OUT_OF_RANGE == static_cast<int>(Status::kOutOfRange), "status code");
+static_assert(SARRT_ALREADY_EXPLORED == static_cast<int>(Status::kAlreadyExplored), "status code");
+static_assert(SARRT_BAD_MAGIC == static_cast<int>(Status::kBadMagic), "status code");
+static_assert(SARRT_BAD_VERSION == static_cast<int>(Status::kBadVersion), "status code");
+static_assert(SARRT_BAD_CHECKSUM == static_cast<int>(Status::kBadChecksum), "status code");
+static_assert(SARRT_CORRUPT_PACK == static_cast<int>(Status::kCorruptPack), "status code");
+static_assert(SARRT_MISALIGNED == static_cast<int>(Status::kMisaligned), "status code");
+static_assert(SARRT_CAPACITY == static_cast<int>(Status::kCapacity), "status code");
+static_assert(SARRT_LAYOUT_MISMATCH == static_cast<int>(Status::kLayoutMismatch), "status code");
+static_assert(SARRT_NOT_POSITIVE_DEFINITE == static_cast<int>(Status::kNotPositiveDefinite), "status code");
+static_assert(SARRT_NO_PROGRESS == static_cast<int>(Status::kNoProgress), "status code");
+static_assert(SARRT_NOT_INITIALIZED == static_cast<int>(Status::kNotInitialized), "status code");
+static_assert(SARRT_NO_UNEXPLORED == static_cast<int>(Status::kNoUnexplored), "status code");
+static_assert(SARRT_CONVERGED == static_cast<int>(sarrt::Outcome::kConverged), "outcome code");
+static_assert(SARRT_ITERATION_CAP == static_cast<int>(sarrt::Outcome::kIterationCap), "outcome code");
+static_assert(SARRT_DEADLINE == static_cast<int>(sarrt::Outcome::kDeadline), "outcome code");
+static_assert(SARRT_FAILED_KEPT_LAST == static_cast<int>(sarrt::Outcome::kFailedKeptLast), "outcome code");
+static_assert(SARRT_MCTS == static_cast<int>(sarrt::Strategy::kMcts) &&
+                  SARRT_MCTS_JUMP == static_cast<int>(sarrt::Strategy::kMctsJump) &&
+                  SARRT_GREEDY == static_cast<int>(sarrt::Strategy::kGreedy) &&
+                  SARRT_LAWNMOWER == static_cast<int>(sarrt::Strategy::kLawnmower),
+              "strategy code");
+static_assert(SARRT_EXPLORE == static_cast<int>(sarrt::ActionKind::kExplore) &&
+                  SARRT_FLY_THROUGH == static_cast<int>(sarrt::ActionKind::kFlyThrough) &&
+                  SARRT_JUMP == static_cast<int>(sarrt::ActionKind::kJump),
+              "action kind");
+static_assert(SARRT_MAX_HORIZON == sarrt::kMaxHorizon, "horizon capacity");
+static_assert(SARRT_WORKSPACE_ALIGN == sarrt::kWorkspaceAlign, "workspace alignment");
+static_assert(sizeof(sarrt::Workspace) <= SARRT_WORKSPACE_SIZE, "SARRT_WORKSPACE_SIZE too small for this build");
+
 sarrt::Workspace* ws_of(void* p) noexcept { return static_cast<sarrt::Workspace*>(p); }
-const sarrt::Workspace* ws_of(const void* p) noexcept { return static_cast<const sarrt::Workspace*>(p); }
+const sarrt::Workspace& ws_ref(const void* p) noexcept { return *static_cast<const sarrt::Workspace*>(p); }
 
 struct ClockBox {
   sarrt_clock_fn fn;
@@ -16,12 +52,30 @@ struct ClockBox {
 };
 std::uint64_t clock_thunk(void* box) { return static_cast<ClockBox*>(box)->fn(static_cast<ClockBox*>(box)->ctx); }
 
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+int plan_common(void* ws, int64_t max_iterations, uint64_t deadline_ns, sarrt_clock_fn clock, void* clock_ctx,
+                sarrt::Plan* p) noexcept {
+  ClockBox box{clock, clock_ctx};
+  const sarrt::Clock c{clock_thunk, &box};
+  return static_cast<int>(
+      sarrt::plan(*ws_of(ws), sarrt::Budget{max_iterations, deadline_ns}, clock != nullptr ? &c : nullptr, p));
+}
+
+void to_action(const sarrt::Plan& p, sarrt_action* out) noexcept {
+  out->cell = p.action.cell;
+  out->kind = static_cast<int32_t>(p.action.kind);
+  out->expected_cost = p.expected_cost;
+  out->iterations = p.diag.iterations;
+}
+
 }  // namespace
 
 extern "C" {
 
 size_t sarrt_workspace_size(void) { return sizeof(sarrt::Workspace); }
 size_t sarrt_workspace_align(void) { return alignof(sarrt::Workspace); }
+int32_t sarrt_max_horizon(void) { return sarrt::kMaxHorizon; }
 
 void sarrt_default_options(sarrt_options* opt) {
   if (opt == nullptr) return;
@@ -46,15 +100,15 @@ int sarrt_init(void* mem, size_t mem_size, const void* pack, size_t pack_len, co
     o.planner.exploration = opt->exploration;
     o.seed = opt->seed;
   }
-  // The Workspace is trivially constructible plain data: placement new
-  // only begins its lifetime (no allocation, no initialization).
+  // The Workspace is an array of bytes: placement new only begins its
+  // lifetime (no allocation, no initialization, the bytes are unchanged).
   sarrt::Workspace* ws = ::new (mem) sarrt::Workspace;
   return static_cast<int>(sarrt::init(*ws, pack, pack_len, o));
 }
 
-int sarrt_observe(void* ws, int32_t cell, double detected, double injured) {
+int sarrt_observe(void* ws, int32_t cell, double detected, double injured, double explored_fraction) {
   if (ws == nullptr) return SARRT_INVALID_ARGUMENT;
-  return static_cast<int>(sarrt::observe(*ws_of(ws), sarrt::Observation{cell, detected, injured, 1.0}));
+  return static_cast<int>(sarrt::observe(*ws_of(ws), sarrt::Observation{cell, detected, injured, explored_fraction}));
 }
 
 int sarrt_move_to(void* ws, int32_t cell) {
@@ -62,40 +116,114 @@ int sarrt_move_to(void* ws, int32_t cell) {
   return static_cast<int>(sarrt::move_to(*ws_of(ws), cell));
 }
 
-int sarrt_update(void* ws, int64_t max_iterations, uint64_t deadline_ns, sarrt_clock_fn clock, void* clock_ctx) {
+int sarrt_update(void* ws, int64_t max_iterations, uint64_t deadline_ns, sarrt_clock_fn clock, void* clock_ctx,
+                 sarrt_update_report* report) {
   if (ws == nullptr) return SARRT_INVALID_ARGUMENT;
   ClockBox box{clock, clock_ctx};
   const sarrt::Clock c{clock_thunk, &box};
-  return static_cast<int>(sarrt::update(*ws_of(ws), sarrt::Budget{max_iterations, deadline_ns},
-                                        clock != nullptr ? &c : nullptr, nullptr));
+  sarrt::UpdateReport rep{};
+  const sarrt::Status s = sarrt::update(*ws_of(ws), sarrt::Budget{max_iterations, deadline_ns},
+                                        clock != nullptr ? &c : nullptr, &rep);
+  if (s == sarrt::Status::kOk && report != nullptr) {
+    report->outcome = static_cast<int32_t>(rep.outcome);
+    for (int k = 0; k < 2; ++k) {
+      report->part_outcome[k] = static_cast<int32_t>(rep.part[k].outcome);
+      report->factorizations[k] = rep.part[k].factorizations;
+    }
+    report->observations = rep.observations;
+  }
+  return static_cast<int>(s);
 }
 
 int sarrt_plan(void* ws, int64_t max_iterations, uint64_t deadline_ns, sarrt_clock_fn clock, void* clock_ctx,
                sarrt_action* out) {
   if (ws == nullptr || out == nullptr) return SARRT_INVALID_ARGUMENT;
-  ClockBox box{clock, clock_ctx};
-  const sarrt::Clock c{clock_thunk, &box};
   static_assert(sizeof(sarrt::Plan) < 4096, "Plan is returned on the stack");
   sarrt::Plan p;
-  const sarrt::Status s =
-      sarrt::plan(*ws_of(ws), sarrt::Budget{max_iterations, deadline_ns}, clock != nullptr ? &c : nullptr, &p);
-  if (s != sarrt::Status::kOk) return static_cast<int>(s);
-  out->cell = p.action.cell;
-  out->kind = static_cast<int32_t>(p.action.kind);
-  out->expected_cost = p.expected_cost;
-  out->iterations = p.diag.iterations;
+  const int s = plan_common(ws, max_iterations, deadline_ns, clock, clock_ctx, &p);
+  if (s != SARRT_OK) return s;
+  to_action(p, out);
   return SARRT_OK;
 }
 
-int32_t sarrt_num_cells(const void* ws) {
-  if (ws == nullptr || !ws_of(ws)->initialized) return -1;
-  return ws_of(ws)->pack.n_cells;
+int sarrt_plan_steps(void* ws, int64_t max_iterations, uint64_t deadline_ns, sarrt_clock_fn clock, void* clock_ctx,
+                     sarrt_plan_result* out) {
+  if (ws == nullptr || out == nullptr) return SARRT_INVALID_ARGUMENT;
+  sarrt::Plan p;
+  const int s = plan_common(ws, max_iterations, deadline_ns, clock, clock_ctx, &p);
+  if (s != SARRT_OK) return s;
+  to_action(p, &out->action);
+  out->length = p.length;
+  out->outcome = static_cast<int32_t>(p.diag.outcome);
+  for (int32_t k = 0; k < SARRT_MAX_HORIZON; ++k) {
+    const bool used = k < p.length;
+    out->steps[k].cell = used ? p.steps[k].cell : -1;
+    out->steps[k].kind = used ? static_cast<int32_t>(p.steps[k].kind) : 0;
+    out->steps[k].t_start = used ? p.steps[k].t_start : 0.0;
+    out->steps[k].t_end = used ? p.steps[k].t_end : 0.0;
+  }
+  return SARRT_OK;
 }
 
+int sarrt_is_initialized(const void* ws) { return ws != nullptr && sarrt::is_initialized(ws_ref(ws)) ? 1 : 0; }
+
+int32_t sarrt_num_cells(const void* ws) { return ws == nullptr ? -1 : sarrt::num_cells(ws_ref(ws)); }
+
+int32_t sarrt_num_parts(const void* ws) { return ws == nullptr ? 0 : sarrt::num_parts(ws_ref(ws)); }
+
 double sarrt_belief(const void* ws, int32_t cell) {
-  if (ws == nullptr || !ws_of(ws)->initialized || cell < 0 || cell >= ws_of(ws)->pack.n_cells)
-    return std::numeric_limits<double>::quiet_NaN();
-  return ws_of(ws)->mu[cell];
+  if (ws == nullptr) return kNaN;
+  const double* mu = sarrt::belief(ws_ref(ws));
+  if (mu == nullptr || cell < 0 || cell >= sarrt::num_cells(ws_ref(ws))) return kNaN;
+  return mu[cell];
+}
+
+int sarrt_explored(const void* ws, int32_t cell) { return ws != nullptr && sarrt::explored(ws_ref(ws), cell) ? 1 : 0; }
+
+double sarrt_eta_mean(const void* ws, int32_t part, int32_t cell) {
+  return ws == nullptr ? kNaN : sarrt::eta_mean(ws_ref(ws), part, cell);
+}
+
+double sarrt_eta_sd(const void* ws, int32_t part, int32_t cell) {
+  return ws == nullptr ? kNaN : sarrt::eta_sd(ws_ref(ws), part, cell);
+}
+
+double sarrt_log_ml(const void* ws, int32_t part) { return ws == nullptr ? kNaN : sarrt::log_ml(ws_ref(ws), part); }
+
+double sarrt_remaining_expected(const void* ws) { return ws == nullptr ? kNaN : sarrt::remaining_expected(ws_ref(ws)); }
+
+int32_t sarrt_uav_cell(const void* ws) { return ws == nullptr ? -1 : sarrt::uav_cell(ws_ref(ws)); }
+
+int sarrt_theta(const void* ws, int32_t part, double out[2]) {
+  if (ws == nullptr) return SARRT_INVALID_ARGUMENT;
+  return static_cast<int>(sarrt::theta(ws_ref(ws), part, out));
+}
+
+int sarrt_last_outcome(const void* ws, int32_t part, int32_t* out) {
+  if (ws == nullptr) return SARRT_INVALID_ARGUMENT;
+  sarrt::Outcome o{};
+  const sarrt::Status s = sarrt::last_outcome(ws_ref(ws), part, out != nullptr ? &o : nullptr);
+  if (s == sarrt::Status::kOk) *out = static_cast<int32_t>(o);
+  return static_cast<int>(s);
+}
+
+int sarrt_get_geometry(const void* ws, sarrt_geometry* out) {
+  if (ws == nullptr || out == nullptr) return SARRT_INVALID_ARGUMENT;
+  if (!sarrt::is_initialized(ws_ref(ws))) return SARRT_NOT_INITIALIZED;
+  const sarrt::Geometry g = sarrt::geometry(ws_ref(ws));
+  out->nx = g.nx;
+  out->ny = g.ny;
+  out->hx = g.hx;
+  out->hy = g.hy;
+  out->width_m = g.width_m;
+  out->height_m = g.height_m;
+  out->origin_x = g.origin_x;
+  out->origin_y = g.origin_y;
+  out->epsg = g.epsg;
+  out->start_cell = g.start_cell;
+  out->speed_mps = g.speed_mps;
+  out->cell_area_km2 = g.cell_area_km2;
+  return SARRT_OK;
 }
 
 }  // extern "C"

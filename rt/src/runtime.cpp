@@ -1,9 +1,52 @@
 // The runtime API (rt.hpp): init / observe / move_to / update / plan.
 #include <cmath>
+#include <cstddef>
+#include <cstring>
+#include <limits>
 
+#include "laplace_internal.hpp"
+#include "planner_internal.hpp"
 #include "sarrt/rt.hpp"
+#include "workspace_internal.hpp"
 
 namespace sarrt {
+
+using detail::WorkspaceImpl;
+
+namespace detail {
+
+std::uint32_t header_check(const StateHeader& h) noexcept {
+  constexpr std::size_t kSkip = offsetof(StateHeader, check) + sizeof(std::uint32_t);
+  return crc32(reinterpret_cast<const unsigned char*>(&h) + kSkip, sizeof(StateHeader) - kSkip);
+}
+
+namespace {
+bool header_ok(const Workspace& ws) noexcept {
+  StateHeader h;  // a byte copy: garbage memory is never read as typed fields
+  std::memcpy(&h, ws.opaque, sizeof h);
+  return h.magic == kWorkspaceMagic && h.check == header_check(h) && h.profile == kProfileTag &&
+         h.impl_bytes == sizeof(WorkspaceImpl);
+}
+}  // namespace
+
+WorkspaceImpl* checked(Workspace& ws) noexcept {
+  if (!header_ok(ws)) return nullptr;
+  WorkspaceImpl& w = raw(ws);
+  // Relocation: the only pointers into the workspace itself are the models'.
+  for (std::int32_t k = 0; k < w.n_parts; ++k) {
+    w.model[k].pack = &w.pack;
+    w.model[k].part = &w.pack.part[k];
+    w.model[k].gmrf = &w.gmrf;
+  }
+  return &w;
+}
+
+const WorkspaceImpl* checked(const Workspace& ws) noexcept {
+  if (!header_ok(ws)) return nullptr;
+  return std::launder(reinterpret_cast<const WorkspaceImpl*>(static_cast<const void*>(&ws)));
+}
+
+}  // namespace detail
 
 namespace {
 
@@ -26,14 +69,14 @@ int severity(Outcome o) noexcept {
   return 3;
 }
 
-void refresh_belief(Workspace& ws) noexcept {
+void refresh_belief(WorkspaceImpl& ws) noexcept {
   const PartPosterior& pl = ws.post[0];
   const bool injury = ws.n_parts == 2;
   belief_map(ws.pack.n_cells, ws.area_km2, pl.eta_mean, pl.eta_var, injury ? ws.post[1].eta_mean : nullptr,
              injury ? ws.post[1].eta_var : nullptr, ws.explored, ws.mu);
 }
 
-PlannerInput planner_input(const Workspace& ws) noexcept {
+PlannerInput planner_input(const WorkspaceImpl& ws) noexcept {
   const MissionInfo& m = *ws.pack.mission;
   PlannerInput in{};
   in.nx = static_cast<std::int32_t>(m.nx);
@@ -49,7 +92,7 @@ PlannerInput planner_input(const Workspace& ws) noexcept {
   return in;
 }
 
-void planner_save(const PlannerState& st, Workspace::PlannerKeep& k) noexcept {
+void planner_save(const PlannerState& st, detail::PlannerKeep& k) noexcept {
   for (int i = 0; i < 4; ++i) k.rng[i] = st.rng[i];
   for (std::int32_t i = 0; i < kMaxHorizon; ++i) k.prev[i] = st.prev[i];
   k.prev_length = st.prev_length;
@@ -60,7 +103,7 @@ void planner_save(const PlannerState& st, Workspace::PlannerKeep& k) noexcept {
 
 // The pool and the marks of PlannerState are rebuilt by every plan_mcts
 // call; only these fields carry over (planner.hpp).
-void planner_restore(const Workspace::PlannerKeep& k, PlannerState& st) noexcept {
+void planner_restore(const detail::PlannerKeep& k, PlannerState& st) noexcept {
   for (int i = 0; i < 4; ++i) st.rng[i] = k.rng[i];
   for (std::int32_t i = 0; i < kMaxHorizon; ++i) st.prev[i] = k.prev[i];
   st.prev_length = k.prev_length;
@@ -81,25 +124,48 @@ Options default_options() noexcept {
   return o;
 }
 
-Status init(Workspace& ws, const void* pack, std::size_t pack_len, const Options& opt) noexcept {
+namespace {
+
+// The planner options plan() will use for the strategy (MCTSJump gets 10
+// jumps when none are configured, MCTS none).
+PlannerOptions effective_planner(const Options& o) noexcept {
+  PlannerOptions po = o.planner;
+  if (o.strategy == Strategy::kMcts) po.num_jumps = 0;
+  else if (o.strategy == Strategy::kMctsJump && po.num_jumps == 0) po.num_jumps = 10;
+  return po;
+}
+
+bool options_valid(const Options& opt) noexcept {
+  const std::int32_t st = static_cast<std::int32_t>(opt.strategy);
+  if (st < 0 || st > 3 || opt.max_eb_steps < 0) return false;
+  // The rules plan_mcts applies (options_ok), for every strategy: greedy and
+  // lawnmower use the horizon too, and one rule for all is simpler to state.
+  return planner_detail::options_ok(effective_planner(opt));
+}
+
+}  // namespace
+
+Status init_checked(Workspace& wsp, std::size_t ws_bytes, std::uint32_t profile_tag, const void* pack,
+                    std::size_t pack_len, const Options& opt) noexcept {
+  if (ws_bytes != sizeof(Workspace) || profile_tag != kProfileTag) return Status::kLayoutMismatch;
   if (pack == nullptr) return Status::kInvalidArgument;
-  if (opt.planner.horizon < 1 || opt.planner.horizon > kMaxHorizon || opt.planner.num_jumps < 0 ||
-      opt.planner.num_jumps > kMaxJumps || !(opt.planner.exploration >= 0.0) || opt.max_eb_steps < 0 ||
-      static_cast<std::int32_t>(opt.strategy) < 0 || static_cast<std::int32_t>(opt.strategy) > 3)
-    return Status::kInvalidArgument;
+  if (!options_valid(opt)) return Status::kInvalidArgument;
+  WorkspaceImpl& ws = detail::raw(wsp);
 
   // Validation writes only the scratch and a local view: on failure the
-  // workspace is as it was.
+  // state is as it was (the scratch carries nothing between calls).
   PackView view{};
   Status s = validate_pack(pack, pack_len, ws.scratch.pack, &view);
   if (s != Status::kOk) return s;
-  GmrfTable* table = &ws.gmrf;
-  s = gmrf_init(view, table);
+  // Nothing below can fail for a validated pack: gmrf_init and
+  // laplace_model_init check only what validate_pack checked, theta_init is
+  // clamped into the EB box, and the prior precision at a theta in the box
+  // is positive definite with prior SDs validated to [1e-3, 1e3]. Should a
+  // numerical failure happen anyway, the workspace is left uninitialized
+  // (its magic is cleared first), never half built.
+  std::memset(&ws.hdr, 0, sizeof ws.hdr);
+  s = gmrf_init(view, &ws.gmrf);
   if (s != Status::kOk) return s;
-
-  // From here the workspace is rebuilt; a numerical failure below leaves it
-  // uninitialized (documented in rt.hpp).
-  ws.initialized = false;
   ws.opt = opt;
   ws.pack = view;
   ws.n_parts = view.mission->injury_enabled != 0u ? 2 : 1;
@@ -113,13 +179,14 @@ Status init(Workspace& ws, const void* pack, std::size_t pack_len, const Options
   for (std::int32_t k = 0; k < ws.n_parts; ++k) {
     s = laplace_model_init(ws.pack, k, ws.gmrf, &ws.model[k]);
     if (s != Status::kOk) return s;
+    LaplaceOptions lo = laplace_update_options(ws.model[k]);
+    detail::clamp_theta(lo, ws.model[k].theta_init);
     s = part_data_clear(&ws.data[k], ws.model[k].likelihood, N);
     if (s != Status::kOk) return s;
     laplace_posterior_clear(ws.model[k], &ws.post[k]);
-    ws.dirty[k] = false;
+    ws.dirty[k] = 0;
     // The prior posterior at theta_init: the mode is the prior mean, one
     // factorization and one selected inverse give the marginals.
-    LaplaceOptions lo = laplace_update_options(ws.model[k]);
     LaplaceReport rep{};
     s = laplace_at_theta(ws.model[k], ws.data[k], ws.model[k].theta_init, lo, ws.scratch.laplace, &ws.post[k], &rep);
     if (s != Status::kOk) return s;
@@ -129,12 +196,23 @@ Status init(Workspace& ws, const void* pack, std::size_t pack_len, const Options
   refresh_belief(ws);
   planner_reset(ws.scratch.planner, opt.seed);
   planner_save(ws.scratch.planner, ws.planner_keep);
-  ws.initialized = true;
+  detail::StateHeader h{};
+  h.magic = detail::kWorkspaceMagic;
+  h.profile = kProfileTag;
+  h.impl_bytes = sizeof(WorkspaceImpl);
+  h.pack_addr = reinterpret_cast<std::uintptr_t>(pack);
+  h.pack_len = pack_len;
+  h.n_cells = N;
+  h.n_parts = ws.n_parts;
+  h.check = detail::header_check(h);
+  ws.hdr = h;
   return Status::kOk;
 }
 
-Status observe(Workspace& ws, const Observation& obs) noexcept {
-  if (!ws.initialized) return Status::kNotInitialized;
+Status observe(Workspace& wsp, const Observation& obs) noexcept {
+  WorkspaceImpl* w = detail::checked(wsp);
+  if (w == nullptr) return Status::kNotInitialized;
+  WorkspaceImpl& ws = *w;
   if (obs.cell < 0 || obs.cell >= ws.pack.n_cells) return Status::kOutOfRange;
   if (ws.explored[obs.cell] != 0) return Status::kAlreadyExplored;
   if (!is_count(obs.detected) || !is_count(obs.injured) || obs.injured > obs.detected ||
@@ -149,8 +227,8 @@ Status observe(Workspace& ws, const Observation& obs) noexcept {
     s = part_data_add(&ws.data[1], obs.cell, obs.injured, obs.detected);
     if (s != Status::kOk) return s;  // unreachable: same cell, same checks
   }
-  ws.dirty[0] = true;
-  if (obs.detected > 0.0) ws.dirty[1] = true;
+  ws.dirty[0] = 1;
+  if (obs.detected > 0.0) ws.dirty[1] = 1;
   ws.explored[obs.cell] = 1;
   ws.mu[obs.cell] = 0.0;
   ws.uav_cell = obs.cell;
@@ -158,15 +236,19 @@ Status observe(Workspace& ws, const Observation& obs) noexcept {
   return Status::kOk;
 }
 
-Status move_to(Workspace& ws, std::int32_t cell) noexcept {
-  if (!ws.initialized) return Status::kNotInitialized;
+Status move_to(Workspace& wsp, std::int32_t cell) noexcept {
+  WorkspaceImpl* w = detail::checked(wsp);
+  if (w == nullptr) return Status::kNotInitialized;
+  WorkspaceImpl& ws = *w;
   if (cell < 0 || cell >= ws.pack.n_cells) return Status::kOutOfRange;
   ws.uav_cell = cell;
   return Status::kOk;
 }
 
-Status update(Workspace& ws, const Budget& budget, const Clock* clock, UpdateReport* report) noexcept {
-  if (!ws.initialized) return Status::kNotInitialized;
+Status update(Workspace& wsp, const Budget& budget, const Clock* clock, UpdateReport* report) noexcept {
+  WorkspaceImpl* w = detail::checked(wsp);
+  if (w == nullptr) return Status::kNotInitialized;
+  WorkspaceImpl& ws = *w;
   if (!budget_ok(budget, clock)) return Status::kInvalidArgument;
   UpdateReport rep{};
   rep.outcome = Outcome::kConverged;
@@ -182,7 +264,7 @@ Status update(Workspace& ws, const Budget& budget, const Clock* clock, UpdateRep
     // A numerical failure keeps the last good posterior of the part.
     if (s != Status::kOk) rep.part[k].outcome = Outcome::kFailedKeptLast;
     ws.last_outcome[k] = rep.part[k].outcome;
-    if (rep.part[k].outcome != Outcome::kFailedKeptLast) ws.dirty[k] = false;
+    if (rep.part[k].outcome != Outcome::kFailedKeptLast) ws.dirty[k] = 0;
     if (severity(rep.part[k].outcome) > severity(rep.outcome)) rep.outcome = rep.part[k].outcome;
   }
   ws.n_in_posterior = ws.post[0].n_visited;
@@ -192,17 +274,17 @@ Status update(Workspace& ws, const Budget& budget, const Clock* clock, UpdateRep
   return Status::kOk;
 }
 
-Status plan(Workspace& ws, const Budget& budget, const Clock* clock, Plan* out) noexcept {
-  if (!ws.initialized) return Status::kNotInitialized;
+Status plan(Workspace& wsp, const Budget& budget, const Clock* clock, Plan* out) noexcept {
+  WorkspaceImpl* w = detail::checked(wsp);
+  if (w == nullptr) return Status::kNotInitialized;
+  WorkspaceImpl& ws = *w;
   if (out == nullptr) return Status::kInvalidArgument;
   const PlannerInput in = planner_input(ws);
-  PlannerOptions po = ws.opt.planner;
+  const PlannerOptions po = effective_planner(ws.opt);
   Status s = Status::kOk;
   switch (ws.opt.strategy) {
     case Strategy::kMcts:
     case Strategy::kMctsJump:
-      if (ws.opt.strategy == Strategy::kMcts) po.num_jumps = 0;
-      else if (po.num_jumps == 0) po.num_jumps = 10;
       planner_restore(ws.planner_keep, ws.scratch.planner);
       s = plan_mcts(in, po, ws.scratch.planner, budget, clock, out);
       planner_save(ws.scratch.planner, ws.planner_keep);
@@ -214,18 +296,18 @@ Status plan(Workspace& ws, const Budget& budget, const Clock* clock, Plan* out) 
   return s;
 }
 
-Diagnostics diagnostics(const Workspace& ws) noexcept {
+Diagnostics diagnostics(const Workspace& wsp) noexcept {
   Diagnostics d{};
   d.workspace_bytes = sizeof(Workspace);
-  d.initialized = ws.initialized;
-  if (!ws.initialized) return d;
+  const WorkspaceImpl* w = detail::checked(wsp);
+  if (w == nullptr) return d;
+  const WorkspaceImpl& ws = *w;
+  d.initialized = true;
   d.n_cells = ws.pack.n_cells;
   d.n_observed = ws.n_observed;
   d.n_pending = ws.n_observed - ws.n_in_posterior;
   d.uav_cell = ws.uav_cell;
-  double r = 0.0;
-  for (std::int32_t c = 0; c < ws.pack.n_cells; ++c) r += ws.mu[c];
-  d.remaining_expected = r;
+  d.remaining_expected = remaining_expected(wsp);
   for (std::int32_t k = 0; k < ws.n_parts; ++k) {
     d.theta[k][0] = ws.post[k].theta[0];
     d.theta[k][1] = ws.post[k].theta[1];
@@ -233,6 +315,120 @@ Diagnostics diagnostics(const Workspace& ws) noexcept {
   }
   d.last_plan = ws.last_plan;
   return d;
+}
+
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+const WorkspaceImpl* part_of(const Workspace& wsp, std::int32_t part) noexcept {
+  const WorkspaceImpl* w = detail::checked(wsp);
+  return (w != nullptr && part >= 0 && part < w->n_parts) ? w : nullptr;
+}
+}  // namespace
+
+bool is_initialized(const Workspace& ws) noexcept { return detail::checked(ws) != nullptr; }
+
+std::int32_t num_cells(const Workspace& ws) noexcept {
+  const WorkspaceImpl* w = detail::checked(ws);
+  return w != nullptr ? w->pack.n_cells : -1;
+}
+
+std::int32_t num_parts(const Workspace& ws) noexcept {
+  const WorkspaceImpl* w = detail::checked(ws);
+  return w != nullptr ? w->n_parts : 0;
+}
+
+const double* belief(const Workspace& ws) noexcept {
+  const WorkspaceImpl* w = detail::checked(ws);
+  return w != nullptr ? w->mu : nullptr;
+}
+
+bool explored(const Workspace& ws, std::int32_t cell) noexcept {
+  const WorkspaceImpl* w = detail::checked(ws);
+  return w != nullptr && cell >= 0 && cell < w->pack.n_cells && w->explored[cell] != 0;
+}
+
+const double* eta_mean(const Workspace& ws, std::int32_t part) noexcept {
+  const WorkspaceImpl* w = part_of(ws, part);
+  return w != nullptr ? w->post[part].eta_mean : nullptr;
+}
+
+const double* eta_var(const Workspace& ws, std::int32_t part) noexcept {
+  const WorkspaceImpl* w = part_of(ws, part);
+  return w != nullptr ? w->post[part].eta_var : nullptr;
+}
+
+double eta_mean(const Workspace& ws, std::int32_t part, std::int32_t cell) noexcept {
+  const WorkspaceImpl* w = part_of(ws, part);
+  if (w == nullptr || cell < 0 || cell >= w->pack.n_cells) return kNaN;
+  return w->post[part].eta_mean[cell];
+}
+
+double eta_sd(const Workspace& ws, std::int32_t part, std::int32_t cell) noexcept {
+  const WorkspaceImpl* w = part_of(ws, part);
+  if (w == nullptr || cell < 0 || cell >= w->pack.n_cells) return kNaN;
+  return std::sqrt(w->post[part].eta_var[cell]);
+}
+
+Status theta(const Workspace& ws, std::int32_t part, double out[2]) noexcept {
+  const WorkspaceImpl* w = detail::checked(ws);
+  if (w == nullptr) return Status::kNotInitialized;
+  if (part < 0 || part >= w->n_parts) return Status::kOutOfRange;
+  if (out == nullptr) return Status::kInvalidArgument;
+  out[0] = w->post[part].theta[0];
+  out[1] = w->post[part].theta[1];
+  return Status::kOk;
+}
+
+double log_ml(const Workspace& ws, std::int32_t part) noexcept {
+  const WorkspaceImpl* w = part_of(ws, part);
+  return w != nullptr ? w->post[part].log_ml : kNaN;
+}
+
+double remaining_expected(const Workspace& ws) noexcept {
+  const WorkspaceImpl* w = detail::checked(ws);
+  if (w == nullptr) return kNaN;
+  double r = 0.0;
+  for (std::int32_t c = 0; c < w->pack.n_cells; ++c) r += w->mu[c];
+  return r;
+}
+
+Status last_outcome(const Workspace& ws, std::int32_t part, Outcome* out) noexcept {
+  const WorkspaceImpl* w = detail::checked(ws);
+  if (w == nullptr) return Status::kNotInitialized;
+  if (part < 0 || part >= w->n_parts) return Status::kOutOfRange;
+  if (out == nullptr) return Status::kInvalidArgument;
+  *out = w->last_outcome[part];
+  return Status::kOk;
+}
+
+std::int32_t uav_cell(const Workspace& ws) noexcept {
+  const WorkspaceImpl* w = detail::checked(ws);
+  return w != nullptr ? w->uav_cell : -1;
+}
+
+Geometry geometry(const Workspace& ws) noexcept {
+  Geometry g{};
+  const WorkspaceImpl* w = detail::checked(ws);
+  if (w == nullptr) return g;
+  const MissionInfo& m = *w->pack.mission;
+  g.nx = static_cast<std::int32_t>(m.nx);
+  g.ny = static_cast<std::int32_t>(m.ny);
+  g.hx = m.hx;
+  g.hy = m.hy;
+  g.width_m = m.width_m;
+  g.height_m = m.height_m;
+  g.origin_x = m.origin_x;
+  g.origin_y = m.origin_y;
+  g.epsg = m.epsg;
+  g.start_cell = static_cast<std::int32_t>(m.start_cell);
+  g.speed_mps = m.speed_mps;
+  g.cell_area_km2 = w->area_km2;
+  return g;
+}
+
+const PackView* pack_view(const Workspace& ws) noexcept {
+  const WorkspaceImpl* w = detail::checked(ws);
+  return w != nullptr ? &w->pack : nullptr;
 }
 
 }  // namespace sarrt

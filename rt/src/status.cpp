@@ -14,6 +14,7 @@ const char* status_name(Status s) noexcept {
     case Status::kCorruptPack: return "corrupt pack";
     case Status::kMisaligned: return "pack not 8-byte aligned";
     case Status::kCapacity: return "pack exceeds runtime capacity";
+    case Status::kLayoutMismatch: return "workspace layout or capacity profile differs from the library";
     case Status::kNotPositiveDefinite: return "matrix not positive definite";
     case Status::kNoProgress: return "no numerical progress";
     case Status::kNotInitialized: return "not initialized";

@@ -34,10 +34,13 @@ sarrt::Status one_step(sarrt::Workspace& ws, const void* pack, std::size_t len, 
   st = sarrt::update(ws, {update_iterations, 0}, nullptr, &rep);
   if (st != sarrt::Status::kOk) return st;
   std::uint64_t h = kFnvOffset;
-  for (std::int32_t p = 0; p < ws.n_parts; ++p) {
-    h = fnv1a64(ws.post[p].theta, sizeof ws.post[p].theta, h);
-    h = fnv1a64(ws.post[p].eta_mean, sizeof(double) * static_cast<std::size_t>(ws.pack.n_cells), h);
-    h = fnv1a64(ws.post[p].eta_var, sizeof(double) * static_cast<std::size_t>(ws.pack.n_cells), h);
+  const std::size_t n_bytes = sizeof(double) * static_cast<std::size_t>(sarrt::num_cells(ws));
+  for (std::int32_t p = 0; p < sarrt::num_parts(ws); ++p) {
+    double theta[2] = {0.0, 0.0};
+    (void)sarrt::theta(ws, p, theta);
+    h = fnv1a64(theta, sizeof theta, h);
+    h = fnv1a64(sarrt::eta_mean(ws, p), n_bytes, h);
+    h = fnv1a64(sarrt::eta_var(ws, p), n_bytes, h);
   }
   *post_hash = h;
   return sarrt::plan(ws, {plan_iterations, 0}, nullptr, plan);

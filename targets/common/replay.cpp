@@ -84,7 +84,8 @@ ReplayResult replay_run(sarrt::Workspace& ws, const ReplayConfig& cfg, ReplaySin
   opt.seed = cfg.seed;
   sarrt::Status st = sarrt::init(ws, cfg.pack, cfg.pack_len, opt);
   if (st != sarrt::Status::kOk) return fail(b, sink, ctx, r, st, "init");
-  b.s("replay cells ").i(ws.pack.n_cells).s(" parts ").i(ws.n_parts).s(" steps ").i(cfg.n_steps);
+  const std::int32_t n_cells = sarrt::num_cells(ws), n_parts = sarrt::num_parts(ws);
+  b.s("replay cells ").i(n_cells).s(" parts ").i(n_parts).s(" steps ").i(cfg.n_steps);
   b.s(" update_iters ").i(cfg.update_iterations).s(" plan_iters ").i(cfg.plan_iterations);
   b.s(" seed ").u(cfg.seed);
   b.flush(sink, ctx);
@@ -111,13 +112,14 @@ ReplayResult replay_run(sarrt::Workspace& ws, const ReplayConfig& cfg, ReplaySin
 
     // Step hash: posterior of every part, then the decision.
     std::uint64_t h = kFnvOffset;
-    for (std::int32_t p = 0; p < ws.n_parts; ++p) {
-      const sarrt::PartPosterior& post = ws.post[p];
-      h = hash_doubles(post.theta, 2, h);
-      h = hash_doubles(post.eta_mean, ws.pack.n_cells, h);
-      h = hash_doubles(post.eta_var, ws.pack.n_cells, h);
+    double theta[sarrt::kNumParts][2] = {};
+    for (std::int32_t p = 0; p < n_parts; ++p) {
+      (void)sarrt::theta(ws, p, theta[p]);
+      h = hash_doubles(theta[p], 2, h);
+      h = hash_doubles(sarrt::eta_mean(ws, p), n_cells, h);
+      h = hash_doubles(sarrt::eta_var(ws, p), n_cells, h);
     }
-    h = hash_doubles(ws.mu, ws.pack.n_cells, h);
+    h = hash_doubles(sarrt::belief(ws), n_cells, h);
     for (std::int32_t s = 0; s < plan.length; ++s) {
       const std::int32_t cell = plan.steps[s].cell;
       const auto kind = static_cast<std::int32_t>(plan.steps[s].kind);
@@ -130,10 +132,9 @@ ReplayResult replay_run(sarrt::Workspace& ws, const ReplayConfig& cfg, ReplaySin
 
     b.s("step ").i(k).s(" obs ").i(o.cell).s(" ").i(o.detected).s(" ").i(o.injured);
     b.s(" upd ").i(static_cast<std::int32_t>(rep.outcome));
-    for (std::int32_t p = 0; p < ws.n_parts; ++p)
+    for (std::int32_t p = 0; p < n_parts; ++p)
       b.s(" p").i(p).s(" nt ").i(rep.part[p].newton_iterations).s(" eb ").i(rep.part[p].eb_steps);
-    for (std::int32_t p = 0; p < ws.n_parts; ++p)
-      b.s(" theta").i(p).s(" ").d(ws.post[p].theta[0]).s(" ").d(ws.post[p].theta[1]);
+    for (std::int32_t p = 0; p < n_parts; ++p) b.s(" theta").i(p).s(" ").d(theta[p][0]).s(" ").d(theta[p][1]);
     b.s(" post ").x(h);
     b.s(" act ").i(plan.action.cell).s(" ").i(static_cast<std::int32_t>(plan.action.kind));
     b.s(" len ").i(plan.length).s(" cost ").d(plan.expected_cost);

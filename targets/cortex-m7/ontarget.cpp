@@ -18,7 +18,18 @@ extern "C" const std::size_t sarrt_pack_len;
 
 namespace {
 
-sarrt::Workspace g_ws;  // .bss: the RAM footprint, checked by the linker script
+// .bss: the RAM footprint, checked by the linker script. Before init() the
+// kernel tests use the same memory through the public kernel types.
+union Memory {
+  sarrt::Workspace ws;
+  struct Kernels {
+    sarrt::PackScratch pack;
+    sarrt::GmrfTable gmrf;
+    sarrt::LaplaceScratch laplace;
+  } k;
+} g_mem;
+static_assert(sizeof(Memory) == sizeof(sarrt::Workspace), "the kernel tests need no RAM beyond the workspace");
+sarrt::Workspace& g_ws = g_mem.ws;
 int g_passed = 0, g_failed = 0;
 
 void check(const char* name, bool ok, const char* detail = "") {
@@ -35,22 +46,21 @@ std::uint64_t bits(double v) {
   return b;
 }
 
-// Copy of the pack in RAM for the corruption tests: the Laplace scratch is
-// unused before init() except for its first sizeof(PackScratch) bytes (the
-// validation scratch shares the union), so the copy goes after those.
+// Copy of the pack in RAM for the corruption tests: the memory is unused
+// before init() except for the validation scratch at its start.
 unsigned char* pack_copy_area(std::size_t* cap) {
   constexpr std::size_t kOff = (sizeof(sarrt::PackScratch) + 63) / 64 * 64;
-  *cap = sizeof(g_ws.scratch) - kOff;
-  return reinterpret_cast<unsigned char*>(&g_ws.scratch) + kOff;
+  *cap = sizeof(g_mem) - kOff;
+  return reinterpret_cast<unsigned char*>(&g_mem) + kOff;
 }
 
 void test_pack() {
   sarrt::PackView view{};
-  sarrt::Status st = sarrt::validate_pack(sarrt_pack, sarrt_pack_len, g_ws.scratch.pack, &view);
+  sarrt::Status st = sarrt::validate_pack(sarrt_pack, sarrt_pack_len, g_mem.k.pack, &view);
   check("pack: embedded pack accepted", st == sarrt::Status::kOk, sarrt::status_name(st));
-  st = sarrt::validate_pack(sarrt_pack, sarrt_pack_len - 8, g_ws.scratch.pack, &view);
+  st = sarrt::validate_pack(sarrt_pack, sarrt_pack_len - 8, g_mem.k.pack, &view);
   check("pack: truncated rejected", st != sarrt::Status::kOk, sarrt::status_name(st));
-  st = sarrt::validate_pack(sarrt_pack + 1, sarrt_pack_len - 1, g_ws.scratch.pack, &view);
+  st = sarrt::validate_pack(sarrt_pack + 1, sarrt_pack_len - 1, g_mem.k.pack, &view);
   check("pack: misaligned rejected", st == sarrt::Status::kMisaligned, sarrt::status_name(st));
   std::size_t cap = 0;
   unsigned char* copy = pack_copy_area(&cap);
@@ -61,14 +71,14 @@ void test_pack() {
     return;
   }
   std::memcpy(copy, sarrt_pack, sarrt_pack_len);
-  st = sarrt::validate_pack(copy, sarrt_pack_len, g_ws.scratch.pack, &view);
+  st = sarrt::validate_pack(copy, sarrt_pack_len, g_mem.k.pack, &view);
   check("pack: RAM copy accepted", st == sarrt::Status::kOk, sarrt::status_name(st));
   copy[sarrt_pack_len / 2] ^= 0x10;
-  st = sarrt::validate_pack(copy, sarrt_pack_len, g_ws.scratch.pack, &view);
+  st = sarrt::validate_pack(copy, sarrt_pack_len, g_mem.k.pack, &view);
   check("pack: bit flip rejected (crc)", st == sarrt::Status::kBadChecksum, sarrt::status_name(st));
   copy[sarrt_pack_len / 2] ^= 0x10;
   // Corrupt the structure and fix the CRC: an L row index of part 0 out of range.
-  st = sarrt::validate_pack(copy, sarrt_pack_len, g_ws.scratch.pack, &view);
+  st = sarrt::validate_pack(copy, sarrt_pack_len, g_mem.k.pack, &view);
   if (st == sarrt::Status::kOk && view.part[0].nnz_l > 0) {
     const std::size_t off = static_cast<std::size_t>(reinterpret_cast<const unsigned char*>(view.part[0].Li) -
                                                      reinterpret_cast<const unsigned char*>(copy));
@@ -78,7 +88,7 @@ void test_pack() {
     std::memcpy(&h, copy, sizeof h);
     h.crc32 = sarrt::crc32(copy + 24, sarrt_pack_len - 24);
     std::memcpy(copy, &h, sizeof h);
-    st = sarrt::validate_pack(copy, sarrt_pack_len, g_ws.scratch.pack, &view);
+    st = sarrt::validate_pack(copy, sarrt_pack_len, g_mem.k.pack, &view);
     check("pack: bad index with valid crc rejected", st == sarrt::Status::kCorruptPack, sarrt::status_name(st));
   } else {
     check("pack: bad index with valid crc rejected", false, "could not re-validate the copy");
@@ -87,8 +97,8 @@ void test_pack() {
 
 void test_factor() {
   sarrt::PackView view{};
-  sarrt::Status st = sarrt::validate_pack(sarrt_pack, sarrt_pack_len, g_ws.scratch.pack, &view);
-  sarrt::GmrfTable& gmrf = g_ws.gmrf;  // before init(): the workspace is free storage
+  sarrt::Status st = sarrt::validate_pack(sarrt_pack, sarrt_pack_len, g_mem.k.pack, &view);
+  sarrt::GmrfTable& gmrf = g_mem.k.gmrf;  // before init(): the workspace is free storage
   sarrt::LaplaceModel m{};
   if (st == sarrt::Status::kOk) st = sarrt::gmrf_init(view, &gmrf);
   if (st == sarrt::Status::kOk) st = sarrt::laplace_model_init(view, 0, gmrf, &m);
@@ -96,7 +106,7 @@ void test_factor() {
     check("factor: model matches the reference", false, sarrt::status_name(st));
     return;
   }
-  sarrt::LaplaceScratch& s = g_ws.scratch.laplace;
+  sarrt::LaplaceScratch& s = g_mem.k.laplace;
   for (std::int32_t k = 0; k < m.n; ++k) s.ldl_x[k] = 0.0;
   const sarrt::LdlWork work{s.ldl_x, s.ldl_iw};
   double logdet = 0.0;

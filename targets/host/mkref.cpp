@@ -48,8 +48,9 @@ int main(int argc, char** argv) {
   }
   const auto pack = sarrt_host_targets::read_pack(argv[1]);
   auto ws = std::make_unique<sarrt::Workspace>();
+  auto pack_scratch = std::make_unique<sarrt::PackScratch>();
   sarrt::PackView view{};
-  sarrt::Status st = sarrt::validate_pack(pack.data(), pack.len, ws->scratch.pack, &view);
+  sarrt::Status st = sarrt::validate_pack(pack.data(), pack.len, *pack_scratch, &view);
   if (st != sarrt::Status::kOk) return die("validate_pack", st);
   auto gmrf = std::make_unique<sarrt::GmrfTable>();
   st = sarrt::gmrf_init(view, gmrf.get());

@@ -47,7 +47,7 @@ inline void check_plan(const sarrt::Workspace& ws, sarrt::Status ps, const sarrt
   }
   bool all_explored = true;
   for (std::int32_t c = 0; c < N; ++c)
-    if (ws.explored[c] == 0) all_explored = false;
+    if (!sarrt::explored(ws, c)) all_explored = false;
   if (ps == sarrt::Status::kNoUnexplored && all_explored) return;
   std::fprintf(stderr, "fuzz_pack: plan: %s (N = %d, strategy %d)\n", sarrt::status_name(ps), N,
                static_cast<int>(opt.strategy));
@@ -79,8 +79,8 @@ inline int fuzz_pack_one(const std::uint8_t* data, std::size_t size, bool fix_cr
   opt.strategy = static_cast<sarrt::Strategy>(buf[20] % 4u);  // a CRC byte: varies with the input
   opt.planner.horizon = 1 + buf[21] % static_cast<std::uint8_t>(sarrt::kMaxHorizon);
   opt.max_eb_steps = 1;
-  ws.initialized = false;  // a fresh workspace each input (init rebuilds it anyway)
-  if (sarrt::init(ws, buf, size, opt) != sarrt::Status::kOk) return 0;
+  // rt.hpp: a pack that passes validate_pack always initializes.
+  SARRT_FUZZ_CHECK(sarrt::init(ws, buf, size, opt) == sarrt::Status::kOk);
   g_last_depth = 2;
   const std::int32_t N = view.n_cells;
   const std::int32_t start = static_cast<std::int32_t>(view.mission->start_cell);

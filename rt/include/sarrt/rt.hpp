@@ -69,42 +69,54 @@ struct Diagnostics {
   std::uint64_t workspace_bytes;    ///< sizeof(Workspace)
 };
 
-/// The whole runtime state. Treat as opaque; fields are public for tests and
-/// tools. Zero-initialization is not required: init() sets everything.
+/// Capacity profile of this build (rt/config.hpp), recorded in the state and
+/// compared by init(): 1 = host, 2 = cortex_m7, plus 16 * the pointer size.
+inline constexpr std::uint32_t kProfileTag =
+#if defined(SARRT_PROFILE_CORTEX_M7)
+    2u
+#else
+    1u
+#endif
+    + 16u * static_cast<std::uint32_t>(sizeof(void*));
+
+namespace detail {
+constexpr std::size_t cmax(std::size_t a, std::size_t b) noexcept { return a > b ? a : b; }
+/// Bytes of the scratch shared by validation, inference and the planner.
+inline constexpr std::size_t kScratchBytes = cmax(sizeof(PackScratch), cmax(sizeof(LaplaceScratch), sizeof(PlannerState)));
+/// Bytes of the kept state: the per-part model, data and posterior, the
+/// belief map and explored flags, the eigenvalue table, plus 1 KiB for the
+/// header, options, pack view, counters and the planner's warm start.
+inline constexpr std::size_t kStateBytes =
+    1024 + sizeof(Options) + sizeof(PackView) + sizeof(GmrfTable) + sizeof(PlanDiagnostics) +
+    static_cast<std::size_t>(kMaxHorizon) * sizeof(Action) +
+    static_cast<std::size_t>(kNumParts) * (sizeof(LaplaceModel) + sizeof(PartData) + sizeof(PartPosterior)) +
+    static_cast<std::size_t>(kMaxCells) * (sizeof(std::uint8_t) + sizeof(double));
+}  // namespace detail
+
+/// Alignment and size of a Workspace for this capacity profile (the C twins
+/// are sarrt_workspace_align() / sarrt_workspace_size()).
+inline constexpr std::size_t kWorkspaceAlign = 8;
+inline constexpr std::size_t kWorkspaceBytes = (detail::kStateBytes + detail::kScratchBytes + 7u) / 8u * 8u;
+
+/// The whole runtime state, opaque: its layout is private to rt (read it
+/// through the accessors below). Zero-initialization is not required: init()
+/// sets everything, and every other call recognises a workspace that init()
+/// built by a magic value and a checksum of its state header, so calls on
+/// uninitialized or garbage memory return kNotInitialized (never a crash).
+/// Relocation: a workspace may be copied (memcpy, or plain assignment) to
+/// any other kWorkspaceAlign-aligned address between calls and used there;
+/// the pack it was initialized with must stay where it was.
+/// Threading and interrupts: calls on one workspace must not overlap (none is
+/// reentrant for the same workspace: the caller serializes them, e.g. one
+/// task owns it; an interrupt handler must not call into a workspace whose
+/// call it may have interrupted). Calls on distinct workspaces may run
+/// concurrently on any threads: rt has no global or static mutable state,
+/// takes no lock, never blocks and never touches interrupt masks, so a call
+/// may also run from an interrupt handler, for its bounded duration. The
+/// accessors are O(1) reads except remaining_expected() and diagnostics()
+/// (O(N)).
 struct Workspace {
-  bool initialized;
-  Options opt;
-  PackView pack;
-  GmrfTable gmrf;
-  LaplaceModel model[kNumParts];
-  PartData data[kNumParts];
-  PartPosterior post[kNumParts];
-  std::int32_t n_parts;             ///< 1 (persons only) or 2
-  std::int32_t n_observed;
-  std::int32_t n_in_posterior;
-  std::int32_t uav_cell;
-  bool dirty[kNumParts];            ///< part has information not yet in its posterior
-  Outcome last_outcome[kNumParts];  ///< of the part's last update
-  std::uint8_t explored[kMaxCells];
-  double mu[kMaxCells];             ///< belief map (MODEL.md 5), 0 at explored cells
-  double area_km2;                  ///< A_c
-  PlanDiagnostics last_plan;
-  /// What the planner keeps between calls (PRNG, previous best plan for the
-  /// warm start, counters); its node pool and marks are rebuilt per call and
-  /// live in the scratch union, so they cost no RAM beyond the inference's.
-  struct PlannerKeep {
-    std::uint64_t rng[4];
-    Action prev[kMaxHorizon];
-    std::int32_t prev_length;
-    std::int32_t nodes_used;
-    std::int64_t calls;
-    std::int64_t total_iterations;
-  } planner_keep;
-  union {                           ///< scratch: validation in init, inference in update, the tree in plan
-    PackScratch pack;
-    LaplaceScratch laplace;
-    PlannerState planner;
-  } scratch;
+  alignas(kWorkspaceAlign) unsigned char opaque[kWorkspaceBytes];
 };
 
 /// Validates the pack (validate_pack), binds both model parts, computes the
@@ -112,10 +124,20 @@ struct Workspace {
 /// and its belief map, seeds the planner. Time: validation O(pack size) plus
 /// one factorization and one selected inverse per part. Fails with the pack
 /// status (kBadMagic, kBadVersion, kBadChecksum, kCorruptPack, kMisaligned,
-/// kCapacity), kInvalidArgument for bad options or a null pointer, or a
-/// numerical status; on failure `ws` keeps its previous state (an
-/// initialized workspace stays usable).
-[[nodiscard]] Status init(Workspace& ws, const void* pack, std::size_t pack_len, const Options& opt) noexcept;
+/// kCapacity), kInvalidArgument for a null pointer or options that plan()
+/// would refuse (the same rules, checked once here), or kLayoutMismatch if the
+/// caller was compiled with another capacity profile or layout than the
+/// library. A pack that passes validate_pack always initializes (every
+/// value that could make the prior fit fail is refused there). On failure
+/// the workspace's state is exactly as it was: an initialized workspace
+/// stays usable and gives the same results as if the failed call had not
+/// happened; an uninitialized one stays uninitialized.
+[[nodiscard]] Status init_checked(Workspace& ws, std::size_t ws_bytes, std::uint32_t profile_tag, const void* pack,
+                                  std::size_t pack_len, const Options& opt) noexcept;
+/// init_checked with the caller's compile-time view of the layout.
+[[nodiscard]] inline Status init(Workspace& ws, const void* pack, std::size_t pack_len, const Options& opt) noexcept {
+  return init_checked(ws, sizeof(Workspace), kProfileTag, pack, pack_len, opt);
+}
 
 /// Records that the UAV explored a cell (it is now there). The posterior is
 /// brought up to date by update(); the cell's belief drops to 0 at once.
@@ -150,7 +172,63 @@ struct Workspace {
 /// kNoUnexplored, kInvalidArgument (null out, bad budget).
 [[nodiscard]] Status plan(Workspace& ws, const Budget& budget, const Clock* clock, Plan* out) noexcept;
 
-/// The current state in brief. O(N).
+/// The current state in brief. O(N). On a workspace that is not
+/// initialized: initialized = false and every other field zero.
 Diagnostics diagnostics(const Workspace& ws) noexcept;
+
+// ---- Read-only accessors (the whole reach of code outside rt into a
+// Workspace). Each is O(1) unless said otherwise and never fails loudly: on a
+// workspace that is not initialized, or for a bad part or cell, it returns
+// the stated "none" value.
+
+/// True if init() succeeded on this workspace (magic and header checksum).
+bool is_initialized(const Workspace& ws) noexcept;
+/// N = nx * ny, or -1.
+std::int32_t num_cells(const Workspace& ws) noexcept;
+/// Model parts: 1 (persons only) or 2; 0 if not initialized.
+std::int32_t num_parts(const Workspace& ws) noexcept;
+/// The belief map mu[0..N) (MODEL.md 5; 0 at explored cells), or nullptr.
+/// Valid until the next call that changes the workspace.
+const double* belief(const Workspace& ws) noexcept;
+/// True if `cell` was observed (explored); false for a bad cell.
+bool explored(const Workspace& ws, std::int32_t cell) noexcept;
+/// Posterior mean E(eta_c) of part `part`'s linear predictor, [0..N), or nullptr.
+const double* eta_mean(const Workspace& ws, std::int32_t part) noexcept;
+/// Posterior variance Var(eta_c) of part `part`'s linear predictor, [0..N), or nullptr.
+const double* eta_var(const Workspace& ws, std::int32_t part) noexcept;
+/// E(eta_c) of one cell, NaN for a bad part or cell.
+double eta_mean(const Workspace& ws, std::int32_t part, std::int32_t cell) noexcept;
+/// sd(eta_c) = sqrt(Var(eta_c)) of one cell, NaN for a bad part or cell.
+double eta_sd(const Workspace& ws, std::int32_t part, std::int32_t cell) noexcept;
+/// theta = (log rho, log sigma) of part `part` into out[2]. kNotInitialized,
+/// kOutOfRange (part), kInvalidArgument (null out); then out is untouched.
+[[nodiscard]] Status theta(const Workspace& ws, std::int32_t part, double out[2]) noexcept;
+/// Laplace log marginal likelihood of part `part` at its theta, NaN if bad.
+double log_ml(const Workspace& ws, std::int32_t part) noexcept;
+/// R = sum of mu_c (the remaining expected targets; explored cells are 0). O(N). NaN if not initialized.
+double remaining_expected(const Workspace& ws) noexcept;
+/// Outcome of part `part`'s last update (kIterationCap right after init).
+/// kNotInitialized, kOutOfRange (part), kInvalidArgument (null out).
+[[nodiscard]] Status last_outcome(const Workspace& ws, std::int32_t part, Outcome* out) noexcept;
+/// Cell the UAV is in (after observe / move_to), or -1.
+std::int32_t uav_cell(const Workspace& ws) noexcept;
+
+/// Lattice geometry and georeference of the mission (from the pack).
+struct Geometry {
+  std::int32_t nx, ny;          ///< cells east, north; cell c = j*nx + i
+  double hx, hy;                ///< cell size east, north (m)
+  double width_m, height_m;     ///< region W x H (m)
+  double origin_x, origin_y;    ///< map coordinates of the south-west corner, in the CRS below
+  std::uint32_t epsg;           ///< CRS of the origin (0 = none)
+  std::int32_t start_cell;      ///< UAV start cell
+  double speed_mps;             ///< flight speed
+  double cell_area_km2;         ///< A_c = hx * hy / 1e6
+};
+/// The geometry, or all zeros (nx = 0) if not initialized.
+Geometry geometry(const Workspace& ws) noexcept;
+/// The validated view of the pack the workspace was initialized with (read
+/// only: mission info, covariates, explore times, patterns), or nullptr.
+const PackView* pack_view(const Workspace& ws) noexcept;
+
 
 }  // namespace sarrt

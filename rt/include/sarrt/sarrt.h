@@ -1,15 +1,37 @@
 /* sarrt.h: plain C API over the runtime (rt.hpp), for C firmware.
  *
- * The caller owns the workspace memory: sarrt_workspace_size() bytes,
- * aligned to sarrt_workspace_align(), typically a static array. No call
- * allocates, blocks past its budget or fails silently; every call returns a
- * status code (0 = ok, values of sarrt::Status) and changes nothing on
- * failure. Deterministic with iteration budgets only (deadline_ns = 0).
+ * Link: libsarrt.a plus the C++ runtime's math library: `-lsarrt -lm`
+ * (rt uses no exceptions, RTTI or heap, so no -lstdc++ is needed with gcc for
+ * the runtime itself; link with g++ if your toolchain wants it).
+ *
+ * Memory: the caller owns the workspace memory: at least
+ * sarrt_workspace_size() bytes (compile time: SARRT_WORKSPACE_SIZE, an upper
+ * bound for this capacity profile on 32- and 64-bit targets), aligned to
+ * sarrt_workspace_align() (SARRT_WORKSPACE_ALIGN), typically a static array.
+ * It need not be zeroed: a workspace that sarrt_init built is recognised by a
+ * magic value and a checksum of its state header, so every call on memory
+ * that sarrt_init did not build (whatever its bytes, also after a failed
+ * sarrt_init on such memory) returns SARRT_NOT_INITIALIZED (accessors: their
+ * "none" value). Relocation: between calls the workspace may be copied to
+ * another suitably aligned buffer and used there; the pack must not move.
+ *
+ * Threading and interrupts: calls on one workspace must not overlap (the
+ * caller serializes them; an interrupt handler must not call into a
+ * workspace whose call it may have interrupted). Calls on distinct
+ * workspaces may run concurrently: the library has no global mutable state,
+ * takes no lock and never blocks.
+ *
+ * Failure: no call allocates, blocks past its budget or fails silently;
+ * every call returns a status code (0 = ok, the values of sarrt::Status) and
+ * a call that fails changes nothing stored. Deterministic with iteration
+ * budgets only (deadline_ns = 0).
  */
 #ifndef SARRT_H
 #define SARRT_H
 #include <stddef.h>
 #include <stdint.h>
+
+#include "sarrt/capacity.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -26,6 +48,7 @@ enum {
   SARRT_CORRUPT_PACK = 13,
   SARRT_MISALIGNED = 14,
   SARRT_CAPACITY = 15,
+  SARRT_LAYOUT_MISMATCH = 16,
   SARRT_NOT_POSITIVE_DEFINITE = 20,
   SARRT_NO_PROGRESS = 21,
   SARRT_NOT_INITIALIZED = 30,
@@ -36,11 +59,26 @@ enum {
 enum { SARRT_MCTS = 0, SARRT_MCTS_JUMP = 1, SARRT_GREEDY = 2, SARRT_LAWNMOWER = 3 };
 /* Action kinds of sarrt_action.kind. */
 enum { SARRT_EXPLORE = 0, SARRT_FLY_THROUGH = 1, SARRT_JUMP = 2 };
+/* Outcomes of a bounded computation (not errors). */
+enum { SARRT_CONVERGED = 0, SARRT_ITERATION_CAP = 1, SARRT_DEADLINE = 2, SARRT_FAILED_KEPT_LAST = 3 };
+
+/* Workspace size upper bound and alignment for the capacity profile the
+ * including code is compiled with (SARRT_PROFILE_CORTEX_M7 defined or not;
+ * only valid without SARRT_MAX_* overrides). The library checks at build
+ * time that its workspace fits. */
+#define SARRT_WORKSPACE_ALIGN 8
+#define SARRT_WORKSPACE_SIZE_HOST 6434816u
+#define SARRT_WORKSPACE_SIZE_CORTEX_M7 991232u
+#if defined(SARRT_PROFILE_CORTEX_M7)
+#define SARRT_WORKSPACE_SIZE SARRT_WORKSPACE_SIZE_CORTEX_M7
+#else
+#define SARRT_WORKSPACE_SIZE SARRT_WORKSPACE_SIZE_HOST
+#endif
 
 typedef struct sarrt_options {
   int32_t strategy;   /* SARRT_MCTS_JUMP by default */
-  int32_t horizon;    /* actions per plan, 1..20 */
-  double exploration; /* UCT constant */
+  int32_t horizon;    /* actions per plan, 1..SARRT_MAX_HORIZON (= sarrt_max_horizon()) */
+  double exploration; /* UCT constant, finite and >= 0 */
   uint64_t seed;
 } sarrt_options;
 
@@ -51,28 +89,88 @@ typedef struct sarrt_action {
   int64_t iterations;   /* planner iterations run */
 } sarrt_action;
 
+/* One step of a plan: the action and its time window (minutes from now). */
+typedef struct sarrt_plan_step {
+  int32_t cell;
+  int32_t kind;
+  double t_start;
+  double t_end;
+} sarrt_plan_step;
+
+/* The whole plan: steps[0..length), steps[0] is the action to take now. */
+typedef struct sarrt_plan_result {
+  sarrt_action action;
+  int32_t length;
+  int32_t outcome; /* SARRT_CONVERGED, SARRT_ITERATION_CAP or SARRT_DEADLINE */
+  sarrt_plan_step steps[SARRT_MAX_HORIZON];
+} sarrt_plan_result;
+
+/* What sarrt_update did. outcome is the worst of the parts; a part with
+ * SARRT_FAILED_KEPT_LAST kept its last good posterior (status still ok). */
+typedef struct sarrt_update_report {
+  int32_t outcome;
+  int32_t part_outcome[2];
+  int32_t factorizations[2];
+  int32_t observations; /* observations included in the posterior */
+} sarrt_update_report;
+
+/* Lattice geometry and georeference of the mission (from the pack). */
+typedef struct sarrt_geometry {
+  int32_t nx, ny;          /* cells east, north; cell = j*nx + i */
+  double hx, hy;           /* cell size (m) */
+  double width_m, height_m;
+  double origin_x, origin_y; /* south-west corner, CRS below */
+  uint32_t epsg;           /* 0 = none */
+  int32_t start_cell;
+  double speed_mps;
+  double cell_area_km2;
+} sarrt_geometry;
+
 /* Monotonic nanoseconds; may be NULL when only iteration budgets are used. */
 typedef uint64_t (*sarrt_clock_fn)(void* ctx);
 
 size_t sarrt_workspace_size(void);
 size_t sarrt_workspace_align(void);
-/* Fills *opt with the defaults (MCTSJump, horizon 20, seed 1). */
+int32_t sarrt_max_horizon(void);
+/* Fills *opt with the defaults (MCTSJump, horizon 20, seed 1); NULL: nothing. */
 void sarrt_default_options(sarrt_options* opt);
 /* Static name of a status code; never NULL. */
 const char* sarrt_status_name(int status);
 
-/* mem: sarrt_workspace_size() bytes aligned to sarrt_workspace_align().
- * pack: 8-byte aligned, must outlive the workspace. opt may be NULL. */
+/* mem: at least sarrt_workspace_size() bytes aligned to sarrt_workspace_align()
+ * (else SARRT_INVALID_ARGUMENT, nothing written). pack: 8-byte aligned, must
+ * outlive the workspace. opt may be NULL (defaults). Options that sarrt_plan
+ * would refuse are refused here (SARRT_INVALID_ARGUMENT). On failure the
+ * workspace is as it was (an initialized one stays usable). */
 int sarrt_init(void* mem, size_t mem_size, const void* pack, size_t pack_len, const sarrt_options* opt);
-int sarrt_observe(void* ws, int32_t cell, double detected, double injured);
+/* explored_fraction in (0, 1] scales the exposure (1 = the whole cell). */
+int sarrt_observe(void* ws, int32_t cell, double detected, double injured, double explored_fraction);
 int sarrt_move_to(void* ws, int32_t cell);
-int sarrt_update(void* ws, int64_t max_iterations, uint64_t deadline_ns, sarrt_clock_fn clock, void* clock_ctx);
+/* report may be NULL. */
+int sarrt_update(void* ws, int64_t max_iterations, uint64_t deadline_ns, sarrt_clock_fn clock, void* clock_ctx,
+                 sarrt_update_report* report);
 int sarrt_plan(void* ws, int64_t max_iterations, uint64_t deadline_ns, sarrt_clock_fn clock, void* clock_ctx,
                sarrt_action* out);
-/* Number of lattice cells, or -1 if not initialized. */
-int32_t sarrt_num_cells(const void* ws);
-/* mu_c of cell (MODEL.md 5); NaN for a bad cell or an uninitialized workspace. */
-double sarrt_belief(const void* ws, int32_t cell);
+/* As sarrt_plan, with every step of the plan. */
+int sarrt_plan_steps(void* ws, int64_t max_iterations, uint64_t deadline_ns, sarrt_clock_fn clock, void* clock_ctx,
+                     sarrt_plan_result* out);
+
+/* Accessors: on a workspace that is not initialized, or a bad part/cell,
+ * they return the stated "none" value (or the status). */
+int sarrt_is_initialized(const void* ws);        /* 1 or 0 */
+int32_t sarrt_num_cells(const void* ws);          /* -1 if none */
+int32_t sarrt_num_parts(const void* ws);          /* 1 or 2; 0 if none */
+double sarrt_belief(const void* ws, int32_t cell); /* mu_c (MODEL.md 5); NaN if none */
+int sarrt_explored(const void* ws, int32_t cell); /* 1 explored, 0 not or bad cell */
+double sarrt_eta_mean(const void* ws, int32_t part, int32_t cell); /* NaN if none */
+double sarrt_eta_sd(const void* ws, int32_t part, int32_t cell);   /* NaN if none */
+double sarrt_log_ml(const void* ws, int32_t part);                 /* NaN if none */
+double sarrt_remaining_expected(const void* ws);                    /* NaN if none; O(N) */
+int32_t sarrt_uav_cell(const void* ws);                             /* -1 if none */
+/* Status; out untouched on failure. */
+int sarrt_theta(const void* ws, int32_t part, double out[2]);
+int sarrt_last_outcome(const void* ws, int32_t part, int32_t* out);
+int sarrt_get_geometry(const void* ws, sarrt_geometry* out);
 
 #ifdef __cplusplus
 }

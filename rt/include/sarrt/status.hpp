@@ -16,6 +16,7 @@ enum class Status : std::int32_t {
   kCorruptPack = 13,      ///< sizes, offsets, indices or pattern inconsistent
   kMisaligned = 14,       ///< pack buffer or a section not 8-byte aligned
   kCapacity = 15,         ///< pack needs more than rt/config.hpp provides
+  kLayoutMismatch = 16,   ///< caller compiled with another capacity profile or Workspace layout than the library
   kNotPositiveDefinite = 20,  ///< non-positive pivot in a factorization
   kNoProgress = 21,       ///< Newton could not improve the objective
   kNotInitialized = 30,   ///< call before a successful init()
