@@ -1,5 +1,8 @@
 /* The C API, exercised from C: load the demo pack, refuse bad input, run a
- * few search steps, check the belief of explored cells drops to 0. Prints
+ * few search steps, check the belief of explored cells drops to 0, the
+ * update report, the accessors, the geometry and the plan steps, and that
+ * garbage memory (0x00, 0x01, 0x7F, 0xFF fills, also after a failed init on
+ * it) is never taken for an initialized workspace. Prints
  * "N passed, N failed" and exits non-zero on any failure. */
 #include <math.h>
 #include <stdint.h>
@@ -33,6 +36,39 @@ static uint64_t* read_file(const char* path, size_t* len) {
   return buf;
 }
 
+/* Every call on memory that sarrt_init did not build says so. */
+static void check_not_initialized(void* ws) {
+  sarrt_action a;
+  sarrt_plan_result pr;
+  sarrt_update_report rep;
+  sarrt_geometry g;
+  double th[2] = {7.0, 7.0};
+  int32_t out = 9;
+  CHECK(sarrt_is_initialized(ws) == 0);
+  CHECK(sarrt_observe(ws, 0, 1, 0, 1.0) == SARRT_NOT_INITIALIZED);
+  CHECK(sarrt_move_to(ws, 0) == SARRT_NOT_INITIALIZED);
+  CHECK(sarrt_update(ws, 5, 0, NULL, NULL, &rep) == SARRT_NOT_INITIALIZED);
+  CHECK(sarrt_plan(ws, 5, 0, NULL, NULL, &a) == SARRT_NOT_INITIALIZED);
+  CHECK(sarrt_plan_steps(ws, 5, 0, NULL, NULL, &pr) == SARRT_NOT_INITIALIZED);
+  CHECK(sarrt_num_cells(ws) == -1);
+  CHECK(sarrt_num_parts(ws) == 0);
+  CHECK(sarrt_uav_cell(ws) == -1);
+  CHECK(isnan(sarrt_belief(ws, 0)));
+  CHECK(sarrt_explored(ws, 0) == 0);
+  CHECK(isnan(sarrt_eta_mean(ws, 0, 0)) && isnan(sarrt_eta_sd(ws, 0, 0)) && isnan(sarrt_log_ml(ws, 0)));
+  CHECK(isnan(sarrt_remaining_expected(ws)));
+  CHECK(sarrt_theta(ws, 0, th) == SARRT_NOT_INITIALIZED && th[0] == 7.0);
+  CHECK(sarrt_last_outcome(ws, 0, &out) == SARRT_NOT_INITIALIZED && out == 9);
+  CHECK(sarrt_get_geometry(ws, &g) == SARRT_NOT_INITIALIZED);
+}
+
+/* A static workspace sized by the compile-time constant (C99: a union for the alignment). */
+static union {
+  unsigned char bytes[SARRT_WORKSPACE_SIZE];
+  double align_d;
+  uint64_t align_u;
+} g_static_ws;
+
 int main(int argc, char** argv) {
   if (argc < 2) { fprintf(stderr, "usage: test_capi PACK\n"); return 2; }
   size_t len = 0;
@@ -43,6 +79,22 @@ int main(int argc, char** argv) {
   CHECK(ws != NULL);
   memset(ws, 0, sarrt_workspace_size());
 
+  CHECK(sarrt_workspace_size() <= SARRT_WORKSPACE_SIZE);
+  CHECK(sarrt_workspace_align() == SARRT_WORKSPACE_ALIGN);
+  CHECK(sarrt_max_horizon() == SARRT_MAX_HORIZON);
+  {
+    static const int fills[] = {0x00, 0x01, 0x7F, 0xFF};
+    int f;
+    for (f = 0; f < 4; ++f) {
+      memset(ws, fills[f], sarrt_workspace_size());
+      check_not_initialized(ws);
+      ((unsigned char*)pack)[len / 3] ^= 0x08; /* a failed init on garbage memory */
+      CHECK(sarrt_init(ws, sarrt_workspace_size(), pack, len, NULL) == SARRT_BAD_CHECKSUM);
+      ((unsigned char*)pack)[len / 3] ^= 0x08;
+      check_not_initialized(ws);
+    }
+  }
+  memset(ws, 0, sarrt_workspace_size());
   CHECK(sarrt_num_cells(ws) == -1);
   CHECK(sarrt_observe(ws, 0, 1, 0, 1.0) == SARRT_NOT_INITIALIZED);
   CHECK(sarrt_init(ws, sarrt_workspace_size() - 1, pack, len, NULL) == SARRT_INVALID_ARGUMENT);
@@ -54,6 +106,17 @@ int main(int argc, char** argv) {
   sarrt_options opt;
   sarrt_default_options(&opt);
   CHECK(opt.strategy == SARRT_MCTS_JUMP && opt.horizon == 20);
+  /* Options plan would refuse are refused by init. */
+  opt.horizon = sarrt_max_horizon() + 1;
+  CHECK(sarrt_init(ws, sarrt_workspace_size(), pack, len, &opt) == SARRT_INVALID_ARGUMENT);
+  opt.horizon = 20;
+  opt.exploration = INFINITY;
+  CHECK(sarrt_init(ws, sarrt_workspace_size(), pack, len, &opt) == SARRT_INVALID_ARGUMENT);
+  sarrt_default_options(&opt);
+  CHECK(sarrt_is_initialized(ws) == 0);
+  /* The compile-time size is enough. */
+  CHECK(sarrt_init(g_static_ws.bytes, sizeof g_static_ws.bytes, pack, len, NULL) == SARRT_OK);
+  CHECK(sarrt_num_cells(g_static_ws.bytes) == 280);
   CHECK(sarrt_init(ws, sarrt_workspace_size(), pack, len, &opt) == SARRT_OK);
   const int32_t n = sarrt_num_cells(ws);
   CHECK(n == 280);
@@ -66,11 +129,50 @@ int main(int argc, char** argv) {
   CHECK(sarrt_observe(ws, 5, -1, 0, 1.0) == SARRT_INVALID_ARGUMENT);
   CHECK(sarrt_observe(ws, 5, 2, 3, 1.0) == SARRT_INVALID_ARGUMENT);
   CHECK(sarrt_observe(ws, 5, 1.5, 0, 1.0) == SARRT_INVALID_ARGUMENT);
+  CHECK(sarrt_observe(ws, 5, 1, 0, 0.0) == SARRT_INVALID_ARGUMENT);
+  CHECK(sarrt_observe(ws, 5, 1, 0, 1.5) == SARRT_INVALID_ARGUMENT);
+  CHECK(sarrt_observe(ws, 5, 1, 0, NAN) == SARRT_INVALID_ARGUMENT);
   CHECK(sarrt_belief(ws, 5) > 0.0);
   CHECK(isnan(sarrt_belief(ws, n)));
+  CHECK(sarrt_explored(ws, 5) == 0);
+  CHECK(sarrt_num_parts(ws) == 2);
+
+  /* Geometry and accessors. */
+  {
+    sarrt_geometry g;
+    double th[2];
+    int32_t oc = -1;
+    CHECK(sarrt_get_geometry(ws, &g) == SARRT_OK);
+    CHECK(g.nx * g.ny == n && g.hx > 0.0 && g.hy > 0.0 && g.start_cell >= 0 && g.start_cell < n);
+    CHECK(fabs(g.cell_area_km2 - g.hx * g.hy * 1e-6) <= 1e-15 * g.cell_area_km2);
+    CHECK(sarrt_get_geometry(ws, NULL) == SARRT_INVALID_ARGUMENT);
+    CHECK(sarrt_theta(ws, 0, th) == SARRT_OK && isfinite(th[0]) && isfinite(th[1]));
+    CHECK(sarrt_theta(ws, 2, th) == SARRT_OUT_OF_RANGE);
+    CHECK(sarrt_last_outcome(ws, 1, &oc) == SARRT_OK && oc == SARRT_ITERATION_CAP);
+    CHECK(isfinite(sarrt_log_ml(ws, 0)) && isnan(sarrt_log_ml(ws, 2)));
+    CHECK(sarrt_eta_sd(ws, 0, 5) > 0.0 && isnan(sarrt_eta_sd(ws, 0, n)));
+    CHECK(isfinite(sarrt_eta_mean(ws, 1, 5)));
+    CHECK(sarrt_uav_cell(ws) == g.start_cell);
+  }
+
+  /* The whole plan. */
+  {
+    sarrt_plan_result pr;
+    int k, ok = 1;
+    CHECK(sarrt_plan_steps(ws, 500, 0, NULL, NULL, &pr) == SARRT_OK);
+    CHECK(pr.length >= 1 && pr.length <= opt.horizon);
+    CHECK(pr.steps[0].cell == pr.action.cell && pr.steps[0].kind == pr.action.kind);
+    for (k = 0; k < pr.length; ++k)
+      if (pr.steps[k].cell < 0 || pr.steps[k].cell >= n || !(pr.steps[k].t_end >= pr.steps[k].t_start)) ok = 0;
+    for (k = pr.length; k < SARRT_MAX_HORIZON; ++k)
+      if (pr.steps[k].cell != -1) ok = 0;
+    CHECK(ok);
+    CHECK(pr.outcome == SARRT_CONVERGED || pr.outcome == SARRT_ITERATION_CAP);
+  }
 
   /* A few steps of the search loop. */
-  int steps_ok = 1;
+  int steps_ok = 1, observed = 0;
+  double remaining_before = sarrt_remaining_expected(ws);
   for (int step = 0; step < 8; ++step) {
     sarrt_action a;
     int rc = sarrt_plan(ws, 2000, 0, NULL, NULL, &a);
@@ -82,13 +184,27 @@ int main(int argc, char** argv) {
     }
     const double before = sarrt_belief(ws, a.cell);
     if (!(before >= 0.0)) steps_ok = 0;
-    rc = sarrt_observe(ws, a.cell, (double)(step % 3), (double)(step % 3 == 2), 1.0);
+    rc = sarrt_observe(ws, a.cell, (double)(step % 3), (double)(step % 3 == 2), step == 3 ? 0.5 : 1.0);
     if (rc != SARRT_OK) { fprintf(stderr, "observe %d: %s\n", a.cell, sarrt_status_name(rc)); steps_ok = 0; break; }
-    if (sarrt_belief(ws, a.cell) != 0.0) steps_ok = 0;
+    ++observed;
+    if (sarrt_belief(ws, a.cell) != 0.0 || sarrt_explored(ws, a.cell) != 1) steps_ok = 0;
     if (sarrt_observe(ws, a.cell, 0, 0, 1.0) != SARRT_ALREADY_EXPLORED) steps_ok = 0;
-    if (sarrt_update(ws, 10, 0, NULL, NULL, NULL) != SARRT_OK) { steps_ok = 0; break; }
+    {
+      sarrt_update_report rep;
+      int32_t o0 = -1, o1 = -1;
+      rep.outcome = -1;
+      if (sarrt_update(ws, 10, 0, NULL, NULL, step % 2 ? &rep : NULL) != SARRT_OK) { steps_ok = 0; break; }
+      if (step % 2) {
+        if (rep.observations != observed) steps_ok = 0;
+        if (sarrt_last_outcome(ws, 0, &o0) != SARRT_OK || sarrt_last_outcome(ws, 1, &o1) != SARRT_OK) steps_ok = 0;
+        if (rep.part_outcome[0] != o0 || rep.part_outcome[1] != o1) steps_ok = 0;
+        if (rep.outcome < SARRT_CONVERGED || rep.outcome > SARRT_FAILED_KEPT_LAST) steps_ok = 0;
+        if (rep.outcome < o0 || rep.outcome < o1 || rep.factorizations[0] < 1) steps_ok = 0;
+      }
+    }
   }
   CHECK(steps_ok);
+  CHECK(observed > 0 && sarrt_remaining_expected(ws) < remaining_before);
   CHECK(sarrt_update(ws, 0, 0, NULL, NULL, NULL) == SARRT_INVALID_ARGUMENT); /* no cap, no deadline */
 
   printf("%d passed, %d failed\n", passed, failed);

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <memory>
 #include <random>
+#include <thread>
 
 #include "alloc_guard.hpp"
 #include "sarrt/rt.hpp"
@@ -278,4 +279,364 @@ TEST(Runtime, InternalSkipsInjuryPartWhenNobodyWasDetected) {
   ASSERT_EQ(sarrt::observe(*wsp, sarrt::Observation{12, 2, 0, 1.0}), sarrt::Status::kOk);
   ASSERT_EQ(sarrt::update(*wsp, sarrt::Budget{40, 0}, nullptr, &rep), sarrt::Status::kOk);
   EXPECT_GT(rep.part[1].factorizations, 0);
+}
+
+// ---- init failure contract, options, garbage memory, relocation, accessors
+
+namespace {
+
+template <class T>
+T* section_of(sarrt_host::PackBytes& pack, std::uint32_t id) {
+  const auto* h = reinterpret_cast<const sarrt::PackHeader*>(pack.data());
+  const auto* table = reinterpret_cast<const sarrt::SectionEntry*>(pack.bytes() + sizeof(sarrt::PackHeader));
+  for (std::uint32_t k = 0; k < h->n_sections; ++k)
+    if (table[k].id == id) return reinterpret_cast<T*>(pack.bytes() + table[k].offset);
+  return nullptr;
+}
+
+void fix_crc(sarrt_host::PackBytes& pack) {
+  reinterpret_cast<sarrt::PackHeader*>(pack.bytes())->crc32 = sarrt::crc32(pack.bytes() + 24, pack.size - 24);
+}
+
+sarrt::PartInfo* part_info(sarrt_host::PackBytes& pack, std::uint32_t part) {
+  return section_of<sarrt::PartInfo>(pack, static_cast<std::uint32_t>(sarrt::SectionId::kPartInfo) + part);
+}
+
+// Everything a caller can see of the state, bit for bit.
+struct Seen {
+  std::vector<double> mu, m0, v0, m1, v1;
+  double th[2][2] = {};
+  sarrt::Diagnostics d{};
+  bool operator==(const Seen& o) const {
+    return mu == o.mu && m0 == o.m0 && v0 == o.v0 && m1 == o.m1 && v1 == o.v1 &&
+           std::memcmp(th, o.th, sizeof th) == 0 && d.n_observed == o.d.n_observed && d.uav_cell == o.d.uav_cell &&
+           d.n_pending == o.d.n_pending;
+  }
+};
+
+Seen seen(const sarrt::Workspace& ws) {
+  Seen s;
+  const std::int32_t n = sarrt::num_cells(ws);
+  const auto vec = [n](const double* p) { return p ? std::vector<double>(p, p + n) : std::vector<double>{}; };
+  s.mu = vec(sarrt::belief(ws));
+  s.m0 = vec(sarrt::eta_mean(ws, 0));
+  s.v0 = vec(sarrt::eta_var(ws, 0));
+  s.m1 = vec(sarrt::eta_mean(ws, 1));
+  s.v1 = vec(sarrt::eta_var(ws, 1));
+  for (int k = 0; k < sarrt::num_parts(ws); ++k) EXPECT_EQ(sarrt::theta(ws, k, s.th[k]), sarrt::Status::kOk);
+  s.d = sarrt::diagnostics(ws);
+  return s;
+}
+
+std::uint64_t fake_now(void* ctx) { return *static_cast<std::uint64_t*>(ctx); }
+
+}  // namespace
+
+TEST(Runtime, PackThatPassesValidationAlwaysInitializes) {
+  const auto& good = demo_pack();
+  auto ws = new_workspace();
+  auto scratch = std::make_unique<sarrt::PackScratch>();
+  const double extremes[] = {700.0, -700.0, 1e300, -1e300, 50.0, -50.0, 0.0};
+  int validated = 0, tried = 0;
+  const auto try_pack = [&](sarrt_host::PackBytes& p, const char* what, double v) {
+    fix_crc(p);
+    sarrt::PackView view{};
+    const sarrt::Status vs = sarrt::validate_pack(p.data(), p.size, *scratch, &view);
+    ++tried;
+    if (vs != sarrt::Status::kOk) return;
+    ++validated;
+    EXPECT_EQ(sarrt::init(*ws, p.data(), p.size, sarrt::default_options()), sarrt::Status::kOk) << what << " = " << v;
+    sarrt::Plan plan;
+    EXPECT_EQ(sarrt::plan(*ws, sarrt::Budget{50, 0}, nullptr, &plan), sarrt::Status::kOk) << what << " = " << v;
+  };
+  for (std::uint32_t part = 0; part < 2; ++part) {
+    for (double v : extremes) {
+      sarrt_host::PackBytes p = good;
+      part_info(p, part)->log_rho_init = v;
+      try_pack(p, "log_rho_init", v);
+      p = good;
+      part_info(p, part)->log_sigma_init = v;
+      try_pack(p, "log_sigma_init", v);
+    }
+    for (double v : {1e-200, 1e-4, 1e-3, 1e3, 5e3, 1e300}) {
+      sarrt_host::PackBytes p = good;
+      part_info(p, part)->rho0 = v;
+      try_pack(p, "rho0", v);
+      p = good;
+      part_info(p, part)->sigma0 = v;
+      try_pack(p, "sigma0", v);
+      p = good;
+      section_of<sarrt::FixedEffect>(p, static_cast<std::uint32_t>(sarrt::SectionId::kFixed) + part)->prior_sd = v;
+      try_pack(p, "prior_sd", v);
+    }
+  }
+  EXPECT_GT(validated, tried / 3);
+  // The case of issue 9: log_rho_init = 700 made init fail with kNoProgress.
+  sarrt_host::PackBytes p = good;
+  part_info(p, 0)->log_rho_init = 700.0;
+  fix_crc(p);
+  EXPECT_EQ(sarrt::init(*ws, p.data(), p.size, sarrt::default_options()), sarrt::Status::kOk);
+  // A prior SD of 1e-200 (an infinite prior precision) is refused by validation.
+  p = good;
+  section_of<sarrt::FixedEffect>(p, static_cast<std::uint32_t>(sarrt::SectionId::kFixed))->prior_sd = 1e-200;
+  fix_crc(p);
+  EXPECT_EQ(sarrt::init(*ws, p.data(), p.size, sarrt::default_options()), sarrt::Status::kCorruptPack);
+}
+
+TEST(Runtime, FailedInitOfSecondPackLeavesFirstMissionUsable) {
+  const auto& good = demo_pack();
+  auto a = new_workspace(), b = new_workspace();
+  ASSERT_EQ(sarrt::init(*a, good.data(), good.size, sarrt::default_options()), sarrt::Status::kOk);
+  ASSERT_EQ(sarrt::init(*b, good.data(), good.size, sarrt::default_options()), sarrt::Status::kOk);
+  const auto ca = run_loop(*a, 12, 1000);
+  const auto cb = run_loop(*b, 12, 1000);
+  ASSERT_EQ(ca, cb);
+
+  sarrt_host::PackBytes crc = good;
+  crc.bytes()[crc.size / 2] ^= 4;
+  sarrt_host::PackBytes corrupt = good;
+  part_info(corrupt, 0)->n_latent += 1;
+  fix_crc(corrupt);
+  sarrt_host::PackBytes cap = good;
+  section_of<sarrt::MissionInfo>(cap, static_cast<std::uint32_t>(sarrt::SectionId::kMission))->nx =
+      static_cast<std::uint32_t>(sarrt::kMaxCells);
+  fix_crc(cap);
+  sarrt::Options inf_opt = sarrt::default_options();
+  inf_opt.planner.exploration = INFINITY;
+  const sarrt::Options o = sarrt::default_options();
+  EXPECT_EQ(sarrt::init(*a, crc.data(), crc.size, o), sarrt::Status::kBadChecksum);
+  EXPECT_EQ(sarrt::init(*a, corrupt.data(), corrupt.size, o), sarrt::Status::kCorruptPack);
+  EXPECT_EQ(sarrt::init(*a, cap.data(), cap.size, o), sarrt::Status::kCapacity);
+  EXPECT_EQ(sarrt::init(*a, good.data(), good.size, inf_opt), sarrt::Status::kInvalidArgument);
+  EXPECT_EQ(sarrt::init(*a, nullptr, good.size, o), sarrt::Status::kInvalidArgument);
+  EXPECT_EQ(sarrt::init(*a, static_cast<const unsigned char*>(good.data()) + 8, good.size - 8, o), sarrt::Status::kBadMagic);
+  EXPECT_EQ(sarrt::init_checked(*a, sizeof(sarrt::Workspace) - 8, sarrt::kProfileTag, good.data(), good.size, o),
+            sarrt::Status::kLayoutMismatch);
+  EXPECT_EQ(sarrt::init_checked(*a, sizeof(sarrt::Workspace), sarrt::kProfileTag ^ 3u, good.data(), good.size, o),
+            sarrt::Status::kLayoutMismatch);
+  // Everything the caller can see is as before, and the mission goes on
+  // exactly as on the twin that never saw the failed calls.
+  EXPECT_TRUE(seen(*a) == seen(*b));
+  EXPECT_EQ(run_loop(*a, 12, 1000), run_loop(*b, 12, 1000));
+  EXPECT_TRUE(seen(*a) == seen(*b));
+}
+
+TEST(Runtime, InternalFailedInitLeavesStateBytesUnchanged) {
+  const auto& good = demo_pack();
+  auto ws = new_workspace();
+  ASSERT_EQ(sarrt::init(*ws, good.data(), good.size, sarrt::default_options()), sarrt::Status::kOk);
+  run_loop(*ws, 6, 500);
+  // The state is every byte before the scratch (which carries nothing between calls).
+  constexpr std::size_t kState = offsetof(sarrt::detail::WorkspaceImpl, scratch);
+  std::vector<unsigned char> before(kState);
+  std::memcpy(before.data(), ws.get(), kState);
+  sarrt_host::PackBytes bad = good;
+  part_info(bad, 1)->likelihood = 0;
+  fix_crc(bad);
+  EXPECT_EQ(sarrt::init(*ws, bad.data(), bad.size, sarrt::default_options()), sarrt::Status::kCorruptPack);
+  sarrt::Options o = sarrt::default_options();
+  o.planner.horizon = sarrt::kMaxHorizon + 1;
+  EXPECT_EQ(sarrt::init(*ws, good.data(), good.size, o), sarrt::Status::kInvalidArgument);
+  EXPECT_EQ(std::memcmp(before.data(), ws.get(), kState), 0);
+}
+
+TEST(Runtime, OptionsRefusedAtInitWithThePlannersRules) {
+  const auto& pack = demo_pack();
+  auto ws = new_workspace();
+  std::memset(static_cast<void*>(ws.get()), 0xFF, sizeof(sarrt::Workspace));
+  const auto bad = [](auto edit) {
+    sarrt::Options o = sarrt::default_options();
+    edit(o);
+    return o;
+  };
+  const sarrt::Options cases[] = {
+      bad([](sarrt::Options& o) { o.planner.exploration = INFINITY; }),
+      bad([](sarrt::Options& o) { o.planner.exploration = std::nan(""); }),
+      bad([](sarrt::Options& o) { o.planner.exploration = -1.0; }),
+      bad([](sarrt::Options& o) { o.planner.horizon = 0; }),
+      bad([](sarrt::Options& o) { o.planner.horizon = sarrt::kMaxHorizon + 1; }),
+      bad([](sarrt::Options& o) { o.planner.rollout_random = 2.0; }),
+      bad([](sarrt::Options& o) { o.planner.expand_visits = 0; }),
+      bad([](sarrt::Options& o) { o.planner.num_jumps = sarrt::kMaxJumps + 1; }),
+      bad([](sarrt::Options& o) { o.strategy = static_cast<sarrt::Strategy>(7); }),
+      bad([](sarrt::Options& o) { o.max_eb_steps = -1; }),
+      bad([](sarrt::Options& o) {
+        o.strategy = sarrt::Strategy::kGreedy;
+        o.planner.exploration = INFINITY;
+      }),
+  };
+  for (const sarrt::Options& o : cases) {
+    EXPECT_EQ(sarrt::init(*ws, pack.data(), pack.size, o), sarrt::Status::kInvalidArgument);
+    EXPECT_FALSE(sarrt::is_initialized(*ws));
+  }
+  // Options init accepts never make plan fail; one budget rule for all strategies.
+  for (int st = 0; st < 4; ++st) {
+    sarrt::Options o = sarrt::default_options();
+    o.strategy = static_cast<sarrt::Strategy>(st);
+    ASSERT_EQ(sarrt::init(*ws, pack.data(), pack.size, o), sarrt::Status::kOk) << st;
+    sarrt::Plan plan;
+    EXPECT_EQ(sarrt::plan(*ws, sarrt::Budget{0, 0}, nullptr, &plan), sarrt::Status::kInvalidArgument) << st;
+    EXPECT_EQ(sarrt::plan(*ws, sarrt::Budget{0, 5}, nullptr, &plan), sarrt::Status::kInvalidArgument) << st;
+    std::uint64_t now = 1000;
+    const sarrt::Clock clock{fake_now, &now};
+    ASSERT_EQ(sarrt::plan(*ws, sarrt::Budget{0, 10}, &clock, &plan), sarrt::Status::kOk) << st;  // deadline passed
+    EXPECT_TRUE(plan.action.cell >= 0 && plan.action.cell < sarrt::num_cells(*ws));
+    EXPECT_EQ(sarrt::plan(*ws, sarrt::Budget{30, 0}, nullptr, &plan), sarrt::Status::kOk) << st;
+  }
+}
+
+TEST(Runtime, GarbageMemoryIsNotInitialized) {
+  const auto& good = demo_pack();
+  sarrt_host::PackBytes bad = good;
+  bad.bytes()[bad.size - 1] ^= 1;
+  auto ws = new_workspace();
+  for (int fill : {0x00, 0x01, 0x7F, 0xFF}) {
+    for (int after_failed_init = 0; after_failed_init < 2; ++after_failed_init) {
+      std::memset(static_cast<void*>(ws.get()), fill, sizeof(sarrt::Workspace));
+      if (after_failed_init)
+        ASSERT_EQ(sarrt::init(*ws, bad.data(), bad.size, sarrt::default_options()), sarrt::Status::kBadChecksum);
+      SCOPED_TRACE(fill);
+      sarrt::Plan plan;
+      sarrt::UpdateReport rep{};
+      double th[2] = {7, 7};
+      sarrt::Outcome out = sarrt::Outcome::kDeadline;
+      EXPECT_FALSE(sarrt::is_initialized(*ws));
+      EXPECT_EQ(sarrt::observe(*ws, sarrt::Observation{0, 0, 0, 1.0}), sarrt::Status::kNotInitialized);
+      EXPECT_EQ(sarrt::move_to(*ws, 0), sarrt::Status::kNotInitialized);
+      EXPECT_EQ(sarrt::update(*ws, sarrt::Budget{5, 0}, nullptr, &rep), sarrt::Status::kNotInitialized);
+      EXPECT_EQ(sarrt::plan(*ws, sarrt::Budget{5, 0}, nullptr, &plan), sarrt::Status::kNotInitialized);
+      EXPECT_EQ(sarrt::theta(*ws, 0, th), sarrt::Status::kNotInitialized);
+      EXPECT_EQ(th[0], 7.0);
+      EXPECT_EQ(sarrt::last_outcome(*ws, 0, &out), sarrt::Status::kNotInitialized);
+      EXPECT_EQ(out, sarrt::Outcome::kDeadline);
+      EXPECT_EQ(sarrt::num_cells(*ws), -1);
+      EXPECT_EQ(sarrt::num_parts(*ws), 0);
+      EXPECT_EQ(sarrt::uav_cell(*ws), -1);
+      EXPECT_EQ(sarrt::belief(*ws), nullptr);
+      EXPECT_EQ(sarrt::eta_mean(*ws, 0), nullptr);
+      EXPECT_EQ(sarrt::pack_view(*ws), nullptr);
+      EXPECT_FALSE(sarrt::explored(*ws, 0));
+      EXPECT_TRUE(std::isnan(sarrt::eta_sd(*ws, 0, 0)));
+      EXPECT_TRUE(std::isnan(sarrt::remaining_expected(*ws)));
+      EXPECT_EQ(sarrt::geometry(*ws).nx, 0);
+      EXPECT_FALSE(sarrt::diagnostics(*ws).initialized);
+    }
+  }
+}
+
+TEST(Runtime, RelocatedWorkspaceContinuesIdentically) {
+  const auto& pack = demo_pack();
+  auto a = new_workspace(), twin = new_workspace();
+  ASSERT_EQ(sarrt::init(*a, pack.data(), pack.size, sarrt::default_options()), sarrt::Status::kOk);
+  ASSERT_EQ(sarrt::init(*twin, pack.data(), pack.size, sarrt::default_options()), sarrt::Status::kOk);
+  run_loop(*a, 8, 800);
+  run_loop(*twin, 8, 800);
+  auto moved = new_workspace();
+  *moved = *a;  // plain assignment: a byte copy
+  std::memset(static_cast<void*>(a.get()), 0xA5, sizeof(sarrt::Workspace));  // the old place is gone
+  EXPECT_EQ(run_loop(*moved, 10, 800), run_loop(*twin, 10, 800));
+  EXPECT_TRUE(seen(*moved) == seen(*twin));
+}
+
+TEST(Runtime, AccessorsAgreeWithTheStateAlongAMission) {
+  const auto& pack = demo_pack();
+  auto ws = new_workspace();
+  ASSERT_EQ(sarrt::init(*ws, pack.data(), pack.size, sarrt::default_options()), sarrt::Status::kOk);
+  auto scratch = std::make_unique<sarrt::PackScratch>();
+  sarrt::PackView view{};
+  ASSERT_EQ(sarrt::validate_pack(pack.data(), pack.size, *scratch, &view), sarrt::Status::kOk);
+  const sarrt::Geometry g = sarrt::geometry(*ws);
+  EXPECT_EQ(g.nx, static_cast<std::int32_t>(view.mission->nx));
+  EXPECT_EQ(g.ny, static_cast<std::int32_t>(view.mission->ny));
+  EXPECT_EQ(g.hx, view.mission->hx);
+  EXPECT_EQ(g.origin_x, view.mission->origin_x);
+  EXPECT_EQ(g.origin_y, view.mission->origin_y);
+  EXPECT_EQ(g.epsg, view.mission->epsg);
+  EXPECT_EQ(g.start_cell, static_cast<std::int32_t>(view.mission->start_cell));
+  EXPECT_EQ(g.cell_area_km2, view.mission->hx * view.mission->hy * 1e-6);
+  EXPECT_EQ(sarrt::pack_view(*ws)->mission, view.mission);
+  std::vector<int> visited(static_cast<std::size_t>(g.nx * g.ny), 0);
+  World world;
+  for (int step = 0; step < 15; ++step) {
+    sarrt::Plan plan;
+    ASSERT_EQ(sarrt::plan(*ws, sarrt::Budget{500, 0}, nullptr, &plan), sarrt::Status::kOk);
+    if (plan.action.kind == sarrt::ActionKind::kFlyThrough) {
+      ASSERT_EQ(sarrt::move_to(*ws, plan.action.cell), sarrt::Status::kOk);
+    } else {
+      ASSERT_EQ(sarrt::observe(*ws, world.visit(*ws, plan.action.cell)), sarrt::Status::kOk);
+      visited[static_cast<std::size_t>(plan.action.cell)] = 1;
+      sarrt::UpdateReport rep{};
+      ASSERT_EQ(sarrt::update(*ws, sarrt::Budget{20, 0}, nullptr, &rep), sarrt::Status::kOk);
+      for (int k = 0; k < 2; ++k) {
+        sarrt::Outcome o{};
+        ASSERT_EQ(sarrt::last_outcome(*ws, k, &o), sarrt::Status::kOk);
+        EXPECT_EQ(o, rep.part[k].outcome);
+      }
+    }
+    EXPECT_EQ(sarrt::uav_cell(*ws), plan.action.cell);
+    const sarrt::Diagnostics d = sarrt::diagnostics(*ws);
+    double r = 0.0;
+    for (int c = 0; c < g.nx * g.ny; ++c) {
+      r += sarrt::belief(*ws)[c];
+      ASSERT_EQ(sarrt::explored(*ws, c), visited[static_cast<std::size_t>(c)] != 0) << c;
+      if (visited[static_cast<std::size_t>(c)]) ASSERT_EQ(sarrt::belief(*ws)[c], 0.0);
+      for (int k = 0; k < 2; ++k) {
+        ASSERT_EQ(sarrt::eta_mean(*ws, k, c), sarrt::eta_mean(*ws, k)[c]);
+        ASSERT_EQ(sarrt::eta_sd(*ws, k, c), std::sqrt(sarrt::eta_var(*ws, k)[c]));
+      }
+    }
+    EXPECT_EQ(sarrt::remaining_expected(*ws), r);
+    EXPECT_EQ(d.remaining_expected, r);
+    for (int k = 0; k < 2; ++k) {
+      double th[2];
+      ASSERT_EQ(sarrt::theta(*ws, k, th), sarrt::Status::kOk);
+      EXPECT_EQ(th[0], d.theta[k][0]);
+      EXPECT_EQ(th[1], d.theta[k][1]);
+      EXPECT_EQ(sarrt::log_ml(*ws, k), d.log_ml[k]);
+    }
+  }
+  // Bad part or cell: the "none" values.
+  double th[2] = {3, 3};
+  EXPECT_EQ(sarrt::theta(*ws, 2, th), sarrt::Status::kOutOfRange);
+  EXPECT_EQ(sarrt::theta(*ws, 0, nullptr), sarrt::Status::kInvalidArgument);
+  EXPECT_EQ(th[0], 3.0);
+  EXPECT_EQ(sarrt::eta_mean(*ws, 2), nullptr);
+  EXPECT_EQ(sarrt::eta_var(*ws, -1), nullptr);
+  EXPECT_TRUE(std::isnan(sarrt::eta_mean(*ws, 0, g.nx * g.ny)));
+  EXPECT_TRUE(std::isnan(sarrt::eta_sd(*ws, 0, -1)));
+  EXPECT_TRUE(std::isnan(sarrt::log_ml(*ws, 2)));
+  EXPECT_FALSE(sarrt::explored(*ws, g.nx * g.ny));
+}
+
+TEST(Runtime, DistinctWorkspacesRunConcurrently) {
+  const auto& pack = demo_pack();
+  constexpr int kThreads = 2;
+  std::unique_ptr<sarrt::Workspace> par[kThreads], seq = new_workspace();
+  std::vector<std::int32_t> cells[kThreads];
+  const auto mission = [&](sarrt::Workspace& ws, std::vector<std::int32_t>& out) {
+    if (sarrt::init(ws, pack.data(), pack.size, sarrt::default_options()) != sarrt::Status::kOk) return;
+    std::mt19937_64 rng(3);
+    for (int step = 0; step < 12; ++step) {
+      sarrt::Plan plan;
+      if (sarrt::plan(ws, sarrt::Budget{800, 0}, nullptr, &plan) != sarrt::Status::kOk) return;
+      out.push_back(plan.action.cell);
+      if (sarrt::observe(ws, sarrt::Observation{plan.action.cell, double(rng() % 3), 0, 1.0}) != sarrt::Status::kOk)
+        (void)sarrt::move_to(ws, plan.action.cell);
+      sarrt::UpdateReport rep{};
+      (void)sarrt::update(ws, sarrt::Budget{10, 0}, nullptr, &rep);
+    }
+  };
+  std::vector<std::int32_t> want;
+  mission(*seq, want);
+  ASSERT_EQ(want.size(), 12u);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < kThreads; ++t) {
+    par[t] = new_workspace();
+    threads.emplace_back([&, t] { mission(*par[t], cells[t]); });
+  }
+  for (auto& th : threads) th.join();
+  for (int t = 0; t < kThreads; ++t) {
+    EXPECT_EQ(cells[t], want) << "thread " << t;
+    EXPECT_TRUE(seen(*par[t]) == seen(*seq));
+  }
 }

@@ -57,6 +57,12 @@ std::uint32_t struct_size(std::uint32_t id) noexcept {
 }
 
 constexpr double kMaxAbsCovariate = 1.0e3;
+// A prior SD below this makes the prior precision 1/s^2 overflow the
+// factorization's range relative to the field (sd 1e-200 gave an infinite
+// pivot and a failed init): refused, so a validated pack always initializes.
+constexpr double kMinPriorSd = 1.0e-3;
+// PC prior scales beyond these overflow l1 = -log(p) rho0 or l2 = -log(p) / sigma0.
+constexpr double kMaxPcScale = 1.0e12;
 
 bool finite(double x) noexcept { return x == x && x - x == 0.0; }
 
@@ -106,7 +112,9 @@ Status validate_part(const Reader& r, std::uint32_t part, std::int32_t N, std::i
                        info->log_sigma_init};
   if (!all_finite(pr, 6)) return Status::kCorruptPack;
   if (info->p_rho > 0.0 && (info->p_rho >= 1.0 || info->rho0 <= 0.0 || info->p_sigma <= 0.0 ||
-                            info->p_sigma >= 1.0 || info->sigma0 <= 0.0))
+                            info->p_sigma >= 1.0 || info->sigma0 <= 0.0 || info->rho0 > kMaxPcScale ||
+                            info->sigma0 > kMaxPcScale || info->sigma0 < 1.0 / kMaxPcScale ||
+                            info->p_rho < 1.0 / kMaxPcScale || info->p_sigma < 1.0 / kMaxPcScale))
     return Status::kCorruptPack;
   const std::int32_t n = N + p;
   const std::int32_t nnz_l = static_cast<std::int32_t>(info->nnz_l);
@@ -137,7 +145,7 @@ Status validate_part(const Reader& r, std::uint32_t part, std::int32_t N, std::i
     const FixedEffect& f = v.fixed[k];
     if (f.cov_index < -1 || f.cov_index >= n_cov) return Status::kCorruptPack;
     if (f.role > static_cast<std::uint32_t>(FixedRole::kInjury)) return Status::kCorruptPack;
-    if (!finite(f.prior_mean) || !finite(f.prior_sd) || f.prior_sd <= 0.0 || f.prior_sd > kMaxAbsCovariate ||
+    if (!finite(f.prior_mean) || !finite(f.prior_sd) || f.prior_sd < kMinPriorSd || f.prior_sd > kMaxAbsCovariate ||
         f.prior_mean < -kMaxAbsCovariate || f.prior_mean > kMaxAbsCovariate)
       return Status::kCorruptPack;
   }

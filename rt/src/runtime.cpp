@@ -184,7 +184,7 @@ Status init_checked(Workspace& wsp, std::size_t ws_bytes, std::uint32_t profile_
     s = part_data_clear(&ws.data[k], ws.model[k].likelihood, N);
     if (s != Status::kOk) return s;
     laplace_posterior_clear(ws.model[k], &ws.post[k]);
-    ws.dirty[k] = 0;
+    ws.dirty[k] = false;
     // The prior posterior at theta_init: the mode is the prior mean, one
     // factorization and one selected inverse give the marginals.
     LaplaceReport rep{};
@@ -227,8 +227,8 @@ Status observe(Workspace& wsp, const Observation& obs) noexcept {
     s = part_data_add(&ws.data[1], obs.cell, obs.injured, obs.detected);
     if (s != Status::kOk) return s;  // unreachable: same cell, same checks
   }
-  ws.dirty[0] = 1;
-  if (obs.detected > 0.0) ws.dirty[1] = 1;
+  ws.dirty[0] = true;
+  if (obs.detected > 0.0) ws.dirty[1] = true;
   ws.explored[obs.cell] = 1;
   ws.mu[obs.cell] = 0.0;
   ws.uav_cell = obs.cell;
@@ -264,7 +264,7 @@ Status update(Workspace& wsp, const Budget& budget, const Clock* clock, UpdateRe
     // A numerical failure keeps the last good posterior of the part.
     if (s != Status::kOk) rep.part[k].outcome = Outcome::kFailedKeptLast;
     ws.last_outcome[k] = rep.part[k].outcome;
-    if (rep.part[k].outcome != Outcome::kFailedKeptLast) ws.dirty[k] = 0;
+    if (rep.part[k].outcome != Outcome::kFailedKeptLast) ws.dirty[k] = false;
     if (severity(rep.part[k].outcome) > severity(rep.outcome)) rep.outcome = rep.part[k].outcome;
   }
   ws.n_in_posterior = ws.post[0].n_visited;
@@ -278,7 +278,9 @@ Status plan(Workspace& wsp, const Budget& budget, const Clock* clock, Plan* out)
   WorkspaceImpl* w = detail::checked(wsp);
   if (w == nullptr) return Status::kNotInitialized;
   WorkspaceImpl& ws = *w;
-  if (out == nullptr) return Status::kInvalidArgument;
+  // One budget rule for every strategy (and for update): Budget{0, 0} is no
+  // budget and refused; an expired deadline is a zero budget (a valid action).
+  if (out == nullptr || !budget_ok(budget, clock)) return Status::kInvalidArgument;
   const PlannerInput in = planner_input(ws);
   const PlannerOptions po = effective_planner(ws.opt);
   Status s = Status::kOk;

@@ -50,7 +50,7 @@ struct WorkspaceImpl {
   std::int32_t n_observed;
   std::int32_t n_in_posterior;
   std::int32_t uav_cell;
-  std::uint8_t dirty[kNumParts];    ///< part has information not yet in its posterior
+  bool dirty[kNumParts];            ///< part has information not yet in its posterior
   Outcome last_outcome[kNumParts];  ///< of the part's last update
   std::uint8_t explored[kMaxCells];
   double mu[kMaxCells];             ///< belief map (MODEL.md 5), 0 at explored cells

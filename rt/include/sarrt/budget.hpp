@@ -15,6 +15,11 @@ struct Clock {
 /// result depends only on the inputs, the seed and max_iterations (bit-for-
 /// bit deterministic); otherwise the call returns no later than deadline_ns
 /// (absolute, on the Clock) plus one iteration's predicted worst case.
+/// One rule for update() and plan() with every strategy: Budget{0, 0} (no
+/// cap and no deadline) is no budget and refused with kInvalidArgument, as
+/// is a deadline without a clock; a deadline already passed is a zero
+/// budget: plan() still returns a valid action (the greedy one), update()
+/// does the least its contract allows.
 struct Budget {
   std::int64_t max_iterations;   ///< <= 0: no iteration cap (then a deadline is required)
   std::uint64_t deadline_ns;     ///< 0: none

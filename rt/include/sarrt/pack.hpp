@@ -168,7 +168,9 @@ std::uint32_t crc32(const void* data, std::size_t len, std::uint32_t crc = 0) no
 /// Validates `bytes` (length `len`) as a version-1 pack and fills `out`.
 /// Checks, in order: alignment, magic, version, sizes, CRC, section table
 /// (bounds, alignment, types, duplicates), capacities (rt/config.hpp), every
-/// value finite and covariates, prior means and SDs within +-1e3, every
+/// value finite and covariates and prior means within +-1e3, prior SDs in
+/// [1e-3, 1e3], PC prior scales and probabilities within [1e-12, 1e12] (so
+/// that a validated pack always initializes: rt.hpp init), every
 /// index in range, the permutation, the elimination tree and the closure of
 /// the L pattern (each column's pattern minus its parent lies in the parent's
 /// column), and that every slot of Q2L/B2L/F2L sits at the row and column the

@@ -168,8 +168,10 @@ struct Workspace {
 
 /// Plans the next move with the configured strategy on the current belief
 /// (plan_mcts / plan_greedy / plan_lawnmower). Always returns a valid action
-/// when it returns kOk, even at a zero budget. Fails with kNotInitialized,
-/// kNoUnexplored, kInvalidArgument (null out, bad budget).
+/// when it returns kOk, even at a zero budget (a deadline already passed).
+/// Fails with kNotInitialized, kNoUnexplored, kInvalidArgument (null out;
+/// Budget{0, 0} or a deadline without a clock, for every strategy:
+/// budget.hpp); then nothing changes.
 [[nodiscard]] Status plan(Workspace& ws, const Budget& budget, const Clock* clock, Plan* out) noexcept;
 
 /// The current state in brief. O(N). On a workspace that is not
