@@ -154,9 +154,6 @@ TEST(HostMission, DemoMissionBuildsAValidPack) {
   sarrt::PackView v{};
   ASSERT_EQ(sarrt::validate_pack(pack.data(), pack.size, *scratch, &v), sarrt::Status::kOk);
   for (int c = 0; c < v.n_cells; ++c) {
-    double sum = 0;
-    for (int k = 0; k < 5; ++k) sum += v.terrain[k * v.n_cells + c];
-    EXPECT_NEAR(sum, 1.0, 1e-12);
     EXPECT_GE(v.explore_time[c], 0.5);
     EXPECT_LE(v.explore_time[c], 2.0);
   }

@@ -169,7 +169,7 @@ TEST(HostPack, PatternMatchesDenseSymbolicElimination) {
             ASSERT_EQ(pv.Li[s], i) << ord << " part " << part << " column " << k;
             ++s;
           }
-        EXPECT_EQ(pv.parent[k], parent);
+        EXPECT_EQ(pv.Lp[k + 1] > pv.Lp[k] ? int(pv.Li[pv.Lp[k]]) : -1, parent);  // the elimination tree
       }
       EXPECT_EQ(pv.Lp[n], s);
       EXPECT_EQ(pv.nnz_l, s);
@@ -344,7 +344,6 @@ TEST(HostPack, ExploreTimesFromNormalizedTerrain) {
   EXPECT_DOUBLE_EQ(v->view.explore_time[1], 0.75);
   EXPECT_DOUBLE_EQ(v->view.explore_time[2], 0.875);
   EXPECT_DOUBLE_EQ(v->view.explore_time[3], 0.5);
-  EXPECT_DOUBLE_EQ(v->view.terrain[4 * 6 + 1], 0.5);
 }
 
 }  // namespace

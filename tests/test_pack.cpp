@@ -51,10 +51,13 @@ TEST(Pack, RejectsVersionAndChecksum) {
   std::memset(g_buf, 0, sizeof(g_buf));
   auto* h = reinterpret_cast<sarrt::PackHeader*>(g_buf);
   std::memcpy(h->magic, sarrt::kPackMagic, 8);
-  h->version = 2;
   h->header_bytes = sizeof(sarrt::PackHeader);
   h->total_bytes = 256;
-  EXPECT_EQ(sarrt::validate_pack(g_buf, sizeof(g_buf), g_scratch, &v), sarrt::Status::kBadVersion);
+  // Version 1 (with the kParent and kTerrain sections) and any future one.
+  for (std::uint32_t version : {0u, 1u, sarrt::kPackVersion + 1u}) {
+    h->version = version;
+    EXPECT_EQ(sarrt::validate_pack(g_buf, sizeof(g_buf), g_scratch, &v), sarrt::Status::kBadVersion);
+  }
   h->version = sarrt::kPackVersion;
   h->crc32 = sarrt::crc32(g_buf + 24, 256 - 24) ^ 1u;
   EXPECT_EQ(sarrt::validate_pack(g_buf, sizeof(g_buf), g_scratch, &v), sarrt::Status::kBadChecksum);

@@ -1,4 +1,4 @@
-// MissionSpec -> mission pack (format version 1 of rt/include/sarrt/pack.hpp).
+// MissionSpec -> mission pack (format version 2 of rt/include/sarrt/pack.hpp).
 #include "sarrt_host/pack_writer.hpp"
 
 #include <algorithm>
@@ -241,7 +241,6 @@ PackBytes build_pack(const MissionSpec& spec, PackReport* report) {
     for (int k = 0; k < 5; ++k)
       explore[static_cast<size_t>(c)] += terrain[static_cast<size_t>(k * N + c)] * spec.explore_min[static_cast<size_t>(k)];
   secs.push_back(make_section(SectionId::kExploreTime, 0, ElemType::kF64, explore));
-  secs.push_back(make_section(SectionId::kTerrain, 0, ElemType::kF64, terrain));
   secs.push_back(make_section(SectionId::kQp, 0, ElemType::kI32, q.Qp));
   secs.push_back(make_section(SectionId::kQi, 0, ElemType::kI32, q.Qi));
   secs.push_back(make_section(SectionId::kQL1, 0, ElemType::kF64, q.L1));
@@ -295,7 +294,6 @@ PackBytes build_pack(const MissionSpec& spec, PackReport* report) {
     secs.push_back(make_section(SectionId::kLp, part, ElemType::kI32, sym.Lp));
     std::vector<std::uint16_t> li16(sym.Li.begin(), sym.Li.end());
     secs.push_back(make_section(SectionId::kLi, part, ElemType::kU16, li16));
-    secs.push_back(make_section(SectionId::kParent, part, ElemType::kI32, sym.parent));
 
     std::vector<std::int32_t> q2l(static_cast<size_t>(q.nnz()));
     for (int c = 0; c < N; ++c)

@@ -129,14 +129,13 @@ Status validate_part(const Reader& r, std::uint32_t part, std::int32_t N, std::i
   v.perm = r.get<std::int32_t>(id(SectionId::kPerm), ElemType::kI32, static_cast<std::uint64_t>(n));
   v.Lp = r.get<std::int32_t>(id(SectionId::kLp), ElemType::kI32, static_cast<std::uint64_t>(n) + 1);
   v.Li = r.get<std::uint16_t>(id(SectionId::kLi), ElemType::kU16, static_cast<std::uint64_t>(nnz_l));
-  v.parent = r.get<std::int32_t>(id(SectionId::kParent), ElemType::kI32, static_cast<std::uint64_t>(n));
   v.q2l = r.get<std::int32_t>(id(SectionId::kQ2L), ElemType::kI32, static_cast<std::uint64_t>(nnz_q));
   v.b2l = r.get<std::int32_t>(id(SectionId::kB2L), ElemType::kI32,
                               static_cast<std::uint64_t>(N) * static_cast<std::uint64_t>(p));
   v.f2l = r.get<std::int32_t>(id(SectionId::kF2L), ElemType::kI32,
                               static_cast<std::uint64_t>(p) * static_cast<std::uint64_t>(p + 1) / 2);
   if ((p > 0 && v.fixed == nullptr) || v.perm == nullptr || v.Lp == nullptr ||
-      (nnz_l > 0 && v.Li == nullptr) || v.parent == nullptr || v.q2l == nullptr ||
+      (nnz_l > 0 && v.Li == nullptr) || v.q2l == nullptr ||
       (p > 0 && (v.b2l == nullptr || v.f2l == nullptr)))
     return Status::kCorruptPack;
 
@@ -171,13 +170,11 @@ Status validate_part(const Reader& r, std::uint32_t part, std::int32_t N, std::i
       if (i <= prev || i >= n) return Status::kCorruptPack;
       prev = i;
     }
-    const std::int32_t par = v.Lp[j + 1] > v.Lp[j] ? static_cast<std::int32_t>(v.Li[v.Lp[j]]) : -1;
-    if (v.parent[j] != par) return Status::kCorruptPack;
   }
   for (std::int32_t k = 0; k < n; ++k) scratch.mark[k] = -1;
   for (std::int32_t j = 0; j < n; ++j) {
-    const std::int32_t par = v.parent[j];
-    if (par < 0) continue;
+    if (v.Lp[j + 1] == v.Lp[j]) continue;  // a root of the elimination tree
+    const std::int32_t par = v.Li[v.Lp[j]];
     for (std::int32_t s = v.Lp[par]; s < v.Lp[par + 1]; ++s) scratch.mark[v.Li[s]] = j;
     for (std::int32_t s = v.Lp[j] + 1; s < v.Lp[j + 1]; ++s)
       if (scratch.mark[v.Li[s]] != j) return Status::kCorruptPack;
@@ -262,17 +259,15 @@ Status validate_pack(const void* bytes, std::size_t len, PackScratch& scratch, P
   v.covariates = r.get<double>(sid(SectionId::kCovariates), ElemType::kF64, N64 * m.n_cov);
   v.cov_names = r.get<char>(sid(SectionId::kCovNames), ElemType::kBytes, static_cast<std::uint64_t>(m.n_cov) * kPackNameLen);
   v.explore_time = r.get<double>(sid(SectionId::kExploreTime), ElemType::kF64, N64);
-  v.terrain = r.get<double>(sid(SectionId::kTerrain), ElemType::kF64, N64 * kNumTerrain);
   v.Qp = r.get<std::int32_t>(sid(SectionId::kQp), ElemType::kI32, N64 + 1);
   if ((m.n_cov > 0 && (v.covariates == nullptr || v.cov_names == nullptr)) || v.explore_time == nullptr ||
-      v.terrain == nullptr || v.Qp == nullptr)
+      v.Qp == nullptr)
     return Status::kCorruptPack;
   // Covariates are fractions, bumps or standardized values: anything beyond
   // +-1e3 is corruption and would overflow exp(eta) downstream.
   for (std::uint64_t k = 0; v.covariates != nullptr && k < N64 * m.n_cov; ++k)
     if (!(v.covariates[k] >= -kMaxAbsCovariate && v.covariates[k] <= kMaxAbsCovariate)) return Status::kCorruptPack;
-  if (!all_finite(v.covariates, static_cast<std::int64_t>(N64 * m.n_cov)) ||
-      !all_finite(v.terrain, static_cast<std::int64_t>(N64 * kNumTerrain)))
+  if (!all_finite(v.covariates, static_cast<std::int64_t>(N64 * m.n_cov)))
     return Status::kCorruptPack;
   for (std::int32_t c = 0; c < N; ++c)
     if (!finite(v.explore_time[c]) || v.explore_time[c] <= 0.0) return Status::kCorruptPack;

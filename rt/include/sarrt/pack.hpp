@@ -1,4 +1,9 @@
-// sarrt/pack.hpp: the mission pack, format version 1, and its validated view.
+// sarrt/pack.hpp: the mission pack, format version 2, and its validated view.
+//
+// Version 2 dropped what the device never reads: the terrain fractions
+// (5 N doubles; the explore times derived from them stay) and the
+// elimination tree (parent(j) = Li[Lp[j]], derived where needed). Version-1
+// packs are refused with kBadVersion: rebuild them with sar-precompute.
 //
 // A pack is one contiguous byte buffer (a file, flash, or a generated const
 // array), little-endian, 8-byte aligned in memory, read in place: validation
@@ -32,7 +37,7 @@
 namespace sarrt {
 
 inline constexpr char kPackMagic[8] = {'S', 'A', 'R', 'P', 'A', 'C', 'K', '\0'};
-inline constexpr std::uint32_t kPackVersion = 1;
+inline constexpr std::uint32_t kPackVersion = 2;
 inline constexpr std::uint32_t kPackNameLen = 32;
 
 /// Section ids. Per-part sections are id + part (part 0 Poisson, 1 binomial).
@@ -41,7 +46,7 @@ enum class SectionId : std::uint32_t {
   kCovariates = 2,   ///< f64[n_cov * N], covariate k of cell c at [k*N + c]
   kCovNames = 3,     ///< char[n_cov * kPackNameLen], NUL-padded
   kExploreTime = 4,  ///< f64[N], minutes to explore each cell (MODEL.md 6)
-  kTerrain = 5,      ///< f64[5 * N] fractions B,R,W,F,G of cell c at [k*N + c]
+  // 5 was kTerrain (version 1): f64[5 * N] terrain fractions, not read on the device.
   kQp = 6,           ///< i32[N+1] column pointers of the lower triangle of Q (cells)
   kQi = 7,           ///< i32[nnz_q] row indices (original cell order, >= column, sorted)
   kQL1 = 8,          ///< f64[nnz_q] entries of the Laplacian L of MODEL.md 3
@@ -51,7 +56,7 @@ enum class SectionId : std::uint32_t {
   kPerm = 20,        ///< i32[n]  pivot k -> original latent index (+part)
   kLp = 22,          ///< i32[n+1] column pointers of strict lower L (+part)
   kLi = 24,          ///< u16[nnz_l] row indices, pivot order, > column, sorted (+part)
-  kParent = 26,      ///< i32[n] elimination tree, -1 at roots (+part)
+  // 26 was kParent (version 1): the elimination tree, derivable from Lp/Li.
   kQ2L = 28,         ///< i32[nnz_q] slot of each Q entry (+part)
   kB2L = 30,         ///< i32[N*p] slot of border entry (cell c, fixed k) at [c*p + k] (+part)
   kF2L = 32,         ///< i32[p*(p+1)/2] slot of fixed-fixed (k >= l), column-major packed lower (+part)
@@ -129,7 +134,7 @@ struct PartView {
   const std::int32_t* perm;    // [n]
   const std::int32_t* Lp;      // [n+1]
   const std::uint16_t* Li;     // [nnz_l]
-  const std::int32_t* parent;  // [n]
+  const std::int32_t* parent;  // always nullptr since version 2 (parent(j) = Li[Lp[j]], or -1 if column j is empty)
   const std::int32_t* q2l;     // [nnz_q]
   const std::int32_t* b2l;     // [N*p]
   const std::int32_t* f2l;     // [p*(p+1)/2]
@@ -144,7 +149,6 @@ struct PackView {
   const double* covariates;    // [n_cov * N]
   const char* cov_names;       // [n_cov * kPackNameLen]
   const double* explore_time;  // [N]
-  const double* terrain;       // [5 * N]
   const std::int32_t* Qp;      // [N+1]
   const std::int32_t* Qi;      // [nnz_q]
   const double* QL1;           // [nnz_q]
@@ -165,7 +169,7 @@ struct PackScratch {
 /// O(len), table-free nibble-wise. Does not allocate. Cannot fail.
 std::uint32_t crc32(const void* data, std::size_t len, std::uint32_t crc = 0) noexcept;
 
-/// Validates `bytes` (length `len`) as a version-1 pack and fills `out`.
+/// Validates `bytes` (length `len`) as a version-2 pack and fills `out`.
 /// Checks, in order: alignment, magic, version, sizes, CRC, section table
 /// (bounds, alignment, types, duplicates), capacities (rt/config.hpp), every
 /// value finite and covariates and prior means within +-1e3, prior SDs in
