@@ -130,6 +130,9 @@ struct Setup {
   double flops = 0.0;
   sarrt::LdlPattern pat() const { return {P.n, Lp.data(), Li.data(), parent.data()}; }
   sarrt::LdlWork work() { return {x.data(), iw.data()}; }
+  static sarrt::LdlValues one(std::vector<double>& V) {
+    return sarrt::ldl_one_segment(V.data(), static_cast<std::int32_t>(V.size()));
+  }
   void fill(double* V) const {
     std::memset(V, 0, sizeof(double) * V0.size());
     for (std::size_t q = 0; q < P.x.size(); ++q) V[slot[q]] += P.x[q];
@@ -240,7 +243,7 @@ std::unique_ptr<Setup> make_setup(int nx, int ny, bool nested_dissection) {
   // Check: same D and L as CHOLMOD, same log det.
   S->Vf = S->V0;
   std::int32_t failed = -1;
-  if (sarrt::ldl_factor(S->pat(), S->Vf.data(), S->work(), 0.0, &failed) != sarrt::Status::kOk)
+  if (sarrt::ldl_factor(S->pat(), Setup::one(S->Vf), S->work(), 0.0, &failed) != sarrt::Status::kOk)
     die("ldl_factor failed");
   double ld_chol = 0.0, max_dd = 0.0, max_dl = 0.0, max_l = 0.0;
   for (int j = 0; j < n; ++j) {
@@ -275,7 +278,7 @@ std::unique_ptr<Setup> make_setup(int nx, int ny, bool nested_dissection) {
   }
   std::printf("%-12s inner trips: %.0f updates; selinv offset passes over %.0f rows\n", S->name.c_str(), pairs,
               offset_rows);
-  const double ld = sarrt::ldl_logdet(S->pat(), S->Vf.data());
+  const double ld = sarrt::ldl_logdet(S->pat(), Setup::one(S->Vf));
   const double rel_ld = std::abs(ld - ld_chol) / std::abs(ld_chol);
   std::printf("%-12s n=%d nnz(P lower)=%zu nnz(L)=%zu flops(CHOLMOD)=%.2fM  logdet ours=%.12g cholmod=%.12g "
               "rel=%.1e  max rel dD=%.1e  max |dL|/max|L|=%.1e\n",
@@ -306,7 +309,7 @@ void register_all(Setup* S) {
       st.PauseTiming();
       std::memcpy(V.data(), S->V0.data(), sizeof(double) * V.size());
       st.ResumeTiming();
-      if (sarrt::ldl_factor(S->pat(), V.data(), S->work(), 0.0, nullptr) != sarrt::Status::kOk) die("factor");
+      if (sarrt::ldl_factor(S->pat(), Setup::one(V), S->work(), 0.0, nullptr) != sarrt::Status::kOk) die("factor");
       benchmark::DoNotOptimize(V.data());
     }
   });
@@ -314,7 +317,7 @@ void register_all(Setup* S) {
     std::vector<double> V = S->V0;
     for (auto _ : st) {
       S->fill(V.data());
-      if (sarrt::ldl_factor(S->pat(), V.data(), S->work(), 0.0, nullptr) != sarrt::Status::kOk) die("factor");
+      if (sarrt::ldl_factor(S->pat(), Setup::one(V), S->work(), 0.0, nullptr) != sarrt::Status::kOk) die("factor");
       benchmark::DoNotOptimize(V.data());
     }
   });
@@ -336,14 +339,14 @@ void register_all(Setup* S) {
       st.PauseTiming();
       std::memcpy(V.data(), S->Vf.data(), sizeof(double) * V.size());
       st.ResumeTiming();
-      sarrt::ldl_selinv(S->pat(), V.data(), S->work());
+      sarrt::ldl_selinv(S->pat(), Setup::one(V), S->work());
       benchmark::DoNotOptimize(V.data());
     }
   });
   reg("ours_solve", [S](benchmark::State& st) {
     std::vector<double> b(static_cast<std::size_t>(S->P.n), 1.0);
     for (auto _ : st) {
-      sarrt::ldl_solve(S->pat(), S->Vf.data(), b.data());
+      sarrt::ldl_solve(S->pat(), Setup::one(S->Vf), b.data());
       benchmark::DoNotOptimize(b.data());
     }
   });

@@ -230,21 +230,23 @@ void BM_FactorAndSelinv(benchmark::State& state) {
   // is P itself: we reconstruct P = L D L' is expensive, so use Q + I.
   std::vector<double> V0(total, 0.0);
   const sarrt::GmrfTheta t = sarrt::gmrf_theta(S.post0[0]->theta[0], S.post0[0]->theta[1]);
-  sarrt::gmrf_add_to_slots(S.view, m.part->q2l, sarrt::gmrf_coef(t, S.tab->a, -1), V0.data());
+  sarrt::gmrf_add_to_slots(S.view, m.part->q2l, sarrt::gmrf_coef(t, S.tab->a, -1),
+                          sarrt::ldl_one_segment(V0.data(), static_cast<std::int32_t>(total)));
   for (int c = 0; c < S.N; ++c) V0[static_cast<std::size_t>(m.part->q2l[S.view.Qp[c]])] += 1.0;
   for (int k = 0; k < m.p; ++k) V0[static_cast<std::size_t>(m.part->f2l[k * m.p - (k * (k - 1)) / 2])] += 1.0;
   std::vector<double> V(total), x(static_cast<std::size_t>(m.n), 0.0);
   std::vector<std::int32_t> iw(static_cast<std::size_t>(3 * m.n));
   const sarrt::LdlWork work{x.data(), iw.data()};
+  const sarrt::LdlValues vals = sarrt::ldl_one_segment(V.data(), static_cast<std::int32_t>(total));
   std::vector<double> fms, sms, fcpu, scpu;
   for (auto _ : state) {
     std::copy(V0.begin(), V0.end(), V.begin());
     const double c0 = thread_ms();
     const auto t0 = std::chrono::steady_clock::now();
-    if (sarrt::ldl_factor(m.pat, V.data(), work, 0.0, nullptr) != sarrt::Status::kOk) state.SkipWithError("factor");
+    if (sarrt::ldl_factor(m.pat, vals, work, 0.0, nullptr) != sarrt::Status::kOk) state.SkipWithError("factor");
     const auto t1 = std::chrono::steady_clock::now();
     const double c1 = thread_ms();
-    sarrt::ldl_selinv(m.pat, V.data(), work);
+    sarrt::ldl_selinv(m.pat, vals, work);
     const auto t2 = std::chrono::steady_clock::now();
     fcpu.push_back(c1 - c0);
     scpu.push_back(thread_ms() - c1);

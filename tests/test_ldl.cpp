@@ -22,6 +22,12 @@ using namespace sarrt_test;
 
 constexpr double kTol = 1e-10;
 
+// The value buffer as one segment.
+sarrt::LdlValues one(double* V, std::size_t count) {
+  return sarrt::ldl_one_segment(V, static_cast<std::int32_t>(count));
+}
+sarrt::LdlValues one(std::vector<double>& V) { return one(V.data(), V.size()); }
+
 enum class Order { kIdentity, kRandom, kAmd };
 
 struct Case {
@@ -131,7 +137,7 @@ TEST(Ldl, FactorMatchesDenseCholesky) {
     Status st;
     {
       NoAllocGuard g;
-      st = sarrt::ldl_factor(pr.S.pattern(), V.data(), ws.work(), 0.0, &failed);
+      st = sarrt::ldl_factor(pr.S.pattern(), one(V), ws.work(), 0.0, &failed);
     }
     ASSERT_EQ(st, Status::kOk);
     EXPECT_EQ(failed, -1);
@@ -152,11 +158,11 @@ TEST(Ldl, WorksOnClosedSupersetPattern) {
     Problem pr = make_problem({5, 4, 2, o, 5}, /*dense_pattern=*/true);
     std::vector<double> V = pr.V0;
     LdlScratch ws(pr.S.n);
-    ASSERT_EQ(sarrt::ldl_factor(pr.S.pattern(), V.data(), ws.work(), 0.0, nullptr), Status::kOk);
+    ASSERT_EQ(sarrt::ldl_factor(pr.S.pattern(), one(V), ws.work(), 0.0, nullptr), Status::kOk);
     const Eigen::MatrixXd L = dense_L(pr.S, V.data());
     const Eigen::VectorXd d = dense_D(pr.S, V.data());
     EXPECT_LE(rel_err(L * d.asDiagonal() * L.transpose(), pr.Pt), kTol);
-    ldl_selinv(pr.S.pattern(), V.data(), ws.work());
+    ldl_selinv(pr.S.pattern(), one(V), ws.work());
     EXPECT_LE(rel_err(dense_on_pattern(pr.S, V.data()), pr.Pt.inverse()), kTol);
     EXPECT_TRUE(ws.x_is_zero());
   }
@@ -168,7 +174,7 @@ TEST(Ldl, SolvesMatchDense) {
     Problem pr = make_problem(c);
     std::vector<double> V = pr.V0;
     LdlScratch ws(pr.S.n);
-    ASSERT_EQ(sarrt::ldl_factor(pr.S.pattern(), V.data(), ws.work(), 0.0, nullptr), Status::kOk);
+    ASSERT_EQ(sarrt::ldl_factor(pr.S.pattern(), one(V), ws.work(), 0.0, nullptr), Status::kOk);
     const int n = pr.S.n;
     std::mt19937_64 rng(c.seed);
     std::normal_distribution<double> nd;
@@ -180,9 +186,9 @@ TEST(Ldl, SolvesMatchDense) {
     std::vector<double> y(b.data(), b.data() + n), z = y, w = y;
     {
       NoAllocGuard g;
-      sarrt::ldl_lsolve(pr.S.pattern(), V.data(), y.data());
-      sarrt::ldl_ltsolve(pr.S.pattern(), V.data(), z.data());
-      sarrt::ldl_solve(pr.S.pattern(), V.data(), w.data());
+      sarrt::ldl_lsolve(pr.S.pattern(), one(V), y.data());
+      sarrt::ldl_ltsolve(pr.S.pattern(), one(V), z.data());
+      sarrt::ldl_solve(pr.S.pattern(), one(V), w.data());
     }
     const Eigen::VectorXd y_ref = L.triangularView<Eigen::UnitLower>().solve(b);
     const Eigen::VectorXd z_ref = L.transpose().triangularView<Eigen::UnitUpper>().solve(b);
@@ -196,7 +202,7 @@ TEST(Ldl, SolvesMatchDense) {
     const Eigen::VectorXd bo = b;  // original order right-hand side
     std::vector<double> u(static_cast<std::size_t>(n));
     for (int k = 0; k < n; ++k) u[k] = bo(pr.S.perm[k]);
-    sarrt::ldl_solve(pr.S.pattern(), V.data(), u.data());
+    sarrt::ldl_solve(pr.S.pattern(), one(V), u.data());
     Eigen::VectorXd xo(n);
     for (int k = 0; k < n; ++k) xo(pr.S.perm[k]) = u[k];
     EXPECT_LE(rel_err(xo, P.llt().solve(bo)), kTol);
@@ -209,11 +215,11 @@ TEST(Ldl, LogdetMatchesDense) {
     Problem pr = make_problem(c);
     std::vector<double> V = pr.V0;
     LdlScratch ws(pr.S.n);
-    ASSERT_EQ(sarrt::ldl_factor(pr.S.pattern(), V.data(), ws.work(), 0.0, nullptr), Status::kOk);
+    ASSERT_EQ(sarrt::ldl_factor(pr.S.pattern(), one(V), ws.work(), 0.0, nullptr), Status::kOk);
     double ld;
     {
       NoAllocGuard g;
-      ld = sarrt::ldl_logdet(pr.S.pattern(), V.data());
+      ld = sarrt::ldl_logdet(pr.S.pattern(), one(V));
     }
     const Eigen::MatrixXd P = to_dense(pr.A);
     const Eigen::LLT<Eigen::MatrixXd> llt(P);
@@ -228,10 +234,10 @@ TEST(Ldl, SelectedInverseMatchesDenseInverse) {
     Problem pr = make_problem(c);
     std::vector<double> V = pr.V0;
     LdlScratch ws(pr.S.n);
-    ASSERT_EQ(sarrt::ldl_factor(pr.S.pattern(), V.data(), ws.work(), 0.0, nullptr), Status::kOk);
+    ASSERT_EQ(sarrt::ldl_factor(pr.S.pattern(), one(V), ws.work(), 0.0, nullptr), Status::kOk);
     {
       NoAllocGuard g;
-      sarrt::ldl_selinv(pr.S.pattern(), V.data(), ws.work());
+      sarrt::ldl_selinv(pr.S.pattern(), one(V), ws.work());
     }
     EXPECT_TRUE(ws.x_is_zero());
     const Eigen::MatrixXd Sinv = pr.Pt.inverse();
@@ -255,18 +261,18 @@ TEST(Ldl, MidSizeAmdWithBorderMatchesDense) {
     LdlScratch ws(pr.S.n);
     {
       NoAllocGuard g;
-      ASSERT_EQ(sarrt::ldl_factor(pr.S.pattern(), V.data(), ws.work(), 0.0, nullptr), Status::kOk);
+      ASSERT_EQ(sarrt::ldl_factor(pr.S.pattern(), one(V), ws.work(), 0.0, nullptr), Status::kOk);
     }
     const Eigen::MatrixXd L = dense_L(pr.S, V.data());
     const Eigen::VectorXd d = dense_D(pr.S, V.data());
     EXPECT_LE(rel_err(L * d.asDiagonal() * L.transpose(), pr.Pt), kTol);
     const Eigen::LLT<Eigen::MatrixXd> llt(pr.Pt);
-    EXPECT_LE(std::abs(sarrt::ldl_logdet(pr.S.pattern(), V.data()) -
+    EXPECT_LE(std::abs(sarrt::ldl_logdet(pr.S.pattern(), one(V)) -
                        2.0 * llt.matrixLLT().diagonal().array().log().sum()),
-              kTol * std::abs(sarrt::ldl_logdet(pr.S.pattern(), V.data())));
+              kTol * std::abs(sarrt::ldl_logdet(pr.S.pattern(), one(V))));
     {
       NoAllocGuard g;
-      sarrt::ldl_selinv(pr.S.pattern(), V.data(), ws.work());
+      sarrt::ldl_selinv(pr.S.pattern(), one(V), ws.work());
     }
     EXPECT_LE(rel_err_masked(dense_on_pattern(pr.S, V.data()), pr.Pt.inverse(), pattern_mask(pr.S)), kTol);
     EXPECT_TRUE(ws.x_is_zero());
@@ -277,19 +283,112 @@ TEST(Ldl, FactorIsRepeatableWithSameWork) {
   Problem pr = make_problem({6, 5, 3, Order::kAmd, 3});
   LdlScratch ws(pr.S.n);
   std::vector<double> V1 = pr.V0, V2 = pr.V0;
-  ASSERT_EQ(sarrt::ldl_factor(pr.S.pattern(), V1.data(), ws.work(), 0.0, nullptr), Status::kOk);
+  ASSERT_EQ(sarrt::ldl_factor(pr.S.pattern(), one(V1), ws.work(), 0.0, nullptr), Status::kOk);
   for (auto& v : ws.iw) v = 12345;  // garbage integer work is fine
-  ASSERT_EQ(sarrt::ldl_factor(pr.S.pattern(), V2.data(), ws.work(), 0.0, nullptr), Status::kOk);
+  ASSERT_EQ(sarrt::ldl_factor(pr.S.pattern(), one(V2), ws.work(), 0.0, nullptr), Status::kOk);
   EXPECT_EQ(V1, V2);  // bit for bit
+}
+
+// The value buffer split into two segments at column split_col (ldl.hpp
+// LdlValues): every routine gives bit-identical results to one segment.
+struct Split {
+  std::vector<double> a, b;
+  sarrt::LdlValues v;
+  Split(const std::vector<double>& V, const Symbolic& S, int split_col) {
+    const std::size_t cut = static_cast<std::size_t>(S.n + S.Lp[static_cast<std::size_t>(split_col)]);
+    a.assign(V.begin(), V.begin() + static_cast<std::ptrdiff_t>(cut));
+    b.assign(V.begin() + static_cast<std::ptrdiff_t>(cut), V.end());
+    b.push_back(0.0);  // never empty, so that seg[1] is non-null
+    v = {{a.data(), b.data()}, static_cast<std::int32_t>(cut)};
+  }
+  std::vector<double> joined() const {
+    std::vector<double> V = a;
+    V.insert(V.end(), b.begin(), b.end() - 1);
+    return V;
+  }
+};
+
+TEST(Ldl, SplitValueBufferIsBitIdentical) {
+  std::vector<Case> cs = {{20, 15, 6, Order::kAmd, 77}, {9, 8, 3, Order::kRandom, 5}, {7, 6, 0, Order::kIdentity, 2},
+                          {1, 1, 1, Order::kAmd, 4}};
+  int splits = 0;
+  for (const Case& c : cs) {
+    SCOPED_TRACE(c.name());
+    Problem pr = make_problem(c);
+    const int n = pr.S.n;
+    LdlScratch ws(n);
+    std::vector<double> V = pr.V0;
+    ASSERT_EQ(sarrt::ldl_factor(pr.S.pattern(), one(V), ws.work(), 0.0, nullptr), Status::kOk);
+    const double ld = sarrt::ldl_logdet(pr.S.pattern(), one(V));
+    std::vector<double> b0(static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i) b0[static_cast<std::size_t>(i)] = std::sin(1.0 + i);
+    std::vector<double> bs = b0, bl = b0, bt = b0;
+    sarrt::ldl_solve(pr.S.pattern(), one(V), bs.data());
+    sarrt::ldl_lsolve(pr.S.pattern(), one(V), bl.data());
+    sarrt::ldl_ltsolve(pr.S.pattern(), one(V), bt.data());
+    const std::vector<double> F = V;
+    sarrt::ldl_selinv(pr.S.pattern(), one(V), ws.work());
+    const std::vector<double> Sinv = V;
+    for (int split_col : {0, 1, n / 3, n / 2, n - 1, n}) {
+      if (split_col < 0 || split_col > n) continue;
+      SCOPED_TRACE("split at column " + std::to_string(split_col));
+      Split sp(pr.V0, pr.S, split_col);
+      {
+        NoAllocGuard g;
+        ASSERT_EQ(sarrt::ldl_factor(pr.S.pattern(), sp.v, ws.work(), 0.0, nullptr), Status::kOk);
+      }
+      EXPECT_TRUE(sp.joined() == F);  // operator== on doubles: bit for bit here (no NaN)
+      EXPECT_EQ(sarrt::ldl_logdet(pr.S.pattern(), sp.v), ld);
+      std::vector<double> cs_ = b0, cl = b0, ct = b0;
+      sarrt::ldl_solve(pr.S.pattern(), sp.v, cs_.data());
+      sarrt::ldl_lsolve(pr.S.pattern(), sp.v, cl.data());
+      sarrt::ldl_ltsolve(pr.S.pattern(), sp.v, ct.data());
+      EXPECT_TRUE(cs_ == bs);
+      EXPECT_TRUE(cl == bl);
+      EXPECT_TRUE(ct == bt);
+      sarrt::ldl_selinv(pr.S.pattern(), sp.v, ws.work());
+      EXPECT_TRUE(sp.joined() == Sinv);
+      EXPECT_TRUE(ws.x_is_zero());
+      // ldl_slot sees the same slots.
+      const std::vector<double> J = sp.joined();
+      for (int q = 0; q < n + pr.S.nnz_l(); ++q) ASSERT_EQ(sarrt::ldl_slot(sp.v, q), J[static_cast<std::size_t>(q)]);
+      ++splits;
+    }
+  }
+  EXPECT_GE(splits, 20);
+}
+
+// A cut inside a column, outside [n, n + nnz], or a missing segment: rejected, nothing written.
+TEST(Ldl, RejectsBadSplit) {
+  Problem pr = make_problem({5, 4, 2, Order::kAmd, 3});
+  const int n = pr.S.n;
+  LdlScratch ws(n);
+  int col = 0;
+  while (col < n && pr.S.Lp[col + 1] - pr.S.Lp[col] < 2) ++col;
+  ASSERT_LT(col, n);
+  const std::int32_t inside = n + pr.S.Lp[col] + 1;
+  const std::int32_t total = n + pr.S.nnz_l();
+  for (std::int32_t cut : {inside, n - 1, total + 1}) {
+    std::vector<double> a = pr.V0, b = pr.V0;
+    const sarrt::LdlValues v{{a.data(), b.data()}, cut};
+    EXPECT_EQ(sarrt::ldl_factor(pr.S.pattern(), v, ws.work(), 0.0, nullptr), Status::kInvalidArgument) << cut;
+    EXPECT_TRUE(a == pr.V0 && b == pr.V0);
+  }
+  std::vector<double> a = pr.V0;
+  const sarrt::LdlValues v{{a.data(), nullptr}, n + pr.S.Lp[col]};
+  EXPECT_EQ(sarrt::ldl_factor(pr.S.pattern(), v, ws.work(), 0.0, nullptr), Status::kInvalidArgument);
+  const sarrt::LdlValues w{{nullptr, a.data()}, n};
+  EXPECT_EQ(sarrt::ldl_factor(pr.S.pattern(), w, ws.work(), 0.0, nullptr), Status::kInvalidArgument);
 }
 
 TEST(Ldl, EmptyMatrix) {
   const std::int32_t Lp[1] = {0};
   const sarrt::LdlPattern pat{0, Lp, nullptr, nullptr};
   std::int32_t failed = 3;
-  EXPECT_EQ(sarrt::ldl_factor(pat, nullptr, {nullptr, nullptr}, 0.0, &failed), Status::kOk);
+  const sarrt::LdlValues none{{nullptr, nullptr}, 0};
+  EXPECT_EQ(sarrt::ldl_factor(pat, none, {nullptr, nullptr}, 0.0, &failed), Status::kOk);
   EXPECT_EQ(failed, -1);
-  EXPECT_EQ(sarrt::ldl_logdet(pat, nullptr), 0.0);
+  EXPECT_EQ(sarrt::ldl_logdet(pat, none), 0.0);
 }
 
 TEST(Ldl, RejectsNullArguments) {
@@ -299,12 +398,12 @@ TEST(Ldl, RejectsNullArguments) {
   double V[1] = {2.0};
   double x[1] = {0.0};
   std::int32_t iw[3];
-  EXPECT_EQ(sarrt::ldl_factor(pat, nullptr, {x, iw}, 0.0, nullptr), Status::kInvalidArgument);
-  EXPECT_EQ(sarrt::ldl_factor(pat, V, {nullptr, iw}, 0.0, nullptr), Status::kInvalidArgument);
-  EXPECT_EQ(sarrt::ldl_factor(pat, V, {x, nullptr}, 0.0, nullptr), Status::kInvalidArgument);
+  EXPECT_EQ(sarrt::ldl_factor(pat, one(nullptr, 1), {x, iw}, 0.0, nullptr), Status::kInvalidArgument);
+  EXPECT_EQ(sarrt::ldl_factor(pat, one(V, 1), {nullptr, iw}, 0.0, nullptr), Status::kInvalidArgument);
+  EXPECT_EQ(sarrt::ldl_factor(pat, one(V, 1), {x, nullptr}, 0.0, nullptr), Status::kInvalidArgument);
   const sarrt::LdlPattern neg{-1, Lp, nullptr, parent};
-  EXPECT_EQ(sarrt::ldl_factor(neg, V, {x, iw}, 0.0, nullptr), Status::kInvalidArgument);
-  EXPECT_EQ(sarrt::ldl_factor(pat, V, {x, iw}, 0.0, nullptr), Status::kOk);
+  EXPECT_EQ(sarrt::ldl_factor(neg, one(V, 1), {x, iw}, 0.0, nullptr), Status::kInvalidArgument);
+  EXPECT_EQ(sarrt::ldl_factor(pat, one(V, 1), {x, iw}, 0.0, nullptr), Status::kOk);
   EXPECT_EQ(V[0], 2.0);
 }
 
@@ -326,23 +425,23 @@ TEST(Ldl, RejectsZeroPivot) {
   {
     Tri t(0.0, 2.0, 2.0);
     std::int32_t failed = -5;
-    EXPECT_EQ(sarrt::ldl_factor(t.pat(), t.V, t.work(), 0.0, &failed), Status::kNotPositiveDefinite);
+    EXPECT_EQ(sarrt::ldl_factor(t.pat(), one(t.V, 5), t.work(), 0.0, &failed), Status::kNotPositiveDefinite);
     EXPECT_EQ(failed, 0);
   }
   {
     // d0 = 1, d1 = 1 - 1 = 0: the zero pivot arises in elimination.
     Tri t(1.0, 1.0, 2.0);
     std::int32_t failed = -5;
-    EXPECT_EQ(sarrt::ldl_factor(t.pat(), t.V, t.work(), 0.0, &failed), Status::kNotPositiveDefinite);
+    EXPECT_EQ(sarrt::ldl_factor(t.pat(), one(t.V, 5), t.work(), 0.0, &failed), Status::kNotPositiveDefinite);
     EXPECT_EQ(failed, 1);
     EXPECT_EQ(t.x[0] + t.x[1] + t.x[2], 0.0);
   }
   {
     // d2 = 2 - 1/(2 - 1/2) = 1.333..: passes min_pivot 1, fails min_pivot 1.5.
     Tri ok(2.0, 2.0, 2.0), bad(2.0, 2.0, 2.0);
-    EXPECT_EQ(sarrt::ldl_factor(ok.pat(), ok.V, ok.work(), 1.0, nullptr), Status::kOk);
+    EXPECT_EQ(sarrt::ldl_factor(ok.pat(), one(ok.V, 5), ok.work(), 1.0, nullptr), Status::kOk);
     std::int32_t failed = -5;
-    EXPECT_EQ(sarrt::ldl_factor(bad.pat(), bad.V, bad.work(), 1.5, &failed), Status::kNotPositiveDefinite);
+    EXPECT_EQ(sarrt::ldl_factor(bad.pat(), one(bad.V, 5), bad.work(), 1.5, &failed), Status::kNotPositiveDefinite);
     EXPECT_EQ(failed, 1);  // d1 = 1.5 is not > 1.5
   }
 }
@@ -373,7 +472,7 @@ TEST(Ldl, DetectsNonPositiveDefiniteWithFailedColumn) {
     Status st;
     {
       NoAllocGuard g;
-      st = sarrt::ldl_factor(pr.S.pattern(), V.data(), ws.work(), 0.0, &failed);
+      st = sarrt::ldl_factor(pr.S.pattern(), one(V), ws.work(), 0.0, &failed);
     }
     EXPECT_EQ(st, Status::kNotPositiveDefinite);
     EXPECT_EQ(failed, expect) << "seed " << seed;
@@ -403,7 +502,7 @@ TEST(Ldl, RejectsNaNInput) {
       }
       LdlScratch ws(n);
       std::int32_t failed = -5;
-      EXPECT_EQ(sarrt::ldl_factor(pr.S.pattern(), V.data(), ws.work(), 0.0, &failed),
+      EXPECT_EQ(sarrt::ldl_factor(pr.S.pattern(), one(V), ws.work(), 0.0, &failed),
                 Status::kNotPositiveDefinite);
       EXPECT_EQ(failed, expect) << "entry " << q;
       EXPECT_TRUE(ws.x_is_zero());
@@ -417,7 +516,7 @@ TEST(Ldl, RejectsNaNInput) {
     V[n + s] = nan;
     LdlScratch ws(n);
     std::int32_t failed = -5;
-    EXPECT_EQ(sarrt::ldl_factor(pr.S.pattern(), V.data(), ws.work(), 0.0, &failed),
+    EXPECT_EQ(sarrt::ldl_factor(pr.S.pattern(), one(V), ws.work(), 0.0, &failed),
               Status::kNotPositiveDefinite);
     EXPECT_EQ(failed, pr.S.Li[s]);
   }
@@ -430,14 +529,14 @@ TEST(Ldl, DiagonalMatrix) {
   double V[3] = {2.0, 4.0, 0.5};
   double x[3] = {0, 0, 0};
   std::int32_t iw[9];
-  ASSERT_EQ(sarrt::ldl_factor(pat, V, {x, iw}, 0.0, nullptr), Status::kOk);
-  EXPECT_DOUBLE_EQ(sarrt::ldl_logdet(pat, V), std::log(4.0));
+  ASSERT_EQ(sarrt::ldl_factor(pat, one(V, 3), {x, iw}, 0.0, nullptr), Status::kOk);
+  EXPECT_DOUBLE_EQ(sarrt::ldl_logdet(pat, one(V, 3)), std::log(4.0));
   double b[3] = {1.0, 1.0, 1.0};
-  sarrt::ldl_solve(pat, V, b);
+  sarrt::ldl_solve(pat, one(V, 3), b);
   EXPECT_DOUBLE_EQ(b[0], 0.5);
   EXPECT_DOUBLE_EQ(b[1], 0.25);
   EXPECT_DOUBLE_EQ(b[2], 2.0);
-  sarrt::ldl_selinv(pat, V, {x, iw});
+  sarrt::ldl_selinv(pat, one(V, 3), {x, iw});
   EXPECT_DOUBLE_EQ(V[1], 0.25);
 }
 

@@ -88,11 +88,11 @@ QCoef gmrf_coef(const GmrfTheta& t, double a, int k) noexcept {
   return QCoef{s * ta * k2 * k2, s * 2.0 * ta * k2, s * ta};
 }
 
-void gmrf_add_to_slots(const PackView& pack, const std::int32_t* q2l, const QCoef& c, double* V) noexcept {
+void gmrf_add_to_slots(const PackView& pack, const std::int32_t* q2l, const QCoef& c, const LdlValues& V) noexcept {
   const std::int32_t N = pack.n_cells;
   for (std::int32_t j = 0; j < N; ++j) {
     for (std::int32_t s = pack.Qp[j]; s < pack.Qp[j + 1]; ++s) {
-      V[q2l[s]] += qcoef_entry(c, pack.QL1[s], pack.QL2[s], pack.Qi[s] == j);
+      ldl_slot(V, q2l[s]) += qcoef_entry(c, pack.QL1[s], pack.QL2[s], pack.Qi[s] == j);
     }
   }
 }

@@ -9,6 +9,12 @@
 namespace sarrt {
 namespace {
 
+// The value buffer of ldl.hpp (one segment, s.V, until the runtime gives
+// split regions).
+LdlValues values_of(const LaplaceModel& m, LaplaceScratch& s) noexcept {
+  return ldl_one_segment(s.V, m.n + m.part->nnz_l);
+}
+
 constexpr double kHalfLog2Pi = 0.91893853320467274178;
 
 // log(n!) for integer n >= 0: exact sum below 33, Stirling's series above
@@ -91,29 +97,29 @@ double objective(const LaplaceModel& m, const PartData& d, const QCoef& q, const
   return ll - 0.5 * quad;
 }
 
-// Writes P = Qz + A'WA (W = s.w at visited cells) into s.V and factors it.
+// Writes P = Qz + A'WA (W = s.w at visited cells) into the value buffer and factors it.
 Status assemble_factor(const LaplaceModel& m, const PartData& d, const QCoef& q, const LaplaceOptions& opt,
                        LaplaceScratch& s, detail::Ctl& ctl, LaplaceReport& rep) noexcept {
   const std::int32_t total = m.n + m.part->nnz_l;
-  double* V = s.V;
-  for (std::int32_t i = 0; i < total; ++i) V[i] = 0.0;
+  const LdlValues V = values_of(m, s);
+  for (std::int32_t i = 0; i < total; ++i) ldl_slot(V, i) = 0.0;
   gmrf_add_to_slots(*m.pack, m.part->q2l, q, V);
   const std::int32_t p = m.p;
   const std::int32_t* b2l = m.part->b2l;
   const std::int32_t* f2l = m.part->f2l;
-  for (std::int32_t k = 0; k < p; ++k) V[f2l[fidx(p, k, k)]] += inv_var(m, k);
+  for (std::int32_t k = 0; k < p; ++k) ldl_slot(V, f2l[fidx(p, k, k)]) += inv_var(m, k);
   double x[kMaxFixed];
   for (std::int32_t v = 0; v < d.n_visited; ++v) {
     const std::int32_t c = d.visited[v];
     const double w = s.w[c];
-    V[m.part->q2l[m.pack->Qp[c]]] += w;
+    ldl_slot(V, m.part->q2l[m.pack->Qp[c]]) += w;
     for (std::int32_t k = 0; k < p; ++k) {
       x[k] = xval(m, c, k);
-      V[b2l[c * p + k]] += w * x[k];
+      ldl_slot(V, b2l[c * p + k]) += w * x[k];
     }
     for (std::int32_t l = 0; l < p; ++l) {
       const double wl = w * x[l];
-      for (std::int32_t k = l; k < p; ++k) V[f2l[fidx(p, k, l)]] += wl * x[k];
+      for (std::int32_t k = l; k < p; ++k) ldl_slot(V, f2l[fidx(p, k, l)]) += wl * x[k];
     }
   }
   ++ctl.used;
@@ -138,15 +144,15 @@ void gradient_pivot(const LaplaceModel& m, const PartData& d, const double* z, L
   for (std::int32_t j = 0; j < m.n; ++j) s.g[j] = g[m.part->perm[j]];
 }
 
-double var_eta_cell(const LaplaceModel& m, const double* S, std::int32_t c) noexcept {
+double var_eta_cell(const LaplaceModel& m, const LdlValues& S, std::int32_t c) noexcept {
   const std::int32_t p = m.p;
   double x[kMaxFixed];
   for (std::int32_t k = 0; k < p; ++k) x[k] = xval(m, c, k);
-  double v = S[m.part->q2l[m.pack->Qp[c]]];
-  for (std::int32_t k = 0; k < p; ++k) v += 2.0 * x[k] * S[m.part->b2l[c * p + k]];
+  double v = ldl_slot(S, m.part->q2l[m.pack->Qp[c]]);
+  for (std::int32_t k = 0; k < p; ++k) v += 2.0 * x[k] * ldl_slot(S, m.part->b2l[c * p + k]);
   for (std::int32_t l = 0; l < p; ++l) {
-    v += x[l] * x[l] * S[m.part->f2l[fidx(p, l, l)]];
-    for (std::int32_t k = l + 1; k < p; ++k) v += 2.0 * x[k] * x[l] * S[m.part->f2l[fidx(p, k, l)]];
+    v += x[l] * x[l] * ldl_slot(S, m.part->f2l[fidx(p, l, l)]);
+    for (std::int32_t k = l + 1; k < p; ++k) v += 2.0 * x[k] * x[l] * ldl_slot(S, m.part->f2l[fidx(p, k, l)]);
   }
   return v;
 }
@@ -328,7 +334,7 @@ Status eval_theta(const LaplaceModel& m, const PartData& d, const double theta[2
   bool converged = false;
   for (std::int32_t it = 0; it < opt.max_newton; ++it) {
     gradient_pivot(m, d, s.z, s);
-    ldl_solve(m.pat, s.V, s.g);
+    ldl_solve(m.pat, values_of(m, s), s.g);
     double maxdz = 0.0, zmax = 0.0;
     for (std::int32_t j = 0; j < n; ++j) {
       const double a = std::fabs(s.g[j]);
@@ -377,7 +383,7 @@ Status eval_theta(const LaplaceModel& m, const PartData& d, const double theta[2
   ThetaEval ev{};
   ev.theta[0] = theta[0];
   ev.theta[1] = theta[1];
-  ev.log_ml = f + 0.5 * logdet_qz - 0.5 * ldl_logdet(m.pat, s.V);
+  ev.log_ml = f + 0.5 * logdet_qz - 0.5 * ldl_logdet(m.pat, values_of(m, s));
   ev.log_prior = pc_log_prior(m.pc, theta, nullptr, nullptr);
   ev.F = ev.log_ml + ev.log_prior;
   ev.converged = converged;
@@ -400,7 +406,7 @@ void sensitivities(const LaplaceModel& m, const GmrfTheta& t, LaplaceScratch& s,
       const std::int32_t o = perm[j];
       s.g[j] = o < N ? s.t1[o] : 0.0;
     }
-    ldl_solve(m.pat, s.V, s.g);
+    ldl_solve(m.pat, values_of(m, s), s.g);
     for (std::int32_t j = 0; j < n; ++j) s.dz[k][perm[j]] = -s.g[j];
   }
   s.sens_valid = true;
@@ -415,14 +421,14 @@ void finish_theta(const LaplaceModel& m, const PartData& d, const ThetaEval& ev,
   double expl[2];
   sensitivities(m, t, s, dq, expl);  // while the factor is intact
   const LdlWork work{s.ldl_x, s.ldl_iw};
-  ldl_selinv(m.pat, s.V, work);
+  const LdlValues S = values_of(m, s);
+  ldl_selinv(m.pat, S, work);
   ++rep.selinvs;
-  const double* S = s.V;
   double tr[2] = {0.0, 0.0};
   for (std::int32_t j = 0; j < N; ++j) {
     for (std::int32_t e = pk.Qp[j]; e < pk.Qp[j + 1]; ++e) {
       const bool diag = pk.Qi[e] == j;
-      const double sv = S[m.part->q2l[e]] * (diag ? 1.0 : 2.0);
+      const double sv = ldl_slot(S, m.part->q2l[e]) * (diag ? 1.0 : 2.0);
       tr[0] += sv * qcoef_entry(dq[0], pk.QL1[e], pk.QL2[e], diag);
       tr[1] += sv * qcoef_entry(dq[1], pk.QL1[e], pk.QL2[e], diag);
     }
@@ -458,11 +464,11 @@ void finish_theta(const LaplaceModel& m, const PartData& d, const ThetaEval& ev,
   post->tau = t.tau;
   for (std::int32_t i = 0; i < n; ++i) post->z[i] = s.z[i];
   for (std::int32_t c = 0; c < N; ++c) {
-    post->sd[c] = std::sqrt(S[m.part->q2l[pk.Qp[c]]]);
+    post->sd[c] = std::sqrt(ldl_slot(S, m.part->q2l[pk.Qp[c]]));
     post->eta_mean[c] = eta_of(m, s.z, c);
     post->eta_var[c] = var_eta_cell(m, S, c);
   }
-  for (std::int32_t k = 0; k < p; ++k) post->sd[N + k] = std::sqrt(S[m.part->f2l[fidx(p, k, k)]]);
+  for (std::int32_t k = 0; k < p; ++k) post->sd[N + k] = std::sqrt(ldl_slot(S, m.part->f2l[fidx(p, k, k)]));
   post->log_ml = ev.log_ml;
   post->log_prior = ev.log_prior;
   post->grad[0] = grad[0];

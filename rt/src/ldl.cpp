@@ -20,6 +20,26 @@ constexpr double kMaxFinite = std::numeric_limits<double>::max();
 // updates column j it moves to the list of its next row. Closure of the
 // pattern (ldl.hpp) guarantees that the rows of L(:,k) below j lie in the
 // pattern of column j, so the dense accumulator x is non-zero only there.
+// The checks of ldl_factor on V: cut = n + Lp[j] for some j (binary search
+// over the nondecreasing Lp), and non-null segments where slots live.
+bool values_valid(const LdlPattern& pat, const LdlValues& V) noexcept {
+  const int32_t n = pat.n;
+  const int32_t total = n + pat.Lp[n];
+  if (V.seg[0] == nullptr || V.cut < n || V.cut > total) return false;
+  if (V.cut == total) return true;
+  if (V.seg[1] == nullptr) return false;
+  int32_t lo = 0, hi = n;  // find the first j with n + Lp[j] >= cut
+  while (lo < hi) {
+    const int32_t mid = lo + (hi - lo) / 2;
+    if (n + pat.Lp[mid] < V.cut) {
+      lo = mid + 1;
+    } else {
+      hi = mid;
+    }
+  }
+  return n + pat.Lp[lo] == V.cut;
+}
+
 inline void push_column(int32_t k, int32_t slot, const std::uint16_t* Li, int32_t* next_slot,
                         int32_t* head, int32_t* link) noexcept {
   const int32_t r = Li[slot];
@@ -30,19 +50,19 @@ inline void push_column(int32_t k, int32_t slot, const std::uint16_t* Li, int32_
 
 }  // namespace
 
-Status ldl_factor(const LdlPattern& pat, double* V, const LdlWork& work, double min_pivot,
+Status ldl_factor(const LdlPattern& pat, const LdlValues& V, const LdlWork& work, double min_pivot,
                   int32_t* failed_col) noexcept {
   if (failed_col != nullptr) *failed_col = -1;
   const int32_t n = pat.n;
   if (n < 0) return Status::kInvalidArgument;
   if (n == 0) return Status::kOk;
-  if (V == nullptr || pat.Lp == nullptr || work.x == nullptr || work.iw == nullptr ||
-      (pat.Li == nullptr && pat.Lp[n] > 0)) {
+  if (pat.Lp == nullptr || work.x == nullptr || work.iw == nullptr || (pat.Li == nullptr && pat.Lp[n] > 0) ||
+      !values_valid(pat, V)) {
     return Status::kInvalidArgument;
   }
   const int32_t* const Lp = pat.Lp;
   const std::uint16_t* const Li = pat.Li;
-  double* const Lx = V + n;
+  double* const D = V.seg[0];
   double* const x = work.x;
   int32_t* const next_slot = work.iw;
   int32_t* const head = work.iw + n;
@@ -52,17 +72,21 @@ Status ldl_factor(const LdlPattern& pat, double* V, const LdlWork& work, double 
   for (int32_t j = 0; j < n; ++j) {
     const int32_t p0 = Lp[j];
     const int32_t p1 = Lp[j + 1];
-    for (int32_t s = p0; s < p1; ++s) x[Li[s]] = Lx[s];
-    double d = V[j];
+    double* const lj = ldl_column(V, pat, j);
+    for (int32_t s = p0; s < p1; ++s) x[Li[s]] = lj[s - p0];
+    double d = D[j];
     int32_t k = head[j];
     while (k >= 0) {
       const int32_t k_next = link[k];
       const int32_t s = next_slot[k];  // Li[s] == j
       const int32_t e = Lp[k + 1];
-      const double ljk = Lx[s];
-      const double t = ljk * V[k];  // L(j,k) d_k
+      const double* const a = ldl_column(V, pat, k) + (s - Lp[k]);  // a[0] = L(j,k)
+      const double ljk = a[0];
+      const double t = ljk * D[k];  // L(j,k) d_k
       d -= t * ljk;
-      for (int32_t q = s + 1; q < e; ++q) x[Li[q]] -= Lx[q] * t;
+      const std::uint16_t* const r = Li + s;
+      const int32_t m = e - s;
+      for (int32_t u = 1; u < m; ++u) x[r[u]] -= a[u] * t;
       if (s + 1 < e) push_column(k, s + 1, Li, next_slot, head, link);
       k = k_next;
     }
@@ -72,10 +96,10 @@ Status ldl_factor(const LdlPattern& pat, double* V, const LdlWork& work, double 
       if (failed_col != nullptr) *failed_col = j;
       return Status::kNotPositiveDefinite;
     }
-    V[j] = d;
+    D[j] = d;
     for (int32_t s = p0; s < p1; ++s) {
       const int32_t i = Li[s];
-      Lx[s] = x[i] / d;
+      lj[s - p0] = x[i] / d;
       x[i] = 0.0;
     }
     if (p0 < p1) push_column(j, p0, Li, next_slot, head, link);
@@ -83,38 +107,42 @@ Status ldl_factor(const LdlPattern& pat, double* V, const LdlWork& work, double 
   return Status::kOk;
 }
 
-void ldl_lsolve(const LdlPattern& pat, const double* V, double* b) noexcept {
+void ldl_lsolve(const LdlPattern& pat, const LdlValues& V, double* b) noexcept {
   const int32_t n = pat.n;
   const int32_t* const Lp = pat.Lp;
   const std::uint16_t* const Li = pat.Li;
-  const double* const Lx = V + n;
   for (int32_t j = 0; j < n; ++j) {
     const double bj = b[j];
-    for (int32_t s = Lp[j]; s < Lp[j + 1]; ++s) b[Li[s]] -= Lx[s] * bj;
+    const double* const lj = ldl_column(V, pat, j);
+    const std::uint16_t* const r = Li + Lp[j];
+    const int32_t m = Lp[j + 1] - Lp[j];
+    for (int32_t u = 0; u < m; ++u) b[r[u]] -= lj[u] * bj;
   }
 }
 
-void ldl_ltsolve(const LdlPattern& pat, const double* V, double* b) noexcept {
+void ldl_ltsolve(const LdlPattern& pat, const LdlValues& V, double* b) noexcept {
   const int32_t n = pat.n;
   const int32_t* const Lp = pat.Lp;
   const std::uint16_t* const Li = pat.Li;
-  const double* const Lx = V + n;
   for (int32_t j = n - 1; j >= 0; --j) {
     double bj = b[j];
-    for (int32_t s = Lp[j]; s < Lp[j + 1]; ++s) bj -= Lx[s] * b[Li[s]];
+    const double* const lj = ldl_column(V, pat, j);
+    const std::uint16_t* const r = Li + Lp[j];
+    const int32_t m = Lp[j + 1] - Lp[j];
+    for (int32_t u = 0; u < m; ++u) bj -= lj[u] * b[r[u]];
     b[j] = bj;
   }
 }
 
-void ldl_solve(const LdlPattern& pat, const double* V, double* b) noexcept {
+void ldl_solve(const LdlPattern& pat, const LdlValues& V, double* b) noexcept {
   ldl_lsolve(pat, V, b);
-  for (int32_t j = 0; j < pat.n; ++j) b[j] /= V[j];
+  for (int32_t j = 0; j < pat.n; ++j) b[j] /= V.seg[0][j];
   ldl_ltsolve(pat, V, b);
 }
 
-double ldl_logdet(const LdlPattern& pat, const double* V) noexcept {
+double ldl_logdet(const LdlPattern& pat, const LdlValues& V) noexcept {
   double s = 0.0;
-  for (int32_t j = 0; j < pat.n; ++j) s += std::log(V[j]);
+  for (int32_t j = 0; j < pat.n; ++j) s += std::log(V.seg[0][j]);
   return s;
 }
 
@@ -135,7 +163,8 @@ struct Direct {
 };
 struct Indirect {
   const int32_t* off;
-  int32_t operator()(int32_t u) const noexcept { return off[u]; }
+  int32_t bias;
+  int32_t operator()(int32_t u) const noexcept { return off[u] - bias; }
 };
 
 template <class Map>
@@ -162,10 +191,10 @@ inline double takahashi_cols(const double* sk, Map at, const std::uint16_t* rows
   return (z0 + z1) + (z2 + z3);
 }
 
-inline double takahashi_col(const double* sk, const int32_t* off, const std::uint16_t* rows, double* zs,
-                            int32_t m, double lk, const double* x) noexcept {
+inline double takahashi_col(const double* sk, const int32_t* off, int32_t bias, const std::uint16_t* rows,
+                            double* zs, int32_t m, double lk, const double* x) noexcept {
   return off == nullptr ? takahashi_cols(sk, Direct{}, rows, zs, m, lk, x)
-                        : takahashi_cols(sk, Indirect{off}, rows, zs, m, lk, x);
+                        : takahashi_cols(sk, Indirect{off, bias}, rows, zs, m, lk, x);
 }
 
 }  // namespace
@@ -183,12 +212,12 @@ inline double takahashi_col(const double* sk, const int32_t* off, const std::uin
 // reused along a chain k, k+1, k+2, ... of consecutive rows of P that are
 // consecutive columns of one supernode (column k = {k+1} + column k+1):
 // row offsets in column k+c are those in column k minus c.
-void ldl_selinv(const LdlPattern& pat, double* V, const LdlWork& work) noexcept {
+void ldl_selinv(const LdlPattern& pat, const LdlValues& V, const LdlWork& work) noexcept {
   const int32_t n = pat.n;
   if (n <= 0) return;
   const int32_t* const Lp = pat.Lp;
   const std::uint16_t* const Li = pat.Li;
-  double* const Lx = V + n;
+  double* const D = V.seg[0];
   double* const x = work.x;
   int32_t* const mark = work.iw;      // [n] 1 at the rows of column j
   int32_t* const off = work.iw + n;   // [n] their offsets inside a column k
@@ -196,10 +225,11 @@ void ldl_selinv(const LdlPattern& pat, double* V, const LdlWork& work) noexcept 
   for (int32_t j = n - 1; j >= 0; --j) {
     const int32_t p0 = Lp[j];
     const int32_t p1 = Lp[j + 1];
+    double* const lj = ldl_column(V, pat, j);  // lj[s - p0] is slot n + s
     for (int32_t s = p0; s < p1; ++s) {
       const int32_t i = Li[s];
-      x[i] = Lx[s];
-      Lx[s] = 0.0;
+      x[i] = lj[s - p0];
+      lj[s - p0] = 0.0;
       mark[i] = 1;
     }
     int32_t s = p0;
@@ -209,7 +239,8 @@ void ldl_selinv(const LdlPattern& pat, double* V, const LdlWork& work) noexcept 
       const int32_t q0 = Lp[k];
       const int32_t len = Lp[k + 1] - q0;
       if (len == rest) {
-        Lx[s] += V[k] * x[k] + takahashi_col(Lx + q0, nullptr, Li + s + 1, Lx + s + 1, rest, x[k], x);
+        lj[s - p0] += D[k] * x[k] +
+                      takahashi_col(ldl_column(V, pat, k), nullptr, 0, Li + s + 1, lj + (s - p0) + 1, rest, x[k], x);
         ++s;
         continue;
       }
@@ -222,7 +253,8 @@ void ldl_selinv(const LdlPattern& pat, double* V, const LdlWork& work) noexcept 
         const int32_t kc = k + c;
         const int32_t sc = s + c;
         const double lk = x[kc];
-        Lx[sc] += V[kc] * lk + takahashi_col(Lx + Lp[kc] - c, off + c, Li + sc + 1, Lx + sc + 1, rest - c, lk, x);
+        lj[sc - p0] += D[kc] * lk + takahashi_col(ldl_column(V, pat, kc), off + c, c, Li + sc + 1,
+                                                  lj + (sc - p0) + 1, rest - c, lk, x);
         const bool chain = sc + 1 < p1 && Li[sc + 1] == kc + 1 &&
                            Lp[kc + 1] - Lp[kc] == Lp[kc + 2] - Lp[kc + 1] + 1;
         if (!chain) {
@@ -231,16 +263,16 @@ void ldl_selinv(const LdlPattern& pat, double* V, const LdlWork& work) noexcept 
         }
       }
     }
-    double sjj = 1.0 / V[j];
+    double sjj = 1.0 / D[j];
     for (int32_t t = p0; t < p1; ++t) {
       const int32_t i = Li[t];
-      const double sij = -Lx[t];
-      Lx[t] = sij;
+      const double sij = -lj[t - p0];
+      lj[t - p0] = sij;
       sjj -= x[i] * sij;
       x[i] = 0.0;
       mark[i] = 0;
     }
-    V[j] = sjj;
+    D[j] = sjj;
   }
 }
 

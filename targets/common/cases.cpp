@@ -7,8 +7,9 @@ sarrt::Status factor_case(const sarrt::LaplaceModel& m, double* V, const sarrt::
   const std::int32_t n = m.n;
   const std::int32_t total = n + m.part->nnz_l;
   for (std::int32_t k = 0; k < total; ++k) V[k] = 0.0;
+  const sarrt::LdlValues vals = sarrt::ldl_one_segment(V, total);
   const sarrt::GmrfTheta t = sarrt::gmrf_theta(m.theta_init[0], m.theta_init[1]);
-  sarrt::gmrf_add_to_slots(*m.pack, m.part->q2l, sarrt::gmrf_coef(t, m.gmrf->a, -1), V);
+  sarrt::gmrf_add_to_slots(*m.pack, m.part->q2l, sarrt::gmrf_coef(t, m.gmrf->a, -1), vals);
   const std::int32_t p = m.p;
   for (std::int32_t k = 0; k < p; ++k) {
     // Packed column-major lower index of the diagonal (k, k) (pack.hpp kF2L).
@@ -17,9 +18,9 @@ sarrt::Status factor_case(const sarrt::LaplaceModel& m, double* V, const sarrt::
     V[m.part->f2l[idx]] += 1.0 / (sd * sd);
   }
   std::int32_t failed = -1;
-  const sarrt::Status st = sarrt::ldl_factor(m.pat, V, work, 0.0, &failed);
+  const sarrt::Status st = sarrt::ldl_factor(m.pat, vals, work, 0.0, &failed);
   if (st != sarrt::Status::kOk) return st;
-  *logdet = sarrt::ldl_logdet(m.pat, V);
+  *logdet = sarrt::ldl_logdet(m.pat, vals);
   return sarrt::Status::kOk;
 }
 

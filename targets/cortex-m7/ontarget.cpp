@@ -110,7 +110,7 @@ void test_factor() {
   l.str("entries differing from the host: ").i64(differ).str(" of ").i64(total);
   check("factor: LDL' bit-identical to the host", st == sarrt::Status::kOk && differ == 0, l.c_str());
   check("factor: log det bit-identical", bits(logdet) == ref::kLogdet);
-  sarrt::ldl_selinv(m.pat, s.V, work);
+  sarrt::ldl_selinv(m.pat, sarrt::ldl_one_segment(s.V, total), work);
   const std::uint32_t t2 = m7::timer_ticks();
   differ = 0;
   for (std::int32_t k = 0; k < m.n; ++k) differ += bits(s.V[k]) != ref::kSelinvDiag[k];

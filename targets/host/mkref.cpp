@@ -66,7 +66,7 @@ int main(int argc, char** argv) {
   st = sarrt_targets::factor_case(m, V.data(), work, &logdet);
   if (st != sarrt::Status::kOk) return die("factor_case", st);
   const std::vector<double> factor = V;
-  sarrt::ldl_selinv(m.pat, V.data(), work);
+  sarrt::ldl_selinv(m.pat, sarrt::ldl_one_segment(V.data(), static_cast<std::int32_t>(total)), work);
   const std::vector<double> sdiag(V.begin(), V.begin() + m.n);
   const std::uint64_t selinv_hash = sarrt_targets::fnv1a64(V.data(), total * sizeof(double), sarrt_targets::kFnvOffset);
 

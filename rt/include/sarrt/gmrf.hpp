@@ -26,6 +26,7 @@
 #include <cstdint>
 
 #include "sarrt/config.hpp"
+#include "sarrt/ldl.hpp"
 #include "sarrt/pack.hpp"
 #include "sarrt/status.hpp"
 
@@ -78,9 +79,9 @@ inline double qcoef_entry(const QCoef& c, double l1, double l2, bool diag) noexc
   return (diag ? c.c0 : 0.0) + c.c1 * l1 + c.c2 * l2;
 }
 
-/// V[q2l[s]] += M_s for every lower-triangle Q entry s (so the field block
+/// slot q2l[s] of V += M_s for every lower-triangle Q entry s (so the field block
 /// of P, in the part's pivot order). O(nnz_q).
-void gmrf_add_to_slots(const PackView& pack, const std::int32_t* q2l, const QCoef& c, double* V) noexcept;
+void gmrf_add_to_slots(const PackView& pack, const std::int32_t* q2l, const QCoef& c, const LdlValues& V) noexcept;
 
 /// y[0..N) = M x[0..N) (original cell order; the full symmetric product of
 /// the stored lower triangle). O(nnz_q). x and y must not alias.

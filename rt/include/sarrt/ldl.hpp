@@ -5,11 +5,14 @@
 // offline by precompute/ with CHOLMOD and shipped in the pack; these
 // functions do numeric work only (QDLDL's split).
 //
-// Storage ("value buffer"): V[0..n) holds the diagonal D (pivot order),
-// V[n + s] the strictly-lower entry s of unit-lower L (column j holds rows
-// Li[Lp[j] .. Lp[j+1]) , each > j, sorted ascending). Before ldl_factor,
-// V holds the lower triangle of the (permuted) SPD matrix in the same slots,
-// with zeros where L has fill. All routines are noexcept and do not allocate.
+// Storage ("value buffer"): slot j in [0, n) holds the diagonal D (pivot
+// order), slot n + s the strictly-lower entry s of unit-lower L (column j
+// holds rows Li[Lp[j] .. Lp[j+1]) , each > j, sorted ascending). Before
+// ldl_factor, the slots hold the lower triangle of the (permuted) SPD
+// matrix, with zeros where L has fill. The slots may live in two memory
+// regions (LdlValues: e.g. fast on-chip RAM for D and the first columns,
+// slower RAM for the rest); results are bit-identical for every split. All
+// routines are noexcept and do not allocate.
 //
 // Precondition of every routine (checked once by validate_pack, not here):
 // the pattern is closed under the elimination tree, i.e. for every column j
@@ -32,6 +35,30 @@ struct LdlPattern {
   const std::int32_t* parent;   ///< [n] elimination tree (parent[j] = Li[Lp[j]] or -1)
 };
 
+/// The n + nnz(L) value slots, in at most two segments: slots [0, cut) are
+/// seg[0][0 .. cut), slots [cut, n + nnz) are seg[1][0 .. n + nnz - cut).
+/// cut = n + Lp[split_col] for a column split_col in [0, n], so D and the
+/// columns before split_col are in seg[0] and no column is ever split;
+/// cut == n + nnz means one segment (seg[1] is then not used, may be null).
+struct LdlValues {
+  double* seg[2];
+  std::int32_t cut;
+};
+
+/// One segment holding all `count` (= n + nnz) slots.
+inline LdlValues ldl_one_segment(double* v, std::int32_t count) noexcept { return LdlValues{{v, nullptr}, count}; }
+
+/// Slot s (0 <= s < n + nnz).
+inline double& ldl_slot(const LdlValues& v, std::int32_t s) noexcept {
+  return s < v.cut ? v.seg[0][s] : v.seg[1][s - v.cut];
+}
+
+/// The first of the contiguous slots of column j of L (slot n + Lp[j]).
+inline double* ldl_column(const LdlValues& v, const LdlPattern& pat, std::int32_t j) noexcept {
+  const std::int32_t s = pat.n + pat.Lp[j];
+  return s < v.cut ? v.seg[0] + s : v.seg[1] + (s - v.cut);
+}
+
 /// Work arrays the caller owns (from the Workspace). Lengths in doubles / ints.
 struct LdlWork {
   double* x;                    ///< [n] dense accumulator, must be all zero on entry; left zero
@@ -39,6 +66,8 @@ struct LdlWork {
 };
 
 /// Factors the matrix in V in place into L D L'. On success V holds D and L.
+/// kInvalidArgument also if V's cut is not n + Lp[j] for some j in [0, n]
+/// or a segment that holds slots is null.
 /// Fails with kNotPositiveDefinite if a pivot d_j <= min_pivot or is not
 /// finite (a NaN or Inf anywhere in the input always reaches a pivot: the
 /// first one is the pivot of the NaN's row); then *failed_col (if non-null)
@@ -47,24 +76,24 @@ struct LdlWork {
 /// success *failed_col = -1. kInvalidArgument for n < 0 or null arrays.
 /// Left-looking, one dense accumulator: time O(sum_j |L_j|^2) = O(flops of
 /// the factorization), one division per entry of L. Does not allocate.
-[[nodiscard]] Status ldl_factor(const LdlPattern& pat, double* V, const LdlWork& work,
+[[nodiscard]] Status ldl_factor(const LdlPattern& pat, const LdlValues& V, const LdlWork& work,
                                 double min_pivot, std::int32_t* failed_col) noexcept;
 
 /// Solves (L D L') x = b in place on b[n] (pivot order), V as left by a
 /// successful ldl_factor. O(n + nnz(L)). Cannot fail.
-void ldl_solve(const LdlPattern& pat, const double* V, double* b) noexcept;
+void ldl_solve(const LdlPattern& pat, const LdlValues& V, double* b) noexcept;
 
 /// Solves L y = b in place (pivot order). O(n + nnz(L)).
-void ldl_lsolve(const LdlPattern& pat, const double* V, double* b) noexcept;
+void ldl_lsolve(const LdlPattern& pat, const LdlValues& V, double* b) noexcept;
 /// Solves L' x = b in place (pivot order). O(n + nnz(L)).
-void ldl_ltsolve(const LdlPattern& pat, const double* V, double* b) noexcept;
+void ldl_ltsolve(const LdlPattern& pat, const LdlValues& V, double* b) noexcept;
 
 /// log det(L D L') = sum log d_j, V as left by a successful ldl_factor. O(n).
-double ldl_logdet(const LdlPattern& pat, const double* V) noexcept;
+double ldl_logdet(const LdlPattern& pat, const LdlValues& V) noexcept;
 
 /// Overwrites the factor in V with the selected inverse S = (L D L')^-1 on
 /// the pattern of L (Takahashi recursions, columns from last to first):
-/// afterwards V[j] = S(j,j) and V[n+s] = S(Li[s], j) for s in column j.
+/// afterwards slot j = S(j,j) and slot n+s = S(Li[s], j) for s in column j.
 /// Needs the L pattern to be closed under the elimination tree (validated
 /// at pack load) and V as left by a successful ldl_factor. S(i,j) outside
 /// the pattern is not computed. Time O(sum_j |L_j|^2) (the same inner
@@ -74,6 +103,6 @@ double ldl_logdet(const LdlPattern& pat, const double* V) noexcept;
 /// lattice: 2.0 M updates + 0.7 M pass rows; about 1.1-1.4x ldl_factor).
 /// Does not allocate; work.x must be zero on entry and is left zero;
 /// work.iw[0..2n) is used (contents not kept). Cannot fail.
-void ldl_selinv(const LdlPattern& pat, double* V, const LdlWork& work) noexcept;
+void ldl_selinv(const LdlPattern& pat, const LdlValues& V, const LdlWork& work) noexcept;
 
 }  // namespace sarrt
