@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.20)
-project(sarrt VERSION 0.1.0 LANGUAGES C CXX)
+project(sarrt VERSION 0.2.0 LANGUAGES C CXX)  # = rt/include/sarrt/version.h (CTest sarrt_version_matches_project)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -19,7 +19,14 @@ if(SARRT_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+# Eigen: only for the host tools and the tests' dense oracles (rt uses none and
+# links none). sarrt_eigen: never vectorize (bit-exact across targets), never allocate.
+if(SARRT_HOST_TOOLS OR SARRT_TESTS)
+  find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+  add_library(sarrt_eigen INTERFACE)
+  target_link_libraries(sarrt_eigen INTERFACE Eigen3::Eigen)
+  target_compile_definitions(sarrt_eigen INTERFACE EIGEN_DONT_VECTORIZE EIGEN_MPL2_ONLY)
+endif()
 if(SARRT_TESTS)
   enable_testing()  # before any subdirectory that adds tests (hil/ does)
 endif()
@@ -38,3 +45,6 @@ endif()
 if(SARRT_BENCH AND SARRT_HOST_TOOLS)
   add_subdirectory(bench)
 endif()
+
+# cmake --install: libsarrt.a, headers, sarrtConfig.cmake, sarrt.pc (component rt); host tools (component host).
+include(cmake/package.cmake)

@@ -13,7 +13,7 @@ target_compile_options(sarrt_hil_device PRIVATE -fno-exceptions -fno-rtti
 file(GLOB SARRT_HIL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(sarrt_hil STATIC ${SARRT_HIL_SOURCES})
 target_include_directories(sarrt_hil PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(sarrt_hil PUBLIC sarrt_hil_device sarrt_host)
+target_link_libraries(sarrt_hil PUBLIC sarrt_hil_device sarrt_host sarrt_eigen)  # Eigen: world truth draws
 target_compile_options(sarrt_hil PRIVATE -Wall -Wextra -Werror)
 target_compile_definitions(sarrt_hil PUBLIC SARRT_HIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

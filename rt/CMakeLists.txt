@@ -1,10 +1,11 @@
 # libsarrt.a: the device runtime. No heap after init, no exceptions, no RTTI.
 file(GLOB SARRT_RT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(sarrt STATIC ${SARRT_RT_SOURCES})
-target_include_directories(sarrt PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(sarrt PUBLIC Eigen3::Eigen)
-# Eigen: never vectorize (bit-exact across targets), never allocate.
-target_compile_definitions(sarrt PUBLIC EIGEN_DONT_VECTORIZE EIGEN_MPL2_ONLY)
+# (Installed: the include directory of cmake/package.cmake.)
+target_include_directories(sarrt PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+# rt links nothing but libm (exp, log, sqrt, ...; tests/check_rt_symbols.sh):
+# no Eigen, no host library. Users of sarrt.h linking with a C compiler need -lm.
+target_link_libraries(sarrt INTERFACE m)
 if(SARRT_PROFILE STREQUAL "cortex_m7")
   target_compile_definitions(sarrt PUBLIC SARRT_PROFILE_CORTEX_M7=1)
 endif()

@@ -10,7 +10,7 @@ include(GoogleTest)
 file(GLOB SARRT_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
 add_library(sarrt_test_support STATIC ${SARRT_TEST_SUPPORT})
 target_include_directories(sarrt_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
-target_link_libraries(sarrt_test_support PUBLIC sarrt GTest::gtest)
+target_link_libraries(sarrt_test_support PUBLIC sarrt sarrt_eigen GTest::gtest)  # Eigen: dense oracles (rt has none)
 target_compile_definitions(sarrt_test_support PUBLIC EIGEN_RUNTIME_NO_MALLOC)
 
 # Tests of host-only code (precompute, hil) are named test_host_*.cpp.
