@@ -21,7 +21,7 @@ using namespace sarrt_host;
 
 namespace {
 
-const fs::path kRepo = fs::path(__FILE__).parent_path().parent_path();
+const fs::path kRepo = fs::path(SARRT_SOURCE_DIR);  // not __FILE__: build tools may make it relative
 const fs::path kKotka = kRepo / "data/maps/kotka_karhula_fi_2019.osm.pbf";
 
 fs::path tmpdir() {
