@@ -640,3 +640,28 @@ TEST(Runtime, DistinctWorkspacesRunConcurrently) {
     EXPECT_TRUE(seen(*par[t]) == seen(*seq));
   }
 }
+
+// sar-precompute --profile: the paper's 50 x 33 mission fits both profiles;
+// a 50 x 38 lattice (1900 cells, the case of issue 9) does not fit cortex_m7
+// and the reason names the capacity.
+TEST(Runtime, ProfileFitNamesTheExceededCapacity) {
+  sarrt_host::MissionSpec s = sarrt_host::parse_mission_file(SARRT_SOURCE_DIR "/data/missions/demo.toml");
+  EXPECT_TRUE(sarrt_host::profile_misfit(demo_pack(), sarrt::kCortexM7Capacity).empty());
+  EXPECT_TRUE(sarrt_host::profile_misfit(demo_pack(), sarrt::kHostCapacity).empty());
+  s.nx = 50;
+  s.ny = 38;
+  s.width_m = 50 * 80.0;
+  s.height_m = 38 * 80.0;
+  const std::size_t N = 50 * 38;
+  for (auto& c : s.cov) c.assign(N, 0.1);
+  for (auto& t : s.terrain)
+    if (!t.empty()) t.assign(N, 0.2);
+  const sarrt_host::PackBytes big = sarrt_host::build_pack(s);
+  const std::vector<std::string> why = sarrt_host::profile_misfit(big, sarrt::kCortexM7Capacity);
+  ASSERT_FALSE(why.empty());
+  EXPECT_EQ(why[0], "cells 1900 > 1650 (SARRT_MAX_CELLS)");
+  bool nnz = false;
+  for (const auto& w : why) nnz = nnz || w.find("nnz(L)") != std::string::npos;
+  EXPECT_TRUE(nnz);
+  EXPECT_TRUE(sarrt_host::profile_misfit(big, sarrt::kHostCapacity).empty());
+}

@@ -1,6 +1,9 @@
 // sar-precompute: mission.toml -> mission pack (.sarpack), with a report.
 //
 //   sar-precompute mission.toml -o out.sarpack [--ordering amd|metis|best] [--report report.json]
+//                  [--profile cortex_m7|host|both]   (default both: report whether the pack fits each
+//                  capacity profile and why not; a named profile the pack does not fit is an error
+//                  and nothing is written)
 //   sar-precompute --compare 50x33 [--fixed 6]     (AMD vs METIS fill on a bare lattice)
 #include <CLI/CLI.hpp>
 #include <fmt/core.h>
@@ -10,6 +13,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "sarrt_host/mission.hpp"
 #include "sarrt_host/mission_toml.hpp"
@@ -55,7 +59,7 @@ int run_compare(const std::string& lattice, int p) {
 
 int run(int argc, char** argv) {
   CLI::App app{"sar-precompute: mission.toml -> sarrt mission pack"};
-  std::string mission, out, ordering, report_path, compare;
+  std::string mission, out, ordering, report_path, compare, profile = "both";
   int fixed = 6;
   app.add_option("mission", mission, "mission.toml");
   app.add_option("-o,--output", out, "output pack (.sarpack)");
@@ -64,6 +68,9 @@ int run(int argc, char** argv) {
   app.add_option("--report", report_path, "also write the report as JSON");
   app.add_option("--compare", compare, "only compare AMD and METIS fill on an NXxNY lattice");
   app.add_option("--fixed", fixed, "fixed effects for --compare")->check(CLI::Range(0, 64));
+  app.add_option("--profile", profile,
+                 "capacity profile the pack must fit (cortex_m7, host), or both: only report (default)")
+      ->check(CLI::IsMember({"cortex_m7", "host", "both"}));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -79,6 +86,20 @@ int run(int argc, char** argv) {
   if (!ordering.empty()) spec.ordering = ordering;
   sarrt_host::PackReport rep;
   const sarrt_host::PackBytes pack = sarrt_host::build_pack(spec, &rep);
+  // Capacity profiles: which the pack fits, and why not.
+  nlohmann::json profiles = nlohmann::json::object();
+  std::vector<std::string> fit_lines;
+  for (const sarrt::Capacity* cap : {&sarrt::kCortexM7Capacity, &sarrt::kHostCapacity}) {
+    const std::vector<std::string> why = sarrt_host::profile_misfit(pack, *cap);
+    std::string reasons;
+    for (const auto& w : why) reasons += (reasons.empty() ? "" : "; ") + w;
+    fit_lines.push_back(why.empty() ? fmt::format("  profile {}: fits (workspace <= {} bytes of RAM)", cap->name,
+                                                  cap->workspace_bytes)
+                                    : fmt::format("  profile {}: does not fit: {}", cap->name, reasons));
+    profiles[cap->name] = {{"fits", why.empty()}, {"why_not", why}, {"workspace_bytes_max", cap->workspace_bytes}};
+    if (profile == cap->name && !why.empty())
+      throw Error("pack does not fit the " + std::string(cap->name) + " profile: " + reasons + " (nothing written)");
+  }
   sarrt_host::write_pack_file(out, pack);
 
   const long N = rep.cells;
@@ -114,6 +135,7 @@ int run(int argc, char** argv) {
                      {"ordering", rep.ordering[static_cast<size_t>(part)]}});
   }
   fmt::print("  pack: {} bytes -> {}\n", rep.pack_bytes, out);
+  for (const auto& l : fit_lines) fmt::print("{}\n", l);
   if (rep.workspace_bytes > 0)
     fmt::print("  sizeof(sarrt::Workspace) of this build: {} bytes (pack + workspace = {:.2f} MiB)\n",
                rep.workspace_bytes, static_cast<double>(rep.workspace_bytes + rep.pack_bytes) / (1024.0 * 1024.0));
@@ -129,6 +151,7 @@ int run(int argc, char** argv) {
                               {"parts", parts},
                               {"pack_bytes", rep.pack_bytes},
                               {"workspace_bytes", rep.workspace_bytes},
+                              {"profiles", profiles},
                               {"flops_formula", "sum_j c_j (c_j + 2), c_j = strictly-lower count of column j"}};
     std::ofstream os(report_path);
     if (!os) throw Error(report_path + ": cannot open for writing");

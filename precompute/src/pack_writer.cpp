@@ -7,11 +7,13 @@
 #include <fstream>
 #include <iterator>
 #include <limits>
+#include <memory>
 #include <set>
 #include <string>
 
 #include "sarrt/config.hpp"
 #include "sarrt/pack.hpp"
+#include "sarrt/version.h"
 #include "sarrt_host/ordering.hpp"
 
 #if __has_include("sarrt/rt.hpp")
@@ -329,6 +331,7 @@ PackBytes build_pack(const MissionSpec& spec, PackReport* report) {
   sarrt::PackHeader h{};
   std::memcpy(h.magic, sarrt::kPackMagic, sizeof h.magic);
   h.version = sarrt::kPackVersion;
+  h.writer_version = static_cast<std::uint32_t>(SARRT_VERSION_NUMBER);
   h.header_bytes = sizeof(sarrt::PackHeader);
   h.total_bytes = static_cast<std::uint32_t>(off);
   h.n_sections = static_cast<std::uint32_t>(secs.size());
@@ -366,6 +369,27 @@ void write_pack_file(const std::string& path, const PackBytes& pack) {
   out.write(static_cast<const char*>(pack.data()), static_cast<std::streamsize>(pack.size));
   out.close();
   if (!out) throw Error(path + ": write error");
+}
+
+std::vector<std::string> profile_misfit(const PackBytes& pack, const sarrt::Capacity& cap) {
+  auto scratch = std::make_unique<sarrt::PackScratch>();
+  sarrt::PackView v{};
+  const sarrt::Status st = sarrt::validate_pack(pack.data(), pack.size, *scratch, &v);
+  if (st != sarrt::Status::kOk) throw Error(std::string("pack does not validate: ") + sarrt::status_name(st));
+  std::vector<std::string> why;
+  const auto over = [&](const std::string& what, long value, long limit, const char* macro) {
+    if (value > limit)
+      why.push_back(what + " " + std::to_string(value) + " > " + std::to_string(limit) + " (" + macro + ")");
+  };
+  over("cells", v.n_cells, cap.max_cells, "SARRT_MAX_CELLS");
+  over("covariates", static_cast<long>(v.mission->n_cov), cap.max_covariates, "SARRT_MAX_COVARIATES");
+  for (int part = 0; part < 2; ++part) {
+    if (!v.part[part].present) continue;
+    const std::string pn = part_name(part);
+    over(pn + ": fixed effects", v.part[part].p, cap.max_fixed, "SARRT_MAX_FIXED");
+    over(pn + ": nnz(L)", v.part[part].nnz_l, cap.max_nnz_l, "SARRT_MAX_NNZ_L");
+  }
+  return why;
 }
 
 }  // namespace sarrt_host

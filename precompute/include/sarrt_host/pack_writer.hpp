@@ -1,5 +1,6 @@
 // sarrt_host/pack_writer.hpp: MissionSpec -> mission pack bytes (host only).
 #pragma once
+#include "sarrt/config.hpp"
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -29,5 +30,11 @@ PackBytes build_pack(const MissionSpec& spec, PackReport* report = nullptr);
 /// Reads / writes a pack file. Throws Error naming the path.
 PackBytes read_pack_file(const std::string& path);
 void write_pack_file(const std::string& path, const PackBytes& pack);
+
+/// Why `pack` does not fit the capacity profile `cap` (rt/config.hpp:
+/// kHostCapacity, kCortexM7Capacity): one sentence per exceeded capacity,
+/// naming the value, the limit and its macro; empty if it fits. Throws Error
+/// if the pack does not validate in this build.
+std::vector<std::string> profile_misfit(const PackBytes& pack, const sarrt::Capacity& cap);
 
 }  // namespace sarrt_host

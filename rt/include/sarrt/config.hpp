@@ -30,6 +30,18 @@ inline constexpr std::int32_t kMaxHorizon = SARRT_MAX_HORIZON;
 /// Two model parts: 0 = Poisson (population x detection), 1 = binomial (injury).
 inline constexpr std::int32_t kNumParts = 2;
 
+/// The capacities of a profile (for host tools that check a pack against a
+/// profile other than their own build's: sar-precompute --profile).
+struct Capacity {
+  const char* name;
+  std::int32_t max_cells, max_nnz_l, max_fixed, max_covariates;
+  std::uint64_t workspace_bytes;  ///< upper bound of sizeof(Workspace) (capacity.h)
+};
+inline constexpr Capacity kHostCapacity{"host", SARRT_HOST_MAX_CELLS, SARRT_HOST_MAX_NNZ_L, SARRT_MAX_FIXED,
+                                        SARRT_MAX_COVARIATES, SARRT_WORKSPACE_SIZE_HOST};
+inline constexpr Capacity kCortexM7Capacity{"cortex_m7", SARRT_CORTEX_M7_MAX_CELLS, SARRT_CORTEX_M7_MAX_NNZ_L,
+                                            SARRT_MAX_FIXED, SARRT_MAX_COVARIATES, SARRT_WORKSPACE_SIZE_CORTEX_M7};
+
 static_assert(kMaxLatent <= 65535, "row indices of L are 16-bit: latent dimension must fit");
 
 }  // namespace sarrt

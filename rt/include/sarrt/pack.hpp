@@ -73,7 +73,8 @@ struct PackHeader {            // 64 bytes
   std::uint32_t crc32;         // over bytes [24, total_bytes)
   std::uint32_t n_sections;
   std::uint32_t flags;         // 0
-  std::uint32_t reserved[8];
+  std::uint32_t writer_version;  // SARRT_VERSION_NUMBER (sarrt/version.h) of the writer; informational, not checked
+  std::uint32_t reserved[7];
 };
 static_assert(sizeof(PackHeader) == 64, "pack header layout");
 

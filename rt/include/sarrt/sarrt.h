@@ -32,6 +32,7 @@
 #include <stdint.h>
 
 #include "sarrt/capacity.h"
+#include "sarrt/version.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -62,18 +63,10 @@ enum { SARRT_EXPLORE = 0, SARRT_FLY_THROUGH = 1, SARRT_JUMP = 2 };
 /* Outcomes of a bounded computation (not errors). */
 enum { SARRT_CONVERGED = 0, SARRT_ITERATION_CAP = 1, SARRT_DEADLINE = 2, SARRT_FAILED_KEPT_LAST = 3 };
 
-/* Workspace size upper bound and alignment for the capacity profile the
- * including code is compiled with (SARRT_PROFILE_CORTEX_M7 defined or not;
- * only valid without SARRT_MAX_* overrides). The library checks at build
- * time that its workspace fits. */
-#define SARRT_WORKSPACE_ALIGN 8
-#define SARRT_WORKSPACE_SIZE_HOST 6434816u
-#define SARRT_WORKSPACE_SIZE_CORTEX_M7 991232u
-#if defined(SARRT_PROFILE_CORTEX_M7)
-#define SARRT_WORKSPACE_SIZE SARRT_WORKSPACE_SIZE_CORTEX_M7
-#else
-#define SARRT_WORKSPACE_SIZE SARRT_WORKSPACE_SIZE_HOST
-#endif
+/* Workspace size and alignment at compile time: SARRT_WORKSPACE_SIZE (an
+ * upper bound for the profile the including code is compiled with:
+ * SARRT_WORKSPACE_SIZE_HOST or SARRT_WORKSPACE_SIZE_CORTEX_M7) and
+ * SARRT_WORKSPACE_ALIGN, in sarrt/capacity.h. */
 
 typedef struct sarrt_options {
   int32_t strategy;   /* SARRT_MCTS_JUMP by default */
