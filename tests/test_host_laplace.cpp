@@ -6,6 +6,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <memory>
 #include <random>
@@ -458,6 +459,210 @@ Tracking track_incremental(int eb_steps) {
     EXPECT_NEAR(up[part]->theta[1], fit->theta[1], 2e-3);
   }
   return tr;
+}
+
+// A mission replay on a 20 x 15 lattice: the UAV explores cells along a
+// boustrophedon path from a corner (each cell's counts simulated), one
+// update of both parts after every observation (laplace_update with the
+// default update options and max_eb_steps = eb_steps, budget `cap`), each
+// compared with a from-scratch laplace_fit on the same data, from the first
+// observation on. Returns the worst differences and the mean cost.
+struct Replay {
+  double theta = 0, eta = 0, sd = 0;
+  double facts = 0, selinvs = 0;   // per update, both parts
+  int max_facts = 0;               // per part and update
+};
+
+Replay replay_tracking(int eb_steps, std::int64_t cap, int steps) {
+  Replay out;
+  auto w = make_world(20, 15);
+  std::mt19937_64 rng(7);
+  std::poisson_distribution<int> pois(2.5);
+  std::unique_ptr<sarrt::PartPosterior> up[2] = {new_post(*w, 0), new_post(*w, 1)};
+  // the device starts from the prior posterior at theta_init (as init() does)
+  for (int part = 0; part < 2; ++part)
+    EXPECT_EQ(sarrt::laplace_at_theta(w->model[part], *w->data[part], w->model[part].theta_init,
+                                      sarrt::laplace_update_options(w->model[part]), *w->s, up[part].get(), nullptr),
+              Status::kOk);
+  auto fit = new_post(*w, 0);
+  for (int k = 0; k < steps; ++k) {
+    const int row = k / w->nx, col = k % w->nx;
+    const int c = row * w->nx + (row % 2 == 0 ? col : w->nx - 1 - col);
+    const double n = pois(rng);
+    observe(*w, c, n, 1.0, std::floor(n * 0.3));
+    for (int part = 0; part < 2; ++part) {
+      auto opt = sarrt::laplace_update_options(w->model[part]);
+      opt.max_eb_steps = eb_steps;
+      sarrt::LaplaceReport rep{};
+      {
+        NoAllocGuard g;
+        EXPECT_EQ(sarrt::laplace_update(w->model[part], *w->data[part], opt, sarrt::Budget{cap, 0}, nullptr, *w->s,
+                                        up[part].get(), &rep),
+                  Status::kOk);
+      }
+      EXPECT_TRUE(up[part]->valid);
+      EXPECT_EQ(up[part]->n_visited, k + 1);
+      out.facts += rep.factorizations;
+      out.selinvs += rep.selinvs;
+      out.max_facts = std::max(out.max_facts, rep.factorizations);
+      sarrt::laplace_posterior_clear(w->model[part], fit.get());
+      EXPECT_EQ(sarrt::laplace_fit(w->model[part], *w->data[part], sarrt::laplace_fit_options(w->model[part]), *w->s,
+                                   fit.get(), nullptr),
+                Status::kOk);
+      if (std::getenv("SARRT_REPLAY_TRACE") != nullptr)
+        std::printf("  obs %2d part %d: facts %d selinvs %d eb %d/%d outcome %d dtheta %.4f %.4f  theta %.3f %.3f\n", k + 1,
+                    part, rep.factorizations, rep.selinvs, rep.eb_accepted, rep.eb_steps, static_cast<int>(rep.outcome),
+                    up[part]->theta[0] - fit->theta[0], up[part]->theta[1] - fit->theta[1], fit->theta[0], fit->theta[1]);
+      for (int t = 0; t < 2; ++t) out.theta = std::max(out.theta, std::fabs(up[part]->theta[t] - fit->theta[t]));
+      for (int cc = 0; cc < w->N; ++cc) {
+        out.eta = std::max(out.eta, std::fabs(up[part]->eta_mean[cc] - fit->eta_mean[cc]) / std::sqrt(fit->eta_var[cc]));
+        out.sd = std::max(out.sd, std::fabs(std::sqrt(up[part]->eta_var[cc] / fit->eta_var[cc]) - 1.0));
+      }
+    }
+  }
+  out.facts /= steps;
+  out.selinvs /= steps;
+  std::printf("replay %d obs, max_eb_steps %d, cap %lld: worst |dtheta| %.3g, |dmean|/sd %.3g, |sd ratio - 1| %.3g; "
+              "per update (both parts) %.2f factorizations, %.2f selected inverses, max %d per part\n",
+              steps, eb_steps, static_cast<long long>(cap), out.theta, out.eta, out.sd, out.facts, out.selinvs,
+              out.max_facts);
+  return out;
+}
+
+TEST(EmpiricalBayes, ReplayTracksFromScratchFit) {
+  // The default update (max_eb_steps 6, a trial while the predicted theta
+  // step is >= eb_track_step) along the whole replay: theta within 0.01 of
+  // the from-scratch fit, posterior means of eta within 0.005 posterior SD.
+  const Replay r = replay_tracking(sarrt::laplace_update_options(make_world(4, 4)->model[0]).max_eb_steps, 40, 60);
+  EXPECT_LE(r.theta, 0.01);
+  EXPECT_LE(r.eta, 0.005);
+  EXPECT_LE(r.sd, 0.005);
+  // The same check fails with one EB trial per update (the old default).
+  const Replay one = replay_tracking(1, 40, 60);
+  EXPECT_GT(one.theta, 0.01);
+  EXPECT_GT(one.eta, 0.005);
+}
+
+// A fake clock that advances by one tick per reading and counts readings.
+struct TickClock {
+  std::uint64_t t = 0;
+  std::uint64_t deadline = 0;
+  int readings = 0;
+  int below = 0;  // readings < deadline
+  static std::uint64_t now(void* ctx) {
+    auto* c = static_cast<TickClock*>(ctx);
+    ++c->readings;
+    ++c->t;
+    if (c->t < c->deadline) ++c->below;
+    return c->t;
+  }
+};
+
+// Along a 40-observation replay (both parts, warm posteriors updated with
+// the default options and a large cap), each update is also run from a copy
+// of the warm posterior under Budget{k, 0} for k = 1..12 and under a
+// deadline hit at every possible step of a fake clock. Checks: at most k
+// factorizations; selected inverses <= factorizations and <= 3 +
+// max_eb_steps; the new data committed with at least one factorization;
+// with the deadline, no factorization or selected inverse starts once the
+// clock has read >= deadline, the report says kDeadline when it stopped
+// anything, and the posterior is either committed (valid, new data) or
+// bit-for-bit unchanged.
+TEST(EmpiricalBayes, CapAndDeadlineSweepsOnWarmPosteriorsAlongAReplay) {
+  auto w = make_world(16, 12);
+  std::mt19937_64 rng(3);
+  std::poisson_distribution<int> pois(2.0);
+  std::unique_ptr<sarrt::PartPosterior> up[2] = {new_post(*w, 0), new_post(*w, 1)};
+  for (int part = 0; part < 2; ++part)
+    ASSERT_EQ(sarrt::laplace_at_theta(w->model[part], *w->data[part], w->model[part].theta_init,
+                                      sarrt::laplace_update_options(w->model[part]), *w->s, up[part].get(), nullptr),
+              Status::kOk);
+  auto trial = new_post(*w, 0);
+  int deadline_stops = 0, uncommitted = 0, cap_stops = 0, max_units = 0;
+  for (int k = 0; k < 40; ++k) {
+    const int row = k / w->nx, col = k % w->nx;
+    const double n = pois(rng);
+    observe(*w, row * w->nx + (row % 2 == 0 ? col : w->nx - 1 - col), n, 1.0, k % 3 == 0 ? std::min(n, 1.0) : 0.0);
+    for (int part = 0; part < 2; ++part) {
+      SCOPED_TRACE("obs " + std::to_string(k + 1) + " part " + std::to_string(part));
+      const auto opt = sarrt::laplace_update_options(w->model[part]);
+      const int max_selinv = 3 + opt.max_eb_steps;
+      sarrt::LaplaceReport rep{};
+      for (std::int64_t cap = 1; cap <= 12; ++cap) {
+        *trial = *up[part];
+        {
+          NoAllocGuard g;
+          ASSERT_EQ(sarrt::laplace_update(w->model[part], *w->data[part], opt, sarrt::Budget{cap, 0}, nullptr, *w->s,
+                                          trial.get(), &rep),
+                    Status::kOk);
+        }
+        EXPECT_GE(rep.factorizations, 1);
+        EXPECT_LE(rep.factorizations, cap);
+        EXPECT_LE(rep.selinvs, rep.factorizations);
+        EXPECT_LE(rep.selinvs, max_selinv);
+        EXPECT_EQ(trial->n_visited, k + 1);
+        if (rep.outcome == sarrt::Outcome::kIterationCap) ++cap_stops;
+      }
+      // the unhurried run: how many clock readings it makes
+      TickClock probe;
+      probe.deadline = ~0ull;
+      const sarrt::Clock pclk{&TickClock::now, &probe};
+      *trial = *up[part];
+      ASSERT_EQ(sarrt::laplace_update(w->model[part], *w->data[part], opt, sarrt::Budget{0, ~0ull}, &pclk, *w->s,
+                                      trial.get(), &rep),
+                Status::kOk);
+      for (int j = 1; j <= probe.readings + 2; ++j) {
+        TickClock tc;
+        tc.deadline = static_cast<std::uint64_t>(j);
+        const sarrt::Clock clk{&TickClock::now, &tc};
+        *trial = *up[part];
+        {
+          NoAllocGuard g;
+          ASSERT_EQ(sarrt::laplace_update(w->model[part], *w->data[part], opt, sarrt::Budget{0, tc.deadline}, &clk,
+                                          *w->s, trial.get(), &rep),
+                    Status::kOk);
+        }
+        const int units = rep.factorizations + rep.selinvs;
+        max_units = std::max(max_units, units);
+        EXPECT_LE(units, tc.below) << "a unit started after the clock read the deadline (j " << j << ")";
+        if (tc.readings > tc.below) {
+          EXPECT_EQ(rep.outcome, sarrt::Outcome::kDeadline) << "j " << j;
+          ++deadline_stops;
+        }
+        EXPECT_LE(rep.selinvs, rep.factorizations);
+        if (trial->n_visited == k + 1) {
+          EXPECT_TRUE(trial->valid);
+          EXPECT_GE(rep.selinvs, 1);
+        } else {
+          ++uncommitted;
+          EXPECT_EQ(rep.outcome, sarrt::Outcome::kDeadline) << "not committed, j " << j;
+          EXPECT_EQ(std::memcmp(static_cast<const void*>(trial.get()), static_cast<const void*>(up[part].get()),
+                                sizeof(sarrt::PartPosterior)),
+                    0);
+        }
+      }
+      ASSERT_EQ(sarrt::laplace_update(w->model[part], *w->data[part], opt, sarrt::Budget{40, 0}, nullptr, *w->s,
+                                      up[part].get(), &rep),
+                Status::kOk);
+    }
+  }
+  std::printf("sweeps: %d cap stops, %d deadline stops (%d uncommitted), at most %d units per update\n", cap_stops,
+              deadline_stops, uncommitted, max_units);
+  EXPECT_GT(cap_stops, 0);
+  EXPECT_GT(deadline_stops, 0);
+}
+
+TEST(EmpiricalBayes, BudgetZeroZeroIsInvalid) {
+  auto w = make_world(6, 5);
+  observe_some(*w, 4);
+  auto post = new_post(*w, 0);
+  sarrt::LaplaceReport rep{};
+  const auto opt = sarrt::laplace_update_options(w->model[0]);
+  EXPECT_EQ(sarrt::laplace_update(w->model[0], *w->data[0], opt, sarrt::Budget{0, 0}, nullptr, *w->s, post.get(), &rep),
+            Status::kInvalidArgument);
+  EXPECT_EQ(sarrt::laplace_update(w->model[0], *w->data[0], opt, sarrt::Budget{0, 5}, nullptr, *w->s, post.get(), &rep),
+            Status::kInvalidArgument);
+  EXPECT_FALSE(post->valid);
 }
 
 TEST(EmpiricalBayes, IncrementalUpdatesTrackFromScratchFit) {

@@ -39,26 +39,84 @@ void make_neg_def(double h[3]) noexcept {
   }
 }
 
-// delta = -H^-1 g (ascent for negative-definite H), scaled to |delta|_inf <= radius.
-void qn_step(const double h[3], const double g[2], double radius, double delta[2]) noexcept {
-  const double det = h[0] * h[2] - h[1] * h[1];
-  delta[0] = -(h[2] * g[0] - h[1] * g[1]) / det;
-  delta[1] = -(-h[1] * g[0] + h[0] * g[1]) / det;
-  const double nrm = inf_norm2(delta);
-  if (!(nrm <= radius)) {
-    const double sc = (nrm > 0.0 && std::isfinite(nrm)) ? radius / nrm : 0.0;
-    delta[0] *= sc;
-    delta[1] *= sc;
-  }
+// The theta box (LaplaceOptions): a coordinate is "held" when it sits on a
+// bound and the gradient points out of the box; the projected gradient is
+// zero there. Converged means |projected gradient|_inf <= eb_grad_tol.
+bool on_lower(const LaplaceOptions& o, const double th[2], int k) noexcept {
+  return th[k] <= (k == 0 ? o.log_rho_min : o.log_sigma_min);
+}
+bool on_upper(const LaplaceOptions& o, const double th[2], int k) noexcept {
+  return th[k] >= (k == 0 ? o.log_rho_max : o.log_sigma_max);
 }
 
-// Predicted gain of the full quasi-Newton step, -1/2 g' H^-1 g (H negative
-// definite), or +inf if H is not.
-double newton_gain(const double h[3], const double g[2]) noexcept {
+void projected_grad(const LaplaceOptions& o, const double th[2], const double g[2], double pg[2]) noexcept {
+  for (int k = 0; k < 2; ++k)
+    pg[k] = (on_lower(o, th, k) && g[k] < 0.0) || (on_upper(o, th, k) && g[k] > 0.0) ? 0.0 : g[k];
+}
+
+double pg_norm(const LaplaceOptions& o, const double th[2], const double g[2]) noexcept {
+  double pg[2];
+  projected_grad(o, th, g, pg);
+  const double a = std::fabs(pg[0]), b = std::fabs(pg[1]);
+  return a > b ? a : b;
+}
+
+// Projected quasi-Newton step from th (H negative definite): the reduced
+// step -H_FF^-1 g_F in the free coordinates F, zero in the held ones (a
+// free coordinate on a bound whose reduced step leaves the box is held as
+// well), scaled to |delta|_inf <= radius (radius < 0: unscaled), then
+// shortened so that th + delta stays in the box. An ascent direction
+// wherever the projected gradient is not zero.
+void box_step(const LaplaceOptions& o, const double h[3], const double g[2], const double th[2], double radius,
+              double delta[2]) noexcept {
+  bool held[2];
+  for (int k = 0; k < 2; ++k) held[k] = (on_lower(o, th, k) && g[k] <= 0.0) || (on_upper(o, th, k) && g[k] >= 0.0);
+  for (int pass = 0; pass < 3; ++pass) {
+    if (!held[0] && !held[1]) {
+      const double det = h[0] * h[2] - h[1] * h[1];
+      delta[0] = -(h[2] * g[0] - h[1] * g[1]) / det;
+      delta[1] = -(-h[1] * g[0] + h[0] * g[1]) / det;
+    } else {
+      for (int k = 0; k < 2; ++k) delta[k] = held[k] ? 0.0 : -g[k] / h[k == 0 ? 0 : 2];
+    }
+    if (!std::isfinite(delta[0]) || !std::isfinite(delta[1])) delta[0] = delta[1] = 0.0;
+    bool more = false;
+    for (int k = 0; k < 2; ++k)
+      if (!held[k] && ((on_lower(o, th, k) && delta[k] < 0.0) || (on_upper(o, th, k) && delta[k] > 0.0))) {
+        held[k] = true;
+        more = true;
+      }
+    if (!more) break;
+  }
+  const double nrm = inf_norm2(delta);
+  if (radius >= 0.0 && nrm > radius) {
+    delta[0] *= radius / nrm;
+    delta[1] *= radius / nrm;
+  }
+  double alpha = 1.0;
+  const double lo[2] = {o.log_rho_min, o.log_sigma_min}, hi[2] = {o.log_rho_max, o.log_sigma_max};
+  for (int k = 0; k < 2; ++k) {
+    if (th[k] + delta[k] > hi[k] && delta[k] > 0.0) alpha = std::fmin(alpha, (hi[k] - th[k]) / delta[k]);
+    if (th[k] + delta[k] < lo[k] && delta[k] < 0.0) alpha = std::fmin(alpha, (lo[k] - th[k]) / delta[k]);
+  }
+  if (alpha < 0.0) alpha = 0.0;
+  delta[0] *= alpha;
+  delta[1] *= alpha;
+}
+
+// Gain of the quadratic model of F along delta: g'delta + 1/2 delta'H delta.
+double model_gain(const double h[3], const double g[2], const double dl[2]) noexcept {
+  return g[0] * dl[0] + g[1] * dl[1] + 0.5 * (h[0] * dl[0] * dl[0] + 2.0 * h[1] * dl[0] * dl[1] + h[2] * dl[1] * dl[1]);
+}
+
+// laplace_update's test for a trial: the full projected quasi-Newton step
+// gains at least eb_gain_tol in F or moves theta by at least eb_track_step.
+bool worth_trial(const LaplaceOptions& o, const double h[3], const double g[2], const double th[2]) noexcept {
   const double det = h[0] * h[2] - h[1] * h[1];
-  if (!(h[0] < 0.0) || !(det > 0.0)) return std::numeric_limits<double>::infinity();
-  const double x0 = (h[2] * g[0] - h[1] * g[1]) / det, x1 = (-h[1] * g[0] + h[0] * g[1]) / det;
-  return -0.5 * (g[0] * x0 + g[1] * x1);
+  if (!(h[0] < 0.0) || !(det > 0.0)) return true;
+  double dl[2];
+  box_step(o, h, g, th, -1.0, dl);
+  return model_gain(h, g, dl) >= o.eb_gain_tol || inf_norm2(dl) >= o.eb_track_step;
 }
 
 // Damped-free BFGS on B = -H with s = step, y = -(g_new - g_old); skipped
@@ -76,15 +134,29 @@ void bfgs_update(double h[3], const double sv[2], const double g_old[2], const d
   h[2] = -(b2 - bs1 * bs1 / sbs + y1 * y1 / ys);
 }
 
+// The one meaning of a Budget (budget.hpp): a cap k > 0 and/or a deadline
+// with a clock; neither (Budget{0, 0}) or a deadline without a clock is an
+// invalid argument.
+bool budget_valid(const Budget& b, const Clock* clock) noexcept {
+  if (b.max_iterations <= 0 && b.deadline_ns == 0) return false;
+  if (b.deadline_ns != 0 && (clock == nullptr || clock->now_ns == nullptr)) return false;
+  return true;
+}
+
 void load_z(const LaplaceModel& m, const PartPosterior& post, LaplaceScratch& s) noexcept {
   for (std::int32_t i = 0; i < m.n; ++i) s.z[i] = post.z[i];
 }
 
 // Forward-difference Hessian of F from the exact gradient at post->theta
 // (post->grad). Two extra Newton runs + selected inverses; post unchanged.
-// Falls back to the prior's curvature (minus 1) where an evaluation fails.
+// A difference of gradients needs modes far more accurate than the step:
+// the Newton tolerance is at most 1e-8 here. Falls back to the prior's
+// curvature (minus 1) where an evaluation fails, does not converge, or the
+// budget refuses it.
 void fd_hessian(const LaplaceModel& m, const PartData& d, const LaplaceOptions& opt, LaplaceScratch& s, Ctl& ctl,
                 LaplaceReport& rep, const PartPosterior& post, double h[3]) noexcept {
+  LaplaceOptions o = opt;
+  if (o.newton_tol > 1e-8) o.newton_tol = 1e-8;
   double hd[2];
   pc_log_prior(m.pc, post.theta, nullptr, hd);
   double col[2][2] = {{hd[0] - 1.0, 0.0}, {0.0, hd[1] - 1.0}};
@@ -93,9 +165,10 @@ void fd_hessian(const LaplaceModel& m, const PartData& d, const LaplaceOptions& 
     th[k] += kFdStep;
     load_z(m, post, s);
     ThetaEval ev{};
-    if (detail::eval_theta(m, d, th, opt, s, ctl, rep, &ev) != Status::kOk) continue;
+    if (detail::eval_theta(m, d, th, o, s, ctl, rep, &ev) != Status::kOk || !ev.converged) continue;
+    if (!detail::ctl_allow_selinv(ctl)) continue;
     double g[2];
-    detail::finish_theta(m, d, ev, s, rep, g, nullptr);
+    detail::finish_theta(m, d, ev, s, ctl, rep, g, nullptr);
     col[k][0] = (g[0] - post.grad[0]) / kFdStep;
     col[k][1] = (g[1] - post.grad[1]) / kFdStep;
   }
@@ -105,44 +178,40 @@ void fd_hessian(const LaplaceModel& m, const PartData& d, const LaplaceOptions& 
   make_neg_def(h);
 }
 
-struct EbState {
-  double F;
-  std::int32_t accepted_in_row;
-};
-
-// One trust-region trial from post->theta. Returns true if accepted (post
-// then holds the trial theta). Rejection halves post->trust_radius.
 // First-order predictor of the mode after a theta step sv, in place on s.z:
 // z*(theta + sv) ~ z* + dz*/dtheta sv (s.dz must hold the sensitivities).
 void predict_mode(const LaplaceModel& m, const double sv[2], LaplaceScratch& s) noexcept {
   for (std::int32_t i = 0; i < m.n; ++i) s.z[i] += s.dz[0][i] * sv[0] + s.dz[1][i] * sv[1];
 }
 
+// One trust-region trial from post->theta along the projected quasi-Newton
+// step. Returns true if accepted (post then holds the trial theta, committed
+// with its selected inverse). Rejection (F does not increase, Newton did not
+// converge, the budget ended it) halves post->trust_radius and leaves post
+// as it was. *step_size: |step|_inf (0 if none was possible).
 bool eb_trial(const LaplaceModel& m, const PartData& d, const LaplaceOptions& opt, LaplaceScratch& s, Ctl& ctl,
               LaplaceReport& rep, PartPosterior* post, double* F, bool update_hess, double* step_size) noexcept {
-  double delta[2];
-  qn_step(post->hess, post->grad, post->trust_radius, delta);
-  double th[2] = {post->theta[0] + delta[0], post->theta[1] + delta[1]};
+  double sv[2];
+  box_step(opt, post->hess, post->grad, post->theta, post->trust_radius, sv);
+  double th[2] = {post->theta[0] + sv[0], post->theta[1] + sv[1]};
   detail::clamp_theta(opt, th);
-  const double sv[2] = {th[0] - post->theta[0], th[1] - post->theta[1]};
+  sv[0] = th[0] - post->theta[0];
+  sv[1] = th[1] - post->theta[1];
   *step_size = inf_norm2(sv);
   if (*step_size < opt.eb_step_tol) return false;
   ++rep.eb_steps;
   const bool predict = s.sens_valid;
   load_z(m, *post, s);
-  if (predict) {
-    // First-order predictor of the trial mode: z*(theta + s) ~ z* + dz*/dtheta s.
-    predict_mode(m, sv, s);
-  }
+  if (predict) predict_mode(m, sv, s);
   ThetaEval ev{};
   const Status st = detail::eval_theta(m, d, th, opt, s, ctl, rep, &ev);
-  if (st != Status::kOk || !ev.converged || !(ev.F > *F)) {
+  if (st != Status::kOk || !ev.converged || !(ev.F > *F) || !detail::ctl_allow_selinv(ctl)) {
     post->trust_radius *= 0.5;
     return false;
   }
   const double g_old[2] = {post->grad[0], post->grad[1]};
   double g_new[2];
-  detail::finish_theta(m, d, ev, s, rep, g_new, post);
+  detail::finish_theta(m, d, ev, s, ctl, rep, g_new, post);
   if (update_hess) {
     bfgs_update(post->hess, sv, g_old, g_new);
     make_neg_def(post->hess);
@@ -176,7 +245,7 @@ Status laplace_fit(const LaplaceModel& m, const PartData& d, const LaplaceOption
     return r.status;
   }
   detail::scratch_begin(m, s);
-  Ctl ctl{nullptr, nullptr, 0, Outcome::kConverged, false};
+  Ctl ctl = detail::ctl_make(nullptr, nullptr);
   double th[2] = {m.theta_init[0], m.theta_init[1]};
   detail::clamp_theta(opt, th);
   detail::prior_mean(m, s.z);
@@ -188,14 +257,21 @@ Status laplace_fit(const LaplaceModel& m, const PartData& d, const LaplaceOption
     return r.status;
   }
   double g[2];
-  detail::finish_theta(m, d, ev, s, r, g, post);  // commit point: nothing below can fail
+  detail::finish_theta(m, d, ev, s, ctl, r, g, post);  // commit point: nothing below can fail
   post->trust_radius = opt.max_theta_step;
   post->hess_valid = false;
+  if (!ev.converged) {
+    // Newton hit max_newton at the start: the posterior is the last iterate,
+    // not a mode; no EB step is taken from it.
+    r.outcome = Outcome::kIterationCap;
+    finish_report(r, rep);
+    return Status::kOk;
+  }
   double F = ev.F;
   r.outcome = Outcome::kIterationCap;
   bool need_hess = true;
   while (r.eb_steps < opt.max_eb_steps) {
-    if (inf_norm2(post->grad) <= opt.eb_grad_tol) {
+    if (pg_norm(opt, post->theta, post->grad) <= opt.eb_grad_tol) {
       r.outcome = Outcome::kConverged;
       break;
     }
@@ -207,15 +283,11 @@ Status laplace_fit(const LaplaceModel& m, const PartData& d, const LaplaceOption
     double step = 0.0;
     if (eb_trial(m, d, opt, s, ctl, r, post, &F, false, &step)) {
       need_hess = true;
-      if (step < opt.eb_step_tol) {
-        r.outcome = Outcome::kConverged;
-        break;
-      }
     } else if (step < opt.eb_step_tol || post->trust_radius < opt.eb_step_tol) {
-      r.outcome = Outcome::kConverged;  // stationary within the box / the step tolerance
-      break;
+      break;  // no step left to take: converged only if the projected gradient is small
     }
   }
+  if (pg_norm(opt, post->theta, post->grad) <= opt.eb_grad_tol) r.outcome = Outcome::kConverged;
   if (need_hess && r.outcome == Outcome::kConverged) {
     // Leave a Hessian at the final theta for later warm-started updates.
     fd_hessian(m, d, opt, s, ctl, r, *post, post->hess);
@@ -229,19 +301,14 @@ Status laplace_fit(const LaplaceModel& m, const PartData& d, const LaplaceOption
 Status laplace_update(const LaplaceModel& m, const PartData& d, const LaplaceOptions& opt, const Budget& budget,
                       const Clock* clock, LaplaceScratch& s, PartPosterior* post, LaplaceReport* rep) noexcept {
   LaplaceReport r{};
-  if (bad_args(m, d, post) || (budget.max_iterations <= 0 && (budget.deadline_ns == 0 || clock == nullptr))) {
-    // Without a cap a deadline (and its clock) is required (budget.hpp).
-    if (!bad_args(m, d, post) && budget.max_iterations <= 0 && budget.deadline_ns == 0) {
-      // Treat "no cap, no deadline" as the option limits alone.
-    } else {
-      r.status = Status::kInvalidArgument;
-      r.outcome = Outcome::kFailedKeptLast;
-      finish_report(r, rep);
-      return r.status;
-    }
+  if (bad_args(m, d, post) || !budget_valid(budget, clock)) {
+    r.status = Status::kInvalidArgument;
+    r.outcome = Outcome::kFailedKeptLast;
+    finish_report(r, rep);
+    return r.status;
   }
   detail::scratch_begin(m, s);
-  Ctl ctl{&budget, clock, 0, Outcome::kConverged, false};
+  Ctl ctl = detail::ctl_make(&budget, clock);
   double th[2];
   if (post->valid) {
     th[0] = post->theta[0];
@@ -253,9 +320,20 @@ Status laplace_update(const LaplaceModel& m, const PartData& d, const LaplaceOpt
     detail::prior_mean(m, s.z);
   }
   detail::clamp_theta(opt, th);
+  // The commit point needs one selected inverse: Newton at theta starts a
+  // further factorization only if its predicted time leaves room for it.
+  ctl.reserve_selinv = 1;
   ThetaEval ev{};
   r.status = detail::eval_theta(m, d, th, opt, s, ctl, r, &ev);
   if (r.status != Status::kOk) {
+    if (ctl.stopped && r.factorizations == 0) {
+      // The deadline had passed before the first factorization: nothing ran,
+      // the posterior stands (its data do not yet include the new cells).
+      r.status = Status::kOk;
+      r.outcome = ctl.stop_reason;
+      finish_report(r, rep);
+      return Status::kOk;
+    }
     r.outcome = Outcome::kFailedKeptLast;
     finish_report(r, rep);
     return r.status;
@@ -266,21 +344,23 @@ Status laplace_update(const LaplaceModel& m, const PartData& d, const LaplaceOpt
   std::int32_t eb_left = opt.max_eb_steps;
   bool committed = false;
   double g[2];
-  if (had_hess && ev.converged && eb_left > 0 && inf_norm2(post->grad) > opt.eb_grad_tol && detail::ctl_allow(ctl)) {
+  Outcome why = Outcome::kConverged;
+  if (had_hess && ev.converged && eb_left > 0 && pg_norm(opt, th, post->grad) > opt.eb_grad_tol &&
+      detail::ctl_room(ctl, 2, 0, &why)) {
     // Fast path (one selected inverse per update): step theta with the
     // gradient of the previous update (stale by the latest observations) and the
     // stored Hessian; keep the trial if F improves, else return to theta.
+    // The return costs one factorization, held back from the trial's Newton.
     for (std::int32_t i = 0; i < m.n; ++i) s.z_keep[i] = s.z[i];
     const ThetaEval ev0 = ev;
-    double delta[2];
-    qn_step(post->hess, post->grad, radius, delta);
-    double th1[2] = {th[0] + delta[0], th[1] + delta[1]};
+    double dv[2];
+    box_step(opt, post->hess, post->grad, th, radius, dv);
+    double th1[2] = {th[0] + dv[0], th[1] + dv[1]};
     detail::clamp_theta(opt, th1);
-    const double step = inf_norm2(std::array<double, 2>{th1[0] - th[0], th1[1] - th[1]}.data());
-    const double d0 = th1[0] - th[0], d1 = th1[1] - th[1];
-    const double gain = post->grad[0] * d0 + post->grad[1] * d1 +
-                        0.5 * (post->hess[0] * d0 * d0 + 2.0 * post->hess[1] * d0 * d1 + post->hess[2] * d1 * d1);
-    if (step >= opt.eb_step_tol && gain >= opt.eb_gain_tol) {
+    dv[0] = th1[0] - th[0];
+    dv[1] = th1[1] - th[1];
+    const double step = inf_norm2(dv);
+    if (step >= opt.eb_step_tol && worth_trial(opt, post->hess, post->grad, th)) {
       ++r.eb_steps;
       --eb_left;
       // Warm start the trial at the first-order prediction of its mode,
@@ -290,38 +370,56 @@ Status laplace_update(const LaplaceModel& m, const PartData& d, const LaplaceOpt
         QCoef dq[2];
         double expl[2];
         detail::sensitivities(m, gmrf_theta(th[0], th[1]), s, dq, expl);
-        const double dv[2] = {d0, d1};
         predict_mode(m, dv, s);
       }
       ThetaEval ev1{};
+      ctl.reserve = 1;
       const Status st = detail::eval_theta(m, d, th1, opt, s, ctl, r, &ev1);
-      if (st == Status::kOk && ev1.converged && ev1.F > ev0.F) {
-        detail::finish_theta(m, d, ev1, s, r, g, post);  // commit point
+      ctl.reserve = 0;
+      if (st == Status::kOk && ev1.converged && ev1.F > ev0.F && detail::ctl_allow_selinv(ctl)) {
+        detail::finish_theta(m, d, ev1, s, ctl, r, g, post);  // commit point
         ++r.eb_accepted;
         if (step >= 0.99 * radius) radius = 2.0 * radius > opt.max_theta_step ? opt.max_theta_step : 2.0 * radius;
         ev = ev1;
+        committed = true;
       } else {
         // Back to the mode at theta: the same matrix factored before, so
-        // this cannot fail (Newton stops at its first convergence check).
+        // Newton stops at its first convergence check (one factorization,
+        // the one held back). A cap stop inside the trial does not stop this.
+        if (ctl.stopped && ctl.stop_reason == Outcome::kIterationCap) ctl.stopped = false;
         for (std::int32_t i = 0; i < m.n; ++i) s.z[i] = s.z_keep[i];
         ThetaEval ev2{};
-        Ctl free_ctl{nullptr, nullptr, 0, Outcome::kConverged, false};
-        if (detail::eval_theta(m, d, th, opt, s, free_ctl, r, &ev2) == Status::kOk) ev = ev2;
-        else {
-          for (std::int32_t i = 0; i < m.n; ++i) s.z[i] = s.z_keep[i];
-          ev = ev0;  // unreachable in exact arithmetic; keep the first result's values
-        }
-        detail::finish_theta(m, d, ev, s, r, g, post);  // commit point
+        const Status st2 = detail::eval_theta(m, d, th, opt, s, ctl, r, &ev2);
         radius *= 0.5;
+        if (st2 != Status::kOk || !detail::ctl_allow_selinv(ctl)) {
+          // Only the deadline can get here (the factorization was
+          // reserved and succeeded before): nothing is committed.
+          r.status = ctl.stopped ? Status::kOk : st2;
+          r.outcome = ctl.stopped ? ctl.stop_reason : Outcome::kFailedKeptLast;
+          finish_report(r, rep);
+          return r.status;
+        }
+        ev = ev2;
+        detail::finish_theta(m, d, ev, s, ctl, r, g, post);  // commit point
+        committed = true;
       }
-      committed = true;
     }
   }
   // With a stored Hessian the first EB slot belongs to the fast path even if
   // the lagged gradient was already below tolerance: theta then lags the
   // data by one observation (its fresh gradient is used by the next update).
   if (had_hess && !committed && eb_left > 0) --eb_left;
-  if (!committed) detail::finish_theta(m, d, ev, s, r, g, post);  // commit point: nothing below can fail
+  if (!committed) {
+    if (!detail::ctl_allow_selinv(ctl)) {
+      // The deadline passed during the last factorization: the commit's
+      // selected inverse would be a second unit past it. Nothing committed.
+      r.outcome = Outcome::kDeadline;
+      finish_report(r, rep);
+      return Status::kOk;
+    }
+    detail::finish_theta(m, d, ev, s, ctl, r, g, post);  // commit point: nothing below can fail
+  }
+  ctl.reserve_selinv = 0;
   if (!had_hess) post->hess_valid = false;
   post->trust_radius = radius;
   double F = ev.F;
@@ -331,18 +429,22 @@ Status laplace_update(const LaplaceModel& m, const PartData& d, const LaplaceOpt
     return Status::kOk;
   }
   for (std::int32_t k = 0; k < eb_left; ++k) {
-    if (inf_norm2(post->grad) <= opt.eb_grad_tol) break;
-    if (!detail::ctl_allow(ctl)) {
-      r.outcome = ctl.stop_reason;
-      break;
-    }
+    if (pg_norm(opt, post->theta, post->grad) <= opt.eb_grad_tol) break;
     if (!post->hess_valid) {
-      fd_hessian(m, d, opt, s, ctl, r, *post, post->hess);
-      post->hess_valid = true;
-      if (!detail::ctl_allow(ctl)) {
-        r.outcome = ctl.stop_reason;
+      if (!detail::ctl_room(ctl, 2, 2, &why)) {
+        r.outcome = why;
         break;
       }
+      fd_hessian(m, d, opt, s, ctl, r, *post, post->hess);
+      post->hess_valid = true;
+    }
+    // A fresh gradient whose projected step gains less than eb_gain_tol
+    // (quadratic model) and moves theta less than eb_track_step is not
+    // worth a trial.
+    if (!worth_trial(opt, post->hess, post->grad, post->theta)) break;
+    if (!detail::ctl_room(ctl, 1, 1, &why)) {
+      r.outcome = why;
+      break;
     }
     double step = 0.0;
     eb_trial(m, d, opt, s, ctl, r, post, &F, true, &step);
@@ -352,10 +454,11 @@ Status laplace_update(const LaplaceModel& m, const PartData& d, const LaplaceOpt
     }
     if (step < opt.eb_step_tol) break;
   }
-  // Converged: the gradient is small, or the quasi-Newton model says the
-  // best step gains less than eb_gain_tol (the criterion the trials use).
-  if (r.outcome == Outcome::kConverged && inf_norm2(post->grad) > opt.eb_grad_tol && !ctl.stopped &&
-      !(post->hess_valid && newton_gain(post->hess, post->grad) < opt.eb_gain_tol))
+  // Converged: the projected gradient is small, or the quasi-Newton model
+  // says the best projected step gains less than eb_gain_tol (the criterion
+  // the trials use).
+  if (r.outcome == Outcome::kConverged && pg_norm(opt, post->theta, post->grad) > opt.eb_grad_tol &&
+      !(post->hess_valid && !worth_trial(opt, post->hess, post->grad, post->theta)))
     r.outcome = Outcome::kIterationCap;
   finish_report(r, rep);
   return Status::kOk;

@@ -116,7 +116,7 @@ Status assemble_factor(const LaplaceModel& m, const PartData& d, const QCoef& q,
       for (std::int32_t k = l; k < p; ++k) V[f2l[fidx(p, k, l)]] += wl * x[k];
     }
   }
-  ++ctl.used;
+  detail::ctl_charge_factor(ctl);
   ++rep.factorizations;
   const LdlWork work{s.ldl_x, s.ldl_iw};
   return ldl_factor(m.pat, V, work, opt.min_pivot, nullptr);
@@ -249,26 +249,29 @@ static LaplaceOptions base_options(const LaplaceModel& m) noexcept {
 
 LaplaceOptions laplace_update_options(const LaplaceModel& m) noexcept {
   LaplaceOptions o = base_options(m);
-  o.newton_tol = 1e-5;
+  o.newton_tol = 1e-3;
   o.max_newton = 20;
-  o.max_eb_steps = 1;
+  o.max_eb_steps = 6;
   o.eb_grad_tol = 1e-4;
   o.eb_step_tol = 1e-4;
   // A trial costs about two factorizations; a predicted gain of 1e-3 in
   // log p(y|theta) changes the belief far below anything the planner sees.
   o.eb_gain_tol = 1e-3;
+  // ... unless it moves theta by more than this (tracking of the EB optimum).
+  o.eb_track_step = 0.002;
   o.max_theta_step = 0.5;
   return o;
 }
 
 LaplaceOptions laplace_fit_options(const LaplaceModel& m) noexcept {
   LaplaceOptions o = base_options(m);
-  o.newton_tol = 1e-9;
+  o.newton_tol = 1e-8;
   o.max_newton = 50;
   o.max_eb_steps = 60;
   o.eb_grad_tol = 1e-6;
   o.eb_step_tol = 1e-7;
   o.eb_gain_tol = 0.0;
+  o.eb_track_step = 0.0;
   o.max_theta_step = 1.0;
   return o;
 }
@@ -277,21 +280,85 @@ LaplaceOptions laplace_fit_options(const LaplaceModel& m) noexcept {
 
 namespace detail {
 
-bool ctl_allow(Ctl& c) noexcept {
+Ctl ctl_make(const Budget* budget, const Clock* clock) noexcept {
+  Ctl c{};
+  c.budget = budget;
+  c.clock = (budget != nullptr && budget->deadline_ns != 0 && clock != nullptr && clock->now_ns != nullptr) ? clock
+                                                                                                      : nullptr;
+  c.stop_reason = Outcome::kConverged;
+  return c;
+}
+
+namespace {
+
+// Reads the clock and updates the duration estimate of the running unit.
+std::uint64_t ctl_now(Ctl& c) noexcept {
+  const std::uint64_t t = c.clock->now_ns(c.clock->ctx);
+  c.t_read = t;
+  if (c.last_kind != 0 && t >= c.t_start) {
+    const std::uint64_t dur = t - c.t_start;
+    std::uint64_t& e = c.est[c.last_kind - 1];
+    if (dur > e) e = dur;
+  }
+  return t;
+}
+
+bool ctl_stop(Ctl& c, Outcome why) noexcept {
+  c.stopped = true;
+  c.stop_reason = why;
+  return false;
+}
+
+void ctl_started(Ctl& c, std::int32_t kind) noexcept {
+  if (c.clock == nullptr) return;
+  c.t_start = c.t_read;  // the reading of the allow that admitted this unit
+  c.last_kind = kind;
+}
+
+}  // namespace
+
+bool ctl_room(Ctl& c, std::int32_t nf, std::int32_t ns, Outcome* why) noexcept {
+  *why = c.stop_reason;
   if (c.stopped) return false;
   if (c.budget == nullptr) return true;
-  if (c.budget->max_iterations > 0 && c.used >= c.budget->max_iterations) {
-    c.stopped = true;
-    c.stop_reason = Outcome::kIterationCap;
-    return false;
-  }
-  if (c.budget->deadline_ns != 0 && c.clock != nullptr && c.clock->now_ns != nullptr &&
-      c.clock->now_ns(c.clock->ctx) >= c.budget->deadline_ns) {
-    c.stopped = true;
-    c.stop_reason = Outcome::kDeadline;
-    return false;
+  *why = Outcome::kIterationCap;
+  if (c.budget->max_iterations > 0 && c.facts + nf + c.reserve > c.budget->max_iterations) return false;
+  if (c.clock != nullptr) {
+    *why = Outcome::kDeadline;
+    const std::uint64_t t = ctl_now(c);
+    if (t >= c.budget->deadline_ns) return false;
+    // Durations not measured yet count as the other kind's (or as zero).
+    const std::uint64_t ef = c.est[0] != 0 ? c.est[0] : c.est[1];
+    const std::uint64_t es = c.est[1] != 0 ? c.est[1] : c.est[0];
+    const std::uint64_t need = static_cast<std::uint64_t>(nf + c.reserve) * ef +
+                               static_cast<std::uint64_t>(ns + c.reserve_selinv) * es;
+    if (need > c.budget->deadline_ns - t) return false;
   }
   return true;
+}
+
+bool ctl_allow_factor(Ctl& c) noexcept {
+  Outcome why = Outcome::kConverged;
+  if (!ctl_room(c, 1, 0, &why)) return ctl_stop(c, why);
+  return true;
+}
+
+bool ctl_allow_selinv(Ctl& c) noexcept {
+  // Only the clock itself refuses a selected inverse (not the cap, not a
+  // predicted overrun: its time was reserved by the factorizations).
+  if (c.budget == nullptr || c.clock == nullptr) return true;
+  if (ctl_now(c) >= c.budget->deadline_ns) return ctl_stop(c, Outcome::kDeadline);
+  return true;
+}
+
+void ctl_charge_factor(Ctl& c) noexcept {
+  ++c.facts;
+  ctl_started(c, 1);
+}
+
+void ctl_charge_selinv(Ctl& c) noexcept {
+  ++c.selinvs;
+  ctl_started(c, 2);
 }
 
 void scratch_begin(const LaplaceModel& m, LaplaceScratch& s) noexcept {
@@ -323,49 +390,53 @@ Status eval_theta(const LaplaceModel& m, const PartData& d, const double theta[2
     f = objective(m, d, q, s.z, s);
     if (!std::isfinite(f)) return Status::kNoProgress;
   }
+  if (!ctl_allow_factor(ctl)) return Status::kNoProgress;
   Status st = assemble_factor(m, d, q, opt, s, ctl, rep);
   if (st != Status::kOk) return st;
+  // Newton on the concave f. The step dz = P^-1 grad f has the decrement
+  // lambda = sqrt(grad' P^-1 grad), which bounds every |dz_i| / sd_i (sd_i =
+  // sqrt((P^-1)_ii), the Laplace marginal SD): the test is scaled to the
+  // posterior, not to the units of z, and does not compare values of f, so
+  // rounding in f cannot defeat it. Below kTrust the quadratic model is
+  // exact to O(lambda^3) and the full step is taken without a line search;
+  // there lambda falls quadratically, and when it stops doing so (rounding
+  // floor of the gradient) Newton ends too.
+  constexpr double kTrust = 0.05;
   bool converged = false;
+  double lam_prev = 0.0;
+  bool prev_full_trusted = false;
   for (std::int32_t it = 0; it < opt.max_newton; ++it) {
     gradient_pivot(m, d, s.z, s);
     ldl_solve(m.pat, s.V, s.g);
-    double maxdz = 0.0, zmax = 0.0;
-    for (std::int32_t j = 0; j < n; ++j) {
-      const double a = std::fabs(s.g[j]);
-      if (a > maxdz) maxdz = a;
-      const double b = std::fabs(s.z[perm[j]]);
-      if (b > zmax) zmax = b;
-    }
-    if (maxdz <= opt.newton_tol) {
-      // Take the (tiny) last step without refactoring: z error O(dz²), the
-      // factor stays that of the previous iterate (difference O(dz)).
+    double dec = 0.0;
+    for (std::int32_t j = 0; j < n; ++j) dec += s.g[j] * s.dz[0][perm[j]];  // dz[0]: gradient, original order
+    const double lam = dec > 0.0 ? std::sqrt(dec) : 0.0;
+    const bool floor = prev_full_trusted && lam > 0.25 * lam_prev;
+    if (lam <= opt.newton_tol || floor || !std::isfinite(lam)) {
+      if (!std::isfinite(lam)) return Status::kNoProgress;
+      // Take the (tiny) last step without refactoring: z error O(lambda²),
+      // the factor stays that of the previous iterate (difference O(lambda) SD).
       for (std::int32_t j = 0; j < n; ++j) s.z[perm[j]] += s.g[j];
       f = objective(m, d, q, s.z, s);
       converged = true;
       break;
     }
-    if (!ctl_allow(ctl)) break;
+    if (!ctl_allow_factor(ctl)) break;  // the budget ends Newton at the factored iterate
     double step = 1.0;
     double ft = 0.0;
     bool ok = false;
     for (std::int32_t h = 0; h <= opt.max_halvings; ++h) {
       for (std::int32_t j = 0; j < n; ++j) s.z_try[perm[j]] = s.z[perm[j]] + step * s.g[j];
       ft = objective(m, d, q, s.z_try, s);
-      if (ft >= f) {
+      if (std::isfinite(ft) && (ft >= f || (h == 0 && lam <= kTrust))) {
         ok = true;
         break;
       }
       step *= 0.5;
     }
-    if (!ok) {
-      // Rounding floor: no strict improvement possible any more.
-      f = objective(m, d, q, s.z, s);
-      if (maxdz <= 1e-6 * (1.0 + zmax)) {
-        converged = true;
-        break;
-      }
-      return Status::kNoProgress;
-    }
+    if (!ok) return Status::kNoProgress;  // lambda > kTrust: f must increase along dz
+    prev_full_trusted = step == 1.0 && lam <= kTrust;
+    lam_prev = lam;
     for (std::int32_t i = 0; i < n; ++i) s.z[i] = s.z_try[i];
     f = ft;
     ++rep.newton_iterations;
@@ -406,7 +477,7 @@ void sensitivities(const LaplaceModel& m, const GmrfTheta& t, LaplaceScratch& s,
   s.sens_valid = true;
 }
 
-void finish_theta(const LaplaceModel& m, const PartData& d, const ThetaEval& ev, LaplaceScratch& s,
+void finish_theta(const LaplaceModel& m, const PartData& d, const ThetaEval& ev, LaplaceScratch& s, Ctl& ctl,
                   LaplaceReport& rep, double grad[2], PartPosterior* post) noexcept {
   const GmrfTheta t = gmrf_theta(ev.theta[0], ev.theta[1]);
   const std::int32_t N = m.n_cells, n = m.n, p = m.p;
@@ -415,6 +486,7 @@ void finish_theta(const LaplaceModel& m, const PartData& d, const ThetaEval& ev,
   double expl[2];
   sensitivities(m, t, s, dq, expl);  // while the factor is intact
   const LdlWork work{s.ldl_x, s.ldl_iw};
+  ctl_charge_selinv(ctl);
   ldl_selinv(m.pat, s.V, work);
   ++rep.selinvs;
   const double* S = s.V;
@@ -486,13 +558,13 @@ Status laplace_at_theta(const LaplaceModel& m, const PartData& d, const double t
   } else {
     detail::prior_mean(m, s.z);
   }
-  detail::Ctl ctl{nullptr, nullptr, 0, Outcome::kConverged, false};
+  detail::Ctl ctl = detail::ctl_make(nullptr, nullptr);
   detail::ThetaEval ev{};
   const double th[2] = {theta[0], theta[1]};
   r.status = detail::eval_theta(m, d, th, opt, s, ctl, r, &ev);
   if (r.status == Status::kOk) {
     double g[2];
-    detail::finish_theta(m, d, ev, s, r, g, post);
+    detail::finish_theta(m, d, ev, s, ctl, r, g, post);
     r.outcome = ev.converged ? Outcome::kConverged : Outcome::kIterationCap;
   } else {
     r.outcome = Outcome::kFailedKeptLast;

@@ -6,16 +6,43 @@
 namespace sarrt {
 namespace detail {
 
-/// Budget accounting: factorizations used, deadline.
+/// The budget controller of one laplace_* call: every factorization and
+/// every selected inverse asks it before it starts (ctl_allow_factor /
+/// ctl_allow_selinv) and is charged when it starts (ctl_charge_*).
+/// Cap (budget.max_iterations = k > 0): a factorization may start only if
+/// facts + 1 + reserve <= k, where `reserve` factorizations are held back for
+/// the commit point (the return to theta after a rejected EB trial).
+/// Deadline (budget.deadline_ns with clock): nothing starts once the clock
+/// reads >= deadline; optional work (an EB trial, a further Newton step
+/// before the commit) also needs the predicted time of itself plus the
+/// reserved commit work, from the durations measured earlier in this call.
 struct Ctl {
-  const Budget* budget;  // may be null: unlimited
-  const Clock* clock;    // may be null
-  std::int64_t used;     // factorizations so far
-  Outcome stop_reason;   // set when allow() first returns false
+  const Budget* budget;  // null: unlimited
+  const Clock* clock;    // null: no deadline
+  std::int64_t facts;    // factorizations started
+  std::int64_t selinvs;  // selected inverses started
+  std::int32_t reserve;  // factorizations held back for the commit (cap)
+  std::int32_t reserve_selinv;  // selected inverses held back (deadline prediction)
+  Outcome stop_reason;   // set when a request is first refused
   bool stopped;
+  std::uint64_t t_read;   // last clock reading
+  std::uint64_t t_start;  // clock reading at the start of the last unit
+  std::int32_t last_kind; // 0 none, 1 factorization, 2 selected inverse
+  std::uint64_t est[2];   // largest measured duration: factorization, selected inverse (0: unknown)
 };
-/// May one more factorization (or selected inverse) start? Records why not.
-bool ctl_allow(Ctl& c) noexcept;
+/// A controller for one call (budget may be null: unlimited).
+Ctl ctl_make(const Budget* budget, const Clock* clock) noexcept;
+/// May one factorization start now, keeping the reserves? Records why not.
+bool ctl_allow_factor(Ctl& c) noexcept;
+/// May one selected inverse start now? (Only the deadline limits it.)
+bool ctl_allow_selinv(Ctl& c) noexcept;
+/// Is there room for nf factorizations and ns selected inverses beyond the
+/// reserves (cap, and predicted time before the deadline)? Does not stop;
+/// *why says which limit said no.
+bool ctl_room(Ctl& c, std::int32_t nf, std::int32_t ns, Outcome* why) noexcept;
+/// Charges a unit that is starting now (after an allow that returned true).
+void ctl_charge_factor(Ctl& c) noexcept;
+void ctl_charge_selinv(Ctl& c) noexcept;
 
 /// Result of evaluating F at one theta (mode found, factor of P in s.V).
 struct ThetaEval {
@@ -34,7 +61,8 @@ void prior_mean(const LaplaceModel& m, double* z) noexcept;
 
 /// Newton from s.z at theta; on success s.z is the mode, s.V its factor,
 /// *out the Laplace value. Status kNotPositiveDefinite / kNoProgress on failure
-/// (s.z then undefined).
+/// (s.z then undefined); kNoProgress with ctl.stopped if the budget refused
+/// the first factorization. Stops on the Newton decrement (laplace.hpp).
 Status eval_theta(const LaplaceModel& m, const PartData& d, const double theta[2], const LaplaceOptions& opt,
                   LaplaceScratch& s, Ctl& ctl, LaplaceReport& rep, ThetaEval* out) noexcept;
 
@@ -45,11 +73,12 @@ Status eval_theta(const LaplaceModel& m, const PartData& d, const double theta[2
 void sensitivities(const LaplaceModel& m, const GmrfTheta& t, LaplaceScratch& s, QCoef dq[2],
                    double expl[2]) noexcept;
 
-/// After a successful eval_theta: the two sensitivity solves, the selected
-/// inverse (destroys the factor), the exact gradient grad[2] of F; if `post`
-/// is non-null also commits theta, mode, marginals and values into it
-/// (hess and trust_radius untouched). Cannot fail.
-void finish_theta(const LaplaceModel& m, const PartData& d, const ThetaEval& ev, LaplaceScratch& s,
+/// After a successful eval_theta and ctl_allow_selinv: the two sensitivity
+/// solves, the selected inverse (destroys the factor; charged to ctl), the
+/// exact gradient grad[2] of F; if `post` is non-null also commits theta,
+/// mode, marginals and values into it (hess and trust_radius untouched).
+/// Cannot fail.
+void finish_theta(const LaplaceModel& m, const PartData& d, const ThetaEval& ev, LaplaceScratch& s, Ctl& ctl,
                   LaplaceReport& rep, double grad[2], PartPosterior* post) noexcept;
 
 /// Clamps theta into the option box.

@@ -77,7 +77,7 @@ Options default_options() noexcept {
   o.strategy = Strategy::kMctsJump;
   o.planner = default_mcts_jump_options();
   o.seed = 1;
-  o.max_eb_steps = 1;
+  o.max_eb_steps = 6;  // laplace_update_options: trials only while theta still moves (tracking)
   return o;
 }
 
@@ -182,7 +182,10 @@ Status update(Workspace& ws, const Budget& budget, const Clock* clock, UpdateRep
     // A numerical failure keeps the last good posterior of the part.
     if (s != Status::kOk) rep.part[k].outcome = Outcome::kFailedKeptLast;
     ws.last_outcome[k] = rep.part[k].outcome;
-    if (rep.part[k].outcome != Outcome::kFailedKeptLast) ws.dirty[k] = false;
+    // Clean only once the posterior includes every observation (a deadline
+    // can end a part before its commit point: the data stay pending).
+    if (rep.part[k].outcome != Outcome::kFailedKeptLast && ws.post[k].n_visited == ws.data[k].n_visited)
+      ws.dirty[k] = false;
     if (severity(rep.part[k].outcome) > severity(rep.outcome)) rep.outcome = rep.part[k].outcome;
   }
   ws.n_in_posterior = ws.post[0].n_visited;

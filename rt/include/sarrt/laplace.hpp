@@ -164,7 +164,8 @@ struct LaplaceOptions {
   std::int32_t max_eb_steps;   ///< accepted + rejected EB trial points
   double eb_grad_tol;       ///< EB converged when |grad F|_inf <= eb_grad_tol
   double eb_step_tol;       ///< ... or the step is below this (log units)
-  double eb_gain_tol;       ///< laplace_update skips a trial whose quasi-Newton predicted gain in F is below this
+  double eb_gain_tol;       ///< laplace_update skips a trial whose predicted gain in F is below this ...
+  double eb_track_step;     ///< ... and whose predicted theta step (|.|_inf, log units) is below this
   double max_theta_step;    ///< trust radius cap, log units per component
   double min_pivot;         ///< ldl_factor's threshold
   double log_rho_min, log_rho_max, log_sigma_min, log_sigma_max;  ///< theta box (guard 3)

@@ -31,7 +31,7 @@ struct Options {
   Strategy strategy;        ///< default kMctsJump
   PlannerOptions planner;   ///< horizon, jumps (overridden by strategy), UCT constant
   std::uint64_t seed;       ///< planner PRNG seed (deterministic for a given seed)
-  std::int32_t max_eb_steps;  ///< EB trial points per part per update (default 1)
+  std::int32_t max_eb_steps;  ///< EB trial points per part per update, at most (default 6; laplace.hpp)
 };
 
 /// Defaults: MCTSJump with default_mcts_jump_options(), seed 1, 1 EB step.
