@@ -382,6 +382,68 @@ TEST(EmpiricalBayes, FitMatchesBruteForceGrid) {
   }
 }
 
+// The EB optimum put on each of the four bounds of the theta box (the box
+// cut 0.7 log units inside the unconstrained optimum): laplace_fit must end
+// on that bound, converged (projected gradient small), with F at least the
+// best of a brute-force grid of the dense oracle along the bound.
+TEST(EmpiricalBayes, OptimumOnEachBoundMatchesGridAlongTheBound) {
+  auto w = make_world(6, 5);
+  observe_some(*w, 20);
+  for (int part = 0; part < 2; ++part) {
+    const auto pb = dense_problem(*w, part);
+    auto free_fit = new_post(*w, part);
+    ASSERT_EQ(sarrt::laplace_fit(w->model[part], *w->data[part], sarrt::laplace_fit_options(w->model[part]), *w->s,
+                                 free_fit.get(), nullptr),
+              Status::kOk);
+    std::printf("part %d free optimum theta %.4f %.4f grad %.2g %.2g\n", part, free_fit->theta[0], free_fit->theta[1],
+                free_fit->grad[0], free_fit->grad[1]);
+    for (int which = 0; which < 4; ++which) {  // rho max, rho min, sigma max, sigma min
+      SCOPED_TRACE("part " + std::to_string(part) + " bound " + std::to_string(which));
+      auto opt = sarrt::laplace_fit_options(w->model[part]);
+      const int k = which / 2, other = 1 - k;
+      const bool upper = which % 2 == 0;
+      const double b = free_fit->theta[k] + (upper ? -0.7 : 0.7);
+      double* lo[2] = {&opt.log_rho_min, &opt.log_sigma_min};
+      double* hi[2] = {&opt.log_rho_max, &opt.log_sigma_max};
+      (upper ? *hi[k] : *lo[k]) = b;
+      auto post = new_post(*w, part);
+      sarrt::LaplaceReport rep{};
+      {
+        NoAllocGuard g;
+        ASSERT_EQ(sarrt::laplace_fit(w->model[part], *w->data[part], opt, *w->s, post.get(), &rep), Status::kOk);
+      }
+      std::printf("  bound %d at %.4f: theta %.4f %.4f grad %.3g %.3g outcome %d eb %d\n", which, b, post->theta[0],
+                  post->theta[1], post->grad[0], post->grad[1], static_cast<int>(rep.outcome), rep.eb_steps);
+      EXPECT_EQ(rep.outcome, sarrt::Outcome::kConverged);
+      EXPECT_EQ(post->theta[k], b);
+      EXPECT_LT(std::fabs(post->grad[other]), 1e-5);
+      EXPECT_GT(upper ? post->grad[k] : -post->grad[k], 0.0) << "the bound is not active";
+      // grid along the bound: 3 levels of 21 points
+      double c = free_fit->theta[other], half = 3.0, best = -1e300, arg = c;
+      for (int level = 0; level < 3; ++level) {
+        const double lc = c;
+        for (int a = 0; a <= 20; ++a) {
+          const double t = lc - half + 2 * half * a / 20.0;
+          double th[2];
+          th[k] = b;
+          th[other] = t;
+          const double F = sarrt_test::dense_objective(pb, th[0], th[1]);
+          if (F > best) {
+            best = F;
+            arg = t;
+          }
+        }
+        c = arg;
+        half /= 5.0;
+      }
+      const double Frt = post->log_ml + post->log_prior;
+      EXPECT_GE(Frt, best - 1e-8) << "the grid along the bound found a better theta";
+      EXPECT_NEAR(post->theta[other], arg, 2 * half + 1e-3);
+      EXPECT_LT(rel(Frt, sarrt_test::dense_objective(pb, post->theta[0], post->theta[1])), 1e-9);
+    }
+  }
+}
+
 struct Tracking {
   double theta, eta, sd;
 };
