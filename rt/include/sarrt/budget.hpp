@@ -14,9 +14,19 @@ struct Clock {
 /// A budget: an iteration cap and/or a deadline. With deadline_ns == 0 the
 /// result depends only on the inputs, the seed and max_iterations (bit-for-
 /// bit deterministic); otherwise the call returns no later than deadline_ns
-/// (absolute, on the Clock) plus one iteration's predicted worst case.
+/// (absolute, on the Clock) plus one iteration's worst case: for update()
+/// and laplace_update one factorization or one selected inverse (whichever
+/// is longer; the clock is read before each), for plan() one planner
+/// iteration (planner.hpp).
+///
+/// One meaning everywhere (update, laplace_update, plan, plan_mcts):
+/// max_iterations > 0 caps the iterations (factorizations per model part
+/// for update/laplace_update, planner iterations for plan); max_iterations
+/// <= 0 means no cap and then a deadline is required. Budget{0, 0} (no cap,
+/// no deadline) and a deadline without a clock are invalid arguments
+/// (kInvalidArgument, nothing changed).
 struct Budget {
-  std::int64_t max_iterations;   ///< <= 0: no iteration cap (then a deadline is required)
+  std::int64_t max_iterations;   ///< > 0: cap; <= 0: no iteration cap (then a deadline is required)
   std::uint64_t deadline_ns;     ///< 0: none
 };
 

@@ -10,9 +10,18 @@
 // Numerics (all on the pack's fixed pattern; one shared value buffer V):
 // - P = Qz + A'WA is assembled into V through Q2L, B2L, F2L (W only at visited
 //   cells: O(nnz_q + visited p²)), factored by ldl_factor, solved by ldl_solve.
-// - Newton with step halving on f(z) = log p(y|eta) - 1/2 (z-mu)'Qz(z-mu),
-//   warm-started from the previous mode; converged when max|dz| <= newton_tol.
-//   The factor at the returned mode is the one of the last accepted iterate.
+// - Newton on f(z) = log p(y|eta) - 1/2 (z-mu)'Qz(z-mu) (strictly concave),
+//   warm-started from the previous mode. Stopping test on the Newton
+//   decrement lambda = sqrt(grad' P^-1 grad), which bounds |dz_i| / sd_i for
+//   every latent (sd_i the Laplace marginal SD): converged when lambda <=
+//   newton_tol, or at the rounding floor (lambda stops falling
+//   quadratically after a full step in the trusted region lambda <= 0.05,
+//   where the full step is taken without a line search); above 0.05 the
+//   step is halved until f does not decrease. No test compares values of f
+//   near the mode, so rounding cannot make Newton run to max_newton at a
+//   mode it has reached. The last (tiny) step is taken without refactoring:
+//   the factor at the returned mode is the one of the last factored
+//   iterate, O(lambda) SD away.
 // - Laplace log marginal likelihood with every constant:
 //     log p(y|z*) - 1/2 (z*-mu)'Qz(z*-mu) + 1/2 log|Qz| - 1/2 log|P| ,
 //   (the 2 pi terms cancel), log|Q| in closed form (gmrf.hpp), log|P| from D.
@@ -25,20 +34,30 @@
 // - Marginals: sd of every latent, and Var(eta_c) = S_cc + 2 x_c'S_{c,beta}
 //   + x_c'S_{beta,beta} x_c from the selected inverse's field-fixed entries.
 //
-// Empirical Bayes step (2-D trust region, quasi-Newton):
+// Empirical Bayes step (2-D trust region, quasi-Newton, projected at the box):
 //   delta = -H^-1 g with H a negative-definite model Hessian of F, clipped to
-//   the trust radius (<= max_theta_step in each log unit). laplace_fit builds
-//   H by central differences of the exact gradient at each iterate (robust
-//   to start far away). laplace_update with a stored H takes its first step
-//   with the gradient of the previous update (lagged by the new
-//   observations; theta thus trails the data by one observation) so that an
-//   update costs one selected inverse: mode at theta with the latest data
-//   (factorizations only), mode at the trial theta, keep it if F increases,
-//   else re-factor at theta; then one selected inverse for gradient +
-//   marginals at the kept theta. Further steps (max_eb_steps > 1) use fresh
-//   gradients and BFGS updates of H (one selected inverse each). A rejected
-//   step halves the radius; the posterior stays at the previous theta (still
-//   a valid, consistent result).
+//   the trust radius (<= max_theta_step in each log unit). A coordinate on a
+//   bound of the theta box whose gradient points out of the box is held
+//   and the step is the reduced one, -g_k / H_kk, in the other; the step is
+//   then shortened to stay in the box. "Converged" means the projected
+//   gradient (zero in held coordinates) is <= eb_grad_tol; laplace_fit
+//   reports kIterationCap wherever it is not, also when no further step is
+//   possible. laplace_fit builds H by central differences of the exact
+//   gradient at each iterate (robust to start far away; its evaluations
+//   use newton_tol <= 1e-8 and are dropped if they do not converge).
+//   laplace_update with a stored H takes its first step with the gradient
+//   of the previous update (lagged by the new observations) so that an
+//   update costs one selected inverse when theta is steady: mode at theta
+//   with the latest data (factorizations only), mode at the trial theta,
+//   keep it if F increases, else re-factor at theta; then one selected
+//   inverse for gradient + marginals at the kept theta. Then, with the
+//   fresh gradient, further trials (BFGS updates of H, one selected inverse
+//   each) while the full projected step is predicted to gain >= eb_gain_tol
+//   in F or to move theta by >= eb_track_step, up to max_eb_steps trial
+//   points in all: the update tracks a from-scratch fit (tested along a
+//   mission replay: |dtheta| <= 0.01, |dmean|/sd <= 0.005 with the
+//   defaults). A rejected step halves the radius; the posterior stays at
+//   the previous theta (still a valid, consistent result).
 // Guard against the field collapsing (sigma -> 0, i.e. log tau running off):
 //   1. the PC prior (MODEL.md 3): on the theta scale its sigma part is
 //      log l2 - l2 sigma + log sigma (Jacobian), which goes to -inf as
@@ -158,11 +177,11 @@ struct LaplaceScratch {
 };
 
 struct LaplaceOptions {
-  double newton_tol;        ///< converged when max |dz| <= newton_tol
+  double newton_tol;        ///< converged when the Newton decrement (SD units) is <= newton_tol
   std::int32_t max_newton;  ///< Newton iterations per theta
   std::int32_t max_halvings;
   std::int32_t max_eb_steps;   ///< accepted + rejected EB trial points
-  double eb_grad_tol;       ///< EB converged when |grad F|_inf <= eb_grad_tol
+  double eb_grad_tol;       ///< EB converged when |projected grad F|_inf <= eb_grad_tol
   double eb_step_tol;       ///< ... or the step is below this (log units)
   double eb_gain_tol;       ///< laplace_update skips a trial whose predicted gain in F is below this ...
   double eb_track_step;     ///< ... and whose predicted theta step (|.|_inf, log units) is below this
@@ -171,11 +190,12 @@ struct LaplaceOptions {
   double log_rho_min, log_rho_max, log_sigma_min, log_sigma_max;  ///< theta box (guard 3)
 };
 
-/// Defaults for bounded updates (laplace_update): newton_tol 1e-5 (the
-/// last step is still taken, so the mode is accurate to O(1e-10)),
-/// 20 Newton steps, 1 EB trial point, step cap 0.5. Box from the model.
+/// Defaults for bounded updates (laplace_update): newton_tol 1e-3 (decrement,
+/// SD units; the last step is still taken, so the mode is accurate to
+/// O(1e-6) SD), 20 Newton steps, up to 6 EB trial points (eb_gain_tol 1e-3,
+/// eb_track_step 0.002), step cap 0.5. Box from the model.
 LaplaceOptions laplace_update_options(const LaplaceModel& m) noexcept;
-/// Defaults for fits to convergence (laplace_fit): newton_tol 1e-11,
+/// Defaults for fits to convergence (laplace_fit): newton_tol 1e-8,
 /// 50 Newton steps, 60 EB points, grad tol 1e-6, step cap 1.0.
 LaplaceOptions laplace_fit_options(const LaplaceModel& m) noexcept;
 
@@ -206,14 +226,32 @@ struct LaplaceReport {
 
 /// Bounded incremental update after further observations: warm start from
 /// *post (if valid; else as laplace_fit but bounded), mode at the current
-/// theta with the latest data (committed as soon as it is available), then up to
-/// opt.max_eb_steps EB trial points (BFGS-updated stored Hessian), each
-/// committed if it improves F. Budget: max_iterations (> 0) caps the number
-/// of factorizations; deadline_ns (with clock) is checked before each
-/// factorization and selected inverse. The mode at the current theta is always
-/// computed (at least one factorization); if the budget ends inside that
-/// Newton run, the last factored iterate is committed and the outcome says
-/// kIterationCap / kDeadline.
+/// theta with the latest data, then up to opt.max_eb_steps EB trial points
+/// (laplace.hpp above), each committed if it improves F.
+///
+/// Budget (budget.hpp; Budget{0, 0}, a negative cap without a deadline, or a
+/// deadline without a clock: kInvalidArgument, nothing changed). Every
+/// factorization and selected inverse asks one budget controller before it
+/// starts:
+/// - max_iterations = k > 0: at most k factorizations. The commit point is
+///   reserved inside the cap (a trial starts only if the return to theta
+///   still fits). At least one factorization always runs, so the new data
+///   are always committed under a cap; if the cap ends Newton at theta, the
+///   last factored iterate is committed and the outcome is kIterationCap.
+/// - Selected inverses: at most the number of factorizations, and at most
+///   3 + max_eb_steps (one per commit or accepted trial, two for a
+///   finite-difference Hessian when none is stored).
+/// - deadline_ns (with clock): the clock is read before each factorization
+///   and selected inverse; none starts once it reads >= deadline_ns, so the
+///   call ends at most one factorization or one selected inverse after the
+///   deadline. Optional work (a further Newton step before the commit, an EB
+///   trial) starts only if its predicted time (the longest factorization and
+///   selected inverse measured in this call) plus the commit's fits. If the
+///   deadline leaves no room for the commit point (the selected inverse at
+///   the new mode), nothing is committed: *post is left bit-for-bit as it
+///   was (its n_visited tells which data it includes) and the outcome is
+///   kDeadline. Whenever the deadline stopped anything, the outcome is
+///   kDeadline.
 [[nodiscard]] Status laplace_update(const LaplaceModel& m, const PartData& d, const LaplaceOptions& opt,
                                     const Budget& budget, const Clock* clock, LaplaceScratch& s,
                                     PartPosterior* post, LaplaceReport* rep) noexcept;

@@ -135,8 +135,12 @@ struct Workspace {
 /// Binomial(0, q) observation has likelihood 1) and whose last update
 /// converged is skipped: recomputing would reproduce its posterior to the
 /// solver tolerances. budget.max_iterations (> 0) caps the
-/// factorizations per part; budget.deadline_ns (with clock) bounds the whole
-/// call: each part is checked before each factorization. A numerical
+/// factorizations per part (selected inverses: see laplace_update);
+/// budget.deadline_ns (with clock) bounds the whole call: the clock is read
+/// before each factorization and selected inverse of each part, and the
+/// call ends at most one of them after the deadline (a part whose commit
+/// point did not fit keeps its posterior and its pending data, outcome
+/// kDeadline; report.observations says what the belief includes). A numerical
 /// failure keeps the last good posterior of that part (outcome
 /// kFailedKeptLast, status kOk): never a half-updated belief.
 /// Fails with kNotInitialized or kInvalidArgument (no cap and no deadline,
