@@ -665,3 +665,19 @@ TEST(Runtime, ProfileFitNamesTheExceededCapacity) {
   EXPECT_TRUE(nnz);
   EXPECT_TRUE(sarrt_host::profile_misfit(big, sarrt::kHostCapacity).empty());
 }
+
+// The pieces workspace_pieces() reports cover the workspace (no piece left
+// out: at most the header allowance of rt.hpp plus padding is unaccounted).
+TEST(Runtime, WorkspacePiecesCoverTheWorkspace) {
+  sarrt::PieceSize p[sarrt::kNumPieces];
+  sarrt::workspace_pieces(p);
+  std::size_t sum = 0;
+  for (int k = 0; k < sarrt::kNumPieces; ++k) {
+    EXPECT_GT(p[k].bytes, 0u) << sarrt::piece_name(static_cast<sarrt::Piece>(k));
+    EXPECT_TRUE(p[k].align == 4 || p[k].align == 8) << k;
+    sum += p[k].bytes;
+  }
+  EXPECT_LE(sum, sizeof(sarrt::Workspace));
+  EXPECT_GE(sum + 2048, sizeof(sarrt::Workspace));
+  EXPECT_STREQ(sarrt::piece_name(sarrt::Piece::kFactorValues), "factor values");
+}

@@ -436,4 +436,23 @@ const PackView* pack_view(const Workspace& ws) noexcept {
   return w != nullptr ? &w->pack : nullptr;
 }
 
+void workspace_pieces(PieceSize out[kNumPieces]) noexcept {
+  if (out == nullptr) return;
+  constexpr std::size_t align[kNumPieces] = {alignof(WorkspaceImpl), alignof(PartData), alignof(PartPosterior),
+                                             alignof(double), alignof(LaplaceScratch), alignof(double)};
+  for (std::int32_t k = 0; k < kNumPieces; ++k) out[k] = PieceSize{detail::kPieceBytes[k], align[k]};
+}
+
+const char* piece_name(Piece p) noexcept {
+  switch (p) {
+    case Piece::kState: return "state";
+    case Piece::kPartData: return "part data";
+    case Piece::kPosteriors: return "posteriors";
+    case Piece::kBelief: return "belief map";
+    case Piece::kScratch: return "scratch";
+    case Piece::kFactorValues: return "factor values";
+  }
+  return "unknown piece";
+}
+
 }  // namespace sarrt

@@ -67,6 +67,18 @@ struct WorkspaceImpl {
   } scratch;
 };
 
+/// Bytes of each piece (rt.hpp Piece) in this layout; workspace_pieces() and
+/// targets/footprint/sizes.cpp read them from here.
+inline constexpr std::size_t kPieceBytes[kNumPieces] = {
+    offsetof(WorkspaceImpl, scratch) - sizeof(WorkspaceImpl::data) - sizeof(WorkspaceImpl::post) -
+        sizeof(WorkspaceImpl::explored) - sizeof(WorkspaceImpl::mu),
+    sizeof(WorkspaceImpl::data),
+    sizeof(WorkspaceImpl::post),
+    sizeof(WorkspaceImpl::explored) + sizeof(WorkspaceImpl::mu),
+    sizeof(WorkspaceImpl::scratch) - sizeof(LaplaceScratch::V),
+    sizeof(LaplaceScratch::V),
+};
+
 static_assert(sizeof(WorkspaceImpl) <= sizeof(Workspace), "rt.hpp's kWorkspaceBytes is too small");
 static_assert(alignof(WorkspaceImpl) <= alignof(Workspace), "rt.hpp's kWorkspaceAlign is too small");
 

@@ -1,20 +1,32 @@
 // sizes.cpp: compiled (not linked) by tools/footprint with the cortex_m7
-// profile; the sizes are read back from the object's .rodata.
-#include "sarrt/rt.hpp"
+// profile; the sizes are read back from the object's .rodata. It measures
+// rt's private layout, so it includes the rt-private header (the only file
+// outside rt/ and rt's internal tests that does).
+#include <cstddef>
 
+#include "../../rt/src/workspace_internal.hpp"
+
+using Impl = sarrt::detail::WorkspaceImpl;
 #define SARRT_SIZE(name, expr) extern "C" __attribute__((used)) const unsigned sz_##name = sizeof(expr);
 SARRT_SIZE(Workspace, sarrt::Workspace)
 SARRT_SIZE(GmrfTable, sarrt::GmrfTable)
-SARRT_SIZE(LaplaceModel_x2, sarrt::Workspace::model)
-SARRT_SIZE(PartData_x2, sarrt::Workspace::data)
-SARRT_SIZE(PartPosterior_x2, sarrt::Workspace::post)
+SARRT_SIZE(LaplaceModel_x2, Impl::model)
+SARRT_SIZE(PartData_x2, Impl::data)
+SARRT_SIZE(PartPosterior_x2, Impl::post)
 SARRT_SIZE(PlannerState, sarrt::PlannerState)
 SARRT_SIZE(PlannerState_nodes, sarrt::PlannerState::nodes)
-SARRT_SIZE(scratch_union, sarrt::Workspace::scratch)
+SARRT_SIZE(scratch_union, Impl::scratch)
 SARRT_SIZE(LaplaceScratch, sarrt::LaplaceScratch)
 SARRT_SIZE(LaplaceScratch_V, sarrt::LaplaceScratch::V)
 SARRT_SIZE(PackScratch, sarrt::PackScratch)
-SARRT_SIZE(mu_explored, sarrt::Workspace::mu) 
+SARRT_SIZE(mu_explored, Impl::mu)
+// The pieces of rt.hpp's Piece (workspace_pieces()).
+extern "C" __attribute__((used)) const unsigned piece_state = sarrt::detail::kPieceBytes[0];
+extern "C" __attribute__((used)) const unsigned piece_part_data = sarrt::detail::kPieceBytes[1];
+extern "C" __attribute__((used)) const unsigned piece_posteriors = sarrt::detail::kPieceBytes[2];
+extern "C" __attribute__((used)) const unsigned piece_belief = sarrt::detail::kPieceBytes[3];
+extern "C" __attribute__((used)) const unsigned piece_scratch = sarrt::detail::kPieceBytes[4];
+extern "C" __attribute__((used)) const unsigned piece_factor_values = sarrt::detail::kPieceBytes[5];
 extern "C" __attribute__((used)) const unsigned cfg_MaxCells = sarrt::kMaxCells;
 extern "C" __attribute__((used)) const unsigned cfg_MaxNnzL = sarrt::kMaxNnzL;
 extern "C" __attribute__((used)) const unsigned cfg_MaxNodes = sarrt::kMaxNodes;

@@ -98,6 +98,29 @@ inline constexpr std::size_t kStateBytes =
 inline constexpr std::size_t kWorkspaceAlign = 8;
 inline constexpr std::size_t kWorkspaceBytes = (detail::kStateBytes + detail::kScratchBytes + 7u) / 8u * 8u;
 
+/// The pieces of the runtime's memory. Today all of them live inside the one
+/// Workspace below (caller-provided regions per piece are not implemented
+/// yet: targets/README.md); workspace_pieces() reports them so that a
+/// firmware integrator sees what each costs before anything is allocated.
+enum class Piece : std::int32_t {
+  kState = 0,         ///< header, options, pack view, eigenvalue table, models, counters, planner warm start
+  kPartData = 1,      ///< observations of both parts (PartData x 2)
+  kPosteriors = 2,    ///< posteriors of both parts (PartPosterior x 2)
+  kBelief = 3,        ///< belief map and explored flags
+  kScratch = 4,       ///< validation / inference work vectors / planner tree, minus the factor values
+  kFactorValues = 5,  ///< the factor's value buffer (D, L, selected inverse); the planner's tree overlaps it
+};
+inline constexpr std::int32_t kNumPieces = 6;
+struct PieceSize {
+  std::size_t bytes;
+  std::size_t align;
+};
+/// Size and alignment of each piece of this profile's Workspace, indexed by
+/// Piece; the sizes add up to at most sizeof(Workspace). Cannot fail.
+void workspace_pieces(PieceSize out[kNumPieces]) noexcept;
+/// Short static name of a piece ("state", "part data", ...); never null.
+const char* piece_name(Piece p) noexcept;
+
 /// The whole runtime state, opaque: its layout is private to rt (read it
 /// through the accessors below). Zero-initialization is not required: init()
 /// sets everything, and every other call recognises a workspace that init()
