@@ -62,6 +62,10 @@ endif()
 # exceptions, no glibc/newlib-divergent libm).
 # (Not in sanitizer builds: the instrumentation adds its own __asan_* references.)
 if(NOT SARRT_SANITIZE)
+  # rt.hpp's threading contract: no global or static mutable state (no
+  # .data/.bss symbol in libsarrt.a), so distinct workspaces run concurrently.
+  add_test(NAME rt_no_mutable_globals
+           COMMAND sh -c "! ${CMAKE_NM} -C $<TARGET_FILE:sarrt> | grep -E ' [bBdD] '")
   add_test(NAME rt_symbol_allowlist
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_rt_symbols.sh $<TARGET_FILE:sarrt> ${CMAKE_NM})
 endif()
