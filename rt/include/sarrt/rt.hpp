@@ -154,7 +154,11 @@ struct Workspace {
 /// value that could make the prior fit fail is refused there). On failure
 /// the workspace's state is exactly as it was: an initialized workspace
 /// stays usable and gives the same results as if the failed call had not
-/// happened; an uninitialized one stays uninitialized.
+/// happened; an uninitialized one stays uninitialized. (One exception, which
+/// no pack in the tests reaches: should the prior fit of a validated pack
+/// fail numerically, the workspace is left uninitialized, never half built.)
+/// The scratch part of the workspace carries nothing between calls and may
+/// be overwritten by a failed init.
 [[nodiscard]] Status init_checked(Workspace& ws, std::size_t ws_bytes, std::uint32_t profile_tag, const void* pack,
                                   std::size_t pack_len, const Options& opt) noexcept;
 /// init_checked with the caller's compile-time view of the layout.

@@ -131,7 +131,8 @@ void sarrt_default_options(sarrt_options* opt);
 const char* sarrt_status_name(int status);
 
 /* mem: at least sarrt_workspace_size() bytes aligned to sarrt_workspace_align()
- * (else SARRT_INVALID_ARGUMENT, nothing written). pack: 8-byte aligned, must
+ * (else SARRT_INVALID_ARGUMENT, nothing written; a buffer sized with another
+ * profile's SARRT_WORKSPACE_SIZE than the library's is caught here). pack: 8-byte aligned, must
  * outlive the workspace. opt may be NULL (defaults). Options that sarrt_plan
  * would refuse are refused here (SARRT_INVALID_ARGUMENT). On failure the
  * workspace is as it was (an initialized one stays usable). */
