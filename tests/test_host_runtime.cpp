@@ -12,6 +12,7 @@
 
 #include "alloc_guard.hpp"
 #include "sarrt/rt.hpp"
+#include "sarrt/version.h"
 // Only for the tests of rt's internals (their names contain "Internal").
 #include "../rt/src/workspace_internal.hpp"
 #include "sarrt_host/mission_toml.hpp"
@@ -680,4 +681,11 @@ TEST(Runtime, WorkspacePiecesCoverTheWorkspace) {
   EXPECT_LE(sum, sizeof(sarrt::Workspace));
   EXPECT_GE(sum + 2048, sizeof(sarrt::Workspace));
   EXPECT_STREQ(sarrt::piece_name(sarrt::Piece::kFactorValues), "factor values");
+}
+
+// The pack writer records the API version it was built with (sarrt/version.h).
+TEST(Runtime, PackRecordsTheWriterVersion) {
+  const auto* h = static_cast<const sarrt::PackHeader*>(demo_pack().data());
+  EXPECT_EQ(h->version, sarrt::kPackVersion);
+  EXPECT_EQ(h->writer_version, static_cast<std::uint32_t>(SARRT_VERSION_NUMBER));
 }
