@@ -1,55 +1,118 @@
-// sar-node: the runtime as a separate process, talking MAVLink v2 over
-// stdin/stdout (hil/device/node.hpp). The node loop is the device code; this
-// file only supplies the byte stream, a clock and static memory.
-//   sar-node [--pack FILE]   (--pack: preload; the harness then skips the transfer)
-#include <unistd.h>
-
+// sar-node: the runtime as a separate process, talking MAVLink v2 over a
+// byte stream (hil/device/node.hpp): stdin/stdout (default), UDP, TCP or a
+// serial device (--link, hil/src/transport.hpp). The node loop is the device
+// code; this file supplies the stream, a clock, a heartbeat thread and
+// static memory (two pack buffers: a new pack never overwrites the live one).
+//   sar-node [--pack FILE] [--link udpin:127.0.0.1:14540] [--sysid 1 --compid 191]
+#include <CLI/CLI.hpp>
+#include <atomic>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
-#include <cstring>
 #include <fstream>
+#include <mutex>
+#include <thread>
 
 #include "link.hpp"
 #include "node.hpp"
+#include "transport.hpp"
 
 namespace {
 constexpr std::size_t kPackCap = 8u << 20;  // host: up to 8 MiB packs
 std::uint64_t g_pack[kPackCap / 8];
+std::uint64_t g_pack2[kPackCap / 8];
+std::uint32_t g_bits[sarrt_hil::chunk_bitmap_words(kPackCap)];
 sarrt::Workspace g_ws;
 std::uint64_t now_ns(void*) {
   return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
                                         std::chrono::steady_clock::now().time_since_epoch())
                                         .count());
 }
+class MutexLock final : public sarrt_hil::FrameLock {
+ public:
+  void lock() noexcept override { mu_.lock(); }
+  void unlock() noexcept override { mu_.unlock(); }
+
+ private:
+  std::mutex mu_;
+};
 }  // namespace
 
 int main(int argc, char** argv) {
+  CLI::App app{"sar-node: the sarrt runtime as a MAVLink onboard-computer component (hil/README.md)"};
+  std::string pack_file, link_spec = "stdio";
+  sarrt_hil::NodeConfig cfg;
+  int sysid = cfg.sysid, compid = cfg.compid;
+  app.add_option("--pack", pack_file, "preload this pack (as from flash); a BEGIN with its size and CRC skips the transfer");
+  app.add_option("--link", link_spec,
+                 "stdio | udpin:HOST:PORT | udp:HOST:PORT | tcpin:HOST:PORT | tcp:HOST:PORT | serial:PATH:BAUD | "
+                 "pty:PATH:BAUD")
+      ->capture_default_str();
+  app.add_option("--sysid", sysid, "MAVLink system id (the vehicle's)")->check(CLI::Range(1, 255))->capture_default_str();
+  app.add_option("--compid", compid, "MAVLink component id (191 = MAV_COMP_ID_ONBOARD_COMPUTER)")
+      ->check(CLI::Range(1, 255))
+      ->capture_default_str();
+  app.add_option("--max-plan-iters", cfg.max_plan_iters, "largest plan_iters a BEGIN may ask")
+      ->check(CLI::Range(std::int64_t{1}, std::int64_t{1} << 31))
+      ->capture_default_str();
+  app.add_option("--max-update-iters", cfg.max_update_iters, "largest update_iters a BEGIN may ask")
+      ->check(CLI::Range(std::int64_t{0}, std::int64_t{10000}))
+      ->capture_default_str();
+  app.add_option("--deadline-ms", cfg.decision_deadline_ms, "deadline of one decision (update + plan); 0: none")
+      ->check(CLI::Range(0u, 3600000u))
+      ->capture_default_str();
+  bool stats_flag = std::getenv("SAR_NODE_STATS") != nullptr;
+  app.add_flag("--stats", stats_flag, "print the link counters on exit (also SAR_NODE_STATS=1)");
+  CLI11_PARSE(app, argc, argv);
+  cfg.sysid = static_cast<std::uint8_t>(sysid);
+  cfg.compid = static_cast<std::uint8_t>(compid);
   std::size_t preloaded = 0;
-  for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--pack") == 0 && i + 1 < argc) {
-      std::ifstream f(argv[++i], std::ios::binary);
-      if (!f) {
-        std::fprintf(stderr, "sar-node: cannot read %s\n", argv[i]);
-        return 1;
-      }
-      f.read(reinterpret_cast<char*>(g_pack), kPackCap);
-      preloaded = static_cast<std::size_t>(f.gcount());
-    } else {
-      std::fprintf(stderr, "usage: sar-node [--pack FILE]  (MAVLink v2 on stdin/stdout)\n");
-      return 2;
+  if (!pack_file.empty()) {
+    std::ifstream f(pack_file, std::ios::binary);
+    if (!f) {
+      std::fprintf(stderr, "sar-node: cannot read %s\n", pack_file.c_str());
+      return 1;
     }
+    f.read(reinterpret_cast<char*>(g_pack), kPackCap);
+    preloaded = static_cast<std::size_t>(f.gcount());
   }
-  sarrt_hil::FdStream io(STDIN_FILENO, STDOUT_FILENO);
-  sarrt_hil::NodeBuffers buf{&g_ws, g_pack, kPackCap, preloaded};
+  std::signal(SIGPIPE, SIG_IGN);  // a closed pipe is a write error, reported below
+  std::unique_ptr<sarrt_hil::HostStream> io;
+  try {
+    io = sarrt_hil::open_transport(link_spec);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "sar-node: error: %s\n", e.what());
+    return 1;
+  }
+  // Heartbeats at 1 Hz from their own thread, whatever the loop computes.
+  const std::uint32_t hb_ms = cfg.heartbeat_ms;
+  cfg.heartbeat_ms = 0;
+  MutexLock lock;
+  sarrt_hil::NodeLink link(*io, cfg, &lock);
+  std::atomic<bool> done{false};
+  std::thread hb([&] {
+    while (!done.load()) {
+      if (!link.heartbeat()) break;
+      for (std::uint32_t t = 0; t < hb_ms && !done.load(); t += 10)
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  });
+  sarrt_hil::NodeBuffers buf{&g_ws, g_pack, kPackCap, preloaded, nullptr, g_pack2, g_bits};
   sarrt::Clock clock{now_ns, nullptr};
   sarrt_hil::NodeStats st{};
-  const int rc = sarrt_hil::run_node(io, buf, &clock, &st);
-  if (std::getenv("SAR_NODE_STATS") != nullptr)
+  sarrt_hil::run_node(link, buf, &clock, &st);
+  done.store(true);
+  hb.join();
+  std::fprintf(stderr, "sar-node: link closed: %s; %u observations applied\n",
+               io->closed_reason().empty() ? "write failed" : io->closed_reason().c_str(), st.observations_applied);
+  if (stats_flag)
     std::fprintf(stderr,
                  "sar-node: frames in %u out %u, crc errors %u, seq gaps %u, observations %u, duplicates %u, "
-                 "out of order %u, chunks %u, mean decision %.1f ms\n",
+                 "out of order %u, chunks %u (duplicate %u, stale %u), dropped v1 %u signed %u unknown %u "
+                 "misaddressed %u, packs refused %u switched %u, mean decision %.1f ms\n",
                  st.frames_in, st.frames_out, st.crc_errors, st.seq_gaps, st.observations_applied, st.duplicates,
-                 st.out_of_order, st.chunks,
+                 st.out_of_order, st.chunks, st.chunks_duplicate, st.chunks_stale, st.v1_dropped, st.signed_dropped,
+                 st.unknown_dropped, st.misaddressed, st.packs_refused, st.packs_switched,
                  st.observations_applied ? st.decide_us_total / 1000.0 / st.observations_applied : 0.0);
-  return rc;
+  return 0;
 }

@@ -13,13 +13,14 @@ namespace {
 constexpr MsgInfo kTable[] = {
     {kMsgHeartbeat, 50, 9},
     {kMsgLocalPositionNed, 185, 28},
+    {kMsgGpsGlobalOrigin, 39, 20},
     {kMsgMissionItemInt, 38, 38},
     {kMsgSetPositionTargetLocalNed, 143, 53},
-    {kMsgSarObservation, 85, kSarObservationLen},
-    {kMsgSarDecision, 62, kSarDecisionLen},
-    {kMsgSarPackBegin, 233, kSarPackBeginLen},
-    {kMsgSarPackChunk, 180, kSarPackChunkLen},
-    {kMsgSarPackAck, 85, kSarPackAckLen},
+    {kMsgSarObservation, 105, kSarObservationLen},
+    {kMsgSarDecision, 224, kSarDecisionLen},
+    {kMsgSarPackBegin, 133, kSarPackBeginLen},
+    {kMsgSarPackChunk, 59, kSarPackChunkLen},
+    {kMsgSarPackAck, 212, kSarPackAckLen},
 };
 constexpr std::int32_t kTableSize = static_cast<std::int32_t>(sizeof(kTable) / sizeof(kTable[0]));
 
@@ -69,11 +70,11 @@ std::int32_t encode_frame(std::uint32_t msgid, std::uint8_t seq, std::uint8_t sy
   return kHeaderLen + len + 2;
 }
 
-std::int32_t Decoder::push(const std::uint8_t* p, std::int32_t n) noexcept {
-  const std::int32_t room = static_cast<std::int32_t>(sizeof(buf_)) - n_;
-  const std::int32_t k = n < room ? n : room;
-  if (k > 0) std::memcpy(buf_ + n_, p, static_cast<std::size_t>(k));
-  n_ += k;
+std::size_t Decoder::push(const std::uint8_t* p, std::size_t n) noexcept {
+  const std::size_t room = sizeof(buf_) - static_cast<std::size_t>(n_);
+  const std::size_t k = n < room ? n : room;
+  if (k > 0) std::memcpy(buf_ + n_, p, k);
+  n_ += static_cast<std::int32_t>(k);
   return k;
 }
 
@@ -86,10 +87,35 @@ bool Decoder::poll(Frame* f) noexcept {
   for (;;) {
     // Skip to the next STX.
     std::int32_t s = 0;
-    while (s < n_ && buf_[s] != kStx) ++s;
+    while (s < n_ && buf_[s] != kStx && buf_[s] != kStxV1) ++s;
     if (s > 0) {
       bytes_skipped += static_cast<std::uint32_t>(s);
       drop(s);
+    }
+    if (n_ >= 1 && buf_[0] == kStxV1) {
+      // MAVLink v1: STX len seq sys comp msgid payload crc. Skipped whole
+      // (and counted) when its CRC verifies for a message we know; anything
+      // else loses its STX byte only.
+      if (n_ < 6) return false;
+      const std::int32_t len1 = buf_[1];
+      const MsgInfo* i1 = msg_info(buf_[5]);
+      if (i1 == nullptr) {
+        ++bytes_skipped;
+        drop(1);
+        continue;
+      }
+      if (n_ < 6 + len1 + 2) return false;
+      std::uint16_t c1 = crc_accumulate(buf_ + 1, static_cast<std::size_t>(5 + len1), 0xFFFF);
+      c1 = crc_accumulate(i1->crc_extra, c1);
+      if (buf_[6 + len1] == (c1 & 0xFFu) && buf_[7 + len1] == (c1 >> 8)) {
+        ++v1_frames;
+        bytes_skipped += static_cast<std::uint32_t>(8 + len1);
+        drop(8 + len1);
+      } else {
+        ++bytes_skipped;
+        drop(1);
+      }
+      continue;
     }
     if (n_ < kHeaderLen) return false;
     const std::int32_t len = buf_[1];
@@ -111,11 +137,16 @@ bool Decoder::poll(Frame* f) noexcept {
     crc = crc_accumulate(info->crc_extra, crc);
     const std::uint16_t got = static_cast<std::uint16_t>(buf_[kHeaderLen + len] |
                                                          (static_cast<std::uint16_t>(buf_[kHeaderLen + len + 1]) << 8));
-    if (crc != got || (incompat & 0x01u) != 0) {
-      // Bad CRC (or a signed frame, which we do not accept): drop the STX only.
-      if (crc != got) ++crc_errors;
+    if (crc != got) {  // bad CRC: drop the STX only
+      ++crc_errors;
       ++bytes_skipped;
       drop(1);
+      continue;
+    }
+    if ((incompat & 0x01u) != 0) {  // signed: we hold no key, so never trust it; skip it whole
+      ++signed_frames;
+      bytes_skipped += static_cast<std::uint32_t>(total);
+      drop(total);
       continue;
     }
     f->compat = buf_[3];
@@ -214,6 +245,17 @@ SetPositionTargetLocalNed unpack_set_position_target_local_ned(const std::uint8_
   return m;
 }
 
+void pack_gps_global_origin(const GpsGlobalOrigin& m, std::uint8_t* p) noexcept {
+  put_u32(p, 0, static_cast<std::uint32_t>(m.latitude));
+  put_u32(p, 4, static_cast<std::uint32_t>(m.longitude));
+  put_u32(p, 8, static_cast<std::uint32_t>(m.altitude));
+  put_u64(p, 12, m.time_usec);
+}
+GpsGlobalOrigin unpack_gps_global_origin(const std::uint8_t* p) noexcept {
+  return GpsGlobalOrigin{static_cast<std::int32_t>(get_u32(p, 0)), static_cast<std::int32_t>(get_u32(p, 4)),
+                         static_cast<std::int32_t>(get_u32(p, 8)), get_u64(p, 12)};
+}
+
 void pack_sar_observation(const SarObservation& m, std::uint8_t* p) noexcept {
   put_u32(p, 0, m.obs_id);
   put_u32(p, 4, static_cast<std::uint32_t>(m.cell));
@@ -221,11 +263,16 @@ void pack_sar_observation(const SarObservation& m, std::uint8_t* p) noexcept {
   put_u32(p, 12, m.injured);
   put_f32(p, 16, m.time_min);
   put_f32(p, 20, m.explored_fraction);
-  put_u8(p, 24, m.kind);
+  put_u8(p, 24, m.target_system);
+  put_u8(p, 25, m.target_component);
+  put_u8(p, 26, m.kind);
 }
 SarObservation unpack_sar_observation(const std::uint8_t* p) noexcept {
-  return SarObservation{get_u32(p, 0),  static_cast<std::int32_t>(get_u32(p, 4)), get_u32(p, 8), get_u32(p, 12),
-                        get_f32(p, 16), get_f32(p, 20), get_u8(p, 24)};
+  SarObservation m{get_u32(p, 0),  static_cast<std::int32_t>(get_u32(p, 4)), get_u32(p, 8), get_u32(p, 12),
+                   get_f32(p, 16), get_f32(p, 20), get_u8(p, 26)};
+  m.target_system = get_u8(p, 24);
+  m.target_component = get_u8(p, 25);
+  return m;
 }
 
 void pack_sar_decision(const SarDecision& m, std::uint8_t* p) noexcept {
@@ -235,12 +282,17 @@ void pack_sar_decision(const SarDecision& m, std::uint8_t* p) noexcept {
   put_f32(p, 12, m.remaining_expected);
   put_u32(p, 16, m.iterations);
   put_u32(p, 20, m.decide_us);
-  put_u8(p, 24, m.kind);
-  put_u8(p, 25, m.status);
+  put_u8(p, 24, m.target_system);
+  put_u8(p, 25, m.target_component);
+  put_u8(p, 26, m.kind);
+  put_u8(p, 27, m.status);
 }
 SarDecision unpack_sar_decision(const std::uint8_t* p) noexcept {
-  return SarDecision{get_u32(p, 0),  static_cast<std::int32_t>(get_u32(p, 4)), get_f32(p, 8), get_f32(p, 12),
-                     get_u32(p, 16), get_u32(p, 20), get_u8(p, 24), get_u8(p, 25)};
+  SarDecision m{get_u32(p, 0),  static_cast<std::int32_t>(get_u32(p, 4)), get_f32(p, 8), get_f32(p, 12),
+                get_u32(p, 16), get_u32(p, 20), get_u8(p, 26), get_u8(p, 27)};
+  m.target_system = get_u8(p, 24);
+  m.target_component = get_u8(p, 25);
+  return m;
 }
 
 void pack_sar_pack_begin(const SarPackBegin& m, std::uint8_t* p) noexcept {
@@ -249,31 +301,57 @@ void pack_sar_pack_begin(const SarPackBegin& m, std::uint8_t* p) noexcept {
   put_u32(p, 12, m.crc32);
   put_u32(p, 16, m.plan_iters);
   put_u32(p, 20, m.update_iters);
-  put_u8(p, 24, m.strategy);
+  put_u8(p, 24, m.target_system);
+  put_u8(p, 25, m.target_component);
+  put_u8(p, 26, m.strategy);
 }
 SarPackBegin unpack_sar_pack_begin(const std::uint8_t* p) noexcept {
-  return SarPackBegin{get_u64(p, 0), get_u32(p, 8), get_u32(p, 12), get_u32(p, 16), get_u32(p, 20), get_u8(p, 24)};
+  SarPackBegin m{get_u64(p, 0), get_u32(p, 8), get_u32(p, 12), get_u32(p, 16), get_u32(p, 20), get_u8(p, 26)};
+  m.target_system = get_u8(p, 24);
+  m.target_component = get_u8(p, 25);
+  return m;
+}
+bool same_session(const SarPackBegin& a, const SarPackBegin& b) noexcept {
+  // Field by field (the struct has padding after the u8s); the addressing
+  // fields are not part of the session.
+  return a.seed == b.seed && a.size == b.size && a.crc32 == b.crc32 && a.plan_iters == b.plan_iters &&
+         a.update_iters == b.update_iters && a.strategy == b.strategy;
 }
 
 void pack_sar_pack_chunk(const SarPackChunk& m, std::uint8_t* p) noexcept {
-  put_u32(p, 0, m.offset);
-  put_u8(p, 4, m.len);
-  std::memcpy(p + 5, m.data, kChunkData);
+  put_u32(p, 0, m.crc32);
+  put_u32(p, 4, m.chunk);
+  put_u8(p, 8, m.target_system);
+  put_u8(p, 9, m.target_component);
+  put_u8(p, 10, m.len);
+  std::memcpy(p + 11, m.data, kChunkData);
 }
 void unpack_sar_pack_chunk(const std::uint8_t* p, SarPackChunk* m) noexcept {
-  m->offset = get_u32(p, 0);
-  m->len = get_u8(p, 4);
-  std::memcpy(m->data, p + 5, kChunkData);
+  m->crc32 = get_u32(p, 0);
+  m->chunk = get_u32(p, 4);
+  m->target_system = get_u8(p, 8);
+  m->target_component = get_u8(p, 9);
+  m->len = get_u8(p, 10);
+  std::memcpy(m->data, p + 11, kChunkData);
 }
 
 void pack_sar_pack_ack(const SarPackAck& m, std::uint8_t* p) noexcept {
-  put_u32(p, 0, m.received);
-  put_u32(p, 4, m.crc32);
-  put_u8(p, 8, m.state);
-  put_u8(p, 9, m.init_status);
+  put_u32(p, 0, m.crc32);
+  put_u32(p, 4, m.next_missing);
+  put_u32(p, 8, m.bitmap);
+  put_u32(p, 12, m.acked);
+  put_u32(p, 16, m.observations);
+  put_u8(p, 20, m.target_system);
+  put_u8(p, 21, m.target_component);
+  put_u8(p, 22, m.state);
+  put_u8(p, 23, m.init_status);
 }
 SarPackAck unpack_sar_pack_ack(const std::uint8_t* p) noexcept {
-  return SarPackAck{get_u32(p, 0), get_u32(p, 4), get_u8(p, 8), get_u8(p, 9)};
+  SarPackAck m{get_u32(p, 0), get_u32(p, 4), get_u32(p, 8), get_u32(p, 12), get_u32(p, 16), get_u8(p, 22),
+               get_u8(p, 23)};
+  m.target_system = get_u8(p, 20);
+  m.target_component = get_u8(p, 21);
+  return m;
 }
 
 }  // namespace sarrt_hil

@@ -7,19 +7,46 @@ namespace sarrt_hil {
 
 using sarrt::Status;
 
-sarrt::Status NodeCore::start(sarrt::Workspace* ws, const void* pack, std::size_t len,
-                              const NodeRunConfig& cfg) noexcept {
-  ready_ = false;
-  if (ws == nullptr || cfg.plan_iters <= 0 || cfg.update_iters < 0) return Status::kInvalidArgument;
+// ---- NodeLink ------------------------------------------------------------------
+bool NodeLink::send(std::uint32_t msgid, const std::uint8_t* payload) noexcept {
+  std::uint8_t frame[kMaxFrame];
+  if (lock_ != nullptr) lock_->lock();
+  const std::int32_t n = encode_frame(msgid, seq_++, cfg_.sysid, cfg_.compid, payload, frame);
+  bool ok = n > 0 && io_.write(frame, n) == n;
+  last_tx_ms_.store(static_cast<std::uint32_t>(io_.now_ms()), std::memory_order_relaxed);
+  frames_out_.fetch_add(1, std::memory_order_relaxed);
+  if (lock_ != nullptr) lock_->unlock();
+  return ok;
+}
+
+bool NodeLink::heartbeat() noexcept {
+  std::uint8_t p[kMaxPayload] = {};
+  // base_mode 0x01 (custom mode enabled), MAVLink version 3.
+  pack_heartbeat(Heartbeat{held.load(std::memory_order_relaxed), kTypeOnboardController, kAutopilotInvalid, 1,
+                           static_cast<std::uint8_t>(ready.load(std::memory_order_relaxed) != 0 ? 4 : 3), 3},
+                 p);
+  return send(kMsgHeartbeat, p);
+}
+
+// ---- NodeCore ------------------------------------------------------------------
+sarrt::Status NodeCore::start(sarrt::Workspace* ws, const void* pack, std::size_t len, const NodeRunConfig& cfg,
+                              const NodeConfig& limits) noexcept {
+  if (ws == nullptr || cfg.plan_iters <= 0 || cfg.plan_iters > limits.max_plan_iters || cfg.update_iters < 0 ||
+      cfg.update_iters > limits.max_update_iters || static_cast<std::uint32_t>(cfg.strategy) > 3u)
+    return Status::kInvalidArgument;
   sarrt::Options opt = sarrt::default_options();
   opt.strategy = cfg.strategy;
   opt.planner = cfg.strategy == sarrt::Strategy::kMcts ? sarrt::default_mcts_options()
                                                        : sarrt::default_mcts_jump_options();
   opt.seed = cfg.seed;
+  // init validates the pack; on failure ws keeps its previous state, and so
+  // does this core (the previous mission goes on).
   const Status s = sarrt::init(*ws, pack, len, opt);
   if (s != Status::kOk) return s;
   ws_ = ws;
+  pack_ = pack;
   cfg_ = cfg;
+  deadline_ns_ = static_cast<std::uint64_t>(limits.decision_deadline_ms) * 1000000ull;
   next_id_ = 0;
   last_ = SarDecision{};
   ready_ = true;
@@ -36,6 +63,10 @@ NodeCore::Apply NodeCore::apply(const SarObservation& obs, const sarrt::Clock* c
   // A start message must come first and only first; anything else at id 0
   // is still accepted as the start (the harness defines the first action).
   const std::uint64_t t0 = clock != nullptr ? clock->now_ns(clock->ctx) : 0;
+  // The decision's deadline (update + plan) from the node's configuration;
+  // none without a clock (then the iteration caps alone bound the time).
+  const std::uint64_t deadline = clock != nullptr && deadline_ns_ > 0 ? t0 + deadline_ns_ : 0;
+  const sarrt::Clock* dclock = deadline != 0 ? clock : nullptr;
   Status s = Status::kOk;
   bool new_data = false;
   if (obs.obs_id > 0) {
@@ -50,12 +81,12 @@ NodeCore::Apply NodeCore::apply(const SarObservation& obs, const sarrt::Clock* c
   }
   if (new_data && cfg_.update_iters > 0) {
     sarrt::UpdateReport rep{};
-    const Status su = sarrt::update(*ws_, sarrt::Budget{cfg_.update_iters, 0}, nullptr, &rep);
+    const Status su = sarrt::update(*ws_, sarrt::Budget{cfg_.update_iters, deadline}, dclock, &rep);
     if (s == Status::kOk) s = su;
   }
   SarDecision d{};
   d.obs_id = obs.obs_id;
-  const Status sp = sarrt::plan(*ws_, sarrt::Budget{cfg_.plan_iters, 0}, nullptr, &plan_);
+  const Status sp = sarrt::plan(*ws_, sarrt::Budget{cfg_.plan_iters, deadline}, dclock, &plan_);
   if (sp == Status::kOk) {
     d.cell = plan_.action.cell;
     d.kind = static_cast<std::uint8_t>(plan_.action.kind);
@@ -65,9 +96,7 @@ NodeCore::Apply NodeCore::apply(const SarObservation& obs, const sarrt::Clock* c
     d.cell = -1;
     s = sp;
   }
-  double r = 0.0;
-  for (std::int32_t c = 0; c < ws_->pack.n_cells; ++c) r += ws_->mu[c];
-  d.remaining_expected = static_cast<float>(r);
+  d.remaining_expected = static_cast<float>(sarrt::diagnostics(*ws_).remaining_expected);
   d.status = static_cast<std::uint8_t>(s);
   if (clock != nullptr) d.decide_us = static_cast<std::uint32_t>((clock->now_ns(clock->ctx) - t0) / 1000u);
   last_ = d;
@@ -83,176 +112,319 @@ void cell_to_ned(const sarrt::MissionInfo& m, std::int32_t cell, float* x_north,
   *y_east = static_cast<float>((i + 0.5) * m.hx);
 }
 
+// ---- the loop --------------------------------------------------------------------
 namespace {
 
-constexpr std::uint8_t kNodeSys = 1, kNodeComp = 1;  // the vehicle (autopilot component)
-
-struct Sender {
-  ByteStream& io;
-  NodeStats* st;
-  std::uint8_t seq = 0;
-  std::uint64_t last_tx_ms = 0;
-  bool send(std::uint32_t msgid, const std::uint8_t* payload) noexcept {
-    std::uint8_t frame[kMaxFrame];
-    const std::int32_t n = encode_frame(msgid, seq++, kNodeSys, kNodeComp, payload, frame);
-    if (n <= 0) return false;
-    last_tx_ms = io.now_ms();
-    if (st != nullptr) ++st->frames_out;
-    return io.write(frame, n) == n;
-  }
-};
-
-void send_ack(Sender& tx, std::uint32_t received, std::uint32_t crc, std::uint8_t state, Status s) noexcept {
+void send_ack(NodeLink& tx, const SarPackAck& a0, std::uint8_t ts, std::uint8_t tc) noexcept {
+  SarPackAck a = a0;
+  a.target_system = ts;
+  a.target_component = tc;
   std::uint8_t p[kMaxPayload] = {};
-  pack_sar_pack_ack(SarPackAck{received, crc, state, static_cast<std::uint8_t>(s)}, p);
+  pack_sar_pack_ack(a, p);
   tx.send(kMsgSarPackAck, p);
 }
 
-void send_decision(Sender& tx, const NodeCore& core, const SarDecision& d) noexcept {
-  std::uint8_t p[kMaxPayload] = {};
-  pack_sar_decision(d, p);
-  tx.send(kMsgSarDecision, p);
-  if (d.cell >= 0 && core.workspace() != nullptr) {
-    SetPositionTargetLocalNed t{};
-    cell_to_ned(*core.workspace()->pack.mission, d.cell, &t.x, &t.y);
-    t.z = -50.0f;              // 50 m above the start
-    t.type_mask = 0x0DF8;      // position only (ignore velocity, acceleration, yaw rate)
-    t.target_system = 255;     // the harness / GCS
-    t.target_component = 0;
-    t.coordinate_frame = 1;    // MAV_FRAME_LOCAL_NED
-    t.time_boot_ms = d.obs_id;
-    std::uint8_t q[kMaxPayload] = {};
-    pack_set_position_target_local_ned(t, q);
-    tx.send(kMsgSetPositionTargetLocalNed, q);
-  }
+void send_setpoint(NodeLink& tx, const sarrt::MissionInfo& m, std::int32_t cell, std::uint32_t t_ms) noexcept {
+  SetPositionTargetLocalNed t{};
+  cell_to_ned(m, cell, &t.x, &t.y);
+  t.z = -tx.config().altitude_m;
+  t.type_mask = 0x0DF8;  // position only (ignore velocity, acceleration, yaw rate)
+  t.target_system = tx.config().sysid;  // our vehicle's autopilot
+  t.target_component = tx.config().autopilot_compid;
+  t.coordinate_frame = 1;  // MAV_FRAME_LOCAL_NED
+  t.time_boot_ms = t_ms;
+  std::uint8_t q[kMaxPayload] = {};
+  pack_set_position_target_local_ned(t, q);
+  tx.send(kMsgSetPositionTargetLocalNed, q);
 }
+
+bool bit(const std::uint32_t* b, std::uint32_t i) noexcept { return ((b[i >> 5] >> (i & 31u)) & 1u) != 0; }
+void set_bit(std::uint32_t* b, std::uint32_t i) noexcept { b[i >> 5] |= 1u << (i & 31u); }
+
+/// The pack sessions of a node: the live pack (a mission may run on it) and
+/// one transfer into the other buffer.
+struct Packs {
+  NodeBuffers& buf;
+  const void* live = nullptr;  // pack the core runs on (validated by init)
+  std::uint32_t live_crc = 0, live_size = 0;
+  bool have_live_session = false;
+  SarPackBegin live_session{};
+  // Transfer in progress (into `rx`, never the live buffer).
+  bool rx_active = false;
+  SarPackBegin rx_session{};
+  std::uint64_t* rx = nullptr;
+  std::uint32_t rx_chunks = 0, next_missing = 0;
+  // Last refusal (state 2) and its status.
+  bool have_refused = false;
+  SarPackBegin refused{};
+  Status refused_status = Status::kOk;
+
+  std::uint64_t* free_buffer() const noexcept {
+    const void* a = buf.pack_buf;
+    if (live == nullptr || live != a) return buf.pack_buf;
+    return buf.pack_buf2;  // may be null: no second buffer
+  }
+  std::uint32_t bitmap_after(std::uint32_t from) const noexcept {
+    if (buf.chunk_bits == nullptr) return 0;
+    std::uint32_t m = 0;
+    for (std::uint32_t k = 0; k < 32; ++k) {
+      const std::uint32_t c = from + 1 + k;
+      if (c < rx_chunks && bit(buf.chunk_bits, c)) m |= 1u << k;
+    }
+    return m;
+  }
+};
 
 }  // namespace
 
 std::int32_t run_node(ByteStream& io, NodeBuffers& buf, const sarrt::Clock* clock, NodeStats* stats,
                       std::uint32_t heartbeat_ms) noexcept {
-  if (stats != nullptr) *stats = NodeStats{};
-  Sender tx{io, stats};
+  NodeConfig cfg;
+  cfg.heartbeat_ms = heartbeat_ms;
+  NodeLink link(io, cfg);
+  return run_node(link, buf, clock, stats);
+}
+
+std::int32_t run_node(NodeLink& tx, NodeBuffers& buf, const sarrt::Clock* clock, NodeStats* stats) noexcept {
+  NodeStats local{};
+  NodeStats& st = stats != nullptr ? *stats : local;
+  st = NodeStats{};
+  const NodeConfig& cfg = tx.config();
+  ByteStream& io = tx.io();
   Decoder dec;
   NodeCore core;
-  // Pack session: size + CRC of the pack being received / in use.
-  bool have_session = false;
-  SarPackBegin session{};
-  std::uint32_t received = 0;
-  std::uint8_t state = 0;  // 0 receiving, 1 ready, 2 failed
-  Status init_status = Status::kOk;
+  Packs pk{buf};
   bool have_rx_seq = false;
   std::uint8_t rx_seq = 0;
   std::uint8_t rbuf[512];
   Frame f;
+  // Peer (harness / GCS) the answers go to: the sender of the last accepted frame.
+  std::uint8_t peer_sys = 0, peer_comp = 0;
+  // Setpoint stream of the current move (until its observation arrives).
+  bool moving = false;
+  std::int32_t move_cell = -1;
+  std::uint64_t last_setpoint_ms = 0;
+  std::uint64_t last_heartbeat_ms = 0;
+  bool first_heartbeat = true;
 
-  auto start_core = [&]() {
-    const NodeRunConfig cfg{static_cast<sarrt::Strategy>(session.strategy), session.seed,
-                            static_cast<std::int64_t>(session.plan_iters),
-                            static_cast<std::int64_t>(session.update_iters)};
-    const void* pack = buf.rom_pack != nullptr ? buf.rom_pack : static_cast<const void*>(buf.pack_buf);
-    init_status = core.start(buf.ws, pack, session.size, cfg);
-    state = init_status == Status::kOk ? 1 : 2;
+  auto publish = [&]() {
+    tx.held.store(core.ready() ? core.next_id() : 0u, std::memory_order_relaxed);
+    tx.ready.store(core.ready() ? 1 : 0, std::memory_order_relaxed);
+  };
+  auto ack_for = [&](const SarPackBegin& b, std::uint32_t acked) {
+    SarPackAck a{};
+    a.crc32 = b.crc32;
+    a.acked = acked;
+    if (pk.live != nullptr && core.ready() && pk.have_live_session && same_session(b, pk.live_session)) {
+      a.state = 1;
+      a.next_missing = (pk.live_size + kChunkData - 1) / kChunkData;
+      a.observations = core.next_id();
+    } else if (pk.rx_active && same_session(b, pk.rx_session)) {
+      a.state = 0;
+      a.next_missing = pk.next_missing;
+      a.bitmap = pk.bitmap_after(pk.next_missing);
+    } else if (pk.have_refused && same_session(b, pk.refused)) {
+      a.state = 2;
+      a.init_status = static_cast<std::uint8_t>(pk.refused_status);
+    } else {
+      a.state = 2;  // no such session (e.g. chunks of a transfer that was replaced)
+      a.init_status = static_cast<std::uint8_t>(Status::kInvalidArgument);
+    }
+    send_ack(tx, a, peer_sys, peer_comp);
+  };
+  auto refuse = [&](const SarPackBegin& b, Status s) {
+    pk.have_refused = true;
+    pk.refused = b;
+    pk.refused_status = s;
+    ++st.packs_refused;
+  };
+  // Starts the mission of session b on a validated-by-CRC pack p (init
+  // validates it fully); on failure the previous mission (if any) goes on.
+  auto start_on = [&](const SarPackBegin& b, const void* p) {
+    const NodeRunConfig rc{static_cast<sarrt::Strategy>(b.strategy), b.seed, static_cast<std::int64_t>(b.plan_iters),
+                           static_cast<std::int64_t>(b.update_iters)};
+    const Status s = core.start(buf.ws, p, b.size, rc, cfg);
+    if (s != Status::kOk) {
+      refuse(b, s);
+      return;
+    }
+    if (p != pk.live && pk.live != nullptr) ++st.packs_switched;
+    pk.live = p;
+    pk.live_crc = b.crc32;
+    pk.live_size = b.size;
+    pk.live_session = b;
+    pk.have_live_session = true;
+    moving = false;
   };
 
   for (;;) {
-    const std::int32_t n = io.read(rbuf, static_cast<std::int32_t>(sizeof(rbuf)), 100);
+    const std::int32_t n = io.read(rbuf, static_cast<std::int32_t>(sizeof(rbuf)), 50);
     if (n < 0) return 0;
-    std::int32_t off = 0;
+    std::size_t off = 0;
+    const std::size_t un = n > 0 ? static_cast<std::size_t>(n) : 0u;
     for (;;) {
-      if (off < n) off += dec.push(rbuf + off, n - off);
+      if (off < un) off += dec.push(rbuf + off, un - off);
       if (!dec.poll(&f)) {
-        if (off >= n) break;
+        if (off >= un) break;
         continue;
       }
-      if (stats != nullptr) {
-        ++stats->frames_in;
-        if (have_rx_seq && f.seq != static_cast<std::uint8_t>(rx_seq + 1)) ++stats->seq_gaps;
-      }
+      ++st.frames_in;
+      if (have_rx_seq && f.seq != static_cast<std::uint8_t>(rx_seq + 1)) ++st.seq_gaps;
       have_rx_seq = true;
       rx_seq = f.seq;
       switch (f.msgid) {
         case kMsgSarPackBegin: {
           const SarPackBegin b = unpack_sar_pack_begin(f.payload);
-          const bool same = have_session && std::memcmp(&b, &session, sizeof(b)) == 0;
-          if (same && state != 0) {  // retransmitted BEGIN of the running mission
-            send_ack(tx, received, session.crc32, state, init_status);
+          if (!addressed_to(b.target_system, b.target_component, cfg.sysid, cfg.compid)) {
+            ++st.misaddressed;
             break;
           }
-          if (!same) {
-            session = b;
-            have_session = true;
-            received = 0;
-            state = 0;
-            init_status = Status::kOk;
-            if (buf.rom_pack != nullptr) {  // in place (flash): that pack or none
-              if (buf.preloaded_len == b.size && sarrt::crc32(buf.rom_pack, b.size) == b.crc32) {
-                received = b.size;
-                start_core();
-              } else {
-                state = 2;
-                init_status = Status::kCapacity;
-              }
-            } else if (b.size > buf.pack_cap) {
-              state = 2;
-              init_status = Status::kCapacity;
-            } else if (buf.preloaded_len == b.size && sarrt::crc32(buf.pack_buf, b.size) == b.crc32) {
-              received = b.size;
-              start_core();
+          peer_sys = f.sysid, peer_comp = f.compid;
+          if (pk.have_live_session && same_session(b, pk.live_session) && core.ready()) {
+            ack_for(b, kAckOfBegin);  // a retransmitted BEGIN of the running mission
+            break;
+          }
+          if (pk.rx_active && same_session(b, pk.rx_session)) {  // resume the transfer
+            ack_for(b, kAckOfBegin);
+            break;
+          }
+          if (b.plan_iters == 0 || b.plan_iters > cfg.max_plan_iters || b.update_iters > cfg.max_update_iters ||
+              b.strategy > 3u || b.size == 0) {
+            refuse(b, Status::kInvalidArgument);  // beyond the node's limits: nothing changes
+            ack_for(b, kAckOfBegin);
+            break;
+          }
+          if (pk.live != nullptr && b.crc32 == pk.live_crc && b.size == pk.live_size) {
+            start_on(b, pk.live);  // a new mission on the pack in use (validated again by init)
+          } else if (buf.rom_pack != nullptr) {  // in place (flash): that pack or none
+            if (buf.preloaded_len == b.size && sarrt::crc32(buf.rom_pack, b.size) == b.crc32)
+              start_on(b, buf.rom_pack);
+            else
+              refuse(b, Status::kCapacity);
+          } else if (b.size > buf.pack_cap) {
+            refuse(b, Status::kCapacity);
+          } else if (pk.live == nullptr && buf.preloaded_len == b.size &&
+                     sarrt::crc32(buf.pack_buf, b.size) == b.crc32) {
+            start_on(b, buf.pack_buf);
+          } else {
+            std::uint64_t* rx = pk.free_buffer();
+            if (rx == nullptr) {
+              refuse(b, Status::kCapacity);  // one buffer, a mission on it: never overwritten
+            } else {
+              pk.rx_active = true;
+              pk.rx_session = b;
+              pk.rx = rx;
+              pk.rx_chunks = (b.size + kChunkData - 1) / kChunkData;
+              pk.next_missing = 0;
+              if (buf.chunk_bits != nullptr)
+                std::memset(buf.chunk_bits, 0, ((pk.rx_chunks >> 5) + 1) * sizeof(std::uint32_t));
             }
           }
-          send_ack(tx, received, session.crc32, state, init_status);
+          ack_for(b, kAckOfBegin);
           break;
         }
         case kMsgSarPackChunk: {
-          if (!have_session) break;
           SarPackChunk c;
           unpack_sar_pack_chunk(f.payload, &c);
-          if (stats != nullptr) ++stats->chunks;
-          if (state == 0 && c.offset == received && c.len <= kChunkData &&
-              static_cast<std::uint64_t>(c.offset) + c.len <= session.size) {
-            std::memcpy(reinterpret_cast<std::uint8_t*>(buf.pack_buf) + c.offset, c.data, c.len);
-            received += c.len;
-            if (received == session.size) {
-              if (sarrt::crc32(buf.pack_buf, session.size) == session.crc32) {
-                start_core();
+          if (!addressed_to(c.target_system, c.target_component, cfg.sysid, cfg.compid)) {
+            ++st.misaddressed;
+            break;
+          }
+          ++st.chunks;
+          if (!pk.rx_active || c.crc32 != pk.rx_session.crc32) {
+            ++st.chunks_stale;
+            // A late chunk of the live pack's transfer: tell the sender it is done.
+            if (pk.have_live_session && c.crc32 == pk.live_crc) ack_for(pk.live_session, c.chunk);
+            break;
+          }
+          const SarPackBegin sess = pk.rx_session;
+          const std::uint64_t off0 = static_cast<std::uint64_t>(c.chunk) * kChunkData;
+          const std::uint32_t want = c.chunk < pk.rx_chunks
+                                         ? (c.chunk + 1 == pk.rx_chunks ? sess.size - c.chunk * kChunkData
+                                                                        : static_cast<std::uint32_t>(kChunkData))
+                                         : 0u;
+          if (c.chunk >= pk.rx_chunks || c.len != want) {
+            ++st.chunks_stale;
+            break;
+          }
+          const bool held = buf.chunk_bits != nullptr ? bit(buf.chunk_bits, c.chunk) : c.chunk < pk.next_missing;
+          const bool take = !held && (buf.chunk_bits != nullptr || c.chunk == pk.next_missing);
+          if (held) ++st.chunks_duplicate;
+          if (take) {
+            std::memcpy(reinterpret_cast<std::uint8_t*>(pk.rx) + off0, c.data, c.len);
+            if (buf.chunk_bits != nullptr) {
+              set_bit(buf.chunk_bits, c.chunk);
+              while (pk.next_missing < pk.rx_chunks && bit(buf.chunk_bits, pk.next_missing)) ++pk.next_missing;
+            } else {
+              ++pk.next_missing;
+            }
+            if (pk.next_missing == pk.rx_chunks) {
+              pk.rx_active = false;
+              if (sarrt::crc32(pk.rx, sess.size) == sess.crc32) {
+                start_on(sess, pk.rx);  // the switch: only now, and only if init validates it
               } else {
-                received = 0;  // re-request the whole pack
+                pk.rx_active = true;  // corrupted in memory: re-request everything
+                pk.next_missing = 0;
+                if (buf.chunk_bits != nullptr)
+                  std::memset(buf.chunk_bits, 0, ((pk.rx_chunks >> 5) + 1) * sizeof(std::uint32_t));
               }
             }
           }
-          send_ack(tx, received, session.crc32, state, init_status);
+          ack_for(sess, c.chunk);
           break;
         }
         case kMsgSarObservation: {
           const SarObservation o = unpack_sar_observation(f.payload);
+          if (!addressed_to(o.target_system, o.target_component, cfg.sysid, cfg.compid)) {
+            ++st.misaddressed;
+            break;
+          }
+          peer_sys = f.sysid, peer_comp = f.compid;
           SarDecision d{};
           const NodeCore::Apply a = core.apply(o, clock, &d);
           if (a == NodeCore::Apply::kApplied || a == NodeCore::Apply::kDuplicate) {
-            if (stats != nullptr) {
-              if (a == NodeCore::Apply::kApplied) {
-                ++stats->observations_applied;
-                stats->decide_us_total += d.decide_us;
-              } else {
-                ++stats->duplicates;
-              }
+            if (a == NodeCore::Apply::kApplied) {
+              ++st.observations_applied;
+              st.decide_us_total += d.decide_us;
+            } else {
+              ++st.duplicates;
             }
-            send_decision(tx, core, d);
-          } else if (a == NodeCore::Apply::kOutOfOrder && stats != nullptr) {
-            ++stats->out_of_order;
+            d.target_system = peer_sys;
+            d.target_component = peer_comp;
+            std::uint8_t p[kMaxPayload] = {};
+            pack_sar_decision(d, p);
+            tx.send(kMsgSarDecision, p);
+            moving = d.cell >= 0;
+            move_cell = d.cell;
+            if (moving) {
+              send_setpoint(tx, *core.workspace()->pack.mission, move_cell, d.obs_id);
+              last_setpoint_ms = io.now_ms();
+            }
+          } else if (a == NodeCore::Apply::kOutOfOrder) {
+            ++st.out_of_order;
           }
           break;
         }
-        default: break;  // HEARTBEAT, LOCAL_POSITION_NED: telemetry only
+        default: break;  // HEARTBEAT, LOCAL_POSITION_NED, GPS_GLOBAL_ORIGIN: telemetry
       }
+      publish();
     }
-    if (stats != nullptr) stats->crc_errors = dec.crc_errors;
-    if (io.now_ms() - tx.last_tx_ms >= heartbeat_ms) {
-      std::uint8_t p[kMaxPayload] = {};
-      // MAV_TYPE_QUADROTOR 2, MAV_AUTOPILOT_GENERIC 0, custom mode flag, MAV_STATE_ACTIVE 4, version 3.
-      pack_heartbeat(Heartbeat{core.next_id(), 2, 0, 1, static_cast<std::uint8_t>(core.ready() ? 4 : 3), 3}, p);
-      tx.send(kMsgHeartbeat, p);
+    st.crc_errors = dec.crc_errors;
+    st.v1_dropped = dec.v1_frames;
+    st.signed_dropped = dec.signed_frames;
+    st.unknown_dropped = dec.unknown_msgs;
+    const std::uint64_t now = io.now_ms();
+    if (moving && core.ready() && now - last_setpoint_ms >= cfg.setpoint_ms) {
+      send_setpoint(tx, *core.workspace()->pack.mission, move_cell, static_cast<std::uint32_t>(now));
+      last_setpoint_ms = now;
     }
+    if (cfg.heartbeat_ms > 0 && (first_heartbeat || now - last_heartbeat_ms >= cfg.heartbeat_ms)) {
+      publish();
+      if (!tx.heartbeat()) return 0;  // the peer is gone (EOF / broken pipe)
+      last_heartbeat_ms = now;
+      first_heartbeat = false;
+    }
+    st.frames_out = tx.frames_out();
   }
 }
 

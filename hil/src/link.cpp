@@ -1,13 +1,17 @@
 // Harness side of the link (see link.hpp).
 #include "link.hpp"
 
+#include "transport.hpp"
+
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <chrono>
 #include <cstring>
 #include <filesystem>
@@ -162,19 +166,7 @@ NodeProcess::~NodeProcess() {
   }
 }
 
-std::vector<std::string> split_command(const std::string& cmd) {
-  std::vector<std::string> words;
-  std::string w;
-  for (char c : cmd) {
-    if (c == ' ' || c == '\t') {
-      if (!w.empty()) words.push_back(w), w.clear();
-    } else {
-      w += c;
-    }
-  }
-  if (!w.empty()) words.push_back(w);
-  return words;
-}
+std::vector<std::string> split_command(const std::string& cmd) { return shell_split(cmd); }
 
 std::string default_node_path() {
   if (const char* e = std::getenv("SAR_NODE")) return e;
@@ -191,76 +183,231 @@ std::string default_node_path() {
 
 LinkBrain::LinkBrain(ByteStream& io, const sarrt_host::PackBytes& pack, const NodeRunConfig& cfg,
                      std::uint32_t retry_ms, std::uint32_t give_up_ms)
-    : io_(io), retry_ms_(retry_ms), give_up_ms_(give_up_ms), scratch_(std::make_unique<sarrt::PackScratch>()) {
+    : LinkBrain(io, pack, cfg, [&] {
+        LinkOptions o;
+        o.retry_ms = retry_ms;
+        o.give_up_ms = give_up_ms;
+        return o;
+      }()) {}
+
+LinkBrain::LinkBrain(ByteStream& io, const sarrt_host::PackBytes& pack, const NodeRunConfig& cfg,
+                     const LinkOptions& opt)
+    : io_(io), opt_(opt), scratch_(std::make_unique<sarrt::PackScratch>()) {
   if (sarrt::validate_pack(pack.data(), pack.size, *scratch_, &view_) != sarrt::Status::kOk)
     throw Error("link: invalid pack");
   mission_ = view_.mission;
-  std::uint8_t p[kMaxPayload] = {};
+  transfer(pack, cfg);
+}
+
+// Sliding-window pack transfer (docs/link-protocol.md): BEGIN until it is
+// answered (the answer says what the node already holds: resume), then up to
+// `window` chunks in flight; selective ACKs name the chunk they answer, so a
+// duplicate or stale ACK is recognised; a chunk is retransmitted when its
+// timer (RTO = SRTT + 4 RTTVAR from Karn-filtered samples, RFC 6298) expires,
+// or at once when three chunks sent after it were acknowledged (loss).
+void LinkBrain::transfer(const sarrt_host::PackBytes& pack, const NodeRunConfig& cfg) {
   const std::uint32_t crc = sarrt::crc32(pack.data(), pack.size);
-  pack_sar_pack_begin(SarPackBegin{cfg.seed, static_cast<std::uint32_t>(pack.size), crc,
-                                   static_cast<std::uint32_t>(cfg.plan_iters),
-                                   static_cast<std::uint32_t>(cfg.update_iters),
-                                   static_cast<std::uint8_t>(cfg.strategy)},
-                      p);
-  std::vector<std::uint8_t> begin(p, p + kMaxPayload);
-  // Stop-and-wait: BEGIN until an ack, then the chunk at the acked offset.
+  SarPackBegin b{cfg.seed, static_cast<std::uint32_t>(pack.size), crc, static_cast<std::uint32_t>(cfg.plan_iters),
+                 static_cast<std::uint32_t>(cfg.update_iters), static_cast<std::uint8_t>(cfg.strategy)};
+  b.target_system = opt_.node_sysid;
+  b.target_component = opt_.node_compid;
+  std::uint8_t begin[kMaxPayload] = {};
+  pack_sar_pack_begin(b, begin);
   const std::uint8_t* bytes = reinterpret_cast<const std::uint8_t*>(pack.data());
-  std::uint32_t acked = 0xFFFFFFFFu;
-  std::uint64_t last_progress = steady_ms();
-  bool need_begin = true;
-  for (;;) {
-    if (need_begin) {
-      send(kMsgSarPackBegin, begin.data());
+  const std::uint32_t nchunks = static_cast<std::uint32_t>((pack.size + kChunkData - 1) / kChunkData);
+  struct Chunk {
+    bool acked = false;
+    std::uint32_t sends = 0;
+    std::uint64_t tx_no = 0;
+    double sent_ms = 0;
+  };
+  std::vector<Chunk> ch(nchunks);
+  std::uint64_t tx_counter = 0, max_acked_tx = 0;
+  std::uint32_t n_acked = 0, in_flight = 0, next_new = 0;
+  double srtt = 0, rttvar = 0, rto = opt_.retry_ms;
+  bool have_rtt = false;
+  auto now_ms = [] {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  };
+  auto sample = [&](double r) {
+    if (!have_rtt) {
+      srtt = r, rttvar = r / 2, have_rtt = true;
     } else {
-      SarPackChunk c{};
-      c.offset = acked;
-      const std::uint32_t left = static_cast<std::uint32_t>(pack.size) - acked;
-      c.len = static_cast<std::uint8_t>(left < static_cast<std::uint32_t>(kChunkData) ? left : kChunkData);
-      std::memcpy(c.data, bytes + acked, c.len);
-      std::uint8_t q[kMaxPayload] = {};
-      pack_sar_pack_chunk(c, q);
-      send(kMsgSarPackChunk, q);
+      rttvar = 0.75 * rttvar + 0.25 * std::abs(srtt - r);
+      srtt = 0.875 * srtt + 0.125 * r;
     }
+    rto = std::max(5.0, srtt + 4 * rttvar);
+  };
+  auto mark = [&](std::uint32_t k) {
+    if (k >= nchunks || ch[k].acked) return;
+    ch[k].acked = true;
+    ++n_acked;
+    if (ch[k].sends > 0 && in_flight > 0) --in_flight;
+    max_acked_tx = std::max(max_acked_tx, ch[k].tx_no);
+  };
+  auto send_chunk = [&](std::uint32_t k) {
+    SarPackChunk c{};
+    c.crc32 = crc;
+    c.chunk = k;
+    c.target_system = opt_.node_sysid;
+    c.target_component = opt_.node_compid;
+    const std::size_t off = static_cast<std::size_t>(k) * kChunkData;
+    c.len = static_cast<std::uint8_t>(std::min<std::size_t>(kChunkData, pack.size - off));
+    std::memcpy(c.data, bytes + off, c.len);
+    std::uint8_t q[kMaxPayload] = {};
+    pack_sar_pack_chunk(c, q);
+    if (ch[k].sends > 0) ++stats.chunks_retransmitted; else ++in_flight;
+    ++ch[k].sends;
+    ch[k].tx_no = ++tx_counter;
+    ch[k].sent_ms = now_ms();
+    ++stats.chunks_sent;
+    stats.pack_bytes_sent += c.len;
+    send(kMsgSarPackChunk, q);
+  };
+  // Handles one ACK; true when the session is ready.
+  auto on_ack = [&](const SarPackAck& a) {
+    ++stats.acks;
+    if (a.crc32 != crc) {
+      ++stats.stale_acks;  // of another session
+      return false;
+    }
+    if (a.state == 2)
+      throw Error(std::string("node refused the pack: ") + sarrt::status_name(static_cast<sarrt::Status>(a.init_status)));
+    if (a.state == 1) {
+      node_observations_ = a.observations;
+      return true;
+    }
+    if (a.acked != kAckOfBegin) {
+      if (a.acked >= nchunks || ch[a.acked].acked) {
+        ++stats.stale_acks;  // a duplicate: its chunk was already acknowledged
+      } else if (ch[a.acked].sends == 1) {
+        sample(now_ms() - ch[a.acked].sent_ms);  // Karn: only chunks sent once
+      }
+    }
+    for (std::uint32_t k = 0; k < std::min(a.next_missing, nchunks); ++k) {
+      if (ch[k].acked) continue;  // (linear only over what changes: cheap)
+      mark(k);
+    }
+    for (std::uint32_t k = 0; k < 32; ++k)
+      if ((a.bitmap >> k) & 1u) mark(a.next_missing + 1 + k);
+    return false;
+  };
+  // 1. BEGIN until answered.
+  const std::uint64_t start = steady_ms();
+  std::uint64_t last_progress = start;
+  bool begun = false;
+  while (!begun) {
+    send(kMsgSarPackBegin, begin);
+    const double t0 = now_ms();
     Frame f;
-    const std::uint64_t t0 = steady_ms();
-    bool got = false;
-    while (steady_ms() - t0 < retry_ms_) {
-      if (!wait_frame(&f, retry_ms_)) continue;
+    while (now_ms() - t0 < opt_.retry_ms) {
+      if (!wait_frame(&f, opt_.retry_ms)) continue;
       if (f.msgid != kMsgSarPackAck) continue;
       const SarPackAck a = unpack_sar_pack_ack(f.payload);
-      if (a.crc32 != crc) continue;  // ack of an older session
-      if (a.state == 2)
-        throw Error(std::string("node refused the pack: ") + sarrt::status_name(static_cast<sarrt::Status>(a.init_status)));
-      if (a.state == 1) return;
-      need_begin = false;
-      if (a.received != acked) last_progress = steady_ms();
-      acked = a.received;
-      got = true;
+      if (a.crc32 != crc) {
+        ++stats.stale_acks;
+        continue;
+      }
+      sample(now_ms() - t0);
+      if (on_ack(a)) return;
+      begun = true;
       break;
     }
-    if (!got) ++stats.retransmissions;
-    if (steady_ms() - last_progress > give_up_ms_) throw Error("link: pack transfer timed out");
+    if (!begun) ++stats.retransmissions;
+    if (steady_ms() - last_progress > opt_.give_up_ms) throw Error("link: no answer to SAR_PACK_BEGIN");
+  }
+  while (next_new < nchunks && ch[next_new].acked) ++next_new;
+  stats.resumed_from_chunk = next_new;
+  // 2. The window.
+  std::uint32_t lowest = next_new;  // lowest chunk not acked
+  for (;;) {
+    while (lowest < nchunks && ch[lowest].acked) ++lowest;
+    const double t = now_ms();
+    // Retransmit: timer expired (exponential back-off per chunk), or three
+    // chunks sent after it were acknowledged (it was lost, not reordered).
+    for (std::uint32_t k = lowest; k < next_new; ++k) {
+      Chunk& c = ch[k];
+      if (c.acked || c.sends == 0) continue;
+      const bool lost = max_acked_tx >= c.tx_no + 3;
+      const bool expired = t - c.sent_ms >= rto * static_cast<double>(1u << std::min<std::uint32_t>(c.sends - 1, 4));
+      if (lost || expired) send_chunk(k);
+    }
+    while (next_new < nchunks && in_flight < opt_.window) {
+      if (!ch[next_new].acked) send_chunk(next_new);
+      ++next_new;
+    }
+    Frame f;
+    const std::uint32_t wait = static_cast<std::uint32_t>(std::max(1.0, std::min(rto / 4, 20.0)));
+    bool any = false;
+    while (wait_frame(&f, any ? 0 : wait)) {
+      any = true;
+      if (f.msgid != kMsgSarPackAck) continue;
+      const std::uint32_t before = n_acked;
+      if (on_ack(unpack_sar_pack_ack(f.payload))) {
+        stats.srtt_ms = srtt;
+        stats.rto_ms = rto;
+        return;
+      }
+      if (n_acked != before) last_progress = steady_ms();
+    }
+    if (n_acked == nchunks && !any) {
+      // Everything acknowledged but no "ready" yet (the node runs CRC + init,
+      // or the ACK was lost): ask with a BEGIN now and then.
+      if (now_ms() - ch[nchunks - 1].sent_ms > rto) {
+        send(kMsgSarPackBegin, begin);
+        ch[nchunks - 1].sent_ms = now_ms();
+      }
+    }
+    if (steady_ms() - last_progress > opt_.give_up_ms) throw Error("link: pack transfer timed out");
   }
 }
 
 void LinkBrain::send(std::uint32_t msgid, const std::uint8_t* payload) {
   std::uint8_t frame[kMaxFrame];
-  const std::int32_t n = encode_frame(msgid, seq_++, 255, 190, payload, frame);  // GCS-like sysid 255, MAV_COMP_ID_MISSIONPLANNER
+  const std::int32_t n = encode_frame(msgid, seq_++, opt_.sysid, opt_.compid, payload, frame);
   ++stats.frames_out;
+  stats.bytes_out += static_cast<std::uint64_t>(n);
+  if (io_.write(frame, n) < 0) throw Error("link: node closed the stream");
+  maybe_heartbeat();
+}
+
+void LinkBrain::maybe_heartbeat() {
+  const std::uint64_t t = steady_ms();
+  if (opt_.heartbeat_ms == 0 || (last_hb_ms_ != 0 && t - last_hb_ms_ < opt_.heartbeat_ms)) return;
+  last_hb_ms_ = t;
+  std::uint8_t p[kMaxPayload] = {};
+  // The autopilot we emulate: a PX4 quadrotor, custom mode offboard (PX4 main mode 6), armed + guided, active.
+  pack_heartbeat(Heartbeat{6u << 16, kTypeQuadrotor, kAutopilotPx4, 0x80 | 0x08 | 0x01, 4, 3}, p);
+  std::uint8_t frame[kMaxFrame];
+  const std::int32_t n = encode_frame(kMsgHeartbeat, seq_++, opt_.sysid, opt_.compid, p, frame);
+  ++stats.frames_out;
+  stats.bytes_out += static_cast<std::uint64_t>(n);
   if (io_.write(frame, n) < 0) throw Error("link: node closed the stream");
 }
 
 bool LinkBrain::wait_frame(Frame* f, std::uint32_t timeout_ms) {
   for (;;) {
     if (!pending_.empty()) {
-      const std::int32_t k = dec_.push(pending_.data(), static_cast<std::int32_t>(pending_.size()));
-      pending_.erase(pending_.begin(), pending_.begin() + k);
+      const std::size_t k = dec_.push(pending_.data(), pending_.size());
+      pending_.erase(pending_.begin(), pending_.begin() + static_cast<std::ptrdiff_t>(k));
     }
-    if (dec_.poll(f)) {
+    while (dec_.poll(f)) {
       ++stats.frames_in;
+      if (f->sysid != opt_.node_sysid || f->compid != opt_.node_compid) {
+        ++stats.foreign;  // another component (a GCS, the real autopilot): not our node
+        continue;
+      }
+      std::uint8_t ts = 0, tc = 0;
+      if (f->msgid == kMsgSarPackAck) ts = get_u8(f->payload, 20), tc = get_u8(f->payload, 21);
+      if (f->msgid == kMsgSarDecision) ts = get_u8(f->payload, 24), tc = get_u8(f->payload, 25);
+      if (!addressed_to(ts, tc, opt_.sysid, opt_.compid)) {
+        ++stats.misaddressed;
+        continue;
+      }
       return true;
     }
     if (!pending_.empty()) continue;
+    maybe_heartbeat();
     std::uint8_t buf[512];
     const std::int32_t n = io_.read(buf, sizeof(buf), timeout_ms);
     if (n < 0) throw Error("link: node closed the stream");
@@ -269,7 +416,10 @@ bool LinkBrain::wait_frame(Frame* f, std::uint32_t timeout_ms) {
   }
 }
 
-SarDecision LinkBrain::exchange(const SarObservation& obs) {
+SarDecision LinkBrain::exchange(const SarObservation& obs0) {
+  SarObservation obs = obs0;
+  obs.target_system = opt_.node_sysid;
+  obs.target_component = opt_.node_compid;
   std::uint8_t p[kMaxPayload] = {};
   pack_sar_observation(obs, p);
   std::uint8_t pos[kMaxPayload] = {};
@@ -285,10 +435,11 @@ SarDecision LinkBrain::exchange(const SarObservation& obs) {
     const std::uint64_t t0 = steady_ms();
     Frame f;
     // The node may take a while (update + plan): the retry timer runs from
-    // the last frame heard, so a busy node is not flooded.
+    // the last frame heard (the node heartbeats while it computes), so a
+    // busy node is not flooded.
     std::uint64_t heard = t0;
-    while (steady_ms() - heard < retry_ms_) {
-      if (!wait_frame(&f, retry_ms_)) continue;
+    while (steady_ms() - heard < opt_.retry_ms) {
+      if (!wait_frame(&f, opt_.retry_ms)) continue;
       heard = steady_ms();
       if (f.msgid != kMsgSarDecision) continue;
       const SarDecision d = unpack_sar_decision(f.payload);
@@ -299,7 +450,7 @@ SarDecision LinkBrain::exchange(const SarObservation& obs) {
       return d;
     }
     ++stats.retransmissions;
-    if (steady_ms() - start > give_up_ms_) throw Error("link: no decision for observation " + std::to_string(obs.obs_id));
+    if (steady_ms() - start > opt_.give_up_ms) throw Error("link: no decision for observation " + std::to_string(obs.obs_id));
   }
 }
 

@@ -99,11 +99,31 @@ class NodeProcess {
 /// The path of sar-node next to the running executable (or $SAR_NODE).
 std::string default_node_path();
 
-/// Splits a command line at blanks (no quoting), e.g. "qemu-aarch64 -L /usr/aarch64-linux-gnu sar-node".
+/// Splits a command line like a shell (quotes, backslashes; transport.hpp shell_split),
+/// e.g. "qemu-aarch64 -L /usr/aarch64-linux-gnu 'build dir/sar-node'".
 std::vector<std::string> split_command(const std::string& cmd);
 
 struct LinkStats {
   std::uint32_t frames_out = 0, frames_in = 0, retransmissions = 0, stale = 0;
+  // Pack transfer.
+  std::uint32_t chunks_sent = 0, chunks_retransmitted = 0, acks = 0, stale_acks = 0;
+  std::uint64_t bytes_out = 0, pack_bytes_sent = 0;
+  double srtt_ms = 0, rto_ms = 0;
+  // Frames dropped: another system/component, or addressed elsewhere (misaddressed).
+  std::uint32_t foreign = 0, misaddressed = 0;
+  std::uint32_t resumed_from_chunk = 0;
+};
+
+/// Identity and timers of the harness side.
+struct LinkOptions {
+  std::uint8_t sysid = 1;                       ///< the harness emulates the vehicle's autopilot
+  std::uint8_t compid = kCompAutopilot1;
+  std::uint8_t node_sysid = 1;                  ///< the node: onboard computer of the same system
+  std::uint8_t node_compid = kCompOnboardComputer;
+  std::uint32_t retry_ms = 200;                 ///< observation retransmission timer (ms of silence); initial RTO
+  std::uint32_t give_up_ms = 60000;             ///< no progress for this long: a call throws
+  std::uint32_t window = 64;                    ///< pack chunks in flight
+  std::uint32_t heartbeat_ms = 1000;            ///< HEARTBEAT (MAV_TYPE_QUADROTOR, MAV_AUTOPILOT_PX4)
 };
 
 /// Harness side of the protocol over a stream.
@@ -114,21 +134,29 @@ class LinkBrain final : public Brain {
   /// give_up_ms: total silence after which a call throws.
   LinkBrain(ByteStream& io, const sarrt_host::PackBytes& pack, const NodeRunConfig& cfg, std::uint32_t retry_ms = 200,
             std::uint32_t give_up_ms = 60000);
+  LinkBrain(ByteStream& io, const sarrt_host::PackBytes& pack, const NodeRunConfig& cfg, const LinkOptions& opt);
   SarDecision exchange(const SarObservation& obs) override;
   LinkStats stats;
   std::uint32_t crc_errors() const { return dec_.crc_errors; }
+  const Decoder& decoder() const { return dec_; }
+  /// Observations the node said it holds when the session became ready.
+  std::uint32_t node_observations() const { return node_observations_; }
 
  private:
+  void transfer(const sarrt_host::PackBytes& pack, const NodeRunConfig& cfg);
   void send(std::uint32_t msgid, const std::uint8_t* payload);
   bool wait_frame(Frame* f, std::uint32_t timeout_ms);
+  void maybe_heartbeat();
   ByteStream& io_;
+  LinkOptions opt_;
   Decoder dec_;
   std::uint8_t seq_ = 0;
-  std::uint32_t retry_ms_, give_up_ms_;
   std::vector<std::uint8_t> pending_;
   const sarrt::MissionInfo* mission_ = nullptr;
   std::unique_ptr<sarrt::PackScratch> scratch_;
   sarrt::PackView view_{};
+  std::uint64_t last_hb_ms_ = 0;
+  std::uint32_t node_observations_ = 0;
 };
 
 }  // namespace sarrt_hil

@@ -5,6 +5,8 @@
 // faulty link, for the same seed.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <type_traits>
@@ -41,6 +43,8 @@ struct FaultyRig {
   FaultyStream harness_tx, node_tx;
   std::unique_ptr<sarrt::Workspace> ws = std::make_unique<sarrt::Workspace>();
   std::vector<std::uint64_t> packbuf = std::vector<std::uint64_t>(1 << 18);
+  std::vector<std::uint64_t> packbuf2 = std::vector<std::uint64_t>(1 << 18);
+  std::vector<std::uint32_t> bits = std::vector<std::uint32_t>(chunk_bitmap_words((1 << 18) * 8));
   NodeStats stats{};
   std::thread th;
   // preload: the pack is already in the node's buffer (as from flash), so the
@@ -53,7 +57,7 @@ struct FaultyRig {
       pre = preload->size;
     }
     th = std::thread([this, pre] {
-      NodeBuffers nb{ws.get(), packbuf.data(), packbuf.size() * 8, pre};
+      NodeBuffers nb{ws.get(), packbuf.data(), packbuf.size() * 8, pre, nullptr, packbuf2.data(), bits.data()};
       run_node(node_tx, nb, nullptr, &stats, 50);
     });
   }
@@ -224,4 +228,149 @@ TEST(Link, NodeUsesReadOnlyPackInPlace) {
   const char* base = static_cast<const char*>(s.pack.data());
   const char* m = reinterpret_cast<const char*>(ws->pack.mission);
   EXPECT_TRUE(m >= base && m < base + s.pack.size);  // read in place
+}
+
+// ---- device safety (issue 14 items 1, 4, 5) ---------------------------------
+
+namespace {
+
+// Writes one frame as the harness would (autopilot 1/1 to the node 1/191).
+void send_raw(ByteStream& io, std::uint32_t msgid, const std::uint8_t* payload, std::uint8_t seq) {
+  std::uint8_t f[kMaxFrame];
+  const int n = encode_frame(msgid, seq, 1, kCompAutopilot1, payload, f);
+  ASSERT_GT(n, 0);
+  io.write(f, n);
+}
+
+void send_begin(ByteStream& io, const sarrt_host::PackBytes& p, const NodeRunConfig& c, std::uint8_t seq) {
+  SarPackBegin b{c.seed, static_cast<std::uint32_t>(p.size), sarrt::crc32(p.data(), p.size),
+                 static_cast<std::uint32_t>(c.plan_iters), static_cast<std::uint32_t>(c.update_iters),
+                 static_cast<std::uint8_t>(c.strategy)};
+  std::uint8_t q[kMaxPayload] = {};
+  pack_sar_pack_begin(b, q);
+  send_raw(io, kMsgSarPackBegin, q, seq);
+}
+
+void send_chunk(ByteStream& io, const sarrt_host::PackBytes& p, std::uint32_t k, std::uint8_t seq) {
+  SarPackChunk c{};
+  c.crc32 = sarrt::crc32(p.data(), p.size);
+  c.chunk = k;
+  const std::size_t off = static_cast<std::size_t>(k) * kChunkData;
+  c.len = static_cast<std::uint8_t>(std::min<std::size_t>(kChunkData, p.size - off));
+  std::memcpy(c.data, static_cast<const std::uint8_t*>(p.data()) + off, c.len);
+  std::uint8_t q[kMaxPayload] = {};
+  pack_sar_pack_chunk(c, q);
+  send_raw(io, kMsgSarPackChunk, q, seq);
+}
+
+}  // namespace
+
+// Issue 14 item 1 (SIGSEGV before the fix): a running mission, then a BEGIN
+// of another pack and in-order chunks that used to overwrite the live pack,
+// then an observation. Now the live pack is never written: the mission goes
+// on with the same decisions as in process, and the new pack is switched in
+// only when complete, CRC-checked and initialized. With a single buffer the
+// new pack is refused while the mission runs.
+TEST(DeviceSafety, NewPackNeverOverwritesTheLivePack) {
+  const ScenarioSetup& s = setup_d();
+  const sarrt_host::PackBytes other =
+      sarrt_host::build_pack(sarrt_host::parse_mission_file(SARRT_HIL_SOURCE_DIR "/data/missions/demo.toml"));
+  const World w = draw_world(s, 21);
+  RunConfig rc = small_run(HilStrategy::kMctsJump);
+  rc.max_decisions = 6;
+  InProcessBrain ref(s.pack, node_config(rc));
+  const RunResult r0 = run_search(s, w, ref, rc);
+  ASSERT_GE(r0.observations.size(), 4u);
+  for (const bool two_buffers : {true, false}) {
+    auto a = std::make_shared<MemQueue>(), b = std::make_shared<MemQueue>();
+    MemStream h(b, a), n(a, b);
+    auto ws = std::make_unique<sarrt::Workspace>();
+    std::vector<std::uint64_t> p1(1 << 18), p2(1 << 18);
+    std::vector<std::uint32_t> bits(chunk_bitmap_words(p1.size() * 8));
+    NodeStats st{};
+    std::thread th([&] {
+      NodeBuffers nb{ws.get(), p1.data(), p1.size() * 8, 0, nullptr, two_buffers ? p2.data() : nullptr, bits.data()};
+      run_node(n, nb, nullptr, &st, 50);
+    });
+    {
+      LinkBrain link(h, s.pack, node_config(rc), 100, 20000);
+      std::vector<SarDecision> got;
+      got.push_back(link.exchange(SarObservation{0, s.model.start_cell, 0, 0, 0.f, 1.f, 2}));
+      for (int k = 0; k < 2; ++k) got.push_back(link.exchange(r0.observations[static_cast<size_t>(k)]));
+      // Another pack's BEGIN and chunks: to the second buffer (or refused).
+      const NodeRunConfig oc = node_config(small_run(HilStrategy::kGreedy));
+      send_begin(h, other, oc, 100);
+      for (std::uint32_t k = 0; k < 6; ++k) send_chunk(h, other, k, static_cast<std::uint8_t>(101 + k));
+      for (int k = 2; k < 4; ++k) got.push_back(link.exchange(r0.observations[static_cast<size_t>(k)]));
+      for (size_t k = 0; k < got.size(); ++k) {
+        EXPECT_EQ(got[k].status, 0) << k;
+        EXPECT_EQ(got[k].cell, r0.decisions[k].cell) << k;
+        EXPECT_EQ(got[k].expected_cost, r0.decisions[k].expected_cost) << k;
+      }
+      EXPECT_EQ(std::memcmp(p1.data(), s.pack.data(), s.pack.size), 0) << "live pack written";
+      EXPECT_EQ(st.packs_refused, two_buffers ? 0u : 1u);
+      if (two_buffers) {
+        // The rest of the other pack: switched in once complete; its mission starts at 0.
+        LinkBrain link2(h, other, oc, 100, 20000);
+        const SarDecision d = link2.exchange(SarObservation{0, 0, 0, 0, 0.f, 1.f, 2});
+        EXPECT_EQ(d.status, 0);
+        EXPECT_EQ(st.packs_switched, 1u);
+        EXPECT_EQ(std::memcmp(p2.data(), other.data(), other.size), 0);
+        EXPECT_EQ(std::memcmp(p1.data(), s.pack.data(), s.pack.size), 0);
+      } else {
+        EXPECT_THROW(LinkBrain(h, other, oc, 50, 2000), sarrt_host::Error);
+      }
+    }
+    h.close();
+    th.join();
+  }
+}
+
+// Issue 14 item 5: numbers from the link are bounded by the node's
+// configuration: a BEGIN beyond max_plan_iters / max_update_iters is refused
+// (the old node accepted plan_iters = 2^32 - 1: hours per decision), and a
+// decision ends by the configured deadline.
+TEST(DeviceSafety, LinkNumbersAreBoundedByTheNodeConfiguration) {
+  const ScenarioSetup& s = setup_d();
+  auto a = std::make_shared<MemQueue>(), b = std::make_shared<MemQueue>();
+  MemStream h(b, a), n(a, b);
+  auto ws = std::make_unique<sarrt::Workspace>();
+  std::vector<std::uint64_t> p1(1 << 18), p2(1 << 18);
+  std::vector<std::uint32_t> bits(chunk_bitmap_words(p1.size() * 8));
+  NodeStats st{};
+  std::thread th([&] {
+    NodeBuffers nb{ws.get(), p1.data(), p1.size() * 8, 0, nullptr, p2.data(), bits.data()};
+    run_node(n, nb, nullptr, &st, 50);
+  });
+  NodeRunConfig c = node_config(small_run(HilStrategy::kMctsJump));
+  c.plan_iters = 0xFFFFFFFFll;
+  EXPECT_THROW(LinkBrain(h, s.pack, c, 50, 3000), sarrt_host::Error);
+  c.plan_iters = NodeConfig{}.max_plan_iters + 1;
+  EXPECT_THROW(LinkBrain(h, s.pack, c, 50, 3000), sarrt_host::Error);
+  c.plan_iters = 300;
+  c.update_iters = NodeConfig{}.max_update_iters + 1;
+  EXPECT_THROW(LinkBrain(h, s.pack, c, 50, 3000), sarrt_host::Error);
+  EXPECT_EQ(st.observations_applied, 0u);
+  h.close();
+  th.join();
+  // The deadline: 20 M plans (about 20 s of planning) end after ~100 ms.
+  NodeConfig lim;
+  lim.max_plan_iters = 1ll << 30;
+  lim.decision_deadline_ms = 100;
+  NodeCore core;
+  auto ws2 = std::make_unique<sarrt::Workspace>();
+  NodeRunConfig big = node_config(small_run(HilStrategy::kMctsJump));
+  big.plan_iters = 20000000;
+  ASSERT_EQ(core.start(ws2.get(), s.pack.data(), s.pack.size, big, lim), sarrt::Status::kOk);
+  sarrt::Clock clk{[](void*) -> std::uint64_t {
+                     return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                                           std::chrono::steady_clock::now().time_since_epoch())
+                                                           .count());
+                   },
+                   nullptr};
+  SarDecision d{};
+  ASSERT_EQ(core.apply(SarObservation{0, s.model.start_cell, 0, 0, 0.f, 1.f, 2}, &clk, &d), NodeCore::Apply::kApplied);
+  EXPECT_EQ(d.status, 0);
+  EXPECT_LT(d.iterations, 20000000u);
+  EXPECT_LT(d.decide_us, 3000000u) << "decision ran past its 100 ms deadline";
 }

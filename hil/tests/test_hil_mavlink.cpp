@@ -6,7 +6,13 @@
 #include <algorithm>
 #include <cstring>
 #include <random>
+#include <deque>
+#include <fstream>
+#include <map>
+#include <regex>
+#include <sstream>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "mavlink.hpp"
@@ -78,23 +84,9 @@ std::vector<Def> defs() {
         {"float", "param2"}, {"float", "param3"}, {"float", "param4"}, {"int32_t", "x"}, {"int32_t", "y"},
         {"float", "z"}},
        38, 1},
-      {kMsgSarObservation, "SAR_OBSERVATION",
-       {{"uint32_t", "obs_id"}, {"int32_t", "cell"}, {"uint32_t", "detected"}, {"uint32_t", "injured"},
-        {"float", "time_min"}, {"float", "explored_fraction"}, {"uint8_t", "kind"}},
-       -1, 0},
-      {kMsgSarDecision, "SAR_DECISION",
-       {{"uint32_t", "obs_id"}, {"int32_t", "cell"}, {"uint8_t", "kind"}, {"uint8_t", "status"},
-        {"float", "expected_cost"}, {"float", "remaining_expected"}, {"uint32_t", "iterations"},
-        {"uint32_t", "decide_us"}},
-       -1, 0},
-      {kMsgSarPackBegin, "SAR_PACK_BEGIN",
-       {{"uint64_t", "seed"}, {"uint32_t", "size"}, {"uint32_t", "crc32"}, {"uint32_t", "plan_iters"},
-        {"uint32_t", "update_iters"}, {"uint8_t", "strategy"}},
-       -1, 0},
-      {kMsgSarPackChunk, "SAR_PACK_CHUNK", {{"uint32_t", "offset"}, {"uint8_t", "len"}, {"uint8_t", "data", 240}}, -1,
-       0},
-      {kMsgSarPackAck, "SAR_PACK_ACK",
-       {{"uint32_t", "received"}, {"uint32_t", "crc32"}, {"uint8_t", "state"}, {"uint8_t", "init_status"}}, -1, 0},
+      {kMsgGpsGlobalOrigin, "GPS_GLOBAL_ORIGIN",
+       {{"int32_t", "latitude"}, {"int32_t", "longitude"}, {"int32_t", "altitude"}},
+       39, 8},
   };
 }
 
@@ -106,9 +98,155 @@ TEST(MavlinkCrc, CheckValue) {
   EXPECT_EQ(crc_accumulate(reinterpret_cast<const std::uint8_t*>(s), 9, 0xFFFF), 0x6F91);
 }
 
+// The sarrt dialect from its XML (hil/mavlink/sarrt.xml): fields in XML order.
+std::vector<Def> dialect_from_xml() {
+  std::ifstream f(SARRT_HIL_SOURCE_DIR "/hil/mavlink/sarrt.xml");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  const std::string x = ss.str();
+  std::vector<Def> out;
+  const std::regex msg_re(R"re(<message id="(\d+)" name="(\w+)">([\s\S]*?)</message>)re");
+  const std::regex field_re(R"re(<field type="(\w+)(?:\[(\d+)\])?" name="(\w+)")re");
+  static std::deque<std::string> names;  // keeps the c_str()s alive
+  for (auto it = std::sregex_iterator(x.begin(), x.end(), msg_re); it != std::sregex_iterator(); ++it) {
+    Def d{static_cast<std::uint32_t>(std::stoul((*it)[1])), nullptr, {}, -1, 0};
+    names.push_back((*it)[2]);
+    d.name = names.back().c_str();
+    const std::string body = (*it)[3];
+    EXPECT_EQ(body.find("<extensions"), std::string::npos) << "the dialect has no extensions";
+    for (auto ft = std::sregex_iterator(body.begin(), body.end(), field_re); ft != std::sregex_iterator(); ++ft) {
+      names.push_back((*ft)[1]);
+      const char* type = names.back().c_str();
+      names.push_back((*ft)[3]);
+      d.fields.push_back({type, names.back().c_str(), (*ft)[2].matched ? std::stoi((*ft)[2]) : 0});
+    }
+    out.push_back(d);
+  }
+  return out;
+}
+
+// Byte offset of each field in the wire order (stable sort by type size).
+std::map<std::string, int> offsets(std::vector<Field> fs) {
+  std::stable_sort(fs.begin(), fs.end(),
+                   [](const Field& a, const Field& b) { return type_size(a.type) > type_size(b.type); });
+  std::map<std::string, int> m;
+  int o = 0;
+  for (const Field& f : fs) {
+    m[f.name] = o;
+    o += type_size(f.type) * (f.array ? f.array : 1);
+  }
+  return m;
+}
+
+TEST(MavlinkDialect, XmlDefinesIds52500To52504WithCommonIncluded) {
+  std::ifstream f(SARRT_HIL_SOURCE_DIR "/hil/mavlink/sarrt.xml");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  EXPECT_NE(ss.str().find("<include>common.xml</include>"), std::string::npos);
+  const std::vector<Def> ds = dialect_from_xml();
+  ASSERT_EQ(ds.size(), 5u);
+  for (size_t k = 0; k < ds.size(); ++k) EXPECT_EQ(ds[k].id, 52500u + k);
+}
+
+// The code's layouts equal the XML's: CRC_EXTRA and length from the XML's
+// fields, and each field written by the pack_* functions at the offset the
+// XML's wire order gives it.
+TEST(MavlinkDialect, CodeLayoutsAndCrcExtraEqualTheXml) {
+  for (const Def& d : dialect_from_xml()) {
+    const MsgInfo* info = msg_info(d.id);
+    ASSERT_NE(info, nullptr) << d.name;
+    EXPECT_EQ(info->crc_extra, crc_extra(d.name, d.fields)) << d.name;
+    EXPECT_EQ(info->len, wire_len(d.fields)) << d.name;
+  }
+  std::map<std::string, std::map<std::string, int>> off;
+  for (const Def& d : dialect_from_xml()) off[d.name] = offsets(d.fields);
+  std::uint8_t p[kMaxPayload];
+  auto at32 = [&](int o) { return get_u32(p, o); };
+  {
+    auto& o = off["SAR_OBSERVATION"];
+    SarObservation m{11, 22, 33, 44, 5.5f, 0.25f, 2};
+    m.target_system = 7, m.target_component = 8;
+    std::memset(p, 0, sizeof p);
+    pack_sar_observation(m, p);
+    EXPECT_EQ(at32(o["obs_id"]), 11u);
+    EXPECT_EQ(at32(o["cell"]), 22u);
+    EXPECT_EQ(at32(o["detected"]), 33u);
+    EXPECT_EQ(at32(o["injured"]), 44u);
+    EXPECT_EQ(get_f32(p, o["time_min"]), 5.5f);
+    EXPECT_EQ(get_f32(p, o["explored_fraction"]), 0.25f);
+    EXPECT_EQ(p[o["kind"]], 2);
+    EXPECT_EQ(p[o["target_system"]], 7);
+    EXPECT_EQ(p[o["target_component"]], 8);
+  }
+  {
+    auto& o = off["SAR_DECISION"];
+    SarDecision m{11, 22, 1.5f, 2.5f, 33, 44, 5, 6};
+    m.target_system = 7, m.target_component = 8;
+    std::memset(p, 0, sizeof p);
+    pack_sar_decision(m, p);
+    EXPECT_EQ(at32(o["obs_id"]), 11u);
+    EXPECT_EQ(at32(o["cell"]), 22u);
+    EXPECT_EQ(get_f32(p, o["expected_cost"]), 1.5f);
+    EXPECT_EQ(get_f32(p, o["remaining_expected"]), 2.5f);
+    EXPECT_EQ(at32(o["iterations"]), 33u);
+    EXPECT_EQ(at32(o["decide_us"]), 44u);
+    EXPECT_EQ(p[o["kind"]], 5);
+    EXPECT_EQ(p[o["status"]], 6);
+    EXPECT_EQ(p[o["target_system"]], 7);
+    EXPECT_EQ(p[o["target_component"]], 8);
+  }
+  {
+    auto& o = off["SAR_PACK_BEGIN"];
+    SarPackBegin m{0x0102030405060708ull, 22, 33, 44, 55, 3};
+    m.target_system = 7, m.target_component = 8;
+    std::memset(p, 0, sizeof p);
+    pack_sar_pack_begin(m, p);
+    EXPECT_EQ(get_u64(p, o["seed"]), 0x0102030405060708ull);
+    EXPECT_EQ(at32(o["size"]), 22u);
+    EXPECT_EQ(at32(o["crc32"]), 33u);
+    EXPECT_EQ(at32(o["plan_iters"]), 44u);
+    EXPECT_EQ(at32(o["update_iters"]), 55u);
+    EXPECT_EQ(p[o["strategy"]], 3);
+    EXPECT_EQ(p[o["target_system"]], 7);
+    EXPECT_EQ(p[o["target_component"]], 8);
+  }
+  {
+    auto& o = off["SAR_PACK_CHUNK"];
+    SarPackChunk m{};
+    m.crc32 = 11, m.chunk = 22, m.len = 240, m.target_system = 7, m.target_component = 8;
+    for (int i = 0; i < kChunkData; ++i) m.data[i] = static_cast<std::uint8_t>(i + 1);
+    std::memset(p, 0, sizeof p);
+    pack_sar_pack_chunk(m, p);
+    EXPECT_EQ(at32(o["crc32"]), 11u);
+    EXPECT_EQ(at32(o["chunk"]), 22u);
+    EXPECT_EQ(p[o["len"]], 240);
+    EXPECT_EQ(p[o["target_system"]], 7);
+    EXPECT_EQ(p[o["target_component"]], 8);
+    for (int i = 0; i < kChunkData; ++i) EXPECT_EQ(p[o["data"] + i], i + 1);
+  }
+  {
+    auto& o = off["SAR_PACK_ACK"];
+    SarPackAck m{11, 22, 33, 44, 55, 1, 2};
+    m.target_system = 7, m.target_component = 8;
+    std::memset(p, 0, sizeof p);
+    pack_sar_pack_ack(m, p);
+    EXPECT_EQ(at32(o["crc32"]), 11u);
+    EXPECT_EQ(at32(o["next_missing"]), 22u);
+    EXPECT_EQ(at32(o["bitmap"]), 33u);
+    EXPECT_EQ(at32(o["acked"]), 44u);
+    EXPECT_EQ(at32(o["observations"]), 55u);
+    EXPECT_EQ(p[o["state"]], 1);
+    EXPECT_EQ(p[o["init_status"]], 2);
+    EXPECT_EQ(p[o["target_system"]], 7);
+    EXPECT_EQ(p[o["target_component"]], 8);
+  }
+}
+
 TEST(MavlinkCrc, CrcExtraFromFieldDefinitions) {
-  ASSERT_EQ(msg_table_size(), static_cast<int>(defs().size()));
-  for (const Def& d : defs()) {
+  std::vector<Def> all = defs();
+  for (const Def& d : dialect_from_xml()) all.push_back(d);
+  ASSERT_EQ(msg_table_size(), static_cast<int>(all.size()));
+  for (const Def& d : all) {
     const MsgInfo* info = msg_info(d.id);
     ASSERT_NE(info, nullptr) << d.name;
     const std::uint8_t x = crc_extra(d.name, d.fields);
@@ -191,6 +329,7 @@ TEST(MavlinkFuzz, RandomBytesAndMutatedFrames) {
   std::vector<std::vector<std::uint8_t>> frames;
   const std::uint32_t ids[] = {kMsgHeartbeat, kMsgLocalPositionNed, kMsgSetPositionTargetLocalNed, kMsgSarObservation,
                                kMsgSarDecision, kMsgSarPackBegin, kMsgSarPackChunk, kMsgSarPackAck};
+  static_assert(sizeof(ids) / sizeof(ids[0]) == 8, "ids");
   for (int k = 0; k < 20000; ++k) {
     std::uint8_t p[kMaxPayload] = {};
     const std::uint32_t id = ids[rng() % 8];
@@ -264,4 +403,29 @@ TEST(MavlinkFuzz, RandomBytesAndMutatedFrames) {
   EXPECT_GE(matched, got - 1);
   EXPECT_GT(got, 20000 - mutated - 10);  // nearly all intact frames are recovered despite the noise
   EXPECT_GT(d.crc_errors, 0u);
+}
+
+// Issue 14 item 4: push takes an unsigned length, so a negative count cannot
+// reach the copy (push(p, -1) used to make the next push corrupt memory).
+template <typename R, typename C, typename A, typename N>
+constexpr bool second_param_unsigned(R (C::*)(A, N) noexcept) {
+  return std::is_unsigned<N>::value;
+}
+static_assert(second_param_unsigned(&Decoder::push), "Decoder::push must take an unsigned length");
+
+TEST(MavlinkFrame, PushTakesAtMostItsRoom) {
+  std::vector<std::uint8_t> big(4096, 0x55);
+  Decoder d;
+  // What a caller passing -1 now gets: a huge count, clamped to the room.
+  const std::size_t k = d.push(big.data(), static_cast<std::size_t>(-1));
+  EXPECT_LE(k, static_cast<std::size_t>(2 * kMaxFrame));
+  Frame f;
+  EXPECT_FALSE(d.poll(&f));
+  std::uint8_t p[kMaxPayload] = {};
+  pack_heartbeat(Heartbeat{7, 18, 8, 1, 4, 3}, p);
+  std::uint8_t fr[kMaxFrame];
+  const int n = encode_frame(kMsgHeartbeat, 1, 1, 191, p, fr);
+  EXPECT_EQ(d.push(fr, static_cast<std::size_t>(n)), static_cast<std::size_t>(n));
+  ASSERT_TRUE(d.poll(&f));
+  EXPECT_EQ(unpack_heartbeat(f.payload).custom_mode, 7u);
 }

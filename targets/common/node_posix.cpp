@@ -19,6 +19,8 @@ namespace {
 
 constexpr std::size_t kPackCap = 8u << 20;  // up to 8 MiB packs
 std::uint64_t g_pack[kPackCap / 8];
+std::uint64_t g_pack2[kPackCap / 8];  // a new pack is received here while a mission runs on g_pack
+std::uint32_t g_bits[sarrt_hil::chunk_bitmap_words(kPackCap)];
 sarrt::Workspace g_ws;
 
 std::uint64_t mono_ns() {
@@ -73,7 +75,7 @@ int main(int argc, char** argv) {
     }
   }
   StdioStream io;
-  sarrt_hil::NodeBuffers buf{&g_ws, g_pack, kPackCap, preloaded};
+  sarrt_hil::NodeBuffers buf{&g_ws, g_pack, kPackCap, preloaded, nullptr, g_pack2, g_bits};
   sarrt::Clock clock{clock_ns, nullptr};
   sarrt_hil::NodeStats st{};
   const int rc = sarrt_hil::run_node(io, buf, &clock, &st);
