@@ -13,12 +13,14 @@
 
 #include "harness.hpp"
 #include "link.hpp"
+#include "transport.hpp"
 
 using namespace sarrt_hil;
 
 int main(int argc, char** argv) {
   CLI::App app{"sar-hil: one HIL search run (world truth + UAV emulator + runtime)"};
-  std::string scenario, strategies = "mctsjump", out = "out/hil", node = default_node_path(), node_cmd, write_pack;
+  std::string scenario, strategies = "mctsjump", out = "out/hil", node = default_node_path(), node_cmd, write_pack,
+      connect;
   int replicate = 0, maps_after = 100;
   std::uint32_t retry_ms = 200;
   bool link = false;
@@ -36,7 +38,13 @@ int main(int argc, char** argv) {
   app.add_option("--maps-after", maps_after, "write posterior maps after N steps (-1: at the end; default 100)");
   app.add_flag("--link", link, "run the runtime in sar-node over MAVLink (stdin/stdout pipes)");
   app.add_option("--node", node, "sar-node executable");
-  app.add_option("--node-cmd", node_cmd, "node command line (blank-separated, e.g. an emulator and its arguments); implies --link");
+  app.add_option("--node-cmd", node_cmd,
+                 "node command line, split like a shell (quotes, backslashes), e.g. an emulator and its arguments; "
+                 "implies --link");
+  app.add_option("--connect", connect,
+                 "talk to the node over this transport instead of its stdin/stdout: udp:HOST:PORT, udpin:HOST:PORT, "
+                 "tcp:HOST:PORT, tcpin:HOST:PORT, serial:PATH:BAUD, pty:PATH:BAUD, ptymaster:LINK:BAUD "
+                 "(with --node-cmd the node is started too, after the transport is open)");
   app.add_option("--retry-ms", retry_ms, "link retransmission timer (ms of silence)");
   app.add_option("--max-decisions", rc.max_decisions, "stop after this many decisions");
   app.add_option("--write-pack", write_pack, "write the scenario's model pack to FILE and exit");
@@ -54,6 +62,17 @@ int main(int argc, char** argv) {
     std::vector<std::string> node_argv = node_cmd.empty() ? std::vector<std::string>{node} : split_command(node_cmd);
     if (node_argv.empty()) throw std::runtime_error("empty --node-cmd");
     if (!node_cmd.empty()) link = true;
+    // A node reached over a transport: opened once, one mission per strategy.
+    std::unique_ptr<HostStream> conn;
+    std::unique_ptr<NodeProcess> conn_proc;
+    if (!connect.empty()) {
+      conn = open_transport(connect);
+      if (!node_cmd.empty())
+        conn_proc = std::make_unique<NodeProcess>(node_argv[0], std::vector<std::string>(node_argv.begin() + 1, node_argv.end()));
+      link = true;
+    }
+    LinkOptions lo;
+    lo.retry_ms = retry_ms;
     const World w = draw_world(setup, 1000003ull * static_cast<std::uint64_t>(replicate + 1) + 17);
     std::printf("scenario %s (%s), replicate %d: %d persons, %d detectable, %.0f targets (%s)\n", sc.name.c_str(),
                 sc.title.c_str(), replicate, [&] { int s = 0; for (int p : w.persons) s += p; return s; }(),
@@ -73,12 +92,21 @@ int main(int argc, char** argv) {
         OracleBrain b(setup, w, rc.seed, rc.plan_iters);
         r = run_search(setup, w, b, rc);
       } else if (link) {
-        mode = "link";
-        NodeProcess proc(node_argv[0], std::vector<std::string>(node_argv.begin() + 1, node_argv.end()));
-        LinkBrain b(proc.stream(), setup.pack, cfg, retry_ms);
+        mode = conn ? "link " + connect : "link";
+        std::unique_ptr<NodeProcess> proc;
+        if (!conn) proc = std::make_unique<NodeProcess>(node_argv[0], std::vector<std::string>(node_argv.begin() + 1, node_argv.end()));
+        ByteStream& io = conn ? static_cast<ByteStream&>(*conn) : proc->stream();
+        const auto tp = std::chrono::steady_clock::now();
+        LinkBrain b(io, setup.pack, cfg, lo);
+        const double tpack = std::chrono::duration<double>(std::chrono::steady_clock::now() - tp).count();
         r = run_search(setup, w, b, rc);
-        std::printf("  link: %u frames out, %u in, %u retransmissions, %u crc errors\n", b.stats.frames_out,
-                    b.stats.frames_in, b.stats.retransmissions, b.crc_errors());
+        std::printf("  link: pack %.1f s (%u chunks sent, %u retransmitted, from chunk %u), %u frames out (%llu bytes), "
+                    "%u in, %u retransmissions, %u crc errors, dropped: %u v1, %u signed, %u unknown, %u foreign, "
+                    "%u misaddressed\n",
+                    tpack, b.stats.chunks_sent, b.stats.chunks_retransmitted, b.stats.resumed_from_chunk,
+                    b.stats.frames_out, static_cast<unsigned long long>(b.stats.bytes_out), b.stats.frames_in,
+                    b.stats.retransmissions, b.crc_errors(), b.decoder().v1_frames, b.decoder().signed_frames,
+                    b.decoder().unknown_msgs, b.stats.foreign, b.stats.misaddressed);
       } else {
         InProcessBrain b(setup.pack, cfg);
         r = run_search(setup, w, b, rc);

@@ -7,6 +7,7 @@
 #include <netinet/in.h>
 #include <netinet/tcp.h>
 #include <poll.h>
+#include <pty.h>
 #include <sys/socket.h>
 #include <termios.h>
 #include <unistd.h>
@@ -271,6 +272,29 @@ std::unique_ptr<HostStream> open_transport(const std::string& spec) {
     ::setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
     return std::make_unique<FdHostStream>(fd, fd, true);
   }
+  if (kind == "ptymaster") {
+    const size_t k = rest.rfind(':');
+    if (k == std::string::npos || k == 0) throw Error("link '" + spec + "': expected LINK:BAUD");
+    const std::string link = rest.substr(0, k);
+    const std::uint32_t baud = static_cast<std::uint32_t>(std::stoul(rest.substr(k + 1)));
+    int m = -1, sl = -1;
+    if (::openpty(&m, &sl, nullptr, nullptr, nullptr) != 0) throw Error("link '" + spec + "': openpty: " + std::strerror(errno));
+    termios t{};
+    ::tcgetattr(sl, &t);
+    ::cfmakeraw(&t);
+    ::tcsetattr(sl, TCSANOW, &t);  // raw before the other end opens it (no echo, no CR/LF mapping)
+    char name[256] = {};
+    ::ttyname_r(sl, name, sizeof name);
+    ::unlink(link.c_str());
+    if (::symlink(name, link.c_str()) != 0) {
+      ::close(m), ::close(sl);
+      throw Error("link '" + spec + "': symlink " + link + ": " + std::strerror(errno));
+    }
+    // The slave stays open here too, so the master never sees a hang-up
+    // while the other end (re)opens it.
+    (void)sl;
+    return std::make_unique<FdHostStream>(m, m, true, baud);
+  }
   if (kind == "serial" || kind == "pty") {
     const size_t k = rest.rfind(':');
     if (k == std::string::npos || k == 0) throw Error("link '" + spec + "': expected PATH:BAUD");
@@ -309,6 +333,10 @@ std::unique_ptr<HostStream> open_transport(const std::string& spec) {
     return std::make_unique<FdHostStream>(fd, fd, true, kind == "pty" ? baud : 0);
   }
   throw Error("link '" + spec + "': unknown transport '" + kind + "' (stdio, udp, udpin, tcp, tcpin, serial, pty)");
+}
+
+std::unique_ptr<HostStream> fd_transport(int fd, std::uint32_t pace_baud) {
+  return std::make_unique<FdHostStream>(fd, fd, true, pace_baud);
 }
 
 std::vector<std::string> shell_split(const std::string& cmd) {

@@ -13,6 +13,8 @@
 //   serial:PATH:BAUD      a serial device, raw 8N1 at BAUD
 //   pty:PATH:BAUD         a pty (or any tty) at BAUD emulated: writes are paced
 //                         to 10 bits per byte (a pty has no line rate)
+//   ptymaster:LINK:BAUD   creates a pty pair, symlinks its slave to LINK (for
+//                         the other end's pty:LINK:BAUD) and talks on the master
 #pragma once
 #include <cstdint>
 #include <memory>
@@ -38,6 +40,9 @@ class HostStream : public ByteStream {
 /// the spec and the system error on failure. Loopback addresses only are
 /// used by the tests; any address works.
 std::unique_ptr<HostStream> open_transport(const std::string& spec);
+
+/// A stream over an open descriptor (owned), writes paced to pace_baud (0: not paced).
+std::unique_ptr<HostStream> fd_transport(int fd, std::uint32_t pace_baud);
 
 /// Splits a command line like a POSIX shell (single and double quotes,
 /// backslash escapes; no expansion). Throws on an unterminated quote.

@@ -15,6 +15,8 @@
 
 #include "harness.hpp"
 #include "link.hpp"
+#include "sarrt_host/pack_writer.hpp"
+#include "transport.hpp"
 #include "sarrt_host/mission_toml.hpp"
 
 using namespace sarrt_hil;
@@ -373,4 +375,74 @@ TEST(DeviceSafety, LinkNumbersAreBoundedByTheNodeConfiguration) {
   EXPECT_EQ(d.status, 0);
   EXPECT_LT(d.iterations, 20000000u);
   EXPECT_LT(d.decide_us, 3000000u) << "decision ran past its 100 ms deadline";
+}
+
+// ---- transports ----------------------------------------------------------------
+
+namespace {
+
+// sar-node over a transport: the same decisions as in process.
+void expect_same_over(const std::string& harness_spec, const std::vector<std::string>& node_args, int decisions,
+                      bool node_first = false) {
+  const ScenarioSetup& s = setup_d();
+  const World w = draw_world(s, 11);
+  RunConfig rc = small_run(HilStrategy::kMctsJump);
+  rc.max_decisions = decisions;
+  InProcessBrain ref(s.pack, node_config(rc));
+  const RunResult r0 = run_search(s, w, ref, rc);
+  std::unique_ptr<NodeProcess> proc;
+  if (node_first) proc = std::make_unique<NodeProcess>(SAR_NODE_PATH, node_args);
+  std::unique_ptr<HostStream> io = open_transport(harness_spec);
+  if (!node_first) proc = std::make_unique<NodeProcess>(SAR_NODE_PATH, node_args);
+  LinkBrain link(*io, s.pack, node_config(rc), 200, 30000);
+  const RunResult r1 = run_search(s, w, link, rc);
+  ASSERT_EQ(r0.decisions.size(), r1.decisions.size());
+  for (size_t k = 0; k < r0.decisions.size(); ++k) {
+    EXPECT_EQ(r0.decisions[k].cell, r1.decisions[k].cell) << harness_spec << " decision " << k;
+    EXPECT_EQ(r0.decisions[k].expected_cost, r1.decisions[k].expected_cost);
+  }
+  EXPECT_EQ(link.crc_errors(), 0u);
+}
+
+}  // namespace
+
+TEST(Transport, ScenarioDOverUdpLoopback) {
+  // The node listens (udpin), the harness sends to it: the PX4 SITL layout.
+  expect_same_over("udp:127.0.0.1:14631", {"--link", "udpin:127.0.0.1:14631"}, 10);
+}
+
+TEST(Transport, ScenarioDOverTcpLoopback) {
+  // The node listens; the harness connects (retrying while it starts).
+  expect_same_over("tcp:127.0.0.1:14632", {"--link", "tcpin:127.0.0.1:14632"}, 6, true);
+}
+
+TEST(Transport, ScenarioDOverAPtyAt115200BaudWithThePackPreloaded) {
+  // 115,200 baud emulated on a pty pair; the pack is preloaded (a full
+  // transfer at this rate takes ~80 s: tools/linkbench measures it).
+  const std::string pack = testing::TempDir() + "/h11_d.pack";
+  sarrt_host::write_pack_file(pack, setup_d().pack);
+  const std::string link = testing::TempDir() + "/h11_pty_link";
+  expect_same_over("ptymaster:" + link + ":115200", {"--link", "pty:" + link + ":115200", "--pack", pack}, 10);
+}
+
+TEST(Transport, ShellQuotingOfNodeCommands) {
+  EXPECT_EQ(shell_split("qemu-aarch64 -L /usr/aarch64-linux-gnu 'build dir/sar-node' --x \"a b\" c\\ d"),
+            (std::vector<std::string>{"qemu-aarch64", "-L", "/usr/aarch64-linux-gnu", "build dir/sar-node", "--x",
+                                      "a b", "c d"}));
+  EXPECT_EQ(shell_split("  a  ''  \"\" "), (std::vector<std::string>{"a", "", ""}));
+  EXPECT_THROW(shell_split("a 'b"), sarrt_host::Error);
+  EXPECT_THROW(open_transport("bogus:1"), sarrt_host::Error);
+  EXPECT_THROW(open_transport("udp:127.0.0.1"), sarrt_host::Error);
+  EXPECT_THROW(open_transport("serial:/nonexistent:115200"), sarrt_host::Error);
+}
+
+TEST(Transport, NodeReportsEndOfStream) {
+  // sar-node says why it stopped (it used to exit silently).
+  const std::string cmd = std::string(SAR_NODE_PATH) + " < /dev/null 2>&1";
+  FILE* p = ::popen(cmd.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  char buf[512] = {};
+  const size_t n = std::fread(buf, 1, sizeof buf - 1, p);
+  ::pclose(p);
+  EXPECT_NE(std::string(buf, n).find("link closed: end of stream"), std::string::npos) << std::string(buf, n);
 }
