@@ -44,3 +44,8 @@ if(SARRT_TESTS)
     COMMAND sar-experiment --reduced --out ${CMAKE_BINARY_DIR}/hil_experiment_reduced -j 2)
   set_tests_properties(hil_experiment_reduced PROPERTIES TIMEOUT 300 LABELS hil)
 endif()
+
+# The pack-transfer benchmark (not a CTest: minutes): bench/link_transfer.cpp.
+add_executable(link_transfer ${PROJECT_SOURCE_DIR}/bench/link_transfer.cpp)
+target_link_libraries(link_transfer PRIVATE sarrt_hil)
+target_compile_options(link_transfer PRIVATE -Wall -Wextra -Werror)

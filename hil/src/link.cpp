@@ -236,7 +236,9 @@ void LinkBrain::transfer(const sarrt_host::PackBytes& pack, const NodeRunConfig&
       rttvar = 0.75 * rttvar + 0.25 * std::abs(srtt - r);
       srtt = 0.875 * srtt + 0.125 * r;
     }
-    rto = std::max(5.0, srtt + 4 * rttvar);
+    // Conservative timer (losses are mostly found by the three-later rule):
+    // at least twice the smoothed RTT and 50 ms.
+    rto = std::max({50.0, 2 * srtt, srtt + 4 * rttvar});
   };
   auto mark = [&](std::uint32_t k) {
     if (k >= nchunks || ch[k].acked) return;
@@ -337,7 +339,9 @@ void LinkBrain::transfer(const sarrt_host::PackBytes& pack, const NodeRunConfig&
       ++next_new;
     }
     Frame f;
-    const std::uint32_t wait = static_cast<std::uint32_t>(std::max(1.0, std::min(rto / 4, 20.0)));
+    // Block only when nothing new may be sent (window full or all sent).
+    const bool can_send = next_new < nchunks && in_flight < opt_.window;
+    const std::uint32_t wait = can_send ? 0u : static_cast<std::uint32_t>(std::max(1.0, std::min(rto / 4, 20.0)));
     bool any = false;
     while (wait_frame(&f, any ? 0 : wait)) {
       any = true;

@@ -75,10 +75,14 @@ class FdHostStream final : public HostStream {
     }
     if (baud_ > 0) {  // emulated line: 10 bits per byte (8N1)
       using clk = std::chrono::steady_clock;
+      // The line is busy until next_ (never earlier: idle time is lost);
+      // the writer blocks while more than a UART kernel buffer (4096 bytes)
+      // is queued, so a late wake-up of this thread costs no line time.
       const auto now = clk::now();
       if (next_ < now) next_ = now;
       next_ += std::chrono::nanoseconds(static_cast<std::int64_t>(n) * 10'000'000'000LL / baud_);
-      std::this_thread::sleep_until(next_);
+      const auto buffered = std::chrono::nanoseconds(4096LL * 10'000'000'000LL / baud_);
+      if (next_ - now > buffered) std::this_thread::sleep_until(next_ - buffered);
     }
     return n;
   }

@@ -1,0 +1,187 @@
+// link_transfer: the pack transfer (sliding window, selective ACKs) of a
+// scenario's pack over a pty pair with the baud rate emulated and over UDP
+// loopback with 5 ms latency each way, with and without faults (loss,
+// duplication, reordering). Not a CTest (it takes minutes):
+//   build/release/hil/link_transfer [--scenario hil/scenarios/D.toml] [--quick]
+// Prints per case: seconds, throughput against the line rate (pty), pack
+// bytes sent / pack bytes, chunks retransmitted, and the ratio to the
+// fault-free time of the same transport.
+#include <chrono>
+#include <condition_variable>
+#include <cstdio>
+#include <cstring>
+#include <deque>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "link.hpp"
+#include "transport.hpp"
+
+using namespace sarrt_hil;
+
+namespace {
+
+constexpr std::size_t kCap = 4u << 20;
+std::uint64_t g_p1[kCap / 8], g_p2[kCap / 8];
+std::uint32_t g_bits[chunk_bitmap_words(kCap)];
+
+// Delivers each write after a fixed latency (a thread per direction).
+class DelayedStream final : public ByteStream {
+ public:
+  DelayedStream(ByteStream& inner, std::uint32_t ms) : in_(inner), ms_(ms), th_([this] { run(); }) {}
+  ~DelayedStream() {
+    {
+      std::lock_guard<std::mutex> lk(mu_);
+      stop_ = true;
+    }
+    cv_.notify_all();
+    th_.join();
+  }
+  std::int32_t read(std::uint8_t* d, std::int32_t m, std::uint32_t t) noexcept override { return in_.read(d, m, t); }
+  std::int32_t write(const std::uint8_t* s, std::int32_t n) noexcept override {
+    {
+      std::lock_guard<std::mutex> lk(mu_);
+      q_.push_back({std::chrono::steady_clock::now() + std::chrono::milliseconds(ms_), std::vector<std::uint8_t>(s, s + n)});
+    }
+    cv_.notify_all();
+    return n;
+  }
+  std::uint64_t now_ms() noexcept override { return in_.now_ms(); }
+
+ private:
+  struct Item {
+    std::chrono::steady_clock::time_point due;
+    std::vector<std::uint8_t> b;
+  };
+  void run() {
+    std::unique_lock<std::mutex> lk(mu_);
+    for (;;) {
+      cv_.wait(lk, [&] { return stop_ || !q_.empty(); });
+      if (stop_) return;
+      Item it = std::move(q_.front());
+      q_.pop_front();
+      lk.unlock();
+      std::this_thread::sleep_until(it.due);
+      in_.write(it.b.data(), static_cast<std::int32_t>(it.b.size()));
+      lk.lock();
+    }
+  }
+  ByteStream& in_;
+  std::uint32_t ms_;
+  std::mutex mu_;
+  std::condition_variable cv_;
+  std::deque<Item> q_;
+  bool stop_ = false;
+  std::thread th_;
+};
+
+struct Case {
+  std::string transport;  // "pty:BAUD" or "udp"
+  std::uint32_t baud = 0;
+  FaultSpec f;
+  const char* what;
+};
+
+struct Result {
+  double s = 0, sent_ratio = 0;
+  std::uint32_t retx = 0;
+};
+
+Result run_case(const Case& c, const sarrt_host::PackBytes& pack, int port) {
+  std::unique_ptr<HostStream> h, n;
+  if (c.transport == "pty") {
+    const std::string link = "/tmp/bench_link_pty_" + std::to_string(port);
+    h = open_transport("ptymaster:" + link + ":" + std::to_string(c.baud));
+    n = open_transport("pty:" + link + ":" + std::to_string(c.baud));
+  } else {
+    n = open_transport("udpin:127.0.0.1:" + std::to_string(port));
+    h = open_transport("udp:127.0.0.1:" + std::to_string(port));
+  }
+  const std::uint32_t lat = c.transport == "udp" ? 5 : 0;
+  FaultSpec g = c.f;
+  g.seed = c.f.seed + 100;
+  FaultyStream hf(*h, c.f), nf(*n, g);
+  DelayedStream hd(hf, lat), nd(nf, lat);
+  ByteStream& hs = lat ? static_cast<ByteStream&>(hd) : hf;
+  ByteStream& ns = lat ? static_cast<ByteStream&>(nd) : nf;
+  static sarrt::Workspace ws;
+  std::atomic<bool> stop{false};
+  struct Stopper final : public ByteStream {
+    ByteStream& in;
+    std::atomic<bool>& stop;
+    Stopper(ByteStream& i, std::atomic<bool>& s) : in(i), stop(s) {}
+    std::int32_t read(std::uint8_t* d, std::int32_t m, std::uint32_t t) noexcept override {
+      return stop.load() ? -1 : in.read(d, m, t);
+    }
+    std::int32_t write(const std::uint8_t* s, std::int32_t k) noexcept override { return in.write(s, k); }
+    std::uint64_t now_ms() noexcept override { return in.now_ms(); }
+  } node_io(ns, stop);
+  std::thread node([&] {
+    NodeBuffers nb{&ws, g_p1, kCap, 0, nullptr, g_p2, g_bits};
+    run_node(node_io, nb, nullptr, nullptr, 1000);
+  });
+  NodeRunConfig cfg{sarrt::Strategy::kGreedy, 1, 100, 0};
+  LinkOptions lo;
+  lo.give_up_ms = 120000;
+  const auto t0 = std::chrono::steady_clock::now();
+  Result r;
+  try {
+    LinkBrain b(hs, pack, cfg, lo);
+    r.s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    r.sent_ratio = static_cast<double>(b.stats.pack_bytes_sent) / static_cast<double>(pack.size);
+    r.retx = b.stats.chunks_retransmitted;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: %s\n", c.what, e.what());
+    r.s = -1;
+  }
+  stop.store(true);
+  node.join();
+  return r;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string scenario = SARRT_HIL_SOURCE_DIR "/hil/scenarios/D.toml";
+  bool quick = false;
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--scenario") == 0 && i + 1 < argc) scenario = argv[++i];
+    else if (std::strcmp(argv[i], "--quick") == 0) quick = true;
+  }
+  const ScenarioSetup s = setup_scenario(load_scenario(scenario));
+  std::printf("pack %zu bytes (%s)\n", static_cast<std::size_t>(s.pack.size), scenario.c_str());
+  auto spec = [](double drop, double dup, double reorder) {
+    FaultSpec f;
+    f.drop = drop, f.duplicate = dup, f.reorder = reorder, f.seed = 7;
+    return f;
+  };
+  std::vector<Case> cases = {
+      {"pty", 921600, spec(0, 0, 0), "pty 921600, no faults"},
+      {"pty", 921600, spec(0.01, 0, 0), "pty 921600, 1% loss"},
+      {"pty", 921600, spec(0.05, 0, 0), "pty 921600, 5% loss"},
+      {"pty", 921600, spec(0, 0.01, 0), "pty 921600, 1% duplication"},
+      {"pty", 921600, spec(0, 0, 0.01), "pty 921600, 1% reordering"},
+      {"udp", 0, spec(0, 0, 0), "udp 5 ms, no faults"},
+      {"udp", 0, spec(0.01, 0, 0), "udp 5 ms, 1% loss"},
+      {"udp", 0, spec(0.05, 0, 0), "udp 5 ms, 5% loss"},
+      {"udp", 0, spec(0, 0.01, 0), "udp 5 ms, 1% duplication"},
+      {"udp", 0, spec(0, 0, 0.01), "udp 5 ms, 1% reordering"},
+  };
+  if (!quick) cases.push_back({"pty", 115200, spec(0, 0, 0), "pty 115200, no faults"});
+  double base_pty = 0, base_udp = 0;
+  int port = 14700;
+  std::printf("%-28s %8s %10s %8s %8s %10s\n", "case", "s", "line rate", "sent/pk", "retx", "x no-fault");
+  for (const Case& c : cases) {
+    const Result r = run_case(c, s.pack, port++);
+    const bool nofault = c.f.drop == 0 && c.f.duplicate == 0 && c.f.reorder == 0;
+    double& base = c.transport == "pty" ? base_pty : base_udp;
+    if (nofault && c.baud != 115200) base = r.s;
+    const double rate = c.baud > 0 && r.s > 0 ? static_cast<double>(s.pack.size) / r.s / (c.baud / 10.0) : 0;
+    std::printf("%-28s %8.2f %9.1f%% %8.3f %8u %10.2f\n", c.what, r.s, 100 * rate, r.sent_ratio, r.retx,
+                base > 0 && c.baud != 115200 ? r.s / base : 0.0);
+    std::fflush(stdout);
+  }
+  return 0;
+}
