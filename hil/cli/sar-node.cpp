@@ -9,12 +9,14 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <mutex>
 #include <thread>
 
 #include "link.hpp"
 #include "node.hpp"
+#include "state_file.hpp"
 #include "transport.hpp"
 
 namespace {
@@ -61,12 +63,31 @@ int main(int argc, char** argv) {
   app.add_option("--deadline-ms", cfg.decision_deadline_ms, "deadline of one decision (update + plan); 0: none")
       ->check(CLI::Range(0u, 3600000u))
       ->capture_default_str();
+  std::string state_dir;
+  app.add_option("--state-dir", state_dir,
+                 "keep the journal (DIR/journal) and the last transferred pack (DIR/pack) here: a restarted node "
+                 "replays its mission and the harness resumes without resending the pack");
   bool stats_flag = std::getenv("SAR_NODE_STATS") != nullptr;
   app.add_flag("--stats", stats_flag, "print the link counters on exit (also SAR_NODE_STATS=1)");
   CLI11_PARSE(app, argc, argv);
   cfg.sysid = static_cast<std::uint8_t>(sysid);
   cfg.compid = static_cast<std::uint8_t>(compid);
   std::size_t preloaded = 0;
+  std::unique_ptr<sarrt_hil::FileJournalStorage> jstore;
+  std::unique_ptr<sarrt_hil::Journal> journal;
+  std::string stored_pack;
+  if (!state_dir.empty()) {
+    try {
+      std::filesystem::create_directories(state_dir);
+      jstore = std::make_unique<sarrt_hil::FileJournalStorage>(state_dir + "/journal");
+      journal = std::make_unique<sarrt_hil::Journal>(*jstore);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "sar-node: error: %s\n", e.what());
+      return 1;
+    }
+    stored_pack = state_dir + "/pack";
+    if (pack_file.empty() && std::filesystem::exists(stored_pack)) pack_file = stored_pack;
+  }
   if (!pack_file.empty()) {
     std::ifstream f(pack_file, std::ios::binary);
     if (!f) {
@@ -98,13 +119,25 @@ int main(int argc, char** argv) {
     }
   });
   sarrt_hil::NodeBuffers buf{&g_ws, g_pack, kPackCap, preloaded, nullptr, g_pack2, g_bits};
+  buf.journal = journal.get();
+  if (!stored_pack.empty()) {
+    buf.ctx = &stored_pack;
+    buf.on_pack_ready = [](void* ctx, const void* p, std::size_t n) {
+      try {
+        sarrt_hil::write_file_atomically(*static_cast<std::string*>(ctx), p, n);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "sar-node: %s\n", e.what());
+      }
+    };
+  }
   sarrt::Clock clock{now_ns, nullptr};
   sarrt_hil::NodeStats st{};
   sarrt_hil::run_node(link, buf, &clock, &st);
   done.store(true);
   hb.join();
-  std::fprintf(stderr, "sar-node: link closed: %s; %u observations applied\n",
-               io->closed_reason().empty() ? "write failed" : io->closed_reason().c_str(), st.observations_applied);
+  std::fprintf(stderr, "sar-node: link closed: %s; %u observations applied, %u replayed from the journal\n",
+               io->closed_reason().empty() ? "write failed" : io->closed_reason().c_str(), st.observations_applied,
+               st.replayed);
   if (stats_flag)
     std::fprintf(stderr,
                  "sar-node: frames in %u out %u, crc errors %u, seq gaps %u, observations %u, duplicates %u, "

@@ -240,7 +240,7 @@ std::int32_t run_node(NodeLink& tx, NodeBuffers& buf, const sarrt::Clock* clock,
   };
   // Starts the mission of session b on a validated-by-CRC pack p (init
   // validates it fully); on failure the previous mission (if any) goes on.
-  auto start_on = [&](const SarPackBegin& b, const void* p) {
+  auto start_on = [&](const SarPackBegin& b, const void* p, bool from_journal = false) {
     const NodeRunConfig rc{static_cast<sarrt::Strategy>(b.strategy), b.seed, static_cast<std::int64_t>(b.plan_iters),
                            static_cast<std::int64_t>(b.update_iters)};
     const Status s = core.start(buf.ws, p, b.size, rc, cfg);
@@ -249,6 +249,8 @@ std::int32_t run_node(NodeLink& tx, NodeBuffers& buf, const sarrt::Clock* clock,
       return;
     }
     if (p != pk.live && pk.live != nullptr) ++st.packs_switched;
+    if (buf.journal != nullptr && !from_journal && !buf.journal->begin_session(b)) ++st.journal_errors;
+    if (p == pk.rx && buf.on_pack_ready != nullptr) buf.on_pack_ready(buf.ctx, p, b.size);
     pk.live = p;
     pk.live_crc = b.crc32;
     pk.live_size = b.size;
@@ -256,6 +258,35 @@ std::int32_t run_node(NodeLink& tx, NodeBuffers& buf, const sarrt::Clock* clock,
     pk.have_live_session = true;
     moving = false;
   };
+
+  // Restart: recover the journal and replay it on the pack it belongs to.
+  if (buf.journal != nullptr) {
+    Journal& j = *buf.journal;
+    const std::uint32_t held = j.recover();
+    st.journal_dropped_bytes = j.dropped_bytes();
+    if (j.have_session()) {
+      const SarPackBegin& b = j.session();
+      const void* p = nullptr;
+      if (buf.rom_pack != nullptr && buf.preloaded_len == b.size && sarrt::crc32(buf.rom_pack, b.size) == b.crc32)
+        p = buf.rom_pack;
+      else if (buf.rom_pack == nullptr && buf.pack_buf != nullptr && buf.preloaded_len == b.size &&
+               sarrt::crc32(buf.pack_buf, b.size) == b.crc32)
+        p = buf.pack_buf;
+      if (p != nullptr) start_on(b, p, true);
+      if (core.ready()) {
+        for (std::uint32_t i = 0; i < held; ++i) {
+          SarObservation o{};
+          SarDecision d{};
+          if (!j.observation(i, &o) || core.apply(o, clock, &d) != NodeCore::Apply::kApplied) {
+            j.truncate_observations(i);  // cannot be applied: dropped, the harness resends it
+            break;
+          }
+          ++st.replayed;
+        }
+      }
+    }
+    publish();
+  }
 
   for (;;) {
     const std::int32_t n = io.read(rbuf, static_cast<std::int32_t>(sizeof(rbuf)), 50);
@@ -384,6 +415,8 @@ std::int32_t run_node(NodeLink& tx, NodeBuffers& buf, const sarrt::Clock* clock,
           const NodeCore::Apply a = core.apply(o, clock, &d);
           if (a == NodeCore::Apply::kApplied || a == NodeCore::Apply::kDuplicate) {
             if (a == NodeCore::Apply::kApplied) {
+              // Durable before the answer: a crash after this point replays it.
+              if (buf.journal != nullptr && !buf.journal->append(o)) ++st.journal_errors;
               ++st.observations_applied;
               st.decide_us_total += d.decide_us;
             } else {

@@ -22,6 +22,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "journal.hpp"
 #include "mavlink.hpp"
 #include "sarrt/rt.hpp"
 
@@ -162,6 +163,15 @@ struct NodeBuffers {
   /// Received-chunk bitmap for the sliding window: ceil(pack_cap / 240 / 32)
   /// words. Null: chunks are accepted in order only.
   std::uint32_t* chunk_bits = nullptr;
+  /// Non-null: the crash-safe journal (journal.hpp). At start the node
+  /// recovers it and, if the preloaded / flash pack has the journal's session
+  /// CRC, replays it; every new mission and accepted observation is appended
+  /// before the node answers.
+  Journal* journal = nullptr;
+  /// Called when a transferred pack has been switched in (the host stores it
+  /// next to the journal, so a restarted node has it without a new transfer).
+  void (*on_pack_ready)(void* ctx, const void* pack, std::size_t len) = nullptr;
+  void* ctx = nullptr;
 };
 
 /// Words of NodeBuffers::chunk_bits for packs of cap bytes.
@@ -175,6 +185,7 @@ struct NodeStats {
   std::uint32_t observations_applied, duplicates, out_of_order, chunks;
   std::uint32_t v1_dropped, signed_dropped, unknown_dropped, misaddressed;
   std::uint32_t chunks_duplicate, chunks_stale, packs_refused, packs_switched;
+  std::uint32_t replayed, journal_dropped_bytes, journal_errors;
   std::uint64_t decide_us_total;
 };
 

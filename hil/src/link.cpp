@@ -458,4 +458,41 @@ SarDecision LinkBrain::exchange(const SarObservation& obs0) {
   }
 }
 
+RestartingLinkBrain::RestartingLinkBrain(Start start, const sarrt_host::PackBytes& pack, const NodeRunConfig& cfg,
+                                         const LinkOptions& opt, int max_restarts)
+    : start_(std::move(start)), pack_(pack), cfg_(cfg), opt_(opt), max_restarts_(max_restarts) {
+  for (;;) {
+    try {
+      connect();
+      return;
+    } catch (const Error&) {
+      if (++restarts > max_restarts_) throw;
+    }
+  }
+}
+
+void RestartingLinkBrain::connect() {
+  link_.reset();
+  proc_.reset();  // reaps a dead node (or ends a live one)
+  pid_.store(-1);
+  proc_ = start_();
+  pid_.store(proc_->pid());
+  link_ = std::make_unique<LinkBrain>(proc_->stream(), pack_, cfg_, opt_);
+  pack_chunks_sent += link_->stats.chunks_sent;
+  held_at_restart.push_back(link_->node_observations());
+}
+
+SarDecision RestartingLinkBrain::exchange(const SarObservation& obs) {
+  if (before_exchange) before_exchange(obs.obs_id, pid_.load());
+  for (;;) {
+    try {
+      if (!link_) connect();
+      return link_->exchange(obs);
+    } catch (const Error&) {
+      if (++restarts > max_restarts_) throw;
+      link_.reset();
+    }
+  }
+}
+
 }  // namespace sarrt_hil

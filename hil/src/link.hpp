@@ -3,7 +3,9 @@
 // and LinkBrain (pack transfer and stop-and-wait observations with
 // retransmission; see device/node.hpp for the protocol).
 #pragma once
+#include <atomic>
 #include <condition_variable>
+#include <functional>
 #include <cstdint>
 #include <deque>
 #include <memory>
@@ -157,6 +159,34 @@ class LinkBrain final : public Brain {
   sarrt::PackView view_{};
   std::uint64_t last_hb_ms_ = 0;
   std::uint32_t node_observations_ = 0;
+};
+
+/// A LinkBrain that survives the node's death: when the stream closes it
+/// starts the node again (start()), opens a new session with the same BEGIN
+/// (a node with a journal answers "ready, holding k observations" without a
+/// new transfer) and resends the observation. Throws after max_restarts.
+class RestartingLinkBrain final : public Brain {
+ public:
+  using Start = std::function<std::unique_ptr<NodeProcess>()>;
+  RestartingLinkBrain(Start start, const sarrt_host::PackBytes& pack, const NodeRunConfig& cfg, const LinkOptions& opt,
+                      int max_restarts = 100);
+  SarDecision exchange(const SarObservation& obs) override;
+  int pid() const { return pid_.load(); }
+  int restarts = 0;
+  std::uint32_t pack_chunks_sent = 0;   ///< over all sessions (0 after the first: resumed without the pack)
+  std::vector<std::uint32_t> held_at_restart;  ///< observations the node held after each restart
+  std::function<void(std::uint32_t obs_id, int pid)> before_exchange;  ///< test hook
+
+ private:
+  void connect();
+  Start start_;
+  const sarrt_host::PackBytes& pack_;
+  NodeRunConfig cfg_;
+  LinkOptions opt_;
+  int max_restarts_;
+  std::unique_ptr<NodeProcess> proc_;
+  std::unique_ptr<LinkBrain> link_;
+  std::atomic<int> pid_{-1};
 };
 
 }  // namespace sarrt_hil

@@ -8,6 +8,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <csignal>
+#include <filesystem>
+#include <mutex>
+#include <random>
 #include <cstring>
 #include <type_traits>
 #include <vector>
@@ -16,6 +20,7 @@
 #include "harness.hpp"
 #include "link.hpp"
 #include "sarrt_host/pack_writer.hpp"
+#include "state_file.hpp"
 #include "transport.hpp"
 #include "sarrt_host/mission_toml.hpp"
 
@@ -445,4 +450,189 @@ TEST(Transport, NodeReportsEndOfStream) {
   const size_t n = std::fread(buf, 1, sizeof buf - 1, p);
   ::pclose(p);
   EXPECT_NE(std::string(buf, n).find("link closed: end of stream"), std::string::npos) << std::string(buf, n);
+}
+
+// ---- crash-safe journal ----------------------------------------------------------
+
+namespace {
+
+// Workspace state after applying obs[0..m) in process (the reference).
+struct RefState {
+  std::vector<double> mu, eta0, eta1;
+  double remaining;
+};
+RefState state_of(const sarrt::Workspace& ws) {
+  const std::int32_t n = ws.pack.n_cells;
+  RefState r;
+  r.mu.assign(ws.mu, ws.mu + n);
+  r.eta0.assign(ws.post[0].eta_mean, ws.post[0].eta_mean + n);
+  if (ws.n_parts == 2) r.eta1.assign(ws.post[1].eta_mean, ws.post[1].eta_mean + n);
+  r.remaining = sarrt::diagnostics(ws).remaining_expected;
+  return r;
+}
+bool bit_equal(const RefState& a, const RefState& b) {
+  auto eq = [](const std::vector<double>& x, const std::vector<double>& y) {
+    return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * sizeof(double)) == 0;
+  };
+  return eq(a.mu, b.mu) && eq(a.eta0, b.eta0) && eq(a.eta1, b.eta1) &&
+         std::memcmp(&a.remaining, &b.remaining, sizeof(double)) == 0;
+}
+
+}  // namespace
+
+// Power cut at every byte offset of the last record: the restarted node
+// drops the torn record (never half-applies it), replays the rest and holds
+// exactly the observations before it, with the posterior and the belief bit
+// for bit those of an uninterrupted run; the intact journal replays all.
+TEST(Journal, PowerCutAtEveryByteOfTheLastRecord) {
+  const ScenarioSetup& s = setup_d();
+  const World w = draw_world(s, 31);
+  RunConfig rc = small_run(HilStrategy::kMctsJump);
+  rc.max_decisions = 6;
+  const NodeRunConfig cfg = node_config(rc);
+  // The mission through run_node with a journal in memory.
+  std::vector<std::uint8_t> jbuf(1 << 16);
+  MemJournalStorage store(jbuf.data(), jbuf.size());
+  Journal journal(store);
+  std::vector<SarObservation> sent;
+  {
+    auto a = std::make_shared<MemQueue>(), b = std::make_shared<MemQueue>();
+    MemStream h(b, a), n(a, b);
+    auto ws = std::make_unique<sarrt::Workspace>();
+    std::vector<std::uint64_t> p1(1 << 18), p2(1 << 18);
+    std::vector<std::uint32_t> bits(chunk_bitmap_words(p1.size() * 8));
+    std::thread th([&] {
+      NodeBuffers nb{ws.get(), p1.data(), p1.size() * 8, 0, nullptr, p2.data(), bits.data()};
+      nb.journal = &journal;
+      run_node(n, nb, nullptr, nullptr, 50);
+    });
+    LinkBrain link(h, s.pack, cfg, 100, 20000);
+    const RunResult r = run_search(s, w, link, rc);
+    sent.push_back(SarObservation{0, s.model.start_cell, 0, 0, 0.f, 1.f, 2});
+    for (size_t k = 0; k + 1 < r.decisions.size(); ++k) sent.push_back(r.observations[k]);
+    h.close();
+    th.join();
+  }
+  const std::uint32_t held = static_cast<std::uint32_t>(sent.size());
+  ASSERT_EQ(store.size(), (held + 1) * kJournalRecord);
+  // References after held - 1 and held observations.
+  RefState ref_prev, ref_all;
+  {
+    auto ws = std::make_unique<sarrt::Workspace>();
+    NodeCore core;
+    ASSERT_EQ(core.start(ws.get(), s.pack.data(), s.pack.size, cfg), sarrt::Status::kOk);
+    SarDecision d{};
+    for (std::uint32_t k = 0; k < held; ++k) {
+      if (k + 1 == held) ref_prev = state_of(*ws);
+      ASSERT_EQ(core.apply(sent[k], nullptr, &d), NodeCore::Apply::kApplied);
+    }
+    ref_all = state_of(*ws);
+  }
+  const std::vector<std::uint8_t> full(jbuf.begin(), jbuf.begin() + static_cast<std::ptrdiff_t>(store.size()));
+  std::vector<std::uint64_t> pre(1 << 18);
+  std::memcpy(pre.data(), s.pack.data(), s.pack.size);
+  int cuts = 0;
+  for (std::size_t cut = full.size() - kJournalRecord; cut <= full.size(); ++cut) {
+    std::vector<std::uint8_t> jb(full);
+    jb.resize(1 << 16);
+    MemJournalStorage st2(jb.data(), jb.size());
+    st2.append(full.data(), full.size());
+    st2.cut(cut);
+    Journal j2(st2);
+    auto a = std::make_shared<MemQueue>(), b = std::make_shared<MemQueue>();
+    MemStream n(a, b);
+    {
+      std::lock_guard<std::mutex> lk(a->mu);
+      a->closed = true;  // no harness: the node recovers, replays and returns
+    }
+    auto ws = std::make_unique<sarrt::Workspace>();
+    NodeStats ns{};
+    NodeBuffers nb{ws.get(), pre.data(), pre.size() * 8, s.pack.size};
+    nb.journal = &j2;
+    run_node(n, nb, nullptr, &ns, 50);
+    const bool intact = cut == full.size();
+    EXPECT_EQ(ns.replayed, intact ? held : held - 1) << "cut at " << cut;
+    EXPECT_EQ(j2.observations(), intact ? held : held - 1);
+    EXPECT_EQ(st2.size(), (intact ? held + 1 : held) * kJournalRecord) << "torn record not dropped";
+    EXPECT_TRUE(bit_equal(state_of(*ws), intact ? ref_all : ref_prev)) << "cut at " << cut;
+    ++cuts;
+  }
+  EXPECT_EQ(cuts, static_cast<int>(kJournalRecord) + 1);
+  // A flipped byte inside an earlier record ends the journal there too.
+  std::vector<std::uint8_t> jb(full);
+  jb[kJournalRecord * 2 + 13] ^= 0x40;
+  jb.resize(1 << 16);
+  MemJournalStorage st3(jb.data(), jb.size());
+  st3.append(jb.data(), full.size());
+  Journal j3(st3);
+  EXPECT_EQ(j3.recover(), 1u);
+}
+
+// kill -9 of sar-node (with --state-dir) at 20 random points of a scenario D
+// mission: the harness restarts it; it replays its journal and the harness
+// resumes without resending the pack. Every run completes, every
+// observation is applied exactly once (the journal holds ids 0..n once
+// each) and the decisions equal the uninterrupted run's.
+TEST(Journal, KillNineAtTwentyRandomPoints) {
+  const ScenarioSetup& s = setup_d();
+  const World w = draw_world(s, 41);
+  RunConfig rc = small_run(HilStrategy::kMctsJump);
+  rc.max_decisions = 24;
+  InProcessBrain ref(s.pack, node_config(rc));
+  const RunResult r0 = run_search(s, w, ref, rc);
+  ASSERT_GT(r0.decisions.size(), 12u);
+  const std::string dir = testing::TempDir() + "/h11_kill9_state";
+  std::filesystem::remove_all(dir);
+  std::mt19937_64 rng(2026);
+  // 20 distinct observation ids; the kill lands 0-80 ms after that exchange
+  // starts (in the update/plan, the answer, the journal append, or later).
+  std::vector<std::uint32_t> ids(r0.decisions.size());
+  for (size_t k = 0; k < ids.size(); ++k) ids[k] = static_cast<std::uint32_t>(k);
+  std::shuffle(ids.begin(), ids.end(), rng);
+  ids.resize(std::min<size_t>(20, ids.size()));
+  std::sort(ids.begin(), ids.end());
+  LinkOptions lo;
+  lo.retry_ms = 100;
+  lo.give_up_ms = 20000;
+  RestartingLinkBrain brain([&] { return std::make_unique<NodeProcess>(SAR_NODE_PATH, std::vector<std::string>{"--state-dir", dir}); },
+                            s.pack, node_config(rc), lo);
+  std::vector<std::thread> killers;
+  size_t next_kill = 0;
+  std::atomic<int> killed{0};
+  brain.before_exchange = [&](std::uint32_t id, int pid) {
+    if (next_kill < ids.size() && ids[next_kill] == id) {
+      const int delay = static_cast<int>(rng() % 80);
+      ++next_kill;
+      killers.emplace_back([&killed, pid, delay] {
+        std::this_thread::sleep_for(std::chrono::milliseconds(delay));
+        if (::kill(pid, SIGKILL) == 0) ++killed;
+      });
+    }
+  };
+  const RunResult r1 = run_search(s, w, brain, rc);
+  for (auto& t : killers) t.join();
+  ASSERT_EQ(r0.decisions.size(), r1.decisions.size());
+  for (size_t k = 0; k < r0.decisions.size(); ++k) {
+    EXPECT_EQ(r0.decisions[k].cell, r1.decisions[k].cell) << "decision " << k;
+    EXPECT_EQ(r0.decisions[k].expected_cost, r1.decisions[k].expected_cost) << "decision " << k;
+  }
+  EXPECT_GE(killed.load(), 15);
+  EXPECT_GE(brain.restarts, killed.load());
+  // The pack went over the link once (plus a few retransmitted chunks):
+  // restarted nodes resumed from DIR/pack.
+  const std::uint32_t nchunks = static_cast<std::uint32_t>((s.pack.size + kChunkData - 1) / kChunkData);
+  EXPECT_GE(brain.pack_chunks_sent, nchunks);
+  EXPECT_LT(brain.pack_chunks_sent, nchunks + nchunks / 10);
+  // Exactly once: the journal holds ids 0..n-1 in order, once each.
+  FileJournalStorage fs(dir + "/journal", false);
+  Journal j(fs);
+  ASSERT_EQ(j.recover(), static_cast<std::uint32_t>(r1.decisions.size()));
+  for (std::uint32_t i = 0; i < j.observations(); ++i) {
+    SarObservation o{};
+    ASSERT_TRUE(j.observation(i, &o));
+    EXPECT_EQ(o.obs_id, i);
+  }
+  std::printf("kill -9: %d kills, %d restarts, observations held after restarts:", killed.load(), brain.restarts);
+  for (std::uint32_t h : brain.held_at_restart) std::printf(" %u", h);
+  std::printf("\n");
 }
