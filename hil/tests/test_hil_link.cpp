@@ -636,3 +636,151 @@ TEST(Journal, KillNineAtTwentyRandomPoints) {
   for (std::uint32_t h : brain.held_at_restart) std::printf(" %u", h);
   std::printf("\n");
 }
+
+// ---- MAVLink identity and conventions ----------------------------------------------
+
+namespace {
+std::vector<Frame> drain(ByteStream& io, Decoder& dec, std::uint32_t ms) {
+  std::vector<Frame> out;
+  const std::uint64_t t0 = steady_ms();
+  std::uint8_t buf[512];
+  while (steady_ms() - t0 < ms) {
+    const std::int32_t n = io.read(buf, sizeof buf, 20);
+    if (n < 0) break;
+    std::size_t off = 0;
+    Frame f;
+    while (off < static_cast<std::size_t>(n > 0 ? n : 0)) {
+      off += dec.push(buf + off, static_cast<std::size_t>(n) - off);
+      while (dec.poll(&f)) out.push_back(f);
+    }
+  }
+  return out;
+}
+}  // namespace
+
+// The node's identity (1/191, onboard controller, autopilot invalid), its
+// setpoint stream while a move is active (>= 2 Hz, to the autopilot 1/1,
+// LOCAL_NED), and what it drops and counts: v1 frames, signed frames,
+// unknown ids, custom messages addressed elsewhere (never obeyed).
+TEST(Identity, NodeIdentitySetpointStreamAndDroppedFrames) {
+  const ScenarioSetup& s = setup_d();
+  auto a = std::make_shared<MemQueue>(), b = std::make_shared<MemQueue>();
+  MemStream h(b, a), n(a, b);
+  auto ws = std::make_unique<sarrt::Workspace>();
+  std::vector<std::uint64_t> p1(1 << 18);
+  std::memcpy(p1.data(), s.pack.data(), s.pack.size);
+  NodeStats st{};
+  std::thread th([&] {
+    NodeBuffers nb{ws.get(), p1.data(), p1.size() * 8, s.pack.size};
+    run_node(n, nb, nullptr, &st, 200);
+  });
+  LinkBrain link(h, s.pack, node_config(small_run(HilStrategy::kGreedy)), 100, 5000);
+  // Misaddressed: another system, another component: ignored, counted.
+  SarObservation o{0, s.model.start_cell, 0, 0, 0.f, 1.f, 2};
+  std::uint8_t q[kMaxPayload] = {};
+  o.target_system = 7;
+  pack_sar_observation(o, q);
+  send_raw(h, kMsgSarObservation, q, 1);
+  o.target_system = 1, o.target_component = 99;
+  pack_sar_observation(o, q);
+  send_raw(h, kMsgSarObservation, q, 2);
+  // A v1 HEARTBEAT (STX 0xFE, CRC with CRC_EXTRA 50).
+  std::uint8_t v1[6 + 9 + 2] = {0xFE, 9, 3, 1, 1, 0};
+  std::uint8_t hb[kMaxPayload] = {};
+  pack_heartbeat(Heartbeat{0, 2, 12, 0, 4, 3}, hb);
+  std::memcpy(v1 + 6, hb, 9);
+  std::uint16_t c = crc_accumulate(v1 + 1, 5 + 9, 0xFFFF);
+  c = crc_accumulate(50, c);
+  v1[15] = static_cast<std::uint8_t>(c), v1[16] = static_cast<std::uint8_t>(c >> 8);
+  h.write(v1, sizeof v1);
+  // A signed v2 frame (incompat 0x01, 13 signature bytes).
+  std::uint8_t fr[kMaxFrame];
+  o.target_component = 0;
+  pack_sar_observation(o, q);
+  int len = encode_frame(kMsgSarObservation, 4, 1, 1, q, fr);
+  fr[2] = 0x01;
+  c = crc_accumulate(fr + 1, static_cast<std::size_t>(len - 3), 0xFFFF);
+  c = crc_accumulate(msg_info(kMsgSarObservation)->crc_extra, c);
+  fr[len - 2] = static_cast<std::uint8_t>(c), fr[len - 1] = static_cast<std::uint8_t>(c >> 8);
+  std::memset(fr + len, 0xA5, 13);
+  h.write(fr, len + 13);
+  // An unknown message id (a valid frame of a dialect we do not speak).
+  std::uint8_t unk[] = {0xFD, 1, 0, 0, 5, 1, 1, 0x39, 0x30, 0, 0x42, 0x11, 0x22};
+  h.write(unk, sizeof unk);
+  Decoder dec;
+  std::vector<Frame> got = drain(h, dec, 600);
+  for (const Frame& f : got) EXPECT_NE(f.msgid, kMsgSarDecision) << "a misaddressed or signed observation was obeyed";
+  // Now a well-addressed start: the decision, then the setpoint stream.
+  const SarDecision d = link.exchange(SarObservation{0, s.model.start_cell, 0, 0, 0.f, 1.f, 2});
+  ASSERT_EQ(d.status, 0);
+  EXPECT_EQ(d.target_system, 1);
+  EXPECT_EQ(d.target_component, kCompAutopilot1);
+  got = drain(h, dec, 1200);
+  int setpoints = 0, heartbeats = 0;
+  for (const Frame& f : got) {
+    EXPECT_EQ(f.sysid, 1);
+    EXPECT_EQ(f.compid, kCompOnboardComputer);
+    if (f.msgid == kMsgSetPositionTargetLocalNed) {
+      const SetPositionTargetLocalNed t = unpack_set_position_target_local_ned(f.payload);
+      EXPECT_EQ(t.target_system, 1);
+      EXPECT_EQ(t.target_component, kCompAutopilot1);
+      EXPECT_EQ(t.coordinate_frame, 1);
+      EXPECT_EQ(t.type_mask, 0x0DF8);
+      ++setpoints;
+    }
+    if (f.msgid == kMsgHeartbeat) {
+      const Heartbeat hbt = unpack_heartbeat(f.payload);
+      EXPECT_EQ(hbt.type, kTypeOnboardController);
+      EXPECT_EQ(hbt.autopilot, kAutopilotInvalid);
+      EXPECT_EQ(hbt.custom_mode, 1u);  // observations held
+      ++heartbeats;
+    }
+  }
+  EXPECT_GE(setpoints, 3) << "setpoints must stream at >= 2 Hz while the move is active";
+  EXPECT_GE(heartbeats, 4);
+  h.close();
+  th.join();
+  EXPECT_EQ(st.misaddressed, 2u);
+  EXPECT_EQ(st.v1_dropped, 1u);
+  EXPECT_EQ(st.signed_dropped, 1u);
+  EXPECT_GE(st.unknown_dropped, 1u);
+  EXPECT_EQ(st.observations_applied, 1u);
+}
+
+// The host node heartbeats at 1 Hz from its own thread while a decision
+// runs (a 3 s decision: its deadline).
+TEST(Identity, HeartbeatsGoOnDuringALongDecision) {
+  const ScenarioSetup& s = setup_d();
+  NodeProcess proc(SAR_NODE_PATH, {"--max-plan-iters", "2000000000", "--deadline-ms", "3000"});
+  NodeRunConfig c = node_config(small_run(HilStrategy::kMctsJump));
+  c.plan_iters = 2000000000;
+  LinkBrain link(proc.stream(), s.pack, c, 100, 20000);
+  std::uint8_t q[kMaxPayload] = {};
+  SarObservation o{0, s.model.start_cell, 0, 0, 0.f, 1.f, 2};
+  o.target_system = 1, o.target_component = kCompOnboardComputer;
+  pack_sar_observation(o, q);
+  send_raw(proc.stream(), kMsgSarObservation, q, 50);
+  Decoder dec;
+  int before = 0;
+  bool decided = false;
+  const std::uint64_t t0 = steady_ms();
+  std::uint8_t buf[512];
+  while (!decided && steady_ms() - t0 < 15000) {
+    const std::int32_t n = proc.stream().read(buf, sizeof buf, 50);
+    ASSERT_GE(n, 0);
+    std::size_t off = 0;
+    Frame f;
+    while (off < static_cast<std::size_t>(n)) {
+      off += dec.push(buf + off, static_cast<std::size_t>(n) - off);
+      while (dec.poll(&f)) {
+        if (f.msgid == kMsgHeartbeat && !decided) ++before;
+        if (f.msgid == kMsgSarDecision) {
+          decided = true;
+          EXPECT_GE(unpack_sar_decision(f.payload).decide_us, 2500000u);
+        }
+      }
+    }
+  }
+  EXPECT_TRUE(decided);
+  EXPECT_GE(before, 2) << "no heartbeat while the node computed";
+}

@@ -10,8 +10,18 @@
 //
 // UART0 (QEMU hw/char/cmsdk-apb-uart.c, mps2-an500 at 0x40004000): DATA +0,
 // STATE +4 (bit0 TX full, bit1 RX full), CTRL +8 (bit0 TX enable, bit1 RX
-// enable), BAUDDIV +0x10 (QEMU ignores values below 16). One byte of buffer
-// each way: RX is polled byte by byte, TX waits while TX full.
+// enable, bit3 RX interrupt enable), INTSTATUS/INTCLEAR +0xC (bit1 RX),
+// BAUDDIV +0x10 (QEMU ignores values below 16). One byte of buffer each way.
+// Reception is interrupt-driven (UART0 RX is IRQ 0 on mps2-an500): the
+// handler moves each byte into a 4 KiB ring buffer, so bytes that arrive
+// while the main loop runs update() and plan() are kept, not left in (or
+// lost from) the one-byte register. TX waits while TX full.
+// Heartbeat: from the SysTick interrupt (100 Hz tick, one HEARTBEAT per
+// second), not from the main loop, so it goes on during a long decision;
+// frames are serialised by masking the SysTick priority (BASEPRI) while the
+// loop writes one, so the UART RX interrupt (priority 0) is never masked.
+// The vector table is copied to RAM (VTOR) with the two handlers added; the
+// flash table of startup.cpp has only the core exceptions.
 // Time: APB timer 0 (25 MHz, m7::timer_ticks) extended to 64 bits.
 #include "node.hpp"
 #include "semihost.hpp"
@@ -28,6 +38,83 @@ CmsdkUart* const kUart0 = reinterpret_cast<CmsdkUart*>(0x40004000u);
 constexpr std::uint32_t kTxFull = 1u, kRxFull = 2u;
 
 sarrt::Workspace g_ws;
+
+// ---- interrupts ---------------------------------------------------------------
+volatile std::uint32_t* const kVtor = reinterpret_cast<volatile std::uint32_t*>(0xE000ED08u);
+volatile std::uint32_t* const kNvicIser0 = reinterpret_cast<volatile std::uint32_t*>(0xE000E100u);
+volatile std::uint8_t* const kNvicIpr = reinterpret_cast<volatile std::uint8_t*>(0xE000E400u);
+volatile std::uint32_t* const kShpr3 = reinterpret_cast<volatile std::uint32_t*>(0xE000ED20u);
+struct SysTickRegs {
+  volatile std::uint32_t csr, rvr, cvr, calib;
+};
+SysTickRegs* const kSysTick = reinterpret_cast<SysTickRegs*>(0xE000E010u);
+constexpr std::uint32_t kUart0RxIrq = 0;
+constexpr std::uint32_t kSysTickPriority = 0x80;  // below the UART's 0
+
+using Vector = void (*)();
+alignas(256) Vector g_ram_vectors[16 + 32];
+
+// RX ring buffer (single producer: the ISR; single consumer: the loop).
+constexpr std::uint32_t kRing = 4096;
+std::uint8_t g_ring[kRing];
+volatile std::uint32_t g_head = 0, g_tail = 0;  // head: written by the ISR
+volatile std::uint32_t g_rx_dropped = 0, g_rx_isr_bytes = 0;
+
+extern "C" void uart0_rx_handler() {
+  while ((kUart0->state & kRxFull) != 0u) {
+    const std::uint8_t b = static_cast<std::uint8_t>(kUart0->data);
+    const std::uint32_t h = g_head;
+    if (h - g_tail < kRing) {
+      g_ring[h % kRing] = b;
+      g_head = h + 1;
+    } else {
+      g_rx_dropped = g_rx_dropped + 1;
+    }
+    g_rx_isr_bytes = g_rx_isr_bytes + 1;
+  }
+  kUart0->intstatus = 2u;  // clear RX interrupt
+}
+
+class BasepriLock final : public sarrt_hil::FrameLock {
+ public:
+  void lock() noexcept override {
+    std::uint32_t old;
+    asm volatile("mrs %0, basepri" : "=r"(old));
+    saved_ = old;
+    const std::uint32_t v = kSysTickPriority;
+    asm volatile("msr basepri_max, %0" ::"r"(v) : "memory");
+  }
+  void unlock() noexcept override { asm volatile("msr basepri, %0" ::"r"(saved_) : "memory"); }
+
+ private:
+  std::uint32_t saved_ = 0;
+};
+
+sarrt_hil::NodeLink* g_link = nullptr;
+volatile std::uint32_t g_ticks = 0;
+extern "C" void systick_handler() {
+  if (++g_ticks % 100u == 0u && g_link != nullptr) g_link->heartbeat();
+}
+
+void install_interrupts() noexcept {
+  const Vector* flash = reinterpret_cast<const Vector*>(*kVtor);
+  for (int i = 0; i < 16; ++i) g_ram_vectors[i] = flash[i];
+  for (int i = 16; i < 16 + 32; ++i) g_ram_vectors[i] = flash[2];  // unexpected IRQs: fault
+  g_ram_vectors[15] = systick_handler;
+  g_ram_vectors[16 + kUart0RxIrq] = uart0_rx_handler;
+  asm volatile("dsb" ::: "memory");
+  *kVtor = static_cast<std::uint32_t>(reinterpret_cast<std::uintptr_t>(g_ram_vectors));
+  asm volatile("dsb\n isb" ::: "memory");
+  kNvicIpr[kUart0RxIrq] = 0;
+  *kShpr3 = (*kShpr3 & 0x00FFFFFFu) | (kSysTickPriority << 24);
+  *kNvicIser0 = 1u << kUart0RxIrq;
+}
+
+void start_heartbeat_timer() noexcept {
+  kSysTick->rvr = 25000000u / 100u - 1u;  // 100 Hz at the 25 MHz core clock
+  kSysTick->cvr = 0;
+  kSysTick->csr = 7;  // enable, interrupt, processor clock
+}
 
 // 64-bit tick count from the 32-bit timer 0 (wraps every 171.8 s at 25 MHz;
 // read at least once per read() call and per decision, far more often).
@@ -46,21 +133,28 @@ class UartStream final : public sarrt_hil::ByteStream {
   UartStream() noexcept {
     kUart0->ctrl = 0;
     kUart0->bauddiv = 16;  // the smallest QEMU accepts (pclk 25 MHz / 16)
-    kUart0->ctrl = 3;      // TX and RX enable, no interrupts
+    kUart0->ctrl = 3u | 8u;  // TX and RX enable, RX interrupt
   }
   std::int32_t read(std::uint8_t* dst, std::int32_t max, std::uint32_t timeout_ms) noexcept override {
     const std::uint64_t t0 = now_ms();
+    // Bytes the RX interrupt took while the loop was away from read() (in
+    // update/plan): with polled reception they would have waited in (or
+    // overrun) the one-byte register.
+    const std::uint32_t away = g_rx_isr_bytes - isr_at_exit_;
+    rx_while_busy_ += away;
+    if (away > rx_busy_max_) rx_busy_max_ = away;
     std::int32_t n = 0;
     for (;;) {
-      if ((kUart0->state & kRxFull) != 0u) {
-        dst[n++] = static_cast<std::uint8_t>(kUart0->data);
-        if (n == max) break;
-        continue;
+      while (n < max && g_tail != g_head) {
+        const std::uint32_t t = g_tail;
+        dst[n++] = g_ring[t % kRing];
+        g_tail = t + 1;
       }
       // Whatever has arrived goes to the (streaming) decoder at once.
       if (n > 0 || now_ms() - t0 >= timeout_ms) break;
     }
     watch_stack();
+    isr_at_exit_ = g_rx_isr_bytes;
     return n;
   }
   std::int32_t write(const std::uint8_t* src, std::int32_t n) noexcept override {
@@ -75,6 +169,7 @@ class UartStream final : public sarrt_hil::ByteStream {
 
  private:
   std::uint32_t high_water_ = 0;
+  std::uint32_t isr_at_exit_ = 0, rx_while_busy_ = 0, rx_busy_max_ = 0, reported_busy_ = 0;
   std::uint64_t last_check_ms_ = 0;
   // Reports the stack high-water mark (semihosting) when it grows; checked at
   // most once a second (the scan reads the 12 KiB stack).
@@ -82,6 +177,13 @@ class UartStream final : public sarrt_hil::ByteStream {
     const std::uint64_t t = now_ms();
     if (t - last_check_ms_ < 1000) return;
     last_check_ms_ = t;
+    if (rx_while_busy_ != reported_busy_) {
+      reported_busy_ = rx_while_busy_;
+      m7::Line r;
+      r.str("sarrt-m7-node: rx interrupt took ").u64(rx_while_busy_).str(" bytes while the loop computed (max ")
+          .u64(rx_busy_max_).str(" in one decision), ring drops ").u64(g_rx_dropped);
+      r.emit();
+    }
     const std::uint32_t h = m7::stack_high_water();
     if (h <= high_water_) return;
     high_water_ = h;
@@ -97,10 +199,17 @@ int main() {
   m7::Line l;
   l.str("sarrt-m7-node: pack ").u64(sarrt_pack_len).str(" bytes in flash; MAVLink v2 on UART0");
   l.emit();
+  install_interrupts();
   UartStream io;
+  sarrt_hil::NodeConfig cfg;
+  cfg.heartbeat_ms = 0;  // from SysTick
+  static BasepriLock lock;
+  static sarrt_hil::NodeLink link(io, cfg, &lock);
+  g_link = &link;
+  start_heartbeat_timer();
   sarrt_hil::NodeBuffers buf{&g_ws, nullptr, 0, sarrt_pack_len, sarrt_pack};
   sarrt::Clock clock{clock_ns, nullptr};
   sarrt_hil::NodeStats st{};
-  sarrt_hil::run_node(io, buf, &clock, &st);
+  sarrt_hil::run_node(link, buf, &clock, &st);
   return 0;
 }
