@@ -10,6 +10,8 @@
 #include <cmath>
 #include <csignal>
 #include <filesystem>
+#include <fstream>
+#include <sys/wait.h>
 #include <mutex>
 #include <random>
 #include <cstring>
@@ -783,4 +785,190 @@ TEST(Identity, HeartbeatsGoOnDuringALongDecision) {
   }
   EXPECT_TRUE(decided);
   EXPECT_GE(before, 2) << "no heartbeat while the node computed";
+}
+
+// ---- an independent peer: node-mavlink (npm, hil/peer) ----------------------------
+
+namespace {
+
+// Records every byte written to and read from a stream.
+class CaptureStream final : public ByteStream {
+ public:
+  explicit CaptureStream(ByteStream& in) : in_(in) {}
+  std::int32_t read(std::uint8_t* d, std::int32_t m, std::uint32_t t) noexcept override {
+    const std::int32_t n = in_.read(d, m, t);
+    if (n > 0) rx.insert(rx.end(), d, d + n);
+    return n;
+  }
+  std::int32_t write(const std::uint8_t* s, std::int32_t n) noexcept override {
+    tx.insert(tx.end(), s, s + n);
+    return in_.write(s, n);
+  }
+  std::uint64_t now_ms() noexcept override { return in_.now_ms(); }
+  std::vector<std::uint8_t> tx, rx;
+
+ private:
+  ByteStream& in_;
+};
+
+std::string num(float v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.9g", static_cast<double>(v));
+  return b;
+}
+
+// Our decoder's view of every frame, as JSON lines with the dialect's (or
+// node-mavlink's common) field names: what the peer must find.
+std::string expected_jsonl(const std::vector<std::uint8_t>& bytes, int* frames) {
+  Decoder d;
+  std::string out;
+  std::size_t off = 0;
+  Frame f;
+  *frames = 0;
+  while (off < bytes.size() || d.poll(&f)) {
+    if (off < bytes.size()) off += d.push(bytes.data() + off, bytes.size() - off);
+    while (d.poll(&f)) {
+      ++*frames;
+      std::string fl;
+      auto add = [&](const char* k, const std::string& v) { fl += (fl.empty() ? "" : ",") + std::string("\"") + k + "\":" + v; };
+      auto u = [](std::uint64_t v) { return std::to_string(v); };
+      const std::uint8_t* p = f.payload;
+      switch (f.msgid) {
+        case kMsgHeartbeat: {
+          const Heartbeat m = unpack_heartbeat(p);
+          add("customMode", u(m.custom_mode)), add("type", u(m.type)), add("autopilot", u(m.autopilot));
+          add("baseMode", u(m.base_mode)), add("systemStatus", u(m.system_status)), add("mavlinkVersion", u(m.mavlink_version));
+          break;
+        }
+        case kMsgLocalPositionNed: {
+          const LocalPositionNed m = unpack_local_position_ned(p);
+          add("timeBootMs", u(m.time_boot_ms)), add("x", num(m.x)), add("y", num(m.y)), add("z", num(m.z));
+          add("vx", num(m.vx)), add("vy", num(m.vy)), add("vz", num(m.vz));
+          break;
+        }
+        case kMsgSetPositionTargetLocalNed: {
+          const SetPositionTargetLocalNed m = unpack_set_position_target_local_ned(p);
+          add("timeBootMs", u(m.time_boot_ms)), add("targetSystem", u(m.target_system));
+          add("targetComponent", u(m.target_component)), add("coordinateFrame", u(m.coordinate_frame));
+          add("typeMask", u(m.type_mask)), add("x", num(m.x)), add("y", num(m.y)), add("z", num(m.z));
+          add("yaw", num(m.yaw));
+          break;
+        }
+        case kMsgSarObservation: {
+          const SarObservation m = unpack_sar_observation(p);
+          add("target_system", u(m.target_system)), add("target_component", u(m.target_component));
+          add("obs_id", u(m.obs_id)), add("cell", std::to_string(m.cell)), add("detected", u(m.detected));
+          add("injured", u(m.injured)), add("time_min", num(m.time_min));
+          add("explored_fraction", num(m.explored_fraction)), add("kind", u(m.kind));
+          break;
+        }
+        case kMsgSarDecision: {
+          const SarDecision m = unpack_sar_decision(p);
+          add("target_system", u(m.target_system)), add("target_component", u(m.target_component));
+          add("obs_id", u(m.obs_id)), add("cell", std::to_string(m.cell)), add("kind", u(m.kind));
+          add("status", u(m.status)), add("expected_cost", num(m.expected_cost));
+          add("remaining_expected", num(m.remaining_expected)), add("iterations", u(m.iterations));
+          add("decide_us", u(m.decide_us));
+          break;
+        }
+        case kMsgSarPackBegin: {
+          const SarPackBegin m = unpack_sar_pack_begin(p);
+          add("target_system", u(m.target_system)), add("target_component", u(m.target_component));
+          add("seed", "\"" + u(m.seed) + "\""), add("size", u(m.size)), add("crc32", u(m.crc32));
+          add("plan_iters", u(m.plan_iters)), add("update_iters", u(m.update_iters)), add("strategy", u(m.strategy));
+          break;
+        }
+        case kMsgSarPackChunk: {
+          SarPackChunk m{};
+          unpack_sar_pack_chunk(p, &m);
+          add("target_system", u(m.target_system)), add("target_component", u(m.target_component));
+          add("crc32", u(m.crc32)), add("chunk", u(m.chunk)), add("len", u(m.len));
+          std::string a = "[";
+          for (int i = 0; i < kChunkData; ++i) a += (i ? "," : "") + std::to_string(m.data[i]);
+          add("data", a + "]");
+          break;
+        }
+        case kMsgSarPackAck: {
+          const SarPackAck m = unpack_sar_pack_ack(p);
+          add("target_system", u(m.target_system)), add("target_component", u(m.target_component));
+          add("crc32", u(m.crc32)), add("next_missing", u(m.next_missing)), add("bitmap", u(m.bitmap));
+          add("acked", u(m.acked)), add("observations", u(m.observations)), add("state", u(m.state));
+          add("init_status", u(m.init_status));
+          break;
+        }
+        default: break;
+      }
+      out += "{\"msgid\":" + u(f.msgid) + ",\"seq\":" + u(f.seq) + ",\"sysid\":" + u(f.sysid) + ",\"compid\":" +
+             u(f.compid) + ",\"fields\":{" + fl + "}}\n";
+    }
+    if (off >= bytes.size()) break;
+  }
+  return out;
+}
+
+std::string peer_script() {
+  const std::string dir = SARRT_HIL_SOURCE_DIR "/hil/peer";
+  if (!std::filesystem::exists(dir + "/node_modules/node-mavlink"))
+    ADD_FAILURE() << "node-mavlink is not installed: run tools/setup (npm ci in hil/peer)";
+  return dir + "/peer.js";
+}
+
+int run_cmd(const std::string& cmd, std::string* out) {
+  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
+  if (p == nullptr) return -1;
+  char buf[4096];
+  size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out->append(buf, n);
+  const int st = ::pclose(p);
+  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+}  // namespace
+
+// node-mavlink decodes a captured mission (the demo pack transferred in
+// chunks, then observations and decisions of scenario D) with the dialect
+// from sarrt.xml: 0 CRC errors, every frame found, every field equal to ours.
+TEST(Peer, NodeMavlinkDecodesACapturedMissionWithTheDialect) {
+  const std::string script = peer_script();
+  const ScenarioSetup& s = setup_d();
+  const World w = draw_world(s, 51);
+  RunConfig rc = small_run(HilStrategy::kMctsJump);
+  rc.max_decisions = 8;
+  NodeProcess proc(SAR_NODE_PATH, {});
+  CaptureStream cap(proc.stream());
+  const sarrt_host::PackBytes demo =
+      sarrt_host::build_pack(sarrt_host::parse_mission_file(SARRT_HIL_SOURCE_DIR "/data/missions/demo.toml"));
+  { LinkBrain t(cap, demo, node_config(rc), 200, 20000); }  // a full chunked transfer
+  LinkBrain link(cap, s.pack, node_config(rc), 200, 20000);
+  run_search(s, w, link, rc);
+  const std::string dir = testing::TempDir();
+  for (const auto& [name, bytes] : {std::make_pair(std::string("to_node"), &cap.tx), std::make_pair(std::string("from_node"), &cap.rx)}) {
+    const std::string bin = dir + "/h11_cap_" + name + ".bin", exp = dir + "/h11_cap_" + name + ".jsonl";
+    std::ofstream(bin, std::ios::binary).write(reinterpret_cast<const char*>(bytes->data()), static_cast<std::streamsize>(bytes->size()));
+    int frames = 0;
+    std::ofstream(exp) << expected_jsonl(*bytes, &frames);
+    EXPECT_GT(frames, 100) << name;
+    std::string out;
+    EXPECT_EQ(run_cmd("node " + script + " decode " + bin + " " + exp, &out), 0) << name << ": " << out;
+    EXPECT_NE(out.find("\"crc_errors\":0"), std::string::npos) << out;
+    std::printf("node-mavlink %s: %s", name.c_str(), out.c_str());
+  }
+}
+
+// node-mavlink drives sar-node over UDP through a short mission (as the
+// autopilot 1/1; the node's pack preloaded): decisions addressed to it,
+// status ok, heartbeats of an onboard controller.
+TEST(Peer, NodeMavlinkDrivesSarNodeOverUdp) {
+  const std::string script = peer_script();
+  const ScenarioSetup& s = setup_d();
+  const std::string pack = testing::TempDir() + "/h11_peer_d.pack";
+  sarrt_host::write_pack_file(pack, s.pack);
+  NodeProcess proc(SAR_NODE_PATH, {"--link", "udpin:127.0.0.1:14651", "--pack", pack});
+  std::string out;
+  const int rc = run_cmd("node " + script + " drive 14651 " + std::to_string(sarrt::crc32(s.pack.data(), s.pack.size)) +
+                             " " + std::to_string(s.pack.size) + " " + std::to_string(s.model.nx * s.model.ny),
+                         &out);
+  EXPECT_EQ(rc, 0) << out;
+  EXPECT_NE(out.find("\"decisions\":6"), std::string::npos) << out;
+  std::printf("node-mavlink drive: %s", out.c_str());
 }
