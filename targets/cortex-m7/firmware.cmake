@@ -177,6 +177,12 @@ if(EXISTS ${SARRT_HOST_HIL})
                    cortex-m7-node "${M7_NODE_QEMU} $<TARGET_FILE:sarrt-m7-node>"
                    x86-64-in-process -)
   set_tests_properties(hil_link_m7 PROPERTIES TIMEOUT 900 LABELS hil)
+  # The M7 node's UART RX interrupt took the bytes that arrived while the loop
+  # computed (the harness's retransmissions and heartbeats during update and
+  # plan), and its ring buffer dropped none (the node's semihosting log).
+  add_test(NAME hil_m7_rx_interrupt
+           COMMAND sh -c "f=${CMAKE_BINARY_DIR}/targets/hil-link/cortex-m7-node.txt; grep 'rx interrupt' $f | tail -n 1; grep -q 'rx interrupt took [1-9][0-9]* bytes while the loop computed' $f && ! grep -q 'ring drops [1-9]' $f")
+  set_tests_properties(hil_m7_rx_interrupt PROPERTIES DEPENDS hil_link_m7 LABELS hil TIMEOUT 30)
 else()
   message(WARNING "cortex-m7: ${SARRT_HOST_HIL} not found (build the release preset first): no sarrt-m7-node")
 endif()
