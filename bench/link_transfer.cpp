@@ -6,7 +6,10 @@
 // Prints per case: seconds, throughput against the line rate (pty), pack
 // bytes sent / pack bytes, chunks retransmitted, and the ratio to the
 // fault-free time of the same transport.
+#include <algorithm>
+#include <atomic>
 #include <chrono>
+#include <cstdlib>
 #include <condition_variable>
 #include <cstdio>
 #include <cstring>
@@ -16,6 +19,7 @@
 #include <thread>
 #include <vector>
 
+#include "harness.hpp"
 #include "link.hpp"
 #include "transport.hpp"
 
@@ -143,14 +147,80 @@ Result run_case(const Case& c, const sarrt_host::PackBytes& pack, int port) {
 
 }  // namespace
 
+// --missions N: N short scenario D missions (replicates 0..N-1, 15
+// decisions) through the node loop over an in-memory link with faults both
+// ways (5 % loss, 2 % corruption, 1 % truncation, 5 % duplication, 2 %
+// reordering, outages of 30 frames): faults injected, missions completed,
+// observations lost (the node applied fewer than the harness sent, or a
+// decision differs from the in-process run's).
+int fault_campaign(const ScenarioSetup& s, int missions) {
+  std::uint64_t faults = 0;
+  int completed = 0, lost = 0, differing = 0, sent = 0;
+  for (int m = 0; m < missions; ++m) {
+    const World w = draw_world(s, 1000003ull * static_cast<std::uint64_t>(m + 1) + 17);
+    RunConfig rc;
+    rc.strategy = HilStrategy::kMctsJump;
+    rc.seed = static_cast<std::uint64_t>(m + 1);
+    rc.plan_iters = 300;
+    rc.update_iters = 3;
+    rc.max_decisions = 15;
+    InProcessBrain ref(s.pack, node_config(rc));
+    const RunResult r0 = run_search(s, w, ref, rc);
+    FaultSpec f;
+    f.drop = 0.05, f.corrupt = 0.02, f.truncate = 0.01, f.duplicate = 0.05, f.reorder = 0.02, f.outage = 0.002;
+    f.outage_frames = 30;
+    f.seed = static_cast<std::uint64_t>(m + 1);
+    FaultSpec g = f;
+    g.seed += 1000;
+    auto a = std::make_shared<MemQueue>(), b = std::make_shared<MemQueue>();
+    MemStream he(b, a), ne(a, b);
+    FaultyStream ht(he, f), nt(ne, g);
+    static sarrt::Workspace ws;
+    std::memcpy(g_p1, s.pack.data(), s.pack.size);
+    NodeStats st{};
+    std::thread node([&] {
+      NodeBuffers nb{&ws, g_p1, kCap, s.pack.size, nullptr, g_p2, g_bits};
+      run_node(nt, nb, nullptr, &st, 50);
+    });
+    int this_mission = -1;
+    try {
+      LinkBrain link(ht, s.pack, node_config(rc), 60, 60000);
+      const RunResult r1 = run_search(s, w, link, rc);
+      ++completed;
+      this_mission = static_cast<int>(r1.decisions.size());
+      sent += this_mission;
+      if (r1.decisions.size() != r0.decisions.size()) ++differing;
+      for (size_t k = 0; k < std::min(r0.decisions.size(), r1.decisions.size()); ++k)
+        if (r0.decisions[k].cell != r1.decisions[k].cell) {
+          ++differing;
+          break;
+        }
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "mission %d: %s\n", m, e.what());
+    }
+    he.close();
+    node.join();
+    faults += ht.faults + nt.faults;
+    // Exactly once: one application per decision the harness got.
+    if (st.observations_applied != static_cast<std::uint32_t>(this_mission)) ++lost;
+  }
+  std::printf("fault campaign: %d missions, %llu faults injected, %d completed, %d observations applied in all, "
+              "%d missions with a lost or doubled observation, %d with a decision differing from the in-process run\n",
+              missions, static_cast<unsigned long long>(faults), completed, sent, lost, differing);
+  return completed == missions && lost == 0 && differing == 0 ? 0 : 1;
+}
+
 int main(int argc, char** argv) {
   std::string scenario = SARRT_HIL_SOURCE_DIR "/hil/scenarios/D.toml";
   bool quick = false;
+  int missions = 0;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--scenario") == 0 && i + 1 < argc) scenario = argv[++i];
     else if (std::strcmp(argv[i], "--quick") == 0) quick = true;
+    else if (std::strcmp(argv[i], "--missions") == 0 && i + 1 < argc) missions = std::atoi(argv[++i]);
   }
   const ScenarioSetup s = setup_scenario(load_scenario(scenario));
+  if (missions > 0) return fault_campaign(s, missions);
   std::printf("pack %zu bytes (%s)\n", static_cast<std::size_t>(s.pack.size), scenario.c_str());
   auto spec = [](double drop, double dup, double reorder) {
     FaultSpec f;

@@ -55,6 +55,8 @@ World replicate_world(const ScenarioSetup& s, int scenario_idx, int replicate) {
   }
 }
 
+std::string g_link_transport = "pipe";  // --link-transport
+
 void run_job(const Job& job, const std::vector<ScenarioSetup>& setups, const RunConfig& base, bool link,
              const std::string& node, const std::string& dir, int idx) {
   const ScenarioSetup& s = setups[static_cast<size_t>(job.scenario)];
@@ -68,8 +70,8 @@ void run_job(const Job& job, const std::vector<ScenarioSetup>& setups, const Run
     OracleBrain b(s, w, rc.seed, rc.plan_iters);
     r = run_search(s, w, b, rc);
   } else if (link) {
-    NodeProcess proc(node, {});
-    LinkBrain b(proc.stream(), s.pack, node_config(rc));
+    NodeConnection c = connect_node({node}, g_link_transport, 20000 + (idx + 97 * static_cast<int>(::getpid() % 100)) % 30000);
+    LinkBrain b(c.stream(), s.pack, node_config(rc));
     r = run_search(s, w, b, rc);
   } else {
     InProcessBrain b(s.pack, node_config(rc));
@@ -114,6 +116,8 @@ int main(int argc, char** argv) {
   app.add_flag("--reduced", reduced, "CI size: 1 replicate, 2000 plans, 3 factorizations, stop at 0.5, t-max 150 min");
   app.add_flag("--link", link, "run every runtime in its own sar-node process through the MAVLink link");
   app.add_option("--node", node, "sar-node executable");
+  app.add_option("--link-transport", g_link_transport, "with --link: pipe, udp, tcp (loopback) or pty:BAUD (emulated)")
+      ->capture_default_str();
   app.add_flag("-q,--quiet", quiet, "no progress bar");
   app.add_option("--out", out, "output directory");
   CLI11_PARSE(app, argc, argv);

@@ -458,6 +458,33 @@ SarDecision LinkBrain::exchange(const SarObservation& obs0) {
   }
 }
 
+NodeConnection connect_node(const std::vector<std::string>& node_argv, const std::string& kind, int port) {
+  if (node_argv.empty()) throw Error("empty node command");
+  NodeConnection c;
+  std::vector<std::string> args(node_argv.begin() + 1, node_argv.end());
+  const std::string addr = "127.0.0.1:" + std::to_string(port);
+  if (kind == "pipe") {
+    c.proc = std::make_unique<NodeProcess>(node_argv[0], args);
+  } else if (kind == "udp") {
+    args.insert(args.end(), {"--link", "udpin:" + addr});
+    c.proc = std::make_unique<NodeProcess>(node_argv[0], args);
+    c.io = open_transport("udp:" + addr);
+  } else if (kind == "tcp") {
+    args.insert(args.end(), {"--link", "tcpin:" + addr});
+    c.proc = std::make_unique<NodeProcess>(node_argv[0], args);
+    c.io = open_transport("tcp:" + addr);
+  } else if (kind.rfind("pty:", 0) == 0) {
+    const std::string baud = kind.substr(4);
+    const std::string path = "/tmp/sarrt-pty-" + std::to_string(::getpid()) + "-" + std::to_string(port);
+    c.io = open_transport("ptymaster:" + path + ":" + baud);
+    args.insert(args.end(), {"--link", "pty:" + path + ":" + baud});
+    c.proc = std::make_unique<NodeProcess>(node_argv[0], args);
+  } else {
+    throw Error("unknown link transport '" + kind + "' (pipe, udp, tcp, pty:BAUD)");
+  }
+  return c;
+}
+
 RestartingLinkBrain::RestartingLinkBrain(Start start, const sarrt_host::PackBytes& pack, const NodeRunConfig& cfg,
                                          const LinkOptions& opt, int max_restarts)
     : start_(std::move(start)), pack_(pack), cfg_(cfg), opt_(opt), max_restarts_(max_restarts) {

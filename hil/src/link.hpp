@@ -16,6 +16,7 @@
 
 #include "harness.hpp"
 #include "node.hpp"
+#include "transport.hpp"
 
 namespace sarrt_hil {
 
@@ -160,6 +161,16 @@ class LinkBrain final : public Brain {
   std::uint64_t last_hb_ms_ = 0;
   std::uint32_t node_observations_ = 0;
 };
+
+/// A node process and the stream to it over a transport kind: "pipe" (its
+/// stdin/stdout), "udp" or "tcp" (loopback, the node listens on `port`),
+/// "pty:BAUD" (a pty pair at BAUD emulated). For sar-experiment --link-transport.
+struct NodeConnection {
+  std::unique_ptr<HostStream> io;       ///< null for "pipe"
+  std::unique_ptr<NodeProcess> proc;
+  ByteStream& stream() { return io ? static_cast<ByteStream&>(*io) : proc->stream(); }
+};
+NodeConnection connect_node(const std::vector<std::string>& node_argv, const std::string& kind, int port);
 
 /// A LinkBrain that survives the node's death: when the stream closes it
 /// starts the node again (start()), opens a new session with the same BEGIN
