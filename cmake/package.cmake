@@ -29,10 +29,9 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/package/sarrtConfigVersio
 install(FILES ${PROJECT_BINARY_DIR}/package/sarrtConfig.cmake ${PROJECT_BINARY_DIR}/package/sarrtConfigVersion.cmake
         DESTINATION ${SARRT_CMAKE_DIR} COMPONENT rt)
 
-# pkg-config: relocatable (prefix from the .pc file's own directory).
+# pkg-config: the prefix is the one given at install time (cmake --install
+# --prefix P writes P into sarrt.pc), so the file is written by the install step.
 set(SARRT_PC_DIR ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
-file(RELATIVE_PATH SARRT_PC_PREFIX_REL /prefix/${SARRT_PC_DIR} /prefix)
-string(REGEX REPLACE "/$" "" SARRT_PC_PREFIX_REL "${SARRT_PC_PREFIX_REL}")
 foreach(d INCLUDEDIR LIBDIR)
   if(IS_ABSOLUTE "${CMAKE_INSTALL_${d}}")
     set(SARRT_PC_${d} "${CMAKE_INSTALL_${d}}")
@@ -49,7 +48,11 @@ if(SARRT_IFACE_DEFS)
     string(APPEND SARRT_PC_DEFINES " -D${d}")
   endforeach()
 endif()
-configure_file(${CMAKE_CURRENT_LIST_DIR}/sarrt.pc.in ${PROJECT_BINARY_DIR}/package/sarrt.pc @ONLY)
+configure_file(${CMAKE_CURRENT_LIST_DIR}/sarrt.pc.in ${PROJECT_BINARY_DIR}/package/sarrt.pc.in @ONLY)
+install(CODE "
+  file(READ \"${PROJECT_BINARY_DIR}/package/sarrt.pc.in\" pc)
+  string(REPLACE \"%SARRT_INSTALL_PREFIX%\" \"\${CMAKE_INSTALL_PREFIX}\" pc \"\${pc}\")
+  file(WRITE \"${PROJECT_BINARY_DIR}/package/sarrt.pc\" \"\${pc}\")" COMPONENT rt)
 install(FILES ${PROJECT_BINARY_DIR}/package/sarrt.pc DESTINATION ${SARRT_PC_DIR} COMPONENT rt)
 install(FILES ${PROJECT_SOURCE_DIR}/LICENSE ${PROJECT_SOURCE_DIR}/CITATION.cff ${PROJECT_SOURCE_DIR}/CHANGELOG.md
         DESTINATION ${CMAKE_INSTALL_DOCDIR} COMPONENT rt)

@@ -12,6 +12,8 @@ add_library(sarrt_test_support STATIC ${SARRT_TEST_SUPPORT})
 target_include_directories(sarrt_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_link_libraries(sarrt_test_support PUBLIC sarrt sarrt_eigen GTest::gtest)  # Eigen: dense oracles (rt has none)
 target_compile_definitions(sarrt_test_support PUBLIC EIGEN_RUNTIME_NO_MALLOC)
+# Committed packs, the examples, pack2c C output: tests that run on every target.
+include(${CMAKE_CURRENT_SOURCE_DIR}/packs.cmake)
 
 # Tests of host-only code (precompute, hil) are named test_host_*.cpp.
 file(GLOB SARRT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
