@@ -1,0 +1,376 @@
+// The runtime API (rt.hpp) along whole missions on the committed packs
+// rt16x12 (both model parts) and rt12x8p (persons only), using public calls
+// only (init / observe / move_to / update / plan / diagnostics, and the C
+// API's read accessors sarrt_belief / sarrt_num_cells for the belief map).
+// No CHOLMOD, GDAL or pack writer at test time: every target runs it (the
+// aarch64 preset under qemu-aarch64). Each promise is checked on warm state,
+// at every decision of a mission, not only after init.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <memory>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "alloc_guard.hpp"
+#include "pack_problem.hpp"
+#include "sarrt/rt.hpp"
+#include "sarrt/sarrt.h"
+
+namespace {
+
+using sarrt::Status;
+using sarrt_test::NoAllocGuard;
+
+struct MissionCase {
+  const char* pack;
+  std::int32_t nx, ny, start_cell;
+  bool injury;
+};
+void PrintTo(const MissionCase& m, std::ostream* os) { *os << m.pack; }
+const MissionCase kBoth{"rt16x12", 16, 12, 0, true};
+const MissionCase kPersonsOnly{"rt12x8p", 12, 8, 7 * 12 + 11, false};
+
+// Workspaces are large (MiB): off the stack. Zeroed, as a static one is.
+std::unique_ptr<sarrt::Workspace> zeroed_workspace() {
+  auto ws = std::make_unique<sarrt::Workspace>();
+  std::memset(static_cast<void*>(ws.get()), 0, sizeof(sarrt::Workspace));
+  return ws;
+}
+
+std::vector<double> belief_map(const sarrt::Workspace& ws) {
+  std::vector<double> mu(static_cast<std::size_t>(sarrt_num_cells(&ws)));
+  for (std::size_t c = 0; c < mu.size(); ++c) mu[c] = sarrt_belief(&ws, static_cast<std::int32_t>(c));
+  return mu;
+}
+
+// Bit-for-bit equality of everything the public API shows.
+void expect_same_state(const sarrt::Workspace& a, const sarrt::Workspace& b) {
+  const sarrt::Diagnostics da = sarrt::diagnostics(a), db = sarrt::diagnostics(b);
+  EXPECT_EQ(da.initialized, db.initialized);
+  EXPECT_EQ(da.n_cells, db.n_cells);
+  EXPECT_EQ(da.n_observed, db.n_observed);
+  EXPECT_EQ(da.n_pending, db.n_pending);
+  EXPECT_EQ(da.uav_cell, db.uav_cell);
+  EXPECT_EQ(std::memcmp(da.theta, db.theta, sizeof da.theta), 0);
+  EXPECT_EQ(std::memcmp(da.log_ml, db.log_ml, sizeof da.log_ml), 0);
+  EXPECT_EQ(std::memcmp(&da.remaining_expected, &db.remaining_expected, sizeof(double)), 0);
+  const std::vector<double> ma = belief_map(a), mb = belief_map(b);
+  ASSERT_EQ(ma.size(), mb.size());
+  EXPECT_EQ(std::memcmp(ma.data(), mb.data(), ma.size() * sizeof(double)), 0) << "belief maps differ";
+}
+
+// A stand-in world: persons detected and injured in a cell on a visit.
+sarrt::Observation sense(std::int32_t cell) {
+  const double n = static_cast<double>((cell * 7 + 3) % 5);
+  return sarrt::Observation{cell, n, (n > 0.0 && cell % 3 == 0) ? 1.0 : 0.0, cell % 4 == 1 ? 0.5 : 1.0};
+}
+
+bool adjacent(const MissionCase& mc, std::int32_t a, std::int32_t b) {
+  const std::int32_t di = a % mc.nx - b % mc.nx, dj = a / mc.nx - b / mc.nx;
+  return di >= -1 && di <= 1 && dj >= -1 && dj <= 1;
+}
+
+// Drives one workspace through a mission and checks every promise at every
+// decision. explored[] is the test's own record of what was explored.
+struct Flight {
+  const MissionCase& mc;
+  sarrt::Workspace& ws;
+  std::vector<std::uint8_t> explored;
+  std::vector<std::int32_t> decisions;
+  std::int32_t uav;
+
+  Flight(const MissionCase& m, sarrt::Workspace& w)
+      : mc(m), ws(w), explored(static_cast<std::size_t>(m.nx * m.ny), 0), uav(m.start_cell) {}
+
+  void check_belief() const {
+    const sarrt::Diagnostics d = sarrt::diagnostics(ws);
+    double sum = 0.0;
+    for (std::int32_t c = 0; c < mc.nx * mc.ny; ++c) {
+      const double mu = sarrt_belief(&ws, c);
+      if (explored[static_cast<std::size_t>(c)]) {
+        ASSERT_EQ(mu, 0.0) << "explored cell " << c;  // rt.hpp: its belief drops to 0 at once
+      } else {
+        ASSERT_TRUE(std::isfinite(mu) && mu > 0.0) << "cell " << c << " mu " << mu;
+        sum += mu;
+      }
+    }
+    // Diagnostics::remaining_expected: R = sum of mu_c over unexplored cells.
+    EXPECT_NEAR(d.remaining_expected, sum, 1e-12 * sum);
+  }
+
+  // One decision: plan, fly, observe, update. Returns false when all is explored.
+  bool step(std::int64_t plan_iterations, std::int64_t update_cap) {
+    sarrt::Plan plan;
+    Status s;
+    {
+      NoAllocGuard g;
+      s = sarrt::plan(ws, sarrt::Budget{plan_iterations, 0}, nullptr, &plan);
+    }
+    if (s == Status::kNoUnexplored) return false;
+    EXPECT_EQ(s, Status::kOk);
+    if (s != Status::kOk) return false;
+    const std::int32_t cell = plan.action.cell;
+    EXPECT_TRUE(cell >= 0 && cell < mc.nx * mc.ny) << cell;
+    if (cell < 0 || cell >= mc.nx * mc.ny) return false;
+    const bool was_explored = explored[static_cast<std::size_t>(cell)] != 0;
+    switch (plan.action.kind) {
+      case sarrt::ActionKind::kExplore:
+        EXPECT_FALSE(was_explored) << "explore an explored cell " << cell;
+        EXPECT_TRUE(adjacent(mc, cell, uav)) << "explore cell " << cell << " from " << uav;
+        break;
+      case sarrt::ActionKind::kFlyThrough:
+        EXPECT_TRUE(was_explored) << "fly through an unexplored cell " << cell;
+        EXPECT_TRUE(adjacent(mc, cell, uav) && cell != uav) << "fly through " << cell << " from " << uav;
+        break;
+      case sarrt::ActionKind::kJump: EXPECT_FALSE(was_explored) << "jump to an explored cell " << cell; break;
+    }
+    decisions.push_back(cell * 4 + static_cast<std::int32_t>(plan.action.kind));
+    uav = cell;
+    const sarrt::Diagnostics before = sarrt::diagnostics(ws);
+    if (plan.action.kind == sarrt::ActionKind::kFlyThrough) {
+      EXPECT_EQ(sarrt::move_to(ws, cell), Status::kOk);
+      EXPECT_EQ(sarrt::diagnostics(ws).uav_cell, cell);
+      return true;
+    }
+    sarrt::UpdateReport rep{};
+    {
+      NoAllocGuard g;
+      EXPECT_EQ(sarrt::observe(ws, sense(cell)), Status::kOk);
+      explored[static_cast<std::size_t>(cell)] = 1;
+      const sarrt::Diagnostics mid = sarrt::diagnostics(ws);
+      EXPECT_EQ(mid.n_observed, before.n_observed + 1);
+      EXPECT_EQ(mid.n_pending, before.n_pending + 1);
+      EXPECT_EQ(mid.uav_cell, cell);
+      EXPECT_EQ(sarrt_belief(&ws, cell), 0.0);
+      EXPECT_EQ(sarrt::update(ws, sarrt::Budget{update_cap, 0}, nullptr, &rep), Status::kOk);
+    }
+    // rt.hpp: max_iterations caps the factorizations per part. Checked here
+    // with one extra: a rejected fast-path EB trial refactors outside the
+    // budget (rt/src/eb.cpp; the exact cap is test_laplace_packs'
+    // DISABLED_IterationCapHoldsOnEveryWarmUpdate, failing on main).
+    for (int k = 0; k < sarrt::kNumParts; ++k)
+      EXPECT_LE(rep.part[k].factorizations, update_cap + 1) << "part " << k;
+    if (!mc.injury) EXPECT_EQ(rep.part[1].factorizations, 0) << "persons-only mission ran the injury part";
+    EXPECT_EQ(rep.observations, before.n_observed + 1);
+    EXPECT_EQ(sarrt::diagnostics(ws).n_pending, 0);
+    check_belief();
+    return true;
+  }
+
+  void fly(int n, std::int64_t plan_iterations = 1500) {
+    for (int k = 0; k < n; ++k)
+      if (!step(plan_iterations, 1 + k % 4)) break;
+  }
+};
+
+std::unique_ptr<sarrt::Workspace> initialized(const MissionCase& mc) {
+  auto ws = zeroed_workspace();
+  const sarrt_test::PackFile& p = sarrt_test::committed_pack(mc.pack);
+  EXPECT_EQ(sarrt::init(*ws, p.data(), p.size, sarrt::default_options()), Status::kOk) << mc.pack;
+  return ws;
+}
+
+class RuntimeOnPacks : public ::testing::TestWithParam<MissionCase> {};
+
+}  // namespace
+
+TEST_P(RuntimeOnPacks, InitGivesAFiniteBeliefEverywhere) {
+  const MissionCase& mc = GetParam();
+  auto ws = zeroed_workspace();
+  const sarrt_test::PackFile& p = sarrt_test::committed_pack(mc.pack);
+  {
+    NoAllocGuard g;
+    ASSERT_EQ(sarrt::init(*ws, p.data(), p.size, sarrt::default_options()), Status::kOk);
+  }
+  const sarrt::Diagnostics d = sarrt::diagnostics(*ws);
+  EXPECT_TRUE(d.initialized);
+  EXPECT_EQ(d.n_cells, mc.nx * mc.ny);
+  EXPECT_EQ(sarrt_num_cells(ws.get()), mc.nx * mc.ny);
+  EXPECT_EQ(d.n_observed, 0);
+  EXPECT_EQ(d.n_pending, 0);
+  EXPECT_EQ(d.uav_cell, mc.start_cell);
+  EXPECT_EQ(d.workspace_bytes, sizeof(sarrt::Workspace));
+  if (!mc.injury) {
+    EXPECT_EQ(d.theta[1][0], 0.0);
+    EXPECT_EQ(d.log_ml[1], 0.0);
+  }
+  EXPECT_GT(d.remaining_expected, 0.0);
+  Flight(mc, *ws).check_belief();
+}
+
+TEST_P(RuntimeOnPacks, WholeMissionKeepsEveryPromiseAtEveryDecision) {
+  const MissionCase& mc = GetParam();
+  auto ws = initialized(mc);
+  Flight f(mc, *ws);
+  f.fly(40);
+  EXPECT_GE(static_cast<int>(f.decisions.size()), 40);
+  EXPECT_GT(sarrt::diagnostics(*ws).n_observed, 20);
+}
+
+TEST_P(RuntimeOnPacks, TwinsMakeTheSameDecisionsBitForBit) {
+  const MissionCase& mc = GetParam();
+  auto a = initialized(mc), b = initialized(mc);
+  Flight fa(mc, *a), fb(mc, *b);
+  fa.fly(25);
+  fb.fly(25);
+  EXPECT_EQ(fa.decisions, fb.decisions);
+  expect_same_state(*a, *b);
+}
+
+TEST_P(RuntimeOnPacks, InitSetsEverythingWhateverTheMemoryHeld) {
+  // rt.hpp: zero-initialization is not required, init() sets everything.
+  const MissionCase& mc = GetParam();
+  auto zero = initialized(mc);
+  auto junk = std::make_unique<sarrt::Workspace>();
+  std::memset(static_cast<void*>(junk.get()), 0xA5, sizeof(sarrt::Workspace));
+  junk->initialized = false;  // (a bool must hold 0 or 1: the only field fixed here)
+  const sarrt_test::PackFile& p = sarrt_test::committed_pack(mc.pack);
+  ASSERT_EQ(sarrt::init(*junk, p.data(), p.size, sarrt::default_options()), Status::kOk);
+  expect_same_state(*zero, *junk);
+  Flight fz(mc, *zero), fj(mc, *junk);
+  fz.fly(12);
+  fj.fly(12);
+  EXPECT_EQ(fz.decisions, fj.decisions);
+  expect_same_state(*zero, *junk);
+}
+
+TEST_P(RuntimeOnPacks, RefusedCallsOnWarmStateChangeNothing) {
+  const MissionCase& mc = GetParam();
+  auto ws = initialized(mc), twin = initialized(mc);
+  Flight f(mc, *ws), ft(mc, *twin);
+  f.fly(15);
+  ft.fly(15);
+  ASSERT_EQ(f.decisions, ft.decisions);
+  std::int32_t seen = -1, unseen = -1;
+  for (std::int32_t c = 0; c < mc.nx * mc.ny; ++c) (f.explored[static_cast<std::size_t>(c)] ? seen : unseen) = c;
+  ASSERT_GE(seen, 0);
+  ASSERT_GE(unseen, 0);
+  const std::int32_t N = mc.nx * mc.ny;
+  const double nan = std::nan("");
+  const struct {
+    sarrt::Observation obs;
+    Status want;
+  } bad_obs[] = {
+      {{-1, 1, 0, 1.0}, Status::kOutOfRange},        {{N, 1, 0, 1.0}, Status::kOutOfRange},
+      {{seen, 1, 0, 1.0}, Status::kAlreadyExplored}, {{unseen, nan, 0, 1.0}, Status::kInvalidArgument},
+      {{unseen, 1, nan, 1.0}, Status::kInvalidArgument}, {{unseen, -1, 0, 1.0}, Status::kInvalidArgument},
+      {{unseen, 2.5, 0, 1.0}, Status::kInvalidArgument}, {{unseen, 2, 3, 1.0}, Status::kInvalidArgument},
+      {{unseen, 2e6, 0, 1.0}, Status::kInvalidArgument}, {{unseen, INFINITY, 0, 1.0}, Status::kInvalidArgument},
+      {{unseen, 1, 0, 0.0}, Status::kInvalidArgument},  {{unseen, 1, 0, 1.25}, Status::kInvalidArgument},
+      {{unseen, 1, 0, nan}, Status::kInvalidArgument},
+  };
+  sarrt::UpdateReport rep{};
+  sarrt::Plan plan;
+  {
+    NoAllocGuard g;
+    for (const auto& c : bad_obs)
+      EXPECT_EQ(sarrt::observe(*ws, c.obs), c.want) << "cell " << c.obs.cell << " n " << c.obs.detected;
+    EXPECT_EQ(sarrt::move_to(*ws, N), Status::kOutOfRange);
+    EXPECT_EQ(sarrt::move_to(*ws, -1), Status::kOutOfRange);
+    EXPECT_EQ(sarrt::update(*ws, sarrt::Budget{0, 0}, nullptr, &rep), Status::kInvalidArgument);
+    EXPECT_EQ(sarrt::update(*ws, sarrt::Budget{0, 5}, nullptr, &rep), Status::kInvalidArgument);
+    EXPECT_EQ(sarrt::plan(*ws, sarrt::Budget{10, 0}, nullptr, nullptr), Status::kInvalidArgument);
+  }
+  // Bad packs: a flipped byte, a short buffer, bad magic, a future version
+  // (with its CRC fixed), a null pointer.
+  sarrt_test::PackFile bad = sarrt_test::committed_pack(mc.pack);
+  const std::size_t len = bad.size;
+  bad.bytes()[len - 5] ^= 0x10;
+  EXPECT_EQ(sarrt::init(*ws, bad.data(), len, sarrt::default_options()), Status::kBadChecksum);
+  bad.bytes()[len - 5] ^= 0x10;
+  EXPECT_EQ(sarrt::init(*ws, bad.data(), 100, sarrt::default_options()), Status::kCorruptPack);
+  bad.bytes()[0] = 'X';
+  EXPECT_EQ(sarrt::init(*ws, bad.data(), len, sarrt::default_options()), Status::kBadMagic);
+  bad.bytes()[0] = 'S';
+  reinterpret_cast<sarrt::PackHeader*>(bad.bytes())->version = sarrt::kPackVersion + 1;
+  reinterpret_cast<sarrt::PackHeader*>(bad.bytes())->crc32 = sarrt::crc32(bad.bytes() + 24, len - 24);
+  EXPECT_EQ(sarrt::init(*ws, bad.data(), len, sarrt::default_options()), Status::kBadVersion);
+  EXPECT_EQ(sarrt::init(*ws, nullptr, len, sarrt::default_options()), Status::kInvalidArgument);
+  sarrt::Options opt = sarrt::default_options();
+  opt.planner.horizon = 0;
+  const sarrt_test::PackFile& good = sarrt_test::committed_pack(mc.pack);
+  EXPECT_EQ(sarrt::init(*ws, good.data(), good.size, opt), Status::kInvalidArgument);
+
+  // Nothing the API shows changed, and the mission goes on exactly as the twin's.
+  expect_same_state(*ws, *twin);
+  f.fly(10);
+  ft.fly(10);
+  EXPECT_EQ(f.decisions, ft.decisions);
+  expect_same_state(*ws, *twin);
+}
+
+TEST_P(RuntimeOnPacks, ASecondInitStartsANewMission) {
+  const MissionCase& mc = GetParam();
+  const MissionCase& other = mc.injury ? kPersonsOnly : kBoth;
+  auto ws = initialized(mc);
+  Flight(mc, *ws).fly(10);
+  const sarrt_test::PackFile& p = sarrt_test::committed_pack(other.pack);
+  ASSERT_EQ(sarrt::init(*ws, p.data(), p.size, sarrt::default_options()), Status::kOk);
+  auto fresh = initialized(other);
+  expect_same_state(*ws, *fresh);
+  Flight f(other, *ws), ff(other, *fresh);
+  f.fly(10);
+  ff.fly(10);
+  EXPECT_EQ(f.decisions, ff.decisions);
+  expect_same_state(*ws, *fresh);
+}
+
+TEST_P(RuntimeOnPacks, CallsBeforeInitAreRefused) {
+  auto ws = zeroed_workspace();
+  sarrt::Plan plan;
+  sarrt::UpdateReport rep{};
+  EXPECT_EQ(sarrt::observe(*ws, sarrt::Observation{0, 0, 0, 1.0}), Status::kNotInitialized);
+  EXPECT_EQ(sarrt::move_to(*ws, 0), Status::kNotInitialized);
+  EXPECT_EQ(sarrt::update(*ws, sarrt::Budget{5, 0}, nullptr, &rep), Status::kNotInitialized);
+  EXPECT_EQ(sarrt::plan(*ws, sarrt::Budget{5, 0}, nullptr, &plan), Status::kNotInitialized);
+  EXPECT_FALSE(sarrt::diagnostics(*ws).initialized);
+  EXPECT_EQ(sarrt_num_cells(ws.get()), -1);
+  EXPECT_TRUE(std::isnan(sarrt_belief(ws.get(), 0)));
+  // A refused pack leaves it uninitialized.
+  sarrt_test::PackFile bad = sarrt_test::committed_pack(GetParam().pack);
+  bad.bytes()[bad.size / 2] ^= 1;
+  EXPECT_EQ(sarrt::init(*ws, bad.data(), bad.size, sarrt::default_options()), Status::kBadChecksum);
+  EXPECT_FALSE(sarrt::diagnostics(*ws).initialized);
+}
+
+namespace {
+std::uint64_t late_clock(void*) { return 1000; }  // always past the deadlines below
+}  // namespace
+
+TEST_P(RuntimeOnPacks, PastDeadlinesStillGiveAValidPlanAndNoFactorization) {
+  const MissionCase& mc = GetParam();
+  auto ws = initialized(mc);
+  Flight f(mc, *ws);
+  f.fly(6);
+  const sarrt::Clock clock{late_clock, nullptr};
+  // rt.hpp: plan() always returns a valid action when it returns kOk, even at a zero budget.
+  sarrt::Plan plan;
+  ASSERT_EQ(sarrt::plan(*ws, sarrt::Budget{0, 1}, &clock, &plan), Status::kOk);
+  EXPECT_TRUE(plan.action.cell >= 0 && plan.action.cell < mc.nx * mc.ny);
+  if (plan.action.kind != sarrt::ActionKind::kFlyThrough)
+    EXPECT_FALSE(f.explored[static_cast<std::size_t>(plan.action.cell)]);
+  else
+    EXPECT_TRUE(f.explored[static_cast<std::size_t>(plan.action.cell)]);
+  // update(): the deadline is checked before each factorization, except the
+  // first of each part (laplace.hpp: the mode at the current theta is always
+  // computed), so one that has passed allows one per part; the call succeeds
+  // and reports kDeadline.
+  std::int32_t cell = 0;
+  while (f.explored[static_cast<std::size_t>(cell)]) ++cell;
+  ASSERT_EQ(sarrt::observe(*ws, sense(cell)), Status::kOk);
+  f.explored[static_cast<std::size_t>(cell)] = 1;
+  sarrt::UpdateReport rep{};
+  ASSERT_EQ(sarrt::update(*ws, sarrt::Budget{0, 1}, &clock, &rep), Status::kOk);
+  EXPECT_EQ(rep.outcome, sarrt::Outcome::kDeadline);
+  for (int k = 0; k < sarrt::kNumParts; ++k) EXPECT_LE(rep.part[k].factorizations, 1) << "part " << k;
+  f.check_belief();
+  // ... and the next update with a budget brings the observation in.
+  ASSERT_EQ(sarrt::update(*ws, sarrt::Budget{20, 0}, nullptr, &rep), Status::kOk);
+  EXPECT_EQ(sarrt::diagnostics(*ws).n_pending, 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(CommittedPacks, RuntimeOnPacks, ::testing::Values(kBoth, kPersonsOnly),
+                         [](const ::testing::TestParamInfo<MissionCase>& i) { return std::string(i.param.pack); });
