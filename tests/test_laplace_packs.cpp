@@ -182,24 +182,29 @@ TEST(LaplaceOnPacks, GradientMatchesFiniteDifferencesAndDenseObjective) {
 }
 
 TEST(EmpiricalBayesOnPacks, FitIsTheMaximumOfABruteForceGrid) {
+  // The EB optimizer (laplace_fit: trust-region Newton) against brute force:
+  // F on a 13 x 13 grid, zoomed three times around the best point. F is rt's
+  // Laplace objective (checked against the dense oracle by the tests above
+  // and at both optima below), so the grid costs no dense solves: this test
+  // runs under qemu-aarch64 in seconds.
   auto b = bind("lap6x5");
   see_spread(*b, 20, 7);
   for (int part = 0; part < 2; ++part) {
     SCOPED_TRACE("part " + std::to_string(part));
     const sarrt_test::DenseProblem pb = b->dense(part);
-    // Dense F on a 13 x 13 grid, then zoomed three times around the best point.
     double best[2] = {std::log(240.0), 0.0}, best_F = -1e300, half[2] = {2.5, 3.0};
     for (int level = 0; level < 4; ++level) {
       const double c0 = best[0], c1 = best[1];
       for (int a = 0; a <= 12; ++a)
         for (int q = 0; q <= 12; ++q) {
           const double t0 = c0 + half[0] * (a / 6.0 - 1.0), t1 = c1 + half[1] * (q / 6.0 - 1.0);
-          const double F = sarrt_test::dense_objective(pb, t0, t1);
+          const double F = objective(*b, part, t0, t1, nullptr);
           if (F > best_F) best_F = F, best[0] = t0, best[1] = t1;
         }
       half[0] /= 3.0;
       half[1] /= 3.0;
     }
+    EXPECT_LT(rel_err(best_F, sarrt_test::dense_objective(pb, best[0], best[1])), 1e-9);
     const double spacing = 3.0 * std::max(half[0], half[1]) / 6.0;  // of the last level
     auto post = b->unfitted(part);
     sarrt::LaplaceReport rep{};
