@@ -1,6 +1,6 @@
 # CTest examples_agree: examples/search.c (C API) and examples/search.cpp
-# (C++ API) on the same pack print the same decisions (search.cpp's extra
-# "  plan:" lines aside), and at least one.
+# (C++ API) on the same pack print the same lines (every decision and its
+# whole plan), and at least one decision.
 #   cmake -DEMULATOR="..." -DC_EXE=... -DCXX_EXE=... -DPACK=... -P compare_examples.cmake
 separate_arguments(emu UNIX_COMMAND "${EMULATOR}")
 foreach(which C CXX)
@@ -8,7 +8,6 @@ foreach(which C CXX)
   if(NOT rc EQUAL 0)
     message(FATAL_ERROR "${${which}_EXE} ${PACK}: exit ${rc}\n${out}${err}")
   endif()
-  string(REGEX REPLACE "\n  [^\n]*" "" out "${out}")
   set(out_${which} "${out}")
 endforeach()
 message("${out_CXX}")

@@ -11,7 +11,7 @@
  *   cc -std=c99 -Wall -Wextra -pedantic -Werror search.c \
  *      $(PKG_CONFIG_PATH=PREFIX/lib/pkgconfig pkg-config --cflags --libs sarrt) -o search
  * (the libs include -lm: libsarrt.a calls exp, log and sqrt). examples/search.cpp
- * is the same program against rt.hpp; both print the same decisions.
+ * is the same program against rt.hpp; both print the same lines.
  */
 #include <stdint.h>
 #include <stdio.h>
@@ -44,51 +44,59 @@ static void sense(int32_t cell, double* detected, double* injured) {
   *injured = (*detected > 0.0 && cell % 3 == 0) ? 1.0 : 0.0;
 }
 
-static const char* kind_name(int32_t kind) {
-  return kind == SARRT_EXPLORE ? "explore" : kind == SARRT_FLY_THROUGH ? "fly-through" : "jump";
-}
+static char kind_letter(int32_t kind) { return kind == SARRT_EXPLORE ? 'E' : kind == SARRT_FLY_THROUGH ? 'F' : 'J'; }
+
+/* The runtime's whole RAM, a static array: SARRT_WORKSPACE_SIZE bytes, 8-byte aligned. */
+static uint64_t workspace[(SARRT_WORKSPACE_SIZE + 7) / 8];
 
 int main(int argc, char** argv) {
   size_t pack_len = 0;
   const uint64_t* pack = argc > 1 ? read_pack(argv[1], &pack_len) : NULL;
   const int decisions = argc > 2 ? atoi(argv[2]) : 8;
+  void* ws = workspace;
   if (pack == NULL) {
     fprintf(stderr, "usage: search PACK [DECISIONS] (cannot read the pack)\n");
     return 2;
   }
-  printf("sarrt %s, workspace %lu bytes\n", SARRT_VERSION_STRING, (unsigned long)sarrt_workspace_size());
+  printf("sarrt %s\n", SARRT_VERSION_STRING);
 
   /* [quickstart] */
-  /* The runtime's whole RAM: sarrt_workspace_size() bytes, aligned (calloc is) and zeroed. */
-  void* ws = calloc(1, sarrt_workspace_size());
-  int k, s = ws != NULL ? sarrt_init(ws, sarrt_workspace_size(), pack, pack_len, NULL) : SARRT_INVALID_ARGUMENT;
-  if (s != SARRT_OK) { /* the pack was refused: nothing changed */
-    fprintf(stderr, "init: %s\n", sarrt_status_name(s));
+  sarrt_geometry geo;
+  sarrt_plan_result plan;
+  sarrt_update_report report;
+  int k, t, s = sarrt_init(ws, sizeof workspace, pack, pack_len, NULL); /* MCTSJump, horizon 20, seed 1 */
+  if (s != SARRT_OK || (s = sarrt_get_geometry(ws, &geo)) != SARRT_OK) {
+    fprintf(stderr, "init: %s\n", sarrt_status_name(s)); /* the pack was refused: nothing changed */
     return 1;
   }
   for (k = 0; k < decisions; ++k) {
-    sarrt_action a;
     double detected, injured;
-    s = sarrt_plan(ws, 2000, 0, NULL, NULL, &a); /* MCTSJump, 2000 iterations, no clock */
-    if (s != SARRT_OK) break;                    /* SARRT_NO_UNEXPLORED: all searched */
-    printf("decision %d: %s cell %d, expected cost %.6g person-min\n", k, kind_name(a.kind), (int)a.cell,
-           a.expected_cost);
-    /* ... fly to cell a.cell (your autopilot) ... */
-    if (a.kind == SARRT_FLY_THROUGH) {
-      if ((s = sarrt_move_to(ws, a.cell)) != SARRT_OK) break;
+    s = sarrt_plan_steps(ws, 2000, 0, NULL, NULL, &plan); /* 2000 planner iterations, no clock */
+    if (s != SARRT_OK) break;                             /* SARRT_NO_UNEXPLORED: all searched */
+    printf("decision %d: %c cell %d (i %d, j %d), expected cost %.6g person-min\n  plan:", k,
+           kind_letter(plan.action.kind), (int)plan.action.cell, (int)(plan.action.cell % geo.nx),
+           (int)(plan.action.cell / geo.nx), plan.action.expected_cost);
+    for (t = 0; t < plan.length; ++t) printf(" %c%d", kind_letter(plan.steps[t].kind), (int)plan.steps[t].cell);
+    printf("\n");
+    /* ... fly to cell plan.action.cell (your autopilot) ... */
+    if (plan.action.kind == SARRT_FLY_THROUGH) {
+      if ((s = sarrt_move_to(ws, plan.action.cell)) != SARRT_OK) break;
       continue;
     }
-    sense(a.cell, &detected, &injured);
-    if ((s = sarrt_observe(ws, a.cell, detected, injured)) != SARRT_OK) break; /* refused: nothing changed */
-    if ((s = sarrt_update(ws, 12, 0, NULL, NULL)) != SARRT_OK) break;          /* <= 12 factorizations per part */
+    sense(plan.action.cell, &detected, &injured);
+    s = sarrt_observe(ws, plan.action.cell, detected, injured, 1.0); /* refused: nothing changed */
+    if (s != SARRT_OK) break;
+    s = sarrt_update(ws, 12, 0, NULL, NULL, &report); /* Laplace + EB, <= 12 factorizations per part */
+    if (s != SARRT_OK) break;
+    if (report.outcome == SARRT_FAILED_KEPT_LAST) printf("  update failed: kept the last posterior\n");
   }
   /* [quickstart-end] */
   if (s != SARRT_OK && s != SARRT_NO_UNEXPLORED) {
     fprintf(stderr, "search: %s\n", sarrt_status_name(s));
     return 1;
   }
-  printf("%d decisions, %d cells\n", k, (int)sarrt_num_cells(ws));
-  free(ws);
+  printf("%d decisions, %d cells, %.6g persons expected in the rest\n", k, (int)sarrt_num_cells(ws),
+         sarrt_remaining_expected(ws));
   free((void*)pack);
   return 0;
 }

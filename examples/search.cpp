@@ -3,7 +3,7 @@
 //   search_cpp PACK [DECISIONS]
 //
 // The same program as examples/search.c (same stand-in sensor, budgets and
-// output lines), against the C++ API, and it also prints each plan's steps.
+// output lines: each decision and its whole plan), against the C++ API.
 // Build from the installed package with CMake (examples/CMakeLists.txt):
 //   find_package(sarrt 0.2 REQUIRED)
 //   target_link_libraries(search_cpp PRIVATE sarrt::rt)
@@ -40,8 +40,8 @@ sarrt::Observation sense(std::int32_t cell) {
   return sarrt::Observation{cell, detected, injured, 1.0};
 }
 
-const char* kind_name(sarrt::ActionKind k) {
-  return k == sarrt::ActionKind::kExplore ? "explore" : k == sarrt::ActionKind::kFlyThrough ? "fly-through" : "jump";
+char kind_letter(sarrt::ActionKind k) {
+  return k == sarrt::ActionKind::kExplore ? 'E' : k == sarrt::ActionKind::kFlyThrough ? 'F' : 'J';
 }
 
 }  // namespace
@@ -58,35 +58,32 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "search_cpp: cannot read %s\n", argv[1]);
     return 2;
   }
-  std::printf("sarrt %s, workspace %lu bytes\n", SARRT_VERSION_STRING, static_cast<unsigned long>(sizeof ws));
+  std::printf("sarrt %s\n", SARRT_VERSION_STRING);
 
-  sarrt::Status s = sarrt::init(ws, pack.data(), pack_len, sarrt::default_options());
+  sarrt::Status s = sarrt::init(ws, pack.data(), pack_len, sarrt::default_options());  // MCTSJump, horizon 20, seed 1
   if (s != sarrt::Status::kOk) {
-    std::fprintf(stderr, "init: %s\n", sarrt::status_name(s));
+    std::fprintf(stderr, "init: %s\n", sarrt::status_name(s));  // the pack was refused: nothing changed
     return 1;
   }
+  const sarrt::Geometry geo = sarrt::geometry(ws);
   int k = 0;
   for (; k < decisions; ++k) {
     sarrt::Plan plan;
     s = sarrt::plan(ws, sarrt::Budget{2000, 0}, nullptr, &plan);  // 2000 planner iterations, no clock
-    if (s != sarrt::Status::kOk) break;
-    std::printf("decision %d: %s cell %d, expected cost %.6g person-min\n", k, kind_name(plan.action.kind),
-                static_cast<int>(plan.action.cell), plan.expected_cost);
-    std::printf("  plan:");
+    if (s != sarrt::Status::kOk) break;                          // kNoUnexplored: all searched
+    const std::int32_t cell = plan.action.cell;
+    std::printf("decision %d: %c cell %d (i %d, j %d), expected cost %.6g person-min\n  plan:", k,
+                kind_letter(plan.action.kind), static_cast<int>(cell), static_cast<int>(cell % geo.nx),
+                static_cast<int>(cell / geo.nx), plan.expected_cost);
     for (std::int32_t t = 0; t < plan.length; ++t)
-      std::printf(" %s%d", plan.steps[t].kind == sarrt::ActionKind::kExplore ? "" :
-                           plan.steps[t].kind == sarrt::ActionKind::kJump ? "J" : "F",
-                  static_cast<int>(plan.steps[t].cell));
-    std::printf(" (%d steps, ends at %.1f min)\n", static_cast<int>(plan.length),
-                plan.length > 0 ? plan.steps[plan.length - 1].t_end : 0.0);
+      std::printf(" %c%d", kind_letter(plan.steps[t].kind), static_cast<int>(plan.steps[t].cell));
+    std::printf("\n");
     // ... fly to plan.action.cell (your autopilot) ...
     if (plan.action.kind == sarrt::ActionKind::kFlyThrough) {
-      s = sarrt::move_to(ws, plan.action.cell);
-      if (s != sarrt::Status::kOk) break;
+      if ((s = sarrt::move_to(ws, cell)) != sarrt::Status::kOk) break;
       continue;
     }
-    s = sarrt::observe(ws, sense(plan.action.cell));
-    if (s != sarrt::Status::kOk) break;
+    if ((s = sarrt::observe(ws, sense(cell))) != sarrt::Status::kOk) break;  // refused: nothing changed
     sarrt::UpdateReport report;
     s = sarrt::update(ws, sarrt::Budget{12, 0}, nullptr, &report);  // Laplace + EB, <= 12 factorizations per part
     if (s != sarrt::Status::kOk) break;
@@ -96,6 +93,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "search_cpp: %s\n", sarrt::status_name(s));
     return 1;
   }
-  std::printf("%d decisions, %d cells\n", k, static_cast<int>(sarrt::diagnostics(ws).n_cells));
+  std::printf("%d decisions, %d cells, %.6g persons expected in the rest\n", k, static_cast<int>(sarrt::num_cells(ws)),
+              sarrt::remaining_expected(ws));
   return 0;
 }

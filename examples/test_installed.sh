@@ -3,7 +3,7 @@
 # component of BUILD into a fresh prefix, checks that it carries no host
 # dependency, builds examples/search.c with the README's pkg-config line and
 # both examples with find_package(sarrt) (examples/CMakeLists.txt), runs the
-# three on PACK and checks they print the same decisions.
+# three on PACK and checks they print the same lines.
 #   test_installed.sh BUILD SOURCE PACK WORKDIR CC CXX
 set -euo pipefail
 build=$1 src=$2 pack=$3 work=$4 cc=$5 cxx=$6
@@ -40,9 +40,8 @@ cmake --build "$work/build" > "$work/build.log"
 "$work/build/search_c" "$pack" > "$work/c_cmake.txt"
 "$work/build/search_cpp" "$pack" > "$work/cpp_cmake.txt"
 cat "$work/cpp_cmake.txt"
-grep -v '^  ' "$work/cpp_cmake.txt" > "$work/cpp_decisions.txt"
 diff "$work/c_pkgconfig.txt" "$work/c_cmake.txt"
-diff "$work/c_pkgconfig.txt" "$work/cpp_decisions.txt"
+diff "$work/c_pkgconfig.txt" "$work/cpp_cmake.txt"
 n=$(grep -c '^decision ' "$work/c_pkgconfig.txt")
 ((n > 0)) || { echo "examples_installed: no decisions printed" >&2; exit 1; }
 echo "examples_installed: $n decisions, identical from C (pkg-config), C and C++ (find_package)"

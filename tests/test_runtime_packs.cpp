@@ -40,13 +40,13 @@ std::unique_ptr<sarrt::Workspace> zeroed_workspace() {
   return ws;
 }
 
-std::vector<double> belief_map(const sarrt::Workspace& ws) {
-  std::vector<double> mu(static_cast<std::size_t>(sarrt_num_cells(&ws)));
-  for (std::size_t c = 0; c < mu.size(); ++c) mu[c] = sarrt_belief(&ws, static_cast<std::int32_t>(c));
-  return mu;
+std::vector<double> copy_of(const double* p, std::int32_t n) {
+  return p == nullptr ? std::vector<double>() : std::vector<double>(p, p + n);
 }
 
-// Bit-for-bit equality of everything the public API shows.
+// Bit-for-bit equality of everything the public API shows: diagnostics, the
+// belief map, explored flags, and per part theta, log_ml, the posterior mean
+// and variance of eta and the last outcome.
 void expect_same_state(const sarrt::Workspace& a, const sarrt::Workspace& b) {
   const sarrt::Diagnostics da = sarrt::diagnostics(a), db = sarrt::diagnostics(b);
   EXPECT_EQ(da.initialized, db.initialized);
@@ -57,9 +57,19 @@ void expect_same_state(const sarrt::Workspace& a, const sarrt::Workspace& b) {
   EXPECT_EQ(std::memcmp(da.theta, db.theta, sizeof da.theta), 0);
   EXPECT_EQ(std::memcmp(da.log_ml, db.log_ml, sizeof da.log_ml), 0);
   EXPECT_EQ(std::memcmp(&da.remaining_expected, &db.remaining_expected, sizeof(double)), 0);
-  const std::vector<double> ma = belief_map(a), mb = belief_map(b);
-  ASSERT_EQ(ma.size(), mb.size());
-  EXPECT_EQ(std::memcmp(ma.data(), mb.data(), ma.size() * sizeof(double)), 0) << "belief maps differ";
+  const std::int32_t N = sarrt::num_cells(a);
+  ASSERT_EQ(N, sarrt::num_cells(b));
+  ASSERT_EQ(sarrt::num_parts(a), sarrt::num_parts(b));
+  EXPECT_EQ(copy_of(sarrt::belief(a), N), copy_of(sarrt::belief(b), N)) << "belief maps differ";
+  for (std::int32_t c = 0; c < N; ++c) ASSERT_EQ(sarrt::explored(a, c), sarrt::explored(b, c)) << "cell " << c;
+  for (std::int32_t k = 0; k < sarrt::num_parts(a); ++k) {
+    EXPECT_EQ(copy_of(sarrt::eta_mean(a, k), N), copy_of(sarrt::eta_mean(b, k), N)) << "part " << k;
+    EXPECT_EQ(copy_of(sarrt::eta_var(a, k), N), copy_of(sarrt::eta_var(b, k), N)) << "part " << k;
+    sarrt::Outcome oa{}, ob{};
+    EXPECT_EQ(sarrt::last_outcome(a, k, &oa), Status::kOk);
+    EXPECT_EQ(sarrt::last_outcome(b, k, &ob), Status::kOk);
+    EXPECT_EQ(oa, ob) << "part " << k;
+  }
 }
 
 // A stand-in world: persons detected and injured in a cell on a visit.
@@ -88,8 +98,13 @@ struct Flight {
   void check_belief() const {
     const sarrt::Diagnostics d = sarrt::diagnostics(ws);
     double sum = 0.0;
+    const sarrt::Geometry geo = sarrt::geometry(ws);
+    ASSERT_EQ(geo.nx, mc.nx);
+    ASSERT_EQ(geo.ny, mc.ny);
     for (std::int32_t c = 0; c < mc.nx * mc.ny; ++c) {
-      const double mu = sarrt_belief(&ws, c);
+      const double mu = sarrt::belief(ws)[c];
+      ASSERT_EQ(sarrt_belief(&ws, c), mu);  // the C twin reads the same map
+      ASSERT_EQ(sarrt::explored(ws, c), explored[static_cast<std::size_t>(c)] != 0) << "cell " << c;
       if (explored[static_cast<std::size_t>(c)]) {
         ASSERT_EQ(mu, 0.0) << "explored cell " << c;  // rt.hpp: its belief drops to 0 at once
       } else {
@@ -99,6 +114,7 @@ struct Flight {
     }
     // Diagnostics::remaining_expected: R = sum of mu_c over unexplored cells.
     EXPECT_NEAR(d.remaining_expected, sum, 1e-12 * sum);
+    EXPECT_EQ(sarrt::remaining_expected(ws), d.remaining_expected);
   }
 
   // One decision: plan, fly, observe, update. Returns false when all is explored.
@@ -226,7 +242,6 @@ TEST_P(RuntimeOnPacks, InitSetsEverythingWhateverTheMemoryHeld) {
   auto zero = initialized(mc);
   auto junk = std::make_unique<sarrt::Workspace>();
   std::memset(static_cast<void*>(junk.get()), 0xA5, sizeof(sarrt::Workspace));
-  junk->initialized = false;  // (a bool must hold 0 or 1: the only field fixed here)
   const sarrt_test::PackFile& p = sarrt_test::committed_pack(mc.pack);
   ASSERT_EQ(sarrt::init(*junk, p.data(), p.size, sarrt::default_options()), Status::kOk);
   expect_same_state(*zero, *junk);
