@@ -16,10 +16,7 @@ namespace {
 using sarrt_host::Error;
 using sarrt_host::MissionSpec;
 
-std::string source_dir() {
-  std::string f = __FILE__;  // .../tests/test_host_mission.cpp
-  return f.substr(0, f.rfind("/tests/"));
-}
+std::string source_dir() { return SARRT_SOURCE_DIR; }
 
 std::string tmp_dir() { return ::testing::TempDir(); }
 

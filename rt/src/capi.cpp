@@ -87,6 +87,14 @@ int sarrt_plan(void* ws, int64_t max_iterations, uint64_t deadline_ns, sarrt_clo
   return SARRT_OK;
 }
 
+int sarrt_verify_pack(void* ws, size_t max_bytes, uint32_t* passes) {
+  if (ws == nullptr) return SARRT_INVALID_ARGUMENT;
+  sarrt::ScrubReport rep{};
+  const sarrt::Status s = sarrt::verify_pack(*ws_of(ws), max_bytes, &rep);
+  if (passes != nullptr && s != sarrt::Status::kNotInitialized) *passes = rep.passes;
+  return static_cast<int>(s);
+}
+
 int32_t sarrt_num_cells(const void* ws) {
   if (ws == nullptr || !ws_of(ws)->initialized) return -1;
   return ws_of(ws)->pack.n_cells;

@@ -1,7 +1,9 @@
 // The runtime API (rt.hpp): init / observe / move_to / update / plan.
 #include <cmath>
+#include <cstring>
 
 #include "sarrt/rt.hpp"
+#include "scrub_internal.hpp"
 
 namespace sarrt {
 
@@ -90,6 +92,13 @@ Status init(Workspace& ws, const void* pack, std::size_t pack_len, const Options
 
   // Validation writes only the scratch and a local view: on failure the
   // workspace is as it was.
+  // The guard sums (scrub.hpp) of what is about to be validated.
+  std::uint64_t guard[2] = {0, 0};
+  if (pack_len >= sizeof(PackHeader) && reinterpret_cast<std::uintptr_t>(pack) % 8 == 0) {
+    PackHeader h;
+    std::memcpy(&h, pack, sizeof h);
+    if (h.total_bytes <= pack_len) pack_guard_sum(pack, h.total_bytes, guard);
+  }
   PackView view{};
   Status s = validate_pack(pack, pack_len, ws.scratch.pack, &view);
   if (s != Status::kOk) return s;
@@ -129,12 +138,14 @@ Status init(Workspace& ws, const void* pack, std::size_t pack_len, const Options
   refresh_belief(ws);
   planner_reset(ws.scratch.planner, opt.seed);
   planner_save(ws.scratch.planner, ws.planner_keep);
+  scrub_arm(ws.scrub, pack, ws.pack, guard);
   ws.initialized = true;
   return Status::kOk;
 }
 
 Status observe(Workspace& ws, const Observation& obs) noexcept {
   if (!ws.initialized) return Status::kNotInitialized;
+  if (scrub_marked(ws.scrub)) return Status::kCorruptPack;
   if (obs.cell < 0 || obs.cell >= ws.pack.n_cells) return Status::kOutOfRange;
   if (ws.explored[obs.cell] != 0) return Status::kAlreadyExplored;
   if (!is_count(obs.detected) || !is_count(obs.injured) || obs.injured > obs.detected ||
@@ -160,6 +171,7 @@ Status observe(Workspace& ws, const Observation& obs) noexcept {
 
 Status move_to(Workspace& ws, std::int32_t cell) noexcept {
   if (!ws.initialized) return Status::kNotInitialized;
+  if (scrub_marked(ws.scrub)) return Status::kCorruptPack;
   if (cell < 0 || cell >= ws.pack.n_cells) return Status::kOutOfRange;
   ws.uav_cell = cell;
   return Status::kOk;
@@ -168,6 +180,7 @@ Status move_to(Workspace& ws, std::int32_t cell) noexcept {
 Status update(Workspace& ws, const Budget& budget, const Clock* clock, UpdateReport* report) noexcept {
   if (!ws.initialized) return Status::kNotInitialized;
   if (!budget_ok(budget, clock)) return Status::kInvalidArgument;
+  if (scrub_guard(ws.scrub) != Status::kOk) return Status::kCorruptPack;  // before any kernel reads the pack
   UpdateReport rep{};
   rep.outcome = Outcome::kConverged;
   for (std::int32_t k = 0; k < ws.n_parts; ++k) {
@@ -195,6 +208,7 @@ Status update(Workspace& ws, const Budget& budget, const Clock* clock, UpdateRep
 Status plan(Workspace& ws, const Budget& budget, const Clock* clock, Plan* out) noexcept {
   if (!ws.initialized) return Status::kNotInitialized;
   if (out == nullptr) return Status::kInvalidArgument;
+  if (scrub_guard_plan(ws.scrub) != Status::kOk) return Status::kCorruptPack;  // before the planner reads the pack
   const PlannerInput in = planner_input(ws);
   PlannerOptions po = ws.opt.planner;
   Status s = Status::kOk;

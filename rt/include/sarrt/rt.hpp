@@ -7,7 +7,10 @@
 // in place and must outlive the workspace. No function allocates, throws or
 // blocks past its budget; every one is noexcept. A call that fails returns
 // its Status and changes nothing already stored. Reaching an iteration cap
-// or a deadline is an Outcome in a report, not an error.
+// or a deadline is an Outcome in a report, not an error. A pack changed
+// after init is never read: update/plan check it first, verify_pack scrubs
+// it (scrub.hpp); once it is found changed, observe, move_to, update and
+// plan fail with kCorruptPack and the last good belief stays readable.
 #pragma once
 #include <cstddef>
 #include <cstdint>
@@ -20,6 +23,7 @@
 #include "sarrt/ldl.hpp"
 #include "sarrt/pack.hpp"
 #include "sarrt/planner.hpp"
+#include "sarrt/scrub.hpp"
 #include "sarrt/status.hpp"
 
 namespace sarrt {
@@ -100,6 +104,7 @@ struct Workspace {
     std::int64_t calls;
     std::int64_t total_iterations;
   } planner_keep;
+  ScrubState scrub;                 ///< pack scrub and guard (scrub.hpp), armed by init
   union {                           ///< scratch: validation in init, inference in update, the tree in plan
     PackScratch pack;
     LaplaceScratch laplace;

@@ -69,6 +69,14 @@ int sarrt_move_to(void* ws, int32_t cell);
 int sarrt_update(void* ws, int64_t max_iterations, uint64_t deadline_ns, sarrt_clock_fn clock, void* clock_ctx);
 int sarrt_plan(void* ws, int64_t max_iterations, uint64_t deadline_ns, sarrt_clock_fn clock, void* clock_ctx,
                sarrt_action* out);
+/* Pack scrub (sarrt/scrub.hpp): advances the CRC pass over the pack by at
+ * most max_bytes bytes (0: only reports). SARRT_OK while every completed
+ * pass matched; SARRT_CORRUPT_PACK once one did not, or once update/plan
+ * found the pack changed: from then on observe, move_to, update and plan
+ * return SARRT_CORRUPT_PACK and the last belief stays readable, until a
+ * successful sarrt_init. passes (may be NULL) receives the number of clean
+ * passes completed since init. */
+int sarrt_verify_pack(void* ws, size_t max_bytes, uint32_t* passes);
 /* Number of lattice cells, or -1 if not initialized. */
 int32_t sarrt_num_cells(const void* ws);
 /* mu_c of cell (MODEL.md 5); NaN for a bad cell or an uninitialized workspace. */

@@ -1,0 +1,104 @@
+// sarrt/scrub.hpp: re-checking the pack after init (a pack sits in flash or
+// RAM for hours; bit flips and stray writes elsewhere in the firmware can
+// change it after validate_pack accepted it).
+//
+// Two mechanisms, both armed by init() and kept in the Workspace (ws.scrub):
+//
+//  1. Scrubbing, verify_pack(ws, max_bytes): the pack's CRC-32 recomputed
+//     incrementally, at most max_bytes per call, so that a flight controller
+//     can scrub it in idle time (between decisions). A pass covers the whole
+//     pack: bytes [24, total) against the CRC validated at init, and the
+//     header bytes [0, 24) against their value at init. When a pass ends with
+//     a mismatch the workspace is marked corrupt.
+//
+//  2. A guard at every update() and plan(), BEFORE any kernel reads the
+//     pack: a 64-bit Fletcher sum (two additions per 8-byte word) compared
+//     with its value at init, over the whole pack for update(), over what
+//     the planner reads (the mission struct and the explore times) for
+//     plan(). A mismatch marks the workspace corrupt. Any change of a single
+//     8-byte word is detected with certainty (it changes the first sum by a
+//     non-zero amount modulo 2^64); the scrub's CRC catches the multi-word
+//     patterns a sum could miss.
+//
+// Once the workspace is marked corrupt (by either), observe(), move_to(),
+// update() and plan() refuse with kCorruptPack and change nothing: the last
+// good belief (ws.mu, the posteriors), the last plan's diagnostics and the
+// planner's previous best plan stay readable. Only a successful init()
+// (of a good pack) clears the mark.
+//
+// Why a guard rather than bounds-safe kernels. The kernels (gmrf, ldl,
+// laplace, planner) index arrays with pack indices (Q2L/B2L/F2L slots, Lp,
+// Li, perm, parent, Qp, Qi) in their inner loops, and read pack values
+// (covariates, explore times, Q entries, priors) that validate_pack bounded.
+// Bounds-safe indexing would add a compare and branch to every indexed
+// access of every factorization, would not stop a changed value (a NaN
+// explore time, a covariate of 1e308) from putting NaN into the belief, and
+// spreads the check over every kernel. The guard, measured in instructions
+// in the same run (callgrind; command `tools/scrub_cost`, which prints
+// these figures): demo pack (120,680 bytes) 75 k per update = 0.39 % of an
+// incremental update (19.3 M), 1.4 k per plan = 0.03 % of a 1,000-iteration
+// MCTSJump plan; the paper's 50 x 33 pack (857,896 bytes) 0.54 M = 0.19 %
+// of an update, 8.3 k = 0.15 % of a plan. A full CRC of the pack at every
+// call instead (13 instructions per byte) would cost 3.9-8.1 % of an update
+// and 31-204 % of a plan: hence the sum per call, the CRC in idle time. It
+// covers values as well as indices. What it does not cover: a change DURING
+// an update or plan call (between the guard and the kernel's read); the
+// window is that call's duration, and the next call or scrub pass sees it.
+#pragma once
+#include <cstddef>
+#include <cstdint>
+
+#include "sarrt/status.hpp"
+
+namespace sarrt {
+
+struct Workspace;
+
+/// Why a workspace was marked corrupt (ScrubState::finding).
+enum class ScrubFinding : std::uint32_t {
+  kNone = 0,
+  kCrcMismatch = 1,    ///< a full scrub pass found a CRC (or header) mismatch
+  kGuardMismatch = 2,  ///< update() or plan() found the pack's guard sum changed
+};
+
+/// The scrub state, one field of the Workspace; init() arms it. Plain data.
+struct ScrubState {
+  const std::uint8_t* base;    ///< the pack given to init
+  std::uint32_t total;         ///< its total_bytes
+  std::uint32_t crc_expected;  ///< CRC-32 of [24, total) (validated at init)
+  std::uint32_t head_crc;      ///< CRC-32 of the header bytes [0, 24) at init
+  std::uint32_t cursor;        ///< next byte of the running pass, in [24, total]
+  std::uint32_t crc_running;   ///< CRC of [24, cursor)
+  std::uint32_t passes;        ///< clean passes completed since init
+  std::uint64_t guard[2];      ///< Fletcher-64 sums of the pack at init (checked by update)
+  const void* plan_mission;    ///< what plan() reads: the MissionInfo ...
+  const double* plan_explore;  ///< ... and the explore times [plan_cells]
+  std::uint32_t plan_cells;
+  std::uint64_t plan_guard[2]; ///< their sums at init (checked by plan)
+  ScrubFinding finding;        ///< kNone until the pack is found changed
+};
+
+/// What one verify_pack call did.
+struct ScrubReport {
+  std::uint32_t bytes_checked;  ///< bytes of the CRC pass read by this call (<= max_bytes)
+  std::uint32_t position;       ///< where the running pass stands, in [24, total]
+  std::uint32_t passes;         ///< clean passes completed since init
+  bool pass_completed;          ///< this call ended a pass (clean or not)
+  ScrubFinding finding;         ///< kNone while the pack is as validated
+};
+
+/// Advances the scrub pass by at most max_bytes bytes (O(max_bytes), about
+/// 10 instructions per byte; max_bytes == 0 only reports). At the end of a
+/// pass compares with the CRC validated at init and starts the next pass.
+/// Returns kOk while every completed pass matched; kCorruptPack once one did
+/// not (then, and on every later call, observe/move_to/update/plan refuse
+/// with kCorruptPack; see the top of this file); kNotInitialized before a
+/// successful init(). report may be null.
+[[nodiscard]] Status verify_pack(Workspace& ws, std::size_t max_bytes, ScrubReport* report) noexcept;
+
+/// Continues the Fletcher-64 guard sums `out` (start from {0, 0}) over len
+/// bytes (8-byte aligned; a tail shorter than 8 bytes is zero-padded).
+/// O(len), two additions per 8-byte word. Cannot fail.
+void pack_guard_sum(const void* data, std::size_t len, std::uint64_t out[2]) noexcept;
+
+}  // namespace sarrt
