@@ -15,6 +15,7 @@
 #include "sarrt/pack.hpp"
 #include "sarrt_host/mission.hpp"
 #include "sarrt_host/ordering.hpp"
+#include "sarrt_host/pack_check.hpp"
 #include "sarrt_host/pack_writer.hpp"
 
 namespace {
@@ -268,6 +269,52 @@ void expect_error(const MissionSpec& s, const std::string& needle) {
     ADD_FAILURE() << "no error, expected: " << needle;
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+}
+
+// Issue 14 finding 7: packs the runtime refuses (validate_pack or a trial
+// init) are refused before they are written, with the cause named.
+void expect_check_names(const MissionSpec& s, const std::vector<std::string>& needles) {
+  const auto pack = sarrt_host::build_pack(s);  // the writer itself accepts these
+  try {
+    sarrt_host::check_pack(pack);
+    ADD_FAILURE() << "check_pack accepted a pack the runtime refuses, expected: " << needles.front();
+  } catch (const Error& e) {
+    for (const std::string& n : needles) EXPECT_NE(std::string(e.what()).find(n), std::string::npos) << e.what();
+  }
+}
+
+TEST(HostPack, CheckPackRefusesWhatTheRuntimeRefusesAndNamesTheCause) {
+  EXPECT_NO_THROW(sarrt_host::check_pack(sarrt_host::build_pack(small_spec(6, 4))));
+  for (const double big : {1e5, 1e300}) {
+    MissionSpec s = small_spec(6, 4);
+    s.cov[3][9] = big;  // "bump", cell (3, 1)
+    expect_check_names(s, {"validate_pack", "covariate 'bump'", "cell (3, 1)"});
+  }
+  {
+    MissionSpec s = small_spec(6, 4);
+    s.population.fixed[0].prior.sd = 5000;
+    expect_check_names(s, {"validate_pack", "population.intercept", "sd 5000"});
+  }
+  {
+    MissionSpec s = small_spec(6, 4);
+    s.population.fixed[0].prior.sd = 1e-200;
+    expect_check_names(s, {"trial init", "population.intercept", "sd 1e-200"});
+  }
+  {
+    MissionSpec s = small_spec(6, 4);
+    s.population.pc.rho0 = 1e300;
+    expect_check_names(s, {"trial init", "population.field", "rho0_m 1e+300"});
+  }
+  {
+    MissionSpec s = small_spec(6, 4);
+    s.injury.fixed[1].prior.mean = -4000;
+    expect_check_names(s, {"validate_pack", "injury.bump", "mean -4000"});
+  }
+  {
+    MissionSpec s = small_spec(6, 4);
+    s.population.fixed[3].prior.sd = 2000;
+    expect_check_names(s, {"detection.forest", "sd 2000"});
   }
 }
 

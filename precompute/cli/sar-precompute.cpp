@@ -14,6 +14,7 @@
 #include "sarrt_host/mission.hpp"
 #include "sarrt_host/mission_toml.hpp"
 #include "sarrt_host/ordering.hpp"
+#include "sarrt_host/pack_check.hpp"
 #include "sarrt_host/pack_writer.hpp"
 
 namespace {
@@ -79,6 +80,11 @@ int run(int argc, char** argv) {
   if (!ordering.empty()) spec.ordering = ordering;
   sarrt_host::PackReport rep;
   const sarrt_host::PackBytes pack = sarrt_host::build_pack(spec, &rep);
+  try {
+    sarrt_host::check_pack(pack);  // what the device will do with it, before anything is written
+  } catch (const Error& e) {
+    throw Error(mission + ": " + e.what() + "; nothing written to " + out);
+  }
   sarrt_host::write_pack_file(out, pack);
 
   const long N = rep.cells;
