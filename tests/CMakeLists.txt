@@ -29,6 +29,12 @@ foreach(src ${SARRT_TESTS})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
 
+# test_host_pack runs sar-precompute itself (atomic outputs, issue 14).
+if(SARRT_HOST_TOOLS AND TARGET test_host_pack)
+  target_compile_definitions(test_host_pack PRIVATE SARRT_PRECOMPUTE_EXE="$<TARGET_FILE:sar-precompute>")
+  add_dependencies(test_host_pack sar-precompute)
+endif()
+
 # The demo mission's pack, for tests that run on a real pack file.
 if(SARRT_HOST_TOOLS)
   set(SARRT_DEMO_PACK ${CMAKE_BINARY_DIR}/data/demo.sarpack)

@@ -3,8 +3,18 @@
 // construction, slot maps, CRC corruption, spec validation.
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <Eigen/Dense>
 #include <algorithm>
+#include <cerrno>
+#include <csignal>
+#include <filesystem>
+#include <functional>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -13,6 +23,8 @@
 #include <vector>
 
 #include "sarrt/pack.hpp"
+#include "sarrt_host/atomic_file.hpp"
+#include "sarrt_host/gis.hpp"
 #include "sarrt_host/mission.hpp"
 #include "sarrt_host/ordering.hpp"
 #include "sarrt_host/pack_check.hpp"
@@ -426,3 +438,216 @@ TEST(HostPack, AmdVsMetisFillOn50x33) {
 }
 
 }  // namespace
+
+// ---------------------------------------------------------------------------
+// Issue 14 finding 8: outputs are written atomically (temporary file in the
+// same directory, fsync, rename): a write that fails (file-size limit, full
+// disk) leaves the previous file as it was and no temporary behind.
+
+namespace {
+
+std::string slurp(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (f == nullptr) return "<missing>";
+  std::string s;
+  char buf[4096];
+  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) s.append(buf, n);
+  std::fclose(f);
+  return s;
+}
+
+// Files of `dir` whose name contains ".tmp." (left-over temporaries).
+int temporaries(const std::string& dir) {
+  int n = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    if (e.path().filename().string().find(".tmp.") != std::string::npos) ++n;
+  return n;
+}
+
+std::string fresh_dir(const std::string& name) {
+  const std::string d = ::testing::TempDir() + "sarrt_atomic_" + name + "_" + std::to_string(::getpid());
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
+
+// Runs f in a child with RLIMIT_FSIZE = limit bytes and SIGXFSZ ignored (so
+// that write(2) fails with EFBIG instead of killing the process). Returns
+// the child's exit status: f's value, 90 + the error's presence if it threw.
+int with_file_size_limit(rlim_t limit, const std::function<int()>& f) {
+  std::fflush(nullptr);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    std::signal(SIGXFSZ, SIG_IGN);
+    const rlimit r{limit, limit};
+    ::setrlimit(RLIMIT_FSIZE, &r);
+    int rc = 0;
+    try {
+      rc = f();
+    } catch (const Error& e) {
+      rc = std::string(e.what()).find("left as it was") != std::string::npos ? 91 : 90;
+    } catch (...) {
+      rc = 89;
+    }
+    ::_exit(rc);
+  }
+  int st = 0;
+  ::waitpid(pid, &st, 0);
+  return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+}
+
+// Runs a program (argv[0] a path) with its output to `log`, in a child with
+// the file-size limit (0: none). Returns its exit status.
+int run_program(const std::vector<std::string>& argv, const std::string& log, rlim_t limit = 0) {
+  std::fflush(nullptr);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ::dup2(fd, 1);
+    ::dup2(fd, 2);
+    if (limit > 0) {
+      std::signal(SIGXFSZ, SIG_IGN);
+      const rlimit r{limit, limit};
+      ::setrlimit(RLIMIT_FSIZE, &r);
+    }
+    std::vector<char*> args;
+    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    ::execv(args[0], args.data());
+    ::_exit(127);
+  }
+  int st = 0;
+  ::waitpid(pid, &st, 0);
+  return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+}
+
+}  // namespace
+
+TEST(HostAtomicOutput, FileSizeLimitKeepsThePreviousPack) {
+  const std::string dir = fresh_dir("fsize");
+  const std::string path = dir + "/mission.sarpack";
+  const auto small = sarrt_host::build_pack(small_spec(3, 2));
+  const auto big = sarrt_host::build_pack(small_spec(12, 10));
+  ASSERT_GT(big.size, 20000u);
+  sarrt_host::write_pack_file(path, small);
+  const std::string before = slurp(path);
+  ASSERT_EQ(before.size(), small.size);
+  // 10,000 bytes allowed: the new pack is cut short while being written.
+  EXPECT_EQ(with_file_size_limit(10000, [&] {
+              sarrt_host::write_pack_file(path, big);
+              return 0;
+            }),
+            91);
+  EXPECT_TRUE(slurp(path) == before) << "previous file changed";
+  EXPECT_EQ(temporaries(dir), 0);
+  // Without the limit the new pack replaces the old one.
+  sarrt_host::write_pack_file(path, big);
+  EXPECT_EQ(slurp(path).size(), big.size);
+  EXPECT_EQ(temporaries(dir), 0);
+}
+
+TEST(HostAtomicOutput, FullDiskAndFailingProducers) {
+  // /dev/full: every write fails with ENOSPC. A device is written in place
+  // (never renamed over), and the error names it.
+  try {
+    sarrt_host::write_file_atomic("/dev/full", std::string(1000, 'x'));
+    ADD_FAILURE() << "write to /dev/full succeeded";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("/dev/full"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(std::strerror(ENOSPC)), std::string::npos) << e.what();
+  }
+  struct stat st {};
+  ASSERT_EQ(::stat("/dev/full", &st), 0);
+  EXPECT_TRUE(S_ISCHR(st.st_mode));
+  // A producer that fails half-way (a streamed CSV whose writer throws).
+  const std::string dir = fresh_dir("producer");
+  const std::string path = dir + "/summary.csv";
+  sarrt_host::write_file_atomic(path, std::string("old\n"));
+  EXPECT_THROW(sarrt_host::write_stream_atomic(path,
+                                               [](std::ostream& os) {
+                                                 os << "new,partial\n";
+                                                 throw Error("simulated failure");
+                                               }),
+               Error);
+  EXPECT_EQ(slurp(path), "old\n");
+  EXPECT_EQ(temporaries(dir), 0);
+  // A streamed CSV under a file-size limit.
+  EXPECT_EQ(with_file_size_limit(2000, [&] {
+              sarrt_host::write_stream_atomic(path, [](std::ostream& os) {
+                for (int k = 0; k < 1000; ++k) os << k << ",0.123456789\n";
+              });
+              return 0;
+            }),
+            91);
+  EXPECT_EQ(slurp(path), "old\n");
+  EXPECT_EQ(temporaries(dir), 0);
+  // A directory that does not exist: nothing created, the error names the path.
+  try {
+    sarrt_host::write_file_atomic(dir + "/no/such/dir/x.csv", std::string("x"));
+    ADD_FAILURE();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(dir + "/no/such/dir/x.csv"), std::string::npos) << e.what();
+  }
+}
+
+TEST(HostAtomicOutput, GeoTiffUnderAFileSizeLimit) {
+  const std::string dir = fresh_dir("tif");
+  const std::string path = dir + "/cov.tif";
+  sarrt_host::LatticeWindow win;
+  win.xmin = 0;
+  win.ymin = 0;
+  win.xmax = 4000;
+  win.ymax = 2700;
+  win.nx = 50;
+  win.ny = 33;
+  std::vector<std::vector<double>> cols(3, std::vector<double>(50 * 33));
+  std::uint32_t x = 1;
+  for (auto& c : cols)
+    for (double& v : c) v = (x = x * 1664525u + 1013904223u) / 4294967296.0;  // incompressible
+  sarrt_host::write_covariate_geotiff(path, win, "", {"a"}, {cols[0]});
+  const std::string before = slurp(path);
+  ASSERT_GT(before.size(), 1000u);
+  EXPECT_EQ(with_file_size_limit(before.size() + 2000, [&] {
+              sarrt_host::write_covariate_geotiff(path, win, "", {"a", "b", "c"}, cols);
+              return 0;
+            }),
+            91);
+  EXPECT_TRUE(slurp(path) == before) << "previous file changed";
+  EXPECT_EQ(temporaries(dir), 0);
+}
+
+#ifdef SARRT_PRECOMPUTE_EXE
+// The command line as the issue ran it: with the file size limited,
+// sar-precompute exits 1 and the previous good pack is still there
+// (it used to truncate it to 51,200 bytes... of a pack of another mission).
+// And a pack the runtime would refuse is not written at all (finding 7).
+TEST(HostAtomicOutput, SarPrecomputeKeepsThePreviousPack) {
+  const std::string dir = fresh_dir("cli");
+  const std::string exe = SARRT_PRECOMPUTE_EXE;
+  const std::string missions = std::string(SARRT_SOURCE_DIR) + "/tests/fuzz/missions/";
+  const std::string pack = dir + "/out.sarpack", log = dir + "/log.txt";
+  ASSERT_EQ(run_program({exe, missions + "tiny_persons.toml", "-o", pack}, log), 0) << slurp(log);
+  const std::string before = slurp(pack);
+  ASSERT_LT(before.size(), 4096u);
+  EXPECT_EQ(run_program({exe, missions + "small_bumps.toml", "-o", pack}, log, 4096), 1);
+  EXPECT_NE(slurp(log).find(std::strerror(EFBIG)), std::string::npos) << slurp(log);
+  EXPECT_TRUE(slurp(pack) == before) << "previous pack changed: " << slurp(log);
+  EXPECT_EQ(run_program({exe, missions + "small_bumps.toml", "-o", "/dev/full"}, log), 1);
+  EXPECT_NE(slurp(log).find(std::strerror(ENOSPC)), std::string::npos) << slurp(log);
+  // The pack is written before the report: a failing report leaves a complete new pack.
+  EXPECT_EQ(run_program({exe, missions + "small_bumps.toml", "-o", pack, "--report", "/dev/full"}, log), 1);
+  EXPECT_NE(slurp(log).find(std::strerror(ENOSPC)), std::string::npos) << slurp(log);
+  EXPECT_EQ(temporaries(dir), 0);
+  const std::string before2 = slurp(pack);
+  ASSERT_EQ(run_program({exe, missions + "small_bumps.toml", "-o", dir + "/again.sarpack"}, log), 0);
+  EXPECT_TRUE(slurp(dir + "/again.sarpack") == before2);
+  // A mission whose pack the runtime refuses (prior sd 5000 > the runtime's 1e3).
+  const std::string bad = dir + "/bad.toml";
+  sarrt_host::write_file_atomic(bad, slurp(missions + "small_bumps.toml") +
+                                         "\n[population.intercept]\nmean = 0.0\nsd = 5000.0\n");
+  EXPECT_EQ(run_program({exe, bad, "-o", pack}, log), 1);
+  EXPECT_NE(slurp(log).find("population.intercept"), std::string::npos) << slurp(log);
+  EXPECT_NE(slurp(log).find("sd 5000"), std::string::npos) << slurp(log);
+  EXPECT_TRUE(slurp(pack) == before2) << "previous pack changed: " << slurp(log);
+}
+#endif

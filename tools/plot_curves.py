@@ -15,6 +15,7 @@ import numpy as np
 import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
+from sarrt_atomic import savefig
 
 COL = {"lawnmower": "tab:gray", "greedy": "tab:green", "mcts": "tab:blue", "mctsjump": "tab:red", "oracle": "k",
        "diff": "tab:purple"}
@@ -45,7 +46,7 @@ def single(out, png):
         ax.step(t, p, where="post", color=COL.get(s), label=NAMES.get(s, s))
     ax.axhline(0.5, color="k", lw=0.5, ls="--"); ax.set_xscale("symlog", linthresh=10); ax.set_xlim(left=0)
     ax.set_xlabel("mission time (min)"); ax.set_ylabel("proportion found"); ax.legend(fontsize=8)
-    fig.tight_layout(); fig.savefig(png, dpi=120); print("wrote", png)
+    fig.tight_layout(); savefig(fig, png, dpi=120); print("wrote", png)
 
 def experiment(out, png):
     per = defaultdict(list)
@@ -86,7 +87,7 @@ def experiment(out, png):
     for ax in axes[-1]: ax.set_xlabel("mission time (min, log)", fontsize=8)
     fig.suptitle("Proportion of the targets found vs mission time: mean (line), 95 % confidence band of the mean "
                  "(dark), 95 % predictive band (light); runs stop at half (dashed)", fontsize=9)
-    fig.tight_layout(rect=(0, 0, 1, 0.97)); fig.savefig(png, dpi=110); print("wrote", png)
+    fig.tight_layout(rect=(0, 0, 1, 0.97)); savefig(fig, png, dpi=110); print("wrote", png)
 
 if __name__ == "__main__":
     ap = argparse.ArgumentParser()

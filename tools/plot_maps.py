@@ -13,6 +13,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import matplotlib.patheffects as pe
+from sarrt_atomic import savefig
 
 NAMES = {"lawnmower": "Lawnmower", "greedy": "Greedy", "mcts": "MCTS", "mctsjump": "MCTSJump", "oracle": "Oracle"}
 
@@ -55,7 +56,7 @@ def main():
                  f"(t = {t:.0f} min); {int(tgt.sum())} targets; map 50 x 33 cells of 80 m (North Bayreuth, OSM)",
                  fontsize=11)
     fig.tight_layout(rect=(0, 0, 1, 0.96)); dst = a.png or os.path.join(out, f"maps_{strat}.png")
-    fig.savefig(dst, dpi=100)
+    savefig(fig, dst, dpi=100)
     print("wrote", dst)
 
 if __name__ == "__main__":

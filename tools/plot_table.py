@@ -16,6 +16,7 @@ import numpy as np
 import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
+from sarrt_atomic import savefig, write_text
 
 # The paper's Table 2 (UAI 2019), minutes to half; greedy and oracle are not in it.
 PAPER = {"lawnmower": [835, 1113, 164, 271], "mcts": [273, 118, 88, 121], "mctsjump": [241, 98, 69, 100]}
@@ -98,7 +99,7 @@ def main():
               ". '> ... (kc)': k runs stopped before half (at the time cap); they enter the mean with their end "
               "time, a lower bound, so the mean is a lower bound. Ratios are ratios of the means."] + paired
     md = "\n".join(lines)
-    open(a.md or os.path.join(a.out, "table2.md"), "w").write(md + "\n")
+    write_text(a.md or os.path.join(a.out, "table2.md"), md + "\n")
     print(md)
     fig, ax = plt.subplots(figsize=(8, 4))
     w = 0.8 / len(strategies)
@@ -109,7 +110,7 @@ def main():
         ax.bar(np.arange(len(scen)) + k * w, ms, w, yerr=hs, label=NAMES[s], capsize=2)
     ax.set_xticks(np.arange(len(scen)) + 0.4 - w / 2); ax.set_xticklabels(scen)
     ax.set_ylabel("minutes to find half"); ax.set_yscale("log"); ax.legend(fontsize=8)
-    fig.tight_layout(); fig.savefig(a.png or os.path.join(a.out, "table2.png"), dpi=120)
+    fig.tight_layout(); savefig(fig, a.png or os.path.join(a.out, "table2.png"), dpi=120)
 
 if __name__ == "__main__":
     main()

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "sarrt_host/atomic_file.hpp"
 #include "sarrt_host/fit_csv.hpp"
 #include "sarrt_host/mission.hpp"
 
@@ -71,12 +72,10 @@ int run(int argc, char** argv) {
   const auto res = sarrt_host::fit_lattice(table, o);
   const std::string text = sarrt_host::fit_result_json(res).dump(1) + "\n";
   if (out == "-") {
-    std::fwrite(text.data(), 1, text.size(), stdout);
+    if (std::fwrite(text.data(), 1, text.size(), stdout) != text.size() || std::fflush(stdout) != 0)
+      throw Error("stdout: write error");
   } else {
-    std::ofstream f(out, std::ios::binary);
-    if (!f) throw Error(out + ": cannot open for writing");
-    f << text;
-    if (!f) throw Error(out + ": write error");
+    sarrt_host::write_file_atomic(out, text);
   }
   // Summary on stderr (stdout may carry the JSON).
   fmt::print(stderr, "sar-fit: {} x {} cells, {} visited\n", res.nx, res.ny, res.n_visited);

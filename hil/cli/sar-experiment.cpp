@@ -23,6 +23,7 @@
 
 #include "harness.hpp"
 #include "link.hpp"
+#include "sarrt_host/atomic_file.hpp"
 #include "sarrt_host/mission_toml.hpp"
 
 using namespace sarrt_hil;
@@ -77,13 +78,16 @@ void run_job(const Job& job, const std::vector<ScenarioSetup>& setups, const Run
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const std::string tag = s.sc.name + "," + std::to_string(job.replicate) + "," + strategy_name(job.strategy);
-  std::ofstream ev(dir + "/job_" + std::to_string(idx) + ".events");
-  for (const FoundEvent& e : r.events)
-    ev << tag << ',' << e.t_min << ',' << e.cell << ',' << e.found << ',' << e.cum_found << ',' << r.total_target
-       << ',' << e.cum_found / r.total_target << '\n';
-  std::ofstream sm(dir + "/job_" + std::to_string(idx) + ".summary");
-  sm << tag << ',' << r.total_target << ',' << r.t_half << ',' << r.t_end << ',' << r.decisions.size() << ','
-     << (r.decisions.empty() ? 0.0 : 1000.0 * r.decide_s / r.decisions.size()) << ',' << wall << '\n';
+  sarrt_host::write_stream_atomic(dir + "/job_" + std::to_string(idx) + ".events", [&](std::ostream& ev) {
+    for (const FoundEvent& e : r.events)
+      ev << tag << ',' << e.t_min << ',' << e.cell << ',' << e.found << ',' << e.cum_found << ',' << r.total_target
+         << ',' << e.cum_found / r.total_target << '\n';
+  });
+  // The summary last: the merge takes a job as done when its summary exists.
+  sarrt_host::write_stream_atomic(dir + "/job_" + std::to_string(idx) + ".summary", [&](std::ostream& sm) {
+    sm << tag << ',' << r.total_target << ',' << r.t_half << ',' << r.t_end << ',' << r.decisions.size() << ','
+       << (r.decisions.empty() ? 0.0 : 1000.0 * r.decide_s / r.decisions.size()) << ',' << wall << '\n';
+  });
 }
 
 }  // namespace
@@ -153,13 +157,14 @@ int main(int argc, char** argv) {
         if (r >= n_rep(setups[k])) continue;
         for (const std::string& st : split(strat)) list.push_back({static_cast<int>(k), r, strategy_from_name(st)});
       }
+    std::ostringstream cfg;  // config.txt, written atomically (again with wall_s at the end)
     {
-      std::ofstream cfg(out + "/config.txt");
       cfg << "scenarios " << scen << "\nstrategies " << strat << "\nreplicates " << replicates << " (0: file)\nmax_replicates " << max_replicates
           << " (0: no cap)\nfirst_replicate " << first_replicate << "\n"
           << "plan_iters " << rc.plan_iters << "\nupdate_iters " << rc.update_iters << "\nstop_fraction "
           << rc.stop_fraction << "\nt_max_min " << rc.t_max_min << "\njobs " << jobs << "\nlink " << link
           << "\nruns " << list.size() << "\n";
+      sarrt_host::write_file_atomic(out + "/config.txt", cfg.str());
     }
     // Workers take jobs from a shared counter; each finished job writes one
     // byte to the progress pipe.
@@ -211,28 +216,30 @@ int main(int argc, char** argv) {
       if (!WIFEXITED(st) || WEXITSTATUS(st) != 0) ++failed;
     }
     if (!quiet) std::fprintf(stderr, "\n");
-    std::ofstream runs(out + "/runs.csv"), sum(out + "/summary.csv");
-    runs << "scenario,replicate,strategy,t_min,cell,found,cum_found,total,proportion\n";
-    sum << "scenario,replicate,strategy,total,t_half,t_end,decisions,decide_ms_mean,wall_s\n";
     size_t missing = 0;
-    for (size_t i = 0; i < list.size(); ++i) {
-      std::ifstream e(parts + "/job_" + std::to_string(i) + ".events"), s(parts + "/job_" + std::to_string(i) + ".summary");
-      if (!s) {
-        ++missing;
-        continue;
-      }
-      runs << e.rdbuf();
-      sum << s.rdbuf();
-    }
-    runs.close(), sum.close();
+    sarrt_host::write_stream_atomic(out + "/runs.csv", [&](std::ostream& runs) {
+      sarrt_host::write_stream_atomic(out + "/summary.csv", [&](std::ostream& sum) {
+        runs << "scenario,replicate,strategy,t_min,cell,found,cum_found,total,proportion\n";
+        sum << "scenario,replicate,strategy,total,t_half,t_end,decisions,decide_ms_mean,wall_s\n";
+        for (size_t i = 0; i < list.size(); ++i) {
+          std::ifstream e(parts + "/job_" + std::to_string(i) + ".events"),
+              s(parts + "/job_" + std::to_string(i) + ".summary");
+          if (!s) {
+            ++missing;
+            continue;
+          }
+          // (<< of an empty streambuf sets failbit: a job with no find has an empty events file)
+          if (e.peek() != std::ifstream::traits_type::eof()) runs << e.rdbuf();
+          sum << s.rdbuf();
+        }
+      });
+    });
     std::filesystem::remove_all(parts);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
     std::printf("sar-experiment: %zu runs in %.1f s (%d workers) -> %s/{runs,summary}.csv\n", list.size(), wall,
                 jobs, out.c_str());
-    {
-      std::ofstream cfg(out + "/config.txt", std::ios::app);
-      cfg << "wall_s " << wall << "\n";
-    }
+    cfg << "wall_s " << wall << "\n";
+    sarrt_host::write_file_atomic(out + "/config.txt", cfg.str());
     if (missing > 0 || failed > 0) {
       std::fprintf(stderr, "sar-experiment: %zu runs missing, %d workers failed\n", missing, failed);
       return 1;

@@ -13,6 +13,7 @@
 
 #include "harness.hpp"
 #include "link.hpp"
+#include "sarrt_host/atomic_file.hpp"
 
 using namespace sarrt_hil;
 
@@ -59,7 +60,7 @@ int main(int argc, char** argv) {
                 sc.title.c_str(), replicate, [&] { int s = 0; for (int p : w.persons) s += p; return s; }(),
                 [&] { int s = 0; for (int p : w.detectable) s += p; return s; }(), w.total_target,
                 sc.persons_only ? "detectable persons" : "detectable injured");
-    std::ofstream summary(out + "/summary.csv");
+    std::ostringstream summary;  // written atomically after the runs
     summary << "scenario,replicate,strategy,mode,total,t_half,t_end,decisions,decide_ms_mean\n";
     std::stringstream ss(strategies);
     std::string name;
@@ -90,8 +91,7 @@ int main(int argc, char** argv) {
       summary << sc.name << ',' << replicate << ',' << name << ',' << mode << ',' << r.total_target << ','
               << r.t_half << ',' << r.t_end << ',' << r.decisions.size() << ',' << dms << '\n';
       write_events_csv(out + "/events_" + name + ".csv", r);
-      {
-        std::ofstream dc(out + "/decisions_" + name + ".csv");
+      sarrt_host::write_stream_atomic(out + "/decisions_" + name + ".csv", [&](std::ostream& dc) {
         dc << "obs_id,cell,kind,expected_cost,remaining_expected,iterations,status,decide_us\n";
         char line[160];
         for (const SarDecision& d : r.decisions) {
@@ -99,11 +99,12 @@ int main(int argc, char** argv) {
                         d.expected_cost, d.remaining_expected, d.iterations, d.status, d.decide_us);
           dc << line;
         }
-      }
+      });
       write_path_csv(out + "/path_" + name + ".csv", setup, r);
       const int steps = maps_after < 0 ? static_cast<int>(r.observations.size()) : maps_after;
       write_maps_csv(out + "/maps_" + name + ".csv", setup, w, r, steps, rc.update_iters);
     }
+    sarrt_host::write_file_atomic(out + "/summary.csv", summary.str());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "sar-hil: error: %s\n", e.what());
     return 1;

@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "sarrt/belief.hpp"
+#include "sarrt_host/atomic_file.hpp"
 
 namespace sarrt_hil {
 
@@ -179,8 +180,7 @@ void write_maps_csv(const std::string& path, const ScenarioSetup& s, const World
       (void)sarrt::move_to(*ws, o.cell);
     }
   }
-  std::ofstream f(path);
-  if (!f) throw Error("cannot write " + path);
+  sarrt_host::write_stream_atomic(path, [&](std::ostream& f) {
   f << "cell,i,j,lambda,r,q,persons,target,expected_target,post_lambda_r,post_q,mu,explored\n";
   const bool inj = ws->n_parts == 2;
   for (int c = 0; c < w.nx * w.ny; ++c) {
@@ -191,24 +191,25 @@ void write_maps_csv(const std::string& path, const ScenarioSetup& s, const World
       << w.persons[u] << ',' << w.target(c) << ',' << w.expected_target[u] << ',' << lr << ',' << q << ','
       << ws->mu[c] << ',' << int(ws->explored[c]) << '\n';
   }
+  });
 }
 
 void write_path_csv(const std::string& path, const ScenarioSetup& s, const RunResult& run) {
-  std::ofstream f(path);
-  if (!f) throw Error("cannot write " + path);
-  f << "step,cell,i,j,t_min\n";
-  for (size_t k = 0; k < run.path.size(); ++k)
-    f << k << ',' << run.path[k] << ',' << run.path[k] % s.model.nx << ',' << run.path[k] / s.model.nx << ','
-      << run.path_t[k] << '\n';
+  sarrt_host::write_stream_atomic(path, [&](std::ostream& f) {
+    f << "step,cell,i,j,t_min\n";
+    for (size_t k = 0; k < run.path.size(); ++k)
+      f << k << ',' << run.path[k] << ',' << run.path[k] % s.model.nx << ',' << run.path[k] / s.model.nx << ','
+        << run.path_t[k] << '\n';
+  });
 }
 
 void write_events_csv(const std::string& path, const RunResult& run) {
-  std::ofstream f(path);
-  if (!f) throw Error("cannot write " + path);
-  f << "t_min,cell,found,cum_found,proportion\n";
-  for (const FoundEvent& e : run.events)
-    f << e.t_min << ',' << e.cell << ',' << e.found << ',' << e.cum_found << ','
-      << (run.total_target > 0 ? e.cum_found / run.total_target : 0.0) << '\n';
+  sarrt_host::write_stream_atomic(path, [&](std::ostream& f) {
+    f << "t_min,cell,found,cum_found,proportion\n";
+    for (const FoundEvent& e : run.events)
+      f << e.t_min << ',' << e.cell << ',' << e.found << ',' << e.cum_found << ','
+        << (run.total_target > 0 ? e.cum_found / run.total_target : 0.0) << '\n';
+  });
 }
 
 }  // namespace sarrt_hil

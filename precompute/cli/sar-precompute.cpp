@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "sarrt_host/atomic_file.hpp"
 #include "sarrt_host/mission.hpp"
 #include "sarrt_host/mission_toml.hpp"
 #include "sarrt_host/ordering.hpp"
@@ -136,10 +137,7 @@ int run(int argc, char** argv) {
                               {"pack_bytes", rep.pack_bytes},
                               {"workspace_bytes", rep.workspace_bytes},
                               {"flops_formula", "sum_j c_j (c_j + 2), c_j = strictly-lower count of column j"}};
-    std::ofstream os(report_path);
-    if (!os) throw Error(report_path + ": cannot open for writing");
-    os << j.dump(2) << "\n";
-    if (!os) throw Error(report_path + ": write error");
+    sarrt_host::write_file_atomic(report_path, j.dump(2) + "\n");
   }
   return 0;
 }

@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "gis_internal.hpp"
+#include "sarrt_host/atomic_file.hpp"
 
 namespace sarrt_host {
 using namespace gis_detail;
@@ -23,35 +24,38 @@ void write_covariate_geotiff(const std::string& path, const LatticeWindow& win, 
   GDALDriver* drv = GetGDALDriverManager()->GetDriverByName("GTiff");
   if (!drv) throw Error(path + ": GDAL has no GTiff driver");
   const char* co[] = {"COMPRESS=DEFLATE", "INTERLEAVE=BAND", nullptr};
-  CPLErrorReset();
-  DatasetPtr ds(drv->Create(path.c_str(), win.nx, win.ny, static_cast<int>(cols.size()), GDT_Float32,
-                            const_cast<char**>(co)));
-  if (!ds) throw Error(fmt::format("{}: cannot create GeoTIFF{}", path, cpl_msg()));
-  double gt[6] = {win.xmin, win.hx(), 0, win.ymax, 0, -win.hy()};
-  ds->SetGeoTransform(gt);
-  if (!wkt.empty()) {
-    ds->SetProjection(wkt.c_str());
-  } else if (win.epsg > 0) {
-    const OGRSpatialReference s = srs_from_epsg(win.epsg, path);
-    ds->SetSpatialRef(&s);
-  }
-  std::vector<float> row(n);
-  for (std::size_t k = 0; k < cols.size(); ++k) {
-    // Raster row 0 is north: lattice row j = ny-1.
-    for (int r = 0; r < win.ny; ++r)
-      for (int i = 0; i < win.nx; ++i)
-        row[static_cast<std::size_t>(r) * win.nx + i] =
-            static_cast<float>(cols[k][static_cast<std::size_t>(win.ny - 1 - r) * win.nx + i]);
-    GDALRasterBand* b = ds->GetRasterBand(static_cast<int>(k) + 1);
-    b->SetDescription(names[k].c_str());
-    if (b->RasterIO(GF_Write, 0, 0, win.nx, win.ny, row.data(), win.nx, win.ny, GDT_Float32, 0, 0,
-                    nullptr) != CE_None)
-      throw Error(fmt::format("{}: write failed{}", path, cpl_msg()));
-  }
-  ds->SetMetadataItem("SARRT_CELL_ORDER", "cell c = j*nx + i, i east, j north (raster row 0 = j ny-1)");
-  ds->SetMetadataItem("SARRT_ATTRIBUTION", "map data: (c) OpenStreetMap contributors, ODbL 1.0, if from OSM");
-  ds->FlushCache();
-  if (CPLGetLastErrorType() >= CE_Failure) throw Error(fmt::format("{}: write failed{}", path, cpl_msg()));
+  write_atomically(path, [&](const std::string& file) {
+    CPLErrorReset();
+    DatasetPtr ds(drv->Create(file.c_str(), win.nx, win.ny, static_cast<int>(cols.size()), GDT_Float32,
+                              const_cast<char**>(co)));
+    if (!ds) throw Error(fmt::format("{}: cannot create GeoTIFF{}", path, cpl_msg()));
+    double gt[6] = {win.xmin, win.hx(), 0, win.ymax, 0, -win.hy()};
+    ds->SetGeoTransform(gt);
+    if (!wkt.empty()) {
+      ds->SetProjection(wkt.c_str());
+    } else if (win.epsg > 0) {
+      const OGRSpatialReference s = srs_from_epsg(win.epsg, path);
+      ds->SetSpatialRef(&s);
+    }
+    std::vector<float> row(n);
+    for (std::size_t k = 0; k < cols.size(); ++k) {
+      // Raster row 0 is north: lattice row j = ny-1.
+      for (int r = 0; r < win.ny; ++r)
+        for (int i = 0; i < win.nx; ++i)
+          row[static_cast<std::size_t>(r) * win.nx + i] =
+              static_cast<float>(cols[k][static_cast<std::size_t>(win.ny - 1 - r) * win.nx + i]);
+      GDALRasterBand* b = ds->GetRasterBand(static_cast<int>(k) + 1);
+      b->SetDescription(names[k].c_str());
+      if (b->RasterIO(GF_Write, 0, 0, win.nx, win.ny, row.data(), win.nx, win.ny, GDT_Float32, 0, 0,
+                      nullptr) != CE_None)
+        throw Error(fmt::format("{}: write failed{}", path, cpl_msg()));
+    }
+    ds->SetMetadataItem("SARRT_CELL_ORDER", "cell c = j*nx + i, i east, j north (raster row 0 = j ny-1)");
+    ds->SetMetadataItem("SARRT_ATTRIBUTION", "map data: (c) OpenStreetMap contributors, ODbL 1.0, if from OSM");
+    ds->FlushCache();
+    ds.reset();  // closes the file: everything written before the rename
+    if (CPLGetLastErrorType() >= CE_Failure) throw Error(fmt::format("{}: write failed{}", path, cpl_msg()));
+  });
 }
 
 void write_class_png(const std::string& path, const MapLayers& m, int max_px) {
@@ -109,9 +113,16 @@ void write_class_png(const std::string& path, const MapLayers& m, int max_px) {
   b->SetColorInterpretation(GCI_PaletteIndex);
   CPLErrorReset();
   CPLSetThreadLocalConfigOption("GDAL_PAM_ENABLED", "NO");
-  DatasetPtr out(png->CreateCopy(path.c_str(), ds.get(), FALSE, nullptr, nullptr, nullptr));
+  write_atomically(path, [&](const std::string& file) {
+    DatasetPtr out(png->CreateCopy(file.c_str(), ds.get(), FALSE, nullptr, nullptr, nullptr));
+    const bool ok = out != nullptr;
+    out.reset();  // closes the file before the rename
+    if (!ok || CPLGetLastErrorType() >= CE_Failure) {
+      CPLSetThreadLocalConfigOption("GDAL_PAM_ENABLED", nullptr);
+      throw Error(fmt::format("{}: cannot write PNG{}", path, cpl_msg()));
+    }
+  });
   CPLSetThreadLocalConfigOption("GDAL_PAM_ENABLED", nullptr);
-  if (!out) throw Error(fmt::format("{}: cannot write PNG{}", path, cpl_msg()));
 }
 
 }  // namespace sarrt_host

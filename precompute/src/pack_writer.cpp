@@ -12,6 +12,7 @@
 
 #include "sarrt/config.hpp"
 #include "sarrt/pack.hpp"
+#include "sarrt_host/atomic_file.hpp"
 #include "sarrt_host/ordering.hpp"
 
 #if __has_include("sarrt/rt.hpp")
@@ -362,12 +363,6 @@ PackBytes read_pack_file(const std::string& path) {
   return p;
 }
 
-void write_pack_file(const std::string& path, const PackBytes& pack) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) throw Error(path + ": cannot open for writing");
-  out.write(static_cast<const char*>(pack.data()), static_cast<std::streamsize>(pack.size));
-  out.close();
-  if (!out) throw Error(path + ": write error");
-}
+void write_pack_file(const std::string& path, const PackBytes& pack) { write_file_atomic(path, pack.data(), pack.size); }
 
 }  // namespace sarrt_host

@@ -26,7 +26,8 @@ struct PackBytes {
 /// build's rt/config.hpp, bad priors). Fills *report if non-null.
 PackBytes build_pack(const MissionSpec& spec, PackReport* report = nullptr);
 
-/// Reads / writes a pack file. Throws Error naming the path.
+/// Reads / writes a pack file (written atomically: sarrt_host/atomic_file.hpp).
+/// Throws Error naming the path.
 PackBytes read_pack_file(const std::string& path);
 void write_pack_file(const std::string& path, const PackBytes& pack);
 
