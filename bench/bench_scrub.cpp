@@ -39,7 +39,7 @@ int main(int argc, char** argv) {
     if (s != sarrt::Status::kOk) break;
     ++plans;
     const std::int32_t c = plan.action.cell;
-    if (plan.action.kind != sarrt::ActionKind::kFlyThrough && ws->explored[c] == 0)
+    if (plan.action.kind != sarrt::ActionKind::kFlyThrough && !sarrt::explored(*ws, c))
       s = sarrt::observe(*ws, {c, static_cast<double>(k % 3), 0, 1.0});
     else
       s = sarrt::move_to(*ws, c);

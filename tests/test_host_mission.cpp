@@ -16,7 +16,7 @@ namespace {
 using sarrt_host::Error;
 using sarrt_host::MissionSpec;
 
-std::string source_dir() { return SARRT_SOURCE_DIR; }
+std::string source_dir() { return SARRT_SOURCE_DIR; }  // not __FILE__: build tools may make it relative
 
 std::string tmp_dir() { return ::testing::TempDir(); }
 

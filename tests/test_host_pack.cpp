@@ -311,12 +311,13 @@ TEST(HostPack, CheckPackRefusesWhatTheRuntimeRefusesAndNamesTheCause) {
   {
     MissionSpec s = small_spec(6, 4);
     s.population.fixed[0].prior.sd = 1e-200;
-    expect_check_names(s, {"trial init", "population.intercept", "sd 1e-200"});
+    // (validate_pack refuses it since prior SDs are bounded below; before, the trial init did)
+    expect_check_names(s, {"the runtime refuses", "population.intercept", "sd 1e-200"});
   }
   {
     MissionSpec s = small_spec(6, 4);
     s.population.pc.rho0 = 1e300;
-    expect_check_names(s, {"trial init", "population.field", "rho0_m 1e+300"});
+    expect_check_names(s, {"the runtime refuses", "population.field", "rho0_m 1e+300"});
   }
   {
     MissionSpec s = small_spec(6, 4);

@@ -84,16 +84,23 @@ const sarrt::Budget kPlan{64, 0};
 // observe the planned cell, update, plan.
 void warm_start(sarrt::Workspace& ws, Pack& p) {
   ASSERT_EQ(sarrt::init(ws, p.bytes(), p.size, test_options()), Status::kOk);
-  const std::int32_t start = ws.uav_cell;
+  const std::int32_t start = sarrt::uav_cell(ws);
   ASSERT_EQ(sarrt::observe(ws, {start, 1, 0, 1.0}), Status::kOk);
   ASSERT_EQ(sarrt::update(ws, kUpdate, nullptr, nullptr), Status::kOk);
   sarrt::Plan plan{};
   const Status ps = sarrt::plan(ws, kPlan, nullptr, &plan);
   if (ps == Status::kNoUnexplored) return;
   ASSERT_EQ(ps, Status::kOk);
-  if (plan.action.kind == sarrt::ActionKind::kExplore && ws.explored[plan.action.cell] == 0)
+  if (plan.action.kind == sarrt::ActionKind::kExplore && !sarrt::explored(ws, plan.action.cell))
     ASSERT_EQ(sarrt::observe(ws, {plan.action.cell, 0, 0, 1.0}), Status::kOk);
   ASSERT_EQ(sarrt::update(ws, kUpdate, nullptr, nullptr), Status::kOk);
+}
+
+// What the scrub found so far (a report-only call).
+sarrt::ScrubFinding finding(sarrt::Workspace& ws) {
+  sarrt::ScrubReport sr{};
+  (void)sarrt::verify_pack(ws, 0, &sr);
+  return sr.finding;
 }
 
 bool all_finite(const double* v, std::int32_t n) {
@@ -106,17 +113,18 @@ bool all_finite(const double* v, std::int32_t n) {
 // kCorruptPack, the belief and the last plan stay as they were.
 void expect_refused_and_kept(sarrt::Workspace& ws, const std::vector<double>& mu_before,
                              const sarrt::PlanDiagnostics& last_plan, const std::string& what) {
-  const std::int32_t N = ws.pack.n_cells;
+  const std::int32_t N = sarrt::num_cells(ws);
   sarrt::UpdateReport rep{};
   sarrt::Plan plan{};
   EXPECT_EQ(sarrt::update(ws, kUpdate, nullptr, &rep), Status::kCorruptPack) << what;
   EXPECT_EQ(sarrt::plan(ws, kPlan, nullptr, &plan), Status::kCorruptPack) << what;
   EXPECT_EQ(sarrt::observe(ws, {N - 1, 0, 0, 1.0}), Status::kCorruptPack) << what;
   EXPECT_EQ(sarrt::move_to(ws, 0), Status::kCorruptPack) << what;
-  EXPECT_EQ(std::memcmp(ws.mu, mu_before.data(), sizeof(double) * static_cast<std::size_t>(N)), 0) << what;
-  EXPECT_TRUE(all_finite(ws.mu, N)) << what;
-  EXPECT_EQ(ws.last_plan.iterations, last_plan.iterations) << what;
-  EXPECT_EQ(std::memcmp(&ws.last_plan, &last_plan, sizeof last_plan), 0) << what;
+  EXPECT_EQ(std::memcmp(sarrt::belief(ws), mu_before.data(), sizeof(double) * static_cast<std::size_t>(N)), 0)
+      << what;
+  EXPECT_TRUE(all_finite(sarrt::belief(ws), N)) << what;
+  const sarrt::PlanDiagnostics now = sarrt::diagnostics(ws).last_plan;
+  EXPECT_EQ(std::memcmp(&now, &last_plan, sizeof last_plan), 0) << what;
   sarrt::ScrubReport sr{};
   EXPECT_EQ(sarrt::verify_pack(ws, 1u << 30, &sr), Status::kCorruptPack) << what;
   EXPECT_NE(sr.finding, sarrt::ScrubFinding::kNone) << what;
@@ -133,16 +141,16 @@ int flip_campaign(const std::string& name, bool index, std::size_t stride) {
     for (std::size_t b = r.begin; b < r.end; b += stride) {
       warm_start(*ws, p);
       if (::testing::Test::HasFatalFailure()) return flips;
-      const std::int32_t N = ws->pack.n_cells;
-      const std::vector<double> mu(ws->mu, ws->mu + N);
-      const sarrt::PlanDiagnostics last = ws->last_plan;
+      const std::int32_t N = sarrt::num_cells(*ws);
+      const std::vector<double> mu(sarrt::belief(*ws), sarrt::belief(*ws) + N);
+      const sarrt::PlanDiagnostics last = sarrt::diagnostics(*ws).last_plan;
       const std::string what = name + " byte " + std::to_string(b);
       p.bytes()[b] ^= 0xFFu;
       {
         sarrt_test::NoAllocGuard guard;
         expect_refused_and_kept(*ws, mu, last, what);
       }
-      EXPECT_EQ(ws->scrub.finding, sarrt::ScrubFinding::kGuardMismatch);
+      EXPECT_EQ(finding(*ws), sarrt::ScrubFinding::kGuardMismatch);
       p.bytes()[b] ^= 0xFFu;
       ++flips;
       if (::testing::Test::HasFailure()) return flips;
@@ -172,7 +180,7 @@ TEST(Scrub, CleanPackAlongAMissionInBudgetedSteps) {
     if (ps == Status::kNoUnexplored) break;
     ASSERT_EQ(ps, Status::kOk);
     const std::int32_t c = plan.action.cell;
-    if (plan.action.kind == sarrt::ActionKind::kExplore && ws->explored[c] == 0)
+    if (plan.action.kind == sarrt::ActionKind::kExplore && !sarrt::explored(*ws, c))
       ASSERT_EQ(sarrt::observe(*ws, {c, static_cast<double>(step % 2), 0, 1.0}), Status::kOk);
     else
       ASSERT_EQ(sarrt::move_to(*ws, c), Status::kOk);
@@ -205,9 +213,9 @@ TEST(Scrub, FullPassFindsAChangeAndEveryCallRefuses) {
   for (const std::size_t where : {l.values.front().begin + 3, p.size - 1, std::size_t{2}, std::size_t{30}}) {
     warm_start(*ws, p);
     ASSERT_FALSE(HasFatalFailure());
-    const std::int32_t N = ws->pack.n_cells;
-    const std::vector<double> mu(ws->mu, ws->mu + N);
-    const sarrt::PlanDiagnostics last = ws->last_plan;
+    const std::int32_t N = sarrt::num_cells(*ws);
+    const std::vector<double> mu(sarrt::belief(*ws), sarrt::belief(*ws) + N);
+    const sarrt::PlanDiagnostics last = sarrt::diagnostics(*ws).last_plan;
     // Start a pass, then change a byte (maybe behind the cursor).
     sarrt::ScrubReport sr{};
     ASSERT_EQ(sarrt::verify_pack(*ws, p.size / 2, &sr), Status::kOk);
@@ -222,7 +230,7 @@ TEST(Scrub, FullPassFindsAChangeAndEveryCallRefuses) {
     EXPECT_EQ(s, Status::kCorruptPack);
     EXPECT_TRUE(sr.pass_completed);
     EXPECT_EQ(sr.finding, sarrt::ScrubFinding::kCrcMismatch);
-    EXPECT_EQ(ws->scrub.finding, sarrt::ScrubFinding::kCrcMismatch);
+    EXPECT_EQ(finding(*ws), sarrt::ScrubFinding::kCrcMismatch);
     p.bytes()[where] ^= 0x10u;  // the mark is sticky: the pack was seen changed
     expect_refused_and_kept(*ws, mu, last, "byte " + std::to_string(where));
     EXPECT_EQ(sarrt::verify_pack(*ws, 0, &sr), Status::kCorruptPack);
@@ -258,16 +266,17 @@ TEST(Scrub, NanExploreTimeAndHugeCovariateAfterInit) {
   for (int which = 0; which < 2; ++which) {
     warm_start(*ws, p);
     ASSERT_FALSE(HasFatalFailure());
-    const std::int32_t N = ws->pack.n_cells;
-    const std::vector<double> mu(ws->mu, ws->mu + N);
-    const sarrt::PlanDiagnostics last = ws->last_plan;
-    double* target = const_cast<double*>(which == 0 ? ws->pack.explore_time + 1 : ws->pack.covariates + 2);
+    const std::int32_t N = sarrt::num_cells(*ws);
+    const std::vector<double> mu(sarrt::belief(*ws), sarrt::belief(*ws) + N);
+    const sarrt::PlanDiagnostics last = sarrt::diagnostics(*ws).last_plan;
+    const sarrt::PackView* view = sarrt::pack_view(*ws);
+    double* target = const_cast<double*>(which == 0 ? view->explore_time + 1 : view->covariates + 2);
     const double saved = *target;
     *target = which == 0 ? std::nan("") : 1e308;
     if (which == 0) {  // plan reads the explore times: its own guard sees the change
       sarrt::Plan plan{};
       EXPECT_EQ(sarrt::plan(*ws, kPlan, nullptr, &plan), Status::kCorruptPack);
-      EXPECT_EQ(ws->scrub.finding, sarrt::ScrubFinding::kGuardMismatch);
+      EXPECT_EQ(finding(*ws), sarrt::ScrubFinding::kGuardMismatch);
     }
     expect_refused_and_kept(*ws, mu, last, which == 0 ? "NaN explore time" : "covariate 1e308");
     *target = saved;
@@ -288,17 +297,16 @@ TEST(Scrub, CApi) {
   p.bytes()[p.size - 3] ^= 1u;
   EXPECT_EQ(sarrt_verify_pack(mem.data(), p.size, &passes), SARRT_CORRUPT_PACK);
   EXPECT_EQ(passes, 1u);
-  EXPECT_EQ(sarrt_update(mem.data(), 4, 0, nullptr, nullptr), SARRT_CORRUPT_PACK);
+  EXPECT_EQ(sarrt_update(mem.data(), 4, 0, nullptr, nullptr, nullptr), SARRT_CORRUPT_PACK);
   sarrt_action a{};
   EXPECT_EQ(sarrt_plan(mem.data(), 4, 0, nullptr, nullptr, &a), SARRT_CORRUPT_PACK);
-  EXPECT_EQ(sarrt_observe(mem.data(), 0, 0, 0), SARRT_CORRUPT_PACK);
+  EXPECT_EQ(sarrt_observe(mem.data(), 0, 0, 0, 1.0), SARRT_CORRUPT_PACK);
   EXPECT_EQ(sarrt_belief(mem.data(), 0), mu0);
 }
 
 // Before init: kNotInitialized.
 TEST(Scrub, NotInitialized) {
-  auto ws = std::make_unique<sarrt::Workspace>();
-  ws->initialized = false;
+  auto ws = std::make_unique<sarrt::Workspace>();  // zeroed: not a workspace init() built
   sarrt::ScrubReport sr{};
   EXPECT_EQ(sarrt::verify_pack(*ws, 100, &sr), Status::kNotInitialized);
 }

@@ -4,6 +4,7 @@
 #include "sarrt/pack.hpp"
 #include "sarrt/rt.hpp"
 #include "scrub_internal.hpp"
+#include "workspace_internal.hpp"
 
 namespace sarrt {
 
@@ -88,8 +89,9 @@ Status scrub_guard_plan(ScrubState& st) noexcept {
 }
 
 Status verify_pack(Workspace& ws, std::size_t max_bytes, ScrubReport* report) noexcept {
-  if (!ws.initialized) return Status::kNotInitialized;
-  ScrubState& st = ws.scrub;
+  detail::WorkspaceImpl* w = detail::checked(ws);
+  if (w == nullptr) return Status::kNotInitialized;
+  ScrubState& st = w->scrub;
   ScrubReport rep{};
   if (!scrub_marked(st)) {
     const std::size_t left = st.total - st.cursor;

@@ -2,7 +2,7 @@
 // RAM for hours; bit flips and stray writes elsewhere in the firmware can
 // change it after validate_pack accepted it).
 //
-// Two mechanisms, both armed by init() and kept in the Workspace (ws.scrub):
+// Two mechanisms, both armed by init() and kept in the Workspace:
 //
 //  1. Scrubbing, verify_pack(ws, max_bytes): the pack's CRC-32 recomputed
 //     incrementally, at most max_bytes per call, so that a flight controller
@@ -22,7 +22,7 @@
 //
 // Once the workspace is marked corrupt (by either), observe(), move_to(),
 // update() and plan() refuse with kCorruptPack and change nothing: the last
-// good belief (ws.mu, the posteriors), the last plan's diagnostics and the
+// good belief (belief(), the posteriors), the last plan's diagnostics and the
 // planner's previous best plan stay readable. Only a successful init()
 // (of a good pack) clears the mark.
 //
@@ -54,28 +54,11 @@ namespace sarrt {
 
 struct Workspace;
 
-/// Why a workspace was marked corrupt (ScrubState::finding).
+/// Why a workspace was marked corrupt.
 enum class ScrubFinding : std::uint32_t {
   kNone = 0,
   kCrcMismatch = 1,    ///< a full scrub pass found a CRC (or header) mismatch
   kGuardMismatch = 2,  ///< update() or plan() found the pack's guard sum changed
-};
-
-/// The scrub state, one field of the Workspace; init() arms it. Plain data.
-struct ScrubState {
-  const std::uint8_t* base;    ///< the pack given to init
-  std::uint32_t total;         ///< its total_bytes
-  std::uint32_t crc_expected;  ///< CRC-32 of [24, total) (validated at init)
-  std::uint32_t head_crc;      ///< CRC-32 of the header bytes [0, 24) at init
-  std::uint32_t cursor;        ///< next byte of the running pass, in [24, total]
-  std::uint32_t crc_running;   ///< CRC of [24, cursor)
-  std::uint32_t passes;        ///< clean passes completed since init
-  std::uint64_t guard[2];      ///< Fletcher-64 sums of the pack at init (checked by update)
-  const void* plan_mission;    ///< what plan() reads: the MissionInfo ...
-  const double* plan_explore;  ///< ... and the explore times [plan_cells]
-  std::uint32_t plan_cells;
-  std::uint64_t plan_guard[2]; ///< their sums at init (checked by plan)
-  ScrubFinding finding;        ///< kNone until the pack is found changed
 };
 
 /// What one verify_pack call did.
