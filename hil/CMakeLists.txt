@@ -43,4 +43,9 @@ if(SARRT_TESTS)
   add_test(NAME hil_experiment_reduced
     COMMAND sar-experiment --reduced --out ${CMAKE_BINARY_DIR}/hil_experiment_reduced -j 2)
   set_tests_properties(hil_experiment_reduced PROPERTIES TIMEOUT 300 LABELS hil)
+  # One world per (scenario, replicate, seed): sar-hil --replicate k = sar-experiment's run k (docs/scenarios.md).
+  add_test(NAME hil_replicate_reproduces_experiment
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/tests/replicate_check.sh $<TARGET_FILE_DIR:sar-hil>
+            ${CMAKE_CURRENT_SOURCE_DIR}/scenarios ${CMAKE_BINARY_DIR}/hil_replicate_check)
+  set_tests_properties(hil_replicate_reproduces_experiment PROPERTIES TIMEOUT 120 LABELS hil)
 endif()

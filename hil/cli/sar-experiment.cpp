@@ -8,7 +8,8 @@
 // `replicates`); measure = minutes until half of the detectable injured
 // (persons in A) are found. Runs stop at --stop-fraction of the targets or
 // --t-max minutes. The same world (seeded by scenario and replicate) is
-// searched by every strategy.
+// searched by every strategy; `sar-hil --replicate k` draws the same world as
+// run k (replicate_world, hil/src/world.hpp).
 #include <CLI/CLI.hpp>
 #include <sys/mman.h>
 #include <sys/wait.h>
@@ -44,24 +45,13 @@ std::vector<std::string> split(const std::string& s) {
   return out;
 }
 
-// World seed of a replicate; redrawn (next seed) while the world has fewer
-// than 10 targets, so that "half of them" is a meaningful measure.
-World replicate_world(const ScenarioSetup& s, int scenario_idx, int replicate) {
-  for (std::uint64_t k = 0;; ++k) {
-    const std::uint64_t seed = 0x9E3779B97F4A7C15ull * (static_cast<std::uint64_t>(scenario_idx) + 1) +
-                               1000003ull * static_cast<std::uint64_t>(replicate + 1) + 7919ull * k;
-    World w = draw_world(s, seed);
-    if (w.total_target >= 10 || k >= 50) return w;
-  }
-}
-
-void run_job(const Job& job, const std::vector<ScenarioSetup>& setups, const RunConfig& base, bool link,
-             const std::string& node, const std::string& dir, int idx) {
+void run_job(const Job& job, const std::vector<ScenarioSetup>& setups, const RunConfig& base,
+             std::uint64_t world_seed, bool link, const std::string& node, const std::string& dir, int idx) {
   const ScenarioSetup& s = setups[static_cast<size_t>(job.scenario)];
-  const World w = replicate_world(s, job.scenario, job.replicate);
+  const World w = replicate_world(s, job.replicate, world_seed);
   RunConfig rc = base;
   rc.strategy = job.strategy;
-  rc.seed = 1 + static_cast<std::uint64_t>(job.replicate);
+  rc.seed = replicate_planner_seed(job.replicate);
   const auto t0 = std::chrono::steady_clock::now();
   RunResult r;
   if (job.strategy == HilStrategy::kOracle) {
@@ -94,6 +84,7 @@ int main(int argc, char** argv) {
   std::string scen_dir = std::string(SARRT_HIL_SOURCE_DIR) + "/hil/scenarios", node = default_node_path();
   int jobs = 2, replicates = 0, max_replicates = 0, first_replicate = 0;
   bool reduced = false, link = false, quiet = false;
+  std::uint64_t world_seed = 0;
   RunConfig rc;
   rc.stop_fraction = 0.5;
   rc.t_max_min = 3000;
@@ -105,7 +96,9 @@ int main(int argc, char** argv) {
                  "cap the replicates per scenario (e.g. 20: A 20 of its 30, B-D their 15; 0: no cap)");
   app.add_option("--first-replicate", first_replicate,
                  "skip the replicates below this index (the rest of a protocol in a second part: a run depends "
-                 "only on the scenario's position in --scenarios, the replicate and the strategy)");
+                 "only on the scenario, the replicate, --world-seed and the strategy)");
+  app.add_option("--world-seed", world_seed,
+                 "base seed of the worlds: replicate k of a scenario is the same world in sar-hil --replicate k");
   app.add_option("--plan-iters", rc.plan_iters, "planner budget: MCTS iterations (plans) per decision");
   app.add_option("--update-iters", rc.update_iters, "update budget: factorizations per part per update");
   app.add_option("--stop-fraction", rc.stop_fraction, "stop a run when this fraction of the targets is found");
@@ -179,7 +172,7 @@ int main(int argc, char** argv) {
           const int i = next->fetch_add(1);
           if (i >= static_cast<int>(list.size())) break;
           try {
-            run_job(list[static_cast<size_t>(i)], setups, rc, link, node, parts, i);
+            run_job(list[static_cast<size_t>(i)], setups, rc, world_seed, link, node, parts, i);
           } catch (const std::exception& e) {
             std::fprintf(stderr, "\nsar-experiment: job %d failed: %s\n", i, e.what());
             rc_exit = 1;

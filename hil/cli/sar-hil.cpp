@@ -27,7 +27,9 @@ int main(int argc, char** argv) {
   app.add_option("--scenario", scenario, "scenario file (hil/scenarios/*.toml)")->required();
   app.add_option("--strategies", strategies, "comma list: lawnmower, greedy, mcts, mctsjump, oracle");
   app.add_option("--replicate", replicate, "replicate index (world seed)");
-  app.add_option("--seed", rc.seed, "planner seed");
+  std::uint64_t world_seed = 0;
+  app.add_option("--world-seed", world_seed, "base seed of the worlds (as sar-experiment --world-seed)");
+  auto* seed_opt = app.add_option("--seed", rc.seed, "planner seed (default: 1 + replicate, as sar-experiment)");
   app.add_option("--plan-iters", rc.plan_iters, "MCTS iterations (plans) per decision");
   app.add_option("--update-iters", rc.update_iters, "factorizations per part per update");
   app.add_option("--stop-fraction", rc.stop_fraction, "stop when this fraction of the targets is found");
@@ -42,6 +44,7 @@ int main(int argc, char** argv) {
   app.add_option("--write-pack", write_pack, "write the scenario's model pack to FILE and exit");
   app.add_option("--out", out, "output directory");
   CLI11_PARSE(app, argc, argv);
+  const bool seed_given = seed_opt->count() > 0;
   try {
     std::filesystem::create_directories(out);
     const Scenario sc = load_scenario(scenario);
@@ -54,7 +57,8 @@ int main(int argc, char** argv) {
     std::vector<std::string> node_argv = node_cmd.empty() ? std::vector<std::string>{node} : split_command(node_cmd);
     if (node_argv.empty()) throw std::runtime_error("empty --node-cmd");
     if (!node_cmd.empty()) link = true;
-    const World w = draw_world(setup, 1000003ull * static_cast<std::uint64_t>(replicate + 1) + 17);
+    const World w = replicate_world(setup, replicate, world_seed);
+    if (!seed_given) rc.seed = replicate_planner_seed(replicate);
     std::printf("scenario %s (%s), replicate %d: %d persons, %d detectable, %.0f targets (%s)\n", sc.name.c_str(),
                 sc.title.c_str(), replicate, [&] { int s = 0; for (int p : w.persons) s += p; return s; }(),
                 [&] { int s = 0; for (int p : w.detectable) s += p; return s; }(), w.total_target,

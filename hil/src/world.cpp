@@ -4,6 +4,8 @@
 #include <Eigen/Sparse>
 #include <Eigen/SparseCholesky>
 #include <cmath>
+#include <cstdio>
+#include <optional>
 #include <filesystem>
 #include <toml++/toml.h>
 
@@ -14,28 +16,118 @@ namespace sarrt_hil {
 
 using sarrt_host::Error;
 
-double Dist::draw(std::mt19937_64& rng) const {
+double uniform01(Rng& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+
+double standard_normal(Rng& rng) {
+  for (;;) {
+    const double u = 2.0 * uniform01(rng) - 1.0, v = 2.0 * uniform01(rng) - 1.0;
+    const double s = u * u + v * v;
+    if (s > 0.0 && s < 1.0) return u * std::sqrt(-2.0 * std::log(s) / s);
+  }
+}
+
+std::int64_t poisson(Rng& rng, double mean) {
+  std::int64_t n = 0;
+  while (mean > 0.0) {
+    const double m = std::min(mean, 256.0);
+    mean -= m;
+    // Inversion: the smallest k with U < F(k), F the Poisson(m) CDF.
+    const double u = uniform01(rng);
+    double p = std::exp(-m), cdf = p;
+    std::int64_t k = 0;
+    while (u >= cdf && k < 100000) {
+      ++k;
+      p *= m / static_cast<double>(k);
+      cdf += p;
+      if (p == 0.0 && static_cast<double>(k) > m) break;  // rounding: the CDF stopped short of 1
+    }
+    n += k;
+  }
+  return n;
+}
+
+namespace {
+std::uint64_t splitmix64(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+}  // namespace
+
+std::uint64_t world_seed_of(const std::string& name, int replicate, std::uint64_t world_seed, int attempt) {
+  std::uint64_t h = 0xCBF29CE484222325ull;  // FNV-1a-64
+  for (unsigned char ch : name) h = (h ^ ch) * 0x100000001B3ull;
+  h = splitmix64(h);
+  h = splitmix64(h ^ world_seed);
+  h = splitmix64(h ^ static_cast<std::uint64_t>(replicate));
+  return splitmix64(h ^ static_cast<std::uint64_t>(attempt));
+}
+
+double Dist::draw(Rng& rng) const {
   switch (kind) {
     case kFixed: return a;
-    case kNormal: return std::normal_distribution<double>(a, b)(rng);
-    case kUniform: return std::uniform_real_distribution<double>(a, b)(rng);
-    case kLogUniform: return std::exp(std::uniform_real_distribution<double>(std::log(a), std::log(b))(rng));
+    case kNormal: return a + b * standard_normal(rng);
+    case kUniform: return a + (b - a) * uniform01(rng);
+    case kLogUniform: return std::exp(std::log(a) + (std::log(b) - std::log(a)) * uniform01(rng));
   }
   return a;
 }
 
+double Dist::lowest() const { return kind == kNormal ? a - 6 * b : a; }
+double Dist::highest() const { return kind == kNormal ? a + 6 * b : kind == kFixed ? a : b; }
+
 namespace {
 
+// Error context: "<file>:<line>: key '<path>': <what>", unknown keys refused
+// (as mission.toml, precompute/src/mission_toml.cpp).
 struct Ctx {
   std::string file;
-  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
-    throw Error(file + ": key '" + key + "': " + what);
+  [[noreturn]] void fail(const std::string& key, const toml::node* at, const std::string& what) const {
+    std::string where = file;
+    if (at != nullptr && at->source().begin.line > 0) where += ":" + std::to_string(at->source().begin.line);
+    throw Error(where + ": key '" + key + "': " + what);
+  }
+  void keys(const toml::table& t, const std::string& path, std::initializer_list<const char*> allowed) const {
+    for (auto&& [k, v] : t) {
+      bool ok = false;
+      for (const char* a : allowed) ok = ok || k.str() == a;
+      if (ok) continue;
+      std::string list;
+      for (const char* a : allowed) list += std::string(list.empty() ? "" : ", ") + a;
+      fail(path.empty() ? std::string(k.str()) : path + "." + std::string(k.str()), &v,
+           "unknown key (allowed: " + list + ")");
+    }
+  }
+  const toml::table* table(const toml::table& t, const std::string& path, const char* key) const {
+    const toml::node* n = t.get(key);
+    if (n == nullptr) return nullptr;
+    if (!n->is_table()) fail(path + key, n, "expected a table");
+    return n->as_table();
+  }
+  std::string str(const toml::table& t, const std::string& path, const char* key, const std::string& dflt) const {
+    const toml::node* n = t.get(key);
+    if (n == nullptr) return dflt;
+    if (!n->is_string()) fail(path + key, n, "expected a string");
+    return *n->value<std::string>();
   }
 };
 
 double num(const toml::node& n, const Ctx& cx, const std::string& key) {
-  if (auto v = n.value<double>()) return *v;
-  cx.fail(key, "expected a number");
+  if (!n.is_number()) cx.fail(key, &n, "expected a number");
+  const double x = n.is_integer() ? static_cast<double>(*n.value<std::int64_t>()) : *n.value<double>();
+  if (!std::isfinite(x)) cx.fail(key, &n, "must be finite");
+  return x;
+}
+
+double num_at(const toml::table& t, const Ctx& cx, const std::string& path, const char* key,
+              std::optional<double> dflt) {
+  const toml::node* n = t.get(key);
+  if (n == nullptr) {
+    if (!dflt) cx.fail(path + key, &t, "missing (expected a number)");
+    return *dflt;
+  }
+  return num(*n, cx, path + key);
 }
 
 Dist parse_dist(const toml::node& n, const Ctx& cx, const std::string& key) {
@@ -45,49 +137,72 @@ Dist parse_dist(const toml::node& n, const Ctx& cx, const std::string& key) {
     return d;
   }
   const toml::table* t = n.as_table();
-  if (t == nullptr) cx.fail(key, "expected a number or { dist = ..., ... }");
-  const std::string kind = (*t)["dist"].value_or(std::string("fixed"));
-  auto get = [&](const char* k) {
-    const toml::node* v = t->get(k);
-    if (v == nullptr) cx.fail(key + "." + k, "missing");
-    return num(*v, cx, key + "." + k);
-  };
+  if (t == nullptr) cx.fail(key, &n, "expected a number or { dist = ..., ... }");
+  const std::string kind = cx.str(*t, key + ".", "dist", "fixed");
   if (kind == "normal") {
-    d.kind = Dist::kNormal, d.a = get("mean"), d.b = get("sd");
-    if (!(d.b >= 0)) cx.fail(key + ".sd", "must be >= 0");
+    cx.keys(*t, key, {"dist", "mean", "sd"});
+    d.kind = Dist::kNormal, d.a = num_at(*t, cx, key + ".", "mean", std::nullopt);
+    d.b = num_at(*t, cx, key + ".", "sd", std::nullopt);
+    if (!(d.b >= 0)) cx.fail(key + ".sd", t->get("sd"), "must be >= 0");
   } else if (kind == "uniform" || kind == "loguniform") {
+    cx.keys(*t, key, {"dist", "min", "max"});
     d.kind = kind == "uniform" ? Dist::kUniform : Dist::kLogUniform;
-    d.a = get("min"), d.b = get("max");
-    if (!(d.b >= d.a) || (d.kind == Dist::kLogUniform && !(d.a > 0))) cx.fail(key, "bad range");
+    d.a = num_at(*t, cx, key + ".", "min", std::nullopt), d.b = num_at(*t, cx, key + ".", "max", std::nullopt);
+    if (!(d.b >= d.a)) cx.fail(key, t, "max must be >= min");
+    if (d.kind == Dist::kLogUniform && !(d.a > 0)) cx.fail(key + ".min", t->get("min"), "loguniform needs min > 0");
   } else if (kind == "fixed") {
-    d.a = get("value");
+    cx.keys(*t, key, {"dist", "value"});
+    d.a = num_at(*t, cx, key + ".", "value", std::nullopt);
   } else {
-    cx.fail(key + ".dist", "unknown distribution '" + kind + "' (normal, uniform, loguniform, fixed)");
+    cx.fail(key + ".dist", t->get("dist"), "unknown distribution '" + kind + "' (normal, uniform, loguniform, fixed)");
   }
   return d;
 }
 
-TruthPart parse_truth_part(const toml::table* t, const Ctx& cx, const std::string& key) {
+// A distribution whose whole support (normal: +-6 sd) lies in (lo, hi].
+Dist positive_dist(const toml::node& n, const Ctx& cx, const std::string& key, double hi, const char* what) {
+  const Dist d = parse_dist(n, cx, key);
+  if (!(d.lowest() > 0.0)) cx.fail(key, &n, std::string(what) + " must be > 0 over the whole distribution");
+  if (!(d.highest() <= hi)) {
+    char lim[64];
+    std::snprintf(lim, sizeof lim, "%g", hi);
+    cx.fail(key, &n, std::string(what) + " must be at most " + lim + " over the whole distribution");
+  }
+  return d;
+}
+
+TruthPart parse_truth_part(const toml::table* t, const Ctx& cx, const std::string& key, bool allow_intercept,
+                           bool allow_field) {
   TruthPart p;
   if (t == nullptr) return p;
   p.present = true;
+  if (allow_intercept && allow_field)
+    cx.keys(*t, key, {"intercept", "covariates", "field"});
+  else
+    cx.keys(*t, key, {"covariates"});  // detection: no intercept, no field (MODEL.md 2)
   if (const toml::node* n = t->get("intercept")) {
     p.has_intercept = true;
     p.intercept = parse_dist(*n, cx, key + ".intercept");
   }
-  if (const toml::table* c = (*t)["covariates"].as_table())
-    for (auto&& [k, v] : *c) p.coef.emplace_back(std::string(k.str()), parse_dist(v, cx, key + ".covariates." + std::string(k.str())));
-  if (const toml::table* f = (*t)["field"].as_table()) {
+  if (const toml::table* c = cx.table(*t, key + ".", "covariates"))
+    for (auto&& [k, v] : *c)
+      p.coef.emplace_back(std::string(k.str()), parse_dist(v, cx, key + ".covariates." + std::string(k.str())));
+  if (const toml::table* f = cx.table(*t, key + ".", "field")) {
     p.field.present = true;
-    if (!f->get("rho_m") || !f->get("sigma")) cx.fail(key + ".field", "needs rho_m and sigma");
-    p.field.rho_m = parse_dist(*f->get("rho_m"), cx, key + ".field.rho_m");
-    p.field.sigma = parse_dist(*f->get("sigma"), cx, key + ".field.sigma");
-  }
-  for (auto&& [k, v] : *t) {
-    const std::string s(k.str());
-    if (s != "intercept" && s != "covariates" && s != "field") cx.fail(key + "." + s, "unknown key");
+    cx.keys(*f, key + ".field", {"rho_m", "sigma"});
+    if (!f->get("rho_m") || !f->get("sigma")) cx.fail(key + ".field", f, "needs rho_m and sigma");
+    p.field.rho_m = positive_dist(*f->get("rho_m"), cx, key + ".field.rho_m", 1e7, "the range (m)");
+    p.field.sigma = positive_dist(*f->get("sigma"), cx, key + ".field.sigma", 20.0, "the marginal sd");
   }
   return p;
+}
+
+sarrt_host::CoefPrior parse_prior(const toml::table& t, const Ctx& cx, const std::string& key) {
+  sarrt_host::CoefPrior pr;
+  pr.mean = num_at(t, cx, key + ".", "mean", 0.0);
+  pr.sd = num_at(t, cx, key + ".", "sd", 10.0);
+  if (!(pr.sd > 0.0)) cx.fail(key + ".sd", t.get("sd"), "must be > 0");
+  return pr;
 }
 
 sarrt_host::FixedSpec parse_fixed(const toml::node& n, int role, const Ctx& cx, const std::string& key) {
@@ -98,37 +213,51 @@ sarrt_host::FixedSpec parse_fixed(const toml::node& n, int role, const Ctx& cx, 
     return f;
   }
   const toml::table* t = n.as_table();
-  if (t == nullptr || !(*t)["name"].is_string()) cx.fail(key, "expected a name or { name, mean, sd }");
+  if (t == nullptr || !(*t)["name"].is_string()) cx.fail(key, &n, "expected a name or { name, mean, sd }");
+  cx.keys(*t, key, {"name", "mean", "sd"});
   f.name = *(*t)["name"].value<std::string>();
-  f.prior.mean = (*t)["mean"].value_or(0.0);
-  f.prior.sd = (*t)["sd"].value_or(10.0);
+  f.prior = parse_prior(*t, cx, key);
   return f;
 }
 
 void parse_model_part(const toml::table* t, int role, bool allow_intercept, const Ctx& cx, const std::string& key,
                       ModelPart* out, sarrt_host::PcPrior* pc) {
   if (t == nullptr) return;
+  if (pc != nullptr)
+    cx.keys(*t, key, {"intercept", "covariates", "field"});
+  else
+    cx.keys(*t, key, {"covariates"});
   if (allow_intercept) {
     sarrt_host::FixedSpec ic;
     ic.name = "intercept";
     ic.intercept = true;
     ic.role = 0;
-    if (const toml::table* it = (*t)["intercept"].as_table()) {
-      ic.prior.mean = (*it)["mean"].value_or(0.0);
-      ic.prior.sd = (*it)["sd"].value_or(10.0);
+    if (const toml::table* it = cx.table(*t, key + ".", "intercept")) {
+      cx.keys(*it, key + ".intercept", {"mean", "sd"});
+      ic.prior = parse_prior(*it, cx, key + ".intercept");
     }
     out->fixed.push_back(ic);
   }
-  if (const toml::array* a = (*t)["covariates"].as_array())
-    for (const toml::node& n : *a) out->fixed.push_back(parse_fixed(n, role, cx, key + ".covariates"));
+  if (const toml::node* cn = t->get("covariates")) {
+    const toml::array* a = cn->as_array();
+    if (a == nullptr) cx.fail(key + ".covariates", cn, "expected an array of names or { name, mean, sd }");
+    for (size_t k = 0; k < a->size(); ++k)
+      out->fixed.push_back(parse_fixed(*a->get(k), role, cx, key + ".covariates[" + std::to_string(k) + "]"));
+  }
   out->field = false;
   if (pc != nullptr) {
-    if (const toml::table* f = (*t)["field"].as_table()) {
+    if (const toml::table* f = cx.table(*t, key + ".", "field")) {
       out->field = true;
-      pc->rho0 = (*f)["rho0_m"].value_or(pc->rho0);
-      pc->p_rho = (*f)["p_rho"].value_or(pc->p_rho);
-      pc->sigma0 = (*f)["sigma0"].value_or(pc->sigma0);
-      pc->p_sigma = (*f)["p_sigma"].value_or(pc->p_sigma);
+      const std::string fk = key + ".field";
+      cx.keys(*f, fk, {"rho0_m", "p_rho", "sigma0", "p_sigma"});
+      pc->rho0 = num_at(*f, cx, fk + ".", "rho0_m", pc->rho0);
+      pc->p_rho = num_at(*f, cx, fk + ".", "p_rho", pc->p_rho);
+      pc->sigma0 = num_at(*f, cx, fk + ".", "sigma0", pc->sigma0);
+      pc->p_sigma = num_at(*f, cx, fk + ".", "p_sigma", pc->p_sigma);
+      if (!(pc->rho0 > 0)) cx.fail(fk + ".rho0_m", f->get("rho0_m"), "must be > 0");
+      if (!(pc->sigma0 > 0)) cx.fail(fk + ".sigma0", f->get("sigma0"), "must be > 0");
+      if (!(pc->p_rho > 0 && pc->p_rho < 1)) cx.fail(fk + ".p_rho", f->get("p_rho"), "must be in (0, 1)");
+      if (!(pc->p_sigma > 0 && pc->p_sigma < 1)) cx.fail(fk + ".p_sigma", f->get("p_sigma"), "must be in (0, 1)");
     }
   }
 }
@@ -141,41 +270,69 @@ Scenario load_scenario(const std::string& path) {
   try {
     t = toml::parse_file(path);
   } catch (const toml::parse_error& e) {
-    throw Error(path + ": " + std::string(e.description()));
+    std::string where = path;
+    if (e.source().begin.line > 0) where += ":" + std::to_string(e.source().begin.line);
+    throw Error(where + ": " + std::string(e.description()));
   }
+  cx.keys(t, "", {"name", "title", "map", "persons_only", "replicates", "sites", "truth", "model"});
   Scenario s;
   s.path = path;
-  s.name = t["name"].value_or(std::string("?"));
-  s.title = t["title"].value_or(std::string());
-  const std::string map = t["map"].value_or(std::string());
-  if (map.empty()) cx.fail("map", "missing (the map mission file)");
+  s.name = cx.str(t, "", "name", std::filesystem::path(path).stem().string());
+  if (s.name.empty()) cx.fail("name", t.get("name"), "must not be empty (it seeds the worlds)");
+  s.title = cx.str(t, "", "title", std::string());
+  const std::string map = cx.str(t, "", "map", std::string());
+  if (map.empty()) cx.fail("map", t.get("map"), "missing (the map mission file, relative to this file)");
   s.map_mission = std::filesystem::weakly_canonical(std::filesystem::path(path).parent_path() / map).string();
-  s.persons_only = t["persons_only"].value_or(false);
-  s.replicates = t["replicates"].value_or(15);
-  if (const toml::array* a = t["sites"].as_array())
-    for (const toml::node& n : *a) {
-      const toml::table* st = n.as_table();
-      if (st == nullptr) cx.fail("sites", "expected tables");
-      s.sites.push_back({(*st)["name"].value_or(std::string("site")), (*st)["x_m"].value_or(0.0),
-                         (*st)["y_m"].value_or(0.0), (*st)["width_m"].value_or(200.0)});
+  if (const toml::node* n = t.get("persons_only")) {
+    if (!n->is_boolean()) cx.fail("persons_only", n, "expected true or false");
+    s.persons_only = *n->value<bool>();
+  }
+  if (const toml::node* n = t.get("replicates")) {
+    if (!n->is_integer()) cx.fail("replicates", n, "expected an integer");
+    const std::int64_t r = *n->value<std::int64_t>();
+    if (r < 1 || r > 100000) cx.fail("replicates", n, "must be in 1..100000");
+    s.replicates = static_cast<int>(r);
+  }
+  if (const toml::node* sn = t.get("sites")) {
+    const toml::array* a = sn->as_array();
+    if (a == nullptr) cx.fail("sites", sn, "expected an array of tables ([[sites]])");
+    for (size_t k = 0; k < a->size(); ++k) {
+      const std::string key = "sites[" + std::to_string(k) + "]";
+      const toml::table* st = a->get(k)->as_table();
+      if (st == nullptr) cx.fail(key, a->get(k), "expected a table");
+      cx.keys(*st, key, {"name", "x_m", "y_m", "width_m"});
+      Scenario::Site site{cx.str(*st, key + ".", "name", ""), num_at(*st, cx, key + ".", "x_m", std::nullopt),
+                          num_at(*st, cx, key + ".", "y_m", std::nullopt),
+                          num_at(*st, cx, key + ".", "width_m", 200.0),
+                          static_cast<int>(st->source().begin.line)};
+      if (site.name.empty()) cx.fail(key + ".name", st, "missing (the covariate name of the site's bump)");
+      if (!(site.width_m > 0)) cx.fail(key + ".width_m", st->get("width_m"), "must be > 0");
+      for (const Scenario::Site& o : s.sites)
+        if (o.name == site.name) cx.fail(key + ".name", st->get("name"), "duplicate site '" + site.name + "'");
+      s.sites.push_back(site);
     }
-  const toml::table* tr = t["truth"].as_table();
-  if (tr == nullptr) cx.fail("truth", "missing");
-  if (!tr->get("total_persons")) cx.fail("truth.total_persons", "missing");
-  s.total_persons = parse_dist(*tr->get("total_persons"), cx, "truth.total_persons");
-  s.population = parse_truth_part((*tr)["population"].as_table(), cx, "truth.population");
-  s.detection = parse_truth_part((*tr)["detection"].as_table(), cx, "truth.detection");
-  s.injury = parse_truth_part((*tr)["injury"].as_table(), cx, "truth.injury");
-  if (!s.population.present) cx.fail("truth.population", "missing");
-  if (s.detection.has_intercept) cx.fail("truth.detection.intercept", "detection has no intercept (MODEL.md 2)");
-  if (!s.persons_only && !s.injury.present) cx.fail("truth.injury", "missing (or set persons_only = true)");
-  const toml::table* mo = t["model"].as_table();
-  if (mo == nullptr) cx.fail("model", "missing");
-  parse_model_part((*mo)["population"].as_table(), 1, true, cx, "model.population", &s.m_population,
+  }
+  const toml::table* tr = cx.table(t, "", "truth");
+  if (tr == nullptr) cx.fail("truth", nullptr, "missing table");
+  cx.keys(*tr, "truth", {"total_persons", "population", "detection", "injury"});
+  if (!tr->get("total_persons")) cx.fail("truth.total_persons", tr, "missing");
+  s.total_persons = positive_dist(*tr->get("total_persons"), cx, "truth.total_persons", kMaxTotalPersons,
+                                  "the expected number of persons");
+  s.population = parse_truth_part(cx.table(*tr, "truth.", "population"), cx, "truth.population", true, true);
+  s.detection = parse_truth_part(cx.table(*tr, "truth.", "detection"), cx, "truth.detection", false, false);
+  s.injury = parse_truth_part(cx.table(*tr, "truth.", "injury"), cx, "truth.injury", true, true);
+  if (!s.population.present) cx.fail("truth.population", tr, "missing");
+  if (!s.persons_only && !s.injury.present) cx.fail("truth.injury", tr, "missing (or set persons_only = true)");
+  if (s.persons_only && s.injury.present) cx.fail("truth.injury", tr->get("injury"), "given with persons_only = true");
+  const toml::table* mo = cx.table(t, "", "model");
+  if (mo == nullptr) cx.fail("model", nullptr, "missing table");
+  cx.keys(*mo, "model", {"population", "detection", "injury"});
+  parse_model_part(cx.table(*mo, "model.", "population"), 1, true, cx, "model.population", &s.m_population,
                    &s.m_pc_population);
-  parse_model_part((*mo)["detection"].as_table(), 2, false, cx, "model.detection", &s.m_detection, nullptr);
+  parse_model_part(cx.table(*mo, "model.", "detection"), 2, false, cx, "model.detection", &s.m_detection, nullptr);
+  if (s.persons_only && mo->get("injury")) cx.fail("model.injury", mo->get("injury"), "given with persons_only = true");
   s.m_injury_present = !s.persons_only && (*mo)["injury"].is_table();
-  parse_model_part((*mo)["injury"].as_table(), 3, true, cx, "model.injury", &s.m_injury, &s.m_pc_injury);
+  parse_model_part(cx.table(*mo, "model.", "injury"), 3, true, cx, "model.injury", &s.m_injury, &s.m_pc_injury);
   return s;
 }
 
@@ -186,6 +343,16 @@ ScenarioSetup setup_scenario(const Scenario& sc, const sarrt_host::MissionSpec* 
   const int N = s.map.nx * s.map.ny;
   const double hx = s.map.width_m / s.map.nx, hy = s.map.height_m / s.map.ny;
   for (const Scenario::Site& site : sc.sites) {
+    if (!(site.x_m >= 0 && site.x_m <= s.map.width_m && site.y_m >= 0 && site.y_m <= s.map.height_m)) {
+      char msg[200];
+      std::snprintf(msg, sizeof msg, "site '%s' at (%g, %g) m is outside the map (0..%g east, 0..%g north of its SW corner)",
+                    site.name.c_str(), site.x_m, site.y_m, s.map.width_m, s.map.height_m);
+      throw Error(sc.path + ":" + std::to_string(site.line) + ": key 'sites." + site.name + "': " + msg);
+    }
+    for (const std::string& n : s.map.cov_names)
+      if (n == site.name)
+        throw Error(sc.path + ":" + std::to_string(site.line) + ": key 'sites." + site.name +
+                    "': the map already has a covariate of this name");
     std::vector<double> b(static_cast<size_t>(N));
     for (int c = 0; c < N; ++c) {
       const double x = (c % s.map.nx + 0.5) * hx - site.x_m, y = (c / s.map.nx + 0.5) * hy - site.y_m;
@@ -283,17 +450,16 @@ std::vector<double> dense_q(int nx, int ny, double hx, double hy, double rho, do
 }
 
 std::vector<std::vector<double>> sample_gmrf(int nx, int ny, double hx, double hy, double rho, double sigma, int k,
-                                             std::mt19937_64& rng) {
+                                             Rng& rng) {
   const Eigen::SparseMatrix<double> Q = build_q(nx, ny, hx, hy, rho, sigma);
   // P Q P' = L L'  =>  x = P' L'^-1 z has covariance Q^-1.
   Eigen::SimplicialLLT<Eigen::SparseMatrix<double>, Eigen::Lower, Eigen::AMDOrdering<int>> llt(Q);
   if (llt.info() != Eigen::Success) throw Error("sample_gmrf: Q not positive definite");
   const int N = nx * ny;
-  std::normal_distribution<double> g(0.0, 1.0);
   std::vector<std::vector<double>> out;
   for (int s = 0; s < k; ++s) {
     Eigen::VectorXd z(N);
-    for (int c = 0; c < N; ++c) z[c] = g(rng);
+    for (int c = 0; c < N; ++c) z[c] = standard_normal(rng);
     const Eigen::VectorXd y = llt.matrixU().solve(z);
     const Eigen::VectorXd x = llt.permutationPinv() * y;
     out.emplace_back(x.data(), x.data() + N);
@@ -309,7 +475,7 @@ World draw_world(const ScenarioSetup& s, std::uint64_t seed) {
   w.area_km2 = w.hx * w.hy * 1e-6;
   w.persons_only = s.sc.persons_only;
   const int N = w.nx * w.ny;
-  std::mt19937_64 rng(seed);
+  Rng rng(seed);
   auto column = [&](const std::string& name) -> const std::vector<double>& {
     for (size_t k = 0; k < map.cov_names.size(); ++k)
       if (map.cov_names[k] == name) return map.cov[k];
@@ -363,11 +529,13 @@ World draw_world(const ScenarioSetup& s, std::uint64_t seed) {
     w.r[u] = std::min(1.0, std::exp(ld[u]));
     w.q[u] = w.persons_only ? 1.0 : 1.0 / (1.0 + std::exp(-lq[u]));
     // Persons one by one: each detectable with prob r, injured with prob q.
-    const int n = std::poisson_distribution<int>(w.area_km2 * w.lambda[u])(rng);
-    std::uniform_real_distribution<double> U(0.0, 1.0);
+    const double mean = w.area_km2 * w.lambda[u];
+    if (!(mean <= kMaxTotalPersons))
+      throw Error(s.sc.path + ": a cell's expected persons " + std::to_string(mean) + " exceed the limit");
+    const int n = static_cast<int>(poisson(rng, mean));
     for (int k = 0; k < n; ++k) {
-      const bool det = U(rng) < w.r[u];
-      const bool inj = U(rng) < w.q[u];
+      const bool det = uniform01(rng) < w.r[u];
+      const bool inj = uniform01(rng) < w.q[u];
       w.persons[u] += 1;
       w.detectable[u] += det;
       w.injured[u] += inj;
@@ -377,6 +545,13 @@ World draw_world(const ScenarioSetup& s, std::uint64_t seed) {
     w.total_target += w.target(c);
   }
   return w;
+}
+
+World replicate_world(const ScenarioSetup& s, int replicate, std::uint64_t world_seed) {
+  for (int attempt = 0;; ++attempt) {
+    World w = draw_world(s, world_seed_of(s.sc.name, replicate, world_seed, attempt));
+    if (w.total_target >= 10 || attempt >= 50) return w;
+  }
 }
 
 }  // namespace sarrt_hil

@@ -6,6 +6,8 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <fstream>
+#include <sstream>
 
 #include "harness.hpp"
 #include "world.hpp"
@@ -137,4 +139,160 @@ TEST(Scenarios, ShortRunPerScenarioFindsTargets) {
       if (r.observations[k].kind == 0) truth += w.target(r.observations[k].cell);
     EXPECT_EQ(found, truth) << n;
   }
+}
+
+// ---- Scenario files are parsed strictly (docs/scenarios.md) ----------------
+
+namespace {
+// D.toml with its map made absolute and `edit` applied (a textual replace or
+// an appended line), written to a temporary file; returns the error text of
+// setup_scenario(load_scenario(...)) or "" when it succeeds.
+std::string scenario_error(const std::string& from, const std::string& to, const std::string& append = "") {
+  std::ifstream in(SARRT_HIL_SOURCE_DIR "/hil/scenarios/D.toml");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  const std::string map = "map = \"../../data/missions/bayreuth.toml\"";
+  text.replace(text.find(map), map.size(), "map = \"" SARRT_HIL_SOURCE_DIR "/data/missions/bayreuth.toml\"");
+  if (!from.empty()) {
+    const size_t at = text.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    if (at != std::string::npos) text.replace(at, from.size(), to);
+  }
+  // Prepended lines stay top-level keys.
+  text = append + text;
+  const std::string path = ::testing::TempDir() + "/scenario_strict.toml";
+  std::ofstream(path) << text;
+  try {
+    (void)setup_scenario(load_scenario(path));
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(ScenarioFile, TheUnmodifiedCopyLoads) { EXPECT_EQ(scenario_error("", ""), ""); }
+
+TEST(ScenarioFile, UnknownTopLevelKeyIsAnErrorWithLine) {
+  const std::string e = scenario_error("", "", "seed = 3\n");
+  EXPECT_NE(e.find("scenario_strict.toml:1: key 'seed': unknown key"), std::string::npos) << e;
+}
+
+TEST(ScenarioFile, NestedTypoIsAnErrorWithLine) {
+  const std::string e = scenario_error("[truth.injury]\nintercept", "[truth.injury]\ninterecpt");
+  EXPECT_NE(e.find(":35: key 'truth.injury.interecpt': unknown key"), std::string::npos) << e;
+  const std::string f = scenario_error("mean = -4.5, sd = 0.3", "mean = -4.5, sdd = 0.3");
+  EXPECT_NE(f.find(":35: key 'truth.injury.intercept.sdd': unknown key"), std::string::npos) << f;
+  const std::string g = scenario_error("rho0_m = 245.0, p_rho", "rho0m = 245.0, p_rho");
+  EXPECT_NE(g.find("key 'model.population.field.rho0m': unknown key"), std::string::npos) << g;
+}
+
+TEST(ScenarioFile, SiteOutsideTheMapIsAnErrorWithLine) {
+  const std::string e = scenario_error("x_m = 1840.0", "x_m = 99999");
+  EXPECT_NE(e.find("scenario_strict.toml:12: key 'sites.G2': site 'G2' at (99999, 860) m is outside the map"),
+            std::string::npos)
+      << e;
+  EXPECT_NE(scenario_error("y_m = 860.0", "y_m = -1").find("outside the map"), std::string::npos);
+}
+
+TEST(ScenarioFile, StringForANumberAndOutOfRangeValuesAreErrors) {
+  const std::string e = scenario_error("x_m = 1840.0", "x_m = \"1840\"");
+  EXPECT_NE(e.find(":14: key 'sites[0].x_m': expected a number"), std::string::npos) << e;
+  const std::string p = scenario_error("min = 1500.0, max = 6000.0", "min = 1e12, max = 1e12");
+  EXPECT_NE(p.find("key 'truth.total_persons': the expected number of persons must be at most 1e+07"),
+            std::string::npos)
+      << p;
+  const std::string z = scenario_error("min = 1500.0, max = 6000.0", "min = 0.0, max = 6000.0");
+  EXPECT_NE(z.find("loguniform needs min > 0"), std::string::npos) << z;
+  const std::string y = scenario_error("{ dist = \"loguniform\", min = 1500.0, max = 6000.0 }", "0");
+  EXPECT_NE(y.find("key 'truth.total_persons': the expected number of persons must be > 0"), std::string::npos) << y;
+  EXPECT_NE(scenario_error("replicates = 15", "replicates = -2").find("key 'replicates': must be in 1..100000"),
+            std::string::npos);
+  EXPECT_NE(scenario_error("replicates = 15", "replicates = 1.5").find("key 'replicates': expected an integer"),
+            std::string::npos);
+  EXPECT_NE(scenario_error("sd = 0.5 }, road", "sd = -0.5 }, road").find("must be >= 0"), std::string::npos);
+  EXPECT_NE(scenario_error("p_rho = 0.05, sigma0 = 2.0, p_sigma = 0.05 }\n\n[model.detection]",
+                           "p_rho = 1.5, sigma0 = 2.0, p_sigma = 0.05 }\n\n[model.detection]")
+                .find("key 'model.population.field.p_rho': must be in (0, 1)"),
+            std::string::npos);
+  EXPECT_NE(scenario_error("dist = \"loguniform\"", "dist = \"lognormal\"").find("unknown distribution 'lognormal'"),
+            std::string::npos);
+}
+
+// ---- Samplers and world seeds ------------------------------------------------
+
+TEST(Samplers, MomentsOfPoissonNormalUniform) {
+  Rng rng(12345);
+  for (double mean : {0.3, 4.0, 60.0, 900.0}) {  // 900: four chunks of <= 256
+    const int n = 20000;
+    double s = 0, s2 = 0;
+    for (int k = 0; k < n; ++k) {
+      const double x = static_cast<double>(poisson(rng, mean));
+      s += x, s2 += x * x;
+    }
+    const double m = s / n, v = s2 / n - m * m;
+    EXPECT_NEAR(m, mean, 5 * std::sqrt(mean / n)) << mean;
+    EXPECT_NEAR(v / mean, 1.0, 0.06) << mean;
+  }
+  EXPECT_EQ(poisson(rng, 0.0), 0);
+  double s = 0, s2 = 0, s4 = 0, u = 0;
+  const int n = 200000;
+  for (int k = 0; k < n; ++k) {
+    const double z = standard_normal(rng);
+    s += z, s2 += z * z, s4 += z * z * z * z;
+    u += uniform01(rng);
+  }
+  EXPECT_NEAR(s / n, 0.0, 0.01);
+  EXPECT_NEAR(s2 / n, 1.0, 0.01);
+  EXPECT_NEAR(s4 / n, 3.0, 0.06);  // kurtosis of a normal
+  EXPECT_NEAR(u / n, 0.5, 0.003);
+}
+
+TEST(Samplers, OutputIsPinnedIndependentlyOfTheStandardLibrary) {
+  // Fixed values of the documented algorithms on the standard's mt19937_64:
+  // a change of algorithm or a use of <random>'s distributions fails here.
+  Rng rng;  // the standard fixes mt19937_64: the 10000th output of the default seed
+  rng.discard(9999);
+  EXPECT_EQ(rng(), 9981545732273789042ull);
+  Rng a(7);
+  const double u = uniform01(a);
+  Rng b(7);
+  EXPECT_EQ(u, static_cast<double>(b() >> 11) / 9007199254740992.0);
+  Rng c(7);
+  std::int64_t p[6];
+  for (auto& x : p) x = poisson(c, 3.5);
+  Rng d(7);
+  std::int64_t q[6];
+  for (auto& x : q) {
+    // Inversion by hand: smallest k with u < F(k).
+    const double w = uniform01(d);
+    double pk = std::exp(-3.5), cdf = pk;
+    std::int64_t k = 0;
+    while (w >= cdf) pk *= 3.5 / static_cast<double>(++k), cdf += pk;
+    x = k;
+  }
+  for (int k = 0; k < 6; ++k) EXPECT_EQ(p[k], q[k]) << k;
+  EXPECT_NE(world_seed_of("D", 0, 0, 0), world_seed_of("D", 1, 0, 0));
+  EXPECT_NE(world_seed_of("D", 0, 0, 0), world_seed_of("C", 0, 0, 0));
+  EXPECT_NE(world_seed_of("D", 0, 0, 0), world_seed_of("D", 0, 1, 0));
+  EXPECT_NE(world_seed_of("D", 0, 0, 0), world_seed_of("D", 0, 0, 1));
+}
+
+TEST(Samplers, ReplicateWorldDependsOnNameReplicateAndSeedOnly) {
+  const ScenarioSetup d = setup_scenario(load_scenario(SARRT_HIL_SOURCE_DIR "/hil/scenarios/D.toml"));
+  const World a = replicate_world(d, 3), b = replicate_world(d, 3), c = replicate_world(d, 4);
+  const World e = replicate_world(d, 3, 99);
+  EXPECT_EQ(a.persons, b.persons);
+  EXPECT_EQ(a.detectable_injured, b.detectable_injured);
+  EXPECT_NE(a.persons, c.persons);
+  EXPECT_NE(a.persons, e.persons);
+  EXPECT_GE(a.total_target, 10);
+}
+
+TEST(ScenarioFile, TheTemplateLoadsAndDrawsAWorld) {
+  const ScenarioSetup t = setup_scenario(load_scenario(SARRT_HIL_SOURCE_DIR "/hil/scenarios/template.toml"));
+  EXPECT_EQ(t.sc.name, "T");
+  const World w = replicate_world(t, 0);
+  EXPECT_GE(w.total_target, 10);
 }
