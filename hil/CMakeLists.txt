@@ -48,4 +48,11 @@ if(SARRT_TESTS)
     COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/tests/replicate_check.sh $<TARGET_FILE_DIR:sar-hil>
             ${CMAKE_CURRENT_SOURCE_DIR}/scenarios ${CMAKE_BINARY_DIR}/hil_replicate_check)
   set_tests_properties(hil_replicate_reproduces_experiment PROPERTIES TIMEOUT 120 LABELS hil)
+  # CLI conventions and option validation of the host tools (docs/cli.md), one CTest per item.
+  foreach(case version help_defaults plan_iters stop_fraction t_max not_a_number scenario_values fit_options
+          fit_binary fit_file_name osm_truncated node_cannot_start not_reached progress_plain precompute_report)
+    add_test(NAME cli_${case} COMMAND sh ${PROJECT_SOURCE_DIR}/tests/cli/cli_check.sh ${case} ${CMAKE_BINARY_DIR}
+             ${PROJECT_SOURCE_DIR})
+    set_tests_properties(cli_${case} PROPERTIES TIMEOUT 120 LABELS cli)
+  endforeach()
 endif()

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "sarrt_host/cli.hpp"
 #include "sarrt_host/fit_csv.hpp"
 #include "sarrt_host/mission.hpp"
 
@@ -28,31 +29,38 @@ int run(int argc, char** argv) {
   std::vector<std::string> priors;
   sarrt_host::FitOptions o;
   bool no_pc = false;
+  sarrt_host::capture_defaults(app);
+  using sarrt_host::above;
+  using sarrt_host::within;
   app.add_option("cells", csv, "cells.csv: i, j, visited, n, m, E, covariates...")->required();
-  app.add_option("--hx", o.hx, "cell width (east); rho is in these units")->required();
-  app.add_option("--hy", o.hy, "cell height (north)")->required();
+  app.add_option("--hx", o.hx, "cell width (east); rho is in these units")->required()->check(above(0.0, 1e7));
+  app.add_option("--hy", o.hy, "cell height (north)")->required()->check(above(0.0, 1e7));
   app.add_option("--population", o.population, "covariates of log lambda (comma-separated)")->delimiter(',');
   app.add_option("--detection", o.detection, "covariates of log r (comma-separated, no intercept)")->delimiter(',');
   app.add_option("--injury", o.injury, "covariates of logit q (comma-separated)")->delimiter(',');
   app.add_option("--prior", priors,
                  "fixed-effect prior NAME=MEAN,SD (NAME, population.NAME or injury.NAME; repeatable; "
                  "default N(0, 10^2) for every coefficient, intercepts included)");
-  app.add_option("--rho0", o.rho0, "PC prior: P(rho < rho0) = p_rho (default 3 max(hx, hy))");
-  app.add_option("--p-rho", o.p_rho, "PC prior probability for rho0")->capture_default_str();
-  app.add_option("--sigma0", o.sigma0, "PC prior: P(sigma > sigma0) = p_sigma")->capture_default_str();
-  app.add_option("--p-sigma", o.p_sigma, "PC prior probability for sigma0")->capture_default_str();
+  app.add_option("--rho0", o.rho0, "PC prior: P(rho < rho0) = p_rho (default 3 max(hx, hy))")
+      ->check(within(0.0, 1e9));
+  app.add_option("--p-rho", o.p_rho, "PC prior probability for rho0")->capture_default_str()->check(above(0.0, 0.999));
+  app.add_option("--sigma0", o.sigma0, "PC prior: P(sigma > sigma0) = p_sigma")->capture_default_str()->check(above(0.0, 1e3));
+  app.add_option("--p-sigma", o.p_sigma, "PC prior probability for sigma0")->capture_default_str()->check(above(0.0, 0.999));
   app.add_flag("--no-pc-prior", no_pc, "no hyperprior on theta (plain empirical Bayes)");
-  app.add_option("--rho-init", o.rho_init, "initial range (default 2 rho0)");
-  app.add_option("--sigma-init", o.sigma_init, "initial marginal SD")->capture_default_str();
+  app.add_option("--rho-init", o.rho_init, "initial range (default 2 rho0)")->check(within(0.0, 1e9));
+  app.add_option("--sigma-init", o.sigma_init, "initial marginal SD")->capture_default_str()->check(above(0.0, 1e3));
   app.add_option("--part", part, "which part to fit")
       ->check(CLI::IsMember({"population", "injury", "both"}))
       ->capture_default_str();
-  app.add_option("--max-eb-steps", o.max_eb_steps, "EB trial points (default of laplace_fit_options)");
-  app.add_option("--eb-grad-tol", o.eb_grad_tol, "EB gradient tolerance (default of laplace_fit_options)");
+  app.add_option("--max-eb-steps", o.max_eb_steps, "EB trial points (0: the default of laplace_fit_options)")
+      ->check(within(0, 100000));
+  app.add_option("--eb-grad-tol", o.eb_grad_tol, "EB gradient tolerance (0: the default of laplace_fit_options)")
+      ->check(within(0.0, 1e6));
   app.add_option("--ordering", o.ordering, "fill-reducing ordering")
       ->check(CLI::IsMember({"amd", "metis", "best"}))
       ->capture_default_str();
   app.add_option("-o,--output", out, "output JSON file ('-': stdout)")->capture_default_str();
+  sarrt_host::apply_cli_conventions(app, "sar-fit");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -24,6 +24,7 @@
 
 #include "harness.hpp"
 #include "link.hpp"
+#include "sarrt_host/cli.hpp"
 #include "sarrt_host/mission_toml.hpp"
 
 using namespace sarrt_hil;
@@ -88,27 +89,35 @@ int main(int argc, char** argv) {
   RunConfig rc;
   rc.stop_fraction = 0.5;
   rc.t_max_min = 3000;
+  sarrt_host::capture_defaults(app);
   app.add_option("--scenarios", scen, "comma list of scenario names (files <scenario-dir>/<name>.toml)");
   app.add_option("--scenario-dir", scen_dir, "directory of the scenario files");
   app.add_option("--strategies", strat, "comma list: lawnmower, greedy, mcts, mctsjump, oracle");
-  app.add_option("--replicates", replicates, "replicates per scenario (0: the scenario file's, 30 for A, 15 B-D)");
+  app.add_option("--replicates", replicates, "replicates per scenario (0: the scenario file's, 30 for A, 15 B-D)")
+      ->check(sarrt_host::within(0, 100000));
   app.add_option("--max-replicates", max_replicates,
-                 "cap the replicates per scenario (e.g. 20: A 20 of its 30, B-D their 15; 0: no cap)");
+                 "cap the replicates per scenario (e.g. 20: A 20 of its 30, B-D their 15; 0: no cap)")
+      ->check(sarrt_host::within(0, 100000));
   app.add_option("--first-replicate", first_replicate,
                  "skip the replicates below this index (the rest of a protocol in a second part: a run depends "
-                 "only on the scenario, the replicate, --world-seed and the strategy)");
+                 "only on the scenario, the replicate, --world-seed and the strategy)")
+      ->check(sarrt_host::within(0, 100000));
   app.add_option("--world-seed", world_seed,
                  "base seed of the worlds: replicate k of a scenario is the same world in sar-hil --replicate k");
-  app.add_option("--plan-iters", rc.plan_iters, "planner budget: MCTS iterations (plans) per decision");
-  app.add_option("--update-iters", rc.update_iters, "update budget: factorizations per part per update");
-  app.add_option("--stop-fraction", rc.stop_fraction, "stop a run when this fraction of the targets is found");
-  app.add_option("--t-max", rc.t_max_min, "stop a run at this mission time (minutes)");
-  app.add_option("-j,--jobs", jobs, "worker processes");
+  app.add_option("--plan-iters", rc.plan_iters, "planner budget: MCTS iterations (plans) per decision")
+      ->check(sarrt_host::within(1, 100000000));
+  app.add_option("--update-iters", rc.update_iters, "update budget: factorizations per part per update")
+      ->check(sarrt_host::within(1, 100000));
+  app.add_option("--stop-fraction", rc.stop_fraction, "stop a run when this fraction of the targets is found")
+      ->check(sarrt_host::above(0.0, 1.0));
+  app.add_option("--t-max", rc.t_max_min, "stop a run at this mission time (minutes)")->check(sarrt_host::above(0.0, 1e9));
+  app.add_option("-j,--jobs", jobs, "worker processes")->check(sarrt_host::within(1, 256));
   app.add_flag("--reduced", reduced, "CI size: 1 replicate, 2000 plans, 3 factorizations, stop at 0.5, t-max 150 min");
   app.add_flag("--link", link, "run every runtime in its own sar-node process through the MAVLink link");
   app.add_option("--node", node, "sar-node executable");
-  app.add_flag("-q,--quiet", quiet, "no progress bar");
+  app.add_flag("-q,--quiet", quiet, "no progress output (a bar on a terminal, else a line per 10 % of the runs)");
   app.add_option("--out", out, "output directory");
+  sarrt_host::apply_cli_conventions(app, "sar-experiment");
   CLI11_PARSE(app, argc, argv);
   if (reduced) {
     replicates = 1;
@@ -118,6 +127,10 @@ int main(int argc, char** argv) {
     rc.t_max_min = 150;
   }
   try {
+    if (link) {
+      const std::string why = sarrt_host::cannot_execute(node);
+      if (!why.empty()) throw sarrt_host::Error("cannot start the node '" + node + "' (--node): " + why);
+    }
     const auto t_start = std::chrono::steady_clock::now();
     std::filesystem::create_directories(out + "/parts");
     std::vector<ScenarioSetup> setups;
@@ -185,11 +198,20 @@ int main(int argc, char** argv) {
       pids.push_back(pid);
     }
     close(prog[1]);
-    size_t done = 0;
+    size_t done = 0, last_line = 0;
     char b;
+    const bool tty = sarrt_host::is_terminal(stderr);
     while (read(prog[0], &b, 1) == 1) {
       ++done;
-      if (!quiet) {
+      if (!quiet && !tty) {
+        // Not a terminal (a log file, a pipe): plain lines, one per 10 % of the runs.
+        if (done == list.size() || done * 10 / list.size() > last_line * 10 / list.size()) {
+          const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+          std::fprintf(stderr, "sar-experiment: %zu/%zu runs, %.0f s elapsed, ~%.0f s left\n", done, list.size(),
+                       el, el / done * (list.size() - done));
+          last_line = done;
+        }
+      } else if (!quiet) {
         const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
         const int width = 40, fill = static_cast<int>(width * done / list.size());
         std::fprintf(stderr, "\r[%.*s%*s] %zu/%zu runs  %.0f s elapsed, ~%.0f s left ", fill,
@@ -203,7 +225,7 @@ int main(int argc, char** argv) {
       waitpid(p, &st, 0);
       if (!WIFEXITED(st) || WEXITSTATUS(st) != 0) ++failed;
     }
-    if (!quiet) std::fprintf(stderr, "\n");
+    if (!quiet && tty) std::fprintf(stderr, "\n");
     std::ofstream runs(out + "/runs.csv"), sum(out + "/summary.csv");
     runs << "scenario,replicate,strategy,t_min,cell,found,cum_found,total,proportion\n";
     sum << "scenario,replicate,strategy,total,t_half,t_end,decisions,decide_ms_mean,wall_s\n";

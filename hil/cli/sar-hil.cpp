@@ -13,6 +13,7 @@
 
 #include "harness.hpp"
 #include "link.hpp"
+#include "sarrt_host/cli.hpp"
 
 using namespace sarrt_hil;
 
@@ -24,25 +25,33 @@ int main(int argc, char** argv) {
   bool link = false;
   RunConfig rc;
   rc.stop_fraction = 0.5;
+  sarrt_host::capture_defaults(app);
   app.add_option("--scenario", scenario, "scenario file (hil/scenarios/*.toml)")->required();
   app.add_option("--strategies", strategies, "comma list: lawnmower, greedy, mcts, mctsjump, oracle");
-  app.add_option("--replicate", replicate, "replicate index (world seed)");
+  app.add_option("--replicate", replicate, "replicate index (world seed)")->check(sarrt_host::within(0, 1000000));
   std::uint64_t world_seed = 0;
   app.add_option("--world-seed", world_seed, "base seed of the worlds (as sar-experiment --world-seed)");
   auto* seed_opt = app.add_option("--seed", rc.seed, "planner seed (default: 1 + replicate, as sar-experiment)");
-  app.add_option("--plan-iters", rc.plan_iters, "MCTS iterations (plans) per decision");
-  app.add_option("--update-iters", rc.update_iters, "factorizations per part per update");
-  app.add_option("--stop-fraction", rc.stop_fraction, "stop when this fraction of the targets is found");
-  app.add_option("--t-max", rc.t_max_min, "stop at this mission time (minutes)");
-  app.add_option("--realtime", rc.realtime, "pace against the wall clock (1 = real time; 0 = lockstep)");
-  app.add_option("--maps-after", maps_after, "write posterior maps after N steps (-1: at the end; default 100)");
+  app.add_option("--plan-iters", rc.plan_iters, "MCTS iterations (plans) per decision")
+      ->check(sarrt_host::within(1, 100000000));
+  app.add_option("--update-iters", rc.update_iters, "factorizations per part per update")
+      ->check(sarrt_host::within(1, 100000));
+  app.add_option("--stop-fraction", rc.stop_fraction, "stop when this fraction of the targets is found")
+      ->check(sarrt_host::above(0.0, 1.0));
+  app.add_option("--t-max", rc.t_max_min, "stop at this mission time (minutes)")->check(sarrt_host::above(0.0, 1e9));
+  app.add_option("--realtime", rc.realtime, "pace against the wall clock (1 = real time; 0 = lockstep)")
+      ->check(sarrt_host::within(0.0, 1e6));
+  app.add_option("--maps-after", maps_after, "write posterior maps after N steps (-1: at the end)")
+      ->check(sarrt_host::within(-1, 1000000000));
   app.add_flag("--link", link, "run the runtime in sar-node over MAVLink (stdin/stdout pipes)");
   app.add_option("--node", node, "sar-node executable");
   app.add_option("--node-cmd", node_cmd, "node command line (blank-separated, e.g. an emulator and its arguments); implies --link");
-  app.add_option("--retry-ms", retry_ms, "link retransmission timer (ms of silence)");
-  app.add_option("--max-decisions", rc.max_decisions, "stop after this many decisions");
+  app.add_option("--retry-ms", retry_ms, "link retransmission timer (ms of silence)")
+      ->check(sarrt_host::within(1, 600000));
+  app.add_option("--max-decisions", rc.max_decisions, "stop after this many decisions")->check(sarrt_host::within(1, 1 << 30));
   app.add_option("--write-pack", write_pack, "write the scenario's model pack to FILE and exit");
   app.add_option("--out", out, "output directory");
+  sarrt_host::apply_cli_conventions(app, "sar-hil");
   CLI11_PARSE(app, argc, argv);
   const bool seed_given = seed_opt->count() > 0;
   try {
@@ -57,12 +66,17 @@ int main(int argc, char** argv) {
     std::vector<std::string> node_argv = node_cmd.empty() ? std::vector<std::string>{node} : split_command(node_cmd);
     if (node_argv.empty()) throw std::runtime_error("empty --node-cmd");
     if (!node_cmd.empty()) link = true;
+    if (link) {
+      const std::string why = sarrt_host::cannot_execute(node_argv[0]);
+      if (!why.empty()) throw std::runtime_error("cannot start the node '" + node_argv[0] + "': " + why);
+    }
     const World w = replicate_world(setup, replicate, world_seed);
     if (!seed_given) rc.seed = replicate_planner_seed(replicate);
     std::printf("scenario %s (%s), replicate %d: %d persons, %d detectable, %.0f targets (%s)\n", sc.name.c_str(),
                 sc.title.c_str(), replicate, [&] { int s = 0; for (int p : w.persons) s += p; return s; }(),
                 [&] { int s = 0; for (int p : w.detectable) s += p; return s; }(), w.total_target,
                 sc.persons_only ? "detectable persons" : "detectable injured");
+    write_map_json(out + "/map.json", setup);
     std::ofstream summary(out + "/summary.csv");
     summary << "scenario,replicate,strategy,mode,total,t_half,t_end,decisions,decide_ms_mean\n";
     std::stringstream ss(strategies);
@@ -89,8 +103,9 @@ int main(int argc, char** argv) {
       }
       const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const double dms = r.decisions.empty() ? 0 : 1000.0 * r.decide_s / r.decisions.size();
-      std::printf("  %-10s half-time %7.1f min  (%zu decisions, %.1f ms per decision, %s, wall %.1f s)\n",
-                  name.c_str(), r.t_half, r.decisions.size(), dms, mode.c_str(), wall);
+      std::printf("  %-10s half-time %11s  (%zu decisions, %.1f ms per decision, %s, wall %.1f s)\n",
+                  name.c_str(), sarrt_host::minutes_or_not_reached(r.t_half).c_str(), r.decisions.size(), dms,
+                  mode.c_str(), wall);
       summary << sc.name << ',' << replicate << ',' << name << ',' << mode << ',' << r.total_target << ','
               << r.t_half << ',' << r.t_end << ',' << r.decisions.size() << ',' << dms << '\n';
       write_events_csv(out + "/events_" + name + ".csv", r);

@@ -7,6 +7,8 @@
 #include <cstdio>
 #include <optional>
 #include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include <toml++/toml.h>
 
 #include "sarrt/pack.hpp"
@@ -278,7 +280,10 @@ Scenario load_scenario(const std::string& path) {
   Scenario s;
   s.path = path;
   s.name = cx.str(t, "", "name", std::filesystem::path(path).stem().string());
-  if (s.name.empty()) cx.fail("name", t.get("name"), "must not be empty (it seeds the worlds)");
+  if (s.name.empty() || s.name.size() > 11)
+    cx.fail("name", t.get("name"),
+            "'" + s.name + "' has " + std::to_string(s.name.size()) +
+                " characters; a scenario name has 1 to 11 (the model pack's mission name is 'hil-<name>', at most 15)");
   s.title = cx.str(t, "", "title", std::string());
   const std::string map = cx.str(t, "", "map", std::string());
   if (map.empty()) cx.fail("map", t.get("map"), "missing (the map mission file, relative to this file)");
@@ -408,6 +413,35 @@ ScenarioSetup setup_scenario(const Scenario& sc, const sarrt_host::MissionSpec* 
   if (st != sarrt::Status::kOk) throw Error(sc.path + ": built pack does not validate");
   s.explore_time.assign(view.explore_time, view.explore_time + N);
   return s;
+}
+
+void write_map_json(const std::string& path, const ScenarioSetup& s) {
+  const sarrt_host::MissionSpec& m = s.map;
+  nlohmann::json j;
+  j["scenario"] = s.sc.name;
+  j["title"] = s.sc.title;
+  j["mission"] = m.name;
+  j["mission_file"] = s.sc.map_mission;
+  j["nx"] = m.nx, j["ny"] = m.ny;
+  j["width_m"] = m.width_m, j["height_m"] = m.height_m;
+  j["hx"] = m.width_m / m.nx, j["hy"] = m.height_m / m.ny;
+  j["origin_x"] = m.origin_x, j["origin_y"] = m.origin_y;
+  j["epsg"] = m.epsg;
+  j["map_source"] = m.map_source;
+  j["attribution"] = m.map_source == "osm" ? "\u00a9 OpenStreetMap contributors" : "";
+  j["sites"] = nlohmann::json::array();
+  for (const Scenario::Site& site : s.sc.sites) {
+    bool in_model = false;
+    for (const std::string& n : s.model.cov_names) in_model = in_model || n == site.name;
+    j["sites"].push_back({{"name", site.name}, {"x_m", site.x_m}, {"y_m", site.y_m}, {"width_m", site.width_m},
+                          {"in_model", in_model}});
+  }
+  const char* tn[5] = {"building", "road", "water", "forest", "field"};
+  for (int k = 0; k < 5; ++k) j["terrain"][tn[k]] = m.terrain[static_cast<size_t>(k)];
+  std::ofstream f(path);
+  if (!f) throw Error(path + ": cannot open for writing");
+  f << j.dump() << "\n";
+  if (!f) throw Error(path + ": write error");
 }
 
 namespace {

@@ -117,6 +117,12 @@ struct ScenarioSetup {
 /// site outside the map's region (file, line and key named).
 ScenarioSetup setup_scenario(const Scenario& sc, const sarrt_host::MissionSpec* map_cache = nullptr);
 
+/// Writes the map facts a picture needs (tools/plot_maps.py) as JSON: the
+/// scenario and mission names, lattice, cell size, origin and CRS, the map
+/// source and its attribution ("© OpenStreetMap contributors" for OSM
+/// data), the sites, and the terrain fractions per cell. Throws on error.
+void write_map_json(const std::string& path, const ScenarioSetup& s);
+
 /// The truth of one replicate. Arrays have N = nx*ny entries.
 struct World {
   int nx = 0, ny = 0;

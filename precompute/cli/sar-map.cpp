@@ -15,7 +15,11 @@
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
+#include "sarrt_host/cli.hpp"
 #include "sarrt_host/gis.hpp"
+#include "sarrt_host/mission.hpp"
+#include <fstream>
+#include <nlohmann/json.hpp>
 
 namespace {
 
@@ -36,17 +40,19 @@ int main(int argc, char** argv) {
   double fine_m = 2.0;
   std::string unmapped = "field";
   bool print_rules = false, no_png = false;
+  capture_defaults(app);
   app.add_option("mission", mission, "mission.toml with a [map] table");
   app.add_option("--osm", osm, "OSM extract (.osm/.osm.pbf) instead of a mission file");
   app.add_option("--epsg", epsg, "lattice CRS (projected, metric) for --osm");
   app.add_option("--window", window, "xmin ymin xmax ymax in --epsg")->expected(4);
-  app.add_option("--nx", nx, "cells east");
-  app.add_option("--ny", ny, "cells north");
-  app.add_option("--fine-m", fine_m, "OSM rasterization pixel (m)");
+  app.add_option("--nx", nx, "cells east")->check(within(1, 65535));
+  app.add_option("--ny", ny, "cells north")->check(within(1, 65535));
+  app.add_option("--fine-m", fine_m, "OSM rasterization pixel (m)")->check(above(0.0, 1000.0));
   app.add_option("--unmapped-as", unmapped, "class of unmapped area (field, ..., none)");
   app.add_option("-o,--out", out, "output prefix: <out>_covariates.tif, <out>_terrain.tif, <out>_classes.png");
   app.add_flag("--print-rules", print_rules, "print the default OSM tag table as TOML and exit");
   app.add_flag("--no-png", no_png, "skip the PNG");
+  apply_cli_conventions(app, "sar-map");
   CLI11_PARSE(app, argc, argv);
 
   if (print_rules) {
@@ -126,7 +132,28 @@ int main(int argc, char** argv) {
     std::printf("wrote %s_covariates.tif, %s_terrain.tif", out.c_str(), out.c_str());
     if (!no_png) {
       write_class_png(out + "_classes.png", m);
-      std::printf(", %s_classes.png", out.c_str());
+      // Sidecar for tools/plot_maps.py --classes: the picture's extent, CRS,
+      // class colours and the attribution its data need (docs/new-map.md).
+      nlohmann::json j;
+      j["png"] = std::filesystem::path(out + "_classes.png").filename().string();
+      j["mission"] = spec.name;
+      j["epsg"] = m.win.epsg;
+      j["window"] = {m.win.xmin, m.win.ymin, m.win.xmax, m.win.ymax};
+      j["nx"] = m.win.nx, j["ny"] = m.win.ny;
+      j["hx"] = m.win.hx(), j["hy"] = m.win.hy();
+      const std::string src = map["source"].value_or(std::string());
+      j["source"] = src;
+      j["attribution"] = src == "osm" ? "\u00a9 OpenStreetMap contributors" : "";
+      j["unmapped_share"] = mean(m.exclusive[kUnmapped]);
+      // Colours as in write_class_png (gis_output.cpp), 255 = nodata (black).
+      j["classes"] = nlohmann::json::array();
+      const char* colour[7] = {"#c81e1e", "#5a5a5a", "#286edc", "#1e7828", "#e1d278", "#f0a096", "#ffffff"};
+      for (int k = 0; k <= kUnmapped; ++k) j["classes"].push_back({{"name", map_class_name(k)}, {"colour", colour[k]}});
+      std::ofstream js(out + "_classes.json");
+      js << j.dump(1) << "\n";
+      if (!js) throw Error(out + "_classes.json: write error");
+      std::printf(", %s_classes.png (+ .json; annotated: tools/plot_maps.py --classes %s_classes.json)", out.c_str(),
+                  out.c_str());
     }
     std::printf("\n");
   } catch (const std::exception& e) {

@@ -5,12 +5,14 @@
 #include <CLI/CLI.hpp>
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <exception>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "sarrt_host/cli.hpp"
 #include "sarrt_host/mission.hpp"
 #include "sarrt_host/mission_toml.hpp"
 #include "sarrt_host/ordering.hpp"
@@ -53,17 +55,53 @@ int run_compare(const std::string& lattice, int p) {
   return 0;
 }
 
+// The human report's checks of the inputs (docs/new-map.md): cell shape, the
+// share of the window no map class covers, and every coefficient prior
+// with its value, saying which ones are defaults.
+void print_map_and_priors(const sarrt_host::MissionSpec& spec, double hx, double hy) {
+  const double aspect = std::max(hx, hy) / std::min(hx, hy);
+  if (aspect > 1.1)
+    fmt::print("  warning: cells are not square ({:.1f} x {:.1f} m, aspect {:.2f}); choose nx, ny so that "
+               "width/nx ~ height/ny, or give [map] cell_m\n", hx, hy, aspect);
+  if (spec.map_unmapped_share >= 0) {
+    fmt::print("  map: {:.1f} % of the window is unmapped (covered by no map class), counted as {}\n",
+               100.0 * spec.map_unmapped_share, spec.map_unmapped_as);
+    if (spec.map_unmapped_share > 0.25)
+      fmt::print("  warning: more than a quarter of the window is unmapped: check [map] unmapped_as (the terrain "
+                 "and explore times of that area follow it) or choose a better-mapped window (sar-map shows it)\n");
+  }
+  int defaults = 0;
+  for (int part = 0; part < 2; ++part) {
+    const sarrt_host::PartSpec& ps = part == 0 ? spec.population : spec.injury;
+    if (!ps.present) continue;
+    std::string line;
+    for (const auto& f : ps.fixed) {
+      const bool dflt = !f.prior_mean_given || !f.prior_sd_given;
+      defaults += dflt ? 1 : 0;
+      line += fmt::format("{}{} ~ N({:g}, {:g}^2){}", line.empty() ? "" : ", ", f.name, f.prior.mean, f.prior.sd,
+                          dflt ? (f.prior_mean_given || f.prior_sd_given ? " (partly default)" : " (default)") : "");
+    }
+    fmt::print("  priors, part {} ({}): {}\n", part, part == 0 ? "population + detection" : "injury", line);
+  }
+  if (defaults > 0)
+    fmt::print("  note: {} coefficient prior(s) not given in the mission use the default N(0, 10^2): so wide a prior "
+               "can make the first decisions' expected costs absurd until the first updates; give mean and sd\n",
+               defaults);
+}
+
 int run(int argc, char** argv) {
   CLI::App app{"sar-precompute: mission.toml -> sarrt mission pack"};
   std::string mission, out, ordering, report_path, compare;
   int fixed = 6;
+  sarrt_host::capture_defaults(app);
   app.add_option("mission", mission, "mission.toml");
   app.add_option("-o,--output", out, "output pack (.sarpack)");
   app.add_option("--ordering", ordering, "fill-reducing ordering (overrides the mission's)")
       ->check(CLI::IsMember({"amd", "metis", "best"}));
   app.add_option("--report", report_path, "also write the report as JSON");
   app.add_option("--compare", compare, "only compare AMD and METIS fill on an NXxNY lattice");
-  app.add_option("--fixed", fixed, "fixed effects for --compare")->check(CLI::Range(0, 64));
+  app.add_option("--fixed", fixed, "fixed effects for --compare")->check(sarrt_host::within(0, 64));
+  sarrt_host::apply_cli_conventions(app, "sar-precompute");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -87,6 +125,7 @@ int run(int argc, char** argv) {
   const double hx = spec.width_m / spec.nx, hy = spec.height_m / spec.ny;
   fmt::print("mission '{}': {} x {} = {} cells of {:.1f} x {:.1f} m, {} covariates\n", spec.name, spec.nx, spec.ny, N,
              hx, hy, spec.cov.size());
+  print_map_and_priors(spec, hx, hy);
   fmt::print("  nnz(Q) lower triangle: {}\n", rep.nnz_q);
   fmt::print("  ordering ({}): chose {}; field-block nnz(L) AMD {} vs METIS {}\n", spec.ordering, rep.ordering[0],
              f.amd, f.metis);

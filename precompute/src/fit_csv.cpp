@@ -1,5 +1,6 @@
 // fit_csv.cpp: cells.csv -> pack -> sarrt::laplace_fit -> JSON (see fit_csv.hpp).
 #include "sarrt_host/fit_csv.hpp"
+#include "sarrt_host/text.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -86,7 +87,7 @@ struct Row {
     if (is_empty_field(s)) fail(col, "empty value");
     char* end = nullptr;
     const double v = std::strtod(s.c_str(), &end);
-    if (end == s.c_str() || *end != '\0') fail(col, "'" + s + "' is not a number");
+    if (end == s.c_str() || *end != '\0' || !plain_decimal(s, true)) fail(col, "'" + printable(s) + "' is not a decimal number");
     if (!std::isfinite(v)) fail(col, "'" + s + "' is not finite");
     return v;
   }
@@ -133,6 +134,7 @@ FitTable parse_fit_csv(const std::string& text, const std::string& source, const
     if (it == col.end()) {
       std::string known;
       for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
+      known = printable(known, 200);  // a binary file's "header" must not reach the terminal raw
       throw Error(source + ":" + std::to_string(header_line) + ": missing column '" + nm + "' (header has: " +
                   known + ")");
     }
@@ -221,6 +223,7 @@ FitTable parse_fit_csv(const std::string& text, const std::string& source, const
                       " (max i + 1 x max j + 1) but there are " + std::to_string(rows.size()) + " rows");
   }
   FitTable t;
+  t.source = source;
   t.nx = static_cast<int>(nx);
   t.ny = static_cast<int>(ny);
   const std::size_t N = static_cast<std::size_t>(nx * ny);
@@ -251,7 +254,20 @@ FitTable read_fit_csv(const std::string& path, const FitCsvNeeds& needs) {
   std::ostringstream ss;
   ss << in.rdbuf();
   if (in.bad()) throw Error(path + ": read error");
-  return parse_fit_csv(ss.str(), path, needs);
+  const std::string text = ss.str();
+  // A text CSV has no control bytes other than tab, CR and LF.
+  int line = 1;
+  for (std::size_t k = 0; k < text.size(); ++k) {
+    const unsigned char ch = static_cast<unsigned char>(text[k]);
+    if (ch == '\n') ++line;
+    if ((ch < 0x20 && ch != '\t' && ch != '\r' && ch != '\n') || ch == 0x7f) {
+      char b[8];
+      std::snprintf(b, sizeof b, "0x%02X", ch);
+      throw Error(path + ":" + std::to_string(line) + ": not a text CSV (control byte " + b + " at offset " +
+                  std::to_string(k) + ")");
+    }
+  }
+  return parse_fit_csv(text, path, needs);
 }
 
 // ---------------------------------------------------------------- options
@@ -304,7 +320,7 @@ MissionSpec fit_mission_spec(const FitTable& t, const FitOptions& opt) {
   for (std::size_t k = 0; k < t.cov.size(); ++k)
     for (std::size_t c = 0; c < t.cov[k].size(); ++c)
       if (!(std::fabs(t.cov[k][c]) <= kPackMaxAbs))
-        throw Error("line " + std::to_string(t.line[c]) + ": column '" + t.cov_names[k] + "': " +
+        throw Error(t.source + ":" + std::to_string(t.line[c]) + ": column '" + t.cov_names[k] + "': " +
                     std::to_string(t.cov[k][c]) +
                     " is outside [-1e3, 1e3], the mission pack's limit for covariates: rescale or standardize it");
   for (const auto& kv : opt.priors)
@@ -420,7 +436,7 @@ FitPartResult fit_part(const FitTable& t, const MissionSpec& spec, const sarrt::
     st = part == 0 ? sarrt::part_data_add(data.get(), c, n, t.E[static_cast<std::size_t>(c)])
                    : sarrt::part_data_add(data.get(), c, t.m[static_cast<std::size_t>(c)], n);
     if (st != sarrt::Status::kOk)
-      throw Error("line " + std::to_string(t.line[static_cast<std::size_t>(c)]) + ": " + pname +
+      throw Error(t.source + ":" + std::to_string(t.line[static_cast<std::size_t>(c)]) + ": " + pname +
                   " observation refused by rt: " + sarrt::status_name(st));
   }
   sarrt::LaplaceOptions lo = sarrt::laplace_fit_options(model);

@@ -3,6 +3,7 @@
 // GDALRasterizeGeometries into a MEM dataset) -> exact area average onto
 // the lattice (gis_core.cpp). The default tag table equals the recipe
 // shared/data/gis/osm_covariates.sh, so the two can be compared cell by cell.
+#include <fstream>
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -150,6 +151,84 @@ double match(const OsmRule& r, TagReader& tags, const OGRFeature& f) {
 
 using GeomPtr = std::unique_ptr<OGRGeometry>;
 
+// A truncated extract must be reported as such (GDAL's OSM driver reads what
+// is there and stops quietly). .osm.pbf: walk the file blocks (4-byte
+// big-endian BlobHeader length, BlobHeader with datasize = field 3, then the
+// blob) and check that the last one ends exactly at the end of the file.
+// .osm (XML): the file must end with the closing </osm> tag.
+void check_osm_complete(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return;  // GDAL reports it
+  in.seekg(0, std::ios::end);
+  const std::uint64_t size = static_cast<std::uint64_t>(in.tellg());
+  auto ends_with = [&](const std::string& suf) {
+    return path.size() >= suf.size() && path.compare(path.size() - suf.size(), suf.size(), suf) == 0;
+  };
+  if (ends_with(".osm")) {
+    const std::uint64_t tail = std::min<std::uint64_t>(size, 4096);
+    std::string t(tail, '\0');
+    in.seekg(static_cast<std::streamoff>(size - tail));
+    in.read(&t[0], static_cast<std::streamsize>(tail));
+    if (t.find("</osm>") == std::string::npos)
+      throw Error(fmt::format("{}: truncated OSM XML extract (no closing </osm> tag in its last {} bytes)", path, tail));
+    return;
+  }
+  if (!ends_with(".pbf")) return;
+  std::uint64_t off = 0;
+  int block = 0;
+  while (off < size) {
+    unsigned char len4[4];
+    in.seekg(static_cast<std::streamoff>(off));
+    if (size - off < 4 || !in.read(reinterpret_cast<char*>(len4), 4))
+      throw Error(fmt::format("{}: truncated OSM extract: block {} at byte {} is cut off (file size {} bytes)", path,
+                              block, off, size));
+    const std::uint64_t hlen = (std::uint64_t{len4[0]} << 24) | (std::uint64_t{len4[1]} << 16) |
+                               (std::uint64_t{len4[2]} << 8) | len4[3];
+    if (hlen == 0 || hlen > 64 * 1024)
+      throw Error(fmt::format("{}: not an OSM PBF file (block {} at byte {} has a header of {} bytes)", path, block,
+                              off, hlen));
+    if (off + 4 + hlen > size)
+      throw Error(fmt::format("{}: truncated OSM extract: the header of block {} at byte {} ends past the end of "
+                              "the file ({} bytes)", path, block, off, size));
+    std::string h(hlen, '\0');
+    in.read(&h[0], static_cast<std::streamsize>(hlen));
+    // BlobHeader: find field 3 (datasize, varint); skip fields 1 and 2 (length-delimited).
+    std::uint64_t datasize = 0;
+    bool found = false;
+    std::size_t k = 0;
+    auto varint = [&](std::uint64_t* v) {
+      *v = 0;
+      for (int shift = 0; k < h.size() && shift < 64; shift += 7) {
+        const unsigned char b = static_cast<unsigned char>(h[k++]);
+        *v |= std::uint64_t{b & 0x7fu} << shift;
+        if ((b & 0x80u) == 0) return true;
+      }
+      return false;
+    };
+    while (k < h.size()) {
+      std::uint64_t key = 0, v = 0;
+      if (!varint(&key)) break;
+      if ((key & 7) == 0) {
+        if (!varint(&v)) break;
+        if ((key >> 3) == 3) datasize = v, found = true;
+      } else if ((key & 7) == 2) {
+        if (!varint(&v) || v > h.size() - k) break;
+        k += static_cast<std::size_t>(v);
+      } else {
+        break;
+      }
+    }
+    if (!found)
+      throw Error(fmt::format("{}: not an OSM PBF file (block {} at byte {} has no data size)", path, block, off));
+    if (off + 4 + hlen + datasize > size)
+      throw Error(fmt::format("{}: truncated OSM extract: block {} at byte {} needs {} bytes, the file ends after {} "
+                              "(download it again)", path, block, off, 4 + hlen + datasize, size - off));
+    off += 4 + hlen + datasize;
+    ++block;
+  }
+}
+
+
 }  // namespace
 
 MapLayers map_from_osm(const OsmSource& src, const LatticeWindow& win0, const MapOptions& opt) {
@@ -169,6 +248,7 @@ MapLayers map_from_osm(const OsmSource& src, const LatticeWindow& win0, const Ma
     if (r.cls < 0 || r.cls >= kMapClasses || r.key.empty())
       throw Error(fmt::format("{}: OSM rule with bad class or empty key", path));
 
+  check_osm_complete(path);
   const char* drivers[] = {"OSM", nullptr};
   CPLErrorReset();
   CPLPushErrorHandler(CPLQuietErrorHandler);

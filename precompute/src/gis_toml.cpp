@@ -185,6 +185,10 @@ MapLayers run_map_table(const toml::table& map, const std::string& mission_path,
   double cell = 0;
   if (opt_num(map, "cell_m", cell, c)) {
     if (!(cell > 0)) c.fail("cell_m", "must be > 0");
+    // cell_m sets both nx and ny: with either of them given the cells would
+    // silently come out non-square (docs/new-map.md).
+    if (map_nx != 0 || map_ny != 0 || spec.nx != 0 || spec.ny != 0)
+      c.fail("cell_m", "give either cell_m (square cells, nx and ny from the window) or nx and ny, not both");
     if (map_nx == 0) map_nx = std::max(1, static_cast<int>(std::lround((win.xmax - win.xmin) / cell)));
     if (map_ny == 0) map_ny = std::max(1, static_cast<int>(std::lround((win.ymax - win.ymin) / cell)));
   }
@@ -325,6 +329,11 @@ MapLayers run_map_table(const toml::table& map, const std::string& mission_path,
   }
   if (spec.epsg == 0) spec.epsg = m.win.epsg;
   spec.terrain = m.terrain;
+  double unmapped = 0;
+  for (double v : m.exclusive[kUnmapped]) unmapped += v;
+  spec.map_unmapped_share = m.exclusive[kUnmapped].empty() ? 0.0 : unmapped / static_cast<double>(m.exclusive[kUnmapped].size());
+  spec.map_source = source;
+  spec.map_unmapped_as = opt.unmapped_as >= 0 ? map_class_name(opt.unmapped_as) : "none";
   return m;
 }
 

@@ -1,4 +1,5 @@
 // mission.toml -> MissionSpec. Schema: precompute/README.md.
+#include "sarrt_host/text.hpp"
 #include "sarrt_host/mission_toml.hpp"
 
 #include <toml++/toml.h>
@@ -147,6 +148,7 @@ bool parse_double(const std::string& s, double* x) {
   if (s.empty()) return false;
   try {
     size_t used = 0;
+    if (!plain_decimal(s, true)) return false;  // no hex, nan, inf
     *x = std::stod(s, &used);
     return used == s.size() && std::isfinite(*x);
   } catch (const std::exception&) {
@@ -339,6 +341,8 @@ FixedSpec read_coef(const Ctx& ctx, const toml::node& n, const std::string& path
     f.name = *ctx.str(*t, path, "name", true);
     f.prior.mean = ctx.num(*t, path, "mean", false).value_or(0.0);
     f.prior.sd = ctx.positive(*t, path, "sd", 10.0);
+    f.prior_mean_given = t->get("mean") != nullptr;
+    f.prior_sd_given = t->get("sd") != nullptr;
   } else {
     ctx.fail(path, &n, "expected a covariate name or { name = ..., mean = ..., sd = ... }");
   }
@@ -386,6 +390,8 @@ void read_intercept(const Ctx& ctx, const toml::table& t, const std::string& pat
       ctx.check_keys(*it, p, {"mean", "sd"});
       f.prior.mean = ctx.num(*it, p, "mean", false).value_or(0.0);
       f.prior.sd = ctx.positive(*it, p, "sd", 10.0);
+      f.prior_mean_given = it->get("mean") != nullptr;
+      f.prior_sd_given = it->get("sd") != nullptr;
     } else {
       ctx.fail(Ctx::join(path, "intercept"), n, "expected true, false or { mean = ..., sd = ... }");
     }
@@ -437,7 +443,9 @@ MissionSpec parse_table(const toml::table& root, const std::string& path) {
   ctx.check_keys(root, "", {"name", "ordering", "region", "map", "covariates", "terrain", "population", "detection", "injury"});
   MissionSpec spec;
   spec.name = ctx.str(root, "", "name", false).value_or("mission");
-  if (spec.name.empty() || spec.name.size() > 15) ctx.fail("name", root.get("name"), "must have 1 to 15 characters");
+  if (spec.name.empty() || spec.name.size() > 15) ctx.fail("name", root.get("name"),
+             "'" + printable(spec.name) + "' has " + std::to_string(spec.name.size()) +
+                 " characters; a mission name has 1 to 15 (the pack's MissionInfo.name, docs/pack-format.md)");
   spec.ordering = ctx.str(root, "", "ordering", false).value_or("best");
   if (spec.ordering != "amd" && spec.ordering != "metis" && spec.ordering != "best")
     ctx.fail("ordering", root.get("ordering"), "must be \"amd\", \"metis\" or \"best\"");

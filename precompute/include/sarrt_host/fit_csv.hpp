@@ -37,6 +37,7 @@ struct FitTable {
   std::vector<double> n, m, E;           ///< [N]; 0 where not visited (m: 0 where empty)
   std::vector<std::uint8_t> has_m;       ///< [N] 1 if m was given
   std::vector<int> line;                 ///< [N] CSV line of each cell (for messages)
+  std::string source;                    ///< the file (or source name) it was parsed from, for messages
   int n_visited() const;
 };
 

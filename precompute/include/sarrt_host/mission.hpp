@@ -29,6 +29,7 @@ struct FixedSpec {
   bool intercept = false;    ///< true: x = 1
   int role = 0;              ///< sarrt::FixedRole value
   CoefPrior prior;
+  bool prior_mean_given = false, prior_sd_given = false;  ///< false: the default of CoefPrior (reported)
 };
 
 /// PC prior of a field (MODEL.md 3). enabled=false: flat (not recommended).
@@ -67,6 +68,11 @@ struct MissionSpec {
   PartSpec population;          ///< part 0: Poisson (population + detection fixed effects)
   PartSpec injury;              ///< part 1: binomial; present=false in persons-only missions
   std::string ordering = "best";  ///< "amd", "metis" or "best" (less fill)
+  /// From a [map] (for the report): share of the window's area covered by no
+  /// map class (-1: no map) and the class it was counted as ("none": left out).
+  double map_unmapped_share = -1;
+  std::string map_unmapped_as;
+  std::string map_source;  ///< [map] source: "osm", "classes", "fractions"; "" without a map
 };
 
 /// Figures printed by sar-precompute and returned by build_pack.
