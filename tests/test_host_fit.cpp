@@ -192,7 +192,7 @@ TEST(FitOptions, BadModelsAreRefused) {
     (void)sarrt_host::fit_mission_spec(big, o);
     ADD_FAILURE() << "no error";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("line 4: column 'building'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("cells.csv:4: column 'building'"), std::string::npos) << e.what();
   }
 }
 

@@ -87,8 +87,9 @@ struct Row {
     if (is_empty_field(s)) fail(col, "empty value");
     char* end = nullptr;
     const double v = std::strtod(s.c_str(), &end);
-    if (end == s.c_str() || *end != '\0' || !plain_decimal(s, true)) fail(col, "'" + printable(s) + "' is not a decimal number");
+    if (end == s.c_str() || *end != '\0') fail(col, "'" + printable(s) + "' is not a number");
     if (!std::isfinite(v)) fail(col, "'" + s + "' is not finite");
+    if (!plain_decimal(s, true)) fail(col, "'" + s + "' is not a number in plain decimal (no hex)");
     return v;
   }
   double integer(int col) const {

@@ -187,7 +187,7 @@ MapLayers run_map_table(const toml::table& map, const std::string& mission_path,
     if (!(cell > 0)) c.fail("cell_m", "must be > 0");
     // cell_m sets both nx and ny: with either of them given the cells would
     // silently come out non-square (docs/new-map.md).
-    if (map_nx != 0 || map_ny != 0 || spec.nx != 0 || spec.ny != 0)
+    if (map_nx != 0 || map_ny != 0)
       c.fail("cell_m", "give either cell_m (square cells, nx and ny from the window) or nx and ny, not both");
     if (map_nx == 0) map_nx = std::max(1, static_cast<int>(std::lround((win.xmax - win.xmin) / cell)));
     if (map_ny == 0) map_ny = std::max(1, static_cast<int>(std::lround((win.ymax - win.ymin) / cell)));

@@ -65,7 +65,7 @@ case $CASE in
     expect 105 "--max-eb-steps: '-5' is outside \[0, 100000\]" "$FIT" "$CSV" --hx 80 --hy 70 --max-eb-steps -5
     expect 105 "--p-rho: '1' must be > 0 and <= 0.999" "$FIT" "$CSV" --hx 80 --hy 70 --p-rho 1
     sed 's/^0,0,0,NA,NA,NA,0.5,/0,0,0,NA,NA,NA,0x1p-1,/' "$CSV" > "$T/hex.csv"
-    expect 1 "hex.csv:3: column 'building': '0x1p-1' is not a decimal number" \
+    expect 1 "hex.csv:3: column 'building': '0x1p-1' is not a number in plain decimal" \
         "$FIT" "$T/hex.csv" --hx 80 --hy 70 --population building -o "$T/f.json" ;;
   fit_binary)
     head -c 300 "$B/tools/sar-fit" > "$T/garbage.csv"
