@@ -96,7 +96,7 @@ NodeCore::Apply NodeCore::apply(const SarObservation& obs, const sarrt::Clock* c
     d.cell = -1;
     s = sp;
   }
-  d.remaining_expected = static_cast<float>(sarrt::diagnostics(*ws_).remaining_expected);
+  d.remaining_expected = static_cast<float>(sarrt::remaining_expected(*ws_));
   d.status = static_cast<std::uint8_t>(s);
   if (clock != nullptr) d.decide_us = static_cast<std::uint32_t>((clock->now_ns(clock->ctx) - t0) / 1000u);
   last_ = d;
@@ -430,7 +430,7 @@ std::int32_t run_node(NodeLink& tx, NodeBuffers& buf, const sarrt::Clock* clock,
             moving = d.cell >= 0;
             move_cell = d.cell;
             if (moving) {
-              send_setpoint(tx, *core.workspace()->pack.mission, move_cell, d.obs_id);
+              send_setpoint(tx, *sarrt::pack_view(*core.workspace())->mission, move_cell, d.obs_id);
               last_setpoint_ms = io.now_ms();
             }
           } else if (a == NodeCore::Apply::kOutOfOrder) {
@@ -448,7 +448,7 @@ std::int32_t run_node(NodeLink& tx, NodeBuffers& buf, const sarrt::Clock* clock,
     st.unknown_dropped = dec.unknown_msgs;
     const std::uint64_t now = io.now_ms();
     if (moving && core.ready() && now - last_setpoint_ms >= cfg.setpoint_ms) {
-      send_setpoint(tx, *core.workspace()->pack.mission, move_cell, static_cast<std::uint32_t>(now));
+      send_setpoint(tx, *sarrt::pack_view(*core.workspace())->mission, move_cell, static_cast<std::uint32_t>(now));
       last_setpoint_ms = now;
     }
     if (cfg.heartbeat_ms > 0 && (first_heartbeat || now - last_heartbeat_ms >= cfg.heartbeat_ms)) {

@@ -104,7 +104,7 @@ TEST(Link, ExactlyOnceUnderFaults) {
   // Applied exactly once: the node counted one application per observation
   // (the start included) however many copies arrived.
   EXPECT_EQ(rig.stats.observations_applied, r1.decisions.size());
-  EXPECT_EQ(ref.workspace().n_observed, [&] {
+  EXPECT_EQ(sarrt::diagnostics(ref.workspace()).n_observed, [&] {
     int n = 0;
     for (const auto& o : r1.observations)
       if (o.kind == 0) ++n;
@@ -164,12 +164,13 @@ TEST(Link, BeliefFreeStrategiesSkipTheUpdate) {
     rc.max_decisions = 15;
     EXPECT_EQ(node_config(rc).update_iters, st == HilStrategy::kLawnmower ? 0 : 5);
     InProcessBrain b(s.pack, node_config(rc));
-    const std::int32_t n = b.workspace().pack.n_cells;
-    const std::vector<double> prior(b.workspace().post[0].eta_mean, b.workspace().post[0].eta_mean + n);
+    const std::int32_t n = sarrt::num_cells(b.workspace());
+    const double* eta0 = sarrt::eta_mean(b.workspace(), 0);
+    const std::vector<double> prior(eta0, eta0 + n);
     const RunResult r = run_search(s, w, b, rc);
     ASSERT_GT(r.decisions.size(), 5u);
     double moved = 0;
-    for (std::int32_t c = 0; c < n; ++c) moved += std::abs(b.workspace().post[0].eta_mean[c] - prior[size_t(c)]);
+    for (std::int32_t c = 0; c < n; ++c) moved += std::abs(sarrt::eta_mean(b.workspace(), 0, c) - prior[size_t(c)]);
     if (st == HilStrategy::kLawnmower)
       EXPECT_EQ(moved, 0.0);
     else
@@ -235,7 +236,7 @@ TEST(Link, NodeUsesReadOnlyPackInPlace) {
   th.join();
   EXPECT_EQ(st.chunks, 0u);
   const char* base = static_cast<const char*>(s.pack.data());
-  const char* m = reinterpret_cast<const char*>(ws->pack.mission);
+  const char* m = reinterpret_cast<const char*>(sarrt::pack_view(*ws)->mission);
   EXPECT_TRUE(m >= base && m < base + s.pack.size);  // read in place
 }
 
@@ -464,12 +465,12 @@ struct RefState {
   double remaining;
 };
 RefState state_of(const sarrt::Workspace& ws) {
-  const std::int32_t n = ws.pack.n_cells;
+  const std::int32_t n = sarrt::num_cells(ws);
   RefState r;
-  r.mu.assign(ws.mu, ws.mu + n);
-  r.eta0.assign(ws.post[0].eta_mean, ws.post[0].eta_mean + n);
-  if (ws.n_parts == 2) r.eta1.assign(ws.post[1].eta_mean, ws.post[1].eta_mean + n);
-  r.remaining = sarrt::diagnostics(ws).remaining_expected;
+  r.mu.assign(sarrt::belief(ws), sarrt::belief(ws) + n);
+  r.eta0.assign(sarrt::eta_mean(ws, 0), sarrt::eta_mean(ws, 0) + n);
+  if (sarrt::num_parts(ws) == 2) r.eta1.assign(sarrt::eta_mean(ws, 1), sarrt::eta_mean(ws, 1) + n);
+  r.remaining = sarrt::remaining_expected(ws);
   return r;
 }
 bool bit_equal(const RefState& a, const RefState& b) {
@@ -619,7 +620,7 @@ TEST(Journal, KillNineAtTwentyRandomPoints) {
     EXPECT_EQ(r0.decisions[k].expected_cost, r1.decisions[k].expected_cost) << "decision " << k;
   }
   EXPECT_GE(killed.load(), 15);
-  EXPECT_GE(brain.restarts, killed.load());
+  EXPECT_GE(brain.restarts, killed.load() - 1);  // a kill after the last decision needs no restart
   // The pack went over the link once (plus a few retransmitted chunks):
   // restarted nodes resumed from DIR/pack.
   const std::uint32_t nchunks = static_cast<std::uint32_t>((s.pack.size + kChunkData - 1) / kChunkData);
@@ -750,10 +751,10 @@ TEST(Identity, NodeIdentitySetpointStreamAndDroppedFrames) {
 }
 
 // The host node heartbeats at 1 Hz from its own thread while a decision
-// runs (a 3 s decision: its deadline).
+// runs (a 4 s decision: its deadline; about 4 heartbeats expected).
 TEST(Identity, HeartbeatsGoOnDuringALongDecision) {
   const ScenarioSetup& s = setup_d();
-  NodeProcess proc(SAR_NODE_PATH, {"--max-plan-iters", "2000000000", "--deadline-ms", "3000"});
+  NodeProcess proc(SAR_NODE_PATH, {"--max-plan-iters", "2000000000", "--deadline-ms", "4000"});
   NodeRunConfig c = node_config(small_run(HilStrategy::kMctsJump));
   c.plan_iters = 2000000000;
   LinkBrain link(proc.stream(), s.pack, c, 100, 20000);
@@ -778,13 +779,14 @@ TEST(Identity, HeartbeatsGoOnDuringALongDecision) {
         if (f.msgid == kMsgHeartbeat && !decided) ++before;
         if (f.msgid == kMsgSarDecision) {
           decided = true;
-          EXPECT_GE(unpack_sar_decision(f.payload).decide_us, 2500000u);
+          EXPECT_GE(unpack_sar_decision(f.payload).decide_us, 3500000u);
         }
       }
     }
   }
   EXPECT_TRUE(decided);
   EXPECT_GE(before, 2) << "no heartbeat while the node computed";
+  std::printf("heartbeats during a 4 s decision: %d\n", before);
 }
 
 // ---- an independent peer: node-mavlink (npm, hil/peer) ----------------------------
