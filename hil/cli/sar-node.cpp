@@ -5,6 +5,7 @@
 // static memory (two pack buffers: a new pack never overwrites the live one).
 //   sar-node [--pack FILE] [--link udpin:127.0.0.1:14540] [--sysid 1 --compid 191]
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -112,10 +113,14 @@ int main(int argc, char** argv) {
   sarrt_hil::NodeLink link(*io, cfg, &lock);
   std::atomic<bool> done{false};
   std::thread hb([&] {
+    // On a fixed schedule (not "sleep 1 s after each"): a busy machine delays
+    // a wake-up, never the next heartbeat's due time.
+    auto due = std::chrono::steady_clock::now();
     while (!done.load()) {
       if (!link.heartbeat()) break;
-      for (std::uint32_t t = 0; t < hb_ms && !done.load(); t += 10)
-        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      due += std::chrono::milliseconds(hb_ms);
+      while (!done.load() && std::chrono::steady_clock::now() < due)
+        std::this_thread::sleep_until(std::min(due, std::chrono::steady_clock::now() + std::chrono::milliseconds(20)));
     }
   });
   sarrt_hil::NodeBuffers buf{&g_ws, g_pack, kPackCap, preloaded, nullptr, g_pack2, g_bits};

@@ -785,7 +785,7 @@ TEST(Identity, HeartbeatsGoOnDuringALongDecision) {
     }
   }
   EXPECT_TRUE(decided);
-  EXPECT_GE(before, 2) << "no heartbeat while the node computed";
+  EXPECT_GE(before, 3) << "heartbeats stopped while the node computed";
   std::printf("heartbeats during a 4 s decision: %d\n", before);
 }
 
