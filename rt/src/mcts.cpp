@@ -41,7 +41,7 @@ inline std::int32_t side_mask(std::int32_t i, std::int32_t j, std::int32_t nx, s
 /// One simulated plan in progress.
 struct Sim {
   std::int32_t pos, pi, pj;
-  double R, Trest, cost;
+  double R, Trest, cost, G;
   std::int32_t unexplored;
   std::int32_t depth;
   std::int32_t cells[kMaxHorizon];
@@ -53,13 +53,16 @@ class Search {
          PlannerState& st) noexcept
       : in_(in), lat_(lat), tot_(tot), mu_(in.mu), T_(in.explore_time), st_(st),
         nodes_(st.nodes), H_(o.horizon), c_(o.exploration),
-        expand_visits_(static_cast<std::uint32_t>(o.expand_visits)) {
+        expand_visits_(static_cast<std::uint32_t>(o.expand_visits)),
+        smith_(o.objective == PlanObjective::kSmithLocal), rate_jumps_(o.jumps == JumpChoice::kBestRate) {
     rand_thresh_ = static_cast<std::uint64_t>(o.rollout_random * 9007199254740992.0);
     ui_ = in.uav_cell % in.nx;
     uj_ = in.uav_cell / in.nx;
     for (std::int32_t c = 0; c < lat.n; ++c) st.mark[c] = in.explored[c] ? kExploredMark : 0u;
     st.epoch = 0;
     build_toward();
+    if (smith_) smith_setup(lat, in, st.queue, st.gain, &sm_);  // queue is free after build_toward
+    for (std::int32_t k = 0; k < kBonusTable; ++k) st.bonus[k] = -1.0f;
     for (std::int32_t m = 0; m < 16; ++m) {
       dirlists_[m].n = 0;
       for (std::int32_t d = 0; d < 9; ++d) {
@@ -83,6 +86,7 @@ class Search {
   std::int32_t nodes_used() const noexcept { return used_; }
   const std::int32_t* best_cells() const noexcept { return best_cells_; }
   std::int32_t best_length() const noexcept { return best_len_; }
+  const SmithCtg* smith() const noexcept { return smith_ ? &sm_ : nullptr; }
 
  private:
   std::uint64_t next() noexcept {  // xoshiro256**
@@ -116,6 +120,7 @@ class Search {
       d += T_[c];
       Rn = s.R - mu_[c];
       s.Trest -= T_[c];
+      if (smith_) s.G += st_.gain[c];
       --s.unexplored;
       st_.mark[c] = epoch;
     }
@@ -151,6 +156,9 @@ class Search {
   std::int32_t H_;
   double c_;
   std::uint32_t expand_visits_;
+  bool smith_;
+  bool rate_jumps_;
+  SmithCtg sm_ = {};
   std::uint64_t rand_thresh_ = 0;
   std::int32_t ui_ = 0, uj_ = 0;
 
@@ -204,19 +212,25 @@ void Search::build_root(std::int32_t num_jumps) noexcept {
     root_cell_[nroot_] = u + lat_.doff[d];
     root_dir_[nroot_++] = static_cast<std::uint8_t>(d);
   }
-  // Jumps: the num_jumps unexplored cells of largest mu (ties: lower index),
-  // kept sorted by insertion; merged with the actions above (MODEL.md 6).
+  // Jumps: the num_jumps unexplored cells of largest mu (kLargestMu) or of
+  // largest mu / (flight + T) (kBestRate), ties: lower index, kept sorted by
+  // insertion; merged with the actions above (MODEL.md 6).
   std::int32_t top[kMaxJumps];
+  double top_d[kMaxJumps];
   std::int32_t ntop = 0;
   for (std::int32_t c = 0; c < lat_.n && num_jumps > 0; ++c) {
     if (in_.explored[c]) continue;
-    if (ntop == num_jumps && !(mu_[c] > mu_[top[ntop - 1]])) continue;
+    const double d = rate_jumps_ ? lat_.flight(u, c) + T_[c] : 1.0;
+    const auto better = [&](std::int32_t k) { return greedy_better(mu_[c], d, mu_[top[k]], top_d[k]); };
+    if (ntop == num_jumps && !better(ntop - 1)) continue;
     std::int32_t k = ntop < num_jumps ? ntop++ : ntop - 1;
-    while (k > 0 && mu_[c] > mu_[top[k - 1]]) {
+    while (k > 0 && better(k - 1)) {
       top[k] = top[k - 1];
+      top_d[k] = top_d[k - 1];
       --k;
     }
     top[k] = c;
+    top_d[k] = d;
   }
   for (std::int32_t k = 0; k < ntop; ++k) {
     if (lat_.adjacent_or_same(u, top[k])) continue;
@@ -280,8 +294,18 @@ bool Search::expand(std::int32_t node, const Sim& s) noexcept {
 std::int32_t Search::select(std::int32_t node) const noexcept {
   const PlannerNode& p = nodes_[node];
   const std::int32_t first = p.first_child, end = first + num_children(p);
-  // exploration term c * sqrt(ln N / n) = (c sqrt(ln N)) * (1 / sqrt(n)), the latter cached per node
-  const double cs = c_ * std::sqrt(std::log(static_cast<double>(p.visits > 0 ? p.visits : 1u)));
+  // exploration term c * sqrt(ln N / n) = (c sqrt(ln N)) * (1 / sqrt(n)), the latter cached per
+  // node, sqrt(ln N) from the table (filled on first use in this call) below kBonusTable visits
+  const std::uint32_t N = p.visits > 0 ? p.visits : 1u;
+  double sl;
+  if (N < static_cast<std::uint32_t>(kBonusTable)) {
+    float& e = st_.bonus[N];
+    if (e < 0.0f) e = static_cast<float>(std::sqrt(std::log(static_cast<double>(N))));
+    sl = static_cast<double>(e);
+  } else {
+    sl = std::sqrt(std::log(static_cast<double>(N)));
+  }
+  const double cs = c_ * sl;
   std::int32_t best = -1;
   double best_score = 0.0;
   for (std::int32_t q = first; q < end; ++q) {
@@ -339,6 +363,7 @@ std::int32_t Search::iterate(const std::int32_t* forced, std::int32_t nforced,
   s.R = tot_.R;
   s.Trest = tot_.T;
   s.cost = 0.0;
+  s.G = 0.0;
   s.unexplored = tot_.count;
   s.depth = 0;
   std::int32_t path[kMaxHorizon + 1];
@@ -394,7 +419,14 @@ std::int32_t Search::iterate(const std::int32_t* forced, std::int32_t nforced,
     }
     step_dir(s, rollout_dir(s, greedy_only));
   }
-  const double total = s.cost + s.R * s.Trest * 0.5;
+  double total;
+  if (smith_) {
+    const std::uint32_t epoch = st_.epoch;
+    total = s.cost + smith_ctg(lat_, sm_, s.G, s.R, s.pi, s.pj,
+                               [&](std::int32_t k) { return st_.mark[sm_.top[k]] == epoch; });
+  } else {
+    total = s.cost + s.R * s.Trest * 0.5;
+  }
   bool closing = plen - 1 == s.depth;  // the last node ends the plan: nothing below it
   for (std::int32_t k = plen - 1; k >= 0; --k) {
     PlannerNode& nd = nodes_[path[k]];
@@ -427,7 +459,7 @@ std::int32_t Search::iterate(const std::int32_t* forced, std::int32_t nforced,
 void finish(const Lattice& lat, const PlannerInput& in, const Totals& tot, const Search& search,
             Outcome outcome, std::int64_t iterations, std::int64_t plans, std::int32_t warm,
             PlannerState& state, Plan* out) noexcept {
-  replay(lat, in, tot, search.best_cells(), search.best_length(), out);
+  replay(lat, in, tot, search.best_cells(), search.best_length(), search.smith(), out);
   out->diag = PlanDiagnostics{iterations, plans, search.nodes_used(), warm, outcome};
   for (std::int32_t k = 0; k < out->length; ++k)
     state.prev[k] = Action{out->steps[k].cell, out->steps[k].kind};

@@ -17,7 +17,27 @@
 // plan the cost-to-go of an ideal lawnmower is added: R_H * T_rest / 2, with
 // T_rest the summed explore time of all cells still unexplored. Planned
 // explorations remove mu_c from R (certainty equivalence); the belief is not
-// updated inside a plan.
+// updated inside a plan. This cost J (Plan::expected_cost) is what every
+// planner reports.
+//
+// What the search minimises (PlannerOptions::objective, docs/planner.md).
+// kPaper: J itself. kSmithLocal (the default): the same horizon cost, but
+// the cost-to-go is a location-aware Smith-rule completion:
+//   W - sum_{c explored in the plan} g_c  +  R_H * F_H
+// where W = sum_c mu_c (C_c - T_c/2) is the integral of R(t) when the
+// unexplored cells are explored in descending mu_c/T_c (Smith's rule, the
+// optimal order without flights; C_c the cumulated explore time up to and
+// including c), g_c = mu_c (C_c - T_c/2) + T_c * (sum of mu after c) is what
+// removing c alone saves (the pairwise terms T_a mu_b between two cells of
+// the same plan are dropped: a first-order approximation that makes the
+// cost-to-go O(1) per step), and F_H is the flight time from the plan's end
+// cell to the nearest of the 16 best (first in the Smith order) cells the
+// plan has not explored. Why: J's lawnmower cost-to-go assumes the rest is
+// swept at the average rate from anywhere, so it ranks a plan that ends far
+// from every good cell like one that ends in a hot spot, and charges a
+// below-average exploration as if the sweep would do it anyway; the Smith
+// completion charges what the best order would, and F_H what it takes to
+// get there (docs/planner.md has the probes and the outcome measurements).
 #pragma once
 #include <cstdint>
 
@@ -29,6 +49,8 @@ namespace sarrt {
 
 /// Maximum number of jump targets of MCTSJump (the paper uses 10).
 inline constexpr std::int32_t kMaxJumps = 16;
+/// Entries of the UCT exploration-bonus table (visit counts below it use the table).
+inline constexpr std::int32_t kBonusTable = 4096;
 
 /// What an action does when the UAV arrives in its target cell.
 enum class ActionKind : std::uint8_t {
@@ -69,6 +91,7 @@ struct Plan {
   double expected_cost;         ///< horizon_cost + cost_to_go (person-minutes)
   double horizon_cost;          ///< integral of R(t) over the plan's actions (trapezoid per action)
   double cost_to_go;            ///< R_H * T_rest / 2 after the last action
+  double search_cost;           ///< the objective the search minimised (== expected_cost for kPaper and the baselines)
   PlanDiagnostics diag;
 };
 
@@ -87,20 +110,41 @@ struct PlannerInput {
   double speed_mps;              ///< flight speed (m/s), > 0 (paper: 10)
 };
 
+/// What the search minimises (see the top of this file).
+enum class PlanObjective : std::uint8_t {
+  kPaper = 0,       ///< J: horizon cost + lawnmower cost-to-go R_H * T_rest / 2 (MODEL.md 6)
+  kSmithLocal = 1,  ///< horizon cost + Smith-rule completion + R_H * flight to the nearest good cell
+};
+
+/// How MCTSJump picks its jump targets.
+enum class JumpChoice : std::uint8_t {
+  kLargestMu = 0,  ///< the num_jumps unexplored cells of largest mu_c (the paper)
+  kBestRate = 1,   ///< the num_jumps cells of largest mu_c / (flight from the UAV + T_c) (greedy's ranking)
+};
+
 /// Planner options (a mission option in the pack; see default_mcts_options).
+/// Brace-initialising only the first five fields gives the paper's planner
+/// (objective kPaper, jumps kLargestMu).
 struct PlannerOptions {
   std::int32_t horizon;        ///< actions per plan, 1..kMaxHorizon (paper: 20)
   std::int32_t num_jumps;      ///< 0: MCTS; > 0: MCTSJump with that many jump targets (paper: 10), <= kMaxJumps
   double exploration;          ///< UCT constant c on min-max normalized costs (see mcts.cpp), >= 0
   double rollout_random;       ///< probability in [0,1] of a uniform random rollout move (else locally greedy)
   std::int32_t expand_visits;  ///< a tree leaf gets its children once visited this often, 1..1000000
+  PlanObjective objective;     ///< what the search minimises
+  JumpChoice jumps;            ///< how jump targets are ranked
 };
 
-/// MCTS defaults: horizon 20, no jumps, exploration 0.3, rollout_random 0.3, expand_visits 8
-/// (exploration and expand_visits chosen by the sweeps in bench/bench_planner.cpp).
+/// MCTS defaults: horizon 20, no jumps, exploration 0.3, rollout_random 0.1, expand_visits 8,
+/// objective kSmithLocal, jumps kBestRate. Exploration and expand_visits were chosen by the
+/// sweeps in bench/bench_planner.cpp; objective, jumps and rollout_random by the outcome (the
+/// half-time of sar-experiment, paired by replicate: docs/planner.md).
 PlannerOptions default_mcts_options() noexcept;
 /// MCTSJump defaults: as default_mcts_options with num_jumps = 10.
 PlannerOptions default_mcts_jump_options() noexcept;
+/// The paper's planner (MODEL.md 6): as default_mcts_options with objective kPaper, jumps
+/// kLargestMu and rollout_random 0.3 (the defaults before docs/planner.md).
+PlannerOptions paper_mcts_options() noexcept;
 
 /// One MCTS tree node (24 bytes). Children of a node are contiguous.
 struct PlannerNode {
@@ -121,12 +165,14 @@ static_assert(kMaxCells <= 65535, "PlannerNode stores cells in 16 bits");
 /// the next; nodes, mark and epoch are rebuilt by every call (so the runtime
 /// keeps them in scratch memory shared with the inference). Plain data; initialize with
 /// planner_reset before the first call. sizeof(PlannerState) is about
-/// 24*kMaxNodes + 9*kMaxCells bytes.
+/// 24*kMaxNodes + 17*kMaxCells + 4*kBonusTable bytes.
 struct PlannerState {
   PlannerNode nodes[kMaxNodes];
   std::uint32_t mark[kMaxCells];   ///< per-plan explored marks (epoch stamps)
   std::int32_t queue[kMaxCells];   ///< breadth-first search scratch
   std::uint8_t toward[kMaxCells];  ///< per cell: direction of a step toward the nearest unexplored cell
+  double gain[kMaxCells];          ///< kSmithLocal: g_c, what exploring c saves in the Smith completion
+  float bonus[kBonusTable];        ///< sqrt(ln n) for n < kBonusTable, filled on demand (< 0: not yet)
   std::uint32_t epoch;
   std::uint64_t rng[4];            ///< xoshiro256** state
   Action prev[kMaxHorizon];        ///< previous best plan
@@ -144,11 +190,14 @@ void planner_reset(PlannerState& state, std::uint64_t seed) noexcept;
 /// options.horizon actions from in.uav_cell (MODEL.md 6). Root actions: the
 /// 8 neighbours (explore if unexplored, fly-through if explored), the UAV's
 /// own cell if unexplored, and for MCTSJump jumps to the num_jumps unexplored
-/// cells of largest mu_c (ties: lower index; merged with the neighbour
-/// actions when they coincide). Deeper actions: the 8 neighbour moves.
+/// cells ranked by options.jumps (largest mu_c, or largest mu_c / (flight +
+/// T_c); ties: lower index; merged with the neighbour actions when they
+/// coincide). Deeper actions: the 8 neighbour moves. Plans are ranked by
+/// options.objective (Plan::search_cost); Plan::expected_cost is J.
 /// The plan is seeded with the greedy plan and with the previous best plan
 /// shifted by one step (if its first action was taken); the best plan found
-/// (minimum cost) is returned, so *out is never worse than the greedy plan.
+/// (minimum search_cost) is returned, so *out is never worse than the greedy
+/// plan in that objective.
 ///
 /// Budget: stops after budget.max_iterations iterations (if > 0; bit-for-bit
 /// deterministic for a given state, i.e. seed and call history) or before
@@ -162,7 +211,8 @@ void planner_reset(PlannerState& state, std::uint64_t seed) noexcept;
 /// The tree is exhausted (outcome kConverged, plan optimal) on tiny problems.
 /// When the node pool is full the search continues with rollouts.
 ///
-/// Time O(nx*ny*(1 + num_jumps)) set-up plus O(horizon * 8) per iteration;
+/// Time O(nx*ny*(1 + num_jumps)) set-up (plus O(nx*ny log(nx*ny)) for the
+/// Smith order under kSmithLocal) plus O(horizon * 8 + 16) per iteration;
 /// clock->now_ns is called once per iteration. Does not allocate.
 /// Fails (*out unspecified, state unchanged except the PRNG) with
 /// kInvalidArgument (null arrays/out, nx*ny outside 1..kMaxCells, non-finite
