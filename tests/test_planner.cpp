@@ -102,10 +102,37 @@ double ref_cost(const Instance& I, const std::vector<std::int32_t>& cells) {
   return cost + R * Trest / 2.0;
 }
 
+/// Independent kHorizonMean search cost: the horizon cost over the plan's duration.
+double ref_mean_cost(const Instance& I, const std::vector<std::int32_t>& cells) {
+  std::vector<std::uint8_t> ex = I.explored;
+  double R = 0.0;
+  for (std::size_t c = 0; c < ex.size(); ++c)
+    if (!ex[c]) R += I.mu[c];
+  double cost = 0.0, t = 0.0;
+  std::int32_t pos = I.uav;
+  for (std::int32_t c : cells) {
+    const double dx = (c % I.nx - pos % I.nx) * I.hx, dy = (c / I.nx - pos / I.nx) * I.hy;
+    double d = std::sqrt(dx * dx + dy * dy) / I.speed / 60.0;
+    double Rn = R;
+    if (!ex[c]) {
+      d += I.T[c];
+      Rn = R - I.mu[c];
+      ex[c] = 1;
+    }
+    cost += d * (R + Rn) / 2.0;
+    t += d;
+    R = Rn;
+    pos = c;
+  }
+  return cost / t;
+}
+
+double ref_search_cost(const Instance& I, const std::vector<std::int32_t>& cells, PlanObjective o);
+
 /// Independent kSmithLocal search cost (planner.hpp), written from the text:
 /// the horizon cost, then W - sum of g over the plan's explorations (Smith
 /// order of the unexplored cells by mu/T, ties lower index) plus R_H times
-/// the flight to the nearest of the 16 first Smith cells the plan did not explore.
+/// the flight to the nearest of the 16 first Smith cells (planned or not).
 double ref_smith_cost(const Instance& I, const std::vector<std::int32_t>& cells) {
   std::vector<std::int32_t> order;
   for (std::int32_t c = 0; c < I.nx * I.ny; ++c)
@@ -146,7 +173,6 @@ double ref_smith_cost(const Instance& I, const std::vector<std::int32_t>& cells)
   bool any = false;
   for (std::size_t k = 0; k < order.size() && k < 16; ++k) {
     const std::int32_t c = order[k];
-    if (std::find(cells.begin(), cells.end(), c) != cells.end()) continue;
     const double dx = (c % I.nx - pos % I.nx) * I.hx, dy = (c / I.nx - pos / I.nx) * I.hy;
     const double f = std::sqrt(dx * dx + dy * dy) / I.speed / 60.0;
     if (!any || f < fly) fly = f;
@@ -155,12 +181,21 @@ double ref_smith_cost(const Instance& I, const std::vector<std::int32_t>& cells)
   return cost + std::max(0.0, W - G) + R * fly;
 }
 
+double ref_search_cost(const Instance& I, const std::vector<std::int32_t>& cells, PlanObjective o) {
+  switch (o) {
+    case PlanObjective::kPaper: return ref_cost(I, cells);
+    case PlanObjective::kSmithLocal: return ref_smith_cost(I, cells);
+    case PlanObjective::kHorizonMean: return ref_mean_cost(I, cells);
+  }
+  return 0.0;
+}
+
 /// Exhaustive minimum over every plan of H moves (8-neighbour moves; at the
 /// root also "explore here" if unexplored and, with jumps, the top-K cells).
 struct Exhaustive {
   const Instance& I;
   std::int32_t H;
-  bool smith = false;  ///< kSmithLocal cost and jumps by rate (the defaults), else the paper's
+  PlanObjective obj = PlanObjective::kPaper;  ///< non-paper objectives also rank jumps by rate
   double best = 1e300;
   std::vector<std::int32_t> best_plan, cur;
   std::vector<std::uint8_t> ex;
@@ -169,7 +204,7 @@ struct Exhaustive {
   std::int32_t remaining() const { return static_cast<std::int32_t>(std::count(ex.begin(), ex.end(), 0)); }
   void leaf() {
     ++plans;
-    const double c = smith ? ref_smith_cost(I, cur) : ref_cost(I, cur);
+    const double c = ref_search_cost(I, cur, obj);
     if (c < best) {
       best = c;
       best_plan = cur;
@@ -211,7 +246,7 @@ struct Exhaustive {
       const double dx = (c % I.nx - pi) * I.hx, dy = (c / I.nx - pj) * I.hy;
       return I.mu[c] / (std::sqrt(dx * dx + dy * dy) / I.speed / 60.0 + I.T[c]);
     };
-    if (smith)
+    if (obj != PlanObjective::kPaper)
       std::stable_sort(un.begin(), un.end(), [&](std::int32_t a, std::int32_t b) { return rate(a) > rate(b); });
     else
       std::stable_sort(un.begin(), un.end(), [&](std::int32_t a, std::int32_t b) { return I.mu[a] > I.mu[b]; });
@@ -222,8 +257,9 @@ struct Exhaustive {
   }
 };
 
-PlannerOptions opts(std::int32_t H, std::int32_t jumps, bool smith = false) {
-  PlannerOptions o = smith ? default_mcts_options() : paper_mcts_options();
+PlannerOptions opts(std::int32_t H, std::int32_t jumps, PlanObjective obj = PlanObjective::kPaper) {
+  PlannerOptions o = obj == PlanObjective::kPaper ? paper_mcts_options() : default_mcts_options();
+  o.objective = obj;
   o.horizon = H;
   o.num_jumps = jumps;
   return o;
@@ -359,34 +395,34 @@ class Tiny : public ::testing::TestWithParam<TinyCase> {};
 TEST_P(Tiny, MctsFindsExhaustiveOptimumAndJumpIsNeverWorse) {
   const TinyCase tc = GetParam();
   const Instance I = random_instance(tc.nx, tc.ny, tc.seed, tc.p_explored);
-  for (const bool smith : {false, true}) {
-  SCOPED_TRACE(smith ? "kSmithLocal + jumps by rate (defaults)" : "paper objective");
-  Exhaustive e0{I, tc.H, smith}, ej{I, tc.H, smith};
+  for (const PlanObjective obj : {PlanObjective::kPaper, PlanObjective::kSmithLocal, PlanObjective::kHorizonMean}) {
+  SCOPED_TRACE(static_cast<int>(obj));
+  Exhaustive e0{I, tc.H, obj}, ej{I, tc.H, obj};
   const double opt = e0.run(0), opt_jump = ej.run(10);
   ASSERT_LE(opt_jump, opt + 1e-12);
   if (ej.nodes > kMaxNodes) GTEST_SKIP() << "node pool too small to exhaust this tree: " << ej.nodes;
   Plan p, pj;
-  const auto cost = [&](const Plan& x) { return smith ? x.search_cost : x.expected_cost; };
+  const auto cost = [&](const Plan& x) { return obj != PlanObjective::kPaper ? x.search_cost : x.expected_cost; };
   planner_reset(g_state, 1);
-  ASSERT_EQ(plan_mcts(I.input(), opts(tc.H, 0, smith), g_state, Budget{2000000, 0}, nullptr, &p), Status::kOk);
+  ASSERT_EQ(plan_mcts(I.input(), opts(tc.H, 0, obj), g_state, Budget{2000000, 0}, nullptr, &p), Status::kOk);
   EXPECT_EQ(p.diag.outcome, Outcome::kConverged);
   EXPECT_NEAR(cost(p), opt, 1e-9 * opt);
   planner_reset(g_state, 1);
-  ASSERT_EQ(plan_mcts(I.input(), opts(tc.H, 10, smith), g_state, Budget{2000000, 0}, nullptr, &pj), Status::kOk);
+  ASSERT_EQ(plan_mcts(I.input(), opts(tc.H, 10, obj), g_state, Budget{2000000, 0}, nullptr, &pj), Status::kOk);
   EXPECT_EQ(pj.diag.outcome, Outcome::kConverged);
   EXPECT_NEAR(cost(pj), opt_jump, 1e-9 * opt);
   EXPECT_LE(cost(pj), cost(p) + 1e-12 * opt);
   // The returned plan is what it claims to cost, and not below the optimum at any budget.
   std::vector<std::int32_t> cells;
   for (std::int32_t k = 0; k < p.length; ++k) cells.push_back(p.steps[k].cell);
-  EXPECT_NEAR(smith ? ref_smith_cost(I, cells) : ref_cost(I, cells), cost(p), 1e-12 * opt);
+  EXPECT_NEAR(ref_search_cost(I, cells, obj), cost(p), 1e-12 * opt);
   EXPECT_NEAR(ref_cost(I, cells), p.expected_cost, 1e-12 * opt);  // J is reported under both
   for (std::int64_t it : {0, 1, 5, 50, 500}) {
     planner_reset(g_state, 9);
     FakeClock fc;
     const Clock clk{&FakeClock::now, &fc};
     const Budget b = it == 0 ? Budget{0, 1} : Budget{it, 0};
-    ASSERT_EQ(plan_mcts(I.input(), opts(tc.H, 10, smith), g_state, b, it == 0 ? &clk : nullptr, &pj), Status::kOk);
+    ASSERT_EQ(plan_mcts(I.input(), opts(tc.H, 10, obj), g_state, b, it == 0 ? &clk : nullptr, &pj), Status::kOk);
     EXPECT_GE(cost(pj), opt_jump - 1e-12 * opt) << it;
     EXPECT_TRUE(is_root_action_legal(I, pj.action, 10)) << it;
   }
@@ -410,10 +446,17 @@ TEST(Mcts, ReturnedCostEqualsEvaluatePlanBitwise) {
   for (std::int32_t k = 0; k < p.length; ++k) cells[k] = p.steps[k].cell;
   ASSERT_EQ(evaluate_plan(I.input(), cells, p.length, &q), Status::kOk);
   EXPECT_EQ(std::memcmp(&p.expected_cost, &q.expected_cost, sizeof(double)), 0);
-  // The objective the search minimised (kSmithLocal) against the text's formula.
+  // The objective the search minimised (default kHorizonMean) against the text's formula.
   const std::vector<std::int32_t> v(cells, cells + p.length);
-  EXPECT_NEAR(p.search_cost, ref_smith_cost(I, v), 1e-10 * p.search_cost);
+  EXPECT_NEAR(p.search_cost, ref_mean_cost(I, v), 1e-12 * p.search_cost);
   EXPECT_NE(p.search_cost, p.expected_cost);
+  PlannerOptions so = default_mcts_jump_options();
+  so.objective = PlanObjective::kSmithLocal;
+  planner_reset(g_state, 5);
+  ASSERT_EQ(plan_mcts(I.input(), so, g_state, Budget{3000, 0}, nullptr, &q), Status::kOk);
+  std::vector<std::int32_t> w;
+  for (std::int32_t k = 0; k < q.length; ++k) w.push_back(q.steps[k].cell);
+  EXPECT_NEAR(q.search_cost, ref_smith_cost(I, w), 1e-10 * q.search_cost);
   for (std::int32_t k = 1; k < p.length; ++k) {  // after the first action: neighbour moves only
     EXPECT_NE(p.steps[k].kind, ActionKind::kJump);
     EXPECT_DOUBLE_EQ(p.steps[k].t_start, p.steps[k - 1].t_end);
@@ -456,7 +499,7 @@ TEST(Mcts, AnytimeMoreIterationsNeverWorse) {
   ASSERT_EQ(plan_lawnmower(I.input(), default_mcts_options(), &l), Status::kOk);
   std::vector<std::int32_t> lc;
   for (std::int32_t k = 0; k < l.length; ++k) lc.push_back(l.steps[k].cell);
-  EXPECT_LT(prev, ref_smith_cost(I, lc));  // MCTS beats the lawnmower in its objective
+  EXPECT_LT(prev, ref_mean_cost(I, lc));  // MCTS beats the lawnmower in its objective
   Plan z;
   planner_reset(g_state, 7);
   ASSERT_EQ(plan_mcts(I.input(), default_mcts_jump_options(), g_state, Budget{100000, 0}, nullptr, &z), Status::kOk);

@@ -2,8 +2,15 @@
 // x strategies x scenarios, in parallel over worker processes (-j), with a
 // progress bar. Writes to --out:
 //   runs.csv     one row per (run, found event): scenario,replicate,strategy,t_min,cell,found,cum_found,total,proportion
-//   summary.csv  one row per run: scenario,replicate,strategy,total,t_half,t_end,decisions,decide_ms_mean,wall_s
+//   summary.csv  one row per run: scenario,replicate,strategy,total,t_half,t_end,decisions,found
+//   timing.csv   one row per run: scenario,replicate,strategy,decide_ms_mean,wall_s (the only non-reproducible file)
 //   config.txt   the options used
+// runs.csv and summary.csv depend only on the options (not on -j, the
+// machine or how the replicates were split): shards run with --replicate K
+// (or --first-replicate / --max-replicates) and joined with --merge give the
+// same two files byte for byte (docs/results/README.md: GNU parallel, Slurm).
+// --check DIR tests the ordering MCTSJump < greedy < lawnmower and the
+// oracle bound on DIR/summary.csv (see check_ordering).
 // Protocol (paper): 30 replicates for A, 15 for B-D (the scenario files'
 // `replicates`); measure = minutes until half of the detectable injured
 // (persons in A) are found. Runs stop at --stop-fraction of the targets or
@@ -16,7 +23,10 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <map>
+#include <tuple>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -65,14 +75,13 @@ void run_job(const Job& job, const std::vector<ScenarioSetup>& setups, const Run
   const auto t0 = std::chrono::steady_clock::now();
   RunResult r;
   if (job.strategy == HilStrategy::kOracle) {
-    OracleBrain b(s, w, rc.seed, rc.plan_iters);
-    r = run_search(s, w, b, rc);
+    r = run_oracle(s, w, rc);
   } else if (link) {
     NodeProcess proc(node, {});
     LinkBrain b(proc.stream(), s.pack, node_config(rc));
     r = run_search(s, w, b, rc);
   } else {
-    InProcessBrain b(s.pack, node_config(rc));
+    InProcessBrain b(s.pack, node_config(rc), strategy_planner(job.strategy));
     r = run_search(s, w, b, rc);
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -83,7 +92,119 @@ void run_job(const Job& job, const std::vector<ScenarioSetup>& setups, const Run
        << ',' << e.cum_found / r.total_target << '\n';
   std::ofstream sm(dir + "/job_" + std::to_string(idx) + ".summary");
   sm << tag << ',' << r.total_target << ',' << r.t_half << ',' << r.t_end << ',' << r.decisions.size() << ','
-     << (r.decisions.empty() ? 0.0 : 1000.0 * r.decide_s / r.decisions.size()) << ',' << wall << '\n';
+     << found_at_end(r) << '\n';
+  std::ofstream tm(dir + "/job_" + std::to_string(idx) + ".timing");
+  tm << tag << ',' << (r.decisions.empty() ? 0.0 : 1000.0 * r.decide_s / r.decisions.size()) << ',' << wall << '\n';
+}
+
+const char* const kRunsHeader = "scenario,replicate,strategy,t_min,cell,found,cum_found,total,proportion\n";
+const char* const kSummaryHeader = "scenario,replicate,strategy,total,t_half,t_end,decisions,found\n";
+const char* const kTimingHeader = "scenario,replicate,strategy,decide_ms_mean,wall_s\n";
+
+int index_of(const std::vector<std::string>& v, const std::string& x) {
+  for (size_t k = 0; k < v.size(); ++k)
+    if (v[k] == x) return static_cast<int>(k);
+  throw sarrt_host::Error("merge: '" + x + "' is not in --scenarios / --strategies");
+}
+
+// The run order of a single invocation: replicate, then the scenario's
+// position in --scenarios, then the strategy's in --strategies.
+struct RowKey {
+  int replicate, scenario, strategy;
+  bool operator<(const RowKey& o) const {
+    return std::tie(replicate, scenario, strategy) < std::tie(o.replicate, o.scenario, o.strategy);
+  }
+};
+
+// Joins the shards' files (header once) in the single-invocation order; a run
+// present in two shards is an error.
+void merge_file(const std::vector<std::string>& dirs, const std::string& file, const char* header,
+                const std::vector<std::string>& scen, const std::vector<std::string>& strat, const std::string& out,
+                bool unique) {
+  std::map<RowKey, std::string> rows;
+  std::map<RowKey, std::string> owner;
+  for (const std::string& d : dirs) {
+    std::ifstream f(d + "/" + file);
+    if (!f) throw sarrt_host::Error("merge: cannot read " + d + "/" + file);
+    std::string line;
+    if (!std::getline(f, line) || line + "\n" != header) throw sarrt_host::Error("merge: bad header in " + d + "/" + file);
+    std::map<RowKey, bool> seen_here;
+    while (std::getline(f, line)) {
+      const std::vector<std::string> c = split(line);
+      if (c.size() < 3) throw sarrt_host::Error("merge: bad row in " + d + "/" + file + ": " + line);
+      const RowKey k{std::stoi(c[1]), index_of(scen, c[0]), index_of(strat, c[2])};
+      auto o = owner.find(k);
+      if (o != owner.end() && o->second != d) throw sarrt_host::Error("merge: run " + c[0] + "," + c[1] + "," + c[2] + " is in " + o->second + " and " + d);
+      if (unique && seen_here[k]) throw sarrt_host::Error("merge: run " + c[0] + "," + c[1] + "," + c[2] + " twice in " + d);
+      seen_here[k] = true;
+      owner[k] = d;
+      rows[k] += line + "\n";
+    }
+  }
+  std::ofstream o(out);
+  o << header;
+  for (const auto& kv : rows) o << kv.second;
+  if (!o) throw sarrt_host::Error("merge: cannot write " + out);
+}
+
+// The reduced protocol's check (CI). Score of a run: t_half, or when the run
+// ended (t-max) before half, t_end * (total / 2) / max(found, 0.5): the time
+// half would take at the run's own rate (never below t_end). Checks, on the
+// geometric mean of the scores over all (scenario, replicate) cells present:
+// mctsjump < greedy < lawnmower; and per cell: no strategy strictly better
+// than the oracle (reached half sooner, or found more by t-max). Prints the
+// means; returns the number of violations.
+int check_ordering(const std::string& dir) {
+  std::ifstream f(dir + "/summary.csv");
+  if (!f) throw sarrt_host::Error("check: cannot read " + dir + "/summary.csv");
+  std::string line;
+  std::getline(f, line);
+  if (line + "\n" != kSummaryHeader) throw sarrt_host::Error("check: bad header in " + dir + "/summary.csv");
+  struct Cell { double t_half, t_end, total; int found; };
+  std::map<std::string, std::map<std::string, Cell>> by_cell;  // "scenario,replicate" -> strategy -> run
+  while (std::getline(f, line)) {
+    const std::vector<std::string> c = split(line);
+    if (c.size() != 8) throw sarrt_host::Error("check: bad row: " + line);
+    by_cell[c[0] + "," + c[1]][c[2]] = Cell{std::stod(c[4]), std::stod(c[5]), std::stod(c[3]), std::stoi(c[7])};
+  }
+  auto score = [](const Cell& r) {
+    return r.t_half >= 0 ? r.t_half : r.t_end * std::max(1.0, 0.5 * r.total / std::max(0.5, double(r.found)));
+  };
+  std::map<std::string, double> logsum;
+  std::map<std::string, int> n;
+  int bad = 0;
+  for (const auto& cell : by_cell) {
+    for (const auto& kv : cell.second) {
+      logsum[kv.first] += std::log(score(kv.second));
+      ++n[kv.first];
+    }
+    auto o = cell.second.find("oracle");
+    if (o == cell.second.end()) continue;
+    for (const auto& kv : cell.second) {
+      const Cell &a = kv.second, &b = o->second;
+      const bool beats = (a.t_half >= 0) != (b.t_half >= 0) ? a.t_half >= 0
+                         : a.t_half >= 0                   ? a.t_half < b.t_half
+                                                           : a.found > b.found;
+      if (beats) {
+        std::printf("check: %s beats the oracle in %s (t_half %g vs %g, found %d vs %d)\n", kv.first.c_str(),
+                    cell.first.c_str(), a.t_half, b.t_half, a.found, b.found);
+        ++bad;
+      }
+    }
+  }
+  auto gm = [&](const std::string& st) { return n[st] ? std::exp(logsum[st] / n[st]) : -1.0; };
+  for (const auto& kv : n) std::printf("check: %-10s geometric mean score %.1f min over %d runs\n", kv.first.c_str(), gm(kv.first), kv.second);
+  const char* order[3] = {"mctsjump", "greedy", "lawnmower"};
+  for (int k = 0; k + 1 < 3; ++k) {
+    if (!n[order[k]] || !n[order[k + 1]]) continue;
+    if (!(gm(order[k]) < gm(order[k + 1]))) {
+      std::printf("check: ordering violated: %s (%.1f) not sooner than %s (%.1f)\n", order[k], gm(order[k]), order[k + 1],
+                  gm(order[k + 1]));
+      ++bad;
+    }
+  }
+  std::printf("check: %s\n", bad ? "FAILED" : "ok");
+  return bad;
 }
 
 }  // namespace
@@ -92,8 +213,10 @@ int main(int argc, char** argv) {
   CLI::App app{"sar-experiment: replicates x strategies x scenarios (the paper's Table 2 / Figure 3)"};
   std::string scen = "A,B,C,D", strat = "lawnmower,greedy,mcts,mctsjump,oracle", out = "out/experiment";
   std::string scen_dir = std::string(SARRT_HIL_SOURCE_DIR) + "/hil/scenarios", node = default_node_path();
-  int jobs = 2, replicates = 0, max_replicates = 0, first_replicate = 0;
-  bool reduced = false, link = false, quiet = false;
+  int jobs = 2, replicates = 0, max_replicates = 0, first_replicate = 0, only_replicate = -1;
+  bool reduced = false, link = false, quiet = false, check = false;
+  std::vector<std::string> merge_dirs;
+  std::string check_dir;
   RunConfig rc;
   rc.stop_fraction = 0.5;
   rc.t_max_min = 3000;
@@ -106,6 +229,15 @@ int main(int argc, char** argv) {
   app.add_option("--first-replicate", first_replicate,
                  "skip the replicates below this index (the rest of a protocol in a second part: a run depends "
                  "only on the scenario's position in --scenarios, the replicate and the strategy)");
+  app.add_option("--replicate", only_replicate,
+                 "run only this replicate (a shard: --first-replicate K --max-replicates K+1)");
+  app.add_option("--merge", merge_dirs,
+                 "join the summary.csv/runs.csv/timing.csv of these shard directories into --out (same --scenarios "
+                 "and --strategies as the shards; no run) ")->expected(1, 1 << 20);
+  app.add_flag("--check-ordering", check,
+               "after the run (or the merge): fail (exit 3) unless mctsjump < greedy < lawnmower and no strategy "
+               "beats the oracle (see sar-experiment.cpp check_ordering)");
+  app.add_option("--check", check_dir, "only check DIR/summary.csv as --check-ordering does (no run)");
   app.add_option("--plan-iters", rc.plan_iters, "planner budget: MCTS iterations (plans) per decision");
   app.add_option("--update-iters", rc.update_iters, "update budget: factorizations per part per update");
   app.add_option("--stop-fraction", rc.stop_fraction, "stop a run when this fraction of the targets is found");
@@ -124,7 +256,21 @@ int main(int argc, char** argv) {
     rc.stop_fraction = 0.5;
     rc.t_max_min = 150;
   }
+  if (only_replicate >= 0) {
+    first_replicate = only_replicate;
+    max_replicates = only_replicate + 1;
+  }
   try {
+    if (!check_dir.empty()) return check_ordering(check_dir) == 0 ? 0 : 3;
+    if (!merge_dirs.empty()) {
+      std::filesystem::create_directories(out);
+      const std::vector<std::string> sc = split(scen), st = split(strat);
+      merge_file(merge_dirs, "summary.csv", kSummaryHeader, sc, st, out + "/summary.csv", true);
+      merge_file(merge_dirs, "runs.csv", kRunsHeader, sc, st, out + "/runs.csv", false);
+      merge_file(merge_dirs, "timing.csv", kTimingHeader, sc, st, out + "/timing.csv", true);
+      std::printf("sar-experiment: merged %zu shards -> %s/{runs,summary,timing}.csv\n", merge_dirs.size(), out.c_str());
+      return check && check_ordering(out) != 0 ? 3 : 0;
+    }
     const auto t_start = std::chrono::steady_clock::now();
     std::filesystem::create_directories(out + "/parts");
     std::vector<ScenarioSetup> setups;
@@ -211,20 +357,23 @@ int main(int argc, char** argv) {
       if (!WIFEXITED(st) || WEXITSTATUS(st) != 0) ++failed;
     }
     if (!quiet) std::fprintf(stderr, "\n");
-    std::ofstream runs(out + "/runs.csv"), sum(out + "/summary.csv");
-    runs << "scenario,replicate,strategy,t_min,cell,found,cum_found,total,proportion\n";
-    sum << "scenario,replicate,strategy,total,t_half,t_end,decisions,decide_ms_mean,wall_s\n";
+    std::ofstream runs(out + "/runs.csv"), sum(out + "/summary.csv"), tim(out + "/timing.csv");
+    runs << kRunsHeader;
+    sum << kSummaryHeader;
+    tim << kTimingHeader;
     size_t missing = 0;
     for (size_t i = 0; i < list.size(); ++i) {
-      std::ifstream e(parts + "/job_" + std::to_string(i) + ".events"), s(parts + "/job_" + std::to_string(i) + ".summary");
+      const std::string base = parts + "/job_" + std::to_string(i);
+      std::ifstream e(base + ".events"), s(base + ".summary"), tm(base + ".timing");
       if (!s) {
         ++missing;
         continue;
       }
-      runs << e.rdbuf();
+      if (e.peek() != std::ifstream::traits_type::eof()) runs << e.rdbuf();
       sum << s.rdbuf();
+      tim << tm.rdbuf();
     }
-    runs.close(), sum.close();
+    runs.close(), sum.close(), tim.close();
     std::filesystem::remove_all(parts);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
     std::printf("sar-experiment: %zu runs in %.1f s (%d workers) -> %s/{runs,summary}.csv\n", list.size(), wall,
@@ -237,6 +386,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "sar-experiment: %zu runs missing, %d workers failed\n", missing, failed);
       return 1;
     }
+    if (check && check_ordering(out) != 0) return 3;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "sar-experiment: error: %s\n", e.what());
     return 1;

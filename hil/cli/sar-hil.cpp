@@ -70,8 +70,7 @@ int main(int argc, char** argv) {
       const auto t0 = std::chrono::steady_clock::now();
       std::string mode = "in-process";
       if (rc.strategy == HilStrategy::kOracle) {
-        OracleBrain b(setup, w, rc.seed, rc.plan_iters);
-        r = run_search(setup, w, b, rc);
+        r = run_oracle(setup, w, rc);
       } else if (link) {
         mode = "link";
         NodeProcess proc(node_argv[0], std::vector<std::string>(node_argv.begin() + 1, node_argv.end()));

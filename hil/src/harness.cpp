@@ -19,15 +19,16 @@ const char* strategy_name(HilStrategy s) {
     case HilStrategy::kMcts: return "mcts";
     case HilStrategy::kMctsJump: return "mctsjump";
     case HilStrategy::kOracle: return "oracle";
+    case HilStrategy::kMctsJumpPaper: return "mctsjump-paper";
   }
   return "?";
 }
 
 HilStrategy strategy_from_name(const std::string& s) {
   for (HilStrategy k : {HilStrategy::kLawnmower, HilStrategy::kGreedy, HilStrategy::kMcts, HilStrategy::kMctsJump,
-                        HilStrategy::kOracle})
+                        HilStrategy::kOracle, HilStrategy::kMctsJumpPaper})
     if (s == strategy_name(k)) return k;
-  throw Error("unknown strategy '" + s + "' (lawnmower, greedy, mcts, mctsjump, oracle)");
+  throw Error("unknown strategy '" + s + "' (lawnmower, greedy, mcts, mctsjump, oracle, mctsjump-paper)");
 }
 
 NodeRunConfig node_config(const RunConfig& rc) {
@@ -37,6 +38,7 @@ NodeRunConfig node_config(const RunConfig& rc) {
     case HilStrategy::kGreedy: c.strategy = sarrt::Strategy::kGreedy; break;
     case HilStrategy::kMcts: c.strategy = sarrt::Strategy::kMcts; break;
     case HilStrategy::kMctsJump:
+    case HilStrategy::kMctsJumpPaper:
     case HilStrategy::kOracle: c.strategy = sarrt::Strategy::kMctsJump; break;
   }
   c.seed = rc.seed;
@@ -46,10 +48,21 @@ NodeRunConfig node_config(const RunConfig& rc) {
   return c;
 }
 
-InProcessBrain::InProcessBrain(const sarrt_host::PackBytes& pack, const NodeRunConfig& cfg)
+const sarrt::PlannerOptions* strategy_planner(HilStrategy s) {
+  static const sarrt::PlannerOptions paper = [] {
+    sarrt::PlannerOptions o = sarrt::paper_mcts_options();
+    o.num_jumps = 10;
+    return o;
+  }();
+  return s == HilStrategy::kMctsJumpPaper ? &paper : nullptr;
+}
+
+InProcessBrain::InProcessBrain(const sarrt_host::PackBytes& pack, const NodeRunConfig& cfg,
+                               const sarrt::PlannerOptions* planner)
     : ws_(std::make_unique<sarrt::Workspace>()) {
   const sarrt::Status s = core_.start(ws_.get(), pack.data(), pack.size, cfg);
   if (s != sarrt::Status::kOk) throw Error(std::string("runtime init failed: ") + sarrt::status_name(s));
+  if (planner != nullptr) ws_->opt.planner = *planner;  // h9's accessors: a set_planner_options would replace this
 }
 
 SarDecision InProcessBrain::exchange(const SarObservation& obs) {
@@ -59,8 +72,9 @@ SarDecision InProcessBrain::exchange(const SarObservation& obs) {
   return d;
 }
 
-OracleBrain::OracleBrain(const ScenarioSetup& s, const World& w, std::uint64_t seed, std::int64_t plan_iters)
-    : s_(s), mu_(w.expected_target), explored_(mu_.size(), 0), st_(std::make_unique<sarrt::PlannerState>()),
+OracleBrain::OracleBrain(const ScenarioSetup& s, const World& w, std::uint64_t seed, std::int64_t plan_iters,
+                         OraclePlanner planner)
+    : s_(s), planner_(planner), mu_(w.expected_target), explored_(mu_.size(), 0), st_(std::make_unique<sarrt::PlannerState>()),
       iters_(plan_iters), uav_(s.model.start_cell) {
   sarrt::planner_reset(*st_, seed);
 }
@@ -88,8 +102,12 @@ SarDecision OracleBrain::exchange(const SarObservation& obs) {
   sarrt::Plan plan;
   SarDecision d{};
   d.obs_id = obs.obs_id;
-  const sarrt::Status st =
-      sarrt::plan_mcts(in, sarrt::default_mcts_jump_options(), *st_, sarrt::Budget{iters_, 0}, nullptr, &plan);
+  sarrt::PlannerOptions po = sarrt::default_mcts_jump_options();
+  if (planner_ == OraclePlanner::kMctsJumpPaper) po = sarrt::paper_mcts_options(), po.num_jumps = 10;
+  if (planner_ == OraclePlanner::kMcts) po = sarrt::default_mcts_options();
+  const sarrt::Status st = planner_ == OraclePlanner::kGreedy
+                               ? sarrt::plan_greedy(in, po, &plan)
+                               : sarrt::plan_mcts(in, po, *st_, sarrt::Budget{iters_, 0}, nullptr, &plan);
   d.status = static_cast<std::uint8_t>(st);
   d.cell = st == sarrt::Status::kOk ? plan.action.cell : -1;
   d.kind = static_cast<std::uint8_t>(plan.action.kind);
@@ -159,6 +177,41 @@ RunResult run_search(const ScenarioSetup& s, const World& w, Brain& brain, const
     d = timed(o);
   }
   return res;
+}
+
+int found_at_end(const RunResult& r) { return r.events.empty() ? 0 : r.events.back().cum_found; }
+
+bool better_outcome(const RunResult& a, const RunResult& b) {
+  const bool ha = a.t_half >= 0, hb = b.t_half >= 0;
+  if (ha != hb) return ha;
+  if (ha) return a.t_half < b.t_half;
+  return found_at_end(a) > found_at_end(b);
+}
+
+const char* oracle_planner_name(OraclePlanner p) {
+  switch (p) {
+    case OraclePlanner::kGreedy: return "greedy";
+    case OraclePlanner::kMctsJump: return "mctsjump";
+    case OraclePlanner::kMctsJumpPaper: return "mctsjump-paper";
+    case OraclePlanner::kMcts: return "mcts";
+  }
+  return "?";
+}
+
+RunResult run_oracle(const ScenarioSetup& s, const World& w, const RunConfig& rc, OraclePlanner* chosen) {
+  RunResult best;
+  bool have = false;
+  for (OraclePlanner p : {OraclePlanner::kGreedy, OraclePlanner::kMctsJump, OraclePlanner::kMctsJumpPaper,
+                          OraclePlanner::kMcts}) {
+    OracleBrain b(s, w, rc.seed, rc.plan_iters * kOracleBudgetFactor, p);
+    RunResult r = run_search(s, w, b, rc);
+    if (!have || better_outcome(r, best)) {
+      best = std::move(r);
+      have = true;
+      if (chosen != nullptr) *chosen = p;
+    }
+  }
+  return best;
 }
 
 void write_maps_csv(const std::string& path, const ScenarioSetup& s, const World& w, const RunResult& run,

@@ -10,9 +10,10 @@
 // wall second = 60 * realtime).
 //
 // Brains: InProcessBrain (NodeCore in this process), LinkBrain (a node over
-// a byte stream, see link.hpp) and OracleBrain (MCTSJump on the truth's
-// expected targets per cell instead of the posterior: the bound no belief
-// can beat).
+// a byte stream, see link.hpp) and OracleBrain (a planner on the truth's
+// expected targets per cell instead of the posterior; run_oracle keeps the
+// best of greedy, MCTSJump, the paper's MCTSJump and MCTS on the truth, at
+// twice the budget: the bound no belief should beat).
 #pragma once
 #include <cstdint>
 #include <memory>
@@ -25,7 +26,9 @@
 namespace sarrt_hil {
 
 /// What the harness runs.
-enum class HilStrategy { kLawnmower, kGreedy, kMcts, kMctsJump, kOracle };
+/// kMctsJumpPaper: MCTSJump with the paper's planner options (paper_mcts_options,
+/// 10 jumps) instead of the defaults, in-process only (for comparisons).
+enum class HilStrategy { kLawnmower, kGreedy, kMcts, kMctsJump, kOracle, kMctsJumpPaper };
 const char* strategy_name(HilStrategy s);
 HilStrategy strategy_from_name(const std::string& s);  ///< throws sarrt_host::Error
 
@@ -39,7 +42,9 @@ class Brain {
 /// NodeCore in-process (the same code the node runs).
 class InProcessBrain final : public Brain {
  public:
-  InProcessBrain(const sarrt_host::PackBytes& pack, const NodeRunConfig& cfg);
+  /// planner: options replacing the runtime's planner options (null: the defaults).
+  InProcessBrain(const sarrt_host::PackBytes& pack, const NodeRunConfig& cfg,
+                 const sarrt::PlannerOptions* planner = nullptr);
   SarDecision exchange(const SarObservation& obs) override;
   const sarrt::Workspace& workspace() const { return *ws_; }
 
@@ -48,14 +53,19 @@ class InProcessBrain final : public Brain {
   NodeCore core_;
 };
 
-/// MCTSJump on the truth's expected targets (explored cells set to 0).
+/// The planners the oracle runs on the truth (run_oracle keeps the best).
+enum class OraclePlanner { kGreedy, kMctsJump, kMctsJumpPaper, kMcts };
+
+/// One planner on the truth's expected targets (explored cells set to 0).
 class OracleBrain final : public Brain {
  public:
-  OracleBrain(const ScenarioSetup& s, const World& w, std::uint64_t seed, std::int64_t plan_iters);
+  OracleBrain(const ScenarioSetup& s, const World& w, std::uint64_t seed, std::int64_t plan_iters,
+              OraclePlanner planner = OraclePlanner::kMctsJump);
   SarDecision exchange(const SarObservation& obs) override;
 
  private:
   const ScenarioSetup& s_;
+  OraclePlanner planner_;
   std::vector<double> mu_;
   std::vector<std::uint8_t> explored_;
   std::unique_ptr<sarrt::PlannerState> st_;
@@ -77,6 +87,8 @@ struct RunConfig {
 
 /// The node configuration of a strategy (lawnmower: no posterior update).
 NodeRunConfig node_config(const RunConfig& rc);
+/// The planner options a strategy runs with in-process (null: the runtime's defaults).
+const sarrt::PlannerOptions* strategy_planner(HilStrategy s);
 
 struct FoundEvent {
   double t_min;
@@ -99,6 +111,21 @@ struct RunResult {
 
 /// Runs one search. Throws sarrt_host::Error if the brain reports a failure.
 RunResult run_search(const ScenarioSetup& s, const World& w, Brain& brain, const RunConfig& rc);
+
+/// Targets found when the run ended.
+int found_at_end(const RunResult& r);
+
+/// The outcome key of a run: minutes to half (reached first), else
+/// rc.t_max-censored runs by the targets found (more first). Returns true if
+/// a is strictly better than b.
+bool better_outcome(const RunResult& a, const RunResult& b);
+
+/// The oracle bound: every OraclePlanner on the truth, the MCTS ones at
+/// oracle_budget_factor x rc.plan_iters plans per decision; returns the best
+/// run by better_outcome (ties: the earlier in the enum order) and its planner.
+inline constexpr int kOracleBudgetFactor = 2;
+RunResult run_oracle(const ScenarioSetup& s, const World& w, const RunConfig& rc, OraclePlanner* chosen = nullptr);
+const char* oracle_planner_name(OraclePlanner p);
 
 /// Writes per-cell maps after replaying the first `steps` observations of a
 /// run in-process (observe + update only; the posterior does not depend on

@@ -41,7 +41,7 @@ inline std::int32_t side_mask(std::int32_t i, std::int32_t j, std::int32_t nx, s
 /// One simulated plan in progress.
 struct Sim {
   std::int32_t pos, pi, pj;
-  double R, Trest, cost, G;
+  double R, Trest, cost, G, t;
   std::int32_t unexplored;
   std::int32_t depth;
   std::int32_t cells[kMaxHorizon];
@@ -54,7 +54,8 @@ class Search {
       : in_(in), lat_(lat), tot_(tot), mu_(in.mu), T_(in.explore_time), st_(st),
         nodes_(st.nodes), H_(o.horizon), c_(o.exploration),
         expand_visits_(static_cast<std::uint32_t>(o.expand_visits)),
-        smith_(o.objective == PlanObjective::kSmithLocal), rate_jumps_(o.jumps == JumpChoice::kBestRate) {
+        smith_(o.objective == PlanObjective::kSmithLocal), mean_(o.objective == PlanObjective::kHorizonMean),
+        rate_jumps_(o.jumps == JumpChoice::kBestRate) {
     rand_thresh_ = static_cast<std::uint64_t>(o.rollout_random * 9007199254740992.0);
     ui_ = in.uav_cell % in.nx;
     uj_ = in.uav_cell / in.nx;
@@ -87,6 +88,7 @@ class Search {
   const std::int32_t* best_cells() const noexcept { return best_cells_; }
   std::int32_t best_length() const noexcept { return best_len_; }
   const SmithCtg* smith() const noexcept { return smith_ ? &sm_ : nullptr; }
+  bool mean() const noexcept { return mean_; }
 
  private:
   std::uint64_t next() noexcept {  // xoshiro256**
@@ -125,6 +127,7 @@ class Search {
       st_.mark[c] = epoch;
     }
     s.cost += d * (s.R + Rn) * 0.5;
+    s.t += d;
     s.R = Rn;
     s.pos = c;
     s.pi = ni;
@@ -157,6 +160,7 @@ class Search {
   double c_;
   std::uint32_t expand_visits_;
   bool smith_;
+  bool mean_;
   bool rate_jumps_;
   SmithCtg sm_ = {};
   std::uint64_t rand_thresh_ = 0;
@@ -364,6 +368,7 @@ std::int32_t Search::iterate(const std::int32_t* forced, std::int32_t nforced,
   s.Trest = tot_.T;
   s.cost = 0.0;
   s.G = 0.0;
+  s.t = 0.0;
   s.unexplored = tot_.count;
   s.depth = 0;
   std::int32_t path[kMaxHorizon + 1];
@@ -421,9 +426,9 @@ std::int32_t Search::iterate(const std::int32_t* forced, std::int32_t nforced,
   }
   double total;
   if (smith_) {
-    const std::uint32_t epoch = st_.epoch;
-    total = s.cost + smith_ctg(lat_, sm_, s.G, s.R, s.pi, s.pj,
-                               [&](std::int32_t k) { return st_.mark[sm_.top[k]] == epoch; });
+    total = s.cost + smith_ctg(lat_, sm_, s.G, s.R, s.pi, s.pj);
+  } else if (mean_) {
+    total = s.cost / s.t;
   } else {
     total = s.cost + s.R * s.Trest * 0.5;
   }
@@ -459,7 +464,7 @@ std::int32_t Search::iterate(const std::int32_t* forced, std::int32_t nforced,
 void finish(const Lattice& lat, const PlannerInput& in, const Totals& tot, const Search& search,
             Outcome outcome, std::int64_t iterations, std::int64_t plans, std::int32_t warm,
             PlannerState& state, Plan* out) noexcept {
-  replay(lat, in, tot, search.best_cells(), search.best_length(), search.smith(), out);
+  replay(lat, in, tot, search.best_cells(), search.best_length(), search.smith(), search.mean(), out);
   out->diag = PlanDiagnostics{iterations, plans, search.nodes_used(), warm, outcome};
   for (std::int32_t k = 0; k < out->length; ++k)
     state.prev[k] = Action{out->steps[k].cell, out->steps[k].kind};

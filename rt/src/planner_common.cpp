@@ -17,7 +17,8 @@ bool options_ok(const PlannerOptions& o) noexcept {
          o.num_jumps <= kMaxJumps && std::isfinite(o.exploration) && o.exploration >= 0.0 &&
          std::isfinite(o.rollout_random) && o.rollout_random >= 0.0 && o.rollout_random <= 1.0 &&
          o.expand_visits >= 1 && o.expand_visits <= 1000000 &&
-         (o.objective == PlanObjective::kPaper || o.objective == PlanObjective::kSmithLocal) &&
+         (o.objective == PlanObjective::kPaper || o.objective == PlanObjective::kSmithLocal ||
+          o.objective == PlanObjective::kHorizonMean) &&
          (o.jumps == JumpChoice::kLargestMu || o.jumps == JumpChoice::kBestRate);
 }
 
@@ -136,7 +137,7 @@ void smith_setup(const Lattice& lat, const PlannerInput& in, std::int32_t* idx, 
 }
 
 void replay(const Lattice& lat, const PlannerInput& in, const Totals& tot,
-            const std::int32_t* cells, std::int32_t n, const SmithCtg* sm, Plan* out) noexcept {
+            const std::int32_t* cells, std::int32_t n, const SmithCtg* sm, bool mean, Plan* out) noexcept {
   double R = tot.R, Trest = tot.T, cost = 0.0, t = 0.0, G = 0.0;
   std::int32_t pos = in.uav_cell;
   for (std::int32_t k = 0; k < n; ++k) {
@@ -165,13 +166,9 @@ void replay(const Lattice& lat, const PlannerInput& in, const Totals& tot,
   out->cost_to_go = R * Trest * 0.5;
   out->expected_cost = cost + out->cost_to_go;
   out->search_cost = out->expected_cost;
+  if (mean) out->search_cost = cost / t;
   if (sm != nullptr) {
-    const auto in_plan = [&](std::int32_t k) {
-      for (std::int32_t q = 0; q < n; ++q)
-        if (cells[q] == sm->top[k]) return true;
-      return false;
-    };
-    out->search_cost = cost + smith_ctg(lat, *sm, G, R, pos % lat.nx, pos / lat.nx, in_plan);
+    out->search_cost = cost + smith_ctg(lat, *sm, G, R, pos % lat.nx, pos / lat.nx);
   }
 }
 
@@ -180,7 +177,7 @@ void replay(const Lattice& lat, const PlannerInput& in, const Totals& tot,
 using namespace planner_detail;
 
 PlannerOptions default_mcts_options() noexcept {
-  return PlannerOptions{20, 0, 0.3, 0.1, 8, PlanObjective::kSmithLocal, JumpChoice::kBestRate};
+  return PlannerOptions{20, 0, 0.3, 0.1, 8, PlanObjective::kHorizonMean, JumpChoice::kBestRate};
 }
 
 PlannerOptions paper_mcts_options() noexcept {
@@ -257,7 +254,7 @@ Status evaluate_plan(const PlannerInput& in, const std::int32_t* cells, std::int
   if (s != Status::kOk) return s;
   for (std::int32_t k = 0; k < n; ++k)
     if (cells[k] < 0 || cells[k] >= lat.n) return Status::kOutOfRange;
-  replay(lat, in, tot, cells, n, nullptr, out);
+  replay(lat, in, tot, cells, n, nullptr, false, out);
   out->diag = PlanDiagnostics{0, 1, 0, 0, Outcome::kConverged};
   return Status::kOk;
 }

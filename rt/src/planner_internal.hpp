@@ -86,13 +86,13 @@ void smith_setup(const Lattice& lat, const PlannerInput& in, std::int32_t* idx, 
 
 /// The cost-to-go of kSmithLocal after a plan that collected the gains G
 /// and ends in (pi, pj) with R_H = R: max(0, W - G) + R * flight to the
-/// nearest top cell for which excluded(k) is false (0 if none). One sqrt.
-template <class Excluded>
+/// nearest of the top cells (planned or not: excluding the planned ones made
+/// exploring a good cell raise the cost-to-go by the flight to the next one,
+/// and the search then hovered beside the good cells; docs/planner.md). One sqrt.
 inline double smith_ctg(const Lattice& lat, const SmithCtg& sm, double G, double R, std::int32_t pi,
-                        std::int32_t pj, Excluded excluded) noexcept {
+                        std::int32_t pj) noexcept {
   double best = -1.0;
   for (std::int32_t k = 0; k < sm.ntop; ++k) {
-    if (excluded(k)) continue;
     const double dx = static_cast<double>(sm.top_i[k] - pi) * lat.hx;
     const double dy = static_cast<double>(sm.top_j[k] - pj) * lat.hy;
     const double d2 = dx * dx + dy * dy;
@@ -103,10 +103,11 @@ inline double smith_ctg(const Lattice& lat, const SmithCtg& sm, double G, double
 }
 
 /// Costs cells[0..n) from in.uav_cell into *out (MODEL.md 6), deriving the
-/// kinds; search_cost by sm (kSmithLocal) or = expected_cost (sm null).
+/// kinds; search_cost by sm (kSmithLocal), horizon cost / duration (mean:
+/// kHorizonMean) or = expected_cost.
 /// Arithmetic identical to the MCTS simulation. O(n^2).
 void replay(const Lattice& lat, const PlannerInput& in, const Totals& tot,
-            const std::int32_t* cells, std::int32_t n, const SmithCtg* sm, Plan* out) noexcept;
+            const std::int32_t* cells, std::int32_t n, const SmithCtg* sm, bool mean, Plan* out) noexcept;
 
 }  // namespace planner_detail
 }  // namespace sarrt

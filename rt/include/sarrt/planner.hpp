@@ -31,8 +31,7 @@
 // removing c alone saves (the pairwise terms T_a mu_b between two cells of
 // the same plan are dropped: a first-order approximation that makes the
 // cost-to-go O(1) per step), and F_H is the flight time from the plan's end
-// cell to the nearest of the 16 best (first in the Smith order) cells the
-// plan has not explored. Why: J's lawnmower cost-to-go assumes the rest is
+// cell to the nearest of the 16 best (first in the Smith order) cells. Why: J's lawnmower cost-to-go assumes the rest is
 // swept at the average rate from anywhere, so it ranks a plan that ends far
 // from every good cell like one that ends in a hot spot, and charges a
 // below-average exploration as if the sweep would do it anyway; the Smith
@@ -114,6 +113,7 @@ struct PlannerInput {
 enum class PlanObjective : std::uint8_t {
   kPaper = 0,       ///< J: horizon cost + lawnmower cost-to-go R_H * T_rest / 2 (MODEL.md 6)
   kSmithLocal = 1,  ///< horizon cost + Smith-rule completion + R_H * flight to the nearest good cell
+  kHorizonMean = 2, ///< horizon cost / plan duration: the mean of R(t) over the plan (no cost-to-go)
 };
 
 /// How MCTSJump picks its jump targets.
