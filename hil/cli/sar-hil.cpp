@@ -108,8 +108,7 @@ int main(int argc, char** argv) {
       const auto t0 = std::chrono::steady_clock::now();
       std::string mode = "in-process";
       if (rc.strategy == HilStrategy::kOracle) {
-        OracleBrain b(setup, w, rc.seed, rc.plan_iters);
-        r = run_search(setup, w, b, rc);
+        r = run_oracle(setup, w, rc);
       } else if (link) {
         mode = conn ? "link " + connect : "link";
         std::unique_ptr<NodeProcess> proc;
