@@ -38,6 +38,7 @@ sarrt::Status NodeCore::start(sarrt::Workspace* ws, const void* pack, std::size_
   opt.strategy = cfg.strategy;
   opt.planner = cfg.strategy == sarrt::Strategy::kMcts ? sarrt::default_mcts_options()
                                                        : sarrt::default_mcts_jump_options();
+  if (cfg.planner != nullptr) opt.planner = *cfg.planner;
   opt.seed = cfg.seed;
   // init validates the pack; on failure ws keeps its previous state, and so
   // does this core (the previous mission goes on).

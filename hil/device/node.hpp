@@ -105,6 +105,9 @@ struct NodeRunConfig {
   std::uint64_t seed;
   std::int64_t plan_iters;    ///< MCTS iterations per decision (> 0)
   std::int64_t update_iters;  ///< factorizations per part per update; 0: no posterior update (lawnmower)
+  /// Planner options instead of the strategy's defaults (in-process only,
+  /// e.g. the paper's MCTSJump); null: default_mcts[_jump]_options().
+  const sarrt::PlannerOptions* planner = nullptr;
 };
 
 /// Observation -> decision, exactly once per id. Shared by the in-process

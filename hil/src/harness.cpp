@@ -61,9 +61,10 @@ const sarrt::PlannerOptions* strategy_planner(HilStrategy s) {
 InProcessBrain::InProcessBrain(const sarrt_host::PackBytes& pack, const NodeRunConfig& cfg,
                                const sarrt::PlannerOptions* planner)
     : ws_(std::make_unique<sarrt::Workspace>()) {
-  const sarrt::Status s = core_.start(ws_.get(), pack.data(), pack.size, cfg);
+  NodeRunConfig c = cfg;
+  if (planner != nullptr) c.planner = planner;
+  const sarrt::Status s = core_.start(ws_.get(), pack.data(), pack.size, c);
   if (s != sarrt::Status::kOk) throw Error(std::string("runtime init failed: ") + sarrt::status_name(s));
-  if (planner != nullptr) ws_->opt.planner = *planner;  // h9's accessors: a set_planner_options would replace this
 }
 
 SarDecision InProcessBrain::exchange(const SarObservation& obs) {
