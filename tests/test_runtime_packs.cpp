@@ -182,6 +182,14 @@ struct Flight {
   }
 };
 
+// Flies both `n` decisions: they must decide alike and end in the same state.
+void fly_twins(Flight& a, Flight& b, int n) {
+  a.fly(n);
+  b.fly(n);
+  EXPECT_EQ(a.decisions, b.decisions);
+  expect_same_state(a.ws, b.ws);
+}
+
 std::unique_ptr<sarrt::Workspace> initialized(const MissionCase& mc) {
   auto ws = zeroed_workspace();
   const sarrt_test::PackFile& p = sarrt_test::committed_pack(mc.pack);
@@ -230,10 +238,7 @@ TEST_P(RuntimeOnPacks, TwinsMakeTheSameDecisionsBitForBit) {
   const MissionCase& mc = GetParam();
   auto a = initialized(mc), b = initialized(mc);
   Flight fa(mc, *a), fb(mc, *b);
-  fa.fly(25);
-  fb.fly(25);
-  EXPECT_EQ(fa.decisions, fb.decisions);
-  expect_same_state(*a, *b);
+  fly_twins(fa, fb, 25);
 }
 
 TEST_P(RuntimeOnPacks, InitSetsEverythingWhateverTheMemoryHeld) {
@@ -246,19 +251,14 @@ TEST_P(RuntimeOnPacks, InitSetsEverythingWhateverTheMemoryHeld) {
   ASSERT_EQ(sarrt::init(*junk, p.data(), p.size, sarrt::default_options()), Status::kOk);
   expect_same_state(*zero, *junk);
   Flight fz(mc, *zero), fj(mc, *junk);
-  fz.fly(12);
-  fj.fly(12);
-  EXPECT_EQ(fz.decisions, fj.decisions);
-  expect_same_state(*zero, *junk);
+  fly_twins(fz, fj, 12);
 }
 
 TEST_P(RuntimeOnPacks, RefusedCallsOnWarmStateChangeNothing) {
   const MissionCase& mc = GetParam();
   auto ws = initialized(mc), twin = initialized(mc);
   Flight f(mc, *ws), ft(mc, *twin);
-  f.fly(15);
-  ft.fly(15);
-  ASSERT_EQ(f.decisions, ft.decisions);
+  fly_twins(f, ft, 15);
   std::int32_t seen = -1, unseen = -1;
   for (std::int32_t c = 0; c < mc.nx * mc.ny; ++c) (f.explored[static_cast<std::size_t>(c)] ? seen : unseen) = c;
   ASSERT_GE(seen, 0);
@@ -311,10 +311,7 @@ TEST_P(RuntimeOnPacks, RefusedCallsOnWarmStateChangeNothing) {
 
   // Nothing the API shows changed, and the mission goes on exactly as the twin's.
   expect_same_state(*ws, *twin);
-  f.fly(10);
-  ft.fly(10);
-  EXPECT_EQ(f.decisions, ft.decisions);
-  expect_same_state(*ws, *twin);
+  fly_twins(f, ft, 10);
 }
 
 TEST_P(RuntimeOnPacks, ASecondInitStartsANewMission) {
@@ -327,10 +324,7 @@ TEST_P(RuntimeOnPacks, ASecondInitStartsANewMission) {
   auto fresh = initialized(other);
   expect_same_state(*ws, *fresh);
   Flight f(other, *ws), ff(other, *fresh);
-  f.fly(10);
-  ff.fly(10);
-  EXPECT_EQ(f.decisions, ff.decisions);
-  expect_same_state(*ws, *fresh);
+  fly_twins(f, ff, 10);
 }
 
 TEST_P(RuntimeOnPacks, CallsBeforeInitAreRefused) {
@@ -355,7 +349,7 @@ namespace {
 std::uint64_t late_clock(void*) { return 1000; }  // always past the deadlines below
 }  // namespace
 
-TEST_P(RuntimeOnPacks, PastDeadlinesStillGiveAValidPlanAndNoFactorization) {
+TEST_P(RuntimeOnPacks, PastDeadlinesGiveAValidPlanAndAtMostOneFactorizationPerPart) {
   const MissionCase& mc = GetParam();
   auto ws = initialized(mc);
   Flight f(mc, *ws);
