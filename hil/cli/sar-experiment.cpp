@@ -8,7 +8,8 @@
 // `replicates`); measure = minutes until half of the detectable injured
 // (persons in A) are found. Runs stop at --stop-fraction of the targets or
 // --t-max minutes. The same world (seeded by scenario and replicate) is
-// searched by every strategy.
+// searched by every strategy; `sar-hil --replicate k` draws the same world as
+// run k (replicate_world, hil/src/world.hpp).
 #include <CLI/CLI.hpp>
 #include <sys/mman.h>
 #include <sys/wait.h>
@@ -23,6 +24,8 @@
 
 #include "harness.hpp"
 #include "link.hpp"
+#include "sarrt_host/atomic_file.hpp"
+#include "sarrt_host/cli.hpp"
 #include "sarrt_host/mission_toml.hpp"
 
 using namespace sarrt_hil;
@@ -44,24 +47,13 @@ std::vector<std::string> split(const std::string& s) {
   return out;
 }
 
-// World seed of a replicate; redrawn (next seed) while the world has fewer
-// than 10 targets, so that "half of them" is a meaningful measure.
-World replicate_world(const ScenarioSetup& s, int scenario_idx, int replicate) {
-  for (std::uint64_t k = 0;; ++k) {
-    const std::uint64_t seed = 0x9E3779B97F4A7C15ull * (static_cast<std::uint64_t>(scenario_idx) + 1) +
-                               1000003ull * static_cast<std::uint64_t>(replicate + 1) + 7919ull * k;
-    World w = draw_world(s, seed);
-    if (w.total_target >= 10 || k >= 50) return w;
-  }
-}
-
-void run_job(const Job& job, const std::vector<ScenarioSetup>& setups, const RunConfig& base, bool link,
-             const std::string& node, const std::string& dir, int idx) {
+void run_job(const Job& job, const std::vector<ScenarioSetup>& setups, const RunConfig& base,
+             std::uint64_t world_seed, bool link, const std::string& node, const std::string& dir, int idx) {
   const ScenarioSetup& s = setups[static_cast<size_t>(job.scenario)];
-  const World w = replicate_world(s, job.scenario, job.replicate);
+  const World w = replicate_world(s, job.replicate, world_seed);
   RunConfig rc = base;
   rc.strategy = job.strategy;
-  rc.seed = 1 + static_cast<std::uint64_t>(job.replicate);
+  rc.seed = replicate_planner_seed(job.replicate);
   const auto t0 = std::chrono::steady_clock::now();
   RunResult r;
   if (job.strategy == HilStrategy::kOracle) {
@@ -77,13 +69,16 @@ void run_job(const Job& job, const std::vector<ScenarioSetup>& setups, const Run
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const std::string tag = s.sc.name + "," + std::to_string(job.replicate) + "," + strategy_name(job.strategy);
-  std::ofstream ev(dir + "/job_" + std::to_string(idx) + ".events");
-  for (const FoundEvent& e : r.events)
-    ev << tag << ',' << e.t_min << ',' << e.cell << ',' << e.found << ',' << e.cum_found << ',' << r.total_target
-       << ',' << e.cum_found / r.total_target << '\n';
-  std::ofstream sm(dir + "/job_" + std::to_string(idx) + ".summary");
-  sm << tag << ',' << r.total_target << ',' << r.t_half << ',' << r.t_end << ',' << r.decisions.size() << ','
-     << (r.decisions.empty() ? 0.0 : 1000.0 * r.decide_s / r.decisions.size()) << ',' << wall << '\n';
+  sarrt_host::write_stream_atomic(dir + "/job_" + std::to_string(idx) + ".events", [&](std::ostream& ev) {
+    for (const FoundEvent& e : r.events)
+      ev << tag << ',' << e.t_min << ',' << e.cell << ',' << e.found << ',' << e.cum_found << ',' << r.total_target
+         << ',' << e.cum_found / r.total_target << '\n';
+  });
+  // The summary last: the merge takes a job as done when its summary exists.
+  sarrt_host::write_stream_atomic(dir + "/job_" + std::to_string(idx) + ".summary", [&](std::ostream& sm) {
+    sm << tag << ',' << r.total_target << ',' << r.t_half << ',' << r.t_end << ',' << r.decisions.size() << ','
+       << (r.decisions.empty() ? 0.0 : 1000.0 * r.decide_s / r.decisions.size()) << ',' << wall << '\n';
+  });
 }
 
 }  // namespace
@@ -94,28 +89,39 @@ int main(int argc, char** argv) {
   std::string scen_dir = std::string(SARRT_HIL_SOURCE_DIR) + "/hil/scenarios", node = default_node_path();
   int jobs = 2, replicates = 0, max_replicates = 0, first_replicate = 0;
   bool reduced = false, link = false, quiet = false;
+  std::uint64_t world_seed = 0;
   RunConfig rc;
   rc.stop_fraction = 0.5;
   rc.t_max_min = 3000;
+  sarrt_host::capture_defaults(app);
   app.add_option("--scenarios", scen, "comma list of scenario names (files <scenario-dir>/<name>.toml)");
   app.add_option("--scenario-dir", scen_dir, "directory of the scenario files");
   app.add_option("--strategies", strat, "comma list: lawnmower, greedy, mcts, mctsjump, oracle");
-  app.add_option("--replicates", replicates, "replicates per scenario (0: the scenario file's, 30 for A, 15 B-D)");
+  app.add_option("--replicates", replicates, "replicates per scenario (0: the scenario file's, 30 for A, 15 B-D)")
+      ->check(sarrt_host::within(0, 100000));
   app.add_option("--max-replicates", max_replicates,
-                 "cap the replicates per scenario (e.g. 20: A 20 of its 30, B-D their 15; 0: no cap)");
+                 "cap the replicates per scenario (e.g. 20: A 20 of its 30, B-D their 15; 0: no cap)")
+      ->check(sarrt_host::within(0, 100000));
   app.add_option("--first-replicate", first_replicate,
                  "skip the replicates below this index (the rest of a protocol in a second part: a run depends "
-                 "only on the scenario's position in --scenarios, the replicate and the strategy)");
-  app.add_option("--plan-iters", rc.plan_iters, "planner budget: MCTS iterations (plans) per decision");
-  app.add_option("--update-iters", rc.update_iters, "update budget: factorizations per part per update");
-  app.add_option("--stop-fraction", rc.stop_fraction, "stop a run when this fraction of the targets is found");
-  app.add_option("--t-max", rc.t_max_min, "stop a run at this mission time (minutes)");
-  app.add_option("-j,--jobs", jobs, "worker processes");
+                 "only on the scenario, the replicate, --world-seed and the strategy)")
+      ->check(sarrt_host::within(0, 100000));
+  app.add_option("--world-seed", world_seed,
+                 "base seed of the worlds: replicate k of a scenario is the same world in sar-hil --replicate k");
+  app.add_option("--plan-iters", rc.plan_iters, "planner budget: MCTS iterations (plans) per decision")
+      ->check(sarrt_host::within(1, 100000000));
+  app.add_option("--update-iters", rc.update_iters, "update budget: factorizations per part per update")
+      ->check(sarrt_host::within(1, 100000));
+  app.add_option("--stop-fraction", rc.stop_fraction, "stop a run when this fraction of the targets is found")
+      ->check(sarrt_host::above(0.0, 1.0));
+  app.add_option("--t-max", rc.t_max_min, "stop a run at this mission time (minutes)")->check(sarrt_host::above(0.0, 1e9));
+  app.add_option("-j,--jobs", jobs, "worker processes")->check(sarrt_host::within(1, 256));
   app.add_flag("--reduced", reduced, "CI size: 1 replicate, 2000 plans, 3 factorizations, stop at 0.5, t-max 150 min");
   app.add_flag("--link", link, "run every runtime in its own sar-node process through the MAVLink link");
   app.add_option("--node", node, "sar-node executable");
-  app.add_flag("-q,--quiet", quiet, "no progress bar");
+  app.add_flag("-q,--quiet", quiet, "no progress output (a bar on a terminal, else a line per 10 % of the runs)");
   app.add_option("--out", out, "output directory");
+  sarrt_host::apply_cli_conventions(app, "sar-experiment");
   CLI11_PARSE(app, argc, argv);
   if (reduced) {
     replicates = 1;
@@ -125,6 +131,10 @@ int main(int argc, char** argv) {
     rc.t_max_min = 150;
   }
   try {
+    if (link) {
+      const std::string why = sarrt_host::cannot_execute(node);
+      if (!why.empty()) throw sarrt_host::Error("cannot start the node '" + node + "' (--node): " + why);
+    }
     const auto t_start = std::chrono::steady_clock::now();
     std::filesystem::create_directories(out + "/parts");
     std::vector<ScenarioSetup> setups;
@@ -153,13 +163,14 @@ int main(int argc, char** argv) {
         if (r >= n_rep(setups[k])) continue;
         for (const std::string& st : split(strat)) list.push_back({static_cast<int>(k), r, strategy_from_name(st)});
       }
+    std::ostringstream cfg;  // config.txt, written atomically (again with wall_s at the end)
     {
-      std::ofstream cfg(out + "/config.txt");
       cfg << "scenarios " << scen << "\nstrategies " << strat << "\nreplicates " << replicates << " (0: file)\nmax_replicates " << max_replicates
           << " (0: no cap)\nfirst_replicate " << first_replicate << "\n"
           << "plan_iters " << rc.plan_iters << "\nupdate_iters " << rc.update_iters << "\nstop_fraction "
           << rc.stop_fraction << "\nt_max_min " << rc.t_max_min << "\njobs " << jobs << "\nlink " << link
           << "\nruns " << list.size() << "\n";
+      sarrt_host::write_file_atomic(out + "/config.txt", cfg.str());
     }
     // Workers take jobs from a shared counter; each finished job writes one
     // byte to the progress pipe.
@@ -179,7 +190,7 @@ int main(int argc, char** argv) {
           const int i = next->fetch_add(1);
           if (i >= static_cast<int>(list.size())) break;
           try {
-            run_job(list[static_cast<size_t>(i)], setups, rc, link, node, parts, i);
+            run_job(list[static_cast<size_t>(i)], setups, rc, world_seed, link, node, parts, i);
           } catch (const std::exception& e) {
             std::fprintf(stderr, "\nsar-experiment: job %d failed: %s\n", i, e.what());
             rc_exit = 1;
@@ -192,11 +203,20 @@ int main(int argc, char** argv) {
       pids.push_back(pid);
     }
     close(prog[1]);
-    size_t done = 0;
+    size_t done = 0, last_line = 0;
     char b;
+    const bool tty = sarrt_host::is_terminal(stderr);
     while (read(prog[0], &b, 1) == 1) {
       ++done;
-      if (!quiet) {
+      if (!quiet && !tty) {
+        // Not a terminal (a log file, a pipe): plain lines, one per 10 % of the runs.
+        if (done == list.size() || done * 10 / list.size() > last_line * 10 / list.size()) {
+          const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+          std::fprintf(stderr, "sar-experiment: %zu/%zu runs, %.0f s elapsed, ~%.0f s left\n", done, list.size(),
+                       el, el / done * (list.size() - done));
+          last_line = done;
+        }
+      } else if (!quiet) {
         const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
         const int width = 40, fill = static_cast<int>(width * done / list.size());
         std::fprintf(stderr, "\r[%.*s%*s] %zu/%zu runs  %.0f s elapsed, ~%.0f s left ", fill,
@@ -210,29 +230,31 @@ int main(int argc, char** argv) {
       waitpid(p, &st, 0);
       if (!WIFEXITED(st) || WEXITSTATUS(st) != 0) ++failed;
     }
-    if (!quiet) std::fprintf(stderr, "\n");
-    std::ofstream runs(out + "/runs.csv"), sum(out + "/summary.csv");
-    runs << "scenario,replicate,strategy,t_min,cell,found,cum_found,total,proportion\n";
-    sum << "scenario,replicate,strategy,total,t_half,t_end,decisions,decide_ms_mean,wall_s\n";
+    if (!quiet && tty) std::fprintf(stderr, "\n");
     size_t missing = 0;
-    for (size_t i = 0; i < list.size(); ++i) {
-      std::ifstream e(parts + "/job_" + std::to_string(i) + ".events"), s(parts + "/job_" + std::to_string(i) + ".summary");
-      if (!s) {
-        ++missing;
-        continue;
-      }
-      runs << e.rdbuf();
-      sum << s.rdbuf();
-    }
-    runs.close(), sum.close();
+    sarrt_host::write_stream_atomic(out + "/runs.csv", [&](std::ostream& runs) {
+      sarrt_host::write_stream_atomic(out + "/summary.csv", [&](std::ostream& sum) {
+        runs << "scenario,replicate,strategy,t_min,cell,found,cum_found,total,proportion\n";
+        sum << "scenario,replicate,strategy,total,t_half,t_end,decisions,decide_ms_mean,wall_s\n";
+        for (size_t i = 0; i < list.size(); ++i) {
+          std::ifstream e(parts + "/job_" + std::to_string(i) + ".events"),
+              s(parts + "/job_" + std::to_string(i) + ".summary");
+          if (!s) {
+            ++missing;
+            continue;
+          }
+          // (<< of an empty streambuf sets failbit: a job with no find has an empty events file)
+          if (e.peek() != std::ifstream::traits_type::eof()) runs << e.rdbuf();
+          sum << s.rdbuf();
+        }
+      });
+    });
     std::filesystem::remove_all(parts);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
     std::printf("sar-experiment: %zu runs in %.1f s (%d workers) -> %s/{runs,summary}.csv\n", list.size(), wall,
                 jobs, out.c_str());
-    {
-      std::ofstream cfg(out + "/config.txt", std::ios::app);
-      cfg << "wall_s " << wall << "\n";
-    }
+    cfg << "wall_s " << wall << "\n";
+    sarrt_host::write_file_atomic(out + "/config.txt", cfg.str());
     if (missing > 0 || failed > 0) {
       std::fprintf(stderr, "sar-experiment: %zu runs missing, %d workers failed\n", missing, failed);
       return 1;

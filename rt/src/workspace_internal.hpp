@@ -8,6 +8,7 @@
 #include <new>
 
 #include "sarrt/rt.hpp"
+#include "scrub_internal.hpp"
 
 namespace sarrt {
 namespace detail {
@@ -60,6 +61,7 @@ struct WorkspaceImpl {
   /// warm start, counters); its node pool and marks are rebuilt per call and
   /// live in the scratch union, so they cost no RAM beyond the inference's.
   PlannerKeep planner_keep;
+  ScrubState scrub;                 ///< pack scrub and guard (scrub.hpp), armed by init
   union {                           ///< scratch: validation in init, inference in update, the tree in plan
     PackScratch pack;
     LaplaceScratch laplace;
