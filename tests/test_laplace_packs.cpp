@@ -297,12 +297,9 @@ TEST(EmpiricalBayesOnPacks, WarmUpdatesTrackFromScratchFits) {
   }
 }
 
-// DISABLED: fails on main. laplace.hpp promises "max_iterations (> 0) caps
-// the number of factorizations", but when the fast path's trial is rejected,
-// laplace_update (rt/src/eb.cpp, "Back to the mode at theta") refactors at
-// theta with an unbudgeted Ctl: cap + 1 factorizations (here 4 at cap 3,
-// steps 5 and 8, part 1). Enable when the update's budget is hard (issue 10).
-TEST(EmpiricalBayesOnPacks, DISABLED_IterationCapHoldsOnEveryWarmUpdate) {
+// laplace.hpp: max_iterations = k > 0 allows at most k factorizations, on
+// every warm update (caps 1..3 here, including rejected EB trials).
+TEST(EmpiricalBayesOnPacks, IterationCapHoldsOnEveryWarmUpdate) {
   auto b = bind("lap10x8");
   std::unique_ptr<sarrt::PartPosterior> post[2] = {b->unfitted(0), b->unfitted(1)};
   for (int k = 0; k < 12; ++k) {

@@ -163,12 +163,8 @@ struct Flight {
       EXPECT_EQ(sarrt_belief(&ws, cell), 0.0);
       EXPECT_EQ(sarrt::update(ws, sarrt::Budget{update_cap, 0}, nullptr, &rep), Status::kOk);
     }
-    // rt.hpp: max_iterations caps the factorizations per part. Checked here
-    // with one extra: a rejected fast-path EB trial refactors outside the
-    // budget (rt/src/eb.cpp; the exact cap is test_laplace_packs'
-    // DISABLED_IterationCapHoldsOnEveryWarmUpdate, failing on main).
-    for (int k = 0; k < sarrt::kNumParts; ++k)
-      EXPECT_LE(rep.part[k].factorizations, update_cap + 1) << "part " << k;
+    // rt.hpp: max_iterations caps the factorizations per part.
+    for (int k = 0; k < sarrt::kNumParts; ++k) EXPECT_LE(rep.part[k].factorizations, update_cap) << "part " << k;
     if (!mc.injury) EXPECT_EQ(rep.part[1].factorizations, 0) << "persons-only mission ran the injury part";
     EXPECT_EQ(rep.observations, before.n_observed + 1);
     EXPECT_EQ(sarrt::diagnostics(ws).n_pending, 0);
@@ -349,7 +345,7 @@ namespace {
 std::uint64_t late_clock(void*) { return 1000; }  // always past the deadlines below
 }  // namespace
 
-TEST_P(RuntimeOnPacks, PastDeadlinesGiveAValidPlanAndAtMostOneFactorizationPerPart) {
+TEST_P(RuntimeOnPacks, PastDeadlinesGiveAValidPlanAndNoFactorization) {
   const MissionCase& mc = GetParam();
   auto ws = initialized(mc);
   Flight f(mc, *ws);
@@ -363,18 +359,21 @@ TEST_P(RuntimeOnPacks, PastDeadlinesGiveAValidPlanAndAtMostOneFactorizationPerPa
     EXPECT_FALSE(f.explored[static_cast<std::size_t>(plan.action.cell)]);
   else
     EXPECT_TRUE(f.explored[static_cast<std::size_t>(plan.action.cell)]);
-  // update(): the deadline is checked before each factorization, except the
-  // first of each part (laplace.hpp: the mode at the current theta is always
-  // computed), so one that has passed allows one per part; the call succeeds
-  // and reports kDeadline.
+  // update(): the clock is read before each factorization and selected
+  // inverse and none starts once the deadline has passed: a deadline passed
+  // before the call allows none; the part keeps its posterior and its pending
+  // data, the call succeeds and reports kDeadline.
   std::int32_t cell = 0;
   while (f.explored[static_cast<std::size_t>(cell)]) ++cell;
   ASSERT_EQ(sarrt::observe(*ws, sense(cell)), Status::kOk);
   f.explored[static_cast<std::size_t>(cell)] = 1;
+  const std::vector<double> mean0 = copy_of(sarrt::eta_mean(*ws, 0), mc.nx * mc.ny);
   sarrt::UpdateReport rep{};
   ASSERT_EQ(sarrt::update(*ws, sarrt::Budget{0, 1}, &clock, &rep), Status::kOk);
   EXPECT_EQ(rep.outcome, sarrt::Outcome::kDeadline);
-  for (int k = 0; k < sarrt::kNumParts; ++k) EXPECT_LE(rep.part[k].factorizations, 1) << "part " << k;
+  for (int k = 0; k < sarrt::kNumParts; ++k) EXPECT_EQ(rep.part[k].factorizations, 0) << "part " << k;
+  EXPECT_EQ(sarrt::diagnostics(*ws).n_pending, 1);
+  EXPECT_EQ(copy_of(sarrt::eta_mean(*ws, 0), mc.nx * mc.ny), mean0);
   f.check_belief();
   // ... and the next update with a budget brings the observation in.
   ASSERT_EQ(sarrt::update(*ws, sarrt::Budget{20, 0}, nullptr, &rep), Status::kOk);
