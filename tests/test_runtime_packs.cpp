@@ -163,12 +163,8 @@ struct Flight {
       EXPECT_EQ(sarrt_belief(&ws, cell), 0.0);
       EXPECT_EQ(sarrt::update(ws, sarrt::Budget{update_cap, 0}, nullptr, &rep), Status::kOk);
     }
-    // rt.hpp: max_iterations caps the factorizations per part. Checked here
-    // with one extra: a rejected fast-path EB trial refactors outside the
-    // budget (rt/src/eb.cpp; the exact cap is test_laplace_packs'
-    // DISABLED_IterationCapHoldsOnEveryWarmUpdate, failing on main).
-    for (int k = 0; k < sarrt::kNumParts; ++k)
-      EXPECT_LE(rep.part[k].factorizations, update_cap + 1) << "part " << k;
+    // rt.hpp: max_iterations caps the factorizations per part.
+    for (int k = 0; k < sarrt::kNumParts; ++k) EXPECT_LE(rep.part[k].factorizations, update_cap) << "part " << k;
     if (!mc.injury) EXPECT_EQ(rep.part[1].factorizations, 0) << "persons-only mission ran the injury part";
     EXPECT_EQ(rep.observations, before.n_observed + 1);
     EXPECT_EQ(sarrt::diagnostics(ws).n_pending, 0);
@@ -181,6 +177,14 @@ struct Flight {
       if (!step(plan_iterations, 1 + k % 4)) break;
   }
 };
+
+// Flies both `n` decisions: they must decide alike and end in the same state.
+void fly_twins(Flight& a, Flight& b, int n) {
+  a.fly(n);
+  b.fly(n);
+  EXPECT_EQ(a.decisions, b.decisions);
+  expect_same_state(a.ws, b.ws);
+}
 
 std::unique_ptr<sarrt::Workspace> initialized(const MissionCase& mc) {
   auto ws = zeroed_workspace();
@@ -230,10 +234,7 @@ TEST_P(RuntimeOnPacks, TwinsMakeTheSameDecisionsBitForBit) {
   const MissionCase& mc = GetParam();
   auto a = initialized(mc), b = initialized(mc);
   Flight fa(mc, *a), fb(mc, *b);
-  fa.fly(25);
-  fb.fly(25);
-  EXPECT_EQ(fa.decisions, fb.decisions);
-  expect_same_state(*a, *b);
+  fly_twins(fa, fb, 25);
 }
 
 TEST_P(RuntimeOnPacks, InitSetsEverythingWhateverTheMemoryHeld) {
@@ -246,19 +247,14 @@ TEST_P(RuntimeOnPacks, InitSetsEverythingWhateverTheMemoryHeld) {
   ASSERT_EQ(sarrt::init(*junk, p.data(), p.size, sarrt::default_options()), Status::kOk);
   expect_same_state(*zero, *junk);
   Flight fz(mc, *zero), fj(mc, *junk);
-  fz.fly(12);
-  fj.fly(12);
-  EXPECT_EQ(fz.decisions, fj.decisions);
-  expect_same_state(*zero, *junk);
+  fly_twins(fz, fj, 12);
 }
 
 TEST_P(RuntimeOnPacks, RefusedCallsOnWarmStateChangeNothing) {
   const MissionCase& mc = GetParam();
   auto ws = initialized(mc), twin = initialized(mc);
   Flight f(mc, *ws), ft(mc, *twin);
-  f.fly(15);
-  ft.fly(15);
-  ASSERT_EQ(f.decisions, ft.decisions);
+  fly_twins(f, ft, 15);
   std::int32_t seen = -1, unseen = -1;
   for (std::int32_t c = 0; c < mc.nx * mc.ny; ++c) (f.explored[static_cast<std::size_t>(c)] ? seen : unseen) = c;
   ASSERT_GE(seen, 0);
@@ -311,10 +307,7 @@ TEST_P(RuntimeOnPacks, RefusedCallsOnWarmStateChangeNothing) {
 
   // Nothing the API shows changed, and the mission goes on exactly as the twin's.
   expect_same_state(*ws, *twin);
-  f.fly(10);
-  ft.fly(10);
-  EXPECT_EQ(f.decisions, ft.decisions);
-  expect_same_state(*ws, *twin);
+  fly_twins(f, ft, 10);
 }
 
 TEST_P(RuntimeOnPacks, ASecondInitStartsANewMission) {
@@ -327,10 +320,7 @@ TEST_P(RuntimeOnPacks, ASecondInitStartsANewMission) {
   auto fresh = initialized(other);
   expect_same_state(*ws, *fresh);
   Flight f(other, *ws), ff(other, *fresh);
-  f.fly(10);
-  ff.fly(10);
-  EXPECT_EQ(f.decisions, ff.decisions);
-  expect_same_state(*ws, *fresh);
+  fly_twins(f, ff, 10);
 }
 
 TEST_P(RuntimeOnPacks, CallsBeforeInitAreRefused) {
@@ -355,7 +345,7 @@ namespace {
 std::uint64_t late_clock(void*) { return 1000; }  // always past the deadlines below
 }  // namespace
 
-TEST_P(RuntimeOnPacks, PastDeadlinesStillGiveAValidPlanAndNoFactorization) {
+TEST_P(RuntimeOnPacks, PastDeadlinesGiveAValidPlanAndNoFactorization) {
   const MissionCase& mc = GetParam();
   auto ws = initialized(mc);
   Flight f(mc, *ws);
@@ -369,18 +359,21 @@ TEST_P(RuntimeOnPacks, PastDeadlinesStillGiveAValidPlanAndNoFactorization) {
     EXPECT_FALSE(f.explored[static_cast<std::size_t>(plan.action.cell)]);
   else
     EXPECT_TRUE(f.explored[static_cast<std::size_t>(plan.action.cell)]);
-  // update(): the deadline is checked before each factorization, except the
-  // first of each part (laplace.hpp: the mode at the current theta is always
-  // computed), so one that has passed allows one per part; the call succeeds
-  // and reports kDeadline.
+  // update(): the clock is read before each factorization and selected
+  // inverse and none starts once the deadline has passed: a deadline passed
+  // before the call allows none; the part keeps its posterior and its pending
+  // data, the call succeeds and reports kDeadline.
   std::int32_t cell = 0;
   while (f.explored[static_cast<std::size_t>(cell)]) ++cell;
   ASSERT_EQ(sarrt::observe(*ws, sense(cell)), Status::kOk);
   f.explored[static_cast<std::size_t>(cell)] = 1;
+  const std::vector<double> mean0 = copy_of(sarrt::eta_mean(*ws, 0), mc.nx * mc.ny);
   sarrt::UpdateReport rep{};
   ASSERT_EQ(sarrt::update(*ws, sarrt::Budget{0, 1}, &clock, &rep), Status::kOk);
   EXPECT_EQ(rep.outcome, sarrt::Outcome::kDeadline);
-  for (int k = 0; k < sarrt::kNumParts; ++k) EXPECT_LE(rep.part[k].factorizations, 1) << "part " << k;
+  for (int k = 0; k < sarrt::kNumParts; ++k) EXPECT_EQ(rep.part[k].factorizations, 0) << "part " << k;
+  EXPECT_EQ(sarrt::diagnostics(*ws).n_pending, 1);
+  EXPECT_EQ(copy_of(sarrt::eta_mean(*ws, 0), mc.nx * mc.ny), mean0);
   f.check_belief();
   // ... and the next update with a budget brings the observation in.
   ASSERT_EQ(sarrt::update(*ws, sarrt::Budget{20, 0}, nullptr, &rep), Status::kOk);
