@@ -6,7 +6,9 @@
 #              in-process on x86-64 and against this sar-node under qemu-aarch64;
 #              the decisions must be identical (same default "host" profile on both sides)
 set(SARRT_HIL_DEVICE_DIR ${PROJECT_SOURCE_DIR}/hil/device)
-add_library(sarrt_node_device STATIC ${SARRT_HIL_DEVICE_DIR}/mavlink.cpp ${SARRT_HIL_DEVICE_DIR}/node.cpp)
+# Every device source (mavlink, node, journal, geo, ...): one list for the target.
+file(GLOB SARRT_HIL_DEVICE_SRC CONFIGURE_DEPENDS ${SARRT_HIL_DEVICE_DIR}/*.cpp)
+add_library(sarrt_node_device STATIC ${SARRT_HIL_DEVICE_SRC})
 target_include_directories(sarrt_node_device PUBLIC ${SARRT_HIL_DEVICE_DIR})
 target_link_libraries(sarrt_node_device PUBLIC sarrt)
 target_compile_options(sarrt_node_device PRIVATE -fno-exceptions -fno-rtti -Wall -Wextra -Werror -Wconversion -Wshadow)
