@@ -5,7 +5,15 @@
 // faulty link, for the same seed.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <sys/wait.h>
+#include <mutex>
+#include <random>
 #include <cstring>
 #include <type_traits>
 #include <vector>
@@ -13,6 +21,9 @@
 
 #include "harness.hpp"
 #include "link.hpp"
+#include "sarrt_host/pack_writer.hpp"
+#include "state_file.hpp"
+#include "transport.hpp"
 #include "sarrt_host/mission_toml.hpp"
 
 using namespace sarrt_hil;
@@ -41,6 +52,8 @@ struct FaultyRig {
   FaultyStream harness_tx, node_tx;
   std::unique_ptr<sarrt::Workspace> ws = std::make_unique<sarrt::Workspace>();
   std::vector<std::uint64_t> packbuf = std::vector<std::uint64_t>(1 << 18);
+  std::vector<std::uint64_t> packbuf2 = std::vector<std::uint64_t>(1 << 18);
+  std::vector<std::uint32_t> bits = std::vector<std::uint32_t>(chunk_bitmap_words((1 << 18) * 8));
   NodeStats stats{};
   std::thread th;
   // preload: the pack is already in the node's buffer (as from flash), so the
@@ -53,7 +66,7 @@ struct FaultyRig {
       pre = preload->size;
     }
     th = std::thread([this, pre] {
-      NodeBuffers nb{ws.get(), packbuf.data(), packbuf.size() * 8, pre};
+      NodeBuffers nb{ws.get(), packbuf.data(), packbuf.size() * 8, pre, nullptr, packbuf2.data(), bits.data()};
       run_node(node_tx, nb, nullptr, &stats, 50);
     });
   }
@@ -225,4 +238,739 @@ TEST(Link, NodeUsesReadOnlyPackInPlace) {
   const char* base = static_cast<const char*>(s.pack.data());
   const char* m = reinterpret_cast<const char*>(sarrt::pack_view(*ws)->mission);
   EXPECT_TRUE(m >= base && m < base + s.pack.size);  // read in place
+}
+
+// ---- device safety (issue 14 items 1, 4, 5) ---------------------------------
+
+namespace {
+
+// Writes one frame as the harness would (autopilot 1/1 to the node 1/191).
+void send_raw(ByteStream& io, std::uint32_t msgid, const std::uint8_t* payload, std::uint8_t seq) {
+  std::uint8_t f[kMaxFrame];
+  const int n = encode_frame(msgid, seq, 1, kCompAutopilot1, payload, f);
+  ASSERT_GT(n, 0);
+  io.write(f, n);
+}
+
+void send_begin(ByteStream& io, const sarrt_host::PackBytes& p, const NodeRunConfig& c, std::uint8_t seq) {
+  SarPackBegin b{c.seed, static_cast<std::uint32_t>(p.size), sarrt::crc32(p.data(), p.size),
+                 static_cast<std::uint32_t>(c.plan_iters), static_cast<std::uint32_t>(c.update_iters),
+                 static_cast<std::uint8_t>(c.strategy)};
+  std::uint8_t q[kMaxPayload] = {};
+  pack_sar_pack_begin(b, q);
+  send_raw(io, kMsgSarPackBegin, q, seq);
+}
+
+void send_chunk(ByteStream& io, const sarrt_host::PackBytes& p, std::uint32_t k, std::uint8_t seq) {
+  SarPackChunk c{};
+  c.crc32 = sarrt::crc32(p.data(), p.size);
+  c.chunk = k;
+  const std::size_t off = static_cast<std::size_t>(k) * kChunkData;
+  c.len = static_cast<std::uint8_t>(std::min<std::size_t>(kChunkData, p.size - off));
+  std::memcpy(c.data, static_cast<const std::uint8_t*>(p.data()) + off, c.len);
+  std::uint8_t q[kMaxPayload] = {};
+  pack_sar_pack_chunk(c, q);
+  send_raw(io, kMsgSarPackChunk, q, seq);
+}
+
+}  // namespace
+
+// Issue 14 item 1 (SIGSEGV before the fix): a running mission, then a BEGIN
+// of another pack and in-order chunks that used to overwrite the live pack,
+// then an observation. Now the live pack is never written: the mission goes
+// on with the same decisions as in process, and the new pack is switched in
+// only when complete, CRC-checked and initialized. With a single buffer the
+// new pack is refused while the mission runs.
+TEST(DeviceSafety, NewPackNeverOverwritesTheLivePack) {
+  const ScenarioSetup& s = setup_d();
+  const sarrt_host::PackBytes other =
+      sarrt_host::build_pack(sarrt_host::parse_mission_file(SARRT_HIL_SOURCE_DIR "/data/missions/demo.toml"));
+  const World w = draw_world(s, 21);
+  RunConfig rc = small_run(HilStrategy::kMctsJump);
+  rc.max_decisions = 6;
+  InProcessBrain ref(s.pack, node_config(rc));
+  const RunResult r0 = run_search(s, w, ref, rc);
+  ASSERT_GE(r0.observations.size(), 4u);
+  for (const bool two_buffers : {true, false}) {
+    auto a = std::make_shared<MemQueue>(), b = std::make_shared<MemQueue>();
+    MemStream h(b, a), n(a, b);
+    auto ws = std::make_unique<sarrt::Workspace>();
+    std::vector<std::uint64_t> p1(1 << 18), p2(1 << 18);
+    std::vector<std::uint32_t> bits(chunk_bitmap_words(p1.size() * 8));
+    NodeStats st{};
+    std::thread th([&] {
+      NodeBuffers nb{ws.get(), p1.data(), p1.size() * 8, 0, nullptr, two_buffers ? p2.data() : nullptr, bits.data()};
+      run_node(n, nb, nullptr, &st, 50);
+    });
+    {
+      LinkBrain link(h, s.pack, node_config(rc), 100, 20000);
+      std::vector<SarDecision> got;
+      got.push_back(link.exchange(SarObservation{0, s.model.start_cell, 0, 0, 0.f, 1.f, 2}));
+      for (int k = 0; k < 2; ++k) got.push_back(link.exchange(r0.observations[static_cast<size_t>(k)]));
+      // Another pack's BEGIN and chunks: to the second buffer (or refused).
+      const NodeRunConfig oc = node_config(small_run(HilStrategy::kGreedy));
+      send_begin(h, other, oc, 100);
+      for (std::uint32_t k = 0; k < 6; ++k) send_chunk(h, other, k, static_cast<std::uint8_t>(101 + k));
+      for (int k = 2; k < 4; ++k) got.push_back(link.exchange(r0.observations[static_cast<size_t>(k)]));
+      for (size_t k = 0; k < got.size(); ++k) {
+        EXPECT_EQ(got[k].status, 0) << k;
+        EXPECT_EQ(got[k].cell, r0.decisions[k].cell) << k;
+        EXPECT_EQ(got[k].expected_cost, r0.decisions[k].expected_cost) << k;
+      }
+      EXPECT_EQ(std::memcmp(p1.data(), s.pack.data(), s.pack.size), 0) << "live pack written";
+      EXPECT_EQ(st.packs_refused, two_buffers ? 0u : 1u);
+      if (two_buffers) {
+        // The rest of the other pack: switched in once complete; its mission starts at 0.
+        LinkBrain link2(h, other, oc, 100, 20000);
+        const SarDecision d = link2.exchange(SarObservation{0, 0, 0, 0, 0.f, 1.f, 2});
+        EXPECT_EQ(d.status, 0);
+        EXPECT_EQ(st.packs_switched, 1u);
+        EXPECT_EQ(std::memcmp(p2.data(), other.data(), other.size), 0);
+        EXPECT_EQ(std::memcmp(p1.data(), s.pack.data(), s.pack.size), 0);
+      } else {
+        EXPECT_THROW(LinkBrain(h, other, oc, 50, 2000), sarrt_host::Error);
+      }
+    }
+    h.close();
+    th.join();
+  }
+}
+
+// Issue 14 item 5: numbers from the link are bounded by the node's
+// configuration: a BEGIN beyond max_plan_iters / max_update_iters is refused
+// (the old node accepted plan_iters = 2^32 - 1: hours per decision), and a
+// decision ends by the configured deadline.
+TEST(DeviceSafety, LinkNumbersAreBoundedByTheNodeConfiguration) {
+  const ScenarioSetup& s = setup_d();
+  auto a = std::make_shared<MemQueue>(), b = std::make_shared<MemQueue>();
+  MemStream h(b, a), n(a, b);
+  auto ws = std::make_unique<sarrt::Workspace>();
+  std::vector<std::uint64_t> p1(1 << 18), p2(1 << 18);
+  std::vector<std::uint32_t> bits(chunk_bitmap_words(p1.size() * 8));
+  NodeStats st{};
+  std::thread th([&] {
+    NodeBuffers nb{ws.get(), p1.data(), p1.size() * 8, 0, nullptr, p2.data(), bits.data()};
+    run_node(n, nb, nullptr, &st, 50);
+  });
+  NodeRunConfig c = node_config(small_run(HilStrategy::kMctsJump));
+  c.plan_iters = 0xFFFFFFFFll;
+  EXPECT_THROW(LinkBrain(h, s.pack, c, 50, 3000), sarrt_host::Error);
+  c.plan_iters = NodeConfig{}.max_plan_iters + 1;
+  EXPECT_THROW(LinkBrain(h, s.pack, c, 50, 3000), sarrt_host::Error);
+  c.plan_iters = 300;
+  c.update_iters = NodeConfig{}.max_update_iters + 1;
+  EXPECT_THROW(LinkBrain(h, s.pack, c, 50, 3000), sarrt_host::Error);
+  EXPECT_EQ(st.observations_applied, 0u);
+  h.close();
+  th.join();
+  // The deadline: 20 M plans (about 20 s of planning) end after ~100 ms.
+  NodeConfig lim;
+  lim.max_plan_iters = 1ll << 30;
+  lim.decision_deadline_ms = 100;
+  NodeCore core;
+  auto ws2 = std::make_unique<sarrt::Workspace>();
+  NodeRunConfig big = node_config(small_run(HilStrategy::kMctsJump));
+  big.plan_iters = 20000000;
+  ASSERT_EQ(core.start(ws2.get(), s.pack.data(), s.pack.size, big, lim), sarrt::Status::kOk);
+  sarrt::Clock clk{[](void*) -> std::uint64_t {
+                     return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                                           std::chrono::steady_clock::now().time_since_epoch())
+                                                           .count());
+                   },
+                   nullptr};
+  SarDecision d{};
+  ASSERT_EQ(core.apply(SarObservation{0, s.model.start_cell, 0, 0, 0.f, 1.f, 2}, &clk, &d), NodeCore::Apply::kApplied);
+  EXPECT_EQ(d.status, 0);
+  EXPECT_LT(d.iterations, 20000000u);
+  EXPECT_LT(d.decide_us, 3000000u) << "decision ran past its 100 ms deadline";
+}
+
+// ---- transports ----------------------------------------------------------------
+
+namespace {
+
+// sar-node over a transport: the same decisions as in process.
+void expect_same_over(const std::string& harness_spec, const std::vector<std::string>& node_args, int decisions,
+                      bool node_first = false) {
+  const ScenarioSetup& s = setup_d();
+  const World w = draw_world(s, 11);
+  RunConfig rc = small_run(HilStrategy::kMctsJump);
+  rc.max_decisions = decisions;
+  InProcessBrain ref(s.pack, node_config(rc));
+  const RunResult r0 = run_search(s, w, ref, rc);
+  std::unique_ptr<NodeProcess> proc;
+  if (node_first) proc = std::make_unique<NodeProcess>(SAR_NODE_PATH, node_args);
+  std::unique_ptr<HostStream> io = open_transport(harness_spec);
+  if (!node_first) proc = std::make_unique<NodeProcess>(SAR_NODE_PATH, node_args);
+  LinkBrain link(*io, s.pack, node_config(rc), 200, 30000);
+  const RunResult r1 = run_search(s, w, link, rc);
+  ASSERT_EQ(r0.decisions.size(), r1.decisions.size());
+  for (size_t k = 0; k < r0.decisions.size(); ++k) {
+    EXPECT_EQ(r0.decisions[k].cell, r1.decisions[k].cell) << harness_spec << " decision " << k;
+    EXPECT_EQ(r0.decisions[k].expected_cost, r1.decisions[k].expected_cost);
+  }
+  EXPECT_EQ(link.crc_errors(), 0u);
+}
+
+}  // namespace
+
+TEST(Transport, ScenarioDOverUdpLoopback) {
+  // The node listens (udpin), the harness sends to it: the PX4 SITL layout.
+  expect_same_over("udp:127.0.0.1:14631", {"--link", "udpin:127.0.0.1:14631"}, 10);
+}
+
+TEST(Transport, ScenarioDOverTcpLoopback) {
+  // The node listens; the harness connects (retrying while it starts).
+  expect_same_over("tcp:127.0.0.1:14632", {"--link", "tcpin:127.0.0.1:14632"}, 6, true);
+}
+
+TEST(Transport, ScenarioDOverAPtyAt115200BaudWithThePackPreloaded) {
+  // 115,200 baud emulated on a pty pair; the pack is preloaded (a full
+  // transfer at this rate takes ~80 s: tools/linkbench measures it).
+  const std::string pack = testing::TempDir() + "/h11_d.pack";
+  sarrt_host::write_pack_file(pack, setup_d().pack);
+  const std::string link = testing::TempDir() + "/h11_pty_link";
+  expect_same_over("ptymaster:" + link + ":115200", {"--link", "pty:" + link + ":115200", "--pack", pack}, 10);
+}
+
+TEST(Transport, ShellQuotingOfNodeCommands) {
+  EXPECT_EQ(shell_split("qemu-aarch64 -L /usr/aarch64-linux-gnu 'build dir/sar-node' --x \"a b\" c\\ d"),
+            (std::vector<std::string>{"qemu-aarch64", "-L", "/usr/aarch64-linux-gnu", "build dir/sar-node", "--x",
+                                      "a b", "c d"}));
+  EXPECT_EQ(shell_split("  a  ''  \"\" "), (std::vector<std::string>{"a", "", ""}));
+  EXPECT_THROW(shell_split("a 'b"), sarrt_host::Error);
+  EXPECT_THROW(open_transport("bogus:1"), sarrt_host::Error);
+  EXPECT_THROW(open_transport("udp:127.0.0.1"), sarrt_host::Error);
+  EXPECT_THROW(open_transport("serial:/nonexistent:115200"), sarrt_host::Error);
+}
+
+TEST(Transport, NodeReportsEndOfStream) {
+  // sar-node says why it stopped (it used to exit silently).
+  const std::string cmd = std::string(SAR_NODE_PATH) + " < /dev/null 2>&1";
+  FILE* p = ::popen(cmd.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  char buf[512] = {};
+  const size_t n = std::fread(buf, 1, sizeof buf - 1, p);
+  ::pclose(p);
+  EXPECT_NE(std::string(buf, n).find("link closed: end of stream"), std::string::npos) << std::string(buf, n);
+}
+
+// ---- crash-safe journal ----------------------------------------------------------
+
+namespace {
+
+// Workspace state after applying obs[0..m) in process (the reference).
+struct RefState {
+  std::vector<double> mu, eta0, eta1;
+  double remaining;
+};
+RefState state_of(const sarrt::Workspace& ws) {
+  const std::int32_t n = sarrt::num_cells(ws);
+  RefState r;
+  r.mu.assign(sarrt::belief(ws), sarrt::belief(ws) + n);
+  r.eta0.assign(sarrt::eta_mean(ws, 0), sarrt::eta_mean(ws, 0) + n);
+  if (sarrt::num_parts(ws) == 2) r.eta1.assign(sarrt::eta_mean(ws, 1), sarrt::eta_mean(ws, 1) + n);
+  r.remaining = sarrt::remaining_expected(ws);
+  return r;
+}
+bool bit_equal(const RefState& a, const RefState& b) {
+  auto eq = [](const std::vector<double>& x, const std::vector<double>& y) {
+    return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * sizeof(double)) == 0;
+  };
+  return eq(a.mu, b.mu) && eq(a.eta0, b.eta0) && eq(a.eta1, b.eta1) &&
+         std::memcmp(&a.remaining, &b.remaining, sizeof(double)) == 0;
+}
+
+}  // namespace
+
+// Power cut at every byte offset of the last record: the restarted node
+// drops the torn record (never half-applies it), replays the rest and holds
+// exactly the observations before it, with the posterior and the belief bit
+// for bit those of an uninterrupted run; the intact journal replays all.
+TEST(Journal, PowerCutAtEveryByteOfTheLastRecord) {
+  const ScenarioSetup& s = setup_d();
+  const World w = draw_world(s, 31);
+  RunConfig rc = small_run(HilStrategy::kMctsJump);
+  rc.max_decisions = 6;
+  const NodeRunConfig cfg = node_config(rc);
+  // The mission through run_node with a journal in memory.
+  std::vector<std::uint8_t> jbuf(1 << 16);
+  MemJournalStorage store(jbuf.data(), jbuf.size());
+  Journal journal(store);
+  std::vector<SarObservation> sent;
+  {
+    auto a = std::make_shared<MemQueue>(), b = std::make_shared<MemQueue>();
+    MemStream h(b, a), n(a, b);
+    auto ws = std::make_unique<sarrt::Workspace>();
+    std::vector<std::uint64_t> p1(1 << 18), p2(1 << 18);
+    std::vector<std::uint32_t> bits(chunk_bitmap_words(p1.size() * 8));
+    std::thread th([&] {
+      NodeBuffers nb{ws.get(), p1.data(), p1.size() * 8, 0, nullptr, p2.data(), bits.data()};
+      nb.journal = &journal;
+      run_node(n, nb, nullptr, nullptr, 50);
+    });
+    LinkBrain link(h, s.pack, cfg, 100, 20000);
+    const RunResult r = run_search(s, w, link, rc);
+    sent.push_back(SarObservation{0, s.model.start_cell, 0, 0, 0.f, 1.f, 2});
+    for (size_t k = 0; k + 1 < r.decisions.size(); ++k) sent.push_back(r.observations[k]);
+    h.close();
+    th.join();
+  }
+  const std::uint32_t held = static_cast<std::uint32_t>(sent.size());
+  ASSERT_EQ(store.size(), (held + 1) * kJournalRecord);
+  // References after held - 1 and held observations.
+  RefState ref_prev, ref_all;
+  {
+    auto ws = std::make_unique<sarrt::Workspace>();
+    NodeCore core;
+    ASSERT_EQ(core.start(ws.get(), s.pack.data(), s.pack.size, cfg), sarrt::Status::kOk);
+    SarDecision d{};
+    for (std::uint32_t k = 0; k < held; ++k) {
+      if (k + 1 == held) ref_prev = state_of(*ws);
+      ASSERT_EQ(core.apply(sent[k], nullptr, &d), NodeCore::Apply::kApplied);
+    }
+    ref_all = state_of(*ws);
+  }
+  const std::vector<std::uint8_t> full(jbuf.begin(), jbuf.begin() + static_cast<std::ptrdiff_t>(store.size()));
+  std::vector<std::uint64_t> pre(1 << 18);
+  std::memcpy(pre.data(), s.pack.data(), s.pack.size);
+  int cuts = 0;
+  for (std::size_t cut = full.size() - kJournalRecord; cut <= full.size(); ++cut) {
+    std::vector<std::uint8_t> jb(full);
+    jb.resize(1 << 16);
+    MemJournalStorage st2(jb.data(), jb.size());
+    st2.append(full.data(), full.size());
+    st2.cut(cut);
+    Journal j2(st2);
+    auto a = std::make_shared<MemQueue>(), b = std::make_shared<MemQueue>();
+    MemStream n(a, b);
+    {
+      std::lock_guard<std::mutex> lk(a->mu);
+      a->closed = true;  // no harness: the node recovers, replays and returns
+    }
+    auto ws = std::make_unique<sarrt::Workspace>();
+    NodeStats ns{};
+    NodeBuffers nb{ws.get(), pre.data(), pre.size() * 8, s.pack.size};
+    nb.journal = &j2;
+    run_node(n, nb, nullptr, &ns, 50);
+    const bool intact = cut == full.size();
+    EXPECT_EQ(ns.replayed, intact ? held : held - 1) << "cut at " << cut;
+    EXPECT_EQ(j2.observations(), intact ? held : held - 1);
+    EXPECT_EQ(st2.size(), (intact ? held + 1 : held) * kJournalRecord) << "torn record not dropped";
+    EXPECT_TRUE(bit_equal(state_of(*ws), intact ? ref_all : ref_prev)) << "cut at " << cut;
+    ++cuts;
+  }
+  EXPECT_EQ(cuts, static_cast<int>(kJournalRecord) + 1);
+  // A flipped byte inside an earlier record ends the journal there too.
+  std::vector<std::uint8_t> jb(full);
+  jb[kJournalRecord * 2 + 13] ^= 0x40;
+  jb.resize(1 << 16);
+  MemJournalStorage st3(jb.data(), jb.size());
+  st3.append(jb.data(), full.size());
+  Journal j3(st3);
+  EXPECT_EQ(j3.recover(), 1u);
+}
+
+// kill -9 of sar-node (with --state-dir) at 20 random points of a scenario D
+// mission: the harness restarts it; it replays its journal and the harness
+// resumes without resending the pack. Every run completes, every
+// observation is applied exactly once (the journal holds ids 0..n once
+// each) and the decisions equal the uninterrupted run's.
+TEST(Journal, KillNineAtTwentyRandomPoints) {
+  const ScenarioSetup& s = setup_d();
+  const World w = draw_world(s, 41);
+  RunConfig rc = small_run(HilStrategy::kMctsJump);
+  rc.max_decisions = 24;
+  InProcessBrain ref(s.pack, node_config(rc));
+  const RunResult r0 = run_search(s, w, ref, rc);
+  ASSERT_GT(r0.decisions.size(), 12u);
+  const std::string dir = testing::TempDir() + "/h11_kill9_state";
+  std::filesystem::remove_all(dir);
+  std::mt19937_64 rng(2026);
+  // 20 distinct observation ids; the kill lands 0-80 ms after that exchange
+  // starts (in the update/plan, the answer, the journal append, or later).
+  std::vector<std::uint32_t> ids(r0.decisions.size());
+  for (size_t k = 0; k < ids.size(); ++k) ids[k] = static_cast<std::uint32_t>(k);
+  std::shuffle(ids.begin(), ids.end(), rng);
+  ids.resize(std::min<size_t>(20, ids.size()));
+  std::sort(ids.begin(), ids.end());
+  LinkOptions lo;
+  lo.retry_ms = 100;
+  lo.give_up_ms = 20000;
+  RestartingLinkBrain brain([&] { return std::make_unique<NodeProcess>(SAR_NODE_PATH, std::vector<std::string>{"--state-dir", dir}); },
+                            s.pack, node_config(rc), lo);
+  std::vector<std::thread> killers;
+  size_t next_kill = 0;
+  std::atomic<int> killed{0};
+  brain.before_exchange = [&](std::uint32_t id, int pid) {
+    if (next_kill < ids.size() && ids[next_kill] == id) {
+      const int delay = static_cast<int>(rng() % 80);
+      ++next_kill;
+      killers.emplace_back([&killed, pid, delay] {
+        std::this_thread::sleep_for(std::chrono::milliseconds(delay));
+        if (::kill(pid, SIGKILL) == 0) ++killed;
+      });
+    }
+  };
+  const RunResult r1 = run_search(s, w, brain, rc);
+  for (auto& t : killers) t.join();
+  ASSERT_EQ(r0.decisions.size(), r1.decisions.size());
+  for (size_t k = 0; k < r0.decisions.size(); ++k) {
+    EXPECT_EQ(r0.decisions[k].cell, r1.decisions[k].cell) << "decision " << k;
+    EXPECT_EQ(r0.decisions[k].expected_cost, r1.decisions[k].expected_cost) << "decision " << k;
+  }
+  EXPECT_GE(killed.load(), 15);
+  EXPECT_GE(brain.restarts, killed.load() - 1);  // a kill after the last decision needs no restart
+  // The pack went over the link once (plus a few retransmitted chunks):
+  // restarted nodes resumed from DIR/pack.
+  const std::uint32_t nchunks = static_cast<std::uint32_t>((s.pack.size + kChunkData - 1) / kChunkData);
+  EXPECT_GE(brain.pack_chunks_sent, nchunks);
+  EXPECT_LT(brain.pack_chunks_sent, nchunks + nchunks / 10);
+  // Exactly once: the journal holds ids 0..n-1 in order, once each.
+  FileJournalStorage fs(dir + "/journal", false);
+  Journal j(fs);
+  ASSERT_EQ(j.recover(), static_cast<std::uint32_t>(r1.decisions.size()));
+  for (std::uint32_t i = 0; i < j.observations(); ++i) {
+    SarObservation o{};
+    ASSERT_TRUE(j.observation(i, &o));
+    EXPECT_EQ(o.obs_id, i);
+  }
+  std::printf("kill -9: %d kills, %d restarts, observations held after restarts:", killed.load(), brain.restarts);
+  for (std::uint32_t h : brain.held_at_restart) std::printf(" %u", h);
+  std::printf("\n");
+}
+
+// ---- MAVLink identity and conventions ----------------------------------------------
+
+namespace {
+std::vector<Frame> drain(ByteStream& io, Decoder& dec, std::uint32_t ms) {
+  std::vector<Frame> out;
+  const std::uint64_t t0 = steady_ms();
+  std::uint8_t buf[512];
+  while (steady_ms() - t0 < ms) {
+    const std::int32_t n = io.read(buf, sizeof buf, 20);
+    if (n < 0) break;
+    std::size_t off = 0;
+    Frame f;
+    while (off < static_cast<std::size_t>(n > 0 ? n : 0)) {
+      off += dec.push(buf + off, static_cast<std::size_t>(n) - off);
+      while (dec.poll(&f)) out.push_back(f);
+    }
+  }
+  return out;
+}
+}  // namespace
+
+// The node's identity (1/191, onboard controller, autopilot invalid), its
+// setpoint stream while a move is active (>= 2 Hz, to the autopilot 1/1,
+// LOCAL_NED), and what it drops and counts: v1 frames, signed frames,
+// unknown ids, custom messages addressed elsewhere (never obeyed).
+TEST(Identity, NodeIdentitySetpointStreamAndDroppedFrames) {
+  const ScenarioSetup& s = setup_d();
+  auto a = std::make_shared<MemQueue>(), b = std::make_shared<MemQueue>();
+  MemStream h(b, a), n(a, b);
+  auto ws = std::make_unique<sarrt::Workspace>();
+  std::vector<std::uint64_t> p1(1 << 18);
+  std::memcpy(p1.data(), s.pack.data(), s.pack.size);
+  NodeStats st{};
+  std::thread th([&] {
+    NodeBuffers nb{ws.get(), p1.data(), p1.size() * 8, s.pack.size};
+    run_node(n, nb, nullptr, &st, 200);
+  });
+  LinkBrain link(h, s.pack, node_config(small_run(HilStrategy::kGreedy)), 100, 5000);
+  // Misaddressed: another system, another component: ignored, counted.
+  SarObservation o{0, s.model.start_cell, 0, 0, 0.f, 1.f, 2};
+  std::uint8_t q[kMaxPayload] = {};
+  o.target_system = 7;
+  pack_sar_observation(o, q);
+  send_raw(h, kMsgSarObservation, q, 1);
+  o.target_system = 1, o.target_component = 99;
+  pack_sar_observation(o, q);
+  send_raw(h, kMsgSarObservation, q, 2);
+  // A v1 HEARTBEAT (STX 0xFE, CRC with CRC_EXTRA 50).
+  std::uint8_t v1[6 + 9 + 2] = {0xFE, 9, 3, 1, 1, 0};
+  std::uint8_t hb[kMaxPayload] = {};
+  pack_heartbeat(Heartbeat{0, 2, 12, 0, 4, 3}, hb);
+  std::memcpy(v1 + 6, hb, 9);
+  std::uint16_t c = crc_accumulate(v1 + 1, 5 + 9, 0xFFFF);
+  c = crc_accumulate(50, c);
+  v1[15] = static_cast<std::uint8_t>(c), v1[16] = static_cast<std::uint8_t>(c >> 8);
+  h.write(v1, sizeof v1);
+  // A signed v2 frame (incompat 0x01, 13 signature bytes).
+  std::uint8_t fr[kMaxFrame];
+  o.target_component = 0;
+  pack_sar_observation(o, q);
+  int len = encode_frame(kMsgSarObservation, 4, 1, 1, q, fr);
+  fr[2] = 0x01;
+  c = crc_accumulate(fr + 1, static_cast<std::size_t>(len - 3), 0xFFFF);
+  c = crc_accumulate(msg_info(kMsgSarObservation)->crc_extra, c);
+  fr[len - 2] = static_cast<std::uint8_t>(c), fr[len - 1] = static_cast<std::uint8_t>(c >> 8);
+  std::memset(fr + len, 0xA5, 13);
+  h.write(fr, len + 13);
+  // An unknown message id (a valid frame of a dialect we do not speak).
+  std::uint8_t unk[] = {0xFD, 1, 0, 0, 5, 1, 1, 0x39, 0x30, 0, 0x42, 0x11, 0x22};
+  h.write(unk, sizeof unk);
+  Decoder dec;
+  std::vector<Frame> got = drain(h, dec, 600);
+  for (const Frame& f : got) EXPECT_NE(f.msgid, kMsgSarDecision) << "a misaddressed or signed observation was obeyed";
+  // Now a well-addressed start: the decision, then the setpoint stream.
+  const SarDecision d = link.exchange(SarObservation{0, s.model.start_cell, 0, 0, 0.f, 1.f, 2});
+  ASSERT_EQ(d.status, 0);
+  EXPECT_EQ(d.target_system, 1);
+  EXPECT_EQ(d.target_component, kCompAutopilot1);
+  got = drain(h, dec, 1200);
+  int setpoints = 0, heartbeats = 0;
+  for (const Frame& f : got) {
+    EXPECT_EQ(f.sysid, 1);
+    EXPECT_EQ(f.compid, kCompOnboardComputer);
+    if (f.msgid == kMsgSetPositionTargetLocalNed) {
+      const SetPositionTargetLocalNed t = unpack_set_position_target_local_ned(f.payload);
+      EXPECT_EQ(t.target_system, 1);
+      EXPECT_EQ(t.target_component, kCompAutopilot1);
+      EXPECT_EQ(t.coordinate_frame, 1);
+      EXPECT_EQ(t.type_mask, 0x0DF8);
+      ++setpoints;
+    }
+    if (f.msgid == kMsgHeartbeat) {
+      const Heartbeat hbt = unpack_heartbeat(f.payload);
+      EXPECT_EQ(hbt.type, kTypeOnboardController);
+      EXPECT_EQ(hbt.autopilot, kAutopilotInvalid);
+      EXPECT_EQ(hbt.custom_mode, 1u);  // observations held
+      ++heartbeats;
+    }
+  }
+  EXPECT_GE(setpoints, 3) << "setpoints must stream at >= 2 Hz while the move is active";
+  EXPECT_GE(heartbeats, 4);
+  h.close();
+  th.join();
+  EXPECT_EQ(st.misaddressed, 2u);
+  EXPECT_EQ(st.v1_dropped, 1u);
+  EXPECT_EQ(st.signed_dropped, 1u);
+  EXPECT_GE(st.unknown_dropped, 1u);
+  EXPECT_EQ(st.observations_applied, 1u);
+}
+
+// The host node heartbeats at 1 Hz from its own thread while a decision
+// runs (a 4 s decision: its deadline; about 4 heartbeats expected).
+TEST(Identity, HeartbeatsGoOnDuringALongDecision) {
+  const ScenarioSetup& s = setup_d();
+  NodeProcess proc(SAR_NODE_PATH, {"--max-plan-iters", "2000000000", "--deadline-ms", "4000"});
+  NodeRunConfig c = node_config(small_run(HilStrategy::kMctsJump));
+  c.plan_iters = 2000000000;
+  LinkBrain link(proc.stream(), s.pack, c, 100, 20000);
+  std::uint8_t q[kMaxPayload] = {};
+  SarObservation o{0, s.model.start_cell, 0, 0, 0.f, 1.f, 2};
+  o.target_system = 1, o.target_component = kCompOnboardComputer;
+  pack_sar_observation(o, q);
+  send_raw(proc.stream(), kMsgSarObservation, q, 50);
+  Decoder dec;
+  int before = 0;
+  bool decided = false;
+  const std::uint64_t t0 = steady_ms();
+  std::uint8_t buf[512];
+  while (!decided && steady_ms() - t0 < 15000) {
+    const std::int32_t n = proc.stream().read(buf, sizeof buf, 50);
+    ASSERT_GE(n, 0);
+    std::size_t off = 0;
+    Frame f;
+    while (off < static_cast<std::size_t>(n)) {
+      off += dec.push(buf + off, static_cast<std::size_t>(n) - off);
+      while (dec.poll(&f)) {
+        if (f.msgid == kMsgHeartbeat && !decided) ++before;
+        if (f.msgid == kMsgSarDecision) {
+          decided = true;
+          EXPECT_GE(unpack_sar_decision(f.payload).decide_us, 3500000u);
+        }
+      }
+    }
+  }
+  EXPECT_TRUE(decided);
+  EXPECT_GE(before, 3) << "heartbeats stopped while the node computed";
+  std::printf("heartbeats during a 4 s decision: %d\n", before);
+}
+
+// ---- an independent peer: node-mavlink (npm, hil/peer) ----------------------------
+
+namespace {
+
+// Records every byte written to and read from a stream.
+class CaptureStream final : public ByteStream {
+ public:
+  explicit CaptureStream(ByteStream& in) : in_(in) {}
+  std::int32_t read(std::uint8_t* d, std::int32_t m, std::uint32_t t) noexcept override {
+    const std::int32_t n = in_.read(d, m, t);
+    if (n > 0) rx.insert(rx.end(), d, d + n);
+    return n;
+  }
+  std::int32_t write(const std::uint8_t* s, std::int32_t n) noexcept override {
+    tx.insert(tx.end(), s, s + n);
+    return in_.write(s, n);
+  }
+  std::uint64_t now_ms() noexcept override { return in_.now_ms(); }
+  std::vector<std::uint8_t> tx, rx;
+
+ private:
+  ByteStream& in_;
+};
+
+std::string num(float v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.9g", static_cast<double>(v));
+  return b;
+}
+
+// Our decoder's view of every frame, as JSON lines with the dialect's (or
+// node-mavlink's common) field names: what the peer must find.
+std::string expected_jsonl(const std::vector<std::uint8_t>& bytes, int* frames) {
+  Decoder d;
+  std::string out;
+  std::size_t off = 0;
+  Frame f;
+  *frames = 0;
+  while (off < bytes.size() || d.poll(&f)) {
+    if (off < bytes.size()) off += d.push(bytes.data() + off, bytes.size() - off);
+    while (d.poll(&f)) {
+      ++*frames;
+      std::string fl;
+      auto add = [&](const char* k, const std::string& v) { fl += (fl.empty() ? "" : ",") + std::string("\"") + k + "\":" + v; };
+      auto u = [](std::uint64_t v) { return std::to_string(v); };
+      const std::uint8_t* p = f.payload;
+      switch (f.msgid) {
+        case kMsgHeartbeat: {
+          const Heartbeat m = unpack_heartbeat(p);
+          add("customMode", u(m.custom_mode)), add("type", u(m.type)), add("autopilot", u(m.autopilot));
+          add("baseMode", u(m.base_mode)), add("systemStatus", u(m.system_status)), add("mavlinkVersion", u(m.mavlink_version));
+          break;
+        }
+        case kMsgLocalPositionNed: {
+          const LocalPositionNed m = unpack_local_position_ned(p);
+          add("timeBootMs", u(m.time_boot_ms)), add("x", num(m.x)), add("y", num(m.y)), add("z", num(m.z));
+          add("vx", num(m.vx)), add("vy", num(m.vy)), add("vz", num(m.vz));
+          break;
+        }
+        case kMsgSetPositionTargetLocalNed: {
+          const SetPositionTargetLocalNed m = unpack_set_position_target_local_ned(p);
+          add("timeBootMs", u(m.time_boot_ms)), add("targetSystem", u(m.target_system));
+          add("targetComponent", u(m.target_component)), add("coordinateFrame", u(m.coordinate_frame));
+          add("typeMask", u(m.type_mask)), add("x", num(m.x)), add("y", num(m.y)), add("z", num(m.z));
+          add("yaw", num(m.yaw));
+          break;
+        }
+        case kMsgSarObservation: {
+          const SarObservation m = unpack_sar_observation(p);
+          add("target_system", u(m.target_system)), add("target_component", u(m.target_component));
+          add("obs_id", u(m.obs_id)), add("cell", std::to_string(m.cell)), add("detected", u(m.detected));
+          add("injured", u(m.injured)), add("time_min", num(m.time_min));
+          add("explored_fraction", num(m.explored_fraction)), add("kind", u(m.kind));
+          break;
+        }
+        case kMsgSarDecision: {
+          const SarDecision m = unpack_sar_decision(p);
+          add("target_system", u(m.target_system)), add("target_component", u(m.target_component));
+          add("obs_id", u(m.obs_id)), add("cell", std::to_string(m.cell)), add("kind", u(m.kind));
+          add("status", u(m.status)), add("expected_cost", num(m.expected_cost));
+          add("remaining_expected", num(m.remaining_expected)), add("iterations", u(m.iterations));
+          add("decide_us", u(m.decide_us));
+          break;
+        }
+        case kMsgSarPackBegin: {
+          const SarPackBegin m = unpack_sar_pack_begin(p);
+          add("target_system", u(m.target_system)), add("target_component", u(m.target_component));
+          add("seed", "\"" + u(m.seed) + "\""), add("size", u(m.size)), add("crc32", u(m.crc32));
+          add("plan_iters", u(m.plan_iters)), add("update_iters", u(m.update_iters)), add("strategy", u(m.strategy));
+          break;
+        }
+        case kMsgSarPackChunk: {
+          SarPackChunk m{};
+          unpack_sar_pack_chunk(p, &m);
+          add("target_system", u(m.target_system)), add("target_component", u(m.target_component));
+          add("crc32", u(m.crc32)), add("chunk", u(m.chunk)), add("len", u(m.len));
+          std::string a = "[";
+          for (int i = 0; i < kChunkData; ++i) a += (i ? "," : "") + std::to_string(m.data[i]);
+          add("data", a + "]");
+          break;
+        }
+        case kMsgSarPackAck: {
+          const SarPackAck m = unpack_sar_pack_ack(p);
+          add("target_system", u(m.target_system)), add("target_component", u(m.target_component));
+          add("crc32", u(m.crc32)), add("next_missing", u(m.next_missing)), add("bitmap", u(m.bitmap));
+          add("acked", u(m.acked)), add("observations", u(m.observations)), add("state", u(m.state));
+          add("init_status", u(m.init_status));
+          break;
+        }
+        default: break;
+      }
+      out += "{\"msgid\":" + u(f.msgid) + ",\"seq\":" + u(f.seq) + ",\"sysid\":" + u(f.sysid) + ",\"compid\":" +
+             u(f.compid) + ",\"fields\":{" + fl + "}}\n";
+    }
+    if (off >= bytes.size()) break;
+  }
+  return out;
+}
+
+std::string peer_script() {
+  const std::string dir = SARRT_HIL_SOURCE_DIR "/hil/peer";
+  if (!std::filesystem::exists(dir + "/node_modules/node-mavlink"))
+    ADD_FAILURE() << "node-mavlink is not installed: run tools/setup (npm ci in hil/peer)";
+  return dir + "/peer.js";
+}
+
+int run_cmd(const std::string& cmd, std::string* out) {
+  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
+  if (p == nullptr) return -1;
+  char buf[4096];
+  size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out->append(buf, n);
+  const int st = ::pclose(p);
+  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+}  // namespace
+
+// node-mavlink decodes a captured mission (the demo pack transferred in
+// chunks, then observations and decisions of scenario D) with the dialect
+// from sarrt.xml: 0 CRC errors, every frame found, every field equal to ours.
+TEST(Peer, NodeMavlinkDecodesACapturedMissionWithTheDialect) {
+  const std::string script = peer_script();
+  const ScenarioSetup& s = setup_d();
+  const World w = draw_world(s, 51);
+  RunConfig rc = small_run(HilStrategy::kMctsJump);
+  rc.max_decisions = 8;
+  NodeProcess proc(SAR_NODE_PATH, {});
+  CaptureStream cap(proc.stream());
+  const sarrt_host::PackBytes demo =
+      sarrt_host::build_pack(sarrt_host::parse_mission_file(SARRT_HIL_SOURCE_DIR "/data/missions/demo.toml"));
+  { LinkBrain t(cap, demo, node_config(rc), 200, 20000); }  // a full chunked transfer
+  LinkBrain link(cap, s.pack, node_config(rc), 200, 20000);
+  run_search(s, w, link, rc);
+  const std::string dir = testing::TempDir();
+  for (const auto& [name, bytes] : {std::make_pair(std::string("to_node"), &cap.tx), std::make_pair(std::string("from_node"), &cap.rx)}) {
+    const std::string bin = dir + "/h11_cap_" + name + ".bin", exp = dir + "/h11_cap_" + name + ".jsonl";
+    std::ofstream(bin, std::ios::binary).write(reinterpret_cast<const char*>(bytes->data()), static_cast<std::streamsize>(bytes->size()));
+    int frames = 0;
+    std::ofstream(exp) << expected_jsonl(*bytes, &frames);
+    EXPECT_GT(frames, 100) << name;
+    std::string out;
+    EXPECT_EQ(run_cmd("node " + script + " decode " + bin + " " + exp, &out), 0) << name << ": " << out;
+    EXPECT_NE(out.find("\"crc_errors\":0"), std::string::npos) << out;
+    std::printf("node-mavlink %s: %s", name.c_str(), out.c_str());
+  }
+}
+
+// node-mavlink drives sar-node over UDP through a short mission (as the
+// autopilot 1/1; the node's pack preloaded): decisions addressed to it,
+// status ok, heartbeats of an onboard controller.
+TEST(Peer, NodeMavlinkDrivesSarNodeOverUdp) {
+  const std::string script = peer_script();
+  const ScenarioSetup& s = setup_d();
+  const std::string pack = testing::TempDir() + "/h11_peer_d.pack";
+  sarrt_host::write_pack_file(pack, s.pack);
+  NodeProcess proc(SAR_NODE_PATH, {"--link", "udpin:127.0.0.1:14651", "--pack", pack});
+  std::string out;
+  const int rc = run_cmd("node " + script + " drive 14651 " + std::to_string(sarrt::crc32(s.pack.data(), s.pack.size)) +
+                             " " + std::to_string(s.pack.size) + " " + std::to_string(s.model.nx * s.model.ny),
+                         &out);
+  EXPECT_EQ(rc, 0) << out;
+  EXPECT_NE(out.find("\"decisions\":6"), std::string::npos) << out;
+  std::printf("node-mavlink drive: %s", out.c_str());
 }

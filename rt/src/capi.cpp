@@ -167,6 +167,14 @@ int sarrt_plan_steps(void* ws, int64_t max_iterations, uint64_t deadline_ns, sar
 
 int sarrt_is_initialized(const void* ws) { return ws != nullptr && sarrt::is_initialized(ws_ref(ws)) ? 1 : 0; }
 
+int sarrt_verify_pack(void* ws, size_t max_bytes, uint32_t* passes) {
+  if (ws == nullptr) return SARRT_INVALID_ARGUMENT;
+  sarrt::ScrubReport rep{};
+  const sarrt::Status s = sarrt::verify_pack(*ws_of(ws), max_bytes, &rep);
+  if (passes != nullptr && s != sarrt::Status::kNotInitialized) *passes = rep.passes;
+  return static_cast<int>(s);
+}
+
 int32_t sarrt_num_cells(const void* ws) { return ws == nullptr ? -1 : sarrt::num_cells(ws_ref(ws)); }
 
 int32_t sarrt_num_parts(const void* ws) { return ws == nullptr ? 0 : sarrt::num_parts(ws_ref(ws)); }

@@ -154,6 +154,13 @@ Status init_checked(Workspace& wsp, std::size_t ws_bytes, std::uint32_t profile_
 
   // Validation writes only the scratch and a local view: on failure the
   // state is as it was (the scratch carries nothing between calls).
+  // The guard sums (scrub.hpp) of what is about to be validated.
+  std::uint64_t guard[2] = {0, 0};
+  if (pack_len >= sizeof(PackHeader) && reinterpret_cast<std::uintptr_t>(pack) % 8 == 0) {
+    PackHeader ph;
+    std::memcpy(&ph, pack, sizeof ph);
+    if (ph.total_bytes <= pack_len) pack_guard_sum(pack, ph.total_bytes, guard);
+  }
   PackView view{};
   Status s = validate_pack(pack, pack_len, ws.scratch.pack, &view);
   if (s != Status::kOk) return s;
@@ -196,6 +203,7 @@ Status init_checked(Workspace& wsp, std::size_t ws_bytes, std::uint32_t profile_
   refresh_belief(ws);
   planner_reset(ws.scratch.planner, opt.seed);
   planner_save(ws.scratch.planner, ws.planner_keep);
+  scrub_arm(ws.scrub, pack, ws.pack, guard);
   detail::StateHeader h{};
   h.magic = detail::kWorkspaceMagic;
   h.profile = kProfileTag;
@@ -213,6 +221,7 @@ Status observe(Workspace& wsp, const Observation& obs) noexcept {
   WorkspaceImpl* w = detail::checked(wsp);
   if (w == nullptr) return Status::kNotInitialized;
   WorkspaceImpl& ws = *w;
+  if (scrub_marked(ws.scrub)) return Status::kCorruptPack;
   if (obs.cell < 0 || obs.cell >= ws.pack.n_cells) return Status::kOutOfRange;
   if (ws.explored[obs.cell] != 0) return Status::kAlreadyExplored;
   if (!is_count(obs.detected) || !is_count(obs.injured) || obs.injured > obs.detected ||
@@ -240,6 +249,7 @@ Status move_to(Workspace& wsp, std::int32_t cell) noexcept {
   WorkspaceImpl* w = detail::checked(wsp);
   if (w == nullptr) return Status::kNotInitialized;
   WorkspaceImpl& ws = *w;
+  if (scrub_marked(ws.scrub)) return Status::kCorruptPack;
   if (cell < 0 || cell >= ws.pack.n_cells) return Status::kOutOfRange;
   ws.uav_cell = cell;
   return Status::kOk;
@@ -250,6 +260,7 @@ Status update(Workspace& wsp, const Budget& budget, const Clock* clock, UpdateRe
   if (w == nullptr) return Status::kNotInitialized;
   WorkspaceImpl& ws = *w;
   if (!budget_ok(budget, clock)) return Status::kInvalidArgument;
+  if (scrub_guard(ws.scrub) != Status::kOk) return Status::kCorruptPack;  // before any kernel reads the pack
   UpdateReport rep{};
   rep.outcome = Outcome::kConverged;
   for (std::int32_t k = 0; k < ws.n_parts; ++k) {
@@ -284,6 +295,7 @@ Status plan(Workspace& wsp, const Budget& budget, const Clock* clock, Plan* out)
   // One budget rule for every strategy (and for update): Budget{0, 0} is no
   // budget and refused; an expired deadline is a zero budget (a valid action).
   if (out == nullptr || !budget_ok(budget, clock)) return Status::kInvalidArgument;
+  if (scrub_guard_plan(ws.scrub) != Status::kOk) return Status::kCorruptPack;  // before the planner reads the pack
   const PlannerInput in = planner_input(ws);
   const PlannerOptions po = effective_planner(ws.opt);
   Status s = Status::kOk;

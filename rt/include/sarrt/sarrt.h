@@ -149,6 +149,15 @@ int sarrt_plan(void* ws, int64_t max_iterations, uint64_t deadline_ns, sarrt_clo
 int sarrt_plan_steps(void* ws, int64_t max_iterations, uint64_t deadline_ns, sarrt_clock_fn clock, void* clock_ctx,
                      sarrt_plan_result* out);
 
+/* Pack scrub (sarrt/scrub.hpp): advances the CRC pass over the pack by at
+ * most max_bytes bytes (0: only reports). SARRT_OK while every completed
+ * pass matched; SARRT_CORRUPT_PACK once one did not, or once update/plan
+ * found the pack changed: from then on observe, move_to, update and plan
+ * return SARRT_CORRUPT_PACK and the last belief stays readable, until a
+ * successful sarrt_init. passes (may be NULL) receives the number of clean
+ * passes completed since init. */
+int sarrt_verify_pack(void* ws, size_t max_bytes, uint32_t* passes);
+
 /* Accessors: on a workspace that is not initialized, or a bad part/cell,
  * they return the stated "none" value (or the status). */
 int sarrt_is_initialized(const void* ws);        /* 1 or 0 */
