@@ -24,6 +24,7 @@ add_library(sarrt_host STATIC ${SARRT_HOST_SOURCES})
 target_include_directories(sarrt_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(sarrt_host PUBLIC sarrt suitesparse_cholmod tomlplusplus::tomlplusplus
   CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt GDAL::GDAL)
+target_link_libraries(sarrt_host PRIVATE sarrt_eigen)  # prior predictive checks: sparse Cholesky of Q
 target_compile_options(sarrt_host PRIVATE -Wall -Wextra -Werror)
 
 # Command-line programs: precompute/cli/<name>.cpp -> executable <name>.

@@ -10,11 +10,13 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "sarrt_host/mission.hpp"
 #include "sarrt_host/mission_toml.hpp"
 #include "sarrt_host/ordering.hpp"
 #include "sarrt_host/pack_writer.hpp"
+#include "sarrt_host/prior_check.hpp"
 
 namespace {
 
@@ -77,6 +79,15 @@ int run(int argc, char** argv) {
 
   sarrt_host::MissionSpec spec = sarrt_host::parse_mission_file(mission);
   if (!ordering.empty()) spec.ordering = ordering;
+  // Prior predictive checks ([checks] of mission.toml): refuse before writing.
+  const sarrt_host::PriorPredictive prior = sarrt_host::prior_predictive(spec);
+  const std::vector<std::string> prior_bad = sarrt_host::prior_check_failures(spec, prior);
+  if (!prior_bad.empty()) {
+    fmt::print(stderr, "{}", sarrt_host::prior_predictive_text(spec, prior));
+    std::string msg = mission + ": prior predictive check failed";
+    for (const auto& b : prior_bad) msg += "\n  " + b;
+    throw Error(msg + "\n  (fix the priors or state the range in [checks]; precompute/README.md)");
+  }
   sarrt_host::PackReport rep;
   const sarrt_host::PackBytes pack = sarrt_host::build_pack(spec, &rep);
   sarrt_host::write_pack_file(out, pack);
@@ -113,6 +124,7 @@ int run(int argc, char** argv) {
                      {"flops", rep.flops[static_cast<size_t>(part)]},
                      {"ordering", rep.ordering[static_cast<size_t>(part)]}});
   }
+  fmt::print("{}", sarrt_host::prior_predictive_text(spec, prior));
   fmt::print("  pack: {} bytes -> {}\n", rep.pack_bytes, out);
   if (rep.workspace_bytes > 0)
     fmt::print("  sizeof(sarrt::Workspace) of this build: {} bytes (pack + workspace = {:.2f} MiB)\n",

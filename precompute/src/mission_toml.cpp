@@ -432,9 +432,47 @@ void read_model(const Ctx& ctx, const toml::table& root, MissionSpec& spec) {
   if (!spec.injury.present) spec.injury.fixed.clear();
 }
 
+// [checks]: prior predictive checks (sarrt_host/prior_check.hpp).
+void read_range(const Ctx& ctx, const toml::table& c, const char* key, double& lo, double& hi) {
+  const toml::node* n = c.get(key);
+  if (!n) return;
+  const toml::array* a = n->as_array();
+  if (!a || a->size() != 2 || !(*a)[0].is_number() || !(*a)[1].is_number())
+    ctx.fail(Ctx::join("checks", key), n, "expected [min, max] (two numbers)");
+  const auto v = [](const toml::node& x) {
+    return x.is_integer() ? static_cast<double>(*x.value<std::int64_t>()) : *x.value<double>();
+  };
+  lo = v((*a)[0]);
+  hi = v((*a)[1]);
+  if (!(lo >= 0.0) || !(hi > lo) || !std::isfinite(hi)) ctx.fail(Ctx::join("checks", key), n, "need 0 <= min < max");
+}
+
+void read_checks(const Ctx& ctx, const toml::table& root, MissionSpec& spec) {
+  const toml::table* c = ctx.table(root, "", "checks", false);
+  if (!c) return;
+  ctx.check_keys(*c, "checks", {"enabled", "samples", "seed", "persons", "targets", "max_cell_share",
+                                   "max_belief_ratio"});
+  PriorChecks& k = spec.checks;
+  k.enabled = ctx.boolean(*c, "checks", "enabled").value_or(true);
+  const double samples = ctx.positive(*c, "checks", "samples", 1000.0);
+  if (samples != std::floor(samples) || samples < 10 || samples > 1e6)
+    ctx.fail("checks.samples", c->get("samples"), "must be an integer in [10, 1e6]");
+  k.samples = static_cast<int>(samples);
+  const double seed = ctx.num(*c, "checks", "seed", false).value_or(1.0);
+  if (seed != std::floor(seed) || seed < 0 || seed > 9.0e15) ctx.fail("checks.seed", c->get("seed"), "must be an integer >= 0");
+  k.seed = static_cast<std::uint64_t>(seed);
+  read_range(ctx, *c, "persons", k.persons_min, k.persons_max);
+  read_range(ctx, *c, "targets", k.targets_min, k.targets_max);
+  k.max_share = ctx.positive(*c, "checks", "max_cell_share", k.max_share);
+  if (k.max_share > 1.0) ctx.fail("checks.max_cell_share", c->get("max_cell_share"), "must be in (0, 1]");
+  k.max_belief_ratio = ctx.positive(*c, "checks", "max_belief_ratio", k.max_belief_ratio);
+  if (k.max_belief_ratio < 1.0) ctx.fail("checks.max_belief_ratio", c->get("max_belief_ratio"), "must be >= 1");
+}
+
 MissionSpec parse_table(const toml::table& root, const std::string& path) {
   const Ctx ctx{path};
-  ctx.check_keys(root, "", {"name", "ordering", "region", "map", "covariates", "terrain", "population", "detection", "injury"});
+  ctx.check_keys(root, "", {"name", "ordering", "region", "map", "covariates", "terrain", "population", "detection", "injury",
+                            "checks"});
   MissionSpec spec;
   spec.name = ctx.str(root, "", "name", false).value_or("mission");
   if (spec.name.empty() || spec.name.size() > 15) ctx.fail("name", root.get("name"), "must have 1 to 15 characters");
@@ -461,6 +499,7 @@ MissionSpec parse_table(const toml::table& root, const std::string& path) {
   read_covariates(ctx, root, spec);
   read_terrain(ctx, root, spec);
   read_model(ctx, root, spec);
+  read_checks(ctx, root, spec);
   return spec;
 }
 

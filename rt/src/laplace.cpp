@@ -255,7 +255,7 @@ static LaplaceOptions base_options(const LaplaceModel& m) noexcept {
 
 LaplaceOptions laplace_update_options(const LaplaceModel& m) noexcept {
   LaplaceOptions o = base_options(m);
-  o.newton_tol = 1e-3;
+  o.newton_tol = 1e-4;
   o.max_newton = 20;
   o.max_eb_steps = 6;
   o.eb_grad_tol = 1e-4;

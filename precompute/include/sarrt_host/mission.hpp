@@ -48,6 +48,18 @@ struct PartSpec {
   double log_sigma_init = 0.0;  ///< 0 = take log(1)
 };
 
+/// [checks] of mission.toml: ranges for the prior predictive medians
+/// (sarrt_host/prior_check.hpp; sar-precompute refuses a mission outside them).
+struct PriorChecks {
+  bool enabled = true;
+  int samples = 1000;
+  std::uint64_t seed = 1;
+  double persons_min = 1.0, persons_max = 1.0e5;  ///< expected persons in the region
+  double targets_min = 0.1, targets_max = 1.0e5;  ///< expected detectable targets (the belief's total)
+  double max_share = 0.5;                         ///< largest single-cell share of the persons
+  double max_belief_ratio = 10.0;  ///< device prior belief total / targets median within [1/r, r]
+};
+
 /// The whole mission.
 struct MissionSpec {
   std::string name = "mission";
@@ -67,6 +79,7 @@ struct MissionSpec {
   PartSpec population;          ///< part 0: Poisson (population + detection fixed effects)
   PartSpec injury;              ///< part 1: binomial; present=false in persons-only missions
   std::string ordering = "best";  ///< "amd", "metis" or "best" (less fill)
+  PriorChecks checks;           ///< [checks]
 };
 
 /// Figures printed by sar-precompute and returned by build_pack.

@@ -190,9 +190,9 @@ struct LaplaceOptions {
   double log_rho_min, log_rho_max, log_sigma_min, log_sigma_max;  ///< theta box (guard 3)
 };
 
-/// Defaults for bounded updates (laplace_update): newton_tol 1e-3 (decrement,
+/// Defaults for bounded updates (laplace_update): newton_tol 1e-4 (decrement,
 /// SD units; the last step is still taken, so the mode is accurate to
-/// O(1e-6) SD), 20 Newton steps, up to 6 EB trial points (eb_gain_tol 1e-3,
+/// O(1e-8) SD, the factor and marginals to O(1e-4) SD), 20 Newton steps, up to 6 EB trial points (eb_gain_tol 1e-3,
 /// eb_track_step 0.002), step cap 0.5. Box from the model.
 LaplaceOptions laplace_update_options(const LaplaceModel& m) noexcept;
 /// Defaults for fits to convergence (laplace_fit): newton_tol 1e-8,
