@@ -96,8 +96,10 @@ void box_step(const LaplaceOptions& o, const double h[3], const double g[2], con
   double alpha = 1.0;
   const double lo[2] = {o.log_rho_min, o.log_sigma_min}, hi[2] = {o.log_rho_max, o.log_sigma_max};
   for (int k = 0; k < 2; ++k) {
-    if (th[k] + delta[k] > hi[k] && delta[k] > 0.0) alpha = std::fmin(alpha, (hi[k] - th[k]) / delta[k]);
-    if (th[k] + delta[k] < lo[k] && delta[k] < 0.0) alpha = std::fmin(alpha, (lo[k] - th[k]) / delta[k]);
+    double a = alpha;
+    if (th[k] + delta[k] > hi[k] && delta[k] > 0.0) a = (hi[k] - th[k]) / delta[k];
+    if (th[k] + delta[k] < lo[k] && delta[k] < 0.0) a = (lo[k] - th[k]) / delta[k];
+    if (a < alpha) alpha = a;
   }
   if (alpha < 0.0) alpha = 0.0;
   delta[0] *= alpha;
