@@ -18,7 +18,9 @@
 #include "sarrt/gmrf.hpp"
 #include "sarrt/laplace.hpp"
 #include "sarrt/pack.hpp"
+#include "sarrt/rt.hpp"
 #include "sarrt_host/mission.hpp"
+#include "sarrt_host/mission_toml.hpp"
 #include "sarrt_host/pack_writer.hpp"
 
 namespace {
@@ -712,6 +714,70 @@ TEST(EmpiricalBayes, CapAndDeadlineSweepsOnWarmPosteriorsAlongAReplay) {
               deadline_stops, uncommitted, max_units);
   EXPECT_GT(cap_stops, 0);
   EXPECT_GT(deadline_stops, 0);
+}
+
+// update() (rt.hpp) on the demo mission along a 20-observation replay: from
+// a copy of the warm workspace, a deadline hit at every possible step of the
+// fake clock: no factorization or selected inverse of either part starts
+// after the clock read the deadline; a part that did not commit keeps its
+// posterior, reports kDeadline, and its data stay pending (the next update
+// with a cap commits them); report.observations is what the belief includes.
+TEST(Runtime, UpdateDeadlineSweepAlongAReplay) {
+  const auto pack = sarrt_host::build_pack(
+      sarrt_host::parse_mission_file(std::string(SARRT_SOURCE_DIR) + "/data/missions/demo.toml"));
+  auto ws = std::make_unique<sarrt::Workspace>();
+  ASSERT_EQ(sarrt::init(*ws, pack.data(), pack.size, sarrt::default_options()), Status::kOk);
+  auto copy = std::make_unique<sarrt::Workspace>();
+  std::mt19937_64 rng(5);
+  int stops = 0, pending = 0;
+  for (int k = 0; k < 20; ++k) {
+    const int cell = (k * 37 + 11) % ws->pack.n_cells;
+    const double n = std::poisson_distribution<int>(2.0)(rng);
+    ASSERT_EQ(sarrt::observe(*ws, sarrt::Observation{cell, n, std::floor(n / 3), 1.0}), Status::kOk);
+    TickClock probe;
+    probe.deadline = ~0ull;
+    const sarrt::Clock pclk{&TickClock::now, &probe};
+    sarrt::UpdateReport rep{};
+    std::memcpy(static_cast<void*>(copy.get()), ws.get(), sizeof(sarrt::Workspace));
+    ASSERT_EQ(sarrt::update(*copy, sarrt::Budget{0, ~0ull}, &pclk, &rep), Status::kOk);
+    for (int j = 1; j <= probe.readings + 2; ++j) {
+      SCOPED_TRACE("obs " + std::to_string(k + 1) + " j " + std::to_string(j));
+      std::memcpy(static_cast<void*>(copy.get()), ws.get(), sizeof(sarrt::Workspace));
+      TickClock tc;
+      tc.deadline = static_cast<std::uint64_t>(j);
+      const sarrt::Clock clk{&TickClock::now, &tc};
+      {
+        NoAllocGuard g;
+        ASSERT_EQ(sarrt::update(*copy, sarrt::Budget{0, tc.deadline}, &clk, &rep), Status::kOk);
+      }
+      int units = 0;
+      for (int part = 0; part < copy->n_parts; ++part) units += rep.part[part].factorizations + rep.part[part].selinvs;
+      EXPECT_LE(units, tc.below);
+      if (tc.readings > tc.below) {
+        EXPECT_EQ(rep.outcome, sarrt::Outcome::kDeadline);
+        ++stops;
+      }
+      EXPECT_EQ(rep.observations, copy->post[0].n_visited);
+      for (int part = 0; part < copy->n_parts; ++part) {
+        // (a part with nothing new, the injury part after zero detections, is skipped)
+        if (ws->dirty[part] && copy->post[part].n_visited != copy->data[part].n_visited) {
+          ++pending;
+          EXPECT_EQ(rep.part[part].outcome, sarrt::Outcome::kDeadline);
+          EXPECT_TRUE(copy->dirty[part]);
+          EXPECT_EQ(std::memcmp(&copy->post[part], &ws->post[part], sizeof(sarrt::PartPosterior)), 0);
+        }
+      }
+      if (j % 5 == 0) {  // the pending data are committed by the next capped update
+        ASSERT_EQ(sarrt::update(*copy, sarrt::Budget{40, 0}, nullptr, &rep), Status::kOk);
+        EXPECT_EQ(copy->post[0].n_visited, k + 1);
+        EXPECT_EQ(rep.observations, k + 1);
+      }
+    }
+    ASSERT_EQ(sarrt::update(*ws, sarrt::Budget{40, 0}, nullptr, &rep), Status::kOk);
+  }
+  std::printf("update() deadline sweep: %d deadline stops, %d parts left pending\n", stops, pending);
+  EXPECT_GT(stops, 0);
+  EXPECT_GT(pending, 0);
 }
 
 TEST(EmpiricalBayes, BudgetZeroZeroIsInvalid) {
