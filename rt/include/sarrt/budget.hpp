@@ -25,6 +25,9 @@ struct Clock {
 /// <= 0 means no cap and then a deadline is required. Budget{0, 0} (no cap,
 /// no deadline) and a deadline without a clock are invalid arguments
 /// (kInvalidArgument, nothing changed).
+/// A deadline already passed is a zero budget: plan() still returns a
+/// valid action (the greedy one), update() does the least its contract
+/// allows (laplace.hpp).
 struct Budget {
   std::int64_t max_iterations;   ///< > 0: cap; <= 0: no iteration cap (then a deadline is required)
   std::uint64_t deadline_ns;     ///< 0: none
