@@ -18,7 +18,9 @@
 #include "sarrt/gmrf.hpp"
 #include "sarrt/laplace.hpp"
 #include "sarrt/pack.hpp"
+#include "sarrt/rt.hpp"
 #include "sarrt_host/mission.hpp"
+#include "sarrt_host/mission_toml.hpp"
 #include "sarrt_host/pack_writer.hpp"
 
 namespace {
@@ -712,6 +714,74 @@ TEST(EmpiricalBayes, CapAndDeadlineSweepsOnWarmPosteriorsAlongAReplay) {
               deadline_stops, uncommitted, max_units);
   EXPECT_GT(cap_stops, 0);
   EXPECT_GT(deadline_stops, 0);
+}
+
+// update() (rt.hpp) on the demo mission along a 20-observation replay: from
+// a copy of the warm workspace, a deadline hit at every possible step of the
+// fake clock: no factorization or selected inverse of either part starts
+// after the clock read the deadline; when the population part did not reach
+// its commit point it reports kDeadline, its posterior (theta, log ML, eta)
+// is unchanged, report.observations and diagnostics' n_pending say the data
+// are pending, and the next update with a cap commits them.
+TEST(Runtime, UpdateDeadlineSweepAlongAReplay) {
+  const auto pack = sarrt_host::build_pack(
+      sarrt_host::parse_mission_file(std::string(SARRT_SOURCE_DIR) + "/data/missions/demo.toml"));
+  auto ws = std::make_unique<sarrt::Workspace>();
+  ASSERT_EQ(sarrt::init(*ws, pack.data(), pack.size, sarrt::default_options()), Status::kOk);
+  auto copy = std::make_unique<sarrt::Workspace>();
+  const int N = sarrt::num_cells(*ws), parts = sarrt::num_parts(*ws);
+  std::mt19937_64 rng(5);
+  int stops = 0, pending = 0;
+  for (int k = 0; k < 20; ++k) {
+    const int cell = (k * 37 + 11) % N;
+    const double n = std::poisson_distribution<int>(2.0)(rng);
+    ASSERT_EQ(sarrt::observe(*ws, sarrt::Observation{cell, n, std::floor(n / 3), 1.0}), Status::kOk);
+    TickClock probe;
+    probe.deadline = ~0ull;
+    const sarrt::Clock pclk{&TickClock::now, &probe};
+    sarrt::UpdateReport rep{};
+    std::memcpy(static_cast<void*>(copy.get()), ws.get(), sizeof(sarrt::Workspace));
+    ASSERT_EQ(sarrt::update(*copy, sarrt::Budget{0, ~0ull}, &pclk, &rep), Status::kOk);
+    const sarrt::Diagnostics before = sarrt::diagnostics(*ws);
+    for (int j = 1; j <= probe.readings + 2; ++j) {
+      SCOPED_TRACE("obs " + std::to_string(k + 1) + " j " + std::to_string(j));
+      std::memcpy(static_cast<void*>(copy.get()), ws.get(), sizeof(sarrt::Workspace));
+      TickClock tc;
+      tc.deadline = static_cast<std::uint64_t>(j);
+      const sarrt::Clock clk{&TickClock::now, &tc};
+      {
+        NoAllocGuard g;
+        ASSERT_EQ(sarrt::update(*copy, sarrt::Budget{0, tc.deadline}, &clk, &rep), Status::kOk);
+      }
+      int units = 0;
+      for (int part = 0; part < parts; ++part) units += rep.part[part].factorizations + rep.part[part].selinvs;
+      EXPECT_LE(units, tc.below);
+      if (tc.readings > tc.below) {
+        EXPECT_EQ(rep.outcome, sarrt::Outcome::kDeadline);
+        ++stops;
+      }
+      const sarrt::Diagnostics d = sarrt::diagnostics(*copy);
+      EXPECT_EQ(d.n_pending, d.n_observed - rep.observations);
+      if (rep.observations != k + 1) {
+        ++pending;
+        EXPECT_EQ(rep.part[0].outcome, sarrt::Outcome::kDeadline);
+        EXPECT_EQ(d.theta[0][0], before.theta[0][0]);
+        EXPECT_EQ(d.theta[0][1], before.theta[0][1]);
+        EXPECT_EQ(d.log_ml[0], before.log_ml[0]);
+        EXPECT_EQ(std::memcmp(sarrt::eta_mean(*copy, 0), sarrt::eta_mean(*ws, 0), sizeof(double) * N), 0);
+        EXPECT_EQ(std::memcmp(sarrt::eta_var(*copy, 0), sarrt::eta_var(*ws, 0), sizeof(double) * N), 0);
+      }
+      if (j % 5 == 0) {  // pending data are committed by the next capped update
+        ASSERT_EQ(sarrt::update(*copy, sarrt::Budget{40, 0}, nullptr, &rep), Status::kOk);
+        EXPECT_EQ(rep.observations, k + 1);
+        EXPECT_EQ(sarrt::diagnostics(*copy).n_pending, 0);
+      }
+    }
+    ASSERT_EQ(sarrt::update(*ws, sarrt::Budget{40, 0}, nullptr, &rep), Status::kOk);
+  }
+  std::printf("update() deadline sweep: %d deadline stops, %d with the population part pending\n", stops, pending);
+  EXPECT_GT(stops, 0);
+  EXPECT_GT(pending, 0);
 }
 
 TEST(EmpiricalBayes, BudgetZeroZeroIsInvalid) {
