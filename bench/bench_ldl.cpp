@@ -29,6 +29,7 @@
 #include <string>
 #include <vector>
 
+#include "icount.hpp"
 #include "sarrt/ldl.hpp"
 
 namespace {
@@ -278,6 +279,38 @@ std::unique_ptr<Setup> make_setup(int nx, int ny, bool nested_dissection) {
   }
   std::printf("%-12s inner trips: %.0f updates; selinv offset passes over %.0f rows\n", S->name.c_str(), pairs,
               offset_rows);
+  {
+    // Supernodes as ldl_factor finds them, and the share of the updates by
+    // panel width (columns of one supernode applied to one target column).
+    int n_super = 0;
+    double by_w[5] = {0, 0, 0, 0, 0};  // widths 1, 2-3, 4-7, 8-15, >= 16
+    std::vector<int> first(static_cast<std::size_t>(n));
+    for (int j = 0, j0 = 0; j < n; ++j) {
+      first[static_cast<std::size_t>(j)] = j0;
+      const bool joins = j + 1 < n && S->Lp[j + 1] > S->Lp[j] && S->Li[S->Lp[j]] == j + 1 &&
+                         S->Lp[j + 1] - S->Lp[j] == S->Lp[j + 2] - S->Lp[j + 1] + 1;
+      if (!joins) {
+        ++n_super;
+        j0 = j + 1;
+      }
+    }
+    for (int j = 0; j < n; ++j)  // column j of L as a source: its rows r each get (len - pos - 1) updates
+      for (int s = S->Lp[j]; s < S->Lp[j + 1]; ++s) {
+        const int r = S->Li[s];
+        const int k0 = first[static_cast<std::size_t>(j)];
+        const int last = std::min(r - 1, j + 10000);
+        (void)last;
+        // width of the panel that holds column j when updating target r
+        int k1 = j;
+        while (k1 + 1 < n && first[static_cast<std::size_t>(k1 + 1)] == k0 && k1 + 1 < r) ++k1;
+        const int w = k1 - k0 + 1;
+        const double u = S->Lp[j + 1] - s - 1;
+        by_w[w == 1 ? 0 : w < 4 ? 1 : w < 8 ? 2 : w < 16 ? 3 : 4] += u;
+      }
+    std::printf("%-12s %d supernodes; updates by panel width 1 / 2-3 / 4-7 / 8-15 / >=16: %.0f%% %.0f%% %.0f%% %.0f%% %.0f%%\n",
+                S->name.c_str(), n_super, 100 * by_w[0] / pairs, 100 * by_w[1] / pairs, 100 * by_w[2] / pairs,
+                100 * by_w[3] / pairs, 100 * by_w[4] / pairs);
+  }
   const double ld = sarrt::ldl_logdet(S->pat(), Setup::one(S->Vf));
   const double rel_ld = std::abs(ld - ld_chol) / std::abs(ld_chol);
   std::printf("%-12s n=%d nnz(P lower)=%zu nnz(L)=%zu flops(CHOLMOD)=%.2fM  logdet ours=%.12g cholmod=%.12g "
@@ -310,6 +343,17 @@ void register_all(Setup* S) {
       std::memcpy(V.data(), S->V0.data(), sizeof(double) * V.size());
       st.ResumeTiming();
       if (sarrt::ldl_factor(S->pat(), Setup::one(V), S->work(), 0.0, nullptr) != sarrt::Status::kOk) die("factor");
+      benchmark::DoNotOptimize(V.data());
+    }
+  });
+  reg("ref_factor", [S](benchmark::State& st) {
+    std::vector<double> V = S->V0;
+    for (auto _ : st) {
+      st.PauseTiming();
+      std::memcpy(V.data(), S->V0.data(), sizeof(double) * V.size());
+      st.ResumeTiming();
+      if (sarrt::ldl_factor_reference(S->pat(), Setup::one(V), S->work(), 0.0, nullptr) != sarrt::Status::kOk)
+        die("factor");
       benchmark::DoNotOptimize(V.data());
     }
   });
@@ -352,6 +396,51 @@ void register_all(Setup* S) {
   });
 }
 
+// --icount (under tools/icount): each routine 3 times in a callgrind region
+// named "<routine>/<matrix>", no timing.
+void icount_all(Setup* S) {
+  const int calls = 3;
+  std::vector<double> V = S->V0;
+  auto region = [&](const char* what) { return std::string(what) + "/" + S->name; };
+  {
+    const bench_icount::Region r(region("ours_factor"), calls);
+    for (int i = 0; i < calls; ++i) {
+      std::memcpy(V.data(), S->V0.data(), sizeof(double) * V.size());
+      if (sarrt::ldl_factor(S->pat(), Setup::one(V), S->work(), 0.0, nullptr) != sarrt::Status::kOk) die("factor");
+    }
+  }
+  {
+    const bench_icount::Region r(region("ref_factor"), calls);
+    for (int i = 0; i < calls; ++i) {
+      std::memcpy(V.data(), S->V0.data(), sizeof(double) * V.size());
+      if (sarrt::ldl_factor_reference(S->pat(), Setup::one(V), S->work(), 0.0, nullptr) != sarrt::Status::kOk)
+        die("factor");
+    }
+  }
+  {
+    const bench_icount::Region r(region("cholmod_simplicial"), calls);
+    for (int i = 0; i < calls; ++i)
+      if (!cholmod_factorize(S->A, S->Ls, &S->c)) die("cholmod_factorize");
+  }
+  {
+    const bench_icount::Region r(region("cholmod_supernodal"), calls);
+    for (int i = 0; i < calls; ++i)
+      if (!cholmod_factorize(S->A, S->Lsn, &S->c)) die("cholmod_factorize");
+  }
+  {
+    const bench_icount::Region r(region("ours_selinv"), calls);
+    for (int i = 0; i < calls; ++i) {
+      std::memcpy(V.data(), S->Vf.data(), sizeof(double) * V.size());
+      sarrt::ldl_selinv(S->pat(), Setup::one(V), S->work());
+    }
+  }
+  std::vector<double> b(static_cast<std::size_t>(S->P.n), 1.0);
+  {
+    const bench_icount::Region r(region("ours_solve"), calls);
+    for (int i = 0; i < calls; ++i) sarrt::ldl_solve(S->pat(), Setup::one(S->Vf), b.data());
+  }
+}
+
 // Console output plus the medians, for the ratios printed at the end.
 class MedianReporter : public benchmark::ConsoleReporter {
  public:
@@ -375,12 +464,21 @@ class MedianReporter : public benchmark::ConsoleReporter {
 int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
   bool small = false;  // --small: 50 x 33 only (e.g. under callgrind)
-  for (int a = 1; a < argc; ++a) small |= std::strcmp(argv[a], "--small") == 0;
+  bool icount = false;  // --icount: instruction counts under tools/icount, no timing
+  for (int a = 1; a < argc; ++a) {
+    small |= std::strcmp(argv[a], "--small") == 0;
+    icount |= std::strcmp(argv[a], "--icount") == 0;
+  }
   setups().push_back(make_setup(50, 33, false));
   setups().push_back(make_setup(50, 33, true));
   if (!small) {
     setups().push_back(make_setup(100, 66, false));
     setups().push_back(make_setup(100, 66, true));
+  }
+  if (icount) {
+    for (auto& s : setups()) icount_all(s.get());
+    setups().clear();
+    return 0;
   }
   for (auto& s : setups()) register_all(s.get());
   MedianReporter rep;
@@ -389,17 +487,17 @@ int main(int argc, char** argv) {
   for (int v = 0; v < 3; ++v) {
     const auto& med = v == 0 ? rep.median_ms : v == 1 ? rep.median_cpu_ms : rep.min_ms;
     std::printf("\n%s time (ms) over the repetitions, and ratios\n", what[v]);
-    std::printf("%-12s %9s %9s %9s %9s %9s  %13s %13s %13s\n", "matrix", "ours", "fill+ours", "ch.simpl",
-                "ch.super", "selinv", "ours/ch.simpl", "ours/ch.best", "selinv/ours");
+    std::printf("%-12s %9s %9s %9s %9s %9s %9s  %13s %13s %13s %13s\n", "matrix", "ours", "ref", "fill+ours",
+                "ch.simpl", "ch.super", "selinv", "ours/ch.simpl", "ref/ch.simpl", "ours/ch.best", "selinv/ours");
     for (auto& s : setups()) {
       auto get = [&](const char* what) {
         const auto it = med.find(std::string(what) + "/" + s->name);
         return it == med.end() ? NAN : it->second;
       };
-      const double f = get("ours_factor"), ff = get("ours_fill+factor"), cs = get("cholmod_simplicial"),
-                   cn = get("cholmod_supernodal"), si = get("ours_selinv");
-      std::printf("%-12s %9.3f %9.3f %9.3f %9.3f %9.3f  %13.2f %13.2f %13.2f\n", s->name.c_str(), f, ff, cs,
-                  cn, si, f / cs, f / std::min(cs, cn), si / f);
+      const double f = get("ours_factor"), fr = get("ref_factor"), ff = get("ours_fill+factor"),
+                   cs = get("cholmod_simplicial"), cn = get("cholmod_supernodal"), si = get("ours_selinv");
+      std::printf("%-12s %9.3f %9.3f %9.3f %9.3f %9.3f %9.3f  %13.2f %13.2f %13.2f %13.2f\n", s->name.c_str(), f,
+                  fr, ff, cs, cn, si, f / cs, fr / cs, f / std::min(cs, cn), si / f);
     }
   }
   benchmark::Shutdown();

@@ -19,6 +19,7 @@
 #include <random>
 #include <vector>
 
+#include "icount.hpp"
 #include "sarrt/gmrf.hpp"
 #include "sarrt/laplace.hpp"
 #include "sarrt/ldl.hpp"
@@ -168,16 +169,19 @@ void BM_IncrementalUpdate(benchmark::State& state) {
     state.ResumeTiming();
     const auto t0 = std::chrono::steady_clock::now();
     const double c0 = thread_ms();
-    for (int part = 0; part < 2; ++part) {
-      sarrt::LaplaceReport rep{};
-      const sarrt::Status st =
-          sarrt::laplace_update(S.model[part], *S.data[part], sarrt::laplace_update_options(S.model[part]),
-                                sarrt::Budget{40, 0}, nullptr, *S.s, S.post[part].get(), &rep);
-      if (st != sarrt::Status::kOk) state.SkipWithError("update failed");
-      facts += rep.factorizations;
-      selinvs += rep.selinvs;
-      newton += rep.newton_iterations;
-      eb += rep.eb_steps;
+    {
+      const bench_icount::Region region("update (both parts)", 1);
+      for (int part = 0; part < 2; ++part) {
+        sarrt::LaplaceReport rep{};
+        const sarrt::Status st =
+            sarrt::laplace_update(S.model[part], *S.data[part], sarrt::laplace_update_options(S.model[part]),
+                                  sarrt::Budget{40, 0}, nullptr, *S.s, S.post[part].get(), &rep);
+        if (st != sarrt::Status::kOk) state.SkipWithError("update failed");
+        facts += rep.factorizations;
+        selinvs += rep.selinvs;
+        newton += rep.newton_iterations;
+        eb += rep.eb_steps;
+      }
     }
     const auto t1 = std::chrono::steady_clock::now();
     cpu.push_back(thread_ms() - c0);

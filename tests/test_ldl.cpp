@@ -153,6 +153,38 @@ TEST(Ldl, FactorMatchesDenseCholesky) {
   }
 }
 
+// The supernodal kernel against the first (simplicial) kernel, kept as
+// ldl_factor_reference: same D and L to rounding, on every random case, the
+// dense superset pattern (one supernode) and the mid-size lattice.
+TEST(Ldl, FactorMatchesReferenceKernel) {
+  std::vector<Case> cs = all_cases();
+  cs.push_back({20, 15, 6, Order::kAmd, 77});
+  cs.push_back({20, 15, 6, Order::kRandom, 78});
+  int widest = 0;
+  for (const Case& c : cs) {
+    for (bool dense : {false, true}) {
+      SCOPED_TRACE(c.name() + (dense ? " dense" : ""));
+      Problem pr = make_problem(c, dense);
+      std::vector<double> V = pr.V0, R = pr.V0;
+      LdlScratch ws(pr.S.n);
+      ASSERT_EQ(sarrt::ldl_factor(pr.S.pattern(), one(V), ws.work(), 0.0, nullptr), Status::kOk);
+      ASSERT_EQ(sarrt::ldl_factor_reference(pr.S.pattern(), one(R), ws.work(), 0.0, nullptr), Status::kOk);
+      EXPECT_LE(rel_err(dense_L(pr.S, V.data()), dense_L(pr.S, R.data())), kTol);
+      EXPECT_LE(rel_err(dense_D(pr.S, V.data()), dense_D(pr.S, R.data())), kTol);
+      EXPECT_TRUE(ws.x_is_zero());
+      int w = 1;  // widest supernode (as ldl_factor finds them): the test must reach wide panels
+      for (int j = 0, run = 1; j + 1 < pr.S.n; ++j) {
+        const bool joins = pr.S.Lp[j + 1] > pr.S.Lp[j] && pr.S.Li[pr.S.Lp[j]] == j + 1 &&
+                           pr.S.Lp[j + 1] - pr.S.Lp[j] == pr.S.Lp[j + 2] - pr.S.Lp[j + 1] + 1;
+        run = joins ? run + 1 : 1;
+        w = std::max(w, run);
+      }
+      widest = std::max(widest, w);
+    }
+  }
+  EXPECT_GE(widest, 20);  // widths 1..3 (head only), 4, 5-7 (head + group), >= 12 (paired groups)
+}
+
 TEST(Ldl, WorksOnClosedSupersetPattern) {
   for (Order o : {Order::kIdentity, Order::kRandom}) {
     Problem pr = make_problem({5, 4, 2, o, 5}, /*dense_pattern=*/true);

@@ -13,16 +13,117 @@ using std::int32_t;
 
 constexpr double kMaxFinite = std::numeric_limits<double>::max();
 
-// Left-looking: column j is A(:,j) minus the contributions of the columns k
-// with L(j,k) != 0. Those k are found without searching: every column k
-// keeps the slot of its first row not yet reached (next_slot[k]) and sits in
-// the singly linked list of that row (head[r] / link[k]); after column k
-// updates column j it moves to the list of its next row. Closure of the
-// pattern (ldl.hpp) guarantees that the rows of L(:,k) below j lie in the
-// pattern of column j, so the dense accumulator x is non-zero only there.
-// The checks of ldl_factor on V: cut = n + Lp[j] for some j (binary search
-// over the nondecreasing Lp), and non-null segments where slots live.
-bool values_valid(const LdlPattern& pat, const LdlValues& V) noexcept {
+// Supernodes, found from the pattern in O(1) per column: columns j and j + 1
+// are in one supernode when the parent of j is j + 1 and column j has one
+// row more than column j + 1; closure of the pattern (ldl.hpp) then makes
+// the rows of column j exactly {j + 1} and the rows of column j + 1. So the
+// columns k0..k1 of a supernode share their rows from any row r > k1 - 1
+// on, stored contiguously in each column.
+inline bool joins_next(const int32_t* Lp, const std::uint16_t* Li, int32_t n, int32_t j) noexcept {
+  return j + 1 < n && Lp[j + 1] > Lp[j] && Li[Lp[j]] == j + 1 && Lp[j + 1] - Lp[j] == Lp[j + 2] - Lp[j + 1] + 1;
+}
+
+constexpr int32_t kChunk = 64;  // rows per pass of the panel update (the accumulator lives on the stack)
+
+// Up to four columns of a panel from row u0 on: e[c][u] = L(row u0 + u, k_c)
+// and t[c] = L(j, k_c) d_k.
+struct Group {
+  const double* e[4];
+  double t[4];
+};
+
+// On the first pass (u0 == 1) also d -= t_c a_c, c ascending.
+inline Group group_at(const LdlPattern& pat, const LdlValues& V, const double* D, int32_t k, int32_t count,
+                      int32_t kl, int32_t base, int32_t u0, double& d) noexcept {
+  Group g{};
+  for (int32_t c = 0; c < count; ++c) {
+    const double* const col = ldl_column(V, pat, k + c) + (base + (kl - k - c));
+    const double a = col[0];
+    g.t[c] = a * D[k + c];
+    g.e[c] = col + u0;
+    if (u0 == 1) d -= g.t[c] * a;
+  }
+  return g;
+}
+
+// The sum of one group at row u, in the fixed order of its width.
+inline double head_value(const Group& g, int32_t width, int32_t u) noexcept {
+  switch (width) {
+    case 1: return g.t[0] * g.e[0][u];
+    case 2: return g.t[0] * g.e[0][u] + g.t[1] * g.e[1][u];
+    default: return (g.t[0] * g.e[0][u] + g.t[1] * g.e[1][u]) + g.t[2] * g.e[2][u];
+  }
+}
+inline double group_value(const Group& g, int32_t u) noexcept {
+  return (g.t[0] * g.e[0][u] + g.t[1] * g.e[1][u]) + (g.t[2] * g.e[2][u] + g.t[3] * g.e[3][u]);
+}
+
+// Applies the columns k0..kl (all < j, one supernode) to column j, where
+// slot s of column kl holds L(j, kl): column k holds the same rows from row j
+// on, from offset (s - Lp[kl]) + (kl - k) of the column. With a_k = L(j,k)
+// and t_k = a_k d_k: d_j -= t_k a_k (k ascending), and for each row i after
+// j: x_i -= sum_k t_k L(i,k). The sum over k is taken in a fixed order: the
+// first (w mod 4) columns, then groups of four ((t0 l0 + t1 l1) + (t2 l2 +
+// t3 l3)), added left to right; one scatter per row and panel instead of
+// one per row and column. The order depends on the pattern alone; the
+// per-row loops have no dependence between rows (the compiler may vectorize
+// them: with -ffp-contract=off and no reassociation that changes no bit).
+inline double panel_update(const LdlPattern& pat, const LdlValues& V, const double* D, int32_t k0, int32_t kl,
+                           int32_t s, double* x, double d) noexcept {
+  const int32_t* const Lp = pat.Lp;
+  const int32_t m = Lp[kl + 1] - s;  // rows from j on
+  const int32_t base = s - Lp[kl];
+  const std::uint16_t* const rows = pat.Li + s;
+  const int32_t w = kl - k0 + 1;
+  if (m == 1) {  // row j only
+    for (int32_t k = k0; k <= kl; ++k) {
+      const double a = ldl_column(V, pat, k)[base + (kl - k)];
+      const double t = a * D[k];
+      d -= t * a;
+    }
+    return d;
+  }
+  const int32_t hw = w & 3;       // head columns k0 .. k0 + hw - 1
+  const int32_t ng = w >> 2;      // then ng groups of four
+  double acc[kChunk];
+  for (int32_t u0 = 1; u0 < m; u0 += kChunk) {
+    const int32_t len = m - u0 < kChunk ? m - u0 : kChunk;
+    const std::uint16_t* const r = rows + u0;
+    int32_t g = 0;  // groups done
+    if (hw > 0) {
+      const Group h = group_at(pat, V, D, k0, hw, kl, base, u0, d);
+      if (ng == 0) {
+        for (int32_t u = 0; u < len; ++u) x[r[u]] -= head_value(h, hw, u);
+        continue;
+      }
+      for (int32_t u = 0; u < len; ++u) acc[u] = head_value(h, hw, u);
+    } else {
+      const Group f = group_at(pat, V, D, k0, 4, kl, base, u0, d);
+      if (ng == 1) {
+        for (int32_t u = 0; u < len; ++u) x[r[u]] -= group_value(f, u);
+        continue;
+      }
+      for (int32_t u = 0; u < len; ++u) acc[u] = group_value(f, u);
+      g = 1;
+    }
+    for (; g + 2 < ng; g += 2) {  // two groups per pass over acc
+      const Group q = group_at(pat, V, D, k0 + hw + 4 * g, 4, kl, base, u0, d);
+      const Group q2 = group_at(pat, V, D, k0 + hw + 4 * g + 4, 4, kl, base, u0, d);
+      for (int32_t u = 0; u < len; ++u) acc[u] += group_value(q, u) + group_value(q2, u);
+    }
+    for (; g + 1 < ng; ++g) {
+      const Group q = group_at(pat, V, D, k0 + hw + 4 * g, 4, kl, base, u0, d);
+      for (int32_t u = 0; u < len; ++u) acc[u] += group_value(q, u);
+    }
+    const Group q = group_at(pat, V, D, k0 + hw + 4 * g, 4, kl, base, u0, d);
+    for (int32_t u = 0; u < len; ++u) x[r[u]] -= acc[u] + group_value(q, u);
+  }
+  return d;
+}
+
+}  // namespace
+
+bool ldl_values_valid(const LdlPattern& pat, const LdlValues& V) noexcept {
   const int32_t n = pat.n;
   const int32_t total = n + pat.Lp[n];
   if (V.seg[0] == nullptr || V.cut < n || V.cut > total) return false;
@@ -40,16 +141,16 @@ bool values_valid(const LdlPattern& pat, const LdlValues& V) noexcept {
   return n + pat.Lp[lo] == V.cut;
 }
 
-inline void push_column(int32_t k, int32_t slot, const std::uint16_t* Li, int32_t* next_slot,
-                        int32_t* head, int32_t* link) noexcept {
-  const int32_t r = Li[slot];
-  next_slot[k] = slot;
-  link[k] = head[r];
-  head[r] = k;
-}
-
-}  // namespace
-
+// Left-looking by columns, supernodal on the source side: column j is A(:,j)
+// minus the contributions of the supernodes with a column k, L(j,k) != 0.
+// These are (a) the earlier columns of j's own supernode and (b) whole
+// earlier supernodes, found without searching: a finished supernode (named
+// by its last column k1) keeps the slot in column k1 of its first row not yet
+// reached (next_slot[k1]) and sits in the singly linked list of that row
+// (head[r] / link[k1]); after updating column j it moves to the list of its
+// next row. head[k1] is free once column k1 is done and keeps the first
+// column of the supernode. Closure of the pattern guarantees that the rows
+// reached lie in the pattern of column j, so x is non-zero only there.
 Status ldl_factor(const LdlPattern& pat, const LdlValues& V, const LdlWork& work, double min_pivot,
                   int32_t* failed_col) noexcept {
   if (failed_col != nullptr) *failed_col = -1;
@@ -57,7 +158,7 @@ Status ldl_factor(const LdlPattern& pat, const LdlValues& V, const LdlWork& work
   if (n < 0) return Status::kInvalidArgument;
   if (n == 0) return Status::kOk;
   if (pat.Lp == nullptr || work.x == nullptr || work.iw == nullptr || (pat.Li == nullptr && pat.Lp[n] > 0) ||
-      !values_valid(pat, V)) {
+      !ldl_values_valid(pat, V)) {
     return Status::kInvalidArgument;
   }
   const int32_t* const Lp = pat.Lp;
@@ -69,26 +170,26 @@ Status ldl_factor(const LdlPattern& pat, const LdlValues& V, const LdlWork& work
   int32_t* const link = work.iw + 2 * static_cast<std::int64_t>(n);
   for (int32_t i = 0; i < n; ++i) head[i] = -1;
 
+  int32_t j0 = 0;  // first column of the current supernode
   for (int32_t j = 0; j < n; ++j) {
     const int32_t p0 = Lp[j];
     const int32_t p1 = Lp[j + 1];
     double* const lj = ldl_column(V, pat, j);
     for (int32_t s = p0; s < p1; ++s) x[Li[s]] = lj[s - p0];
     double d = D[j];
-    int32_t k = head[j];
-    while (k >= 0) {
-      const int32_t k_next = link[k];
-      const int32_t s = next_slot[k];  // Li[s] == j
-      const int32_t e = Lp[k + 1];
-      const double* const a = ldl_column(V, pat, k) + (s - Lp[k]);  // a[0] = L(j,k)
-      const double ljk = a[0];
-      const double t = ljk * D[k];  // L(j,k) d_k
-      d -= t * ljk;
-      const std::uint16_t* const r = Li + s;
-      const int32_t m = e - s;
-      for (int32_t u = 1; u < m; ++u) x[r[u]] -= a[u] * t;
-      if (s + 1 < e) push_column(k, s + 1, Li, next_slot, head, link);
-      k = k_next;
+    if (j > j0) d = panel_update(pat, V, D, j0, j - 1, Lp[j - 1], x, d);
+    int32_t k1 = head[j];
+    while (k1 >= 0) {
+      const int32_t k_next = link[k1];
+      const int32_t s = next_slot[k1];  // Li[s] == j
+      d = panel_update(pat, V, D, head[k1], k1, s, x, d);
+      if (s + 1 < Lp[k1 + 1]) {
+        const int32_t r = Li[s + 1];
+        next_slot[k1] = s + 1;
+        link[k1] = head[r];
+        head[r] = k1;
+      }
+      k1 = k_next;
     }
     // Also rejects NaN and +-Inf (NaN anywhere in the input reaches a pivot).
     if (!(d > min_pivot) || !(d <= kMaxFinite)) {
@@ -97,12 +198,22 @@ Status ldl_factor(const LdlPattern& pat, const LdlValues& V, const LdlWork& work
       return Status::kNotPositiveDefinite;
     }
     D[j] = d;
+    const double inv_d = 1.0 / d;
     for (int32_t s = p0; s < p1; ++s) {
       const int32_t i = Li[s];
-      lj[s - p0] = x[i] / d;
+      lj[s - p0] = x[i] * inv_d;
       x[i] = 0.0;
     }
-    if (p0 < p1) push_column(j, p0, Li, next_slot, head, link);
+    if (!joins_next(Lp, Li, n, j)) {  // j ends its supernode j0..j
+      head[j] = j0;
+      if (p0 < p1) {
+        const int32_t r = Li[p0];
+        next_slot[j] = p0;
+        link[j] = head[r];
+        head[r] = j;
+      }
+      j0 = j + 1;
+    }
   }
   return Status::kOk;
 }

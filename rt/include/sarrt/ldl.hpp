@@ -65,19 +65,36 @@ struct LdlWork {
   std::int32_t* iw;             ///< [3n] integer work (contents not kept between calls)
 };
 
+/// True if V is a valid value buffer for the pattern: seg[0] non-null,
+/// cut = n + Lp[j] for some j in [0, n], seg[1] non-null if cut < n + nnz.
+/// O(log n).
+[[nodiscard]] bool ldl_values_valid(const LdlPattern& pat, const LdlValues& V) noexcept;
+
 /// Factors the matrix in V in place into L D L'. On success V holds D and L.
-/// kInvalidArgument also if V's cut is not n + Lp[j] for some j in [0, n]
-/// or a segment that holds slots is null.
 /// Fails with kNotPositiveDefinite if a pivot d_j <= min_pivot or is not
 /// finite (a NaN or Inf anywhere in the input always reaches a pivot: the
 /// first one is the pivot of the NaN's row); then *failed_col (if non-null)
 /// is that pivot column j, V is partially overwritten (the caller keeps a
 /// good copy elsewhere or refills) and work.x is still left zero. On
-/// success *failed_col = -1. kInvalidArgument for n < 0 or null arrays.
-/// Left-looking, one dense accumulator: time O(sum_j |L_j|^2) = O(flops of
-/// the factorization), one division per entry of L. Does not allocate.
+/// success *failed_col = -1. kInvalidArgument for n < 0, null arrays or
+/// !ldl_values_valid(pat, V) (nothing written then).
+/// Left-looking by columns, supernodal on the source side (supernodes found
+/// from the pattern, O(1) per column, nothing shipped): time
+/// O(sum_j |L_j|^2) = O(flops of the factorization), one division per column
+/// (L(:,j) = x * (1/d_j)), one scatter per row, target column and source supernode. The order
+/// of the floating-point operations depends on the pattern only, so the
+/// result is bit-identical on every target built with -ffp-contract=off,
+/// and for every split of V. Uses work.iw[0..3n). Does not allocate; stack:
+/// 512 bytes of row accumulator.
 [[nodiscard]] Status ldl_factor(const LdlPattern& pat, const LdlValues& V, const LdlWork& work,
                                 double min_pivot, std::int32_t* failed_col) noexcept;
+
+/// The first kernel of ldl_factor (simplicial: one scatter per entry of L
+/// and update), kept as the reference for tests and bench_ldl. Same
+/// contract and arguments; its results agree with ldl_factor's to rounding
+/// (the two sum the updates in different orders), not bit for bit.
+[[nodiscard]] Status ldl_factor_reference(const LdlPattern& pat, const LdlValues& V, const LdlWork& work,
+                                          double min_pivot, std::int32_t* failed_col) noexcept;
 
 /// Solves (L D L') x = b in place on b[n] (pivot order), V as left by a
 /// successful ldl_factor. O(n + nnz(L)). Cannot fail.
