@@ -387,6 +387,16 @@ void register_all(Setup* S) {
       benchmark::DoNotOptimize(V.data());
     }
   });
+  reg("ref_selinv", [S](benchmark::State& st) {
+    std::vector<double> V = S->Vf;
+    for (auto _ : st) {
+      st.PauseTiming();
+      std::memcpy(V.data(), S->Vf.data(), sizeof(double) * V.size());
+      st.ResumeTiming();
+      sarrt::ldl_selinv_reference(S->pat(), Setup::one(V), S->work());
+      benchmark::DoNotOptimize(V.data());
+    }
+  });
   reg("ours_solve", [S](benchmark::State& st) {
     std::vector<double> b(static_cast<std::size_t>(S->P.n), 1.0);
     for (auto _ : st) {
@@ -432,6 +442,13 @@ void icount_all(Setup* S) {
     for (int i = 0; i < calls; ++i) {
       std::memcpy(V.data(), S->Vf.data(), sizeof(double) * V.size());
       sarrt::ldl_selinv(S->pat(), Setup::one(V), S->work());
+    }
+  }
+  {
+    const bench_icount::Region r(region("ref_selinv"), calls);
+    for (int i = 0; i < calls; ++i) {
+      std::memcpy(V.data(), S->Vf.data(), sizeof(double) * V.size());
+      sarrt::ldl_selinv_reference(S->pat(), Setup::one(V), S->work());
     }
   }
   std::vector<double> b(static_cast<std::size_t>(S->P.n), 1.0);
@@ -487,17 +504,19 @@ int main(int argc, char** argv) {
   for (int v = 0; v < 3; ++v) {
     const auto& med = v == 0 ? rep.median_ms : v == 1 ? rep.median_cpu_ms : rep.min_ms;
     std::printf("\n%s time (ms) over the repetitions, and ratios\n", what[v]);
-    std::printf("%-12s %9s %9s %9s %9s %9s %9s  %13s %13s %13s %13s\n", "matrix", "ours", "ref", "fill+ours",
-                "ch.simpl", "ch.super", "selinv", "ours/ch.simpl", "ref/ch.simpl", "ours/ch.best", "selinv/ours");
+    std::printf("%-12s %9s %9s %9s %9s %9s %9s %9s  %13s %13s %13s %13s %13s\n", "matrix", "ours", "ref",
+                "fill+ours", "ch.simpl", "ch.super", "selinv", "ref.sel", "ours/ch.simpl", "ref/ch.simpl",
+                "ours/ch.best", "selinv/ours", "ref.sel/ref");
     for (auto& s : setups()) {
       auto get = [&](const char* what) {
         const auto it = med.find(std::string(what) + "/" + s->name);
         return it == med.end() ? NAN : it->second;
       };
       const double f = get("ours_factor"), fr = get("ref_factor"), ff = get("ours_fill+factor"),
-                   cs = get("cholmod_simplicial"), cn = get("cholmod_supernodal"), si = get("ours_selinv");
-      std::printf("%-12s %9.3f %9.3f %9.3f %9.3f %9.3f %9.3f  %13.2f %13.2f %13.2f %13.2f\n", s->name.c_str(), f,
-                  fr, ff, cs, cn, si, f / cs, fr / cs, f / std::min(cs, cn), si / f);
+                   cs = get("cholmod_simplicial"), cn = get("cholmod_supernodal"), si = get("ours_selinv"),
+                   sr = get("ref_selinv");
+      std::printf("%-12s %9.3f %9.3f %9.3f %9.3f %9.3f %9.3f %9.3f  %13.2f %13.2f %13.2f %13.2f %13.2f\n",
+                  s->name.c_str(), f, fr, ff, cs, cn, si, sr, f / cs, fr / cs, f / std::min(cs, cn), si / f, sr / fr);
     }
   }
   benchmark::Shutdown();

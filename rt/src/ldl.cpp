@@ -259,53 +259,124 @@ double ldl_logdet(const LdlPattern& pat, const LdlValues& V) noexcept {
 
 namespace {
 
-// One Takahashi update from column k (already inverted) to column j:
-// for the m rows i of column j past k, whose S(i,k) are sk[off[u]]:
-//   z_i += S(i,k) l_k   (into zs[u], the slots of column j),
-//   z_k += S(i,k) l_i   (returned),
-// with l dense in x. off == nullptr means off[u] = u. Four partial sums
-// for z_k: one sum would chain every add's latency (no reassociation
-// without -ffast-math).
-// Index maps for takahashi_col: the rows of column j sit at offsets u of
-// column k (Direct) or at off[u] (Indirect). A template, so that each
-// inner loop is compiled with its own addressing.
+// Index maps of the selected inverse: for a chain of supernode columns
+// k, k+1, .. at positions s, s+1, .. of column j, at(v) is the offset in
+// column k of the row at position s + 1 + v of column j; in column k + c it
+// is at(v) - c. Direct: column k holds exactly the rows of column j past s.
 struct Direct {
-  int32_t operator()(int32_t u) const noexcept { return u; }
+  int32_t operator()(int32_t v) const noexcept { return v; }
 };
 struct Indirect {
   const int32_t* off;
-  int32_t bias;
-  int32_t operator()(int32_t u) const noexcept { return off[u] - bias; }
+  int32_t operator()(int32_t v) const noexcept { return off[v]; }
 };
 
-template <class Map>
-inline double takahashi_cols(const double* sk, Map at, const std::uint16_t* rows, double* zs, int32_t m, double lk,
-                             const double* x) noexcept {
-  double z0 = 0.0, z1 = 0.0, z2 = 0.0, z3 = 0.0;
-  int32_t u = 0;
-  for (; u + 4 <= m; u += 4) {
-    const double a0 = sk[at(u)], a1 = sk[at(u + 1)], a2 = sk[at(u + 2)], a3 = sk[at(u + 3)];
-    z0 += a0 * x[rows[u]];
-    z1 += a1 * x[rows[u + 1]];
-    z2 += a2 * x[rows[u + 2]];
-    z3 += a3 * x[rows[u + 3]];
-    zs[u] += a0 * lk;
-    zs[u + 1] += a1 * lk;
-    zs[u + 2] += a2 * lk;
-    zs[u + 3] += a3 * lk;
-  }
-  for (; u < m; ++u) {
-    const double a = sk[at(u)];
-    z0 += a * x[rows[u]];
-    zs[u] += a * lk;
-  }
-  return (z0 + z1) + (z2 + z3);
+// sum_t a_t l_t over G <= 4 terms in a fixed order: pairs, then the pairs' sums.
+template <int G>
+inline double dot(const double* a, const double* l) noexcept {
+  if (G == 1) return a[0] * l[0];
+  if (G == 2) return a[0] * l[0] + a[1] * l[1];
+  if (G == 3) return (a[0] * l[0] + a[1] * l[1]) + a[2] * l[2];
+  return (a[0] * l[0] + a[1] * l[1]) + (a[2] * l[2] + a[3] * l[3]);
 }
 
-inline double takahashi_col(const double* sk, const int32_t* off, int32_t bias, const std::uint16_t* rows,
-                            double* zs, int32_t m, double lk, const double* x) noexcept {
-  return off == nullptr ? takahashi_cols(sk, Direct{}, rows, zs, m, lk, x)
-                        : takahashi_cols(sk, Indirect{off, bias}, rows, zs, m, lk, x);
+// The rows v in [v0, rest) past a group of G columns (takahashi_group):
+// z_v += sum_t S(v,kt) l_t and zt_t += sum_v S(v,kt) l_v, the latter in two
+// partial sums (even and odd rows from v0, added at the end) so that
+// consecutive rows do not wait on each other's additions.
+template <int G, class Map>
+inline void group_rows(const double* const* col, const double* l, double* zt, Map at, int32_t c, int32_t v0,
+                       int32_t rest, const std::uint16_t* rows, double* z, const double* x) noexcept {
+  double za[G], zb[G];
+  for (int32_t t = 0; t < G; ++t) za[t] = zb[t] = 0.0;
+  int32_t v = v0;
+  for (; v + 2 <= rest; v += 2) {
+    const int32_t o0 = at(v) - c, o1 = at(v + 1) - c;
+    const double x0 = x[rows[v]], x1 = x[rows[v + 1]];
+    double a[G], b[G];
+    for (int32_t t = 0; t < G; ++t) {
+      a[t] = col[t][o0 - t];
+      b[t] = col[t][o1 - t];
+      za[t] += a[t] * x0;
+      zb[t] += b[t] * x1;
+    }
+    z[v] += dot<G>(a, l);
+    z[v + 1] += dot<G>(b, l);
+  }
+  if (v < rest) {
+    const int32_t o0 = at(v) - c;
+    const double x0 = x[rows[v]];
+    double a[G];
+    for (int32_t t = 0; t < G; ++t) {
+      a[t] = col[t][o0 - t];
+      za[t] += a[t] * x0;
+    }
+    z[v] += dot<G>(a, l);
+  }
+  for (int32_t t = 0; t < G; ++t) zt[t] += za[t] + zb[t];
+}
+
+// Takahashi updates from g (1..4) consecutive chain columns kt = k + c + t
+// (already inverted; positions s + c + t of column j) to column j, with
+// l = L(:,j) dense in x, z at the slots of column j (z[v] is the slot of
+// position s + 1 + v, so column kt's own z is z[c + t - 1]) and `rest` rows
+// of column j past s:
+//   z_i  += sum_t S(i,kt) l_kt   for the rows i past the group (one load
+//           and store of z_i per group, the sum over t in a fixed order),
+//   z_kt += S(kt,kt) l_kt + sum_{i past kt} S(i,kt) l_i,
+// the triangle inside the group done first, rows in ascending order. For
+// g = 1 the sum z_kt is split in four partial sums (latency).
+template <class Map>
+inline void takahashi_group(const LdlPattern& pat, const LdlValues& V, const double* D, Map at, int32_t k,
+                            int32_t c, int32_t g, int32_t rest, const std::uint16_t* rows, double* z,
+                            const double* x) noexcept {
+  const double* col[4];
+  double l[4], zt[4];
+  for (int32_t t = 0; t < g; ++t) {
+    col[t] = ldl_column(V, pat, k + c + t);
+    l[t] = x[k + c + t];
+    zt[t] = D[k + c + t] * l[t];
+  }
+  // Triangle: rows k + c + t2 (v = c + t2 - 1) of the columns t < t2.
+  for (int32_t t2 = 1; t2 < g; ++t2) {
+    const int32_t v = c + t2 - 1;
+    for (int32_t t = 0; t < t2; ++t) {
+      const double a = col[t][at(v) - c - t];
+      zt[t] += a * l[t2];
+      z[v] += a * l[t];
+    }
+  }
+  const int32_t v0 = c + g - 1;  // rows past the group: v in [v0, rest)
+  if (g == 1) {
+    const double* const sk = col[0];
+    const double lk = l[0];
+    double z0 = 0.0, z1 = 0.0, z2 = 0.0, z3 = 0.0;
+    int32_t v = v0;
+    for (; v + 4 <= rest; v += 4) {
+      const double a0 = sk[at(v) - c], a1 = sk[at(v + 1) - c], a2 = sk[at(v + 2) - c], a3 = sk[at(v + 3) - c];
+      z0 += a0 * x[rows[v]];
+      z1 += a1 * x[rows[v + 1]];
+      z2 += a2 * x[rows[v + 2]];
+      z3 += a3 * x[rows[v + 3]];
+      z[v] += a0 * lk;
+      z[v + 1] += a1 * lk;
+      z[v + 2] += a2 * lk;
+      z[v + 3] += a3 * lk;
+    }
+    for (; v < rest; ++v) {
+      const double a = sk[at(v) - c];
+      z0 += a * x[rows[v]];
+      z[v] += a * lk;
+    }
+    z[c - 1 + 0] += zt[0] + ((z0 + z1) + (z2 + z3));
+    return;
+  }
+  switch (g) {
+    case 2: group_rows<2>(col, l, zt, at, c, v0, rest, rows, z, x); break;
+    case 3: group_rows<3>(col, l, zt, at, c, v0, rest, rows, z, x); break;
+    default: group_rows<4>(col, l, zt, at, c, v0, rest, rows, z, x); break;
+  }
+  for (int32_t t = 0; t < g; ++t) z[c + t - 1] += zt[t];
 }
 
 }  // namespace
@@ -317,12 +388,13 @@ inline double takahashi_col(const double* sk, const int32_t* off, int32_t bias, 
 // graph), so one pass over those entries of column k gives both S(i,k) l_k
 // (to row i) and S(i,k) l_i (to row k). The slots of column j accumulate
 // z = S(P,P) l and then receive S(P,j) = -z; l is kept dense in x.
-// Finding the rows of P inside column k: if column k has exactly the rows of
-// P past k, directly; otherwise by one branch-free pass over column k that
-// records their offsets (mark[] flags the rows of P). The offsets are then
-// reused along a chain k, k+1, k+2, ... of consecutive rows of P that are
-// consecutive columns of one supernode (column k = {k+1} + column k+1):
-// row offsets in column k+c are those in column k minus c.
+// The columns of P are taken in chains k, k+1, .. of consecutive rows of P
+// that are consecutive columns of one supernode (column k = {k+1} + column
+// k+1), four columns per pass over the rows past them. The rows of P inside
+// column k: if column k has exactly the rows of P past k, directly;
+// otherwise by one branch-free pass over column k that records their
+// offsets (mark[] flags the rows of P), reused along the chain (row offsets
+// in column k+c are those in column k minus c).
 void ldl_selinv(const LdlPattern& pat, const LdlValues& V, const LdlWork& work) noexcept {
   const int32_t n = pat.n;
   if (n <= 0) return;
@@ -347,32 +419,29 @@ void ldl_selinv(const LdlPattern& pat, const LdlValues& V, const LdlWork& work) 
     while (s < p1) {
       const int32_t k = Li[s];
       const int32_t rest = p1 - (s + 1);
+      int32_t chain = 1;  // columns k .. k + chain - 1 at positions s .. s + chain - 1
+      while (s + chain < p1 && Li[s + chain] == k + chain && joins_next(Lp, Li, n, k + chain - 1)) ++chain;
+      const std::uint16_t* const rows = Li + s + 1;
+      double* const z = lj + (s - p0) + 1;
       const int32_t q0 = Lp[k];
       const int32_t len = Lp[k + 1] - q0;
       if (len == rest) {
-        lj[s - p0] += D[k] * x[k] +
-                      takahashi_col(ldl_column(V, pat, k), nullptr, 0, Li + s + 1, lj + (s - p0) + 1, rest, x[k], x);
-        ++s;
-        continue;
-      }
-      int32_t cnt = 0;
-      for (int32_t q = q0; q < q0 + len; ++q) {
-        off[cnt] = q - q0;
-        cnt += mark[Li[q]];
-      }
-      for (int32_t c = 0;; ++c) {
-        const int32_t kc = k + c;
-        const int32_t sc = s + c;
-        const double lk = x[kc];
-        lj[sc - p0] += D[kc] * lk + takahashi_col(ldl_column(V, pat, kc), off + c, c, Li + sc + 1,
-                                                  lj + (sc - p0) + 1, rest - c, lk, x);
-        const bool chain = sc + 1 < p1 && Li[sc + 1] == kc + 1 &&
-                           Lp[kc + 1] - Lp[kc] == Lp[kc + 2] - Lp[kc + 1] + 1;
-        if (!chain) {
-          s = sc + 1;
-          break;
+        for (int32_t c = 0; c < chain; c += 4) {
+          const int32_t g = chain - c < 4 ? chain - c : 4;
+          takahashi_group(pat, V, D, Direct{}, k, c, g, rest, rows, z, x);
+        }
+      } else {
+        int32_t cnt = 0;
+        for (int32_t q = q0; q < q0 + len; ++q) {
+          off[cnt] = q - q0;
+          cnt += mark[Li[q]];
+        }
+        for (int32_t c = 0; c < chain; c += 4) {
+          const int32_t g = chain - c < 4 ? chain - c : 4;
+          takahashi_group(pat, V, D, Indirect{off}, k, c, g, rest, rows, z, x);
         }
       }
+      s += chain;
     }
     double sjj = 1.0 / D[j];
     for (int32_t t = p0; t < p1; ++t) {

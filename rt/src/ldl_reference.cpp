@@ -1,7 +1,8 @@
-// ldl_reference.cpp: the first numeric LDL' kernel of rt (simplicial,
-// left-looking, one scatter per entry of L per update), kept as the
-// reference that tests and bench_ldl compare ldl_factor with. Contracts:
-// ldl.hpp.
+// ldl_reference.cpp: the first numeric kernels of rt, kept as the references
+// that tests and bench_ldl compare ldl_factor and ldl_selinv with:
+// ldl_factor_reference (simplicial, left-looking, one scatter per entry of L
+// per update) and ldl_selinv_reference (Takahashi one column k at a time).
+// Contracts: ldl.hpp.
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -89,5 +90,135 @@ Status ldl_factor_reference(const LdlPattern& pat, const LdlValues& V, const Ldl
   return Status::kOk;
 }
 
+
+namespace {
+
+// One Takahashi update from column k (already inverted) to column j:
+// for the m rows i of column j past k, whose S(i,k) are sk[off[u]]:
+//   z_i += S(i,k) l_k   (into zs[u], the slots of column j),
+//   z_k += S(i,k) l_i   (returned),
+// with l dense in x. off == nullptr means off[u] = u. Four partial sums
+// for z_k: one sum would chain every add's latency (no reassociation
+// without -ffast-math).
+// Index maps for takahashi_col: the rows of column j sit at offsets u of
+// column k (Direct) or at off[u] (Indirect). A template, so that each
+// inner loop is compiled with its own addressing.
+struct Direct {
+  int32_t operator()(int32_t u) const noexcept { return u; }
+};
+struct Indirect {
+  const int32_t* off;
+  int32_t bias;
+  int32_t operator()(int32_t u) const noexcept { return off[u] - bias; }
+};
+
+template <class Map>
+inline double takahashi_cols(const double* sk, Map at, const std::uint16_t* rows, double* zs, int32_t m, double lk,
+                             const double* x) noexcept {
+  double z0 = 0.0, z1 = 0.0, z2 = 0.0, z3 = 0.0;
+  int32_t u = 0;
+  for (; u + 4 <= m; u += 4) {
+    const double a0 = sk[at(u)], a1 = sk[at(u + 1)], a2 = sk[at(u + 2)], a3 = sk[at(u + 3)];
+    z0 += a0 * x[rows[u]];
+    z1 += a1 * x[rows[u + 1]];
+    z2 += a2 * x[rows[u + 2]];
+    z3 += a3 * x[rows[u + 3]];
+    zs[u] += a0 * lk;
+    zs[u + 1] += a1 * lk;
+    zs[u + 2] += a2 * lk;
+    zs[u + 3] += a3 * lk;
+  }
+  for (; u < m; ++u) {
+    const double a = sk[at(u)];
+    z0 += a * x[rows[u]];
+    zs[u] += a * lk;
+  }
+  return (z0 + z1) + (z2 + z3);
+}
+
+inline double takahashi_col(const double* sk, const int32_t* off, int32_t bias, const std::uint16_t* rows,
+                            double* zs, int32_t m, double lk, const double* x) noexcept {
+  return off == nullptr ? takahashi_cols(sk, Direct{}, rows, zs, m, lk, x)
+                        : takahashi_cols(sk, Indirect{off, bias}, rows, zs, m, lk, x);
+}
+
+}  // namespace
+
+// Takahashi: with P the pattern of column j and l = L(P,j),
+//   S(P,j) = -S(P,P) l,   S(j,j) = 1/d_j - l' S(P,j).
+// S(P,P) lies in the columns k in P (> j, already done): for k in P and
+// i in P with i > k, S(i,k) is in column k (P is a clique of the filled
+// graph), so one pass over those entries of column k gives both S(i,k) l_k
+// (to row i) and S(i,k) l_i (to row k). The slots of column j accumulate
+// z = S(P,P) l and then receive S(P,j) = -z; l is kept dense in x.
+// Finding the rows of P inside column k: if column k has exactly the rows of
+// P past k, directly; otherwise by one branch-free pass over column k that
+// records their offsets (mark[] flags the rows of P). The offsets are then
+// reused along a chain k, k+1, k+2, ... of consecutive rows of P that are
+// consecutive columns of one supernode (column k = {k+1} + column k+1):
+// row offsets in column k+c are those in column k minus c.
+void ldl_selinv_reference(const LdlPattern& pat, const LdlValues& V, const LdlWork& work) noexcept {
+  const int32_t n = pat.n;
+  if (n <= 0) return;
+  const int32_t* const Lp = pat.Lp;
+  const std::uint16_t* const Li = pat.Li;
+  double* const D = V.seg[0];
+  double* const x = work.x;
+  int32_t* const mark = work.iw;      // [n] 1 at the rows of column j
+  int32_t* const off = work.iw + n;   // [n] their offsets inside a column k
+  for (int32_t i = 0; i < n; ++i) mark[i] = 0;
+  for (int32_t j = n - 1; j >= 0; --j) {
+    const int32_t p0 = Lp[j];
+    const int32_t p1 = Lp[j + 1];
+    double* const lj = ldl_column(V, pat, j);  // lj[s - p0] is slot n + s
+    for (int32_t s = p0; s < p1; ++s) {
+      const int32_t i = Li[s];
+      x[i] = lj[s - p0];
+      lj[s - p0] = 0.0;
+      mark[i] = 1;
+    }
+    int32_t s = p0;
+    while (s < p1) {
+      const int32_t k = Li[s];
+      const int32_t rest = p1 - (s + 1);
+      const int32_t q0 = Lp[k];
+      const int32_t len = Lp[k + 1] - q0;
+      if (len == rest) {
+        lj[s - p0] += D[k] * x[k] +
+                      takahashi_col(ldl_column(V, pat, k), nullptr, 0, Li + s + 1, lj + (s - p0) + 1, rest, x[k], x);
+        ++s;
+        continue;
+      }
+      int32_t cnt = 0;
+      for (int32_t q = q0; q < q0 + len; ++q) {
+        off[cnt] = q - q0;
+        cnt += mark[Li[q]];
+      }
+      for (int32_t c = 0;; ++c) {
+        const int32_t kc = k + c;
+        const int32_t sc = s + c;
+        const double lk = x[kc];
+        lj[sc - p0] += D[kc] * lk + takahashi_col(ldl_column(V, pat, kc), off + c, c, Li + sc + 1,
+                                                  lj + (sc - p0) + 1, rest - c, lk, x);
+        const bool chain = sc + 1 < p1 && Li[sc + 1] == kc + 1 &&
+                           Lp[kc + 1] - Lp[kc] == Lp[kc + 2] - Lp[kc + 1] + 1;
+        if (!chain) {
+          s = sc + 1;
+          break;
+        }
+      }
+    }
+    double sjj = 1.0 / D[j];
+    for (int32_t t = p0; t < p1; ++t) {
+      const int32_t i = Li[t];
+      const double sij = -lj[t - p0];
+      lj[t - p0] = sij;
+      sjj -= x[i] * sij;
+      x[i] = 0.0;
+      mark[i] = 0;
+    }
+    D[j] = sjj;
+  }
+}
 
 }  // namespace sarrt

@@ -117,9 +117,18 @@ double ldl_logdet(const LdlPattern& pat, const LdlValues& V) noexcept;
 /// trips as ldl_factor, two multiply-adds each) plus one pass over column k
 /// for each column j and chain of consecutive supernode columns k in its
 /// pattern whose rows differ from those of column j (on the 50 x 33 AMD
-/// lattice: 2.0 M updates + 0.7 M pass rows; about 1.1-1.4x ldl_factor).
+/// lattice: 2.0 M updates + 0.7 M pass rows). The chain's columns are taken
+/// four at a time (one load and store of each row's sum per four columns);
+/// the order of the operations depends on the pattern only (bit-identical
+/// across targets and splits of V, as ldl_factor). bench_ldl prints its time
+/// as a ratio to ldl_factor's.
 /// Does not allocate; work.x must be zero on entry and is left zero;
 /// work.iw[0..2n) is used (contents not kept). Cannot fail.
 void ldl_selinv(const LdlPattern& pat, const LdlValues& V, const LdlWork& work) noexcept;
+
+/// The first kernel of ldl_selinv (one chain column per pass), kept as the
+/// reference for tests and bench_ldl. Same contract; agrees with
+/// ldl_selinv to rounding, not bit for bit.
+void ldl_selinv_reference(const LdlPattern& pat, const LdlValues& V, const LdlWork& work) noexcept;
 
 }  // namespace sarrt
