@@ -7,3 +7,7 @@ foreach(src ${SARRT_BENCH_SOURCES})
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE sarrt_host benchmark::benchmark)
 endforeach()
+
+# bench_calls replays the cross-target observation sequence (targets/common).
+target_sources(bench_calls PRIVATE ${PROJECT_SOURCE_DIR}/targets/common/replay_obs.cpp)
+target_include_directories(bench_calls PRIVATE ${PROJECT_SOURCE_DIR}/targets/common)
