@@ -11,3 +11,14 @@ endforeach()
 # bench_calls replays the cross-target observation sequence (targets/common).
 target_sources(bench_calls PRIVATE ${PROJECT_SOURCE_DIR}/targets/common/replay_obs.cpp)
 target_include_directories(bench_calls PRIVATE ${PROJECT_SOURCE_DIR}/targets/common)
+
+# Worst-case instructions per call against the bounds published in
+# targets/README.md and bench/call_bounds.json (tools/footprint --icount
+# writes both; --icount-check measures again under callgrind and fails on a
+# maximum above its bound). The demo case is fast; the 50 x 33 one is slow.
+add_test(NAME icount_bounds_demo
+         COMMAND ${PROJECT_SOURCE_DIR}/tools/footprint --release ${CMAKE_BINARY_DIR} --icount-check demo)
+add_test(NAME icount_bounds_bayreuth
+         COMMAND ${PROJECT_SOURCE_DIR}/tools/footprint --release ${CMAKE_BINARY_DIR} --icount-check bayreuth)
+set_tests_properties(icount_bounds_demo PROPERTIES TIMEOUT 600)
+set_tests_properties(icount_bounds_bayreuth PROPERTIES TIMEOUT 14400 LABELS slow)

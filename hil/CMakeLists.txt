@@ -39,8 +39,19 @@ if(SARRT_TESTS)
     target_compile_definitions(${name} PRIVATE SAR_NODE_PATH="$<TARGET_FILE:sar-node>")
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS hil)
   endforeach()
-  # The reduced experiment (CI): 2 replicates of A-D, all strategies, small budgets.
+  # The reduced experiment (CI): 1 replicate of A-D, all strategies, small
+  # budgets (sar-experiment --reduced). Under the sanitizers (about 10 x
+  # slower) one scenario and two strategies of it, so that the run stays
+  # under a minute there. TIMEOUTs: at least 3 x the run's time on a loaded
+  # machine (release: 312 s wall at load 23-26 on 2 cores, 28 s CPU).
+  if(SARRT_SANITIZE)
+    set(SARRT_REDUCED_ARGS --reduced --scenarios A --strategies lawnmower,mctsjump)
+    set(SARRT_REDUCED_TIMEOUT 600)
+  else()
+    set(SARRT_REDUCED_ARGS --reduced)
+    set(SARRT_REDUCED_TIMEOUT 1000)
+  endif()
   add_test(NAME hil_experiment_reduced
-    COMMAND sar-experiment --reduced --out ${CMAKE_BINARY_DIR}/hil_experiment_reduced -j 2)
-  set_tests_properties(hil_experiment_reduced PROPERTIES TIMEOUT 300 LABELS hil)
+    COMMAND sar-experiment ${SARRT_REDUCED_ARGS} --out ${CMAKE_BINARY_DIR}/hil_experiment_reduced -j 2)
+  set_tests_properties(hil_experiment_reduced PROPERTIES TIMEOUT ${SARRT_REDUCED_TIMEOUT} LABELS hil)
 endif()
