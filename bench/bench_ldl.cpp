@@ -411,51 +411,31 @@ void register_all(Setup* S) {
 void icount_all(Setup* S) {
   const int calls = 3;
   std::vector<double> V = S->V0;
-  auto region = [&](const char* what) { return std::string(what) + "/" + S->name; };
-  {
-    const bench_icount::Region r(region("ours_factor"), calls);
+  // `what` `calls` times in one region; `from` (if non-null) is copied to V before each call.
+  auto region = [&](const char* what, const std::vector<double>* from, auto fn) {
+    const bench_icount::Region r(std::string(what) + "/" + S->name, calls);
     for (int i = 0; i < calls; ++i) {
-      std::memcpy(V.data(), S->V0.data(), sizeof(double) * V.size());
-      if (sarrt::ldl_factor(S->pat(), Setup::one(V), S->work(), 0.0, nullptr) != sarrt::Status::kOk) die("factor");
+      if (from != nullptr) std::memcpy(V.data(), from->data(), sizeof(double) * V.size());
+      fn();
     }
-  }
-  {
-    const bench_icount::Region r(region("ref_factor"), calls);
-    for (int i = 0; i < calls; ++i) {
-      std::memcpy(V.data(), S->V0.data(), sizeof(double) * V.size());
-      if (sarrt::ldl_factor_reference(S->pat(), Setup::one(V), S->work(), 0.0, nullptr) != sarrt::Status::kOk)
-        die("factor");
-    }
-  }
-  {
-    const bench_icount::Region r(region("cholmod_simplicial"), calls);
-    for (int i = 0; i < calls; ++i)
-      if (!cholmod_factorize(S->A, S->Ls, &S->c)) die("cholmod_factorize");
-  }
-  {
-    const bench_icount::Region r(region("cholmod_supernodal"), calls);
-    for (int i = 0; i < calls; ++i)
-      if (!cholmod_factorize(S->A, S->Lsn, &S->c)) die("cholmod_factorize");
-  }
-  {
-    const bench_icount::Region r(region("ours_selinv"), calls);
-    for (int i = 0; i < calls; ++i) {
-      std::memcpy(V.data(), S->Vf.data(), sizeof(double) * V.size());
-      sarrt::ldl_selinv(S->pat(), Setup::one(V), S->work());
-    }
-  }
-  {
-    const bench_icount::Region r(region("ref_selinv"), calls);
-    for (int i = 0; i < calls; ++i) {
-      std::memcpy(V.data(), S->Vf.data(), sizeof(double) * V.size());
-      sarrt::ldl_selinv_reference(S->pat(), Setup::one(V), S->work());
-    }
-  }
+  };
+  region("ours_factor", &S->V0, [&] {
+    if (sarrt::ldl_factor(S->pat(), Setup::one(V), S->work(), 0.0, nullptr) != sarrt::Status::kOk) die("factor");
+  });
+  region("ref_factor", &S->V0, [&] {
+    if (sarrt::ldl_factor_reference(S->pat(), Setup::one(V), S->work(), 0.0, nullptr) != sarrt::Status::kOk)
+      die("factor");
+  });
+  region("cholmod_simplicial", nullptr, [&] {
+    if (!cholmod_factorize(S->A, S->Ls, &S->c)) die("cholmod_factorize");
+  });
+  region("cholmod_supernodal", nullptr, [&] {
+    if (!cholmod_factorize(S->A, S->Lsn, &S->c)) die("cholmod_factorize");
+  });
+  region("ours_selinv", &S->Vf, [&] { sarrt::ldl_selinv(S->pat(), Setup::one(V), S->work()); });
+  region("ref_selinv", &S->Vf, [&] { sarrt::ldl_selinv_reference(S->pat(), Setup::one(V), S->work()); });
   std::vector<double> b(static_cast<std::size_t>(S->P.n), 1.0);
-  {
-    const bench_icount::Region r(region("ours_solve"), calls);
-    for (int i = 0; i < calls; ++i) sarrt::ldl_solve(S->pat(), Setup::one(S->Vf), b.data());
-  }
+  region("ours_solve", nullptr, [&] { sarrt::ldl_solve(S->pat(), Setup::one(S->Vf), b.data()); });
 }
 
 // Console output plus the medians, for the ratios printed at the end.

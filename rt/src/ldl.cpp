@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <limits>
 
+#include "ldl_internal.hpp"
+
 namespace sarrt {
 namespace {
 
@@ -270,6 +272,13 @@ struct Indirect {
   const int32_t* off;
   int32_t operator()(int32_t v) const noexcept { return off[v]; }
 };
+// at(v0 + u) - c: the rows from v0 on, in column k + c.
+template <class Map>
+struct Shifted {
+  Map at;
+  int32_t v0, c;
+  int32_t operator()(int32_t u) const noexcept { return at(v0 + u) - c; }
+};
 
 // sum_t a_t l_t over G <= 4 terms in a fixed order: pairs, then the pairs' sums.
 template <int G>
@@ -348,27 +357,8 @@ inline void takahashi_group(const LdlPattern& pat, const LdlValues& V, const dou
   }
   const int32_t v0 = c + g - 1;  // rows past the group: v in [v0, rest)
   if (g == 1) {
-    const double* const sk = col[0];
-    const double lk = l[0];
-    double z0 = 0.0, z1 = 0.0, z2 = 0.0, z3 = 0.0;
-    int32_t v = v0;
-    for (; v + 4 <= rest; v += 4) {
-      const double a0 = sk[at(v) - c], a1 = sk[at(v + 1) - c], a2 = sk[at(v + 2) - c], a3 = sk[at(v + 3) - c];
-      z0 += a0 * x[rows[v]];
-      z1 += a1 * x[rows[v + 1]];
-      z2 += a2 * x[rows[v + 2]];
-      z3 += a3 * x[rows[v + 3]];
-      z[v] += a0 * lk;
-      z[v + 1] += a1 * lk;
-      z[v + 2] += a2 * lk;
-      z[v + 3] += a3 * lk;
-    }
-    for (; v < rest; ++v) {
-      const double a = sk[at(v) - c];
-      z0 += a * x[rows[v]];
-      z[v] += a * lk;
-    }
-    z[c - 1 + 0] += zt[0] + ((z0 + z1) + (z2 + z3));
+    const Shifted<Map> at1{at, v0, c};
+    z[c - 1] += zt[0] + ldl_detail::takahashi_cols(col[0], at1, rows + v0, z + v0, rest - v0, l[0], x);
     return;
   }
   switch (g) {
@@ -409,12 +399,7 @@ void ldl_selinv(const LdlPattern& pat, const LdlValues& V, const LdlWork& work) 
     const int32_t p0 = Lp[j];
     const int32_t p1 = Lp[j + 1];
     double* const lj = ldl_column(V, pat, j);  // lj[s - p0] is slot n + s
-    for (int32_t s = p0; s < p1; ++s) {
-      const int32_t i = Li[s];
-      x[i] = lj[s - p0];
-      lj[s - p0] = 0.0;
-      mark[i] = 1;
-    }
+    ldl_detail::selinv_open_column(Li, p0, p1, lj, x, mark);
     int32_t s = p0;
     while (s < p1) {
       const int32_t k = Li[s];
@@ -431,11 +416,7 @@ void ldl_selinv(const LdlPattern& pat, const LdlValues& V, const LdlWork& work) 
           takahashi_group(pat, V, D, Direct{}, k, c, g, rest, rows, z, x);
         }
       } else {
-        int32_t cnt = 0;
-        for (int32_t q = q0; q < q0 + len; ++q) {
-          off[cnt] = q - q0;
-          cnt += mark[Li[q]];
-        }
+        ldl_detail::record_offsets(Li, q0, len, mark, off);
         for (int32_t c = 0; c < chain; c += 4) {
           const int32_t g = chain - c < 4 ? chain - c : 4;
           takahashi_group(pat, V, D, Indirect{off}, k, c, g, rest, rows, z, x);
@@ -443,16 +424,7 @@ void ldl_selinv(const LdlPattern& pat, const LdlValues& V, const LdlWork& work) 
       }
       s += chain;
     }
-    double sjj = 1.0 / D[j];
-    for (int32_t t = p0; t < p1; ++t) {
-      const int32_t i = Li[t];
-      const double sij = -lj[t - p0];
-      lj[t - p0] = sij;
-      sjj -= x[i] * sij;
-      x[i] = 0.0;
-      mark[i] = 0;
-    }
-    D[j] = sjj;
+    D[j] = ldl_detail::selinv_close_column(Li, p0, p1, lj, x, mark, D[j]);
   }
 }
 

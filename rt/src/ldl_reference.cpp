@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <limits>
 
+#include "ldl_internal.hpp"
 #include "sarrt/ldl.hpp"
 
 namespace sarrt {
@@ -112,34 +113,10 @@ struct Indirect {
   int32_t operator()(int32_t u) const noexcept { return off[u] - bias; }
 };
 
-template <class Map>
-inline double takahashi_cols(const double* sk, Map at, const std::uint16_t* rows, double* zs, int32_t m, double lk,
-                             const double* x) noexcept {
-  double z0 = 0.0, z1 = 0.0, z2 = 0.0, z3 = 0.0;
-  int32_t u = 0;
-  for (; u + 4 <= m; u += 4) {
-    const double a0 = sk[at(u)], a1 = sk[at(u + 1)], a2 = sk[at(u + 2)], a3 = sk[at(u + 3)];
-    z0 += a0 * x[rows[u]];
-    z1 += a1 * x[rows[u + 1]];
-    z2 += a2 * x[rows[u + 2]];
-    z3 += a3 * x[rows[u + 3]];
-    zs[u] += a0 * lk;
-    zs[u + 1] += a1 * lk;
-    zs[u + 2] += a2 * lk;
-    zs[u + 3] += a3 * lk;
-  }
-  for (; u < m; ++u) {
-    const double a = sk[at(u)];
-    z0 += a * x[rows[u]];
-    zs[u] += a * lk;
-  }
-  return (z0 + z1) + (z2 + z3);
-}
-
 inline double takahashi_col(const double* sk, const int32_t* off, int32_t bias, const std::uint16_t* rows,
                             double* zs, int32_t m, double lk, const double* x) noexcept {
-  return off == nullptr ? takahashi_cols(sk, Direct{}, rows, zs, m, lk, x)
-                        : takahashi_cols(sk, Indirect{off, bias}, rows, zs, m, lk, x);
+  return off == nullptr ? ldl_detail::takahashi_cols(sk, Direct{}, rows, zs, m, lk, x)
+                        : ldl_detail::takahashi_cols(sk, Indirect{off, bias}, rows, zs, m, lk, x);
 }
 
 }  // namespace
@@ -171,12 +148,7 @@ void ldl_selinv_reference(const LdlPattern& pat, const LdlValues& V, const LdlWo
     const int32_t p0 = Lp[j];
     const int32_t p1 = Lp[j + 1];
     double* const lj = ldl_column(V, pat, j);  // lj[s - p0] is slot n + s
-    for (int32_t s = p0; s < p1; ++s) {
-      const int32_t i = Li[s];
-      x[i] = lj[s - p0];
-      lj[s - p0] = 0.0;
-      mark[i] = 1;
-    }
+    ldl_detail::selinv_open_column(Li, p0, p1, lj, x, mark);
     int32_t s = p0;
     while (s < p1) {
       const int32_t k = Li[s];
@@ -189,11 +161,7 @@ void ldl_selinv_reference(const LdlPattern& pat, const LdlValues& V, const LdlWo
         ++s;
         continue;
       }
-      int32_t cnt = 0;
-      for (int32_t q = q0; q < q0 + len; ++q) {
-        off[cnt] = q - q0;
-        cnt += mark[Li[q]];
-      }
+      ldl_detail::record_offsets(Li, q0, len, mark, off);
       for (int32_t c = 0;; ++c) {
         const int32_t kc = k + c;
         const int32_t sc = s + c;
@@ -208,16 +176,7 @@ void ldl_selinv_reference(const LdlPattern& pat, const LdlValues& V, const LdlWo
         }
       }
     }
-    double sjj = 1.0 / D[j];
-    for (int32_t t = p0; t < p1; ++t) {
-      const int32_t i = Li[t];
-      const double sij = -lj[t - p0];
-      lj[t - p0] = sij;
-      sjj -= x[i] * sij;
-      x[i] = 0.0;
-      mark[i] = 0;
-    }
-    D[j] = sjj;
+    D[j] = ldl_detail::selinv_close_column(Li, p0, p1, lj, x, mark, D[j]);
   }
 }
 
