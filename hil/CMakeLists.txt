@@ -39,8 +39,22 @@ if(SARRT_TESTS)
     target_compile_definitions(${name} PRIVATE SAR_NODE_PATH="$<TARGET_FILE:sar-node>")
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS hil)
   endforeach()
-  # The reduced experiment (CI): 2 replicates of A-D, all strategies, small budgets.
+  # The reduced experiment (CI): 1 replicate of A-D, all strategies, small budgets; fails unless
+  # greedy and mctsjump are sooner than the lawnmower and no strategy beats the oracle
+  # (sar-experiment --check-ordering). mctsjump < greedy does NOT hold yet (geometric mean score
+  # 210 vs 196 min, docs/planner.md): add it to --order when the planner wins.
   add_test(NAME hil_experiment_reduced
-    COMMAND sar-experiment --reduced --out ${CMAKE_BINARY_DIR}/hil_experiment_reduced -j 2)
+    COMMAND sar-experiment --reduced --check-ordering --order "greedy<lawnmower,mctsjump<lawnmower"
+            --out ${CMAKE_BINARY_DIR}/hil_experiment_reduced -j 2)
   set_tests_properties(hil_experiment_reduced PROPERTIES TIMEOUT 300 LABELS hil)
+  # The check can fail: doctored copies of the reduced run's summary (weak mctsjump, beaten oracle).
+  add_test(NAME hil_experiment_check_fails
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_ordering_fails.sh $<TARGET_FILE:sar-experiment>
+            ${CMAKE_BINARY_DIR}/hil_experiment_reduced ${CMAKE_BINARY_DIR}/hil_experiment_check_fails)
+  set_tests_properties(hil_experiment_check_fails PROPERTIES TIMEOUT 60 LABELS hil DEPENDS hil_experiment_reduced)
+  # Sharding by replicate + --merge equals one invocation byte for byte.
+  add_test(NAME hil_experiment_merge
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_experiment_merge.sh $<TARGET_FILE:sar-experiment>
+            ${CMAKE_BINARY_DIR}/hil_experiment_merge)
+  set_tests_properties(hil_experiment_merge PROPERTIES TIMEOUT 180 LABELS hil)
 endif()

@@ -129,62 +129,9 @@ double ref_mean_cost(const Instance& I, const std::vector<std::int32_t>& cells) 
 
 double ref_search_cost(const Instance& I, const std::vector<std::int32_t>& cells, PlanObjective o);
 
-/// Independent kSmithLocal search cost (planner.hpp), written from the text:
-/// the horizon cost, then W - sum of g over the plan's explorations (Smith
-/// order of the unexplored cells by mu/T, ties lower index) plus R_H times
-/// the flight to the nearest of the 16 first Smith cells (planned or not).
-double ref_smith_cost(const Instance& I, const std::vector<std::int32_t>& cells) {
-  std::vector<std::int32_t> order;
-  for (std::int32_t c = 0; c < I.nx * I.ny; ++c)
-    if (!I.explored[c]) order.push_back(c);
-  std::stable_sort(order.begin(), order.end(),
-                   [&](std::int32_t a, std::int32_t b) { return I.mu[a] * I.T[b] > I.mu[b] * I.T[a]; });
-  std::vector<double> g(I.mu.size(), 0.0);
-  double W = 0.0, C = 0.0;
-  for (std::size_t k = 0; k < order.size(); ++k) {
-    const std::int32_t c = order[k];
-    C += I.T[c];
-    double after = 0.0;
-    for (std::size_t q = k + 1; q < order.size(); ++q) after += I.mu[order[q]];
-    W += I.mu[c] * (C - I.T[c] / 2.0);
-    g[c] = I.mu[c] * (C - I.T[c] / 2.0) + I.T[c] * after;
-  }
-  std::vector<std::uint8_t> ex = I.explored;
-  double R = 0.0;
-  for (std::size_t c = 0; c < ex.size(); ++c)
-    if (!ex[c]) R += I.mu[c];
-  double cost = 0.0, G = 0.0;
-  std::int32_t pos = I.uav;
-  for (std::int32_t c : cells) {
-    const double dx = (c % I.nx - pos % I.nx) * I.hx, dy = (c / I.nx - pos / I.nx) * I.hy;
-    double d = std::sqrt(dx * dx + dy * dy) / I.speed / 60.0;
-    double Rn = R;
-    if (!ex[c]) {
-      d += I.T[c];
-      Rn = R - I.mu[c];
-      G += g[c];
-      ex[c] = 1;
-    }
-    cost += d * (R + Rn) / 2.0;
-    R = Rn;
-    pos = c;
-  }
-  double fly = 0.0;
-  bool any = false;
-  for (std::size_t k = 0; k < order.size() && k < 16; ++k) {
-    const std::int32_t c = order[k];
-    const double dx = (c % I.nx - pos % I.nx) * I.hx, dy = (c / I.nx - pos / I.nx) * I.hy;
-    const double f = std::sqrt(dx * dx + dy * dy) / I.speed / 60.0;
-    if (!any || f < fly) fly = f;
-    any = true;
-  }
-  return cost + std::max(0.0, W - G) + R * fly;
-}
-
 double ref_search_cost(const Instance& I, const std::vector<std::int32_t>& cells, PlanObjective o) {
   switch (o) {
     case PlanObjective::kPaper: return ref_cost(I, cells);
-    case PlanObjective::kSmithLocal: return ref_smith_cost(I, cells);
     case PlanObjective::kHorizonMean: return ref_mean_cost(I, cells);
   }
   return 0.0;
@@ -258,7 +205,7 @@ struct Exhaustive {
 };
 
 PlannerOptions opts(std::int32_t H, std::int32_t jumps, PlanObjective obj = PlanObjective::kPaper) {
-  PlannerOptions o = obj == PlanObjective::kPaper ? paper_mcts_options() : default_mcts_options();
+  PlannerOptions o = obj == PlanObjective::kPaper ? default_mcts_options() : rate_mcts_options();
   o.objective = obj;
   o.horizon = H;
   o.num_jumps = jumps;
@@ -395,7 +342,7 @@ class Tiny : public ::testing::TestWithParam<TinyCase> {};
 TEST_P(Tiny, MctsFindsExhaustiveOptimumAndJumpIsNeverWorse) {
   const TinyCase tc = GetParam();
   const Instance I = random_instance(tc.nx, tc.ny, tc.seed, tc.p_explored);
-  for (const PlanObjective obj : {PlanObjective::kPaper, PlanObjective::kSmithLocal, PlanObjective::kHorizonMean}) {
+  for (const PlanObjective obj : {PlanObjective::kPaper, PlanObjective::kHorizonMean}) {
   SCOPED_TRACE(static_cast<int>(obj));
   Exhaustive e0{I, tc.H, obj}, ej{I, tc.H, obj};
   const double opt = e0.run(0), opt_jump = ej.run(10);
@@ -446,17 +393,17 @@ TEST(Mcts, ReturnedCostEqualsEvaluatePlanBitwise) {
   for (std::int32_t k = 0; k < p.length; ++k) cells[k] = p.steps[k].cell;
   ASSERT_EQ(evaluate_plan(I.input(), cells, p.length, &q), Status::kOk);
   EXPECT_EQ(std::memcmp(&p.expected_cost, &q.expected_cost, sizeof(double)), 0);
-  // The objective the search minimised (default kHorizonMean) against the text's formula.
-  const std::vector<std::int32_t> v(cells, cells + p.length);
-  EXPECT_NEAR(p.search_cost, ref_mean_cost(I, v), 1e-12 * p.search_cost);
-  EXPECT_NE(p.search_cost, p.expected_cost);
-  PlannerOptions so = default_mcts_jump_options();
-  so.objective = PlanObjective::kSmithLocal;
+  EXPECT_EQ(std::memcmp(&p.search_cost, &p.expected_cost, sizeof(double)), 0);  // kPaper: J
+  // kHorizonMean: the objective the search minimised against the text's formula.
+  PlannerOptions so = rate_mcts_options();
+  so.num_jumps = 10;
+  Plan r;
   planner_reset(g_state, 5);
-  ASSERT_EQ(plan_mcts(I.input(), so, g_state, Budget{3000, 0}, nullptr, &q), Status::kOk);
+  ASSERT_EQ(plan_mcts(I.input(), so, g_state, Budget{3000, 0}, nullptr, &r), Status::kOk);
   std::vector<std::int32_t> w;
-  for (std::int32_t k = 0; k < q.length; ++k) w.push_back(q.steps[k].cell);
-  EXPECT_NEAR(q.search_cost, ref_smith_cost(I, w), 1e-10 * q.search_cost);
+  for (std::int32_t k = 0; k < r.length; ++k) w.push_back(r.steps[k].cell);
+  EXPECT_NEAR(r.search_cost, ref_mean_cost(I, w), 1e-12 * r.search_cost);
+  EXPECT_NE(r.search_cost, r.expected_cost);
   for (std::int32_t k = 1; k < p.length; ++k) {  // after the first action: neighbour moves only
     EXPECT_NE(p.steps[k].kind, ActionKind::kJump);
     EXPECT_DOUBLE_EQ(p.steps[k].t_start, p.steps[k - 1].t_end);
@@ -491,7 +438,7 @@ TEST(Mcts, AnytimeMoreIterationsNeverWorse) {
   for (std::int64_t it : {1, 10, 100, 1000, 10000}) {
     Plan p;
     planner_reset(g_state, 7);  // same seed: the first it iterations are a prefix of the next run's
-    ASSERT_EQ(plan_mcts(I.input(), default_mcts_options(), g_state, Budget{it, 0}, nullptr, &p), Status::kOk);
+    ASSERT_EQ(plan_mcts(I.input(), rate_mcts_options(), g_state, Budget{it, 0}, nullptr, &p), Status::kOk);
     EXPECT_LE(p.search_cost, prev);
     prev = p.search_cost;
   }
@@ -502,7 +449,9 @@ TEST(Mcts, AnytimeMoreIterationsNeverWorse) {
   EXPECT_LT(prev, ref_mean_cost(I, lc));  // MCTS beats the lawnmower in its objective
   Plan z;
   planner_reset(g_state, 7);
-  ASSERT_EQ(plan_mcts(I.input(), default_mcts_jump_options(), g_state, Budget{100000, 0}, nullptr, &z), Status::kOk);
+  PlannerOptions rj = rate_mcts_options();
+  rj.num_jumps = 10;
+  ASSERT_EQ(plan_mcts(I.input(), rj, g_state, Budget{100000, 0}, nullptr, &z), Status::kOk);
   // (Not compared with the greedy baseline's plan: that one may jump at every step.)
   EXPECT_LT(z.search_cost, prev);             // and MCTS (the UAV sits in explored ground)
   // The paper's objective: the same anytime property on J.
@@ -510,7 +459,7 @@ TEST(Mcts, AnytimeMoreIterationsNeverWorse) {
   for (std::int64_t it : {1, 10, 100, 1000, 10000}) {
     Plan p;
     planner_reset(g_state, 7);
-    ASSERT_EQ(plan_mcts(I.input(), paper_mcts_options(), g_state, Budget{it, 0}, nullptr, &p), Status::kOk);
+    ASSERT_EQ(plan_mcts(I.input(), default_mcts_options(), g_state, Budget{it, 0}, nullptr, &p), Status::kOk);
     EXPECT_LE(p.expected_cost, prev);
     EXPECT_EQ(p.search_cost, p.expected_cost);
     prev = p.expected_cost;

@@ -151,10 +151,10 @@ void merge_file(const std::vector<std::string>& dirs, const std::string& file, c
 // ended (t-max) before half, t_end * (total / 2) / max(found, 0.5): the time
 // half would take at the run's own rate (never below t_end). Checks, on the
 // geometric mean of the scores over all (scenario, replicate) cells present:
-// mctsjump < greedy < lawnmower; and per cell: no strategy strictly better
+// the --order pairs (default mctsjump < greedy < lawnmower); and per cell: no strategy strictly better
 // than the oracle (reached half sooner, or found more by t-max). Prints the
 // means; returns the number of violations.
-int check_ordering(const std::string& dir) {
+int check_ordering(const std::string& dir, const std::string& order_spec) {
   std::ifstream f(dir + "/summary.csv");
   if (!f) throw sarrt_host::Error("check: cannot read " + dir + "/summary.csv");
   std::string line;
@@ -194,12 +194,13 @@ int check_ordering(const std::string& dir) {
   }
   auto gm = [&](const std::string& st) { return n[st] ? std::exp(logsum[st] / n[st]) : -1.0; };
   for (const auto& kv : n) std::printf("check: %-10s geometric mean score %.1f min over %d runs\n", kv.first.c_str(), gm(kv.first), kv.second);
-  const char* order[3] = {"mctsjump", "greedy", "lawnmower"};
-  for (int k = 0; k + 1 < 3; ++k) {
-    if (!n[order[k]] || !n[order[k + 1]]) continue;
-    if (!(gm(order[k]) < gm(order[k + 1]))) {
-      std::printf("check: ordering violated: %s (%.1f) not sooner than %s (%.1f)\n", order[k], gm(order[k]), order[k + 1],
-                  gm(order[k + 1]));
+  for (const std::string& pair : split(order_spec)) {
+    const size_t lt = pair.find('<');
+    if (lt == std::string::npos) throw sarrt_host::Error("check: --order wants a<b pairs, got '" + pair + "'");
+    const std::string a = pair.substr(0, lt), b = pair.substr(lt + 1);
+    if (!n[a] || !n[b]) throw sarrt_host::Error("check: no runs of " + (n[a] ? b : a) + " in " + dir);
+    if (!(gm(a) < gm(b))) {
+      std::printf("check: ordering violated: %s (%.1f) not sooner than %s (%.1f)\n", a.c_str(), gm(a), b.c_str(), gm(b));
       ++bad;
     }
   }
@@ -216,7 +217,7 @@ int main(int argc, char** argv) {
   int jobs = 2, replicates = 0, max_replicates = 0, first_replicate = 0, only_replicate = -1;
   bool reduced = false, link = false, quiet = false, check = false;
   std::vector<std::string> merge_dirs;
-  std::string check_dir;
+  std::string check_dir, order = "mctsjump<greedy,greedy<lawnmower";
   RunConfig rc;
   rc.stop_fraction = 0.5;
   rc.t_max_min = 3000;
@@ -238,6 +239,7 @@ int main(int argc, char** argv) {
                "after the run (or the merge): fail (exit 3) unless mctsjump < greedy < lawnmower and no strategy "
                "beats the oracle (see sar-experiment.cpp check_ordering)");
   app.add_option("--check", check_dir, "only check DIR/summary.csv as --check-ordering does (no run)");
+  app.add_option("--order", order, "the orderings --check-ordering / --check enforce: comma list of a<b");
   app.add_option("--plan-iters", rc.plan_iters, "planner budget: MCTS iterations (plans) per decision");
   app.add_option("--update-iters", rc.update_iters, "update budget: factorizations per part per update");
   app.add_option("--stop-fraction", rc.stop_fraction, "stop a run when this fraction of the targets is found");
@@ -261,7 +263,7 @@ int main(int argc, char** argv) {
     max_replicates = only_replicate + 1;
   }
   try {
-    if (!check_dir.empty()) return check_ordering(check_dir) == 0 ? 0 : 3;
+    if (!check_dir.empty()) return check_ordering(check_dir, order) == 0 ? 0 : 3;
     if (!merge_dirs.empty()) {
       std::filesystem::create_directories(out);
       const std::vector<std::string> sc = split(scen), st = split(strat);
@@ -269,7 +271,7 @@ int main(int argc, char** argv) {
       merge_file(merge_dirs, "runs.csv", kRunsHeader, sc, st, out + "/runs.csv", false);
       merge_file(merge_dirs, "timing.csv", kTimingHeader, sc, st, out + "/timing.csv", true);
       std::printf("sar-experiment: merged %zu shards -> %s/{runs,summary,timing}.csv\n", merge_dirs.size(), out.c_str());
-      return check && check_ordering(out) != 0 ? 3 : 0;
+      return check && check_ordering(out, order) != 0 ? 3 : 0;
     }
     const auto t_start = std::chrono::steady_clock::now();
     std::filesystem::create_directories(out + "/parts");
@@ -386,7 +388,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "sar-experiment: %zu runs missing, %d workers failed\n", missing, failed);
       return 1;
     }
-    if (check && check_ordering(out) != 0) return 3;
+    if (check && check_ordering(out, order) != 0) return 3;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "sar-experiment: error: %s\n", e.what());
     return 1;

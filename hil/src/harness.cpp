@@ -19,16 +19,16 @@ const char* strategy_name(HilStrategy s) {
     case HilStrategy::kMcts: return "mcts";
     case HilStrategy::kMctsJump: return "mctsjump";
     case HilStrategy::kOracle: return "oracle";
-    case HilStrategy::kMctsJumpPaper: return "mctsjump-paper";
+    case HilStrategy::kMctsJumpRate: return "mctsjump-rate";
   }
   return "?";
 }
 
 HilStrategy strategy_from_name(const std::string& s) {
   for (HilStrategy k : {HilStrategy::kLawnmower, HilStrategy::kGreedy, HilStrategy::kMcts, HilStrategy::kMctsJump,
-                        HilStrategy::kOracle, HilStrategy::kMctsJumpPaper})
+                        HilStrategy::kOracle, HilStrategy::kMctsJumpRate})
     if (s == strategy_name(k)) return k;
-  throw Error("unknown strategy '" + s + "' (lawnmower, greedy, mcts, mctsjump, oracle, mctsjump-paper)");
+  throw Error("unknown strategy '" + s + "' (lawnmower, greedy, mcts, mctsjump, oracle, mctsjump-rate)");
 }
 
 NodeRunConfig node_config(const RunConfig& rc) {
@@ -38,7 +38,7 @@ NodeRunConfig node_config(const RunConfig& rc) {
     case HilStrategy::kGreedy: c.strategy = sarrt::Strategy::kGreedy; break;
     case HilStrategy::kMcts: c.strategy = sarrt::Strategy::kMcts; break;
     case HilStrategy::kMctsJump:
-    case HilStrategy::kMctsJumpPaper:
+    case HilStrategy::kMctsJumpRate:
     case HilStrategy::kOracle: c.strategy = sarrt::Strategy::kMctsJump; break;
   }
   c.seed = rc.seed;
@@ -49,12 +49,12 @@ NodeRunConfig node_config(const RunConfig& rc) {
 }
 
 const sarrt::PlannerOptions* strategy_planner(HilStrategy s) {
-  static const sarrt::PlannerOptions paper = [] {
-    sarrt::PlannerOptions o = sarrt::paper_mcts_options();
+  static const sarrt::PlannerOptions rate = [] {
+    sarrt::PlannerOptions o = sarrt::rate_mcts_options();
     o.num_jumps = 10;
     return o;
   }();
-  return s == HilStrategy::kMctsJumpPaper ? &paper : nullptr;
+  return s == HilStrategy::kMctsJumpRate ? &rate : nullptr;
 }
 
 InProcessBrain::InProcessBrain(const sarrt_host::PackBytes& pack, const NodeRunConfig& cfg,
@@ -103,7 +103,7 @@ SarDecision OracleBrain::exchange(const SarObservation& obs) {
   SarDecision d{};
   d.obs_id = obs.obs_id;
   sarrt::PlannerOptions po = sarrt::default_mcts_jump_options();
-  if (planner_ == OraclePlanner::kMctsJumpPaper) po = sarrt::paper_mcts_options(), po.num_jumps = 10;
+  if (planner_ == OraclePlanner::kMctsJumpRate) po = sarrt::rate_mcts_options(), po.num_jumps = 10;
   if (planner_ == OraclePlanner::kMcts) po = sarrt::default_mcts_options();
   const sarrt::Status st = planner_ == OraclePlanner::kGreedy
                                ? sarrt::plan_greedy(in, po, &plan)
@@ -192,7 +192,7 @@ const char* oracle_planner_name(OraclePlanner p) {
   switch (p) {
     case OraclePlanner::kGreedy: return "greedy";
     case OraclePlanner::kMctsJump: return "mctsjump";
-    case OraclePlanner::kMctsJumpPaper: return "mctsjump-paper";
+    case OraclePlanner::kMctsJumpRate: return "mctsjump-rate";
     case OraclePlanner::kMcts: return "mcts";
   }
   return "?";
@@ -201,7 +201,7 @@ const char* oracle_planner_name(OraclePlanner p) {
 RunResult run_oracle(const ScenarioSetup& s, const World& w, const RunConfig& rc, OraclePlanner* chosen) {
   RunResult best;
   bool have = false;
-  for (OraclePlanner p : {OraclePlanner::kGreedy, OraclePlanner::kMctsJump, OraclePlanner::kMctsJumpPaper,
+  for (OraclePlanner p : {OraclePlanner::kGreedy, OraclePlanner::kMctsJump, OraclePlanner::kMctsJumpRate,
                           OraclePlanner::kMcts}) {
     OracleBrain b(s, w, rc.seed, rc.plan_iters * kOracleBudgetFactor, p);
     RunResult r = run_search(s, w, b, rc);

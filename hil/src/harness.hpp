@@ -12,7 +12,7 @@
 // Brains: InProcessBrain (NodeCore in this process), LinkBrain (a node over
 // a byte stream, see link.hpp) and OracleBrain (a planner on the truth's
 // expected targets per cell instead of the posterior; run_oracle keeps the
-// best of greedy, MCTSJump, the paper's MCTSJump and MCTS on the truth, at
+// best of greedy, MCTSJump, the rate MCTSJump and MCTS on the truth, at
 // twice the budget: the bound no belief should beat).
 #pragma once
 #include <cstdint>
@@ -26,9 +26,9 @@
 namespace sarrt_hil {
 
 /// What the harness runs.
-/// kMctsJumpPaper: MCTSJump with the paper's planner options (paper_mcts_options,
-/// 10 jumps) instead of the defaults, in-process only (for comparisons).
-enum class HilStrategy { kLawnmower, kGreedy, kMcts, kMctsJump, kOracle, kMctsJumpPaper };
+/// kMctsJumpRate: MCTSJump with rate_mcts_options (10 jumps) instead of the
+/// defaults, in-process only (the alternative planner of docs/planner.md).
+enum class HilStrategy { kLawnmower, kGreedy, kMcts, kMctsJump, kOracle, kMctsJumpRate };
 const char* strategy_name(HilStrategy s);
 HilStrategy strategy_from_name(const std::string& s);  ///< throws sarrt_host::Error
 
@@ -54,7 +54,7 @@ class InProcessBrain final : public Brain {
 };
 
 /// The planners the oracle runs on the truth (run_oracle keeps the best).
-enum class OraclePlanner { kGreedy, kMctsJump, kMctsJumpPaper, kMcts };
+enum class OraclePlanner { kGreedy, kMctsJump, kMctsJumpRate, kMcts };
 
 /// One planner on the truth's expected targets (explored cells set to 0).
 class OracleBrain final : public Brain {

@@ -22,7 +22,7 @@ Status plan_greedy(const PlannerInput& in, const PlannerOptions& options, Plan* 
     cells[n++] = c;
     pos = c;
   }
-  replay(lat, in, tot, cells, n, nullptr, false, out);
+  replay(lat, in, tot, cells, n, false, out);
   out->diag = PlanDiagnostics{0, 1, 0, 0, Outcome::kConverged};
   return Status::kOk;
 }
@@ -40,7 +40,7 @@ Status plan_lawnmower(const PlannerInput& in, const PlannerOptions& options, Pla
     const std::int32_t c = lawnmower_cell(in.nx, in.ny, in.hx, in.hy, origin, k);
     if (!in.explored[c]) cells[n++] = c;
   }
-  replay(lat, in, tot, cells, n, nullptr, false, out);
+  replay(lat, in, tot, cells, n, false, out);
   out->diag = PlanDiagnostics{0, 1, 0, 0, Outcome::kConverged};
   return Status::kOk;
 }

@@ -41,7 +41,7 @@ inline std::int32_t side_mask(std::int32_t i, std::int32_t j, std::int32_t nx, s
 /// One simulated plan in progress.
 struct Sim {
   std::int32_t pos, pi, pj;
-  double R, Trest, cost, G, t;
+  double R, Trest, cost, t;
   std::int32_t unexplored;
   std::int32_t depth;
   std::int32_t cells[kMaxHorizon];
@@ -54,7 +54,7 @@ class Search {
       : in_(in), lat_(lat), tot_(tot), mu_(in.mu), T_(in.explore_time), st_(st),
         nodes_(st.nodes), H_(o.horizon), c_(o.exploration),
         expand_visits_(static_cast<std::uint32_t>(o.expand_visits)),
-        smith_(o.objective == PlanObjective::kSmithLocal), mean_(o.objective == PlanObjective::kHorizonMean),
+        mean_(o.objective == PlanObjective::kHorizonMean),
         rate_jumps_(o.jumps == JumpChoice::kBestRate) {
     rand_thresh_ = static_cast<std::uint64_t>(o.rollout_random * 9007199254740992.0);
     ui_ = in.uav_cell % in.nx;
@@ -62,8 +62,7 @@ class Search {
     for (std::int32_t c = 0; c < lat.n; ++c) st.mark[c] = in.explored[c] ? kExploredMark : 0u;
     st.epoch = 0;
     build_toward();
-    if (smith_) smith_setup(lat, in, st.queue, st.gain, &sm_);  // queue is free after build_toward
-    for (std::int32_t k = 0; k < kBonusTable; ++k) st.bonus[k] = -1.0f;
+    for (std::int32_t k = 0; k < kBonusTable; ++k) st.bonus[k] = -1.0;
     for (std::int32_t m = 0; m < 16; ++m) {
       dirlists_[m].n = 0;
       for (std::int32_t d = 0; d < 9; ++d) {
@@ -72,6 +71,7 @@ class Search {
         if (ok) dirlists_[m].d[dirlists_[m].n++] = d;
       }
     }
+    build_neighbours();
     build_root(o.num_jumps);
     nodes_[0] = PlannerNode{0.0, 0u, -1, 0.0f, static_cast<std::uint16_t>(in.uav_cell), 4, 0};
     used_ = 1;
@@ -87,7 +87,6 @@ class Search {
   std::int32_t nodes_used() const noexcept { return used_; }
   const std::int32_t* best_cells() const noexcept { return best_cells_; }
   std::int32_t best_length() const noexcept { return best_len_; }
-  const SmithCtg* smith() const noexcept { return smith_ ? &sm_ : nullptr; }
   bool mean() const noexcept { return mean_; }
 
  private:
@@ -110,6 +109,7 @@ class Search {
 
   void build_root(std::int32_t num_jumps) noexcept;
   void build_toward() noexcept;
+  void build_neighbours() noexcept;
   bool expand(std::int32_t node, const Sim& s) noexcept;
   std::int32_t select(std::int32_t node) const noexcept;
   std::int32_t rollout_dir(const Sim& s, bool greedy_only) noexcept;
@@ -122,7 +122,6 @@ class Search {
       d += T_[c];
       Rn = s.R - mu_[c];
       s.Trest -= T_[c];
-      if (smith_) s.G += st_.gain[c];
       --s.unexplored;
       st_.mark[c] = epoch;
     }
@@ -159,10 +158,8 @@ class Search {
   std::int32_t H_;
   double c_;
   std::uint32_t expand_visits_;
-  bool smith_;
   bool mean_;
   bool rate_jumps_;
-  SmithCtg sm_ = {};
   std::uint64_t rand_thresh_ = 0;
   std::int32_t ui_ = 0, uj_ = 0;
 
@@ -201,6 +198,35 @@ void Search::build_toward() noexcept {
       tw[v] = static_cast<std::uint8_t>(8 - d);  // from v, the opposite direction leads to u
       q[tail++] = v;
     }
+  }
+}
+
+// The rollout's greedy step from c: the first neighbour, in the order of
+// greedy_better over c's unexplored neighbours (stable: direction order on
+// ties), that this plan has not explored yet. The order is built once per
+// call (4 bits per direction in nbord), so a step is a few mark tests
+// instead of 8 ratio comparisons.
+void Search::build_neighbours() noexcept {
+  for (std::int32_t c = 0; c < lat_.n; ++c) {
+    const std::int32_t ci = c % lat_.nx, cj = c / lat_.nx;
+    const DirList& L = dirlists_[side_mask(ci, cj, lat_.nx, lat_.ny)];
+    std::int32_t ord[8];
+    double om[8], od[8];
+    std::int32_t m = 0;
+    for (std::int32_t k = 0; k < L.n; ++k) {
+      const std::int32_t d = L.d[k], v = c + lat_.doff[d];
+      if (in_.explored[v]) continue;
+      const double dd = lat_.fl[d] + T_[v];
+      std::int32_t q = m++;
+      while (q > 0 && greedy_better(mu_[v], dd, om[q - 1], od[q - 1])) {
+        ord[q] = ord[q - 1], om[q] = om[q - 1], od[q] = od[q - 1];
+        --q;
+      }
+      ord[q] = d, om[q] = mu_[v], od[q] = dd;
+    }
+    std::uint32_t w = 0xFFFFFFFFu;
+    for (std::int32_t q = m - 1; q >= 0; --q) w = (w << 4) | static_cast<std::uint32_t>(ord[q]);
+    st_.nbord[c] = w;
   }
 }
 
@@ -303,9 +329,9 @@ std::int32_t Search::select(std::int32_t node) const noexcept {
   const std::uint32_t N = p.visits > 0 ? p.visits : 1u;
   double sl;
   if (N < static_cast<std::uint32_t>(kBonusTable)) {
-    float& e = st_.bonus[N];
-    if (e < 0.0f) e = static_cast<float>(std::sqrt(std::log(static_cast<double>(N))));
-    sl = static_cast<double>(e);
+    double& e = st_.bonus[N];
+    if (e < 0.0) e = std::sqrt(std::log(static_cast<double>(N)));
+    sl = e;
   } else {
     sl = std::sqrt(std::log(static_cast<double>(N)));
   }
@@ -328,28 +354,18 @@ std::int32_t Search::select(std::int32_t node) const noexcept {
 
 std::int32_t Search::rollout_dir(const Sim& s, bool greedy_only) noexcept {
   const std::uint64_t r = next();
-  const DirList& L = dirlists_[side_mask(s.pi, s.pj, lat_.nx, lat_.ny)];
-  const std::int32_t* dirs = L.d;
-  const std::int32_t nd = L.n;
   if (greedy_only || (r >> 11) >= rand_thresh_) {
-    std::int32_t best = -1;
-    double best_mu = 0.0, best_d = 1.0;
-    const std::uint32_t epoch = st_.epoch;
-    for (std::int32_t k = 0; k < nd; ++k) {
-      const std::int32_t d = dirs[k], c = s.pos + lat_.doff[d];
-      if (st_.mark[c] >= epoch) continue;
-      const double dd = lat_.fl[d] + T_[c];
-      if (best < 0 || greedy_better(mu_[c], dd, best_mu, best_d)) {
-        best = d;
-        best_mu = mu_[c];
-        best_d = dd;
-      }
+    const std::uint32_t ep = st_.epoch;
+    std::uint32_t w = st_.nbord[s.pos];
+    for (std::int32_t k = 0; k < 8 && (w & 0xFu) != 0xFu; ++k, w >>= 4) {  // 8 neighbours fill all 32 bits
+      const std::int32_t d = static_cast<std::int32_t>(w & 0xFu);
+      if (st_.mark[s.pos + lat_.doff[d]] < ep) return d;
     }
-    if (best >= 0) return best;
     const std::uint8_t t = st_.toward[s.pos];
     if (t < 9 && t != 4) return t;
   }
-  return dirs[((r & 0xFFFFFFFFull) * static_cast<std::uint64_t>(nd)) >> 32];
+  const DirList& L = dirlists_[side_mask(s.pi, s.pj, lat_.nx, lat_.ny)];
+  return L.d[((r & 0xFFFFFFFFull) * static_cast<std::uint64_t>(L.n)) >> 32];
 }
 
 std::int32_t Search::iterate(const std::int32_t* forced, std::int32_t nforced,
@@ -367,7 +383,6 @@ std::int32_t Search::iterate(const std::int32_t* forced, std::int32_t nforced,
   s.R = tot_.R;
   s.Trest = tot_.T;
   s.cost = 0.0;
-  s.G = 0.0;
   s.t = 0.0;
   s.unexplored = tot_.count;
   s.depth = 0;
@@ -425,9 +440,7 @@ std::int32_t Search::iterate(const std::int32_t* forced, std::int32_t nforced,
     step_dir(s, rollout_dir(s, greedy_only));
   }
   double total;
-  if (smith_) {
-    total = s.cost + smith_ctg(lat_, sm_, s.G, s.R, s.pi, s.pj);
-  } else if (mean_) {
+  if (mean_) {
     total = s.cost / s.t;
   } else {
     total = s.cost + s.R * s.Trest * 0.5;
@@ -464,7 +477,7 @@ std::int32_t Search::iterate(const std::int32_t* forced, std::int32_t nforced,
 void finish(const Lattice& lat, const PlannerInput& in, const Totals& tot, const Search& search,
             Outcome outcome, std::int64_t iterations, std::int64_t plans, std::int32_t warm,
             PlannerState& state, Plan* out) noexcept {
-  replay(lat, in, tot, search.best_cells(), search.best_length(), search.smith(), search.mean(), out);
+  replay(lat, in, tot, search.best_cells(), search.best_length(), search.mean(), out);
   out->diag = PlanDiagnostics{iterations, plans, search.nodes_used(), warm, outcome};
   for (std::int32_t k = 0; k < out->length; ++k)
     state.prev[k] = Action{out->steps[k].cell, out->steps[k].kind};

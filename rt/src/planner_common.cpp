@@ -17,8 +17,7 @@ bool options_ok(const PlannerOptions& o) noexcept {
          o.num_jumps <= kMaxJumps && std::isfinite(o.exploration) && o.exploration >= 0.0 &&
          std::isfinite(o.rollout_random) && o.rollout_random >= 0.0 && o.rollout_random <= 1.0 &&
          o.expand_visits >= 1 && o.expand_visits <= 1000000 &&
-         (o.objective == PlanObjective::kPaper || o.objective == PlanObjective::kSmithLocal ||
-          o.objective == PlanObjective::kHorizonMean) &&
+         (o.objective == PlanObjective::kPaper || o.objective == PlanObjective::kHorizonMean) &&
          (o.jumps == JumpChoice::kLargestMu || o.jumps == JumpChoice::kBestRate);
 }
 
@@ -78,67 +77,9 @@ std::int32_t greedy_target(const Lattice& lat, const PlannerInput& in, std::int3
   return best;
 }
 
-namespace {
-/// Smith order: a before b if mu_a/T_a > mu_b/T_b, ties lower index.
-inline bool smith_before(const PlannerInput& in, std::int32_t a, std::int32_t b) noexcept {
-  const double la = in.mu[a] * in.explore_time[b], lb = in.mu[b] * in.explore_time[a];
-  if (la != lb) return la > lb;
-  return a < b;
-}
-void sift_down(const PlannerInput& in, std::int32_t* h, std::int32_t root, std::int32_t n) noexcept {
-  // max-heap under "after" (the last in the Smith order at the top)
-  for (;;) {
-    std::int32_t c = 2 * root + 1;
-    if (c >= n) return;
-    if (c + 1 < n && smith_before(in, h[c], h[c + 1])) ++c;
-    if (!smith_before(in, h[root], h[c])) return;
-    const std::int32_t t = h[root];
-    h[root] = h[c];
-    h[c] = t;
-    root = c;
-  }
-}
-}  // namespace
-
-void smith_setup(const Lattice& lat, const PlannerInput& in, std::int32_t* idx, double* gain,
-                 SmithCtg* out) noexcept {
-  std::int32_t m = 0;
-  for (std::int32_t c = 0; c < lat.n; ++c)
-    if (!in.explored[c]) idx[m++] = c;
-  for (std::int32_t r = m / 2 - 1; r >= 0; --r) sift_down(in, idx, r, m);
-  for (std::int32_t e = m - 1; e > 0; --e) {
-    const std::int32_t t = idx[0];
-    idx[0] = idx[e];
-    idx[e] = t;
-    sift_down(in, idx, 0, e);
-  }
-  // idx[0..m) in Smith order. W = sum mu_k (C_k - T_k/2); g_k = mu_k (C_k - T_k/2) + T_k M_{>k}.
-  double C = 0.0, W = 0.0;
-  for (std::int32_t k = 0; k < m; ++k) {
-    const std::int32_t c = idx[k];
-    C += in.explore_time[c];
-    gain[c] = in.mu[c] * (C - 0.5 * in.explore_time[c]);
-    W += gain[c];
-  }
-  double M = 0.0;
-  for (std::int32_t k = m - 1; k >= 0; --k) {
-    const std::int32_t c = idx[k];
-    gain[c] += in.explore_time[c] * M;
-    M += in.mu[c];
-  }
-  out->W = W;
-  out->gain = gain;
-  out->ntop = m < kSmithTop ? m : kSmithTop;
-  for (std::int32_t k = 0; k < out->ntop; ++k) {
-    out->top[k] = idx[k];
-    out->top_i[k] = idx[k] % lat.nx;
-    out->top_j[k] = idx[k] / lat.nx;
-  }
-}
-
 void replay(const Lattice& lat, const PlannerInput& in, const Totals& tot,
-            const std::int32_t* cells, std::int32_t n, const SmithCtg* sm, bool mean, Plan* out) noexcept {
-  double R = tot.R, Trest = tot.T, cost = 0.0, t = 0.0, G = 0.0;
+            const std::int32_t* cells, std::int32_t n, bool mean, Plan* out) noexcept {
+  double R = tot.R, Trest = tot.T, cost = 0.0, t = 0.0;
   std::int32_t pos = in.uav_cell;
   for (std::int32_t k = 0; k < n; ++k) {
     const std::int32_t c = cells[k];
@@ -151,7 +92,6 @@ void replay(const Lattice& lat, const PlannerInput& in, const Totals& tot,
       d += in.explore_time[c];
       Rn = R - in.mu[c];
       Trest -= in.explore_time[c];
-      if (sm != nullptr) G += sm->gain[c];
       kind = lat.adjacent_or_same(pos, c) ? ActionKind::kExplore : ActionKind::kJump;
     }
     cost += d * (R + Rn) * 0.5;
@@ -167,9 +107,6 @@ void replay(const Lattice& lat, const PlannerInput& in, const Totals& tot,
   out->expected_cost = cost + out->cost_to_go;
   out->search_cost = out->expected_cost;
   if (mean) out->search_cost = cost / t;
-  if (sm != nullptr) {
-    out->search_cost = cost + smith_ctg(lat, *sm, G, R, pos % lat.nx, pos / lat.nx);
-  }
 }
 
 }  // namespace planner_detail
@@ -177,11 +114,11 @@ void replay(const Lattice& lat, const PlannerInput& in, const Totals& tot,
 using namespace planner_detail;
 
 PlannerOptions default_mcts_options() noexcept {
-  return PlannerOptions{20, 0, 0.3, 0.1, 8, PlanObjective::kHorizonMean, JumpChoice::kBestRate};
+  return PlannerOptions{20, 0, 0.3, 0.3, 8, PlanObjective::kPaper, JumpChoice::kLargestMu};
 }
 
-PlannerOptions paper_mcts_options() noexcept {
-  return PlannerOptions{20, 0, 0.3, 0.3, 8, PlanObjective::kPaper, JumpChoice::kLargestMu};
+PlannerOptions rate_mcts_options() noexcept {
+  return PlannerOptions{20, 0, 0.3, 0.1, 8, PlanObjective::kHorizonMean, JumpChoice::kBestRate};
 }
 
 PlannerOptions default_mcts_jump_options() noexcept {
@@ -254,7 +191,7 @@ Status evaluate_plan(const PlannerInput& in, const std::int32_t* cells, std::int
   if (s != Status::kOk) return s;
   for (std::int32_t k = 0; k < n; ++k)
     if (cells[k] < 0 || cells[k] >= lat.n) return Status::kOutOfRange;
-  replay(lat, in, tot, cells, n, nullptr, false, out);
+  replay(lat, in, tot, cells, n, false, out);
   out->diag = PlanDiagnostics{0, 1, 0, 0, Outcome::kConverged};
   return Status::kOk;
 }

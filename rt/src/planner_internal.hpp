@@ -65,49 +65,12 @@ inline bool greedy_better(double mu_a, double d_a, double mu_b, double d_b) noex
 std::int32_t greedy_target(const Lattice& lat, const PlannerInput& in, std::int32_t from,
                            const std::int32_t* skip_cells, std::int32_t nskip) noexcept;
 
-/// Number of "good cells" (first in the Smith order) of the location term.
-inline constexpr std::int32_t kSmithTop = 16;
-
-/// The kSmithLocal cost-to-go (planner.hpp): W, the per-cell gains (in a
-/// caller array) and the kSmithTop first cells of the Smith order.
-struct SmithCtg {
-  double W;
-  const double* gain;            ///< [n] g_c (unexplored cells only)
-  std::int32_t ntop;
-  std::int32_t top[kSmithTop];   ///< cells, Smith order
-  std::int32_t top_i[kSmithTop], top_j[kSmithTop];
-};
-
-/// Sorts the unexplored cells by descending mu_c / T_c (ties: lower index;
-/// heap sort in idx[kMaxCells], no recursion) and fills gain[] and *out.
-/// O(n log n).
-void smith_setup(const Lattice& lat, const PlannerInput& in, std::int32_t* idx, double* gain,
-                 SmithCtg* out) noexcept;
-
-/// The cost-to-go of kSmithLocal after a plan that collected the gains G
-/// and ends in (pi, pj) with R_H = R: max(0, W - G) + R * flight to the
-/// nearest of the top cells (planned or not: excluding the planned ones made
-/// exploring a good cell raise the cost-to-go by the flight to the next one,
-/// and the search then hovered beside the good cells; docs/planner.md). One sqrt.
-inline double smith_ctg(const Lattice& lat, const SmithCtg& sm, double G, double R, std::int32_t pi,
-                        std::int32_t pj) noexcept {
-  double best = -1.0;
-  for (std::int32_t k = 0; k < sm.ntop; ++k) {
-    const double dx = static_cast<double>(sm.top_i[k] - pi) * lat.hx;
-    const double dy = static_cast<double>(sm.top_j[k] - pj) * lat.hy;
-    const double d2 = dx * dx + dy * dy;
-    if (best < 0.0 || d2 < best) best = d2;
-  }
-  const double rest = sm.W - G;
-  return (rest > 0.0 ? rest : 0.0) + (best > 0.0 ? R * (std::sqrt(best) * lat.inv_speed_min) : 0.0);
-}
-
 /// Costs cells[0..n) from in.uav_cell into *out (MODEL.md 6), deriving the
-/// kinds; search_cost by sm (kSmithLocal), horizon cost / duration (mean:
-/// kHorizonMean) or = expected_cost.
+/// kinds; search_cost = horizon cost / duration (mean: kHorizonMean) or
+/// expected_cost.
 /// Arithmetic identical to the MCTS simulation. O(n^2).
 void replay(const Lattice& lat, const PlannerInput& in, const Totals& tot,
-            const std::int32_t* cells, std::int32_t n, const SmithCtg* sm, bool mean, Plan* out) noexcept;
+            const std::int32_t* cells, std::int32_t n, bool mean, Plan* out) noexcept;
 
 }  // namespace planner_detail
 }  // namespace sarrt

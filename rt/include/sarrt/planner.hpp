@@ -21,22 +21,13 @@
 // planner reports.
 //
 // What the search minimises (PlannerOptions::objective, docs/planner.md).
-// kPaper: J itself. kSmithLocal (the default): the same horizon cost, but
-// the cost-to-go is a location-aware Smith-rule completion:
-//   W - sum_{c explored in the plan} g_c  +  R_H * F_H
-// where W = sum_c mu_c (C_c - T_c/2) is the integral of R(t) when the
-// unexplored cells are explored in descending mu_c/T_c (Smith's rule, the
-// optimal order without flights; C_c the cumulated explore time up to and
-// including c), g_c = mu_c (C_c - T_c/2) + T_c * (sum of mu after c) is what
-// removing c alone saves (the pairwise terms T_a mu_b between two cells of
-// the same plan are dropped: a first-order approximation that makes the
-// cost-to-go O(1) per step), and F_H is the flight time from the plan's end
-// cell to the nearest of the 16 best (first in the Smith order) cells. Why: J's lawnmower cost-to-go assumes the rest is
-// swept at the average rate from anywhere, so it ranks a plan that ends far
-// from every good cell like one that ends in a hot spot, and charges a
-// below-average exploration as if the sweep would do it anyway; the Smith
-// completion charges what the best order would, and F_H what it takes to
-// get there (docs/planner.md has the probes and the outcome measurements).
+// kPaper (the default): J itself. kHorizonMean: the horizon cost divided by
+// the plan's duration (the mean of R(t) over the plan, no cost-to-go): it
+// prefers plans that remove much belief early per minute, the way the
+// half-time counts. A Smith-rule cost-to-go was tried and removed (it made
+// the search hover beside the good cells: docs/planner.md). The defaults
+// stay the paper's planner because no variant beat it on the half-time in
+// the probes of docs/planner.md (paired by replicate).
 #pragma once
 #include <cstdint>
 
@@ -49,7 +40,7 @@ namespace sarrt {
 /// Maximum number of jump targets of MCTSJump (the paper uses 10).
 inline constexpr std::int32_t kMaxJumps = 16;
 /// Entries of the UCT exploration-bonus table (visit counts below it use the table).
-inline constexpr std::int32_t kBonusTable = 4096;
+inline constexpr std::int32_t kBonusTable = 1024;
 
 /// What an action does when the UAV arrives in its target cell.
 enum class ActionKind : std::uint8_t {
@@ -111,9 +102,8 @@ struct PlannerInput {
 
 /// What the search minimises (see the top of this file).
 enum class PlanObjective : std::uint8_t {
-  kPaper = 0,       ///< J: horizon cost + lawnmower cost-to-go R_H * T_rest / 2 (MODEL.md 6)
-  kSmithLocal = 1,  ///< horizon cost + Smith-rule completion + R_H * flight to the nearest good cell
-  kHorizonMean = 2, ///< horizon cost / plan duration: the mean of R(t) over the plan (no cost-to-go)
+  kPaper = 0,        ///< J: horizon cost + lawnmower cost-to-go R_H * T_rest / 2 (MODEL.md 6)
+  kHorizonMean = 2,  ///< horizon cost / plan duration: the mean of R(t) over the plan (no cost-to-go)
 };
 
 /// How MCTSJump picks its jump targets.
@@ -135,16 +125,17 @@ struct PlannerOptions {
   JumpChoice jumps;            ///< how jump targets are ranked
 };
 
-/// MCTS defaults: horizon 20, no jumps, exploration 0.3, rollout_random 0.1, expand_visits 8,
-/// objective kSmithLocal, jumps kBestRate. Exploration and expand_visits were chosen by the
-/// sweeps in bench/bench_planner.cpp; objective, jumps and rollout_random by the outcome (the
-/// half-time of sar-experiment, paired by replicate: docs/planner.md).
+/// MCTS defaults (the paper's planner): horizon 20, no jumps, exploration 0.3, rollout_random
+/// 0.3, expand_visits 8, objective kPaper, jumps kLargestMu. Exploration and expand_visits were
+/// chosen by the sweeps in bench/bench_planner.cpp; objective, jumps and rollout_random were kept
+/// because the alternatives (kHorizonMean, kBestRate, rollout_random 0.1) did not shorten the
+/// half-time of sar-experiment, paired by replicate (docs/planner.md).
 PlannerOptions default_mcts_options() noexcept;
 /// MCTSJump defaults: as default_mcts_options with num_jumps = 10.
 PlannerOptions default_mcts_jump_options() noexcept;
-/// The paper's planner (MODEL.md 6): as default_mcts_options with objective kPaper, jumps
-/// kLargestMu and rollout_random 0.3 (the defaults before docs/planner.md).
-PlannerOptions paper_mcts_options() noexcept;
+/// The alternative planner of docs/planner.md: as default_mcts_options with objective
+/// kHorizonMean, jumps kBestRate and rollout_random 0.1.
+PlannerOptions rate_mcts_options() noexcept;
 
 /// One MCTS tree node (24 bytes). Children of a node are contiguous.
 struct PlannerNode {
@@ -165,14 +156,14 @@ static_assert(kMaxCells <= 65535, "PlannerNode stores cells in 16 bits");
 /// the next; nodes, mark and epoch are rebuilt by every call (so the runtime
 /// keeps them in scratch memory shared with the inference). Plain data; initialize with
 /// planner_reset before the first call. sizeof(PlannerState) is about
-/// 24*kMaxNodes + 17*kMaxCells + 4*kBonusTable bytes.
+/// 24*kMaxNodes + 13*kMaxCells + 8*kBonusTable bytes.
 struct PlannerState {
   PlannerNode nodes[kMaxNodes];
   std::uint32_t mark[kMaxCells];   ///< per-plan explored marks (epoch stamps)
   std::int32_t queue[kMaxCells];   ///< breadth-first search scratch
   std::uint8_t toward[kMaxCells];  ///< per cell: direction of a step toward the nearest unexplored cell
-  double gain[kMaxCells];          ///< kSmithLocal: g_c, what exploring c saves in the Smith completion
-  float bonus[kBonusTable];        ///< sqrt(ln n) for n < kBonusTable, filled on demand (< 0: not yet)
+  std::uint32_t nbord[kMaxCells];  ///< per cell: its unexplored neighbours' directions, 4 bits each, best greedy ratio first, 0xF ends
+  double bonus[kBonusTable];       ///< sqrt(ln n) for n < kBonusTable, filled on demand (< 0: not yet)
   std::uint32_t epoch;
   std::uint64_t rng[4];            ///< xoshiro256** state
   Action prev[kMaxHorizon];        ///< previous best plan
@@ -211,8 +202,7 @@ void planner_reset(PlannerState& state, std::uint64_t seed) noexcept;
 /// The tree is exhausted (outcome kConverged, plan optimal) on tiny problems.
 /// When the node pool is full the search continues with rollouts.
 ///
-/// Time O(nx*ny*(1 + num_jumps)) set-up (plus O(nx*ny log(nx*ny)) for the
-/// Smith order under kSmithLocal) plus O(horizon * 8 + 16) per iteration;
+/// Time O(nx*ny*(1 + num_jumps)) set-up plus O(horizon * 8) per iteration;
 /// clock->now_ns is called once per iteration. Does not allocate.
 /// Fails (*out unspecified, state unchanged except the PRNG) with
 /// kInvalidArgument (null arrays/out, nx*ny outside 1..kMaxCells, non-finite
