@@ -239,6 +239,41 @@ BENCHMARK(BM_Deadline)->ArgNames({"budget_us", "cpu_clock"})
     ->ArgsProduct({{0, 100, 1000, 10000, 100000}, {0, 1}})
     ->Iterations(20)->Unit(benchmark::kMillisecond);
 
+// Decision probe (docs/planner.md): the UAV follows MCTSJump (defaults, 10,000
+// plans) for 60 decisions on a realistic map (seed = range(0)); at each
+// decision greedy's 20-step plan and MCTSJump's are costed in J. Counters:
+// decisions where both choose the same first cell, where greedy's plan is
+// cheaper in J, the median J gap (greedy - MCTSJump, % of MCTSJump's J) and
+// the median share of the cost-to-go in J (%).
+void BM_GreedyVsMctsJumpDecisions(benchmark::State& st) {
+  Instance I = make_instance(kRealistic, static_cast<std::uint32_t>(st.range(0)));
+  std::vector<double> gap, share;
+  int same = 0, cheaper = 0;
+  for (auto _ : st) {
+    planner_reset(g_state, 1);
+    for (int k = 0; k < 60; ++k) {
+      Plan p, g;
+      if (plan_mcts(I.input(), opts(true), g_state, Budget{10000, 0}, nullptr, &p) != Status::kOk ||
+          plan_greedy(I.input(), opts(true), &g) != Status::kOk) {
+        st.SkipWithError("planner failed");
+        return;
+      }
+      same += p.action.cell == g.action.cell;
+      cheaper += g.expected_cost < p.expected_cost;
+      gap.push_back(100.0 * (g.expected_cost - p.expected_cost) / p.expected_cost);
+      share.push_back(100.0 * p.cost_to_go / p.expected_cost);
+      I.uav = p.action.cell;
+      if (p.action.kind != ActionKind::kFlyThrough) I.explored[I.uav] = 1;
+    }
+  }
+  st.counters["same_first_of_60"] = same;
+  st.counters["greedy_cheaper_of_60"] = cheaper;
+  st.counters["gap_pct_median"] = median(gap);
+  st.counters["ctg_share_pct_median"] = median(share);
+}
+BENCHMARK(BM_GreedyVsMctsJumpDecisions)->ArgName("seed")->Arg(1)->Arg(2)->Arg(3)->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
+
 void BM_StateSize(benchmark::State& st) {
   for (auto _ : st) benchmark::DoNotOptimize(sizeof(PlannerState));
   st.counters["sizeof_PlannerState"] = static_cast<double>(sizeof(PlannerState));

@@ -27,7 +27,7 @@
 // half-time counts. A Smith-rule cost-to-go was tried and removed (it made
 // the search hover beside the good cells: docs/planner.md). The defaults
 // stay the paper's planner because no variant beat it on the half-time in
-// the probes of docs/planner.md (paired by replicate).
+// the probes of docs/planner.md (the same 4 replicates of B-D per variant).
 #pragma once
 #include <cstdint>
 
@@ -103,7 +103,7 @@ struct PlannerInput {
 /// What the search minimises (see the top of this file).
 enum class PlanObjective : std::uint8_t {
   kPaper = 0,        ///< J: horizon cost + lawnmower cost-to-go R_H * T_rest / 2 (MODEL.md 6)
-  kHorizonMean = 2,  ///< horizon cost / plan duration: the mean of R(t) over the plan (no cost-to-go)
+  kHorizonMean = 1,  ///< horizon cost / plan duration: the mean of R(t) over the plan (no cost-to-go)
 };
 
 /// How MCTSJump picks its jump targets.
