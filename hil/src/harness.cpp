@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "sarrt/belief.hpp"
+#include "sarrt_host/atomic_file.hpp"
 
 namespace sarrt_hil {
 
@@ -60,9 +61,10 @@ const sarrt::PlannerOptions* strategy_planner(HilStrategy s) {
 InProcessBrain::InProcessBrain(const sarrt_host::PackBytes& pack, const NodeRunConfig& cfg,
                                const sarrt::PlannerOptions* planner)
     : ws_(std::make_unique<sarrt::Workspace>()) {
-  const sarrt::Status s = core_.start(ws_.get(), pack.data(), pack.size, cfg);
+  NodeRunConfig c = cfg;
+  if (planner != nullptr) c.planner = planner;
+  const sarrt::Status s = core_.start(ws_.get(), pack.data(), pack.size, c);
   if (s != sarrt::Status::kOk) throw Error(std::string("runtime init failed: ") + sarrt::status_name(s));
-  if (planner != nullptr) ws_->opt.planner = *planner;  // h9's accessors: a set_planner_options would replace this
 }
 
 SarDecision InProcessBrain::exchange(const SarObservation& obs) {
@@ -232,36 +234,41 @@ void write_maps_csv(const std::string& path, const ScenarioSetup& s, const World
       (void)sarrt::move_to(*ws, o.cell);
     }
   }
-  std::ofstream f(path);
-  if (!f) throw Error("cannot write " + path);
+  sarrt_host::write_stream_atomic(path, [&](std::ostream& f) {
   f << "cell,i,j,lambda,r,q,persons,target,expected_target,post_lambda_r,post_q,mu,explored\n";
-  const bool inj = ws->n_parts == 2;
+  const bool inj = sarrt::num_parts(*ws) == 2;
+  const double* m0 = sarrt::eta_mean(*ws, 0);
+  const double* v0 = sarrt::eta_var(*ws, 0);
+  const double* m1 = sarrt::eta_mean(*ws, 1);
+  const double* v1 = sarrt::eta_var(*ws, 1);
+  const double* mu = sarrt::belief(*ws);
   for (int c = 0; c < w.nx * w.ny; ++c) {
     const size_t u = static_cast<size_t>(c);
-    const double lr = std::exp(ws->post[0].eta_mean[c] + 0.5 * ws->post[0].eta_var[c]);
-    const double q = inj ? sarrt::expected_logistic(ws->post[1].eta_mean[c], ws->post[1].eta_var[c]) : 1.0;
+    const double lr = std::exp(m0[c] + 0.5 * v0[c]);
+    const double q = inj ? sarrt::expected_logistic(m1[c], v1[c]) : 1.0;
     f << c << ',' << c % w.nx << ',' << c / w.nx << ',' << w.lambda[u] << ',' << w.r[u] << ',' << w.q[u] << ','
       << w.persons[u] << ',' << w.target(c) << ',' << w.expected_target[u] << ',' << lr << ',' << q << ','
-      << ws->mu[c] << ',' << int(ws->explored[c]) << '\n';
+      << mu[c] << ',' << int(sarrt::explored(*ws, c)) << '\n';
   }
+  });
 }
 
 void write_path_csv(const std::string& path, const ScenarioSetup& s, const RunResult& run) {
-  std::ofstream f(path);
-  if (!f) throw Error("cannot write " + path);
-  f << "step,cell,i,j,t_min\n";
-  for (size_t k = 0; k < run.path.size(); ++k)
-    f << k << ',' << run.path[k] << ',' << run.path[k] % s.model.nx << ',' << run.path[k] / s.model.nx << ','
-      << run.path_t[k] << '\n';
+  sarrt_host::write_stream_atomic(path, [&](std::ostream& f) {
+    f << "step,cell,i,j,t_min\n";
+    for (size_t k = 0; k < run.path.size(); ++k)
+      f << k << ',' << run.path[k] << ',' << run.path[k] % s.model.nx << ',' << run.path[k] / s.model.nx << ','
+        << run.path_t[k] << '\n';
+  });
 }
 
 void write_events_csv(const std::string& path, const RunResult& run) {
-  std::ofstream f(path);
-  if (!f) throw Error("cannot write " + path);
-  f << "t_min,cell,found,cum_found,proportion\n";
-  for (const FoundEvent& e : run.events)
-    f << e.t_min << ',' << e.cell << ',' << e.found << ',' << e.cum_found << ','
-      << (run.total_target > 0 ? e.cum_found / run.total_target : 0.0) << '\n';
+  sarrt_host::write_stream_atomic(path, [&](std::ostream& f) {
+    f << "t_min,cell,found,cum_found,proportion\n";
+    for (const FoundEvent& e : run.events)
+      f << e.t_min << ',' << e.cell << ',' << e.found << ',' << e.cum_found << ','
+        << (run.total_target > 0 ? e.cum_found / run.total_target : 0.0) << '\n';
+  });
 }
 
 }  // namespace sarrt_hil

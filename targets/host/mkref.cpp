@@ -48,8 +48,9 @@ int main(int argc, char** argv) {
   }
   const auto pack = sarrt_host_targets::read_pack(argv[1]);
   auto ws = std::make_unique<sarrt::Workspace>();
+  auto pack_scratch = std::make_unique<sarrt::PackScratch>();
   sarrt::PackView view{};
-  sarrt::Status st = sarrt::validate_pack(pack.data(), pack.len, ws->scratch.pack, &view);
+  sarrt::Status st = sarrt::validate_pack(pack.data(), pack.len, *pack_scratch, &view);
   if (st != sarrt::Status::kOk) return die("validate_pack", st);
   auto gmrf = std::make_unique<sarrt::GmrfTable>();
   st = sarrt::gmrf_init(view, gmrf.get());
@@ -66,7 +67,7 @@ int main(int argc, char** argv) {
   st = sarrt_targets::factor_case(m, V.data(), work, &logdet);
   if (st != sarrt::Status::kOk) return die("factor_case", st);
   const std::vector<double> factor = V;
-  sarrt::ldl_selinv(m.pat, V.data(), work);
+  sarrt::ldl_selinv(m.pat, sarrt::ldl_one_segment(V.data(), static_cast<std::int32_t>(total)), work);
   const std::vector<double> sdiag(V.begin(), V.begin() + m.n);
   const std::uint64_t selinv_hash = sarrt_targets::fnv1a64(V.data(), total * sizeof(double), sarrt_targets::kFnvOffset);
 
