@@ -40,20 +40,35 @@ if(SARRT_TESTS)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS hil)
   endforeach()
   # The reduced experiment (CI): 1 replicate of A-D, all strategies, small
-  # budgets (sar-experiment --reduced). Under the sanitizers (about 10 x
-  # slower) one scenario and two strategies of it, so that the run stays
-  # under a minute there. TIMEOUTs: at least 3 x the run's time on a loaded
-  # machine (release: 312 s wall at load 23-26 on 2 cores, 28 s CPU).
+  # budgets (sar-experiment --reduced); in release it fails unless greedy and
+  # mctsjump are sooner than the lawnmower and no strategy beats the oracle
+  # (--check-ordering). mctsjump < greedy does NOT hold yet (docs/planner.md):
+  # add it to --order when the planner wins. Under the sanitizers (about 10 x
+  # slower) one scenario and two strategies of it, no ordering check, so that
+  # the run stays under a minute there. TIMEOUTs: at least 3 x the run's time
+  # on a loaded machine (release: 312 s wall at load 23-26 on 2 cores, 28 s CPU).
   if(SARRT_SANITIZE)
     set(SARRT_REDUCED_ARGS --reduced --scenarios A --strategies lawnmower,mctsjump)
     set(SARRT_REDUCED_TIMEOUT 600)
   else()
-    set(SARRT_REDUCED_ARGS --reduced)
+    set(SARRT_REDUCED_ARGS --reduced --check-ordering --order "greedy<lawnmower,mctsjump<lawnmower")
     set(SARRT_REDUCED_TIMEOUT 1000)
   endif()
   add_test(NAME hil_experiment_reduced
     COMMAND sar-experiment ${SARRT_REDUCED_ARGS} --out ${CMAKE_BINARY_DIR}/hil_experiment_reduced -j 2)
   set_tests_properties(hil_experiment_reduced PROPERTIES TIMEOUT ${SARRT_REDUCED_TIMEOUT} LABELS hil)
+  if(NOT SARRT_SANITIZE)
+    # The check can fail: doctored copies of the reduced run's summary (weak mctsjump, beaten oracle).
+    add_test(NAME hil_experiment_check_fails
+      COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_ordering_fails.sh $<TARGET_FILE:sar-experiment>
+              ${CMAKE_BINARY_DIR}/hil_experiment_reduced ${CMAKE_BINARY_DIR}/hil_experiment_check_fails)
+    set_tests_properties(hil_experiment_check_fails PROPERTIES TIMEOUT 120 LABELS hil DEPENDS hil_experiment_reduced)
+    # Sharding by replicate + --merge equals one invocation byte for byte.
+    add_test(NAME hil_experiment_merge
+      COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_experiment_merge.sh $<TARGET_FILE:sar-experiment>
+              ${CMAKE_BINARY_DIR}/hil_experiment_merge)
+    set_tests_properties(hil_experiment_merge PROPERTIES TIMEOUT 600 LABELS hil)
+  endif()
   # One world per (scenario, replicate, seed): sar-hil --replicate k = sar-experiment's run k (docs/scenarios.md).
   add_test(NAME hil_replicate_reproduces_experiment
     COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/tests/replicate_check.sh $<TARGET_FILE_DIR:sar-hil>
