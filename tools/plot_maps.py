@@ -62,6 +62,14 @@ def scale_bar(ax, width_m, height_m, unit_km=True, x0=None, y0=None):
             path_effects=[pe.withStroke(linewidth=2.5, foreground="w")])
 
 
+def save(fig, dst, a, **kw):
+    """savefig, then with --small a 256-colour palette PNG (a third of the size, for docs/)."""
+    fig.savefig(dst, dpi=a.dpi, **kw)
+    if a.small:
+        from PIL import Image  # python3-pil, a dependency of python3-matplotlib
+        Image.open(dst).convert("RGB").quantize(colors=256, method=Image.Quantize.FASTOCTREE).save(dst, optimize=True)
+
+
 def run_maps(a):
     out, strat = a.out, a.strategy
     rows = list(csv.DictReader(open(os.path.join(out, f"maps_{strat}.csv"))))
@@ -188,7 +196,7 @@ def run_maps(a):
         fig.text(0.995, 0.005, OSM_LICENCE, ha="right", va="bottom", fontsize=7)
     fig.tight_layout(rect=(0, 0.02, 1, 0.95))
     dst = a.png or os.path.join(out, f"maps_{strat}.png")
-    fig.savefig(dst, dpi=a.dpi)
+    save(fig, dst, a)
     print("wrote", dst)
 
 
@@ -219,14 +227,15 @@ def run_classes(a):
     ax.set_ylabel(f"y ({crs}, m)", fontsize=8)
     ax.ticklabel_format(useOffset=False, style="plain")
     ax.tick_params(labelsize=7)
-    ax.set_title(f"mission '{j['mission']}': map classes, {j['nx']} x {j['ny']} cells of {j['hx']:.0f} x "
+    what = f"mission '{j['mission']}'" if j.get("mission") else f"{j.get('data_file', 'map')}"
+    ax.set_title(f"{what}: map classes, {j['nx']} x {j['ny']} cells of {j['hx']:.0f} x "
                  f"{j['hy']:.0f} m, {crs}\nunmapped (white): {100 * j['unmapped_share']:.1f} % of the window",
                  fontsize=9)
     if j.get("attribution"):
         ax.text(1.0, -0.13, OSM_LICENCE, transform=ax.transAxes, ha="right", va="top", fontsize=7)
     fig.tight_layout(rect=(0, 0.03, 1, 1))
     dst = a.png or a.classes[: -len(".json")] + "_annotated.png"
-    fig.savefig(dst, dpi=a.dpi, bbox_inches="tight", pad_inches=0.1)
+    save(fig, dst, a, bbox_inches="tight", pad_inches=0.1)
     print("wrote", dst)
 
 
@@ -239,6 +248,7 @@ def main():
     ap.add_argument("--title", default="")
     ap.add_argument("--classes", help="sar-map's <prefix>_classes.json: annotate its class picture")
     ap.add_argument("--dpi", type=int, default=100)
+    ap.add_argument("--small", action="store_true", help="palette PNG, about a third of the size (docs/)")
     a = ap.parse_args()
     if a.classes:
         run_classes(a)
