@@ -136,8 +136,8 @@ int main(int argc, char** argv) {
       // class colours and the attribution its data need (docs/new-map.md).
       nlohmann::json j;
       j["png"] = std::filesystem::path(out + "_classes.png").filename().string();
-      j["mission"] = mission.empty() ? std::string("--osm ") + std::filesystem::path(osm).filename().string()
-                                     : doc["name"].value_or(std::filesystem::path(mission).stem().string());
+      j["mission"] = mission.empty() ? std::string() : doc["name"].value_or(std::filesystem::path(mission).stem().string());
+      j["data_file"] = std::filesystem::path(map["path"].value_or(std::string())).filename().string();
       j["epsg"] = m.win.epsg;
       j["window"] = {m.win.xmin, m.win.ymin, m.win.xmax, m.win.ymax};
       j["nx"] = m.win.nx, j["ny"] = m.win.ny;
