@@ -10,8 +10,10 @@ include(GoogleTest)
 file(GLOB SARRT_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
 add_library(sarrt_test_support STATIC ${SARRT_TEST_SUPPORT})
 target_include_directories(sarrt_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
-target_link_libraries(sarrt_test_support PUBLIC sarrt GTest::gtest)
+target_link_libraries(sarrt_test_support PUBLIC sarrt sarrt_eigen GTest::gtest)  # Eigen: dense oracles (rt has none)
 target_compile_definitions(sarrt_test_support PUBLIC EIGEN_RUNTIME_NO_MALLOC)
+# Committed packs, the examples, pack2c C output: tests that run on every target.
+include(${CMAKE_CURRENT_SOURCE_DIR}/packs.cmake)
 
 # Tests of host-only code (precompute, hil) are named test_host_*.cpp.
 file(GLOB SARRT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
@@ -28,6 +30,12 @@ foreach(src ${SARRT_TESTS})
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
+
+# test_host_pack runs sar-precompute itself (atomic outputs, issue 14).
+if(SARRT_HOST_TOOLS AND TARGET test_host_pack)
+  target_compile_definitions(test_host_pack PRIVATE SARRT_PRECOMPUTE_EXE="$<TARGET_FILE:sar-precompute>")
+  add_dependencies(test_host_pack sar-precompute)
+endif()
 
 # The demo mission's pack, for tests that run on a real pack file.
 if(SARRT_HOST_TOOLS)

@@ -27,6 +27,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import matplotlib.patheffects as pe
+from sarrt_atomic import savefig, write_atomically
 from matplotlib.patches import Patch
 
 NAMES = {"lawnmower": "Lawnmower", "greedy": "Greedy", "mcts": "MCTS", "mctsjump": "MCTSJump", "oracle": "Oracle"}
@@ -64,10 +65,16 @@ def scale_bar(ax, width_m, height_m, unit_km=True, x0=None, y0=None):
 
 def save(fig, dst, a, **kw):
     """savefig, then with --small a 256-colour palette PNG (a third of the size, for docs/)."""
-    fig.savefig(dst, dpi=a.dpi, **kw)
-    if a.small:
-        from PIL import Image  # python3-pil, a dependency of python3-matplotlib
-        Image.open(dst).convert("RGB").quantize(colors=256, method=Image.Quantize.FASTOCTREE).save(dst, optimize=True)
+    if not a.small:
+        savefig(fig, dst, dpi=a.dpi, **kw)  # atomically (tools/sarrt_atomic.py)
+        return
+    import io
+    from PIL import Image  # python3-pil, a dependency of python3-matplotlib
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=a.dpi, **kw)
+    buf.seek(0)
+    img = Image.open(buf).convert("RGB").quantize(colors=256, method=Image.Quantize.FASTOCTREE)
+    write_atomically(dst, lambda f: img.save(f, format="png", optimize=True))
 
 
 def run_maps(a):

@@ -12,10 +12,12 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "sarrt_host/atomic_file.hpp"
 #include "sarrt_host/cli.hpp"
 #include "sarrt_host/mission.hpp"
 #include "sarrt_host/mission_toml.hpp"
 #include "sarrt_host/ordering.hpp"
+#include "sarrt_host/pack_check.hpp"
 #include "sarrt_host/pack_writer.hpp"
 
 namespace {
@@ -117,6 +119,11 @@ int run(int argc, char** argv) {
   if (!ordering.empty()) spec.ordering = ordering;
   sarrt_host::PackReport rep;
   const sarrt_host::PackBytes pack = sarrt_host::build_pack(spec, &rep);
+  try {
+    sarrt_host::check_pack(pack);  // what the device will do with it, before anything is written
+  } catch (const Error& e) {
+    throw Error(mission + ": " + e.what() + "; nothing written to " + out);
+  }
   sarrt_host::write_pack_file(out, pack);
 
   const long N = rep.cells;
@@ -169,10 +176,7 @@ int run(int argc, char** argv) {
                               {"pack_bytes", rep.pack_bytes},
                               {"workspace_bytes", rep.workspace_bytes},
                               {"flops_formula", "sum_j c_j (c_j + 2), c_j = strictly-lower count of column j"}};
-    std::ofstream os(report_path);
-    if (!os) throw Error(report_path + ": cannot open for writing");
-    os << j.dump(2) << "\n";
-    if (!os) throw Error(report_path + ": write error");
+    sarrt_host::write_file_atomic(report_path, j.dump(2) + "\n");
   }
   return 0;
 }
