@@ -25,7 +25,9 @@ expect() {
 H="$HIL --scenario $D --max-decisions 1 --out $T/h"
 case $CASE in
   version)
-    for tool in "$HIL" "$EXP" "$FIT" "$PRE" "$MAP"; do expect 0 "^sar-[a-z]+ \(sarrt [0-9]+\.[0-9]+\.[0-9]+\)$" "$tool" --version; done ;;
+    V=$(sed -n 's/^project(sarrt VERSION \([0-9.]*\).*/\1/p' "$S/CMakeLists.txt")
+    [ -n "$V" ] || { echo "FAIL: no project version in CMakeLists.txt"; fails=1; }
+    for tool in "$HIL" "$EXP" "$FIT" "$PRE" "$MAP"; do expect 0 "^sar-[a-z]+ \(sarrt $V\)$" "$tool" --version; done ;;
   help_defaults)
     expect 0 "--stop-fraction FLOAT:in \(0, 1\]=0\.5" "$HIL" --help
     expect 0 "--t-max FLOAT:in \(0, 1000000000\]=1e\+09" "$HIL" --help

@@ -1,6 +1,6 @@
 // sarrt_host/cli.hpp: conventions shared by the host command-line tools
 // (sar-precompute, sar-map, sar-fit, sar-hil, sar-experiment; docs/cli.md):
-// --version from the project version, defaults shown in --help, numbers in
+// --version from the project version (sarrt/version.h), defaults shown in --help, numbers in
 // plain decimal only (CLI11 would read 0x10 as 16, 010 as octal 8 and accept
 // nan/inf), range validators whose message names the option, terminal-aware
 // progress output, "not reached" for censored times, and a printable form of
@@ -19,9 +19,7 @@
 
 #include "sarrt_host/text.hpp"
 
-#ifndef SARRT_VERSION_STRING
-#define SARRT_VERSION_STRING "unknown"
-#endif
+#include "sarrt/version.h"  // SARRT_VERSION_STRING, = the CMake project version
 
 namespace sarrt_host {
 
