@@ -4,7 +4,7 @@
 #  sarrt_hil         host library: world truth, scenarios, UAV emulator,
 #                    link client, experiment runner.
 #  sar-node, sar-hil, sar-experiment; tests under hil/tests/.
-add_library(sarrt_hil_device STATIC device/mavlink.cpp device/node.cpp)
+add_library(sarrt_hil_device STATIC device/mavlink.cpp device/node.cpp device/journal.cpp)
 target_include_directories(sarrt_hil_device PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/device)
 target_link_libraries(sarrt_hil_device PUBLIC sarrt)
 target_compile_options(sarrt_hil_device PRIVATE -fno-exceptions -fno-rtti
@@ -56,3 +56,8 @@ if(SARRT_TESTS)
     set_tests_properties(cli_${case} PROPERTIES TIMEOUT 120 LABELS cli)
   endforeach()
 endif()
+
+# The pack-transfer benchmark (not a CTest: minutes): bench/link_transfer.cpp.
+add_executable(link_transfer ${PROJECT_SOURCE_DIR}/bench/link_transfer.cpp)
+target_link_libraries(link_transfer PRIVATE sarrt_hil)
+target_compile_options(link_transfer PRIVATE -Wall -Wextra -Werror)

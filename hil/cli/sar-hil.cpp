@@ -15,12 +15,14 @@
 #include "link.hpp"
 #include "sarrt_host/atomic_file.hpp"
 #include "sarrt_host/cli.hpp"
+#include "transport.hpp"
 
 using namespace sarrt_hil;
 
 int main(int argc, char** argv) {
   CLI::App app{"sar-hil: one HIL search run (world truth + UAV emulator + runtime)"};
-  std::string scenario, strategies = "mctsjump", out = "out/hil", node = default_node_path(), node_cmd, write_pack;
+  std::string scenario, strategies = "mctsjump", out = "out/hil", node = default_node_path(), node_cmd, write_pack,
+      connect;
   int replicate = 0, maps_after = 100;
   std::uint32_t retry_ms = 200;
   bool link = false;
@@ -46,7 +48,13 @@ int main(int argc, char** argv) {
       ->check(sarrt_host::within(-1, 1000000000));
   app.add_flag("--link", link, "run the runtime in sar-node over MAVLink (stdin/stdout pipes)");
   app.add_option("--node", node, "sar-node executable");
-  app.add_option("--node-cmd", node_cmd, "node command line (blank-separated, e.g. an emulator and its arguments); implies --link");
+  app.add_option("--node-cmd", node_cmd,
+                 "node command line, split like a shell (quotes, backslashes), e.g. an emulator and its arguments; "
+                 "implies --link");
+  app.add_option("--connect", connect,
+                 "talk to the node over this transport instead of its stdin/stdout: udp:HOST:PORT, udpin:HOST:PORT, "
+                 "tcp:HOST:PORT, tcpin:HOST:PORT, serial:PATH:BAUD, pty:PATH:BAUD, ptymaster:LINK:BAUD "
+                 "(with --node-cmd the node is started too, after the transport is open)");
   app.add_option("--retry-ms", retry_ms, "link retransmission timer (ms of silence)")
       ->check(sarrt_host::within(1, 600000));
   app.add_option("--max-decisions", rc.max_decisions, "stop after this many decisions")->check(sarrt_host::within(1, 1 << 30));
@@ -71,6 +79,17 @@ int main(int argc, char** argv) {
       const std::string why = sarrt_host::cannot_execute(node_argv[0]);
       if (!why.empty()) throw std::runtime_error("cannot start the node '" + node_argv[0] + "': " + why);
     }
+    // A node reached over a transport: opened once, one mission per strategy.
+    std::unique_ptr<HostStream> conn;
+    std::unique_ptr<NodeProcess> conn_proc;
+    if (!connect.empty()) {
+      conn = open_transport(connect);
+      if (!node_cmd.empty())
+        conn_proc = std::make_unique<NodeProcess>(node_argv[0], std::vector<std::string>(node_argv.begin() + 1, node_argv.end()));
+      link = true;
+    }
+    LinkOptions lo;
+    lo.retry_ms = retry_ms;
     const World w = replicate_world(setup, replicate, world_seed);
     if (!seed_given) rc.seed = replicate_planner_seed(replicate);
     std::printf("scenario %s (%s), replicate %d: %d persons, %d detectable, %.0f targets (%s)\n", sc.name.c_str(),
@@ -89,15 +108,23 @@ int main(int argc, char** argv) {
       const auto t0 = std::chrono::steady_clock::now();
       std::string mode = "in-process";
       if (rc.strategy == HilStrategy::kOracle) {
-        OracleBrain b(setup, w, rc.seed, rc.plan_iters);
-        r = run_search(setup, w, b, rc);
+        r = run_oracle(setup, w, rc);
       } else if (link) {
-        mode = "link";
-        NodeProcess proc(node_argv[0], std::vector<std::string>(node_argv.begin() + 1, node_argv.end()));
-        LinkBrain b(proc.stream(), setup.pack, cfg, retry_ms);
+        mode = conn ? "link " + connect : "link";
+        std::unique_ptr<NodeProcess> proc;
+        if (!conn) proc = std::make_unique<NodeProcess>(node_argv[0], std::vector<std::string>(node_argv.begin() + 1, node_argv.end()));
+        ByteStream& io = conn ? static_cast<ByteStream&>(*conn) : proc->stream();
+        const auto tp = std::chrono::steady_clock::now();
+        LinkBrain b(io, setup.pack, cfg, lo);
+        const double tpack = std::chrono::duration<double>(std::chrono::steady_clock::now() - tp).count();
         r = run_search(setup, w, b, rc);
-        std::printf("  link: %u frames out, %u in, %u retransmissions, %u crc errors\n", b.stats.frames_out,
-                    b.stats.frames_in, b.stats.retransmissions, b.crc_errors());
+        std::printf("  link: pack %.1f s (%u chunks sent, %u retransmitted, from chunk %u), %u frames out (%llu bytes), "
+                    "%u in, %u retransmissions, %u crc errors, dropped: %u v1, %u signed, %u unknown, %u foreign, "
+                    "%u misaddressed\n",
+                    tpack, b.stats.chunks_sent, b.stats.chunks_retransmitted, b.stats.resumed_from_chunk,
+                    b.stats.frames_out, static_cast<unsigned long long>(b.stats.bytes_out), b.stats.frames_in,
+                    b.stats.retransmissions, b.crc_errors(), b.decoder().v1_frames, b.decoder().signed_frames,
+                    b.decoder().unknown_msgs, b.stats.foreign, b.stats.misaddressed);
       } else {
         InProcessBrain b(setup.pack, cfg);
         r = run_search(setup, w, b, rc);
