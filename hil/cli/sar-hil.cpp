@@ -75,7 +75,7 @@ int main(int argc, char** argv) {
     std::vector<std::string> node_argv = node_cmd.empty() ? std::vector<std::string>{node} : split_command(node_cmd);
     if (node_argv.empty()) throw std::runtime_error("empty --node-cmd");
     if (!node_cmd.empty()) link = true;
-    if (link) {
+    if (link && (connect.empty() || !node_cmd.empty())) {  // a node this process starts
       const std::string why = sarrt_host::cannot_execute(node_argv[0]);
       if (!why.empty()) throw std::runtime_error("cannot start the node '" + node_argv[0] + "': " + why);
     }

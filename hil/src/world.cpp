@@ -7,11 +7,11 @@
 #include <cstdio>
 #include <optional>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <toml++/toml.h>
 
 #include "sarrt/pack.hpp"
+#include "sarrt_host/atomic_file.hpp"
 #include "sarrt_host/mission_toml.hpp"
 
 namespace sarrt_hil {
@@ -438,10 +438,7 @@ void write_map_json(const std::string& path, const ScenarioSetup& s) {
   }
   const char* tn[5] = {"building", "road", "water", "forest", "field"};
   for (int k = 0; k < 5; ++k) j["terrain"][tn[k]] = m.terrain[static_cast<size_t>(k)];
-  std::ofstream f(path);
-  if (!f) throw Error(path + ": cannot open for writing");
-  f << j.dump() << "\n";
-  if (!f) throw Error(path + ": write error");
+  sarrt_host::write_file_atomic(path, j.dump() + "\n");
 }
 
 namespace {

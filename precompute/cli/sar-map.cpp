@@ -15,6 +15,7 @@
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
+#include "sarrt_host/atomic_file.hpp"
 #include "sarrt_host/cli.hpp"
 #include "sarrt_host/gis.hpp"
 #include "sarrt_host/mission.hpp"
@@ -150,9 +151,7 @@ int main(int argc, char** argv) {
       j["classes"] = nlohmann::json::array();
       const char* colour[7] = {"#c81e1e", "#5a5a5a", "#286edc", "#1e7828", "#e1d278", "#f0a096", "#ffffff"};
       for (int k = 0; k <= kUnmapped; ++k) j["classes"].push_back({{"name", map_class_name(k)}, {"colour", colour[k]}});
-      std::ofstream js(out + "_classes.json");
-      js << j.dump(1) << "\n";
-      if (!js) throw Error(out + "_classes.json: write error");
+      write_file_atomic(out + "_classes.json", j.dump(1) + "\n");
       std::printf(", %s_classes.png (+ .json; annotated: tools/plot_maps.py --classes %s_classes.json)", out.c_str(),
                   out.c_str());
     }
