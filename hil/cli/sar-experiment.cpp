@@ -243,7 +243,7 @@ int main(int argc, char** argv) {
   app.add_option("--t-max", rc.t_max_min, "stop a run at this mission time (minutes)")->check(sarrt_host::above(0.0, 1e9));
   app.add_option("-j,--jobs", jobs, "worker processes")->check(sarrt_host::within(1, 256));
   app.add_option("--replicate", only_replicate,
-                 "run only this replicate (a shard: --first-replicate K --max-replicates K+1)");
+                 "run only this replicate (a shard: --first-replicate K --max-replicates K+1)")->check(sarrt_host::within(-1, 100000));
   app.add_option("--merge", merge_dirs,
                  "join the summary.csv/runs.csv/timing.csv of these shard directories into --out (same --scenarios "
                  "and --strategies as the shards; no run) ")->expected(1, 1 << 20);

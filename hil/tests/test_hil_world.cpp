@@ -295,4 +295,9 @@ TEST(ScenarioFile, TheTemplateLoadsAndDrawsAWorld) {
   EXPECT_EQ(t.sc.name, "T");
   const World w = replicate_world(t, 0);
   EXPECT_GE(w.total_target, 10);
+  // The second bundled map's scenario and the walk-through's (docs/new-map.md) stay loadable.
+  for (const char* f : {"/hil/scenarios/kotka.toml", "/docs/new-map-example/scenario.toml"}) {
+    const ScenarioSetup k = setup_scenario(load_scenario(std::string(SARRT_HIL_SOURCE_DIR) + f));
+    EXPECT_GE(replicate_world(k, 0).total_target, 10) << f;
+  }
 }
