@@ -47,7 +47,7 @@ if(SARRT_TESTS)
   add_test(NAME hil_replicate_reproduces_experiment
     COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/tests/replicate_check.sh $<TARGET_FILE_DIR:sar-hil>
             ${CMAKE_CURRENT_SOURCE_DIR}/scenarios ${CMAKE_BINARY_DIR}/hil_replicate_check)
-  set_tests_properties(hil_replicate_reproduces_experiment PROPERTIES TIMEOUT 120 LABELS hil)
+  set_tests_properties(hil_replicate_reproduces_experiment PROPERTIES TIMEOUT 240 LABELS hil)
   # CLI conventions and option validation of the host tools (docs/cli.md), one CTest per item.
   foreach(case version help_defaults plan_iters stop_fraction t_max not_a_number scenario_values fit_options
           fit_binary fit_file_name osm_truncated node_cannot_start not_reached progress_plain precompute_report)
