@@ -15,6 +15,7 @@
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
+#include "sarrt_host/atomic_file.hpp"
 #include "sarrt_host/cli.hpp"
 #include "sarrt_host/gis.hpp"
 #include "sarrt_host/mission.hpp"
@@ -136,8 +137,8 @@ int main(int argc, char** argv) {
       // class colours and the attribution its data need (docs/new-map.md).
       nlohmann::json j;
       j["png"] = std::filesystem::path(out + "_classes.png").filename().string();
-      j["mission"] = mission.empty() ? std::string("--osm ") + std::filesystem::path(osm).filename().string()
-                                     : doc["name"].value_or(std::filesystem::path(mission).stem().string());
+      j["mission"] = mission.empty() ? std::string() : doc["name"].value_or(std::filesystem::path(mission).stem().string());
+      j["data_file"] = std::filesystem::path(map["path"].value_or(std::string())).filename().string();
       j["epsg"] = m.win.epsg;
       j["window"] = {m.win.xmin, m.win.ymin, m.win.xmax, m.win.ymax};
       j["nx"] = m.win.nx, j["ny"] = m.win.ny;
@@ -150,9 +151,7 @@ int main(int argc, char** argv) {
       j["classes"] = nlohmann::json::array();
       const char* colour[7] = {"#c81e1e", "#5a5a5a", "#286edc", "#1e7828", "#e1d278", "#f0a096", "#ffffff"};
       for (int k = 0; k <= kUnmapped; ++k) j["classes"].push_back({{"name", map_class_name(k)}, {"colour", colour[k]}});
-      std::ofstream js(out + "_classes.json");
-      js << j.dump(1) << "\n";
-      if (!js) throw Error(out + "_classes.json: write error");
+      write_file_atomic(out + "_classes.json", j.dump(1) + "\n");
       std::printf(", %s_classes.png (+ .json; annotated: tools/plot_maps.py --classes %s_classes.json)", out.c_str(),
                   out.c_str());
     }
