@@ -26,30 +26,6 @@ std::uint64_t steady_ms() {
           .count());
 }
 
-std::int32_t FdStream::read(std::uint8_t* dst, std::int32_t max, std::uint32_t timeout_ms) noexcept {
-  pollfd p{rfd_, POLLIN, 0};
-  const int r = ::poll(&p, 1, static_cast<int>(timeout_ms));
-  if (r < 0) return errno == EINTR ? 0 : -1;
-  if (r == 0) return 0;
-  const ssize_t n = ::read(rfd_, dst, static_cast<size_t>(max));
-  if (n < 0) return errno == EINTR || errno == EAGAIN ? 0 : -1;
-  if (n == 0) return -1;  // EOF
-  return static_cast<std::int32_t>(n);
-}
-
-std::int32_t FdStream::write(const std::uint8_t* src, std::int32_t n) noexcept {
-  std::int32_t done = 0;
-  while (done < n) {
-    const ssize_t k = ::write(wfd_, src + done, static_cast<size_t>(n - done));
-    if (k < 0) {
-      if (errno == EINTR) continue;
-      return -1;
-    }
-    done += static_cast<std::int32_t>(k);
-  }
-  return n;
-}
-
 std::int32_t MemStream::read(std::uint8_t* dst, std::int32_t max, std::uint32_t timeout_ms) noexcept {
   std::unique_lock<std::mutex> lk(in_->mu);
   in_->cv.wait_for(lk, std::chrono::milliseconds(timeout_ms), [&] { return !in_->q.empty() || in_->closed; });
@@ -147,7 +123,7 @@ NodeProcess::NodeProcess(const std::string& exe, const std::vector<std::string>&
   to_child_ = a[1];
   from_child_ = b[0];
   ::signal(SIGPIPE, SIG_IGN);
-  stream_ = std::make_unique<FdStream>(from_child_, to_child_);
+  stream_ = fd_transport(from_child_, to_child_, false, 0);
 }
 
 NodeProcess::~NodeProcess() {

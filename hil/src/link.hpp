@@ -22,18 +22,6 @@ namespace sarrt_hil {
 
 std::uint64_t steady_ms();
 
-/// A stream over two file descriptors (pipes, a pty, a serial port).
-class FdStream final : public ByteStream {
- public:
-  FdStream(int read_fd, int write_fd) : rfd_(read_fd), wfd_(write_fd) {}
-  std::int32_t read(std::uint8_t* dst, std::int32_t max, std::uint32_t timeout_ms) noexcept override;
-  std::int32_t write(const std::uint8_t* src, std::int32_t n) noexcept override;
-  std::uint64_t now_ms() noexcept override { return steady_ms(); }
-
- private:
-  int rfd_, wfd_;
-};
-
 /// One direction of an in-memory channel (thread-safe byte queue).
 struct MemQueue {
   std::mutex mu;
@@ -96,7 +84,7 @@ class NodeProcess {
 
  private:
   int pid_ = -1, to_child_ = -1, from_child_ = -1;
-  std::unique_ptr<FdStream> stream_;
+  std::unique_ptr<HostStream> stream_;  ///< over the two pipes (transport.hpp)
 };
 
 /// The path of sar-node next to the running executable (or $SAR_NODE).

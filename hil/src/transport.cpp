@@ -339,8 +339,8 @@ std::unique_ptr<HostStream> open_transport(const std::string& spec) {
   throw Error("link '" + spec + "': unknown transport '" + kind + "' (stdio, udp, udpin, tcp, tcpin, serial, pty)");
 }
 
-std::unique_ptr<HostStream> fd_transport(int fd, std::uint32_t pace_baud) {
-  return std::make_unique<FdHostStream>(fd, fd, true, pace_baud);
+std::unique_ptr<HostStream> fd_transport(int rfd, int wfd, bool own, std::uint32_t pace_baud) {
+  return std::make_unique<FdHostStream>(rfd, wfd, own, pace_baud);
 }
 
 std::vector<std::string> shell_split(const std::string& cmd) {

@@ -41,8 +41,9 @@ class HostStream : public ByteStream {
 /// used by the tests; any address works.
 std::unique_ptr<HostStream> open_transport(const std::string& spec);
 
-/// A stream over an open descriptor (owned), writes paced to pace_baud (0: not paced).
-std::unique_ptr<HostStream> fd_transport(int fd, std::uint32_t pace_baud);
+/// A stream over open descriptors (read, write; closed with the stream if
+/// own), writes paced to pace_baud (0: not paced).
+std::unique_ptr<HostStream> fd_transport(int rfd, int wfd, bool own, std::uint32_t pace_baud);
 
 /// Splits a command line like a POSIX shell (single and double quotes,
 /// backslash escapes; no expansion). Throws on an unterminated quote.

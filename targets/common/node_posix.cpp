@@ -3,7 +3,7 @@
 // hil/device/node.hpp over stdin/stdout, with nothing but rt, hil/device and
 // POSIX (no host libraries: the pack comes over the link, or from a file).
 //   sar-node [--pack FILE]   MAVLink v2 on stdin/stdout; SAR_NODE_STATS=1: counters on stderr
-// The host's hil/cli/sar-node.cpp does the same with the harness's FdStream.
+// The host's hil/cli/sar-node.cpp does the same over hil/src/transport.hpp's streams.
 #include <poll.h>
 #include <time.h>
 #include <unistd.h>
