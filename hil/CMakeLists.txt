@@ -4,7 +4,7 @@
 #  sarrt_hil         host library: world truth, scenarios, UAV emulator,
 #                    link client, experiment runner.
 #  sar-node, sar-hil, sar-experiment; tests under hil/tests/.
-add_library(sarrt_hil_device STATIC device/mavlink.cpp device/node.cpp device/journal.cpp)
+add_library(sarrt_hil_device STATIC device/mavlink.cpp device/node.cpp device/journal.cpp device/geo.cpp)
 target_include_directories(sarrt_hil_device PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/device)
 target_link_libraries(sarrt_hil_device PUBLIC sarrt)
 target_compile_options(sarrt_hil_device PRIVATE -fno-exceptions -fno-rtti

@@ -15,6 +15,7 @@
 #include "link.hpp"
 #include "sarrt_host/atomic_file.hpp"
 #include "sarrt_host/cli.hpp"
+#include "sarrt_host/gis.hpp"
 #include "transport.hpp"
 
 using namespace sarrt_hil;
@@ -90,6 +91,12 @@ int main(int argc, char** argv) {
     }
     LinkOptions lo;
     lo.retry_ms = retry_ms;
+    // The emulated vehicle's local origin: the lattice's south-west corner
+    // (GPS_GLOBAL_ORIGIN; docs/link-protocol.md).
+    if (setup.model.epsg != 0) {
+      const auto ll = sarrt_host::map_to_lonlat(setup.model.origin_x, setup.model.origin_y, setup.model.epsg);
+      lo.origin_lon = ll.first, lo.origin_lat = ll.second;
+    }
     const World w = replicate_world(setup, replicate, world_seed);
     if (!seed_given) rc.seed = replicate_planner_seed(replicate);
     std::printf("scenario %s (%s), replicate %d: %d persons, %d detectable, %.0f targets (%s)\n", sc.name.c_str(),

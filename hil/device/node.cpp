@@ -124,9 +124,12 @@ void send_ack(NodeLink& tx, const SarPackAck& a0, std::uint8_t ts, std::uint8_t 
   tx.send(kMsgSarPackAck, p);
 }
 
-void send_setpoint(NodeLink& tx, const sarrt::MissionInfo& m, std::int32_t cell, std::uint32_t t_ms) noexcept {
+void send_setpoint(NodeLink& tx, const sarrt::MissionInfo& m, const LocalFrame& frame, std::int32_t cell,
+                   std::uint32_t t_ms) noexcept {
   SetPositionTargetLocalNed t{};
-  cell_to_ned(m, cell, &t.x, &t.y);
+  float gn = 0, ge = 0;
+  cell_to_ned(m, cell, &gn, &ge);
+  lattice_to_local(frame, gn, ge, &t.x, &t.y);
   t.z = -tx.config().altitude_m;
   t.type_mask = 0x0DF8;  // position only (ignore velocity, acceleration, yaw rate)
   t.target_system = tx.config().sysid;  // our vehicle's autopilot
@@ -205,6 +208,16 @@ std::int32_t run_node(NodeLink& tx, NodeBuffers& buf, const sarrt::Clock* clock,
   std::int32_t move_cell = -1;
   std::uint64_t last_setpoint_ms = 0;
   std::uint64_t last_heartbeat_ms = 0;
+  // The vehicle's local origin (GPS_GLOBAL_ORIGIN from our autopilot) and the
+  // lattice-to-local frame of the running mission.
+  bool have_origin = false;
+  GpsGlobalOrigin origin{};
+  LocalFrame frame{};
+  auto update_frame = [&]() {
+    frame = LocalFrame{};
+    if (have_origin && core.ready())
+      frame = local_frame(*sarrt::pack_view(*core.workspace())->mission, origin.latitude * 1e-7, origin.longitude * 1e-7);
+  };
   bool first_heartbeat = true;
 
   auto publish = [&]() {
@@ -257,6 +270,7 @@ std::int32_t run_node(NodeLink& tx, NodeBuffers& buf, const sarrt::Clock* clock,
     pk.live_session = b;
     pk.have_live_session = true;
     moving = false;
+    update_frame();
   };
 
   // Restart: recover the journal and replay it on the pack it belongs to.
@@ -430,7 +444,7 @@ std::int32_t run_node(NodeLink& tx, NodeBuffers& buf, const sarrt::Clock* clock,
             moving = d.cell >= 0;
             move_cell = d.cell;
             if (moving) {
-              send_setpoint(tx, *sarrt::pack_view(*core.workspace())->mission, move_cell, d.obs_id);
+              send_setpoint(tx, *sarrt::pack_view(*core.workspace())->mission, frame, move_cell, d.obs_id);
               last_setpoint_ms = io.now_ms();
             }
           } else if (a == NodeCore::Apply::kOutOfOrder) {
@@ -438,7 +452,17 @@ std::int32_t run_node(NodeLink& tx, NodeBuffers& buf, const sarrt::Clock* clock,
           }
           break;
         }
-        default: break;  // HEARTBEAT, LOCAL_POSITION_NED, GPS_GLOBAL_ORIGIN: telemetry
+        case kMsgGpsGlobalOrigin: {
+          if (f.sysid != cfg.sysid || f.compid != cfg.autopilot_compid) break;  // only our vehicle's origin
+          const GpsGlobalOrigin g = unpack_gps_global_origin(f.payload);
+          if (!have_origin || g.latitude != origin.latitude || g.longitude != origin.longitude) {
+            origin = g;
+            have_origin = true;
+            update_frame();
+          }
+          break;
+        }
+        default: break;  // HEARTBEAT, LOCAL_POSITION_NED: telemetry
       }
       publish();
     }
@@ -448,7 +472,7 @@ std::int32_t run_node(NodeLink& tx, NodeBuffers& buf, const sarrt::Clock* clock,
     st.unknown_dropped = dec.unknown_msgs;
     const std::uint64_t now = io.now_ms();
     if (moving && core.ready() && now - last_setpoint_ms >= cfg.setpoint_ms) {
-      send_setpoint(tx, *sarrt::pack_view(*core.workspace())->mission, move_cell, static_cast<std::uint32_t>(now));
+      send_setpoint(tx, *sarrt::pack_view(*core.workspace())->mission, frame, move_cell, static_cast<std::uint32_t>(now));
       last_setpoint_ms = now;
     }
     if (cfg.heartbeat_ms > 0 && (first_heartbeat || now - last_heartbeat_ms >= cfg.heartbeat_ms)) {

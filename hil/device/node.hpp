@@ -22,6 +22,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "geo.hpp"
 #include "journal.hpp"
 #include "mavlink.hpp"
 #include "sarrt/rt.hpp"

@@ -172,6 +172,8 @@ LinkBrain::LinkBrain(ByteStream& io, const sarrt_host::PackBytes& pack, const No
   if (sarrt::validate_pack(pack.data(), pack.size, *scratch_, &view_) != sarrt::Status::kOk)
     throw Error("link: invalid pack");
   mission_ = view_.mission;
+  if (std::isfinite(opt_.origin_lat) && std::isfinite(opt_.origin_lon))
+    frame_ = local_frame(*mission_, opt_.origin_lat, opt_.origin_lon);
   transfer(pack, cfg);
 }
 
@@ -363,6 +365,16 @@ void LinkBrain::maybe_heartbeat() {
   ++stats.frames_out;
   stats.bytes_out += static_cast<std::uint64_t>(n);
   if (io_.write(frame, n) < 0) throw Error("link: node closed the stream");
+  if (std::isfinite(opt_.origin_lat) && std::isfinite(opt_.origin_lon)) {
+    std::uint8_t q[kMaxPayload] = {};
+    pack_gps_global_origin(GpsGlobalOrigin{static_cast<std::int32_t>(std::lround(opt_.origin_lat * 1e7)),
+                                           static_cast<std::int32_t>(std::lround(opt_.origin_lon * 1e7)), 0, 0},
+                           q);
+    const std::int32_t m = encode_frame(kMsgGpsGlobalOrigin, seq_++, opt_.sysid, opt_.compid, q, frame);
+    ++stats.frames_out;
+    stats.bytes_out += static_cast<std::uint64_t>(m);
+    if (io_.write(frame, m) < 0) throw Error("link: node closed the stream");
+  }
 }
 
 bool LinkBrain::wait_frame(Frame* f, std::uint32_t timeout_ms) {
@@ -405,7 +417,9 @@ SarDecision LinkBrain::exchange(const SarObservation& obs0) {
   std::uint8_t pos[kMaxPayload] = {};
   LocalPositionNed lp{};
   lp.time_boot_ms = static_cast<std::uint32_t>(obs.time_min * 60000.0f);
-  cell_to_ned(*mission_, obs.cell, &lp.x, &lp.y);
+  float gn = 0, ge = 0;
+  cell_to_ned(*mission_, obs.cell, &gn, &ge);
+  lattice_to_local(frame_, gn, ge, &lp.x, &lp.y);
   lp.z = -50.0f;
   pack_local_position_ned(lp, pos);
   const std::uint64_t start = steady_ms();

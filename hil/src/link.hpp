@@ -6,6 +6,7 @@
 #include <atomic>
 #include <condition_variable>
 #include <functional>
+#include <limits>
 #include <cstdint>
 #include <deque>
 #include <memory>
@@ -115,6 +116,10 @@ struct LinkOptions {
   std::uint32_t give_up_ms = 60000;             ///< no progress for this long: a call throws
   std::uint32_t window = 64;                    ///< pack chunks in flight
   std::uint32_t heartbeat_ms = 1000;            ///< HEARTBEAT (MAV_TYPE_QUADROTOR, MAV_AUTOPILOT_PX4)
+  /// The emulated vehicle's local (EKF) origin, published as GPS_GLOBAL_ORIGIN
+  /// with each heartbeat (as PX4 does on request); NaN: none (the node then
+  /// takes the lattice's south-west corner as the local origin).
+  double origin_lat = std::numeric_limits<double>::quiet_NaN(), origin_lon = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// Harness side of the protocol over a stream.
@@ -147,6 +152,7 @@ class LinkBrain final : public Brain {
   std::unique_ptr<sarrt::PackScratch> scratch_;
   sarrt::PackView view_{};
   std::uint64_t last_hb_ms_ = 0;
+  LocalFrame frame_{};  ///< lattice -> the emulated vehicle's local NED (LOCAL_POSITION_NED)
   std::uint32_t node_observations_ = 0;
 };
 

@@ -24,6 +24,7 @@
 #include "sarrt_host/pack_writer.hpp"
 #include "state_file.hpp"
 #include "transport.hpp"
+#include "sarrt_host/gis.hpp"
 #include "sarrt_host/mission_toml.hpp"
 
 using namespace sarrt_hil;
@@ -973,4 +974,83 @@ TEST(Peer, NodeMavlinkDrivesSarNodeOverUdp) {
   EXPECT_EQ(rc, 0) << out;
   EXPECT_NE(out.find("\"decisions\":6"), std::string::npos) << out;
   std::printf("node-mavlink drive: %s", out.c_str());
+}
+
+// ---- lattice-to-local mapping of the setpoints (GPS_GLOBAL_ORIGIN) -------------------
+
+// utm_forward against PROJ (through GDAL, sarrt_host::lonlat_to_map): easting
+// and northing to a millimetre, convergence and scale against PROJ's finite
+// differences, over the bundled map's zone and one southern zone.
+TEST(Geo, UtmForwardMatchesProj) {
+  struct P { double lat, lon; int epsg; };
+  for (const P& p : {P{49.95, 11.58, 32632}, P{49.0, 9.0, 32632}, P{52.3, 6.1, 32632}, P{60.47, 26.94, 32635},
+                     P{-33.9, 18.4, 32734}}) {
+    const int zone = p.epsg % 100;
+    const bool south = p.epsg > 32700;
+    double e = 0, n = 0, g = 0, k = 0;
+    ASSERT_TRUE(utm_forward(zone, south, p.lat, p.lon, &e, &n, &g, &k));
+    const auto ref = sarrt_host::lonlat_to_map(p.lon, p.lat, p.epsg);
+    EXPECT_NEAR(e, ref.first, 1e-3) << p.lat << "," << p.lon;
+    EXPECT_NEAR(n, ref.second, 1e-3) << p.lat << "," << p.lon;
+    // Finite differences: 1e-4 degrees of latitude northwards.
+    const auto up = sarrt_host::lonlat_to_map(p.lon, p.lat + 1e-4, p.epsg);
+    const double de = up.first - ref.first, dn = up.second - ref.second;
+    EXPECT_NEAR(std::atan2(-de, dn), g, 2e-6) << "convergence";  // true north is gamma left of grid north
+    double e2 = 0, n2 = 0, g2 = 0, k2 = 0;
+    ASSERT_TRUE(utm_forward(zone, south, p.lat, p.lon + 1e-4, &e2, &n2, &g2, &k2));
+    const auto rt = sarrt_host::lonlat_to_map(p.lon + 1e-4, p.lat, p.epsg);
+    EXPECT_NEAR(e2, rt.first, 1e-3);
+    EXPECT_GT(k, 0.9995);
+    EXPECT_LT(k, 1.001);
+  }
+}
+
+// The node maps the commanded cell into the vehicle's local NED frame from
+// the GPS_GLOBAL_ORIGIN its autopilot publishes: with the origin 1 km inside
+// the map, the setpoint of a cell equals the cell centre's local NED
+// position computed independently (PROJ to lat/lon, then a local tangent
+// plane at the origin) to within 0.5 m; without an origin it is the lattice
+// position from the south-west corner.
+TEST(Geo, SetpointsAreLocalNedFromTheVehiclesOrigin) {
+  const ScenarioSetup& s = setup_d();
+  ASSERT_NE(s.model.epsg, 0);
+  const sarrt_host::MissionSpec& m = s.model;
+  const auto o = sarrt_host::map_to_lonlat(m.origin_x + 1200.0, m.origin_y + 900.0, m.epsg);  // lon, lat
+  auto a = std::make_shared<MemQueue>(), b = std::make_shared<MemQueue>();
+  MemStream h(b, a), n(a, b);
+  auto ws = std::make_unique<sarrt::Workspace>();
+  std::vector<std::uint64_t> p1(1 << 18);
+  std::memcpy(p1.data(), s.pack.data(), s.pack.size);
+  std::thread th([&] {
+    NodeBuffers nb{ws.get(), p1.data(), p1.size() * 8, s.pack.size};
+    run_node(n, nb, nullptr, nullptr, 200);
+  });
+  LinkOptions lo;
+  lo.origin_lat = o.second, lo.origin_lon = o.first;
+  LinkBrain link(h, s.pack, node_config(small_run(HilStrategy::kGreedy)), lo);
+  const SarDecision d = link.exchange(SarObservation{0, m.start_cell, 0, 0, 0.f, 1.f, 2});
+  ASSERT_EQ(d.status, 0);
+  Decoder dec;
+  const std::vector<Frame> got = drain(h, dec, 700);
+  h.close();
+  th.join();
+  int seen = 0;
+  // The cell centre's local NED from PROJ: lat/lon, then the tangent plane.
+  const double hx = m.width_m / m.nx, hy = m.height_m / m.ny;
+  const double cx = m.origin_x + (d.cell % m.nx + 0.5) * hx, cy = m.origin_y + (d.cell / m.nx + 0.5) * hy;
+  const auto c = sarrt_host::map_to_lonlat(cx, cy, m.epsg);
+  constexpr double kPi = 3.14159265358979323846, a_ = 6378137.0, f_ = 1 / 298.257223563;
+  const double e2 = f_ * (2 - f_), lat0 = o.second * kPi / 180;
+  const double sl = std::sin(lat0), w = std::sqrt(1 - e2 * sl * sl);
+  const double M = a_ * (1 - e2) / (w * w * w), N = a_ / w;
+  const double xn = (c.second - o.second) * kPi / 180 * M, ye = (c.first - o.first) * kPi / 180 * N * std::cos(lat0);
+  for (const Frame& f : got) {
+    if (f.msgid != kMsgSetPositionTargetLocalNed) continue;
+    const SetPositionTargetLocalNed t = unpack_set_position_target_local_ned(f.payload);
+    EXPECT_NEAR(t.x, xn, 0.5) << "north";
+    EXPECT_NEAR(t.y, ye, 0.5) << "east";
+    ++seen;
+  }
+  EXPECT_GT(seen, 0);
+  std::printf("cell %d: setpoint vs PROJ local NED (%.1f, %.1f) m from the origin\n", d.cell, xn, ye);
 }

@@ -40,7 +40,7 @@ foreach(t sar-replay sar-bench-replay sar-mkref)
 endforeach()
 
 set(hil_device ${SARRT_ROOT}/hil/device)
-add_library(sarrt_node_device STATIC ${hil_device}/mavlink.cpp ${hil_device}/node.cpp ${hil_device}/journal.cpp)
+add_library(sarrt_node_device STATIC ${hil_device}/mavlink.cpp ${hil_device}/node.cpp ${hil_device}/journal.cpp ${hil_device}/geo.cpp)
 target_include_directories(sarrt_node_device PUBLIC ${hil_device})
 target_link_libraries(sarrt_node_device PUBLIC sarrt)
 target_compile_options(sarrt_node_device PRIVATE -fno-exceptions -fno-rtti -Wall -Wextra -Werror -Wconversion -Wshadow)
