@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "link.hpp"
+#include "sarrt_host/cli.hpp"
 #include "node.hpp"
 #include "state_file.hpp"
 #include "transport.hpp"
@@ -43,6 +44,7 @@ class MutexLock final : public sarrt_hil::FrameLock {
 
 int main(int argc, char** argv) {
   CLI::App app{"sar-node: the sarrt runtime as a MAVLink onboard-computer component (hil/README.md)"};
+  sarrt_host::capture_defaults(app);
   std::string pack_file, link_spec = "stdio";
   sarrt_hil::NodeConfig cfg;
   int sysid = cfg.sysid, compid = cfg.compid;
@@ -70,6 +72,7 @@ int main(int argc, char** argv) {
                  "replays its mission and the harness resumes without resending the pack");
   bool stats_flag = std::getenv("SAR_NODE_STATS") != nullptr;
   app.add_flag("--stats", stats_flag, "print the link counters on exit (also SAR_NODE_STATS=1)");
+  sarrt_host::apply_cli_conventions(app, "sar-node");
   CLI11_PARSE(app, argc, argv);
   cfg.sysid = static_cast<std::uint8_t>(sysid);
   cfg.compid = static_cast<std::uint8_t>(compid);
