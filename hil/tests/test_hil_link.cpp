@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sys/wait.h>
+#include <unistd.h>
 #include <mutex>
 #include <random>
 #include <cstring>
@@ -390,6 +391,13 @@ TEST(DeviceSafety, LinkNumbersAreBoundedByTheNodeConfiguration) {
 
 namespace {
 
+// Loopback ports and temporary paths unique to this test process (several
+// builds may run the suite at once).
+int test_port(int k) { return 20000 + static_cast<int>(::getpid() % 4000) * 10 + k; }
+std::string tmp_path(const std::string& name) {
+  return testing::TempDir() + "/" + name + "_" + std::to_string(::getpid());
+}
+
 // sar-node over a transport: the same decisions as in process.
 void expect_same_over(const std::string& harness_spec, const std::vector<std::string>& node_args, int decisions,
                       bool node_first = false) {
@@ -417,20 +425,22 @@ void expect_same_over(const std::string& harness_spec, const std::vector<std::st
 
 TEST(Transport, ScenarioDOverUdpLoopback) {
   // The node listens (udpin), the harness sends to it: the PX4 SITL layout.
-  expect_same_over("udp:127.0.0.1:14631", {"--link", "udpin:127.0.0.1:14631"}, 10);
+  const std::string a = "127.0.0.1:" + std::to_string(test_port(1));
+  expect_same_over("udp:" + a, {"--link", "udpin:" + a}, 10);
 }
 
 TEST(Transport, ScenarioDOverTcpLoopback) {
   // The node listens; the harness connects (retrying while it starts).
-  expect_same_over("tcp:127.0.0.1:14632", {"--link", "tcpin:127.0.0.1:14632"}, 6, true);
+  const std::string a = "127.0.0.1:" + std::to_string(test_port(2));
+  expect_same_over("tcp:" + a, {"--link", "tcpin:" + a}, 6, true);
 }
 
 TEST(Transport, ScenarioDOverAPtyAt115200BaudWithThePackPreloaded) {
   // 115,200 baud emulated on a pty pair; the pack is preloaded (a full
   // transfer at this rate takes ~80 s: tools/linkbench measures it).
-  const std::string pack = testing::TempDir() + "/h11_d.pack";
+  const std::string pack = tmp_path("sarrt_d.pack");
   sarrt_host::write_pack_file(pack, setup_d().pack);
-  const std::string link = testing::TempDir() + "/h11_pty_link";
+  const std::string link = tmp_path("sarrt_pty_link");
   expect_same_over("ptymaster:" + link + ":115200", {"--link", "pty:" + link + ":115200", "--pack", pack}, 10);
 }
 
@@ -585,7 +595,7 @@ TEST(Journal, KillNineAtTwentyRandomPoints) {
   InProcessBrain ref(s.pack, node_config(rc));
   const RunResult r0 = run_search(s, w, ref, rc);
   ASSERT_GT(r0.decisions.size(), 12u);
-  const std::string dir = testing::TempDir() + "/h11_kill9_state";
+  const std::string dir = tmp_path("sarrt_kill9_state");
   std::filesystem::remove_all(dir);
   std::mt19937_64 rng(2026);
   // 20 distinct observation ids; the kill lands 0-80 ms after that exchange
@@ -944,9 +954,8 @@ TEST(Peer, NodeMavlinkDecodesACapturedMissionWithTheDialect) {
   { LinkBrain t(cap, demo, node_config(rc), 200, 20000); }  // a full chunked transfer
   LinkBrain link(cap, s.pack, node_config(rc), 200, 20000);
   run_search(s, w, link, rc);
-  const std::string dir = testing::TempDir();
   for (const auto& [name, bytes] : {std::make_pair(std::string("to_node"), &cap.tx), std::make_pair(std::string("from_node"), &cap.rx)}) {
-    const std::string bin = dir + "/h11_cap_" + name + ".bin", exp = dir + "/h11_cap_" + name + ".jsonl";
+    const std::string bin = tmp_path("sarrt_cap_" + name + ".bin"), exp = tmp_path("sarrt_cap_" + name + ".jsonl");
     std::ofstream(bin, std::ios::binary).write(reinterpret_cast<const char*>(bytes->data()), static_cast<std::streamsize>(bytes->size()));
     int frames = 0;
     std::ofstream(exp) << expected_jsonl(*bytes, &frames);
@@ -964,11 +973,12 @@ TEST(Peer, NodeMavlinkDecodesACapturedMissionWithTheDialect) {
 TEST(Peer, NodeMavlinkDrivesSarNodeOverUdp) {
   const std::string script = peer_script();
   const ScenarioSetup& s = setup_d();
-  const std::string pack = testing::TempDir() + "/h11_peer_d.pack";
+  const std::string pack = tmp_path("sarrt_peer_d.pack");
   sarrt_host::write_pack_file(pack, s.pack);
-  NodeProcess proc(SAR_NODE_PATH, {"--link", "udpin:127.0.0.1:14651", "--pack", pack});
+  const int port = test_port(3);
+  NodeProcess proc(SAR_NODE_PATH, {"--link", "udpin:127.0.0.1:" + std::to_string(port), "--pack", pack});
   std::string out;
-  const int rc = run_cmd("node " + script + " drive 14651 " + std::to_string(sarrt::crc32(s.pack.data(), s.pack.size)) +
+  const int rc = run_cmd("node " + script + " drive " + std::to_string(port) + " " + std::to_string(sarrt::crc32(s.pack.data(), s.pack.size)) +
                              " " + std::to_string(s.pack.size) + " " + std::to_string(s.model.nx * s.model.ny),
                          &out);
   EXPECT_EQ(rc, 0) << out;
