@@ -26,30 +26,6 @@ std::uint64_t steady_ms() {
           .count());
 }
 
-std::int32_t FdStream::read(std::uint8_t* dst, std::int32_t max, std::uint32_t timeout_ms) noexcept {
-  pollfd p{rfd_, POLLIN, 0};
-  const int r = ::poll(&p, 1, static_cast<int>(timeout_ms));
-  if (r < 0) return errno == EINTR ? 0 : -1;
-  if (r == 0) return 0;
-  const ssize_t n = ::read(rfd_, dst, static_cast<size_t>(max));
-  if (n < 0) return errno == EINTR || errno == EAGAIN ? 0 : -1;
-  if (n == 0) return -1;  // EOF
-  return static_cast<std::int32_t>(n);
-}
-
-std::int32_t FdStream::write(const std::uint8_t* src, std::int32_t n) noexcept {
-  std::int32_t done = 0;
-  while (done < n) {
-    const ssize_t k = ::write(wfd_, src + done, static_cast<size_t>(n - done));
-    if (k < 0) {
-      if (errno == EINTR) continue;
-      return -1;
-    }
-    done += static_cast<std::int32_t>(k);
-  }
-  return n;
-}
-
 std::int32_t MemStream::read(std::uint8_t* dst, std::int32_t max, std::uint32_t timeout_ms) noexcept {
   std::unique_lock<std::mutex> lk(in_->mu);
   in_->cv.wait_for(lk, std::chrono::milliseconds(timeout_ms), [&] { return !in_->q.empty() || in_->closed; });
@@ -147,7 +123,7 @@ NodeProcess::NodeProcess(const std::string& exe, const std::vector<std::string>&
   to_child_ = a[1];
   from_child_ = b[0];
   ::signal(SIGPIPE, SIG_IGN);
-  stream_ = std::make_unique<FdStream>(from_child_, to_child_);
+  stream_ = fd_transport(from_child_, to_child_, false, 0);
 }
 
 NodeProcess::~NodeProcess() {
@@ -196,6 +172,8 @@ LinkBrain::LinkBrain(ByteStream& io, const sarrt_host::PackBytes& pack, const No
   if (sarrt::validate_pack(pack.data(), pack.size, *scratch_, &view_) != sarrt::Status::kOk)
     throw Error("link: invalid pack");
   mission_ = view_.mission;
+  if (std::isfinite(opt_.origin_lat) && std::isfinite(opt_.origin_lon))
+    frame_ = local_frame(*mission_, opt_.origin_lat, opt_.origin_lon);
   transfer(pack, cfg);
 }
 
@@ -387,6 +365,16 @@ void LinkBrain::maybe_heartbeat() {
   ++stats.frames_out;
   stats.bytes_out += static_cast<std::uint64_t>(n);
   if (io_.write(frame, n) < 0) throw Error("link: node closed the stream");
+  if (std::isfinite(opt_.origin_lat) && std::isfinite(opt_.origin_lon)) {
+    std::uint8_t q[kMaxPayload] = {};
+    pack_gps_global_origin(GpsGlobalOrigin{static_cast<std::int32_t>(std::lround(opt_.origin_lat * 1e7)),
+                                           static_cast<std::int32_t>(std::lround(opt_.origin_lon * 1e7)), 0, 0},
+                           q);
+    const std::int32_t m = encode_frame(kMsgGpsGlobalOrigin, seq_++, opt_.sysid, opt_.compid, q, frame);
+    ++stats.frames_out;
+    stats.bytes_out += static_cast<std::uint64_t>(m);
+    if (io_.write(frame, m) < 0) throw Error("link: node closed the stream");
+  }
 }
 
 bool LinkBrain::wait_frame(Frame* f, std::uint32_t timeout_ms) {
@@ -429,7 +417,9 @@ SarDecision LinkBrain::exchange(const SarObservation& obs0) {
   std::uint8_t pos[kMaxPayload] = {};
   LocalPositionNed lp{};
   lp.time_boot_ms = static_cast<std::uint32_t>(obs.time_min * 60000.0f);
-  cell_to_ned(*mission_, obs.cell, &lp.x, &lp.y);
+  float gn = 0, ge = 0;
+  cell_to_ned(*mission_, obs.cell, &gn, &ge);
+  lattice_to_local(frame_, gn, ge, &lp.x, &lp.y);
   lp.z = -50.0f;
   pack_local_position_ned(lp, pos);
   const std::uint64_t start = steady_ms();

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <condition_variable>
 #include <functional>
+#include <limits>
 #include <cstdint>
 #include <deque>
 #include <memory>
@@ -21,18 +22,6 @@
 namespace sarrt_hil {
 
 std::uint64_t steady_ms();
-
-/// A stream over two file descriptors (pipes, a pty, a serial port).
-class FdStream final : public ByteStream {
- public:
-  FdStream(int read_fd, int write_fd) : rfd_(read_fd), wfd_(write_fd) {}
-  std::int32_t read(std::uint8_t* dst, std::int32_t max, std::uint32_t timeout_ms) noexcept override;
-  std::int32_t write(const std::uint8_t* src, std::int32_t n) noexcept override;
-  std::uint64_t now_ms() noexcept override { return steady_ms(); }
-
- private:
-  int rfd_, wfd_;
-};
 
 /// One direction of an in-memory channel (thread-safe byte queue).
 struct MemQueue {
@@ -96,7 +85,7 @@ class NodeProcess {
 
  private:
   int pid_ = -1, to_child_ = -1, from_child_ = -1;
-  std::unique_ptr<FdStream> stream_;
+  std::unique_ptr<HostStream> stream_;  ///< over the two pipes (transport.hpp)
 };
 
 /// The path of sar-node next to the running executable (or $SAR_NODE).
@@ -127,6 +116,10 @@ struct LinkOptions {
   std::uint32_t give_up_ms = 60000;             ///< no progress for this long: a call throws
   std::uint32_t window = 64;                    ///< pack chunks in flight
   std::uint32_t heartbeat_ms = 1000;            ///< HEARTBEAT (MAV_TYPE_QUADROTOR, MAV_AUTOPILOT_PX4)
+  /// The emulated vehicle's local (EKF) origin, published as GPS_GLOBAL_ORIGIN
+  /// with each heartbeat (as PX4 does on request); NaN: none (the node then
+  /// takes the lattice's south-west corner as the local origin).
+  double origin_lat = std::numeric_limits<double>::quiet_NaN(), origin_lon = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// Harness side of the protocol over a stream.
@@ -159,6 +152,7 @@ class LinkBrain final : public Brain {
   std::unique_ptr<sarrt::PackScratch> scratch_;
   sarrt::PackView view_{};
   std::uint64_t last_hb_ms_ = 0;
+  LocalFrame frame_{};  ///< lattice -> the emulated vehicle's local NED (LOCAL_POSITION_NED)
   std::uint32_t node_observations_ = 0;
 };
 
