@@ -1,13 +1,19 @@
 // mission.toml parsing: the demo mission, defaults, and one case per error.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <new>
 #include <fstream>
+#include <functional>
 #include <memory>
 #include <string>
 
 #include "sarrt/pack.hpp"
 #include "sarrt_host/mission.hpp"
+#include "sarrt_host/fit_csv.hpp"
+#include "sarrt_host/limits.hpp"
 #include "sarrt_host/mission_toml.hpp"
 #include "sarrt_host/pack_writer.hpp"
 
@@ -214,3 +220,128 @@ TEST(HostMission, InjuryDisabledIsPersonsOnly) {
 }
 
 }  // namespace
+
+// ---------------------------------------------------------------------------
+// Issue 14 finding 9: limits are checked before the work, with an error
+// naming the limit and how to raise it. The issue's inputs at sizes that
+// keep the tests fast: the limits are lowered through their environment
+// variables, or the inputs exceed the defaults only just.
+
+namespace {
+
+// Sets an environment variable for one scope.
+struct ScopedEnv {
+  std::string name;
+  ScopedEnv(const char* n, const std::string& v) : name(n) { ::setenv(n, v.c_str(), 1); }
+  ~ScopedEnv() { ::unsetenv(name.c_str()); }
+};
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "<no error>";
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+// "A covariates CSV with one 200 MB line takes 4.85 GB of RSS before it is
+// refused": now the line is refused when it passes the line limit, while
+// it is being read (here 4 MB against the default 1 MiB, and 5 kB against
+// a limit of 1000 bytes).
+TEST(HostLimits, CovariateCsvLineLimitWhileReading) {
+  const std::string csv = csv_text();
+  const std::string huge = replace(csv, "0,0,0.000000,", "0,0," + std::string(4 << 20, '1') + ",");
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::string e = error_of([&] { parse(kBase, huge); });
+  EXPECT_NE(e.find("cells.csv:2: line longer than 1048576 bytes"), std::string::npos) << e.substr(0, 300);
+  EXPECT_NE(e.find("SARRT_MAX_LINE_BYTES"), std::string::npos) << e.substr(0, 300);
+  EXPECT_LT(seconds_since(t0), 20.0);
+  {
+    ScopedEnv env("SARRT_MAX_LINE_BYTES", "1000");
+    const std::string e2 =
+        error_of([&] { parse(kBase, replace(csv, "0,0,0.000000,", "0,0," + std::string(5000, '2') + ",")); });
+    EXPECT_NE(e2.find("cells.csv:2: line longer than 1000 bytes"), std::string::npos) << e2.substr(0, 300);
+    EXPECT_NO_THROW(parse(kBase, csv));  // ordinary lines are far below it
+  }
+  {
+    ScopedEnv env("SARRT_MAX_LINE_BYTES", "-5");
+    EXPECT_NE(error_of([&] { parse(kBase, csv); }).find("SARRT_MAX_LINE_BYTES='-5'"), std::string::npos);
+  }
+}
+
+// "A 200 MB TOML is read whole": the mission file's size is checked before
+// toml++ parses it.
+TEST(HostLimits, MissionFileSizeBeforeParsing) {
+  const std::string dir = tmp_dir();
+  write_file(dir + "cells.csv", csv_text());
+  const std::string path = dir + "big_mission.toml";
+  write_file(path, std::string(kBase) + "# " + std::string(20000, 'x') + "\n");
+  EXPECT_NO_THROW(sarrt_host::parse_mission_file(path));
+  ScopedEnv env("SARRT_MAX_FILE_BYTES", "10000");
+  const std::string e = error_of([&] { sarrt_host::parse_mission_file(path); });
+  EXPECT_NE(e.find(path + ": mission file of "), std::string::npos) << e;
+  EXPECT_NE(e.find("exceeds the limit of 10000 bytes (SARRT_MAX_FILE_BYTES"), std::string::npos) << e;
+  // Packs and sar-fit CSVs are read under the same limit.
+  EXPECT_NE(error_of([&] { sarrt_host::read_pack_file(path); }).find("pack file of"), std::string::npos);
+  EXPECT_NE(error_of([&] { sarrt_host::read_fit_csv(path, {}); }).find("CSV file of"), std::string::npos);
+}
+
+// "sar-fit reads a 243 MB CSV into 2.5 GB before 'exceeds the cell
+// capacity'": the lattice (max i + 1 x max j + 1) is checked as the rows
+// come, so the error names the first row that makes it too large.
+TEST(HostLimits, FitCsvLatticeCapacityAsTheRowsCome) {
+  std::string csv = "i,j,visited,n,m,E,building\n0,0,1,2,1,0.01,0.5\n";
+  csv += std::to_string(sarrt::kMaxCells) + ",1,0,NA,NA,NA,0.1\n";  // line 3: (kMaxCells + 1) x 2 cells
+  for (int k = 0; k < 20000; ++k) csv += "1,0,0,NA,NA,NA,0.1\n";  // never reached
+  sarrt_host::FitCsvNeeds needs;
+  needs.covariates = {"building"};
+  const std::string e = error_of([&] { sarrt_host::parse_fit_csv(csv, "big.csv", needs); });
+  EXPECT_NE(e.find("big.csv:3: lattice " + std::to_string(sarrt::kMaxCells + 1) + " x 2"), std::string::npos) << e;
+  EXPECT_NE(e.find("exceeds this build's capacity kMaxCells = " + std::to_string(sarrt::kMaxCells)),
+            std::string::npos)
+      << e;
+  ScopedEnv env("SARRT_MAX_LINE_BYTES", "100");
+  const std::string e2 =
+      error_of([&] { sarrt_host::parse_fit_csv("i,j,visited,n,m,E\n0,0,1," + std::string(200, '7') + ",1,1\n", "l.csv", {}); });
+  EXPECT_NE(e2.find("l.csv:2: line longer than 100 bytes"), std::string::npos) << e2;
+}
+
+// "A 4000 x 2700 map lattice is rasterized (2.86 GB, 33 s) before the
+// cell-count check; a map nx of 65536 ends in a bare std::bad_alloc": the
+// [map] lattice is checked against kMaxCells before any map file is even
+// opened (the path here does not exist: the capacity error comes first).
+TEST(HostLimits, MapLatticeCapacityBeforeRasterizing) {
+  for (const auto& [nx, ny] : {std::pair<long, long>{4000, 2700}, {65536, 65536}}) {
+    const std::string toml = "name = \"big\"\n[region]\nwidth_m = " + std::to_string(nx * 10) +
+                             ".0\nheight_m = " + std::to_string(ny * 10) +
+                             ".0\n[map]\nsource = \"osm\"\npath = \"no_such.osm.pbf\"\nepsg = 32635\nwindow = [0.0, 0.0, " +
+                             std::to_string(nx * 10) + ".0, " + std::to_string(ny * 10) + ".0]\nnx = " +
+                             std::to_string(nx) + "\nny = " + std::to_string(ny) + "\n";
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::string e = error_of([&] { sarrt_host::parse_mission_string(toml, tmp_dir() + "big.toml"); });
+    EXPECT_NE(e.find("lattice " + std::to_string(nx) + " x " + std::to_string(ny) + " = " + std::to_string(nx * ny) +
+                     " cells exceeds this build's capacity"),
+              std::string::npos)
+        << e;
+    EXPECT_NE(e.find("SARRT_MAX_CELLS"), std::string::npos) << e;
+    EXPECT_LT(seconds_since(t0), 5.0);
+  }
+}
+
+// No bare std::bad_alloc reaches a user: the CLIs print failure_message.
+TEST(HostLimits, OutOfMemoryIsNeverBare) {
+  char a0[] = "sar-precompute", a1[] = "m.toml";
+  char* argv[] = {a0, a1};
+  const std::string m = sarrt_host::failure_message(std::bad_alloc(), 2, argv);
+  EXPECT_NE(m.find("out of memory"), std::string::npos) << m;
+  EXPECT_NE(m.find("'sar-precompute m.toml'"), std::string::npos) << m;
+  EXPECT_NE(m.find("kMaxCells"), std::string::npos) << m;
+  EXPECT_EQ(sarrt_host::failure_message(Error("x.toml: bad"), 2, argv), "x.toml: bad");
+}

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "sarrt_host/atomic_file.hpp"
+#include "sarrt_host/limits.hpp"
 #include "sarrt_host/fit_csv.hpp"
 #include "sarrt_host/mission.hpp"
 
@@ -99,7 +100,7 @@ int main(int argc, char** argv) {
   try {
     return run(argc, argv);
   } catch (const std::exception& e) {
-    fmt::print(stderr, "sar-fit: error: {}\n", e.what());
+    fmt::print(stderr, "sar-fit: error: {}\n", sarrt_host::failure_message(e, argc, argv));
     return 1;
   }
 }

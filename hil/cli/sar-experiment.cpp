@@ -24,6 +24,7 @@
 #include "harness.hpp"
 #include "link.hpp"
 #include "sarrt_host/atomic_file.hpp"
+#include "sarrt_host/limits.hpp"
 #include "sarrt_host/mission_toml.hpp"
 
 using namespace sarrt_hil;
@@ -245,7 +246,7 @@ int main(int argc, char** argv) {
       return 1;
     }
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "sar-experiment: error: %s\n", e.what());
+    std::fprintf(stderr, "sar-experiment: error: %s\n", sarrt_host::failure_message(e, argc, argv).c_str());
     return 1;
   }
   return 0;

@@ -14,6 +14,7 @@
 #include "harness.hpp"
 #include "link.hpp"
 #include "sarrt_host/atomic_file.hpp"
+#include "sarrt_host/limits.hpp"
 
 using namespace sarrt_hil;
 
@@ -106,7 +107,7 @@ int main(int argc, char** argv) {
     }
     sarrt_host::write_file_atomic(out + "/summary.csv", summary.str());
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "sar-hil: error: %s\n", e.what());
+    std::fprintf(stderr, "sar-hil: error: %s\n", sarrt_host::failure_message(e, argc, argv).c_str());
     return 1;
   }
   return 0;

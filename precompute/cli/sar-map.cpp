@@ -16,6 +16,7 @@
 #include <toml++/toml.h>
 
 #include "sarrt_host/gis.hpp"
+#include "sarrt_host/limits.hpp"
 
 namespace {
 
@@ -130,7 +131,7 @@ int main(int argc, char** argv) {
     }
     std::printf("\n");
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "sar-map: %s\n", e.what());
+    std::fprintf(stderr, "sar-map: %s\n", sarrt_host::failure_message(e, argc, argv).c_str());
     return 1;
   }
   return 0;

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "sarrt_host/atomic_file.hpp"
+#include "sarrt_host/limits.hpp"
 #include "sarrt_host/mission.hpp"
 #include "sarrt_host/mission_toml.hpp"
 #include "sarrt_host/ordering.hpp"
@@ -148,7 +149,7 @@ int main(int argc, char** argv) {
   try {
     return run(argc, argv);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "sar-precompute: error: %s\n", e.what());
+    std::fprintf(stderr, "sar-precompute: error: %s\n", sarrt_host::failure_message(e, argc, argv).c_str());
     return 1;
   }
 }

@@ -14,6 +14,7 @@
 #include "sarrt/gmrf.hpp"
 #include "sarrt/laplace.hpp"
 #include "sarrt/pack.hpp"
+#include "sarrt_host/limits.hpp"
 #include "sarrt_host/pack_writer.hpp"
 
 namespace sarrt_host {
@@ -111,7 +112,8 @@ FitTable parse_fit_csv(const std::string& text, const std::string& source, const
   int line = 0;
   std::vector<std::string> names, f;
   int header_line = 0;
-  while (std::getline(in, raw)) {
+  const InputLimits lim = input_limits();
+  while (read_line_bounded(in, raw, source, line + 1, lim)) {
     ++line;
     const std::string t = trim(raw);
     if (t.empty() || t[0] == '#') continue;
@@ -157,7 +159,7 @@ FitTable parse_fit_csv(const std::string& text, const std::string& source, const
   std::vector<Parsed> rows;
   std::unordered_map<long long, int> seen;  // cell key -> line
   long max_i = -1, max_j = -1;
-  while (std::getline(in, raw)) {
+  while (read_line_bounded(in, raw, source, line + 1, lim)) {
     ++line;
     const std::string t = trim(raw);
     if (t.empty() || t[0] == '#') continue;
@@ -207,6 +209,9 @@ FitTable parse_fit_csv(const std::string& text, const std::string& source, const
                      "), first on line " + std::to_string(ins.first->second));
     max_i = std::max(max_i, p.i);
     max_j = std::max(max_j, p.j);
+    // The lattice (max i + 1 x max j + 1) against the capacity as the rows come, not after.
+    if (static_cast<long long>(max_i + 1) * (max_j + 1) > sarrt::kMaxCells)
+      check_lattice_capacity(max_i + 1, max_j + 1, source + ":" + std::to_string(line));
     rows.push_back(std::move(p));
   }
   if (rows.empty()) throw Error(source + ": no data rows after the header");
@@ -246,12 +251,7 @@ FitTable parse_fit_csv(const std::string& text, const std::string& source, const
 }
 
 FitTable read_fit_csv(const std::string& path, const FitCsvNeeds& needs) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path + ": cannot open");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw Error(path + ": read error");
-  return parse_fit_csv(ss.str(), path, needs);
+  return parse_fit_csv(read_file_bounded(path, "CSV file", input_limits()), path, needs);
 }
 
 // ---------------------------------------------------------------- options

@@ -10,6 +10,7 @@
 #include <ogr_spatialref.h>
 
 #include "sarrt_host/gis.hpp"
+#include "sarrt_host/limits.hpp"
 
 namespace sarrt_host::gis_detail {
 

@@ -158,6 +158,7 @@ MapLayers map_from_osm(const OsmSource& src, const LatticeWindow& win0, const Ma
   const std::string& path = src.path;
   if (win.nx < 1 || win.ny < 1 || !(win.xmax > win.xmin) || !(win.ymax > win.ymin))
     throw Error(fmt::format("{}: bad lattice window", path));
+  check_lattice_capacity(win.nx, win.ny, path);  // before rasterizing
   if (win.epsg <= 0)
     throw Error(fmt::format("{}: OSM data are lon/lat (geographic); the lattice needs a projected "
                             "metric CRS ([map] epsg = ...)", path));

@@ -183,6 +183,7 @@ FineGrid reproject(const FineGrid& g, const OGRSpatialReference& src_srs, const 
 template <class Fill>
 MapLayers run_raster(const OpenRaster& r, LatticeWindow win, const MapOptions& opt, Fill fill) {
   check_window(win, r.path);
+  check_lattice_capacity(win.nx, win.ny, r.path);  // before reprojecting or aggregating
   OGRSpatialReference lat_srs;
   const bool differ = resolve_crs(r, win, lat_srs);
   double bx0 = win.xmin, by0 = win.ymin, bx1 = win.xmax, by1 = win.ymax;

@@ -195,6 +195,8 @@ MapLayers run_map_table(const toml::table& map, const std::string& mission_path,
   win.nx = map_nx ? map_nx : spec.nx;
   win.ny = map_ny ? map_ny : spec.ny;
   if (win.nx < 1 || win.ny < 1) c.fail("nx", "lattice size missing: give nx and ny (or cell_m)");
+  // Before anything is rasterized for it.
+  check_lattice_capacity(win.nx, win.ny, mission_path + ": [map]");
   const double tolm = 1e-6;
   if (spec.width_m > 0 && std::fabs(spec.width_m - (win.xmax - win.xmin)) > tolm)
     c.fail("window", fmt::format("width {} m disagrees with the mission's width_m {}", win.xmax - win.xmin, spec.width_m));

@@ -1,5 +1,6 @@
 // mission.toml -> MissionSpec. Schema: precompute/README.md.
 #include "sarrt_host/mission_toml.hpp"
+#include "sarrt_host/limits.hpp"
 
 #include <toml++/toml.h>
 
@@ -43,7 +44,8 @@ struct Ctx {
   // Unknown keys are errors: a typo must not silently become a default.
   void check_keys(const toml::table& t, const std::string& path, std::initializer_list<const char*> allowed) const {
     for (auto&& [k, v] : t) {
-      const bool ok = std::any_of(allowed.begin(), allowed.end(), [&](const char* a) { return k.str() == a; });
+      const std::string_view key = k.str();  // (a structured binding cannot be captured before C++20)
+      const bool ok = std::any_of(allowed.begin(), allowed.end(), [&](const char* a) { return key == a; });
       if (!ok) {
         std::string list;
         for (const char* a : allowed) list += std::string(list.empty() ? "" : ", ") + a;
@@ -169,9 +171,10 @@ void add_covariate(const Ctx& ctx, MissionSpec& spec, const std::string& name, s
 
 // CSV: header "i,j,<name>,...", one row per cell (each exactly once).
 void read_csv(const Ctx& ctx, const std::string& path, MissionSpec& spec) {
-  std::ifstream in(path);
+  std::ifstream in(path, std::ios::binary);
   if (!in) ctx.fail("key 'covariates.csv': cannot open '" + path + "'");
-  const int N = spec.nx * spec.ny;
+  const InputLimits lim = input_limits();
+  const int N = spec.nx * spec.ny;  // <= kMaxCells: checked before the covariates are read
   std::string line;
   int lineno = 0;
   std::vector<std::string> names;
@@ -179,7 +182,7 @@ void read_csv(const Ctx& ctx, const std::string& path, MissionSpec& spec) {
   std::vector<char> seen(static_cast<size_t>(N), 0);
   int rows = 0;
   auto bad = [&](const std::string& msg) { throw Error(path + ":" + std::to_string(lineno) + ": " + msg); };
-  while (std::getline(in, line)) {
+  while (read_line_bounded(in, line, path, lineno + 1, lim)) {  // streamed: one line of bounded size at a time
     ++lineno;
     const std::string t = trim(line);
     if (t.empty() || t[0] == '#') continue;
@@ -478,11 +481,8 @@ MissionSpec parse_mission_string(const std::string& text, const std::string& pat
 }
 
 MissionSpec parse_mission_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot open mission file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_mission_string(ss.str(), path);
+  // Bounded before toml++ sees it (the whole text is parsed at once).
+  return parse_mission_string(read_file_bounded(path, "mission file", input_limits()), path);
 }
 
 }  // namespace sarrt_host

@@ -13,6 +13,7 @@
 #include "sarrt/config.hpp"
 #include "sarrt/pack.hpp"
 #include "sarrt_host/atomic_file.hpp"
+#include "sarrt_host/limits.hpp"
 #include "sarrt_host/ordering.hpp"
 
 #if __has_include("sarrt/rt.hpp")
@@ -352,10 +353,7 @@ PackBytes build_pack(const MissionSpec& spec, PackReport* report) {
 }
 
 PackBytes read_pack_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path + ": cannot open pack file");
-  std::vector<char> buf((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) throw Error(path + ": read error");
+  const std::string buf = read_file_bounded(path, "pack file", input_limits());
   PackBytes p;
   p.size = buf.size();
   p.words.assign((buf.size() + 7) / 8, 0);

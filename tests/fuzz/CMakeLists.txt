@@ -1,19 +1,25 @@
-# Fuzzing the mission pack loader (rt/src/pack.cpp) and what init/update/plan
-# do with any pack that validates. Two libFuzzer targets:
-#   fuzz_pack        raw bytes (the CRC rejects nearly every mutation)
-#   fuzz_pack_nocrc  total_bytes and CRC-32 recomputed first (structural checks)
-# Seed corpus: corpus_pack/ (small packs from sar-precompute; tests/fuzz/make_corpus).
+# Fuzzing. libFuzzer targets (fuzz_<name>.cpp; tools/fuzz discovers them by
+# that pattern):
+#   fuzz_pack           rt: raw bytes as a pack (the CRC rejects nearly every mutation)
+#   fuzz_pack_nocrc     rt: total_bytes and CRC-32 recomputed first (structural checks)
+#   fuzz_mission_toml   host: mission.toml -> spec -> pack -> check_pack (TOML-aware mutator)
+#   fuzz_covariate_csv  host: the mission's covariate CSV (row/field-aware mutator)
+#   fuzz_fit_csv        host: sar-fit's cells.csv (row/field-aware mutator)
+# Seed corpora: corpus_<name>/ (corpus_pack for both pack targets: small
+# packs from sar-precompute, tests/fuzz/make_corpus); reproducers of past
+# findings: repro/ (packs) and repro_<name>/.
 #
 # Every build (any compiler) gets <target>_replay: the same target function
-# driven by replay_main.cpp over the corpus, run by CTest, so the corpus is
-# exercised in every CI run (and under ASan/UBSan with SARRT_SANITIZE=ON).
+# driven by replay_main.cpp over the corpus and the reproducers, run by
+# CTest, so they are exercised in every CI run (and under ASan/UBSan with
+# SARRT_SANITIZE=ON). Host targets need SARRT_HOST_TOOLS.
 #
 # The libFuzzer binaries need clang and -DSARRT_FUZZ=ON:
 #   CXX=clang++ CC=clang cmake -S . -B build/fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-#       -DSARRT_FUZZ=ON -DSARRT_HOST_TOOLS=OFF -DSARRT_BENCH=OFF
-#   cmake --build build/fuzz --target fuzz_pack fuzz_pack_nocrc
-#   build/fuzz/tests/fuzz/fuzz_pack_nocrc -max_total_time=300 tests/fuzz/corpus_pack
-# or simply: tools/fuzz [seconds]
+#       -DSARRT_FUZZ=ON -DSARRT_BENCH=OFF
+#   cmake --build build/fuzz --target fuzz_mission_toml
+#   build/fuzz/tests/fuzz/fuzz_mission_toml -max_total_time=300 tests/fuzz/corpus_mission_toml
+# or simply: tools/fuzz --minutes N [TARGET...]
 option(SARRT_FUZZ "Build the libFuzzer targets (clang only)" OFF)
 # Extra compile flags of the fuzz build, e.g. -fno-sanitize=float-cast-overflow
 # to fuzz past a known, reported finding (tools/fuzz: env SARRT_FUZZ_EXTRA_FLAGS).
@@ -30,6 +36,19 @@ foreach(t ${SARRT_FUZZ_TARGETS})
   # Reproducers of past findings (repro/): must run without crashing or tripping a sanitizer.
   add_test(NAME ${t}_replay_repro COMMAND ${t}_replay ${CMAKE_CURRENT_SOURCE_DIR}/repro)
 endforeach()
+
+# Host-input targets: corpus_<name>/ must parse (--expect-valid), repro_<name>/ must not crash.
+set(SARRT_FUZZ_HOST_TARGETS fuzz_mission_toml fuzz_covariate_csv fuzz_fit_csv)
+if(SARRT_HOST_TOOLS)
+  foreach(t ${SARRT_FUZZ_HOST_TARGETS})
+    string(REGEX REPLACE "^fuzz_" "" name ${t})
+    add_executable(${t}_replay ${t}.cpp replay_main.cpp)
+    target_link_libraries(${t}_replay PRIVATE sarrt_host)
+    target_compile_options(${t}_replay PRIVATE -Wall -Wextra -Werror)
+    add_test(NAME ${t}_replay_corpus COMMAND ${t}_replay --expect-valid ${CMAKE_CURRENT_SOURCE_DIR}/corpus_${name})
+    add_test(NAME ${t}_replay_repro COMMAND ${t}_replay ${CMAKE_CURRENT_SOURCE_DIR}/repro_${name})
+  endforeach()
+endif()
 
 if(SARRT_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
@@ -60,4 +79,28 @@ if(SARRT_FUZZ)
     target_compile_options(${t} PRIVATE -fsanitize=fuzzer ${SARRT_FUZZ_FLAGS})
     target_link_options(${t} PRIVATE -fsanitize=fuzzer ${SARRT_FUZZ_FLAGS})
   endforeach()
+  if(SARRT_HOST_TOOLS)
+    # The host library again, instrumented, over the instrumented rt (its
+    # imported dependencies are directory-scoped: found here again).
+    find_package(tomlplusplus REQUIRED)
+    find_package(CLI11 REQUIRED)
+    find_package(nlohmann_json REQUIRED)
+    find_package(fmt REQUIRED)
+    find_package(GDAL CONFIG REQUIRED)
+    get_target_property(SARRT_HOST_SRCS sarrt_host SOURCES)
+    get_target_property(SARRT_HOST_DIR sarrt_host SOURCE_DIR)
+    get_target_property(SARRT_HOST_LIBS sarrt_host LINK_LIBRARIES)
+    list(TRANSFORM SARRT_HOST_SRCS PREPEND ${SARRT_HOST_DIR}/ REGEX "^[^/]")
+    list(TRANSFORM SARRT_HOST_LIBS REPLACE "^sarrt$" sarrt_fuzz_rt)
+    add_library(sarrt_fuzz_host STATIC ${SARRT_HOST_SRCS})
+    target_include_directories(sarrt_fuzz_host PUBLIC ${SARRT_HOST_DIR}/include)
+    target_link_libraries(sarrt_fuzz_host PUBLIC ${SARRT_HOST_LIBS})
+    target_compile_options(sarrt_fuzz_host PRIVATE -fsanitize=fuzzer-no-link ${SARRT_FUZZ_FLAGS})
+    foreach(t ${SARRT_FUZZ_HOST_TARGETS})
+      add_executable(${t} ${t}.cpp)
+      target_link_libraries(${t} PRIVATE sarrt_fuzz_host)
+      target_compile_options(${t} PRIVATE -fsanitize=fuzzer ${SARRT_FUZZ_FLAGS})
+      target_link_options(${t} PRIVATE -fsanitize=fuzzer ${SARRT_FUZZ_FLAGS})
+    endforeach()
+  endif()
 endif()

@@ -15,6 +15,10 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size);
 extern "C" int sarrt_fuzz_last_depth();
+// The structure-aware mutators call libFuzzer's; never called by the replay.
+extern "C" __attribute__((weak)) std::size_t LLVMFuzzerMutate(std::uint8_t*, std::size_t size, std::size_t) {
+  return size;
+}
 
 namespace {
 bool run_file(const std::filesystem::path& p) {
