@@ -45,7 +45,13 @@ bool read_line_bounded(std::istream& in, std::string& line, const std::string& s
   std::streambuf* sb = in.rdbuf();
   bool any = false;
   for (;;) {
-    const int ch = sb->sbumpc();
+    int ch = 0;
+    try {
+      ch = sb->sbumpc();
+    } catch (const std::exception& e) {  // e.g. a directory: underflow fails with EISDIR
+      in.setstate(std::ios::badbit);
+      throw Error(source + ":" + std::to_string(lineno) + ": read error: " + e.what());
+    }
     if (ch == std::char_traits<char>::eof()) {
       in.setstate(std::ios::eofbit);
       return any;

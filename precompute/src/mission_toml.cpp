@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <initializer_list>
 #include <optional>
@@ -172,7 +173,8 @@ void add_covariate(const Ctx& ctx, MissionSpec& spec, const std::string& name, s
 // CSV: header "i,j,<name>,...", one row per cell (each exactly once).
 void read_csv(const Ctx& ctx, const std::string& path, MissionSpec& spec) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) ctx.fail("key 'covariates.csv': cannot open '" + path + "'");
+  if (!in || std::filesystem::is_directory(path))
+    ctx.fail("key 'covariates.csv': cannot open '" + path + "'" + (in ? " (a directory)" : ""));
   const InputLimits lim = input_limits();
   const int N = spec.nx * spec.ny;  // <= kMaxCells: checked before the covariates are read
   std::string line;

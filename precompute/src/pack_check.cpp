@@ -129,7 +129,8 @@ std::vector<Suspect> suspects(PackBytes& p) {
 }  // namespace
 
 void check_pack(const PackBytes& pack) {
-  auto ws = std::make_unique<sarrt::Workspace>();
+  // Default-initialized (init needs no zeroed memory): no MiB-sized memset per check.
+  const std::unique_ptr<sarrt::Workspace> ws(new sarrt::Workspace);
   const std::string verdict = runtime_verdict(pack, *ws);
   if (verdict.empty()) return;
   PackBytes copy = pack;
