@@ -33,21 +33,12 @@ covariates = ["building"]
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  sarrt_fuzz::g_host_depth = 0;
-  if (size > (1u << 16)) return 0;
-  const std::string dir = sarrt_fuzz::scratch_dir();
-  sarrt_fuzz::write_file(dir + "/cells.csv", data, size);
-  try {
+  return sarrt_fuzz::host_input(size, [&] {
+    const std::string dir = sarrt_fuzz::scratch_dir();
+    sarrt_fuzz::write_file(dir + "/cells.csv", data, size);
     const sarrt_host::MissionSpec spec = sarrt_host::parse_mission_string(kMission, dir + "/mission.toml");
     sarrt_host::check_pack(sarrt_host::build_pack(spec));
-    sarrt_fuzz::g_host_depth = 3;
-  } catch (const sarrt_host::Error& e) {
-    sarrt_fuzz::refused(e);
-  }
-  return 0;
+  });
 }
 
-extern "C" std::size_t LLVMFuzzerCustomMutator(std::uint8_t* data, std::size_t size, std::size_t max_size,
-                                               unsigned int seed) {
-  return sarrt_fuzz::csv_mutate(data, size, max_size, seed);
-}
+SARRT_FUZZ_CUSTOM_MUTATOR(csv_mutate)

@@ -9,29 +9,20 @@
 #include "sarrt_host/pack_writer.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  sarrt_fuzz::g_host_depth = 0;
-  if (size > (1u << 16)) return 0;
-  const std::string text(reinterpret_cast<const char*>(data), size);
-  sarrt_host::FitOptions opt;
-  opt.population = {"building"};
-  opt.injury = {"building"};
-  opt.hx = 80.0;
-  opt.hy = 70.0;
-  opt.part = size % 3 == 0 ? sarrt_host::FitPart::kPopulation
-             : size % 3 == 1 ? sarrt_host::FitPart::kInjury
-                             : sarrt_host::FitPart::kBoth;
-  try {
+  return sarrt_fuzz::host_input(size, [&] {
+    sarrt_host::FitOptions opt;
+    opt.population = {"building"};
+    opt.injury = {"building"};
+    opt.hx = 80.0;
+    opt.hy = 70.0;
+    opt.part = size % 3 == 0   ? sarrt_host::FitPart::kPopulation
+               : size % 3 == 1 ? sarrt_host::FitPart::kInjury
+                               : sarrt_host::FitPart::kBoth;
+    const std::string text(reinterpret_cast<const char*>(data), size);
     const sarrt_host::FitTable t = sarrt_host::parse_fit_csv(text, "fuzz.csv", sarrt_host::fit_needs(opt));
     const sarrt_host::MissionSpec spec = sarrt_host::fit_mission_spec(t, opt);
     if (static_cast<long>(spec.nx) * spec.ny <= 64) sarrt_host::check_pack(sarrt_host::build_pack(spec));
-    sarrt_fuzz::g_host_depth = 3;
-  } catch (const sarrt_host::Error& e) {
-    sarrt_fuzz::refused(e);
-  }
-  return 0;
+  });
 }
 
-extern "C" std::size_t LLVMFuzzerCustomMutator(std::uint8_t* data, std::size_t size, std::size_t max_size,
-                                               unsigned int seed) {
-  return sarrt_fuzz::csv_mutate(data, size, max_size, seed);
-}
+SARRT_FUZZ_CUSTOM_MUTATOR(csv_mutate)

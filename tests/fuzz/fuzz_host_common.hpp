@@ -29,6 +29,8 @@
 #include <toml++/toml.h>
 #endif
 
+#include "sarrt_host/mission.hpp"
+
 extern "C" std::size_t LLVMFuzzerMutate(std::uint8_t* data, std::size_t size, std::size_t max_size);
 
 namespace sarrt_fuzz {
@@ -40,6 +42,29 @@ inline int g_host_depth = 0;
 inline void refused(const std::exception& e) {
   if (std::getenv("SARRT_FUZZ_VERBOSE") != nullptr) std::fprintf(stderr, "refused: %s\n", e.what());
 }
+
+/// Runs one input: body() throwing sarrt_host::Error is the expected
+/// refusal (depth 0); returning is depth 3; anything else escapes (a bug:
+/// the fuzzer reports it).
+template <class Body>
+int host_input(std::size_t size, Body&& body) {
+  g_host_depth = 0;
+  if (size > (std::size_t{1} << 16)) return 0;
+  try {
+    body();
+    g_host_depth = 3;
+  } catch (const sarrt_host::Error& e) {
+    refused(e);
+  }
+  return 0;
+}
+
+/// Defines libFuzzer's custom mutator as `fn` (csv_mutate or toml_mutate).
+#define SARRT_FUZZ_CUSTOM_MUTATOR(fn)                                                                   \
+  extern "C" std::size_t LLVMFuzzerCustomMutator(std::uint8_t* data, std::size_t size, std::size_t max_size, \
+                                                 unsigned int seed) {                                   \
+    return sarrt_fuzz::fn(data, size, max_size, seed);                                                \
+  }
 
 /// A per-process scratch directory (removed by the OS's tmp cleaning; the
 /// files in it are rewritten per input).

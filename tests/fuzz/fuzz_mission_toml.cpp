@@ -26,23 +26,11 @@ const std::string& mission_path() {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  sarrt_fuzz::g_host_depth = 0;
-  if (size > (1u << 16)) return 0;
-  try {
+  return sarrt_fuzz::host_input(size, [&] {
     const sarrt_host::MissionSpec spec =
         sarrt_host::parse_mission_string(std::string(reinterpret_cast<const char*>(data), size), mission_path());
-    if (static_cast<long>(spec.nx) * spec.ny <= 64) {
-      const sarrt_host::PackBytes pack = sarrt_host::build_pack(spec);
-      sarrt_host::check_pack(pack);
-    }
-    sarrt_fuzz::g_host_depth = 3;
-  } catch (const sarrt_host::Error& e) {
-    sarrt_fuzz::refused(e);
-  }
-  return 0;
+    if (static_cast<long>(spec.nx) * spec.ny <= 64) sarrt_host::check_pack(sarrt_host::build_pack(spec));
+  });
 }
 
-extern "C" std::size_t LLVMFuzzerCustomMutator(std::uint8_t* data, std::size_t size, std::size_t max_size,
-                                               unsigned int seed) {
-  return sarrt_fuzz::toml_mutate(data, size, max_size, seed);
-}
+SARRT_FUZZ_CUSTOM_MUTATOR(toml_mutate)
