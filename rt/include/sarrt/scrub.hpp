@@ -35,12 +35,14 @@
 // explore time, a covariate of 1e308) from putting NaN into the belief, and
 // spreads the check over every kernel. The guard, measured in instructions
 // in the same run (callgrind; command `tools/scrub_cost`, which prints
-// these figures): demo pack (120,680 bytes) 75 k per update = 0.39 % of an
-// incremental update (19.3 M), 1.4 k per plan = 0.03 % of a 1,000-iteration
-// MCTSJump plan; the paper's 50 x 33 pack (857,896 bytes) 0.54 M = 0.19 %
+// these figures): demo pack (120,680 bytes) 75 k per update = 0.36 % of an
+// incremental update (21.1 M), 1.4 k per plan = 0.03 % of a 1,000-iteration
+// MCTSJump plan; the paper's 50 x 33 pack (857,896 bytes) 0.54 M = 0.17 %
 // of an update, 8.3 k = 0.15 % of a plan. A full CRC of the pack at every
-// call instead (13 instructions per byte) would cost 3.9-8.1 % of an update
-// and 31-204 % of a plan: hence the sum per call, the CRC in idle time. It
+// call instead (13.6 instructions per byte) would cost 3.8-7.8 % of an
+// update and 33-213 % of a plan: hence the sum per call, the CRC in idle
+// time. Bounds-safe kernels were not built to be measured: they would not
+// cover values, and would touch every kernel's inner loops. The guard
 // covers values as well as indices. What it does not cover: a change DURING
 // an update or plan call (between the guard and the kernel's read); the
 // window is that call's duration, and the next call or scrub pass sees it.
