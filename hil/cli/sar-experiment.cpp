@@ -36,6 +36,7 @@
 #include "link.hpp"
 #include "sarrt_host/atomic_file.hpp"
 #include "sarrt_host/cli.hpp"
+#include "sarrt_host/limits.hpp"
 #include "sarrt_host/mission_toml.hpp"
 
 using namespace sarrt_hil;
@@ -418,7 +419,7 @@ int main(int argc, char** argv) {
     }
     if (check && check_ordering(out, order) != 0) return 3;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "sar-experiment: error: %s\n", e.what());
+    std::fprintf(stderr, "sar-experiment: error: %s\n", sarrt_host::failure_message(e, argc, argv).c_str());
     return 1;
   }
   return 0;

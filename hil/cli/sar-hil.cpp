@@ -17,6 +17,7 @@
 #include "sarrt_host/cli.hpp"
 #include "sarrt_host/gis.hpp"
 #include "transport.hpp"
+#include "sarrt_host/limits.hpp"
 
 using namespace sarrt_hil;
 
@@ -159,7 +160,7 @@ int main(int argc, char** argv) {
     }
     sarrt_host::write_file_atomic(out + "/summary.csv", summary.str());
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "sar-hil: error: %s\n", e.what());
+    std::fprintf(stderr, "sar-hil: error: %s\n", sarrt_host::failure_message(e, argc, argv).c_str());
     return 1;
   }
   return 0;

@@ -21,6 +21,7 @@
 #include "sarrt_host/mission.hpp"
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include "sarrt_host/limits.hpp"
 
 namespace {
 
@@ -157,7 +158,7 @@ int main(int argc, char** argv) {
     }
     std::printf("\n");
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "sar-map: %s\n", e.what());
+    std::fprintf(stderr, "sar-map: %s\n", sarrt_host::failure_message(e, argc, argv).c_str());
     return 1;
   }
   return 0;
