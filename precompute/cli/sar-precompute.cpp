@@ -126,7 +126,15 @@ int run(int argc, char** argv) {
 
   sarrt_host::MissionSpec spec = sarrt_host::parse_mission_file(mission);
   if (!ordering.empty()) spec.ordering = ordering;
-  // Prior predictive checks ([checks] of mission.toml): refuse before writing.
+  sarrt_host::PackReport rep;
+  const sarrt_host::PackBytes pack = sarrt_host::build_pack(spec, &rep);
+  try {
+    sarrt_host::check_pack(pack);  // what the device will do with it, before anything is written
+  } catch (const Error& e) {
+    throw Error(mission + ": " + e.what() + "; nothing written to " + out);
+  }
+  // Prior predictive checks ([checks] of mission.toml): refuse before writing
+  // (after check_pack, which names the value the runtime would refuse).
   const sarrt_host::PriorPredictive prior = sarrt_host::prior_predictive(spec);
   const std::vector<std::string> prior_bad = sarrt_host::prior_check_failures(spec, prior);
   if (!prior_bad.empty()) {
@@ -134,13 +142,6 @@ int run(int argc, char** argv) {
     std::string msg = mission + ": prior predictive check failed";
     for (const auto& b : prior_bad) msg += "\n  " + b;
     throw Error(msg + "\n  (fix the priors or state the range in [checks]; precompute/README.md)");
-  }
-  sarrt_host::PackReport rep;
-  const sarrt_host::PackBytes pack = sarrt_host::build_pack(spec, &rep);
-  try {
-    sarrt_host::check_pack(pack);  // what the device will do with it, before anything is written
-  } catch (const Error& e) {
-    throw Error(mission + ": " + e.what() + "; nothing written to " + out);
   }
   // Capacity profiles: which the pack fits, and why not.
   nlohmann::json profiles = nlohmann::json::object();

@@ -99,7 +99,11 @@ case $CASE in
     expect 0 "sar-experiment: 2/2 runs" cat "$T/err" ;;
   precompute_report)
     expect 0 "map: 4\.2 % of the window is unmapped .*counted as field" "$PRE" "$S/data/missions/bayreuth.toml" -o "$T/b.sarpack"
-    cp "$T/out" "$T/rep"; expect 0 "road ~ N\(0, 10\^2\) \(default\)" cat "$T/rep"
+    # A coefficient listed by name only gets the default prior, reported as such
+    # (the bundled missions now state every prior; [checks] off: N(0, 10^2) is absurd on purpose).
+    sed -e 's#\.\./maps/#'"$S"'/data/maps/#' -e 's/{ name = "road", mean = 0.5, sd = 1.0 }/"road"/' \
+        -e 's/^\[checks\].*/[checks]\nenabled = false/' "$S/data/missions/bayreuth.toml" > "$T/def.toml"
+    expect 0 "road ~ N\(0, 10\^2\) \(default\)" "$PRE" "$T/def.toml" -o "$T/d.sarpack"
     expect 0 "map: 32\.8 % of the window is unmapped" "$PRE" "$S/data/missions/kotka.toml" -o "$T/k.sarpack"
     cp "$T/out" "$T/rep"; expect 0 "warning: more than a quarter of the window is unmapped" cat "$T/rep"
     sed -e 's#\.\./maps/#'"$S"'/data/maps/#' -e 's/^nx = 26/cell_m = 80.0\nnx = 26/' "$S/data/missions/kotka.toml" > "$T/cell.toml"
