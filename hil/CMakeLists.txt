@@ -40,12 +40,10 @@ if(SARRT_TESTS)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS hil)
   endforeach()
   # The reduced experiment (CI): 1 replicate of A-D, all strategies, small budgets; fails unless
-  # greedy and mctsjump are sooner than the lawnmower and no strategy beats the oracle
-  # (sar-experiment --check-ordering). mctsjump < greedy does NOT hold yet (geometric mean score
-  # 210 vs 196 min, docs/planner.md): add it to --order when the planner wins.
+  # mctsjump < greedy < lawnmower (geometric mean scores) and no strategy beats the oracle
+  # (sar-experiment --check-ordering; docs/planner.md: 87.9 < 104.9 < 1159 min, oracle 66.7).
   add_test(NAME hil_experiment_reduced
-    COMMAND sar-experiment --reduced --check-ordering --order "greedy<lawnmower,mctsjump<lawnmower"
-            --out ${CMAKE_BINARY_DIR}/hil_experiment_reduced -j 2)
+    COMMAND sar-experiment --reduced --check-ordering --out ${CMAKE_BINARY_DIR}/hil_experiment_reduced -j 2)
   set_tests_properties(hil_experiment_reduced PROPERTIES TIMEOUT 300 LABELS hil)
   # The check can fail: doctored copies of the reduced run's summary (weak mctsjump, beaten oracle).
   add_test(NAME hil_experiment_check_fails

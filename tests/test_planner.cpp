@@ -345,7 +345,13 @@ TEST_P(Tiny, MctsFindsExhaustiveOptimumAndJumpIsNeverWorse) {
   for (const PlanObjective obj : {PlanObjective::kPaper, PlanObjective::kHorizonMean}) {
   SCOPED_TRACE(static_cast<int>(obj));
   Exhaustive e0{I, tc.H, obj}, ej{I, tc.H, obj};
-  const double opt = e0.run(0), opt_jump = ej.run(10);
+  const double opt = e0.run(0), opt_tree = ej.run(10);
+  // MCTSJump also costs the baseline greedy plan (jumps at every step, outside the tree).
+  Plan gp;
+  ASSERT_EQ(plan_greedy(I.input(), opts(tc.H, 0, obj), &gp), Status::kOk);
+  std::vector<std::int32_t> gcells;
+  for (std::int32_t k = 0; k < gp.length; ++k) gcells.push_back(gp.steps[k].cell);
+  const double opt_jump = std::min(opt_tree, ref_search_cost(I, gcells, obj));
   ASSERT_LE(opt_jump, opt + 1e-12);
   if (ej.nodes > kMaxNodes) GTEST_SKIP() << "node pool too small to exhaust this tree: " << ej.nodes;
   Plan p, pj;

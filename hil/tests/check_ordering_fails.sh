@@ -7,7 +7,7 @@
 set -eu
 exe=$1 red=$2 out=$3
 mkdir -p "$out/swap" "$out/oracle"
-ord="greedy<lawnmower,mctsjump<lawnmower"
+ord="mctsjump<greedy,greedy<lawnmower"
 "$exe" --check "$red" --order "$ord" >/dev/null || { echo "the reduced run itself fails the check"; exit 1; }
 sed -e 's/,mctsjump,/,TMP,/; s/,lawnmower,/,mctsjump,/; s/,TMP,/,lawnmower,/' "$red/summary.csv" > "$out/swap/summary.csv"
 if "$exe" --check "$out/swap" --order "$ord" >/dev/null; then echo "check passed a weak mctsjump"; exit 1; fi

@@ -87,6 +87,13 @@ class Search {
   std::int32_t nodes_used() const noexcept { return used_; }
   const std::int32_t* best_cells() const noexcept { return best_cells_; }
   std::int32_t best_length() const noexcept { return best_len_; }
+  /// Offers a plan costed outside the tree (same arithmetic: replay); kept if strictly cheaper.
+  void offer(const std::int32_t* cells, std::int32_t n, double cost) noexcept {
+    if (!have_cost_ || !(cost < best_cost_)) return;  // after the first iteration only
+    best_cost_ = cost;
+    best_len_ = n;
+    for (std::int32_t k = 0; k < n; ++k) best_cells_[k] = cells[k];
+  }
   bool mean() const noexcept { return mean_; }
 
  private:
@@ -510,6 +517,21 @@ Status plan_mcts(const PlannerInput& in, const PlannerOptions& options, PlannerS
   const std::int32_t g = search.greedy_root_cell();
   search.iterate(&g, 1, true);
   std::int64_t plans = 1, iterations = 0;
+  // Seed 1b (MCTSJump): the baseline greedy plan, which jumps at every step and so is not in
+  // the tree; in most decisions it is cheaper than the tree's plans (docs/planner.md).
+  if (options.num_jumps > 0) {
+    std::int32_t gc[kMaxHorizon];
+    std::int32_t gn = 0, pos = in.uav_cell;
+    while (gn < options.horizon) {
+      const std::int32_t c = greedy_target(lat, in, pos, gc, gn);
+      if (c < 0) break;
+      gc[gn++] = c;
+      pos = c;
+    }
+    replay(lat, in, tot, gc, gn, options.objective == PlanObjective::kHorizonMean, out);
+    search.offer(gc, gn, out->search_cost);
+    ++plans;
+  }
   std::int32_t warm = 0;
   Outcome outcome = Outcome::kIterationCap;
   if (expired) {  // zero budget: no further clock read, no search

@@ -185,8 +185,11 @@ void planner_reset(PlannerState& state, std::uint64_t seed) noexcept;
 /// T_c); ties: lower index; merged with the neighbour actions when they
 /// coincide). Deeper actions: the 8 neighbour moves. Plans are ranked by
 /// options.objective (Plan::search_cost); Plan::expected_cost is J.
-/// The plan is seeded with the greedy plan and with the previous best plan
-/// shifted by one step (if its first action was taken); the best plan found
+/// The plan is seeded with the greedy plan over the tree's moves, for
+/// MCTSJump also with the baseline greedy plan (plan_greedy's: it jumps at
+/// every step, so its first action may be a jump to a cell outside the jump
+/// list), and with the previous best plan shifted by one step (if its first
+/// action was taken); the best plan found
 /// (minimum search_cost) is returned, so *out is never worse than the greedy
 /// plan in that objective.
 ///
