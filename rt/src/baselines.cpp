@@ -14,14 +14,7 @@ Status plan_greedy(const PlannerInput& in, const PlannerOptions& options, Plan* 
   const Status s = validate(in, options.horizon, &lat, &tot);
   if (s != Status::kOk) return s;
   std::int32_t cells[kMaxHorizon];
-  std::int32_t n = 0, pos = in.uav_cell;
-  while (n < options.horizon) {
-    // Cells chosen earlier in the plan count as explored (certainty equivalence).
-    const std::int32_t c = greedy_target(lat, in, pos, cells, n);
-    if (c < 0) break;
-    cells[n++] = c;
-    pos = c;
-  }
+  const std::int32_t n = greedy_plan(lat, in, options.horizon, cells);
   replay(lat, in, tot, cells, n, false, out);
   out->diag = PlanDiagnostics{0, 1, 0, 0, Outcome::kConverged};
   return Status::kOk;

@@ -521,13 +521,7 @@ Status plan_mcts(const PlannerInput& in, const PlannerOptions& options, PlannerS
   // the tree; in most decisions it is cheaper than the tree's plans (docs/planner.md).
   if (options.num_jumps > 0) {
     std::int32_t gc[kMaxHorizon];
-    std::int32_t gn = 0, pos = in.uav_cell;
-    while (gn < options.horizon) {
-      const std::int32_t c = greedy_target(lat, in, pos, gc, gn);
-      if (c < 0) break;
-      gc[gn++] = c;
-      pos = c;
-    }
+    const std::int32_t gn = greedy_plan(lat, in, options.horizon, gc);
     replay(lat, in, tot, gc, gn, options.objective == PlanObjective::kHorizonMean, out);
     search.offer(gc, gn, out->search_cost);
     ++plans;

@@ -77,6 +77,19 @@ std::int32_t greedy_target(const Lattice& lat, const PlannerInput& in, std::int3
   return best;
 }
 
+std::int32_t greedy_plan(const Lattice& lat, const PlannerInput& in, std::int32_t horizon,
+                         std::int32_t* cells) noexcept {
+  std::int32_t n = 0, pos = in.uav_cell;
+  while (n < horizon) {
+    // Cells chosen earlier in the plan count as explored (certainty equivalence).
+    const std::int32_t c = greedy_target(lat, in, pos, cells, n);
+    if (c < 0) break;
+    cells[n++] = c;
+    pos = c;
+  }
+  return n;
+}
+
 void replay(const Lattice& lat, const PlannerInput& in, const Totals& tot,
             const std::int32_t* cells, std::int32_t n, bool mean, Plan* out) noexcept {
   double R = tot.R, Trest = tot.T, cost = 0.0, t = 0.0;

@@ -65,6 +65,12 @@ inline bool greedy_better(double mu_a, double d_a, double mu_b, double d_b) noex
 std::int32_t greedy_target(const Lattice& lat, const PlannerInput& in, std::int32_t from,
                            const std::int32_t* skip_cells, std::int32_t nskip) noexcept;
 
+/// The baseline greedy plan from in.uav_cell: up to horizon cells, each the
+/// greedy_target from the previous one (cells chosen earlier count as
+/// explored). Returns its length. O(horizon^2 + horizon * nx*ny).
+std::int32_t greedy_plan(const Lattice& lat, const PlannerInput& in, std::int32_t horizon,
+                         std::int32_t* cells) noexcept;
+
 /// Costs cells[0..n) from in.uav_cell into *out (MODEL.md 6), deriving the
 /// kinds; search_cost = horizon cost / duration (mean: kHorizonMean) or
 /// expected_cost.
