@@ -40,10 +40,9 @@ if(SARRT_TESTS)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS hil)
   endforeach()
   # The reduced experiment (CI): 1 replicate of A-D, all strategies, small
-  # budgets (sar-experiment --reduced); in release it fails unless greedy and
-  # mctsjump are sooner than the lawnmower and no strategy beats the oracle
-  # (--check-ordering). mctsjump < greedy does NOT hold yet (docs/planner.md):
-  # add it to --order when the planner wins. Under the sanitizers (about 10 x
+  # budgets (sar-experiment --reduced); in release it fails unless
+  # mctsjump < greedy < lawnmower (geometric mean scores) and no strategy beats
+  # the oracle (--check-ordering; docs/planner.md). Under the sanitizers (about 10 x
   # slower) one scenario and two strategies of it, no ordering check, so that
   # the run stays under a minute there. TIMEOUTs: at least 3 x the run's time
   # on a loaded machine (release: 312 s wall at load 23-26 on 2 cores, 28 s CPU).
@@ -51,7 +50,7 @@ if(SARRT_TESTS)
     set(SARRT_REDUCED_ARGS --reduced --scenarios A --strategies lawnmower,mctsjump)
     set(SARRT_REDUCED_TIMEOUT 600)
   else()
-    set(SARRT_REDUCED_ARGS --reduced --check-ordering --order "greedy<lawnmower,mctsjump<lawnmower")
+    set(SARRT_REDUCED_ARGS --reduced --check-ordering)
     set(SARRT_REDUCED_TIMEOUT 1000)
   endif()
   add_test(NAME hil_experiment_reduced
