@@ -4,7 +4,7 @@
 #  sarrt_hil         host library: world truth, scenarios, UAV emulator,
 #                    link client, experiment runner.
 #  sar-node, sar-hil, sar-experiment; tests under hil/tests/.
-add_library(sarrt_hil_device STATIC device/mavlink.cpp device/node.cpp)
+add_library(sarrt_hil_device STATIC device/mavlink.cpp device/node.cpp device/journal.cpp)
 target_include_directories(sarrt_hil_device PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/device)
 target_link_libraries(sarrt_hil_device PUBLIC sarrt)
 target_compile_options(sarrt_hil_device PRIVATE -fno-exceptions -fno-rtti
@@ -43,4 +43,21 @@ if(SARRT_TESTS)
   add_test(NAME hil_experiment_reduced
     COMMAND sar-experiment --reduced --out ${CMAKE_BINARY_DIR}/hil_experiment_reduced -j 2)
   set_tests_properties(hil_experiment_reduced PROPERTIES TIMEOUT 300 LABELS hil)
+  # One world per (scenario, replicate, seed): sar-hil --replicate k = sar-experiment's run k (docs/scenarios.md).
+  add_test(NAME hil_replicate_reproduces_experiment
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/tests/replicate_check.sh $<TARGET_FILE_DIR:sar-hil>
+            ${CMAKE_CURRENT_SOURCE_DIR}/scenarios ${CMAKE_BINARY_DIR}/hil_replicate_check)
+  set_tests_properties(hil_replicate_reproduces_experiment PROPERTIES TIMEOUT 120 LABELS hil)
+  # CLI conventions and option validation of the host tools (docs/cli.md), one CTest per item.
+  foreach(case version help_defaults plan_iters stop_fraction t_max not_a_number scenario_values fit_options
+          fit_binary fit_file_name osm_truncated node_cannot_start not_reached progress_plain precompute_report)
+    add_test(NAME cli_${case} COMMAND sh ${PROJECT_SOURCE_DIR}/tests/cli/cli_check.sh ${case} ${CMAKE_BINARY_DIR}
+             ${PROJECT_SOURCE_DIR})
+    set_tests_properties(cli_${case} PROPERTIES TIMEOUT 120 LABELS cli)
+  endforeach()
 endif()
+
+# The pack-transfer benchmark (not a CTest: minutes): bench/link_transfer.cpp.
+add_executable(link_transfer ${PROJECT_SOURCE_DIR}/bench/link_transfer.cpp)
+target_link_libraries(link_transfer PRIVATE sarrt_hil)
+target_compile_options(link_transfer PRIVATE -Wall -Wextra -Werror)

@@ -1,4 +1,5 @@
 // mission.toml -> MissionSpec. Schema: precompute/README.md.
+#include "sarrt_host/text.hpp"
 #include "sarrt_host/mission_toml.hpp"
 #include "sarrt_host/limits.hpp"
 
@@ -150,6 +151,7 @@ bool parse_double(const std::string& s, double* x) {
   if (s.empty()) return false;
   try {
     size_t used = 0;
+    if (!plain_decimal(s, true)) return false;  // no hex, nan, inf
     *x = std::stod(s, &used);
     return used == s.size() && std::isfinite(*x);
   } catch (const std::exception&) {
@@ -202,6 +204,10 @@ void read_csv(const Ctx& ctx, const std::string& path, MissionSpec& spec) {
     double di = 0, dj = 0;
     if (!parse_double(f[0], &di) || !parse_double(f[1], &dj) || di != std::floor(di) || dj != std::floor(dj))
       bad("i and j must be integers");
+    // Range before the conversion (a double beyond int is undefined behaviour; found by fuzz_covariate_csv).
+    if (di < 0 || di >= spec.nx || dj < 0 || dj >= spec.ny)
+      bad("cell (" + f[0] + ", " + f[1] + ") outside the " + std::to_string(spec.nx) + " x " +
+          std::to_string(spec.ny) + " lattice");
     const int i = static_cast<int>(di), j = static_cast<int>(dj);
     if (i < 0 || i >= spec.nx || j < 0 || j >= spec.ny)
       bad("cell (" + f[0] + ", " + f[1] + ") outside the " + std::to_string(spec.nx) + " x " +
@@ -344,6 +350,8 @@ FixedSpec read_coef(const Ctx& ctx, const toml::node& n, const std::string& path
     f.name = *ctx.str(*t, path, "name", true);
     f.prior.mean = ctx.num(*t, path, "mean", false).value_or(0.0);
     f.prior.sd = ctx.positive(*t, path, "sd", 10.0);
+    f.prior_mean_given = t->get("mean") != nullptr;
+    f.prior_sd_given = t->get("sd") != nullptr;
   } else {
     ctx.fail(path, &n, "expected a covariate name or { name = ..., mean = ..., sd = ... }");
   }
@@ -391,6 +399,8 @@ void read_intercept(const Ctx& ctx, const toml::table& t, const std::string& pat
       ctx.check_keys(*it, p, {"mean", "sd"});
       f.prior.mean = ctx.num(*it, p, "mean", false).value_or(0.0);
       f.prior.sd = ctx.positive(*it, p, "sd", 10.0);
+      f.prior_mean_given = it->get("mean") != nullptr;
+      f.prior_sd_given = it->get("sd") != nullptr;
     } else {
       ctx.fail(Ctx::join(path, "intercept"), n, "expected true, false or { mean = ..., sd = ... }");
     }
@@ -442,7 +452,9 @@ MissionSpec parse_table(const toml::table& root, const std::string& path) {
   ctx.check_keys(root, "", {"name", "ordering", "region", "map", "covariates", "terrain", "population", "detection", "injury"});
   MissionSpec spec;
   spec.name = ctx.str(root, "", "name", false).value_or("mission");
-  if (spec.name.empty() || spec.name.size() > 15) ctx.fail("name", root.get("name"), "must have 1 to 15 characters");
+  if (spec.name.empty() || spec.name.size() > 15) ctx.fail("name", root.get("name"),
+             "'" + printable(spec.name) + "' has " + std::to_string(spec.name.size()) +
+                 " characters; a mission name has 1 to 15 (the pack's MissionInfo.name, docs/pack-format.md)");
   spec.ordering = ctx.str(root, "", "ordering", false).value_or("best");
   if (spec.ordering != "amd" && spec.ordering != "metis" && spec.ordering != "best")
     ctx.fail("ordering", root.get("ordering"), "must be \"amd\", \"metis\" or \"best\"");

@@ -80,7 +80,9 @@ inline int fuzz_pack_one(const std::uint8_t* data, std::size_t size, bool fix_cr
   opt.planner.horizon = 1 + buf[21] % static_cast<std::uint8_t>(sarrt::kMaxHorizon);
   opt.max_eb_steps = 1;
   // rt.hpp: a pack that passes validate_pack always initializes.
-  SARRT_FUZZ_CHECK(sarrt::init(ws, buf, size, opt) == sarrt::Status::kOk);
+  const sarrt::Status is = sarrt::init(ws, buf, size, opt);
+  if (is != sarrt::Status::kOk) std::fprintf(stderr, "fuzz_pack: init: %s\n", sarrt::status_name(is));
+  SARRT_FUZZ_CHECK(is == sarrt::Status::kOk);
   g_last_depth = 2;
   const std::int32_t N = view.n_cells;
   const std::int32_t start = static_cast<std::int32_t>(view.mission->start_cell);
