@@ -22,6 +22,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include "sarrt_host/limits.hpp"
+#include "sarrt_host/atomic_file.hpp"
 
 namespace {
 
@@ -152,7 +153,7 @@ int main(int argc, char** argv) {
       j["classes"] = nlohmann::json::array();
       const char* colour[7] = {"#c81e1e", "#5a5a5a", "#286edc", "#1e7828", "#e1d278", "#f0a096", "#ffffff"};
       for (int k = 0; k <= kUnmapped; ++k) j["classes"].push_back({{"name", map_class_name(k)}, {"colour", colour[k]}});
-      write_file_atomic(out + "_classes.json", j.dump(1) + "\n");
+      sarrt_host::write_file_atomic(out + "_classes.json", j.dump(1) + "\n");
       std::printf(", %s_classes.png (+ .json; annotated: tools/plot_maps.py --classes %s_classes.json)", out.c_str(),
                   out.c_str());
     }

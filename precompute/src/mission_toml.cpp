@@ -204,6 +204,10 @@ void read_csv(const Ctx& ctx, const std::string& path, MissionSpec& spec) {
     double di = 0, dj = 0;
     if (!parse_double(f[0], &di) || !parse_double(f[1], &dj) || di != std::floor(di) || dj != std::floor(dj))
       bad("i and j must be integers");
+    // Range before the conversion (a double beyond int is undefined behaviour; found by fuzz_covariate_csv).
+    if (di < 0 || di >= spec.nx || dj < 0 || dj >= spec.ny)
+      bad("cell (" + f[0] + ", " + f[1] + ") outside the " + std::to_string(spec.nx) + " x " +
+          std::to_string(spec.ny) + " lattice");
     const int i = static_cast<int>(di), j = static_cast<int>(dj);
     if (i < 0 || i >= spec.nx || j < 0 || j >= spec.ny)
       bad("cell (" + f[0] + ", " + f[1] + ") outside the " + std::to_string(spec.nx) + " x " +
