@@ -22,8 +22,6 @@ target_link_libraries(suitesparse_cholmod INTERFACE ${CHOLMOD_LIBRARY} ${AMD_LIB
 file(GLOB SARRT_HOST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(sarrt_host STATIC ${SARRT_HOST_SOURCES})
 target_include_directories(sarrt_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-# --version of the host tools (sarrt_host/cli.hpp).
-target_compile_definitions(sarrt_host PUBLIC SARRT_VERSION_STRING="${PROJECT_VERSION}")
 target_link_libraries(sarrt_host PUBLIC sarrt suitesparse_cholmod tomlplusplus::tomlplusplus
   CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt GDAL::GDAL)
 target_compile_options(sarrt_host PRIVATE -Wall -Wextra -Werror)

@@ -17,11 +17,8 @@
 #include <limits>
 #include <string>
 
+#include "sarrt/version.h"  // SARRT_VERSION_STRING (the project version: CTest sarrt_version_matches_project)
 #include "sarrt_host/text.hpp"
-
-#ifndef SARRT_VERSION_STRING
-#define SARRT_VERSION_STRING "unknown"
-#endif
 
 namespace sarrt_host {
 
