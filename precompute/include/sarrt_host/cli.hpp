@@ -17,9 +17,8 @@
 #include <limits>
 #include <string>
 
+#include "sarrt/version.h"  // SARRT_VERSION_STRING (the project version: CTest sarrt_version_matches_project)
 #include "sarrt_host/text.hpp"
-
-#include "sarrt/version.h"  // SARRT_VERSION_STRING, = the CMake project version
 
 namespace sarrt_host {
 
