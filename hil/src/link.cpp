@@ -244,9 +244,11 @@ void LinkBrain::transfer(const sarrt_host::PackBytes& pack, const NodeRunConfig&
     stats.pack_bytes_sent += c.len;
     send(kMsgSarPackChunk, q);
   };
+  double last_ack_ms = 0;
   // Handles one ACK; true when the session is ready.
   auto on_ack = [&](const SarPackAck& a) {
     ++stats.acks;
+    last_ack_ms = now_ms();
     if (a.crc32 != crc) {
       ++stats.stale_acks;  // of another session
       return false;
@@ -309,7 +311,10 @@ void LinkBrain::transfer(const sarrt_host::PackBytes& pack, const NodeRunConfig&
       Chunk& c = ch[k];
       if (c.acked || c.sends == 0) continue;
       const bool lost = max_acked_tx >= c.tx_no + 3;
-      const bool expired = t - c.sent_ms >= rto * static_cast<double>(1u << std::min<std::uint32_t>(c.sends - 1, 4));
+      // Back off only while the link is silent: an ACK heard since this
+      // chunk was sent shows the link is alive (a lossy radio, not an outage).
+      const double backoff = last_ack_ms > c.sent_ms ? 1.0 : static_cast<double>(1u << std::min<std::uint32_t>(c.sends - 1, 4));
+      const bool expired = t - c.sent_ms >= rto * backoff;
       if (lost || expired) send_chunk(k);
     }
     while (next_new < nchunks && in_flight < opt_.window) {
