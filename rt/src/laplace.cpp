@@ -408,6 +408,7 @@ Status eval_theta(const LaplaceModel& m, const PartData& d, const double theta[2
   // there lambda falls quadratically, and when it stops doing so (rounding
   // floor of the gradient) Newton ends too.
   constexpr double kTrust = 0.05;
+  constexpr double kFloorZone = 1e-6;
   bool converged = false;
   double lam_prev = 0.0;
   bool prev_full_trusted = false;
@@ -417,7 +418,11 @@ Status eval_theta(const LaplaceModel& m, const PartData& d, const double theta[2
     double dec = 0.0;
     for (std::int32_t j = 0; j < n; ++j) dec += s.g[j] * s.dz[0][perm[j]];  // dz[0]: gradient, original order
     const double lam = dec > 0.0 ? std::sqrt(dec) : 0.0;
-    const bool floor = prev_full_trusted && lam > 0.25 * lam_prev;
+    // Rounding floor: far below the trusted region lambda must fall
+    // quadratically after a full step; if it does not even fall by 4x, the
+    // gradient is at its rounding level (far above it, a slow but real
+    // decrease is not a floor: kFloorZone).
+    const bool floor = prev_full_trusted && lam <= kFloorZone && lam > 0.25 * lam_prev;
     if (lam <= opt.newton_tol || floor || !std::isfinite(lam)) {
       if (!std::isfinite(lam)) return Status::kNoProgress;
       // Take the (tiny) last step without refactoring: z error O(lambda²),

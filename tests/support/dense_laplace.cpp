@@ -1,6 +1,7 @@
 // dense_laplace.cpp: see dense_laplace.hpp.
 #include "dense_laplace.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace sarrt_test {
@@ -104,7 +105,11 @@ DenseResult dense_laplace(const DenseProblem& pb, double log_rho, double log_sig
     P = Qz + Av.transpose() * t.w.asDiagonal() * Av;
     const Eigen::VectorXd g = Av.transpose() * t.d1 - Qz * (z - mu);
     const Eigen::VectorXd dz = P.llt().solve(g);
-    if (dz.cwiseAbs().maxCoeff() < 1e-13) {
+    // Newton decrement (posterior-SD units): a test rounding in f cannot
+    // defeat; below 0.05 the full step is taken without comparing f values
+    // (near the mode their differences are below rounding).
+    const double lam = std::sqrt(std::max(0.0, g.dot(dz)));
+    if (dz.cwiseAbs().maxCoeff() < 1e-13 || lam < 1e-12) {
       z += dz;
       fz = f(z, &t);
       break;
@@ -115,7 +120,7 @@ DenseResult dense_laplace(const DenseProblem& pb, double log_rho, double log_sig
       LikTerms tt;
       const Eigen::VectorXd zt = z + step * dz;
       const double ft = f(zt, &tt);
-      if (ft >= fz) {
+      if (ft >= fz || (h == 0 && lam < 0.05 && std::isfinite(ft))) {
         z = zt;
         fz = ft;
         t = tt;
