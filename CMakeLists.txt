@@ -1,3 +1,5 @@
+# SPDX-License-Identifier: BSD-3-Clause
+# SPDX-FileCopyrightText: 2026 The sarrt authors
 cmake_minimum_required(VERSION 3.20)
 project(sarrt VERSION 0.2.0 LANGUAGES C CXX)  # = rt/include/sarrt/version.h (CTest sarrt_version_matches_project)
 
@@ -12,7 +14,7 @@ option(SARRT_BENCH "Build the benchmarks (Google Benchmark)" ON)
 option(SARRT_SANITIZE "Build everything with ASan+UBSan" OFF)
 set(SARRT_PROFILE "host" CACHE STRING "Capacity profile of rt/config.hpp: host, cortex_m7")
 
-# Bit-exact across targets (see shared TARGETS.md): no fused multiply-add contraction.
+# Bit-exact across targets (see docs/targets.md): no fused multiply-add contraction.
 add_compile_options(-ffp-contract=off)
 if(SARRT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)

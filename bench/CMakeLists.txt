@@ -1,3 +1,5 @@
+# SPDX-License-Identifier: BSD-3-Clause
+# SPDX-FileCopyrightText: 2026 The sarrt authors
 # Benchmarks: bench/bench_<name>.cpp -> executable bench_<name> (Google Benchmark).
 # Run them from tools/bench (they are not part of the test suite).
 find_package(benchmark REQUIRED)

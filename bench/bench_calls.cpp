@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // bench_calls: instructions per call of the runtime's API over the
 // cross-target replay's observation sequence (targets/common/replay_obs.cpp),
 // for the worst-case table of targets/README.md (tools/footprint --icount)

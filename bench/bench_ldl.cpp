@@ -1,9 +1,11 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // bench_ldl: rt's numeric LDL' and selected inverse against CHOLMOD's numeric
 // refactorization, on the same matrix and the same ordering.
 //
-// Matrix (DESIGN.md budgets): the paper's lattice (4000 x 2700 m, 50 x 33
+// Matrix (DESIGN budgets: README.md "Speed"): the paper's lattice (4000 x 2700 m, 50 x 33
 // cells, hx = 80, hy = 81.8 m; also 100 x 66), P = Q(theta) + diag(W) on the
-// field block (MODEL.md 3, rho = 400 m, sigma = 1; W > 0 at 30 % random
+// field block (docs/model.md 3, rho = 400 m, sigma = 1; W > 0 at 30 % random
 // cells) plus a dense border of 6 fixed effects (intercept + 5 covariates,
 // P_fb = W X, P_bb = X'W X + I), fixed effects last. Ordering: AMD (or
 // METIS nested dissection, "nd") of the field block through CHOLMOD, fixed

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // bench_planner: MCTS / MCTSJump throughput, decision quality against the
 // budget, the exploration-constant sweep, and the planner's RAM.
 //

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // bench_scrub PACK [STEPS]: a mission on PACK (observe the planned cell,
 // update, plan with 1,000 MCTS iterations, one scrub slice of 4 KiB), for
 // tools/scrub_cost, which runs it under callgrind and compares the

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // bench_update: inference cost on the paper's 50 x 33 lattice (4000 x 2700 m),
 // 5 fixed effects per part, about 30 % of cells visited (data simulated from
 // the model). Benchmarks:

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // icount.hpp: instruction counts of named code regions under callgrind.
 //
 // Run a bench as  valgrind --tool=callgrind --collect-atstart=no

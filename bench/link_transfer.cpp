@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // link_transfer: the pack transfer (sliding window, selective ACKs) of a
 // scenario's pack over a pty pair with the baud rate emulated and over UDP
 // loopback with 5 ms latency each way, with and without faults (loss,

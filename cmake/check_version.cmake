@@ -1,3 +1,5 @@
+# SPDX-License-Identifier: BSD-3-Clause
+# SPDX-FileCopyrightText: 2026 The sarrt authors
 # CTest sarrt_version_matches_project: the release number is written in three
 # places that must agree: the CMake project() version (passed as EXPECTED),
 # SARRT_VERSION_MAJOR/MINOR/PATCH in rt/include/sarrt/version.h (HEADER) and

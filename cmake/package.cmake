@@ -1,3 +1,5 @@
+# SPDX-License-Identifier: BSD-3-Clause
+# SPDX-FileCopyrightText: 2026 The sarrt authors
 # Install rules and package files (included at the end of the top-level
 # CMakeLists.txt). Two install components:
 #   rt    libsarrt.a, rt/include/sarrt/*, sarrtConfig.cmake + version file

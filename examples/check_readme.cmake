@@ -1,3 +1,5 @@
+# SPDX-License-Identifier: BSD-3-Clause
+# SPDX-FileCopyrightText: 2026 The sarrt authors
 # CTest readme_quickstart_is_example: the code block under the marker
 # "<!-- quickstart: examples/search.c -->" in README.md equals the region of
 # examples/search.c between "/* [quickstart] */" and "/* [quickstart-end] */",

@@ -1,3 +1,5 @@
+# SPDX-License-Identifier: BSD-3-Clause
+# SPDX-FileCopyrightText: 2026 The sarrt authors
 # CTest examples_agree: examples/search.c (C API) and examples/search.cpp
 # (C++ API) on the same pack print the same lines (every decision and its
 # whole plan), and at least one decision.

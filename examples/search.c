@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 /* examples/search.c: the search loop from C (C99) through sarrt.h.
  *
  *   search PACK [DECISIONS]

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // examples/search.cpp: the search loop from C++17 through rt.hpp.
 //
 //   search_cpp PACK [DECISIONS]

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
+# SPDX-FileCopyrightText: 2026 The sarrt authors
 # CTest examples_installed: the package as a user gets it. Installs the rt
 # component of BUILD into a fresh prefix, checks that it carries no host
 # dependency, builds examples/search.c with the README's pkg-config line and

@@ -1,3 +1,5 @@
+# SPDX-License-Identifier: BSD-3-Clause
+# SPDX-FileCopyrightText: 2026 The sarrt authors
 # hil/: hardware-in-the-loop harness (issue 5).
 #  sarrt_hil_device  the on-board side (MAVLink framing, node loop): rt rules,
 #                    -fno-exceptions -fno-rtti, no heap; reusable by targets/.

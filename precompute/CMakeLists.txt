@@ -1,3 +1,5 @@
+# SPDX-License-Identifier: BSD-3-Clause
+# SPDX-FileCopyrightText: 2026 The sarrt authors
 # Host-only: mission parsing, GIS, ordering + symbolic factorization, pack writer.
 # May allocate and throw. SuiteSparse and GDAL are used here only, never in rt/.
 find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)

@@ -1,3 +1,5 @@
+# SPDX-License-Identifier: BSD-3-Clause
+# SPDX-FileCopyrightText: 2026 The sarrt authors
 # libsarrt.a: the device runtime. No heap after init, no exceptions, no RTTI.
 file(GLOB SARRT_RT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(sarrt STATIC ${SARRT_RT_SOURCES})

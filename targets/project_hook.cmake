@@ -1,3 +1,5 @@
+# SPDX-License-Identifier: BSD-3-Clause
+# SPDX-FileCopyrightText: 2026 The sarrt authors
 # Included at the end of the top-level project() call of the cross presets
 # (CMAKE_PROJECT_sarrt_INCLUDE in CMakePresets.json). It defers reading
 # targets/targets.cmake until the top-level CMakeLists.txt is done, so the

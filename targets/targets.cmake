@@ -1,3 +1,5 @@
+# SPDX-License-Identifier: BSD-3-Clause
+# SPDX-FileCopyrightText: 2026 The sarrt authors
 # targets/: cross-target rules, read after the top-level CMakeLists.txt.
 set(SARRT_TARGETS_DIR ${PROJECT_SOURCE_DIR}/targets)
 if(CMAKE_SYSTEM_NAME STREQUAL "Generic")

@@ -1,3 +1,5 @@
+# SPDX-License-Identifier: BSD-3-Clause
+# SPDX-FileCopyrightText: 2026 The sarrt authors
 # GoogleTest from Debian's sources (/usr/src/googletest), built here so cross
 # builds work too. One test binary per tests/test_*.cpp; tests/support/ holds
 # the allocation guard and the dense reference oracles.
@@ -77,3 +79,7 @@ if(NOT SARRT_SANITIZE)
   add_test(NAME rt_symbol_allowlist
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_rt_symbols.sh $<TARGET_FILE:sarrt> ${CMAKE_NM})
 endif()
+
+# SPDX headers everywhere, no citation of documents outside the repository.
+add_test(NAME repo_hygiene COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_repo_hygiene.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(repo_hygiene PROPERTIES TIMEOUT 120)

@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
+# SPDX-FileCopyrightText: 2026 The sarrt authors
 # Link-level proof of the runtime's rules: every symbol libsarrt.a needs from
 # outside itself must be on this allow-list. No malloc/free/operator new, no
 # exception machinery (__cxa_*), no RTTI, no stdio, and no libm function whose
 # results differ between glibc and newlib (sin, cos, atan2, log1p, ...: see
-# shared TARGETS.md); exp, log and sqrt agree bit for bit.
+# docs/targets.md); exp, log and sqrt agree bit for bit.
 # Usage: check_rt_symbols.sh path/to/libsarrt.a [nm]
 set -euo pipefail
 lib=$1; nm=${2:-nm}

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 /* CTest pack2c_c: a pack compiled in as C99 (tools/pack2c.py --lang c, built
  * with -std=c99 -Wall -Wextra -pedantic -Werror) is 8-byte aligned, equals the
  * pack file byte for byte and initializes through the C API.

@@ -1,3 +1,5 @@
+# SPDX-License-Identifier: BSD-3-Clause
+# SPDX-FileCopyrightText: 2026 The sarrt authors
 # Tests that travel (included by tests/CMakeLists.txt): the committed packs of
 # tests/data/packs/ (tools/make_test_packs, from tests/data/missions/) need no
 # CHOLMOD or GDAL at test time, so every preset with tests runs the rt tests

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // The allocation guard itself must be able to fail.
 #include <gtest/gtest.h>
 #include <gtest/gtest-spi.h>

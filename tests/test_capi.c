@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 /* The C API, exercised from C: load the demo pack, refuse bad input, run a
  * few search steps, check the belief of explored cells drops to 0, the
  * update report, the accessors, the geometry and the plan steps, and that

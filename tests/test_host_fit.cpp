@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // sar-fit's library (sarrt_host/fit_csv.hpp): CSV parsing and its errors,
 // option handling, and an end-to-end fit of a 6 x 5 data set checked against
 // the dense oracle (support/dense_laplace) at the fitted theta. The oracle is
@@ -168,7 +170,7 @@ TEST(FitOptions, BadModelsAreRefused) {
   sarrt_host::FitOptions o;
   o.hx = o.hy = 10.0;
   o.population = {"building"};
-  o.detection = {"building"};  // shared with population (MODEL.md 2)
+  o.detection = {"building"};  // shared with population (docs/model.md 2)
   EXPECT_THROW((void)sarrt_host::fit_lattice(t, o), Error);
   o.detection.clear();
   o.priors["roads"] = {0.0, 1.0};  // no such coefficient
@@ -308,7 +310,7 @@ TEST(FitEndToEnd, MatchesDenseOracleAtTheFittedTheta) {
     EXPECT_LT(err_vec(r.field_sd, d.sd, 0), 1e-8);
     EXPECT_LT(err_vec(r.eta_mean, d.eta_mean, 0), 1e-8);
     EXPECT_LT(err_vec(r.eta_sd, d.eta_var.cwiseSqrt(), 0), 1e-8);
-    // Derived theta quantities (MODEL.md 3).
+    // Derived theta quantities (docs/model.md 3).
     EXPECT_DOUBLE_EQ(r.rho, std::exp(r.theta[0]));
     EXPECT_DOUBLE_EQ(r.sigma, std::exp(r.theta[1]));
     EXPECT_NEAR(r.kappa, std::sqrt(8.0) / r.rho, 1e-15 * r.kappa);

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // Tests of precompute's map pipeline (gis.hpp): synthetic GeoTIFFs written
 // here with GDAL (exact fractions), the OSM path on the Kotka extract against
 // the gdal-tools recipe (tests/data/kotka_recipe_26x26.csv, made by

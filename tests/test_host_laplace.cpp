@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // Inference of one model part (rt/gmrf, rt/laplace, rt/eb) against the dense
 // oracle (support/dense_laplace), finite differences, a brute-force EB grid,
 // from-scratch fits, and a calibration study on data simulated from the model.

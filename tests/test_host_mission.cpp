@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // mission.toml parsing: the demo mission, defaults, and one case per error.
 #include <gtest/gtest.h>
 

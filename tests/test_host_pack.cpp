@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // Host pack writer: round trip through sarrt::validate_pack, the L pattern
 // against brute-force boolean elimination, Q entries against a dense
 // construction, slot maps, CRC corruption, spec validation.

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // Prior predictive checks (sarrt_host/prior_check.hpp) on the bundled
 // missions and on priors that must be refused: the device's prior belief
 // (init()'s remaining expected targets) against the prior predictive median.

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // The runtime API end to end on the demo mission's pack: init refuses bad
 // packs and keeps its state, observe refuses bad input and changes nothing,
 // the search loop allocates nothing, is deterministic, and its incremental

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // Inference of one model part (rt gmrf / Laplace / EB) on the committed packs
 // lap6x5 and lap10x8 (tests/data/missions, tools/make_test_packs): no
 // CHOLMOD, GDAL or pack writer at test time, so every target runs it (the

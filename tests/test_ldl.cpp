@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // Tests of rt/ldl: factor, solves, logdet and selected inverse against Eigen
 // dense references on small random SPD lattice matrices (sparse_oracle.hpp).
 #include "sarrt/ldl.hpp"

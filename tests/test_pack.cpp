@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // Pack header checks that need no real pack (round trips with real packs are
 // in test_host_pack.cpp and test_host_runtime.cpp).
 #include <gtest/gtest.h>

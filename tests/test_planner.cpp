@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // test_planner.cpp: MCTS / MCTSJump against exhaustive search on tiny
 // lattices, cost accounting by hand, determinism, deadlines with a fake
 // clock, the baselines, and no heap.
@@ -74,7 +76,7 @@ Instance realistic_instance(std::uint32_t seed) {
   return I;
 }
 
-/// Independent cost of a plan (MODEL.md 6), written from the text.
+/// Independent cost of a plan (docs/model.md 6), written from the text.
 double ref_cost(const Instance& I, const std::vector<std::int32_t>& cells) {
   std::vector<std::uint8_t> ex = I.explored;
   double R = 0.0, Trest = 0.0;

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // The runtime API (rt.hpp) along whole missions on the committed packs
 // rt16x12 (both model parts) and rt12x8p (persons only), using public calls
 // only (init / observe / move_to / update / plan / diagnostics, and the C

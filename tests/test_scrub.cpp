@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // Pack scrubbing and the update/plan guard (sarrt/scrub.hpp): a pack changed
 // after init is refused, never read by the kernels, and the last good belief
 // stays readable. Packs: the committed fuzz seeds (tests/fuzz/corpus_pack).

@@ -1,4 +1,6 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: BSD-3-Clause
+# SPDX-FileCopyrightText: 2026 The sarrt authors
 """pack2c: turns a mission pack (.sarpack) into a C++ or C source file holding
 it as an 8-byte aligned const array (flash on a microcontroller), so that
 firmware can pass it to sarrt::init() / sarrt_init() and read it in place.

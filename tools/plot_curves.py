@@ -1,4 +1,6 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: BSD-3-Clause
+# SPDX-FileCopyrightText: 2026 The sarrt authors
 """Figure 3 of the paper: proportion of the targets found against mission
 time. Experiment mode (runs.csv + summary.csv of sar-experiment): one row
 per scenario, one panel per strategy: the mean over replicates (solid), its

@@ -1,4 +1,6 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: BSD-3-Clause
+# SPDX-FileCopyrightText: 2026 The sarrt authors
 """Maps of one sar-hil run (the paper's Figures 1 and 5), and annotated map
 class pictures of sar-map.
 

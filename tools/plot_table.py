@@ -1,4 +1,6 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: BSD-3-Clause
+# SPDX-FileCopyrightText: 2026 The sarrt authors
 """Table 2 of the paper from sar-experiment's summary.csv: mean search time
 (minutes until half of the detectable injured, persons in A, are found) with
 a 95 % confidence interval (t interval over replicates) per strategy and

@@ -1,5 +1,7 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // sar-fit: fits the rt inference (sarrt::laplace_fit, empirical Bayes with the
-// Laplace approximation, MODEL.md 2-4) to a lattice data set given as CSV and
+// Laplace approximation, docs/model.md 2-4) to a lattice data set given as CSV and
 // writes JSON, so it can be checked against R-INLA, TMB or MCMC. See
 // tools/README_sar-fit.md.
 //

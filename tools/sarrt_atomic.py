@@ -1,3 +1,5 @@
+# SPDX-License-Identifier: BSD-3-Clause
+# SPDX-FileCopyrightText: 2026 The sarrt authors
 """Atomic outputs for the Python tools (the pattern of the C++ host tools,
 precompute/include/sarrt_host/atomic_file.hpp): write a temporary file in
 the destination's directory, flush it to disk, rename it over the

@@ -1,4 +1,6 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: BSD-3-Clause
+# SPDX-FileCopyrightText: 2026 The sarrt authors
 """Scenario files A-D for another map window (docs/planner.md section 5).
 
 Copies hil/scenarios/{A,B,C,D}.toml with `map` pointing at MISSION and the

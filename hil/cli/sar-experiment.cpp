@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // sar-experiment: the paper's experiment (Tables 1-2, Figure 3): replicates
 // x strategies x scenarios, in parallel over worker processes (-j), with a
 // progress bar. Writes to --out:

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // sar-hil: one search run of a scenario with one or more strategies, in
 // process or through the link (sar-node as a separate process), printing the
 // half-time of each and writing events, path and maps (CSV) to --out.

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // sar-node: the runtime as a separate process, talking MAVLink v2 over a
 // byte stream (hil/device/node.hpp): stdin/stdout (default), UDP, TCP or a
 // serial device (--link, hil/src/transport.hpp). The node loop is the device

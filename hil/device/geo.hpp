@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // hil/device/geo.hpp: the lattice-to-local mapping of the setpoints (device
 // code: no heap). The vehicle's local NED frame (PX4/ArduPilot EKF) has its
 // origin at the GPS_GLOBAL_ORIGIN the autopilot publishes; the lattice is in

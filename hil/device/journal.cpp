@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // The node's journal (see journal.hpp). Device code: no heap.
 #include "journal.hpp"
 

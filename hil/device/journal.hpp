@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // hil/device/journal.hpp: the node's crash-safe journal (device code: no
 // heap, no exceptions). The node appends the mission's session (the BEGIN)
 // and every accepted observation (explored or flown through) before it

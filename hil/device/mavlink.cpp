@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // MAVLink v2 framing (see mavlink.hpp). Device code: no heap, no exceptions.
 #include "mavlink.hpp"
 

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // hil/device/mavlink.hpp: MAVLink v2 framing for the sarrt link (device side).
 //
 // Our own small, table-driven implementation (no MAVLink C library is

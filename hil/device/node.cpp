@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // The node: NodeCore and run_node (see node.hpp). Device code: no heap.
 #include "node.hpp"
 

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // hil/device/node.hpp: the on-board side of the HIL link, reusable on any
 // target: NodeCore (observation -> update -> plan, exactly once per
 // observation id) and run_node (the main loop over an abstract byte stream).

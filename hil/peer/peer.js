@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 'use strict';
 // An independent MAVLink peer for the sarrt link (node-mavlink from npm,
 // pinned in package-lock.json, installed by tools/setup). The sarrt dialect

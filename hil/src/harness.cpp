@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // UAV emulator, brains and the search loop (see harness.hpp).
 #include "harness.hpp"
 

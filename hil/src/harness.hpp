@@ -1,8 +1,10 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // hil/src/harness.hpp: the UAV emulator and the search loop (host only).
 //
 // The loop plays the UAV and the world: it asks a Brain for the next action
 // (SAR_DECISION), flies there at the mission speed, explores the cell for its
-// explore time T_c (MODEL.md 6; flying through an explored cell costs flight
+// explore time T_c (docs/model.md 6; flying through an explored cell costs flight
 // time only), reveals the cell's detectable persons from the World, and
 // reports the observation (SAR_OBSERVATION). The clock is simulated
 // (lockstep: advanced by each action's duration, so runs are reproducible)

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // hil/src/link.hpp: the harness side of the link (host only): byte streams
 // over file descriptors and in memory, fault injection, the node process,
 // and LinkBrain (pack transfer and stop-and-wait observations with

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // The host node's persistent state (see state_file.hpp).
 #include "state_file.hpp"
 

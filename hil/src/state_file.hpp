@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // hil/src/state_file.hpp: the host node's persistent state (sar-node
 // --state-dir DIR): DIR/journal through FileJournalStorage (appends reach the
 // file with write() and fdatasync() before the node answers) and DIR/pack,

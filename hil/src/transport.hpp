@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // hil/src/transport.hpp: byte streams of the host side of the link (harness
 // and sar-node): pipes/stdio, UDP (listen or connect), TCP (listen or
 // connect), serial devices (termios, baud rate) and a pty with its baud rate

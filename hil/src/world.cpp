@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // Scenarios and world truth (see world.hpp).
 #include "world.hpp"
 
@@ -181,7 +183,7 @@ TruthPart parse_truth_part(const toml::table* t, const Ctx& cx, const std::strin
   if (allow_intercept && allow_field)
     cx.keys(*t, key, {"intercept", "covariates", "field"});
   else
-    cx.keys(*t, key, {"covariates"});  // detection: no intercept, no field (MODEL.md 2)
+    cx.keys(*t, key, {"covariates"});  // detection: no intercept, no field (docs/model.md 2)
   if (const toml::node* n = t->get("intercept")) {
     p.has_intercept = true;
     p.intercept = parse_dist(*n, cx, key + ".intercept");
@@ -404,7 +406,7 @@ ScenarioSetup setup_scenario(const Scenario& sc, const sarrt_host::MissionSpec* 
     for (const auto& f : m.injury.fixed)
       if (!f.intercept) use(f.name);
   if (!sc.m_population.field || (sc.m_injury_present && !sc.m_injury.field))
-    throw Error(sc.path + ": the runtime's parts always carry a field (MODEL.md 2): give model.*.field");
+    throw Error(sc.path + ": the runtime's parts always carry a field (docs/model.md 2): give model.*.field");
   s.pack = sarrt_host::build_pack(m);
   sarrt::PackScratch* scratch = new sarrt::PackScratch;
   sarrt::PackView view{};
@@ -443,7 +445,7 @@ void write_map_json(const std::string& path, const ScenarioSetup& s) {
 
 namespace {
 
-// Q(theta) = tau² a K K, K = kappa² I + L (MODEL.md 3), as an Eigen sparse matrix.
+// Q(theta) = tau² a K K, K = kappa² I + L (docs/model.md 3), as an Eigen sparse matrix.
 Eigen::SparseMatrix<double> build_q(int nx, int ny, double hx, double hy, double rho, double sigma) {
   const int N = nx * ny;
   const double kappa = std::sqrt(8.0) / rho;

@@ -1,11 +1,13 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // hil/src/world.hpp: scenarios and the world truth (host only).
 //
 // A scenario file (hil/scenarios/*.toml, format in docs/scenarios.md) names
 // the map mission, the sites (Gaussian bumps), the truth model with the
 // distributions its parameters are drawn from per replicate, and the
-// covariates of the model the runtime gets (MODEL.md 7, Table 1). The truth
-// is drawn at the level of persons (MODEL.md 2, 7): Gaussian fields sampled
-// exactly from the GMRF Q(theta) of MODEL.md 3 by a sparse Cholesky factor
+// covariates of the model the runtime gets (docs/model.md 7, Table 1). The truth
+// is drawn at the level of persons (docs/model.md 2, 7): Gaussian fields sampled
+// exactly from the GMRF Q(theta) of docs/model.md 3 by a sparse Cholesky factor
 // (Eigen SimplicialLLT, AMD), persons per cell ~ Poisson(A_c lambda_c), each
 // detectable with probability r_c and injured with probability q_c. The
 // world has its own RNG; the runtime only ever sees the observations.
@@ -149,7 +151,7 @@ World replicate_world(const ScenarioSetup& s, int replicate, std::uint64_t world
 /// The planner seed sar-experiment uses for a replicate (sar-hil's default).
 inline std::uint64_t replicate_planner_seed(int replicate) { return 1 + static_cast<std::uint64_t>(replicate); }
 
-/// Samples x ~ N(0, Q(theta)^-1) on an nx x ny lattice (MODEL.md 3) by a
+/// Samples x ~ N(0, Q(theta)^-1) on an nx x ny lattice (docs/model.md 3) by a
 /// sparse Cholesky factor of Q. k samples, each of nx*ny values.
 std::vector<std::vector<double>> sample_gmrf(int nx, int ny, double hx, double hy, double rho, double sigma,
                                              int k, Rng& rng);

@@ -1,4 +1,6 @@
 #!/bin/sh
+# SPDX-License-Identifier: BSD-3-Clause
+# SPDX-FileCopyrightText: 2026 The sarrt authors
 # CTest hil_experiment_merge: a protocol sharded by replicate (the GNU
 # parallel / Slurm recipe of docs/results/README.md) and joined with
 # --merge gives summary.csv and runs.csv byte for byte equal to one

@@ -1,4 +1,6 @@
 #!/bin/sh
+# SPDX-License-Identifier: BSD-3-Clause
+# SPDX-FileCopyrightText: 2026 The sarrt authors
 # CTest hil_experiment_check_fails: the reduced protocol's ordering check
 # can fail. It takes hil_experiment_reduced's summary.csv, swaps the labels
 # mctsjump <-> lawnmower (a deliberately weak "MCTSJump"), then takes the

@@ -1,4 +1,6 @@
 #!/bin/sh
+# SPDX-License-Identifier: BSD-3-Clause
+# SPDX-FileCopyrightText: 2026 The sarrt authors
 # One world per (scenario, replicate, world seed) whatever tool draws it:
 # sar-hil --replicate 1 must reproduce sar-experiment's run 1 of scenario D
 # exactly (targets, half-time, end time, decisions), and sar-experiment's

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // The link: exactly-once observations under corruption, truncation,
 // duplication, reordering and outages (node loop in a thread over an
 // in-memory channel with fault injection), and identical decisions in

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // MAVLink v2 framing: CRC-16/MCRF4XX check value, CRC_EXTRA recomputed from
 // the field definitions (and the spec's published values of the common
 // messages), round trips with truncation, and decoder robustness (fuzz).

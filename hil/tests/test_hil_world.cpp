@@ -1,5 +1,7 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // World truth: exact GMRF sampling (sample variances and covariances vs the
-// dense inverse of Q(theta); interior variance vs sigma², MODEL.md 3),
+// dense inverse of Q(theta); interior variance vs sigma², docs/model.md 3),
 // persons per cell vs Poisson(A_c lambda_c), detection and injury rates,
 // intercept calibration, scenario files, and a short run per scenario.
 #include <gtest/gtest.h>
@@ -50,7 +52,7 @@ TEST(WorldGmrf, SampleCovarianceMatchesDenseInverse) {
 
 TEST(WorldGmrf, InteriorVarianceIsSigmaSquaredForFineLattices) {
   // rho = 12 cells: the lattice SPDE approximation is close to the Matérn
-  // field, whose marginal variance is sigma² (MODEL.md 3); boundaries larger.
+  // field, whose marginal variance is sigma² (docs/model.md 3); boundaries larger.
   const int nx = 40, ny = 40;
   const double h = 50, rho = 600, sigma = 1.3;
   const Eigen::MatrixXd S = dense_cov(nx, ny, h, h, rho, sigma);

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // sar-map: runs the map pipeline of a mission's [map] table (or of flags)
 // and writes the covariate rasters (GeoTIFF), the terrain fractions and
 // explore minutes per cell (GeoTIFF) and a PNG of the map classes. See precompute/README_map.md.
@@ -113,7 +115,7 @@ int main(int argc, char** argv) {
     const std::filesystem::path prefix(out);
     if (prefix.has_parent_path()) std::filesystem::create_directories(prefix.parent_path());
     write_covariate_geotiff(out + "_covariates.tif", m.win, m.wkt, spec.cov_names, spec.cov);
-    // Explore minutes per cell T_c = sum_k terrain_k(c) bT_k (MODEL.md 6), with
+    // Explore minutes per cell T_c = sum_k terrain_k(c) bT_k (docs/model.md 6), with
     // the mission's [terrain.explore_minutes] or the defaults.
     std::array<double, 5> bt = spec.explore_min;
     toml::table doc;

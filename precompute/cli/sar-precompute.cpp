@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // sar-precompute: mission.toml -> mission pack (.sarpack), with a report.
 //
 //   sar-precompute mission.toml -o out.sarpack [--ordering amd|metis|best] [--report report.json]

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // Atomic host outputs (sarrt_host/atomic_file.hpp): temporary file in the
 // same directory, fsync, rename.
 #include "sarrt_host/atomic_file.hpp"

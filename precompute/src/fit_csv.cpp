@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // fit_csv.cpp: cells.csv -> pack -> sarrt::laplace_fit -> JSON (see fit_csv.hpp).
 #include "sarrt_host/fit_csv.hpp"
 #include "sarrt_host/text.hpp"

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // gis_core.cpp: class names, CRS helpers, the exact area average onto the
 // lattice, exclusive shares and terrain, bumps and standardization.
 #include <algorithm>

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // gis_internal.hpp: pieces shared by the gis_*.cpp files (not installed).
 #pragma once
 #include <array>

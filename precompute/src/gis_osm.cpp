@@ -1,8 +1,10 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // gis_osm.cpp: OpenStreetMap extract -> 0/1 class masks at a fine
 // resolution (GDAL OSM driver, OGR reprojection + MakeValid + Buffer,
 // GDALRasterizeGeometries into a MEM dataset) -> exact area average onto
 // the lattice (gis_core.cpp). The default tag table equals the recipe
-// shared/data/gis/osm_covariates.sh, so the two can be compared cell by cell.
+// tools/gis/osm_covariates.sh, so the two can be compared cell by cell.
 #include <fstream>
 #include <algorithm>
 #include <cmath>

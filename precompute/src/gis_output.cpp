@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // gis_output.cpp: covariate rasters as a georeferenced GeoTIFF (for QGIS)
 // and a PNG picture of the map classes (colour table, GDAL PNG driver).
 #include <algorithm>

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // gis_raster.cpp: GIS rasters (categorical land cover + class table, or one
 // fraction raster per class) -> per-class coverage on the source pixels ->
 // exact area average onto the lattice (gis_core.cpp). Reprojection, when the

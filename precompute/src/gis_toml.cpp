@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // gis_toml.cpp: the [map] table of mission.toml -> MapLayers -> MissionSpec
 // (lattice, terrain, covariate columns, bumps). Keys: precompute/README_map.md.
 #include <cmath>

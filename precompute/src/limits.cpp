@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // Input limits (sarrt_host/limits.hpp).
 #include "sarrt_host/limits.hpp"
 

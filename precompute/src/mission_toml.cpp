@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // mission.toml -> MissionSpec. Schema: precompute/README.md.
 #include "sarrt_host/text.hpp"
 #include "sarrt_host/mission_toml.hpp"
@@ -327,7 +329,7 @@ void read_terrain(const Ctx& ctx, const toml::table& root, MissionSpec& spec) {
                      "covariate '" + col + "' is not a fraction in [0, 1]");
       }
     }
-    // No terrain column at all: every cell is open field (MODEL.md 6).
+    // No terrain column at all: every cell is open field (docs/model.md 6).
     if (any) spec.terrain = std::move(terr);
   }
   const toml::table* e = t ? ctx.table(*t, "terrain", "explore_minutes", false) : nullptr;
@@ -377,7 +379,7 @@ void read_coefs(const Ctx& ctx, const toml::table& t, const std::string& path, c
         const bool cross = (g.role == static_cast<int>(sarrt::FixedRole::kDetection)) !=
                            (role == static_cast<int>(sarrt::FixedRole::kDetection));
         ctx.fail(p, &(*a)[k],
-                 cross ? "covariate '" + f.name + "' is in both population and detection (not identifiable, MODEL.md 2)"
+                 cross ? "covariate '" + f.name + "' is in both population and detection (not identifiable, docs/model.md 2)"
                        : "covariate '" + f.name + "' listed twice");
       }
     out.push_back(std::move(f));
@@ -408,7 +410,7 @@ void read_intercept(const Ctx& ctx, const toml::table& t, const std::string& pat
   out.push_back(f);
 }
 
-// [<part>.field]: PC prior (MODEL.md 3) and initial theta.
+// [<part>.field]: PC prior (docs/model.md 3) and initial theta.
 void read_field(const Ctx& ctx, const toml::table& t, const std::string& path, const MissionSpec& spec, PartSpec& ps) {
   const double hx = spec.width_m / spec.nx, hy = spec.height_m / spec.ny;
   ps.pc.rho0 = 3.0 * std::max(hx, hy);

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // Q pattern + Laplacian entries, CHOLMOD orderings, symbolic factorization.
 #include "sarrt_host/ordering.hpp"
 
@@ -14,7 +16,7 @@
 namespace sarrt_host {
 namespace {
 
-// 13-point stencil of K K (MODEL.md 3): offsets (di, dj) of the non-zeros of a row.
+// 13-point stencil of K K (docs/model.md 3): offsets (di, dj) of the non-zeros of a row.
 constexpr std::array<std::array<int, 2>, 13> kStencil = {{{0, 0},
                                                            {1, 0},
                                                            {-1, 0},

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // The runtime's validate_pack + a trial init on a pack before it is written,
 // and the search for the cause when the runtime refuses it.
 #include "sarrt_host/pack_check.hpp"

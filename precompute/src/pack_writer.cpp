@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // MissionSpec -> mission pack (format version 2 of rt/include/sarrt/pack.hpp).
 #include "sarrt_host/pack_writer.hpp"
 
@@ -84,7 +86,7 @@ void validate_part(const MissionSpec& spec, int part) {
     const bool det = role == sarrt::FixedRole::kDetection;
     if ((det ? pop_covs : det_covs).count(f.name))
       throw Error(where + ": covariate '" + f.name +
-                  "' is in both population and detection (not identifiable, MODEL.md 2)");
+                  "' is in both population and detection (not identifiable, docs/model.md 2)");
     if (!seen.insert(f.name).second) throw Error(fw + ": covariate used twice in the same part");
     (det ? det_covs : pop_covs).insert(f.name);
   }
@@ -147,7 +149,7 @@ void validate_spec(const MissionSpec& spec) {
   if (!spec.population.present) throw Error("population part must be present");
 }
 
-// Terrain fractions normalized as MODEL.md 6: unclassified area counts as
+// Terrain fractions normalized as docs/model.md 6: unclassified area counts as
 // field; overlapping classes (sum > 1) are scaled down to sum 1.
 std::vector<double> normalized_terrain(const MissionSpec& spec, int N) {
   std::vector<double> t(static_cast<size_t>(5 * N), 0.0);

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // Prior predictive checks of a mission: sarrt_host/prior_check.hpp.
 #include "sarrt_host/prior_check.hpp"
 
@@ -117,7 +119,7 @@ PriorPredictive prior_predictive(const MissionSpec& spec) {
     const sarrt::PartInfo& info = *pk.part[part].info;
     double lr = info.log_rho_init, ls = info.log_sigma_init;
     const sarrt::PcPriorParams pc = sarrt::pc_prior_params(info);
-    // PC prior (MODEL.md 3): 1/rho ~ Exp(l1), sigma ~ Exp(l2).
+    // PC prior (docs/model.md 3): 1/rho ~ Exp(l1), sigma ~ Exp(l2).
     if (pc.rho_on) lr = -std::log(-std::log(1.0 - unif(rng)) / pc.l1);
     if (pc.sigma_on) ls = std::log(-std::log(1.0 - unif(rng)) / pc.l2);
     lr = std::clamp(lr, std::log(0.5 * hmin), std::log(10.0 * ext));  // the runtime's theta box

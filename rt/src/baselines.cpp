@@ -1,4 +1,6 @@
-// baselines.cpp: the greedy and lawnmower planners (MODEL.md 6), with the
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
+// baselines.cpp: the greedy and lawnmower planners (docs/model.md 6), with the
 // same Plan output as MCTS so that the experiment runner treats them alike.
 #include "planner_internal.hpp"
 #include "sarrt/planner.hpp"

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // The C API (sarrt.h) over rt.hpp.
 #include <cstring>
 #include <limits>

@@ -1,5 +1,7 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // eb.cpp: empirical Bayes over theta = (log rho, log sigma) for one part
-// (MODEL.md 4): laplace_fit (to convergence, finite-difference Hessians of the
+// (docs/model.md 4): laplace_fit (to convergence, finite-difference Hessians of the
 // exact gradient) and laplace_update (bounded, BFGS-updated stored Hessian).
 // See laplace.hpp for the step, the guard against field collapse and the
 // failure contract.

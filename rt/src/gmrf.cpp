@@ -1,4 +1,6 @@
-// gmrf.cpp: Q(theta) of MODEL.md 3 on the pack's pattern, closed-form log det,
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
+// gmrf.cpp: Q(theta) of docs/model.md 3 on the pack's pattern, closed-form log det,
 // PC prior. See gmrf.hpp for the formulas.
 #include "sarrt/gmrf.hpp"
 

@@ -1,5 +1,7 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // laplace.cpp: data of a part, Newton mode, Laplace value, exact EB gradient
-// and marginals for one model part (MODEL.md 4). The theta steps are in eb.cpp.
+// and marginals for one model part (docs/model.md 4). The theta steps are in eb.cpp.
 #include "sarrt/laplace.hpp"
 
 #include <cmath>

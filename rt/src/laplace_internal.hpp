@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // laplace_internal.hpp: pieces shared by laplace.cpp (mode, Laplace value,
 // gradient, marginals) and eb.cpp (the theta steps). Not installed.
 #pragma once

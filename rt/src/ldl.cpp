@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // ldl.cpp: numeric LDL' on a precomputed pattern, solves, log-determinant
 // and the selected inverse (Takahashi). Storage and contracts: ldl.hpp.
 #include "sarrt/ldl.hpp"

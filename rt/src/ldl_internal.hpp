@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // ldl_internal.hpp: steps shared by the kernels of ldl.cpp and their
 // references in ldl_reference.cpp (not part of rt's contract).
 #pragma once

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // ldl_reference.cpp: the first numeric kernels of rt, kept as the references
 // that tests and bench_ldl compare ldl_factor and ldl_selinv with:
 // ldl_factor_reference (simplicial, left-looking, one scatter per entry of L

@@ -1,4 +1,6 @@
-// mcts.cpp: MCTS and MCTSJump (MODEL.md 6) on a caller-owned node pool.
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
+// mcts.cpp: MCTS and MCTSJump (docs/model.md 6) on a caller-owned node pool.
 //
 // Certainty equivalence makes planning deterministic, so the search keeps the
 // best complete plan it has costed and returns it; the tree (UCT with mean
@@ -251,7 +253,7 @@ void Search::build_root(std::int32_t num_jumps) noexcept {
   }
   // Jumps: the num_jumps unexplored cells of largest mu (kLargestMu) or of
   // largest mu / (flight + T) (kBestRate), ties: lower index, kept sorted by
-  // insertion; merged with the actions above (MODEL.md 6).
+  // insertion; merged with the actions above (docs/model.md 6).
   std::int32_t top[kMaxJumps];
   double top_d[kMaxJumps];
   std::int32_t ntop = 0;

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // Mission pack validation (format in sarrt/pack.hpp). Reads in place, copies
 // nothing, writes `out` only after every check passed.
 #include <cstring>

@@ -1,4 +1,6 @@
-// planner_common.cpp: input validation, plan costing (MODEL.md 6), options,
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
+// planner_common.cpp: input validation, plan costing (docs/model.md 6), options,
 // lawnmower order and the greedy target shared by the planners.
 #include <cmath>
 

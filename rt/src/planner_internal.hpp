@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // planner_internal.hpp: helpers shared by mcts.cpp, baselines.cpp and
 // planner_common.cpp. Not part of the public API.
 #pragma once
@@ -71,7 +73,7 @@ std::int32_t greedy_target(const Lattice& lat, const PlannerInput& in, std::int3
 std::int32_t greedy_plan(const Lattice& lat, const PlannerInput& in, std::int32_t horizon,
                          std::int32_t* cells) noexcept;
 
-/// Costs cells[0..n) from in.uav_cell into *out (MODEL.md 6), deriving the
+/// Costs cells[0..n) from in.uav_cell into *out (docs/model.md 6), deriving the
 /// kinds; search_cost = horizon cost / duration (mean: kHorizonMean) or
 /// expected_cost.
 /// Arithmetic identical to the MCTS simulation. O(n^2).

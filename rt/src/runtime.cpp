@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // The runtime API (rt.hpp): init / observe / move_to / update / plan.
 #include <cmath>
 #include <cstddef>

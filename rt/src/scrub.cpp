@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // Pack scrubbing and the per-call guard (sarrt/scrub.hpp).
 #include <cstring>
 

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // The runtime's hooks into the pack scrub (sarrt/scrub.hpp): arming at
 // init, the guard at update/plan, the sticky corrupt mark.
 #pragma once

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // rt-private: the real layout of sarrt::Workspace (rt.hpp keeps it opaque).
 // Only rt/src and tests of rt's internals (test names containing "Internal")
 // include this header.
@@ -54,7 +56,7 @@ struct WorkspaceImpl {
   bool dirty[kNumParts];            ///< part has information not yet in its posterior
   Outcome last_outcome[kNumParts];  ///< of the part's last update
   std::uint8_t explored[kMaxCells];
-  double mu[kMaxCells];             ///< belief map (MODEL.md 5), 0 at explored cells
+  double mu[kMaxCells];             ///< belief map (docs/model.md 5), 0 at explored cells
   double area_km2;                  ///< A_c
   PlanDiagnostics last_plan;
   /// What the planner keeps between calls (PRNG, previous best plan for the

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // cases.hpp: the computations of the Cortex-M7 on-target tests, shared with
 // the host tool that generates their references (targets/host/mkref.cpp), so
 // both run exactly the same code. Device rules: no heap, noexcept.
@@ -11,7 +13,7 @@ namespace sarrt_targets {
 
 /// Fills V (n + nnz_l doubles, zeroed here) of part `part` with the prior
 /// precision at the part's initial theta (Q(theta_init) on the field block,
-/// 1/sd^2 on the fixed effects, MODEL.md 3), factors it in place (LDL') and
+/// 1/sd^2 on the fixed effects, docs/model.md 3), factors it in place (LDL') and
 /// returns log det in *logdet. work.x must be zero ([n]), work.iw [3n].
 /// O(flops of one factorization). Fails with the factorization's status.
 [[nodiscard]] sarrt::Status factor_case(const sarrt::LaplaceModel& m, double* V, const sarrt::LdlWork& work,

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
+# SPDX-FileCopyrightText: 2026 The sarrt authors
 # tests/check_rt_symbols.sh for a cross-built libsarrt.a with the cross nm.
 # The compiler's own runtime helpers (ARM EABI __aeabi_* integer division and
 # conversions from libgcc) are not library calls in the sense of the rule

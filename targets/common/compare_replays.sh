@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
+# SPDX-FileCopyrightText: 2026 The sarrt authors
 # Runs the same mission replay on x86-64 (native), aarch64 (qemu-aarch64) and
 # Cortex-M7 (qemu-system-arm, semihosting) and compares the decision logs bit
 # for bit (every double is logged as its bit pattern).

@@ -1,4 +1,6 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: BSD-3-Clause
+# SPDX-FileCopyrightText: 2026 The sarrt authors
 """Generates targets/common/replay_obs.cpp: the fixed observation sequences
 of the cross-target replay (run once on the host; the output is committed so
 that every target replays the very same input).

@@ -1,4 +1,6 @@
 #!/bin/sh
+# SPDX-License-Identifier: BSD-3-Clause
+# SPDX-FileCopyrightText: 2026 The sarrt authors
 # hil_compare.sh OUT SAR_HIL SCENARIO NAME1 CMD1 NAME2 CMD2 [NAME3 CMD3 ...]
 # Runs the same short scenario with the host harness (sar-hil) once per node
 # (CMD "-": the in-process brain, the same NodeCore code in the harness;

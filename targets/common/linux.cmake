@@ -1,3 +1,5 @@
+# SPDX-License-Identifier: BSD-3-Clause
+# SPDX-FileCopyrightText: 2026 The sarrt authors
 # aarch64 Linux preset (read by targets/targets.cmake): the HIL node for the
 # target and its link test against the host harness.
 #   sar-node   hil/device's node loop over stdin/stdout (targets/common/node_posix.cpp):

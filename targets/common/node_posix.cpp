@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // node_posix.cpp: sar-node for a Linux target (aarch64 companion computer;
 // also built natively by targets/host): the device node loop of
 // hil/device/node.hpp over stdin/stdout, with nothing but rt, hil/device and

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // Mission replay (replay.hpp). Formatting is done by hand (no stdio on the
 // device); doubles are logged as their IEEE bit patterns so that equality of
 // logs is equality of bits.

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // replay.hpp: deterministic mission replay for cross-target comparison.
 //
 // A pack plus a fixed observation sequence, in lockstep and with iteration

@@ -1,3 +1,5 @@
+# SPDX-License-Identifier: BSD-3-Clause
+# SPDX-FileCopyrightText: 2026 The sarrt authors
 # Cortex-M7 firmware images (QEMU mps2-an500) and the cross-target checks.
 # Read by targets/targets.cmake in the cortex-m7 preset (top directory scope).
 #

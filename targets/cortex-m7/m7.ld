@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: BSD-3-Clause */
+/* SPDX-FileCopyrightText: 2026 The sarrt authors */
 /* Linker script: Cortex-M7 firmware for QEMU mps2-an500, clamped to an
  * STM32H743-class budget so that an overflow is a link error:
  *   FLASH 2 MiB  (code, constant data, the embedded mission pack)

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // node_main.cpp: the HIL node on the Cortex-M7 (QEMU mps2-an500): hil/device's
 // run_node over CMSDK APB UART0, with the scenario's pack in flash (a const
 // array from tools/pack2c.py, used in place: NodeBuffers::rom_pack; the

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // ontarget.cpp: the Cortex-M7 on-target test set (QEMU mps2-an500).
 // Pack validation (the embedded pack accepted; truncated and misaligned
 // views, and bit-flipped and CRC-fixed-but-corrupt RAM copies rejected), the factorization

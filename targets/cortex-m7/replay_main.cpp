@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // replay_main.cpp: the mission replay on the Cortex-M7 (QEMU mps2-an500):
 // the decision log over semihosting (QEMU's stderr), one line per step, the
 // same as sar-replay's on Linux. Steps and budgets are compile-time

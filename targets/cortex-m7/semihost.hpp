@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // semihost.hpp: raw ARM semihosting for the Cortex-M7 firmware (bkpt 0xAB),
 // and a tiny heap-free line formatter. No newlib stdio (it allocates).
 // QEMU prints SYS_WRITE0 text on its stderr; SYS_EXIT_EXTENDED's code is

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // startup.cpp: vector table and reset handler of the Cortex-M7 firmware.
 // Reset: enable the FPU (CPACR CP10/CP11 full access, then dsb/isb) before
 // any floating-point instruction, copy .data from flash, zero .bss, run the
@@ -15,7 +17,7 @@ int main();
 void Reset_Handler();
 void Fault_Handler();
 void Default_Handler();
-// Referenced by libgcc/newlib init code paths we never run (see TARGETS.md).
+// Referenced by libgcc/newlib init code paths we never run (see docs/targets.md).
 void _init() {}
 void _fini() {}
 }

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // sizes.cpp: compiled (not linked) by tools/footprint with the cortex_m7
 // profile; the sizes are read back from the object's .rodata. It measures
 // rt's private layout, so it includes the rt-private header (the only file

@@ -1,3 +1,5 @@
+# SPDX-License-Identifier: BSD-3-Clause
+# SPDX-FileCopyrightText: 2026 The sarrt authors
 # Standalone project: the Linux programs of targets/ (x86-64 natively, aarch64
 # with targets/toolchains/aarch64-linux-gnu.cmake), built by the cortex-m7
 # preset as external projects so that the three replays (x86-64, aarch64,

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // sar-bench-replay PACK [steps] [update_iterations] [plan_iterations]
 // Times update() and plan() of every step of a mission replay (thread CPU
 // time, so a shared machine or QEMU's other threads count less) and prints

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // linux_io.hpp: host-side helpers of the targets/host programs (may allocate).
 #pragma once
 #include <cstdio>

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // sar-mkref PACK OUT.hpp NAME
 // Computes, on the host, the references of the Cortex-M7 on-target tests for
 // one pack and writes them as a generated header (bit patterns, namespace

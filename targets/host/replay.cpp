@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // sar-replay PACK [steps] [update_iterations] [plan_iterations]
 // Mission replay (targets/common/replay.hpp) on Linux: the decision log on
 // stdout; exit 0 if every step ran. Defaults: the CI budgets.

@@ -1,5 +1,7 @@
+# SPDX-License-Identifier: BSD-3-Clause
+# SPDX-FileCopyrightText: 2026 The sarrt authors
 # Cross toolchain: aarch64 Linux (Debian's g++-aarch64-linux-gnu), tests run
-# under qemu-user. See shared TARGETS.md: with PACKAGE ONLY, Eigen3 is found
+# under qemu-user. See docs/targets.md: with PACKAGE ONLY, Eigen3 is found
 # only through Eigen3_DIR (it is header-only, so the host's copy is right).
 set(CMAKE_SYSTEM_NAME Linux)
 set(CMAKE_SYSTEM_PROCESSOR aarch64)

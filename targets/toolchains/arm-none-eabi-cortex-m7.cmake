@@ -1,6 +1,8 @@
+# SPDX-License-Identifier: BSD-3-Clause
+# SPDX-FileCopyrightText: 2026 The sarrt authors
 # Cross toolchain: bare-metal Cortex-M7 with the double-precision FPU
 # (STM32H7 class), GCC arm-none-eabi 12 + newlib, run on QEMU mps2-an500.
-# See shared TARGETS.md and targets/README.md. No heap, no exceptions, no
+# See docs/targets.md and targets/README.md. No heap, no exceptions, no
 # RTTI: the firmware's link traps malloc & co. (targets/cortex-m7/firmware.cmake).
 set(CMAKE_SYSTEM_NAME Generic)
 set(CMAKE_SYSTEM_PROCESSOR arm)

@@ -1,4 +1,6 @@
 #!/bin/sh
+# SPDX-License-Identifier: BSD-3-Clause
+# SPDX-FileCopyrightText: 2026 The sarrt authors
 # Command-line conventions and option validation of the host tools
 # (docs/cli.md; issue 14 item 10, issue 15). One case per CTest:
 #   cli_check.sh CASE BUILD_DIR SOURCE_DIR

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Regenerates tests/data/kotka_recipe_26x26.csv, the reference of
-# tests/test_host_gis.cpp: the gdal-tools recipe ../shared/data/gis/osm_covariates.sh
+# tests/test_host_gis.cpp: the gdal-tools recipe tools/gis/osm_covariates.sh
 # (gdal-bin 3.6) on the Kotka extract, window EPSG:32635 x 496200-498280,
 # y 6709400-6711480, 26 x 26 cells of 80 m, 2 m masks.
 # Columns: i j (cell c = j*26 + i, j north), the recipe's frac_{building,road,
@@ -9,7 +9,7 @@
 # block-averaged with gdalwarp -r average from a VRT look-up table per label.
 # usage: tests/data/make_gis_reference.sh [RECIPE] [PBF]   (from the repo root)
 set -euo pipefail
-RECIPE=${1:-../shared/data/gis/osm_covariates.sh}
+RECIPE=${1:-tools/gis/osm_covariates.sh}
 PBF=${2:-data/maps/kotka_karhula_fi_2019.osm.pbf}
 T=$(mktemp -d); trap 'rm -rf "$T"' EXIT
 bash "$RECIPE" "$PBF" 32635 496200 6709400 498280 6711480 26 26 "$T/out" 2 >/dev/null

@@ -1,3 +1,5 @@
+# SPDX-License-Identifier: BSD-3-Clause
+# SPDX-FileCopyrightText: 2026 The sarrt authors
 # Fuzzing. libFuzzer targets (fuzz_<name>.cpp; tools/fuzz discovers them by
 # that pattern):
 #   fuzz_pack           rt: raw bytes as a pack (the CRC rejects nearly every mutation)

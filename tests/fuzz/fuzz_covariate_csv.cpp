@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // libFuzzer target: the covariate CSV of a mission ([covariates] csv = ...):
 // the input is written as cells.csv next to a fixed 6 x 5 mission that
 // names it and uses its columns, then parse_mission_string -> build_pack ->

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // libFuzzer target: sar-fit's cells.csv (parse_fit_csv), with the needs of
 // the three part choices; a table that parses is turned into the mission
 // spec sar-fit builds (fit_mission_spec) and, for small lattices, a pack

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // fuzz_host_common.hpp: what the host-input fuzz targets share (mission.toml,
 // the covariate CSV, the sar-fit CSV): the depth reached (for replay_main's
 // --expect-valid), a scratch directory, and the structure-aware mutators.

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // libFuzzer target: mission.toml text -> parse_mission_string -> (small
 // lattices) build_pack -> check_pack (validate_pack + a trial init). The
 // scratch directory holds cells.csv (a valid 6 x 5 covariate CSV) so that

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // fuzz_pack_common.hpp: the body shared by the pack fuzz targets.
 //
 // fuzz_pack_one(data, size, fix_crc): copies the input into an 8-byte

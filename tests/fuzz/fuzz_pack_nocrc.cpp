@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // libFuzzer target: like fuzz_pack.cpp, but total_bytes and the CRC-32 of
 // the mutated input are recomputed before validation, so mutations reach the
 // section table, capacity, index, permutation, elimination-tree and slot-map

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // Replays files through LLVMFuzzerTestOneInput without libFuzzer (any
 // compiler): replay [--expect-valid] <file-or-dir>... ; every regular file
 // in a directory is one input. Fails if no input was found, and with

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // alloc_guard.hpp: fails any test that allocates on the heap while a guard is
 // active. The test binary replaces global operator new/delete and malloc's
 // C++-visible entry points count into a thread-local counter (alloc_guard.cpp).

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // dense_laplace.cpp: see dense_laplace.hpp.
 #include "dense_laplace.hpp"
 

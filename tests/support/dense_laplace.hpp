@@ -1,4 +1,6 @@
-// dense_laplace.hpp: an independent dense reference of MODEL.md 3-4 for one
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
+// dense_laplace.hpp: an independent dense reference of docs/model.md 3-4 for one
 // model part (the oracle of tests/test_host_laplace.cpp).
 //
 // Everything is built from scratch with dynamic Eigen: the 5-point Neumann
@@ -37,7 +39,7 @@ struct DenseResult {
   int newton_iterations = 0;
 };
 
-/// Dense Neumann 5-point Laplacian (MODEL.md 3).
+/// Dense Neumann 5-point Laplacian (docs/model.md 3).
 Eigen::MatrixXd dense_laplacian(int nx, int ny, double hx, double hy);
 /// Q(theta) = tau² a (kappa² I + L)² from theta = (log rho, log sigma).
 Eigen::MatrixXd dense_q(const DenseProblem& pb, double log_rho, double log_sigma);

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // pack_problem.hpp: the committed test packs (tests/data/packs/, made by
 // tools/make_test_packs from tests/data/missions/) and the dense oracle's
 // problem read back from a validated pack, so that the rt tests on them need

@@ -1,7 +1,9 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // sparse_oracle.hpp: host-side helpers for tests of the sparse linear algebra
 // of rt (ldl.hpp) and of anything built on it (gmrf, laplace).
 //
-//  - random SPD matrices with the pattern of MODEL.md 3/4: a 2-D lattice
+//  - random SPD matrices with the pattern of docs/model.md 3/4: a 2-D lattice
 //    13-point pattern (K*K, Matern SPDE) plus an optional dense border of
 //    fixed effects, last (P = Qz + A'WA, A = [I X]);
 //  - permutations (identity, random, AMD on the field block), fixed effects
@@ -69,7 +71,7 @@ struct LatticeSpec {
 };
 
 /// Random SPD matrix of the pattern described at LatticeSpec, n = nx*ny + p.
-/// Cell c = j*nx + i (MODEL.md 1). Deterministic for a given seed.
+/// Cell c = j*nx + i (docs/model.md 1). Deterministic for a given seed.
 SymLower random_lattice_spd(const LatticeSpec& spec, std::uint64_t seed);
 
 /// perm[k] = k.

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // sarrt_host/atomic_file.hpp: every host output (pack, JSON, CSV, GeoTIFF,
 // PNG) is written so that a failure leaves the previous file intact.
 #pragma once

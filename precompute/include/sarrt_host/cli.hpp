@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // sarrt_host/cli.hpp: conventions shared by the host command-line tools
 // (sar-precompute, sar-map, sar-fit, sar-hil, sar-experiment; docs/cli.md):
 // --version from the project version (sarrt/version.h), defaults shown in --help, numbers in

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // sarrt_host/fit_csv.hpp: the library behind `sar-fit` (host only).
 //
 // A lattice data set (cells.csv) -> mission pack (build_pack) -> the same rt
@@ -93,7 +95,7 @@ struct FitFixed {
   double mode = 0.0, sd = 0.0;
 };
 
-/// Result of one part (MODEL.md 4 at the EB estimate of theta).
+/// Result of one part (docs/model.md 4 at the EB estimate of theta).
 struct FitPartResult {
   std::string name;          ///< "population" or "injury"
   std::string likelihood;    ///< "poisson" or "binomial"

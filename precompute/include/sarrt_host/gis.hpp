@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // sarrt_host/gis.hpp: real maps -> per-cell covariate fractions (host only).
 //
 // Two inputs, both read through GDAL (C++ API, never hand-written parsing):
@@ -6,7 +8,7 @@
 //  * OpenStreetMap extracts (.osm / .osm.pbf, GDAL's OSM driver), rasterized
 //    in process at a fine resolution (default 2 m) by a tag-rule table.
 // Either becomes a "fine grid" of per-class coverage in [0,1] per pixel,
-// which is area-averaged exactly onto the lattice (MODEL.md 1): the weight
+// which is area-averaged exactly onto the lattice (docs/model.md 1): the weight
 // of a pixel in a cell is |pixel ∩ cell| / |cell|, so windows need not be
 // aligned to pixels. The [map] keys of mission.toml are documented in
 // precompute/README_map.md. Everything here may allocate and throws Error
@@ -25,7 +27,7 @@
 namespace sarrt_host {
 
 /// Map classes: the covariate columns made from a map. The first five are
-/// the terrain classes B,R,W,F,G of MODEL.md 6 (same order as
+/// the terrain classes B,R,W,F,G of docs/model.md 6 (same order as
 /// MissionSpec::terrain); "urban" is other built-up landuse (residential,
 /// industrial, ...) outside buildings and roads.
 enum MapClass : int { kBuilding = 0, kRoad, kWater, kForest, kField, kUrban };
@@ -66,7 +68,7 @@ struct OsmRule {
 };
 
 /// The default tag table: equal to the recipe of
-/// shared/data/gis/osm_covariates.sh (see README_map.md for the list).
+/// tools/gis/osm_covariates.sh (see README_map.md for the list).
 std::vector<OsmRule> default_osm_rules();
 /// The table as TOML ([[map.osm.rules]] array), for docs and overriding.
 std::string osm_rules_toml(const std::vector<OsmRule>& rules);

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // sarrt_host/limits.hpp: input limits, checked before the work (while
 // reading, not after), so that an oversized input is refused with an error
 // naming the limit instead of exhausting memory (issue 14 item 9).

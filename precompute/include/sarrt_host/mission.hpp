@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // sarrt_host/mission.hpp: the in-memory mission description (host only).
 //
 // A MissionSpec is what mission.toml (plus its covariate sources) becomes
@@ -17,7 +19,7 @@ struct Error : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// Gaussian prior N(mean, sd^2) of one fixed effect (MODEL.md 3).
+/// Gaussian prior N(mean, sd^2) of one fixed effect (docs/model.md 3).
 struct CoefPrior {
   double mean = 0.0;
   double sd = 10.0;
@@ -32,14 +34,14 @@ struct FixedSpec {
   bool prior_mean_given = false, prior_sd_given = false;  ///< false: the default of CoefPrior (reported)
 };
 
-/// PC prior of a field (MODEL.md 3). enabled=false: flat (not recommended).
+/// PC prior of a field (docs/model.md 3). enabled=false: flat (not recommended).
 struct PcPrior {
   bool enabled = true;
   double rho0 = 240.0, p_rho = 0.05;    ///< P(rho < rho0) = p_rho (metres)
   double sigma0 = 2.0, p_sigma = 0.05;  ///< P(sigma > sigma0) = p_sigma
 };
 
-/// One latent Gaussian model part (MODEL.md 2): its fixed effects (in
+/// One latent Gaussian model part (docs/model.md 2): its fixed effects (in
 /// order: population/injury intercept first if any, then betas) and field.
 struct PartSpec {
   bool present = true;
@@ -75,7 +77,7 @@ struct MissionSpec {
   std::vector<std::vector<double>> cov;
   /// Terrain fractions B,R,W,F,G per cell (sum to 1 after normalization).
   std::array<std::vector<double>, 5> terrain;
-  /// Explore minutes per terrain class (MODEL.md 6 defaults).
+  /// Explore minutes per terrain class (docs/model.md 6 defaults).
   std::array<double, 5> explore_min = {1.0, 0.5, 0.75, 2.0, 0.5};
   PartSpec population;          ///< part 0: Poisson (population + detection fixed effects)
   PartSpec injury;              ///< part 1: binomial; present=false in persons-only missions

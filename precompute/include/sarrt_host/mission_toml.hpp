@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // sarrt_host/mission_toml.hpp: mission.toml -> MissionSpec (host only).
 //
 // The schema is documented with a full example in precompute/README.md.

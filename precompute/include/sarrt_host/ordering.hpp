@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // sarrt_host/ordering.hpp: the lattice pattern of Q, its fill-reducing
 // ordering (CHOLMOD) and the symbolic factorization of P (host only).
 //
@@ -10,7 +12,7 @@
 
 namespace sarrt_host {
 
-/// Lower triangle of Q (MODEL.md 3) on an nx x ny lattice, cell c = j*nx + i.
+/// Lower triangle of Q (docs/model.md 3) on an nx x ny lattice, cell c = j*nx + i.
 /// Column c holds the rows r >= c of the 13-point stencil inside the lattice,
 /// sorted. L1 holds the 5-point Neumann Laplacian L on that pattern (zero at
 /// the distance-2 positions), L2 holds L*L, so that

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // sarrt_host/pack_check.hpp: the device's own checks on a pack before a
 // host tool writes it (host only).
 #pragma once

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // sarrt_host/pack_writer.hpp: MissionSpec -> mission pack bytes (host only).
 #pragma once
 #include "sarrt/config.hpp"

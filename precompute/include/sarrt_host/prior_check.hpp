@@ -1,6 +1,8 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // sarrt_host/prior_check.hpp: prior predictive checks of a mission (host only).
 //
-// sar-precompute samples the mission's prior (MODEL.md 2-3) and summarises
+// sar-precompute samples the mission's prior (docs/model.md 2-3) and summarises
 // three quantities per draw:
 //   persons      sum_c A_c lambda_c            expected persons in the region
 //                (log lambda = intercept + population covariates + field)
@@ -10,7 +12,7 @@
 //                "remaining expected targets" before any observation)
 //   max_share    max_c A_c lambda_c / persons  largest single-cell share
 // Draw: every fixed effect from its N(mean, sd^2) prior; theta of each field
-// from its PC prior (1/rho ~ Exp(l1), sigma ~ Exp(l2); MODEL.md 3), or at the
+// from its PC prior (1/rho ~ Exp(l1), sigma ~ Exp(l2); docs/model.md 3), or at the
 // pack's initial theta if the PC prior is off, clamped to the runtime's theta
 // box; the field from N(0, Q(theta)^-1) with Q from rt's gmrf (sparse
 // Cholesky, Eigen). The checks compare the prior predictive MEDIANS with the

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // sarrt_host/text.hpp: checks and escapes for untrusted text in the host
 // tools' inputs and messages (docs/cli.md). Header-only.
 #pragma once

@@ -1,4 +1,6 @@
-// sarrt/belief.hpp: the belief map for planning (MODEL.md 5).
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
+// sarrt/belief.hpp: the belief map for planning (docs/model.md 5).
 #pragma once
 #include <cstdint>
 

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // sarrt/budget.hpp: time and iteration budgets, the injected clock, outcomes.
 #pragma once
 #include <cstdint>

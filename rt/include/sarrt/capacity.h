@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 /* sarrt/capacity.h: the capacity macros of the runtime, plain C (shared by
  * config.hpp and sarrt.h). Each value may be overridden with -DSARRT_MAX_...;
  * the profile (CMake SARRT_PROFILE, which defines SARRT_PROFILE_CORTEX_M7 for

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // sarrt/config.hpp: compile-time capacities of the runtime.
 //
 // Every array in the Workspace is sized from these. A mission pack that needs

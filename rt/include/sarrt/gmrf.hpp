@@ -1,4 +1,6 @@
-// sarrt/gmrf.hpp: the Matérn (nu = 1) GMRF of one field, MODEL.md section 3.
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
+// sarrt/gmrf.hpp: the Matérn (nu = 1) GMRF of one field, docs/model.md section 3.
 //
 //   K = kappa² I + L,   Q(theta) = tau² a K K = tau² a (kappa⁴ I + 2 kappa² L + L L)
 //   theta = (log rho, log sigma),  kappa = sqrt(8)/rho,  tau = 1/(sigma kappa sqrt(4 pi))
@@ -40,7 +42,7 @@ struct GmrfTable {
   double lam[kMaxCells + 1];      ///< [0,nx): (2-2cos(pi k/nx))/hx²; [nx, nx+ny): (2-2cos(pi l/ny))/hy²
 };
 
-/// theta and the derived parameters of MODEL.md 3.
+/// theta and the derived parameters of docs/model.md 3.
 struct GmrfTheta {
   double log_rho, log_sigma;
   double rho, sigma, kappa, tau;
@@ -51,7 +53,7 @@ struct QCoef {
   double c0, c1, c2;
 };
 
-/// PC prior of MODEL.md 3 on the theta scale (Jacobian included).
+/// PC prior of docs/model.md 3 on the theta scale (Jacobian included).
 struct PcPriorParams {
   bool rho_on;    ///< false: no rho term (p_rho <= 0 in the pack)
   bool sigma_on;  ///< false: no sigma term (p_sigma <= 0)
@@ -94,7 +96,7 @@ double gmrf_logdet(const GmrfTable& tab, const GmrfTheta& t, double grad[2]) noe
 /// PC prior parameters from the pack's part info.
 PcPriorParams pc_prior_params(const PartInfo& info) noexcept;
 
-/// log pi(theta) incl. the Jacobian log rho + log sigma (MODEL.md 3):
+/// log pi(theta) incl. the Jacobian log rho + log sigma (docs/model.md 3):
 ///   log l1 - theta0 - l1 e^-theta0 + log l2 + theta1 - l2 e^theta1.
 /// grad[2] and hess_diag[2] (d²/dtheta_k², the prior is separable) if non-null.
 double pc_log_prior(const PcPriorParams& pc, const double theta[2], double grad[2],

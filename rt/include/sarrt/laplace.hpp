@@ -1,4 +1,6 @@
-// sarrt/laplace.hpp: inference of one model part (MODEL.md sections 2-4):
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
+// sarrt/laplace.hpp: inference of one model part (docs/model.md sections 2-4):
 // Newton mode, Laplace approximation, marginals, empirical Bayes over theta.
 //
 // Part 0 (Poisson):  n_c ~ Poisson(E_c exp(eta_c))
@@ -59,7 +61,7 @@
 //   defaults). A rejected step halves the radius; the posterior stays at
 //   the previous theta (still a valid, consistent result).
 // Guard against the field collapsing (sigma -> 0, i.e. log tau running off):
-//   1. the PC prior (MODEL.md 3): on the theta scale its sigma part is
+//   1. the PC prior (docs/model.md 3): on the theta scale its sigma part is
 //      log l2 - l2 sigma + log sigma (Jacobian), which goes to -inf as
 //      sigma -> 0 while log p(y|theta) tends to a constant (field off), so
 //      F has an interior maximum in log sigma whatever the data;
@@ -148,7 +150,7 @@ struct PartPosterior {
   double eta_mean[kMaxCells];    ///< [N] E(eta_c) = (A z*)_c
   double eta_var[kMaxCells];     ///< [N] Var(eta_c)
   double log_ml;                 ///< Laplace log p(y|theta), all constants
-  double log_prior;              ///< log pi(theta), theta scale (MODEL.md 3)
+  double log_prior;              ///< log pi(theta), theta scale (docs/model.md 3)
   double grad[2];                ///< dF/dtheta at theta, F = log_ml + log_prior
   double hess[3];                ///< EB model Hessian of F (h00, h01, h11), negative definite
   bool hess_valid;

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // sarrt/ldl.hpp: numeric sparse LDL' factorization on a precomputed pattern,
 // triangular solves, log-determinant, and the selected inverse (Takahashi).
 //

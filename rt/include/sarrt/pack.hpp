@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // sarrt/pack.hpp: the mission pack, format version 2, and its validated view.
 //
 // Version 2 dropped what the device never reads: the terrain fractions
@@ -15,7 +17,7 @@
 //   sections           each at an 8-byte aligned offset, in any order
 // crc32 is CRC-32/ISO-HDLC (zlib's crc32) over bytes [24, total_bytes).
 //
-// Indices. The lattice has N = nx*ny cells, cell c = j*nx + i (MODEL.md 1).
+// Indices. The lattice has N = nx*ny cells, cell c = j*nx + i (docs/model.md 1).
 // Each model part has latent z = (xi[0..N), beta[0..p)) (field first, fixed
 // effects last), n = N + p. The factorization works on the permuted matrix
 // P~ = Perm' P Perm: perm[k] is the original latent index of pivot k (as
@@ -45,11 +47,11 @@ enum class SectionId : std::uint32_t {
   kMission = 1,      ///< MissionInfo, count 1
   kCovariates = 2,   ///< f64[n_cov * N], covariate k of cell c at [k*N + c]
   kCovNames = 3,     ///< char[n_cov * kPackNameLen], NUL-padded
-  kExploreTime = 4,  ///< f64[N], minutes to explore each cell (MODEL.md 6)
+  kExploreTime = 4,  ///< f64[N], minutes to explore each cell (docs/model.md 6)
   // 5 was kTerrain (version 1): f64[5 * N] terrain fractions, not read on the device.
   kQp = 6,           ///< i32[N+1] column pointers of the lower triangle of Q (cells)
   kQi = 7,           ///< i32[nnz_q] row indices (original cell order, >= column, sorted)
-  kQL1 = 8,          ///< f64[nnz_q] entries of the Laplacian L of MODEL.md 3
+  kQL1 = 8,          ///< f64[nnz_q] entries of the Laplacian L of docs/model.md 3
   kQL2 = 9,          ///< f64[nnz_q] entries of L*L, so Q = tau^2 a (kappa^4 I + 2 kappa^2 L + L L)
   kPartInfo = 16,    ///< PartInfo, count 1            (+part)
   kFixed = 18,       ///< FixedEffect[p]                (+part)
@@ -86,7 +88,7 @@ struct SectionEntry {          // 16 bytes
 };
 static_assert(sizeof(SectionEntry) == 16, "section entry layout");
 
-/// Terrain classes of the terrain fractions and explore times (MODEL.md 6).
+/// Terrain classes of the terrain fractions and explore times (docs/model.md 6).
 enum Terrain : std::uint32_t { kBuilding = 0, kRoad = 1, kWater = 2, kForest = 3, kField = 4, kNumTerrain = 5 };
 
 struct MissionInfo {           // 96 bytes
@@ -95,7 +97,7 @@ struct MissionInfo {           // 96 bytes
   std::uint32_t start_cell;    // UAV start cell
   double width_m, height_m;    // region W x H (metres)
   double hx, hy;               // cell size (metres) = W/nx, H/ny
-  double speed_mps;            // flight speed (MODEL.md 6: 10 m/s)
+  double speed_mps;            // flight speed (docs/model.md 6: 10 m/s)
   double origin_x, origin_y;   // map coordinates of the south-west corner (metadata)
   std::uint32_t epsg;          // CRS of origin (0 = none)
   std::uint32_t injury_enabled;  // 0: persons-only mission (scenario A), part 1 absent
@@ -108,7 +110,7 @@ struct PartInfo {              // 64 bytes
   std::uint32_t n_latent;      // n = N + p
   std::uint32_t nnz_l;         // strictly-lower entries of L
   std::uint32_t likelihood;    // 0 Poisson, 1 binomial
-  double rho0, p_rho;          // PC prior: P(rho < rho0) = p_rho (MODEL.md 3); p_rho <= 0: no prior
+  double rho0, p_rho;          // PC prior: P(rho < rho0) = p_rho (docs/model.md 3); p_rho <= 0: no prior
   double sigma0, p_sigma;      // PC prior: P(sigma > sigma0) = p_sigma
   double log_rho_init;         // initial theta
   double log_sigma_init;
@@ -121,7 +123,7 @@ enum class FixedRole : std::uint32_t { kIntercept = 0, kPopulation = 1, kDetecti
 struct FixedEffect {           // 56 bytes
   std::int32_t cov_index;      // column of kCovariates, -1 for the intercept (x = 1)
   std::uint32_t role;          // FixedRole
-  double prior_mean;           // N(mu_k, s_k^2) (MODEL.md 3)
+  double prior_mean;           // N(mu_k, s_k^2) (docs/model.md 3)
   double prior_sd;             // > 0
   char name[kPackNameLen];     // NUL-padded
 };

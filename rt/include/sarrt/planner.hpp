@@ -1,4 +1,6 @@
-// sarrt/planner.hpp: the search planner (MODEL.md section 6): MCTS and
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
+// sarrt/planner.hpp: the search planner (docs/model.md section 6): MCTS and
 // MCTSJump under an iteration budget or a deadline, and the lawnmower and
 // greedy baselines with the same output type.
 //
@@ -9,7 +11,7 @@
 // only mutable memory is the caller-owned PlannerState (it lives inside the
 // runtime's Workspace).
 //
-// Cost model (MODEL.md 6). An action moves the UAV from cell p to cell c:
+// Cost model (docs/model.md 6). An action moves the UAV from cell p to cell c:
 //   duration d = |s_p - s_c| / speed / 60 + (c unexplored ? T_c : 0)
 //   R_after    = R_before - (c unexplored ? mu_c : 0)
 //   cost      += d * (R_before + R_after) / 2        (trapezoid)
@@ -102,7 +104,7 @@ struct PlannerInput {
 
 /// What the search minimises (see the top of this file).
 enum class PlanObjective : std::uint8_t {
-  kPaper = 0,        ///< J: horizon cost + lawnmower cost-to-go R_H * T_rest / 2 (MODEL.md 6)
+  kPaper = 0,        ///< J: horizon cost + lawnmower cost-to-go R_H * T_rest / 2 (docs/model.md 6)
   kHorizonMean = 1,  ///< horizon cost / plan duration: the mean of R(t) over the plan (no cost-to-go)
 };
 
@@ -178,7 +180,7 @@ struct PlannerState {
 void planner_reset(PlannerState& state, std::uint64_t seed) noexcept;
 
 /// MCTS (options.num_jumps == 0) or MCTSJump (num_jumps > 0) over plans of
-/// options.horizon actions from in.uav_cell (MODEL.md 6). Root actions: the
+/// options.horizon actions from in.uav_cell (docs/model.md 6). Root actions: the
 /// 8 neighbours (explore if unexplored, fly-through if explored), the UAV's
 /// own cell if unexplored, and for MCTSJump jumps to the num_jumps unexplored
 /// cells ranked by options.jumps (largest mu_c, or largest mu_c / (flight +
@@ -241,7 +243,7 @@ void planner_reset(PlannerState& state, std::uint64_t seed) noexcept;
 std::int32_t lawnmower_cell(std::int32_t nx, std::int32_t ny, double hx, double hy,
                             std::int32_t origin_cell, std::int32_t k) noexcept;
 
-/// Costs a fixed plan from in.uav_cell (MODEL.md 6): each action flies
+/// Costs a fixed plan from in.uav_cell (docs/model.md 6): each action flies
 /// straight to its target; the kind is derived (kExplore / kJump if the
 /// target is unexplored at that point of the plan, adjacent or not;
 /// kFlyThrough otherwise) and written to out->steps. Fills out->steps,

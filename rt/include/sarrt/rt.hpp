@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // sarrt/rt.hpp: the device runtime's public C++ API.
 //
 //   init(pack) -> [observe(cell, n, m) -> update(budget) -> plan(budget)]*
@@ -41,7 +43,7 @@ struct Options {
 /// Defaults: MCTSJump with default_mcts_jump_options(), seed 1, 1 EB step.
 Options default_options() noexcept;
 
-/// One visited cell: n detected persons, m of them injured (MODEL.md 2).
+/// One visited cell: n detected persons, m of them injured (docs/model.md 2).
 /// Counts are doubles so that bad input (NaN, negative, fractional) from a
 /// link can be refused: they must be finite integers, 0 <= m <= n <= 1e6.
 /// explored_fraction in (0, 1] scales the exposure E_c = fraction * A_c.
@@ -224,7 +226,7 @@ bool is_initialized(const Workspace& ws) noexcept;
 std::int32_t num_cells(const Workspace& ws) noexcept;
 /// Model parts: 1 (persons only) or 2; 0 if not initialized.
 std::int32_t num_parts(const Workspace& ws) noexcept;
-/// The belief map mu[0..N) (MODEL.md 5; 0 at explored cells), or nullptr.
+/// The belief map mu[0..N) (docs/model.md 5; 0 at explored cells), or nullptr.
 /// Valid until the next call that changes the workspace.
 const double* belief(const Workspace& ws) noexcept;
 /// True if `cell` was observed (explored); false for a bad cell.

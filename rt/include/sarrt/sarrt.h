@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 /* sarrt.h: plain C API over the runtime (rt.hpp), for C firmware.
  *
  * Link: libsarrt.a plus the C++ runtime's math library: `-lsarrt -lm`
@@ -163,7 +165,7 @@ int sarrt_verify_pack(void* ws, size_t max_bytes, uint32_t* passes);
 int sarrt_is_initialized(const void* ws);        /* 1 or 0 */
 int32_t sarrt_num_cells(const void* ws);          /* -1 if none */
 int32_t sarrt_num_parts(const void* ws);          /* 1 or 2; 0 if none */
-double sarrt_belief(const void* ws, int32_t cell); /* mu_c (MODEL.md 5); NaN if none */
+double sarrt_belief(const void* ws, int32_t cell); /* mu_c (docs/model.md 5); NaN if none */
 int sarrt_explored(const void* ws, int32_t cell); /* 1 explored, 0 not or bad cell */
 double sarrt_eta_mean(const void* ws, int32_t part, int32_t cell); /* NaN if none */
 double sarrt_eta_sd(const void* ws, int32_t part, int32_t cell);   /* NaN if none */

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // sarrt/scrub.hpp: re-checking the pack after init (a pack sits in flash or
 // RAM for hours; bit flips and stray writes elsewhere in the firmware can
 // change it after validate_pack accepted it).

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 // sarrt/status.hpp: failure codes. Reaching an iteration cap or a deadline is
 // not a failure: it is an Outcome in a report (see rt.hpp).
 #pragma once

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
 /* sarrt/version.h: the release of the runtime's API, usable from C and C++.
  *
  * Semantic versioning (CHANGELOG.md): MAJOR changes when a call, a type or
