@@ -636,7 +636,11 @@ TEST(Journal, KillNineAtTwentyRandomPoints) {
   // pid found it gone); on a loaded machine 8 of 20 were seen to land.
   RecordProperty("kills_landed", killed.load());
   EXPECT_GE(killed.load(), 5);
-  EXPECT_GE(brain.restarts, killed.load() - 1);  // a kill after the last decision needs no restart
+  // Every landed kill costs at most one restart; two kills can land on one
+  // process (the second on the zombie, before the harness notices), and a
+  // kill after the last decision needs none: so only 1 <= restarts <= kills.
+  EXPECT_GE(brain.restarts, 1);
+  EXPECT_LE(brain.restarts, killed.load());
   // The pack went over the link once (plus a few retransmitted chunks):
   // restarted nodes resumed from DIR/pack.
   const std::uint32_t nchunks = static_cast<std::uint32_t>((s.pack.size + kChunkData - 1) / kChunkData);
