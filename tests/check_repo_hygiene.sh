@@ -18,7 +18,7 @@ while IFS= read -r f; do
     data/*|docs/results/*|tests/data/*|tests/fuzz/corpus*|tests/fuzz/repro*|tests/fuzz/pending*|tests/fuzz/missions/*|*/node_modules/*) continue ;;
   esac
   case "$f" in
-    *.cpp|*.hpp|*.h|*.c|*.js|*.ld|*.py|*.sh|*.cmake|CMakeLists.txt|*/CMakeLists.txt|hil/scenarios/*.toml) ;;
+    *.cpp|*.hpp|*.h|*.c|*.js|*.ld|*.py|*.sh|*.cmake|CMakeLists.txt|*/CMakeLists.txt) ;;
     *) head -c 2 "$f" 2>/dev/null | grep -q '#!' || continue ;;
   esac
   head -n 4 "$f" | grep -q 'SPDX-License-Identifier: BSD-3-Clause' || missing+=("$f")
