@@ -35,6 +35,7 @@
 #include <sstream>
 
 #include "harness.hpp"
+#include "run_options.hpp"
 #include "link.hpp"
 #include "sarrt_host/atomic_file.hpp"
 #include "sarrt_host/cli.hpp"
@@ -238,13 +239,7 @@ int main(int argc, char** argv) {
       ->check(sarrt_host::within(0, 100000));
   app.add_option("--world-seed", world_seed,
                  "base seed of the worlds: replicate k of a scenario is the same world in sar-hil --replicate k");
-  app.add_option("--plan-iters", rc.plan_iters, "planner budget: MCTS iterations (plans) per decision")
-      ->check(sarrt_host::within(1, 100000000));
-  app.add_option("--update-iters", rc.update_iters, "update budget: factorizations per part per update")
-      ->check(sarrt_host::within(1, 100000));
-  app.add_option("--stop-fraction", rc.stop_fraction, "stop a run when this fraction of the targets is found")
-      ->check(sarrt_host::above(0.0, 1.0));
-  app.add_option("--t-max", rc.t_max_min, "stop a run at this mission time (minutes)")->check(sarrt_host::above(0.0, 1e9));
+  add_run_budget_options(app, rc);
   app.add_option("-j,--jobs", jobs, "worker processes")->check(sarrt_host::within(1, 256));
   app.add_option("--replicate", only_replicate,
                  "run only this replicate (a shard: --first-replicate K --max-replicates K+1)")->check(sarrt_host::within(-1, 100000));

@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "harness.hpp"
+#include "run_options.hpp"
 #include "link.hpp"
 #include "sarrt_host/atomic_file.hpp"
 #include "sarrt_host/cli.hpp"
@@ -39,13 +40,7 @@ int main(int argc, char** argv) {
   std::uint64_t world_seed = 0;
   app.add_option("--world-seed", world_seed, "base seed of the worlds (as sar-experiment --world-seed)");
   auto* seed_opt = app.add_option("--seed", rc.seed, "planner seed (default: 1 + replicate, as sar-experiment)");
-  app.add_option("--plan-iters", rc.plan_iters, "MCTS iterations (plans) per decision")
-      ->check(sarrt_host::within(1, 100000000));
-  app.add_option("--update-iters", rc.update_iters, "factorizations per part per update")
-      ->check(sarrt_host::within(1, 100000));
-  app.add_option("--stop-fraction", rc.stop_fraction, "stop when this fraction of the targets is found")
-      ->check(sarrt_host::above(0.0, 1.0));
-  app.add_option("--t-max", rc.t_max_min, "stop at this mission time (minutes)")->check(sarrt_host::above(0.0, 1e9));
+  add_run_budget_options(app, rc);
   app.add_option("--realtime", rc.realtime, "pace against the wall clock (1 = real time; 0 = lockstep)")
       ->check(sarrt_host::within(0.0, 1e6));
   app.add_option("--maps-after", maps_after, "write posterior maps after N steps (-1: at the end)")
