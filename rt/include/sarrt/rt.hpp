@@ -156,13 +156,16 @@ struct Workspace {
 /// kCapacity), kInvalidArgument for a null pointer or options that plan()
 /// would refuse (the same rules, checked once here), or kLayoutMismatch if the
 /// caller was compiled with another capacity profile or layout than the
-/// library. A pack that passes validate_pack always initializes (every
-/// value that could make the prior fit fail is refused there). On failure
-/// the workspace's state is exactly as it was: an initialized workspace
-/// stays usable and gives the same results as if the failed call had not
-/// happened; an uninitialized one stays uninitialized. (One exception, which
-/// no pack in the tests reaches: should the prior fit of a validated pack
-/// fail numerically, the workspace is left uninitialized, never half built.)
+/// library. validate_pack refuses every value known to make the prior fit
+/// fail (prior SDs, PC-prior scales; theta_init is clamped into the EB box).
+/// On a failure of validation or options the workspace's state is exactly
+/// as it was: an initialized workspace stays usable and gives the same
+/// results as if the failed call had not happened; an uninitialized one
+/// stays uninitialized. Not proven for every byte pattern: fuzzing of
+/// format-1 packs found validated packs whose prior fit failed with
+/// kNotPositiveDefinite (tests/fuzz/pending/, now refused as kBadVersion by
+/// the stricter format-2 validation); should the prior fit of a validated
+/// pack fail, the workspace is left uninitialized, never half built.
 /// The scratch part of the workspace carries nothing between calls and may
 /// be overwritten by a failed init.
 [[nodiscard]] Status init_checked(Workspace& ws, std::size_t ws_bytes, std::uint32_t profile_tag, const void* pack,
