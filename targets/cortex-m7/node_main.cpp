@@ -63,6 +63,11 @@ volatile std::uint32_t g_head = 0, g_tail = 0;  // head: written by the ISR
 volatile std::uint32_t g_rx_dropped = 0, g_rx_isr_bytes = 0;
 
 extern "C" void uart0_rx_handler() {
+  // Clear the RX interrupt BEFORE draining: a byte that arrives after the
+  // last check then raises it again. (Clearing after the drain lost that
+  // interrupt: the one-byte holding register stayed full, the UART took no
+  // more bytes and the node went deaf: hil_link_m7 hung intermittently.)
+  kUart0->intstatus = 2u;
   while ((kUart0->state & kRxFull) != 0u) {
     const std::uint8_t b = static_cast<std::uint8_t>(kUart0->data);
     const std::uint32_t h = g_head;
@@ -74,7 +79,6 @@ extern "C" void uart0_rx_handler() {
     }
     g_rx_isr_bytes = g_rx_isr_bytes + 1;
   }
-  kUart0->intstatus = 2u;  // clear RX interrupt
 }
 
 class BasepriLock final : public sarrt_hil::FrameLock {
