@@ -17,7 +17,9 @@ set(SARRT_PROFILE "host" CACHE STRING "Capacity profile of rt/config.hpp: host, 
 # Bit-exact across targets (see docs/targets.md): no fused multiply-add contraction.
 add_compile_options(-ffp-contract=off)
 if(SARRT_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # No vptr check: rt and hil/device are built without RTTI (no typeinfo to
+  # check against), so UBSan's vptr check cannot link across them.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize=vptr -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
