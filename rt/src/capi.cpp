@@ -102,8 +102,8 @@ int sarrt_init(void* mem, size_t mem_size, const void* pack, size_t pack_len, co
     o.planner.exploration = opt->exploration;
     o.seed = opt->seed;
   }
-  // The Workspace is an array of bytes: placement new only begins its
-  // lifetime (no allocation, no initialization, the bytes are unchanged).
+  // The Workspace is an array of bytes: placement new (allowed: it does not
+  // allocate) only begins its lifetime (no initialization, the bytes are unchanged).
   sarrt::Workspace* ws = ::new (mem) sarrt::Workspace;
   return static_cast<int>(sarrt::init(*ws, pack, pack_len, o));
 }

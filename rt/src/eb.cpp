@@ -332,7 +332,7 @@ Status laplace_update(const LaplaceModel& m, const PartData& d, const LaplaceOpt
   if (r.status != Status::kOk) {
     if (ctl.stopped && r.factorizations == 0) {
       // The deadline had passed before the first factorization: nothing ran,
-      // the posterior stands (its data do not yet include the new cells).
+      // the posterior stands (its data do not yet include the newly visited cells).
       r.status = Status::kOk;
       r.outcome = ctl.stop_reason;
       finish_report(r, rep);

@@ -48,7 +48,7 @@
 //   gradient at each iterate (robust to start far away; its evaluations
 //   use newton_tol <= 1e-8 and are dropped if they do not converge).
 //   laplace_update with a stored H takes its first step with the gradient
-//   of the previous update (lagged by the new observations) so that an
+//   of the previous update (lagged by the latest observations) so that an
 //   update costs one selected inverse when theta is steady: mode at theta
 //   with the latest data (factorizations only), mode at the trial theta,
 //   keep it if F increases, else re-factor at theta; then one selected
@@ -237,7 +237,7 @@ struct LaplaceReport {
 /// starts:
 /// - max_iterations = k > 0: at most k factorizations. The commit point is
 ///   reserved inside the cap (a trial starts only if the return to theta
-///   still fits). At least one factorization always runs, so the new data
+///   still fits). At least one factorization always runs, so the latest data
 ///   are always committed under a cap; if the cap ends Newton at theta, the
 ///   last factored iterate is committed and the outcome is kIterationCap.
 /// - Selected inverses: at most the number of factorizations, and at most
@@ -250,7 +250,7 @@ struct LaplaceReport {
 ///   trial) starts only if its predicted time (the longest factorization and
 ///   selected inverse measured in this call) plus the commit's fits. If the
 ///   deadline leaves no room for the commit point (the selected inverse at
-///   the new mode), nothing is committed: *post is left bit-for-bit as it
+///   the updated mode), nothing is committed: *post is left bit-for-bit as it
 ///   was (its n_visited tells which data it includes) and the outcome is
 ///   kDeadline. Whenever the deadline stopped anything, the outcome is
 ///   kDeadline.
