@@ -137,7 +137,7 @@ int run(int argc, char** argv) {
   }
   // Prior predictive checks ([checks] of mission.toml): refuse before writing
   // (after check_pack, which names the value the runtime would refuse).
-  const sarrt_host::PriorPredictive prior = sarrt_host::prior_predictive(spec);
+  const sarrt_host::PriorPredictive prior = sarrt_host::prior_predictive(spec, pack);
   const std::vector<std::string> prior_bad = sarrt_host::prior_check_failures(spec, prior);
   if (!prior_bad.empty()) {
     fmt::print(stderr, "{}", sarrt_host::prior_predictive_text(spec, prior));

@@ -65,13 +65,14 @@ struct Term {
 
 }  // namespace
 
-PriorPredictive prior_predictive(const MissionSpec& spec) {
+PriorPredictive prior_predictive(const MissionSpec& spec) { return prior_predictive(spec, build_pack(spec)); }
+
+PriorPredictive prior_predictive(const MissionSpec& spec, const PackBytes& bytes) {
   PriorPredictive out;
   const int S = spec.checks.samples;
   out.samples = S;
   out.injury = spec.injury.present;
   // The pack gives the Q pattern and values exactly as the device uses them.
-  const PackBytes bytes = build_pack(spec);
   auto scratch = std::make_unique<sarrt::PackScratch>();
   sarrt::PackView pk{};
   if (sarrt::validate_pack(bytes.data(), bytes.size, *scratch, &pk) != sarrt::Status::kOk)

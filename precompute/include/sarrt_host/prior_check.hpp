@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "sarrt_host/mission.hpp"
+#include "sarrt_host/pack_writer.hpp"
 
 namespace sarrt_host {
 
@@ -58,6 +59,9 @@ struct PriorPredictive {
 /// spec.checks.seed; deterministic). Throws Error if a field precision is
 /// not positive definite.
 PriorPredictive prior_predictive(const MissionSpec& spec);
+/// The same on `pack`, the mission's pack already built by build_pack(spec)
+/// (so that sar-precompute does not build it twice).
+PriorPredictive prior_predictive(const MissionSpec& spec, const PackBytes& pack);
 
 /// The violated checks of spec.checks, one message each naming the
 /// quantity, its median, the stated range and the driving term; empty if
