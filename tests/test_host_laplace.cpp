@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -17,6 +18,8 @@
 
 #include "alloc_guard.hpp"
 #include "dense_laplace.hpp"
+#include "mcmc_oracle.hpp"
+#include "sarrt/belief.hpp"
 #include "sarrt/gmrf.hpp"
 #include "sarrt/laplace.hpp"
 #include "sarrt/pack.hpp"
@@ -956,3 +959,129 @@ TEST(Calibration, NinetyPercentIntervalsOfEtaCoverTheTruth) {
 }
 
 }  // namespace
+
+// ------------------------------------------------------------------ marginals vs MCMC (issue 13)
+
+namespace {
+
+struct MargFigures {
+  double mean_err_med = 0, mean_err_max = 0;  // |E_LA(eta) - E_MC(eta)| / SD_MC(eta), over all cells
+  double sd_ratio_min = 0;                    // min SD_LA / SD_MC
+  double exp_bias_med = 0, exp_abs_med = 0;   // E[exp(eta)] (Poisson) or E[logistic(eta)] (binomial): (LA / MC - 1)
+};
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t k = v.size() / 2;
+  return v.size() % 2 ? v[k] : 0.5 * (v[k - 1] + v[k]);
+}
+
+MargFigures marg_figures(const sarrt::PartPosterior& post, const sarrt_test::McmcResult& mc, int part) {
+  MargFigures f;
+  std::vector<double> me, eb, ea;
+  f.sd_ratio_min = 1e300;
+  for (int c = 0; c < post.n_cells; ++c) {
+    const double m = post.eta_mean[c], v = post.eta_var[c];
+    me.push_back(std::fabs(m - mc.eta_mean(c)) / mc.eta_sd(c));
+    f.sd_ratio_min = std::min(f.sd_ratio_min, std::sqrt(v) / mc.eta_sd(c));
+    const double la = part == 0 ? std::exp(m + 0.5 * v) : sarrt::expected_logistic(m, v);
+    const double ref = part == 0 ? mc.exp_mean(c) : mc.logistic_mean(c);
+    eb.push_back(la / ref - 1.0);
+    ea.push_back(std::fabs(la / ref - 1.0));
+  }
+  f.mean_err_med = median(me);
+  f.mean_err_max = *std::max_element(me.begin(), me.end());
+  f.exp_bias_med = median(eb);
+  f.exp_abs_med = median(ea);
+  return f;
+}
+
+// Data simulated from the model on an nx x ny lattice of make_world, a
+// fraction of the cells visited (E = 1 km² each), both parts; returns the
+// true theta (the same for both parts).
+void simulate_marg_data(World& w, double frac, std::uint64_t seed, double th[2], double expo = 1.0,
+                        double q0 = -1.0) {
+  const int N = w.N;
+  th[0] = std::log(4.0 * w.hx);
+  th[1] = std::log(0.8);
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> nd;
+  const double beta0[4] = {0.3, 0.5, -0.3, -0.4}, beta1[2] = {q0, 0.8};
+  Eigen::VectorXd eta[2];
+  for (int part = 0; part < 2; ++part) {
+    const auto pb = dense_problem(w, part);
+    const Eigen::MatrixXd Q = sarrt_test::dense_q(pb, th[0], th[1]);
+    const Eigen::MatrixXd Lc = Eigen::LLT<Eigen::MatrixXd>(Q).matrixL();
+    Eigen::VectorXd u(N);
+    for (int c = 0; c < N; ++c) u(c) = nd(rng);
+    const Eigen::VectorXd xi = Lc.transpose().triangularView<Eigen::Upper>().solve(u);
+    const Eigen::VectorXd beta = part == 0 ? Eigen::VectorXd(Eigen::Map<const Eigen::Vector4d>(beta0))
+                                           : Eigen::VectorXd(Eigen::Map<const Eigen::Vector2d>(beta1));
+    eta[part] = xi + pb.X * beta;
+  }
+  std::vector<int> cells(static_cast<size_t>(N));
+  for (int c = 0; c < N; ++c) cells[static_cast<size_t>(c)] = c;
+  std::shuffle(cells.begin(), cells.end(), rng);
+  const int nv = static_cast<int>(std::lround(frac * N));
+  for (int v = 0; v < nv; ++v) {
+    const int c = cells[static_cast<size_t>(v)];
+    std::poisson_distribution<int> pd(expo * std::exp(eta[0](c)));
+    const int n = pd(rng);
+    std::binomial_distribution<int> bd(n, 1.0 / (1.0 + std::exp(-eta[1](c))));
+    observe(w, c, n, expo, n > 0 ? bd(rng) : 0);
+  }
+}
+
+struct MargCase {
+  MargFigures plain, sla;
+  sarrt_test::McmcResult mc;
+};
+
+MargCase marg_case(World& w, int part, const double th[2], const sarrt_test::McmcOptions& mo) {
+  MargCase r;
+  r.mc = sarrt_test::mcmc_latent(dense_problem(w, part), th[0], th[1], mo);
+  EXPECT_TRUE(r.mc.ok);
+  for (int corr = 0; corr < 2; ++corr) {
+    auto post = new_post(w, part);
+    auto opt = sarrt::laplace_fit_options(w.model[part]);
+    opt.simplified_laplace = corr != 0;
+    sarrt::LaplaceReport rep{};
+    {
+      NoAllocGuard g;
+      EXPECT_EQ(sarrt::laplace_at_theta(w.model[part], *w.data[part], th, opt, *w.s, post.get(), &rep), Status::kOk);
+    }
+    EXPECT_EQ(rep.corrections, corr);
+    (corr ? r.sla : r.plain) = marg_figures(*post, r.mc, part);
+  }
+  return r;
+}
+
+void print_case(const char* name, int part, const MargCase& c) {
+  std::printf("%s part %d: MCMC max SE/SD %.4f, min ESS %.0f, max rel SE of E[%s] %.4f | "
+              "mean err/SD median plain %.3f sla %.3f (max %.3f / %.3f) | min SD ratio %.3f | "
+              "E[%s] bias median plain %+.3f sla %+.3f, |bias| median %.3f / %.3f\n",
+              name, part, c.mc.max_se_over_sd, c.mc.min_ess, part == 0 ? "exp" : "logistic", c.mc.max_rel_se_exp,
+              c.plain.mean_err_med, c.sla.mean_err_med, c.plain.mean_err_max, c.sla.mean_err_max,
+              c.plain.sd_ratio_min, part == 0 ? "exp(eta)" : "logistic(eta)", c.plain.exp_bias_med,
+              c.sla.exp_bias_med, c.plain.exp_abs_med, c.sla.exp_abs_med);
+}
+
+}  // namespace
+
+TEST(Marginals, SimplifiedLaplaceAgainstMcmcSmallLattice) {
+  const char* env = std::getenv("MARG_NX");
+  const int nx = env ? std::atoi(env) : 15, ny = env ? nx * 2 / 3 : 10;
+  const double expo = std::getenv("MARG_E") ? std::atof(std::getenv("MARG_E")) : 1.0;
+  const double q0 = std::getenv("MARG_Q0") ? std::atof(std::getenv("MARG_Q0")) : -1.0;
+  for (double frac : {0.1, 0.5}) {
+    auto w = make_world(nx, ny);
+    double th[2];
+    simulate_marg_data(*w, frac, 77, th, expo, q0);
+    for (int part = 0; part < 2; ++part) {
+      sarrt_test::McmcOptions mo;
+      mo.samples = 20000;
+      const MargCase c = marg_case(*w, part, th, mo);
+      print_case(frac < 0.3 ? "15x10 10%" : "15x10 50%", part, c);
+    }
+  }
+}

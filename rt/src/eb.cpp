@@ -298,6 +298,7 @@ Status laplace_fit(const LaplaceModel& m, const PartData& d, const LaplaceOption
     post->hess_valid = true;
   }
   if (post->trust_radius > opt.max_theta_step) post->trust_radius = opt.max_theta_step;
+  (void)detail::correct_marginals(m, d, opt, s, ctl, r, post);
   finish_report(r, rep);
   return Status::kOk;
 }
@@ -464,6 +465,10 @@ Status laplace_update(const LaplaceModel& m, const PartData& d, const LaplaceOpt
   if (r.outcome == Outcome::kConverged && pg_norm(opt, post->theta, post->grad) > opt.eb_grad_tol &&
       !(post->hess_valid && !worth_trial(opt, post->hess, post->grad, post->theta)))
     r.outcome = Outcome::kIterationCap;
+  // Optional work last: the simplified-Laplace means (one factorization).
+  if (opt.simplified_laplace && !detail::correct_marginals(m, d, opt, s, ctl, r, post) && ctl.stopped &&
+      r.outcome == Outcome::kConverged)
+    r.outcome = ctl.stop_reason;
   finish_report(r, rep);
   return Status::kOk;
 }

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "laplace_internal.hpp"
+#include "sarrt/marginals.hpp"
 
 namespace sarrt {
 namespace {
@@ -554,6 +555,36 @@ void finish_theta(const LaplaceModel& m, const PartData& d, const ThetaEval& ev,
   post->grad[1] = grad[1];
 }
 
+bool correct_marginals(const LaplaceModel& m, const PartData& d, const LaplaceOptions& opt, LaplaceScratch& s,
+                       Ctl& ctl, LaplaceReport& rep, PartPosterior* post) noexcept {
+  // Without data the posterior is Gaussian (h = 0): nothing to correct.
+  if (!opt.simplified_laplace || !post->valid || d.n_visited == 0) return false;
+  if (!ctl_allow_factor(ctl)) return false;
+  const std::int32_t N = m.n_cells, n = m.n;
+  const std::int32_t* perm = m.part->perm;
+  const QCoef q = gmrf_coef(gmrf_theta(post->theta[0], post->theta[1]), m.gmrf->a, -1);
+  for (std::int32_t i = 0; i < n; ++i) s.z[i] = post->z[i];
+  (void)objective(m, d, q, s.z, s);  // W, eta at the visited cells of the mode
+  if (assemble_factor(m, d, q, opt, s, ctl, rep) != Status::kOk) return false;
+  // h_c (marginals.hpp) in s.t2 at the visited cells, then the solve P delta = A'h.
+  sla_mean_weights(d.likelihood, d.n_visited, d.visited, s.w, s.eta, post->eta_var, s.t2);
+  double* rhs = s.t1;  // original order
+  for (std::int32_t i = 0; i < n; ++i) rhs[i] = 0.0;
+  for (std::int32_t v = 0; v < d.n_visited; ++v) {
+    const std::int32_t c = d.visited[v];
+    const double h = s.t2[c];
+    rhs[c] += h;
+    for (std::int32_t k = 0; k < m.p; ++k) rhs[N + k] += xval(m, c, k) * h;
+  }
+  for (std::int32_t j = 0; j < n; ++j) s.g[j] = rhs[perm[j]];
+  ldl_solve(m.pat, values_of(m, s), s.g);
+  for (std::int32_t j = 0; j < n; ++j) s.z_try[perm[j]] = s.g[j];  // delta, original order
+  for (std::int32_t c = 0; c < N; ++c) s.t1[c] = eta_of(m, s.z_try, c);
+  (void)sla_apply_mean_shift(N, s.t1, post->eta_var, post->eta_mean);
+  ++rep.corrections;
+  return true;
+}
+
 }  // namespace detail
 
 Status laplace_at_theta(const LaplaceModel& m, const PartData& d, const double theta[2], const LaplaceOptions& opt,
@@ -579,6 +610,7 @@ Status laplace_at_theta(const LaplaceModel& m, const PartData& d, const double t
     double g[2];
     detail::finish_theta(m, d, ev, s, ctl, r, g, post);
     r.outcome = ev.converged ? Outcome::kConverged : Outcome::kIterationCap;
+    if (ev.converged) (void)detail::correct_marginals(m, d, opt, s, ctl, r, post);
   } else {
     r.outcome = Outcome::kFailedKeptLast;
   }

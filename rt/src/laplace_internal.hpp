@@ -83,6 +83,16 @@ void sensitivities(const LaplaceModel& m, const GmrfTheta& t, LaplaceScratch& s,
 void finish_theta(const LaplaceModel& m, const PartData& d, const ThetaEval& ev, LaplaceScratch& s, Ctl& ctl,
                   LaplaceReport& rep, double grad[2], PartPosterior* post) noexcept;
 
+/// The simplified-Laplace mean correction (sarrt/marginals.hpp) of a
+/// committed posterior, if opt.simplified_laplace: one factorization of P
+/// at post's mode (asked of and charged to ctl; optional work, skipped when
+/// refused) and one solve; then post->eta_mean holds the corrected means.
+/// Uses post->eta_var (the plain Laplace variances of the commit). Leaves
+/// s.V factored at the mode. Returns true if the correction was applied
+/// (rep.corrections counts it).
+bool correct_marginals(const LaplaceModel& m, const PartData& d, const LaplaceOptions& opt, LaplaceScratch& s,
+                       Ctl& ctl, LaplaceReport& rep, PartPosterior* post) noexcept;
+
 /// Clamps theta into the option box.
 void clamp_theta(const LaplaceOptions& opt, double theta[2]) noexcept;
 

@@ -190,6 +190,13 @@ struct LaplaceOptions {
   double max_theta_step;    ///< trust radius cap, log units per component
   double min_pivot;         ///< ldl_factor's threshold
   double log_rho_min, log_rho_max, log_sigma_min, log_sigma_max;  ///< theta box (guard 3)
+  /// Skewness-corrected marginal means (sarrt/marginals.hpp, in the spirit
+  /// of INLA's simplified Laplace): after the commit, eta_mean holds
+  /// E(eta_c) corrected to first order in the likelihood's third
+  /// derivatives. Costs one more factorization and one solve per call,
+  /// asked of the budget as optional work after the EB trials (refused:
+  /// plain Laplace means, outcome kIterationCap / kDeadline). Default off.
+  bool simplified_laplace;
 };
 
 /// Defaults for bounded updates (laplace_update): newton_tol 1e-4 (decrement,
@@ -209,6 +216,7 @@ struct LaplaceReport {
   std::int32_t eb_accepted;
   std::int32_t factorizations;
   std::int32_t selinvs;
+  std::int32_t corrections;       ///< 1 if the simplified-Laplace mean correction was applied
 };
 
 /// Posterior at a fixed theta: Newton from post->z if post->valid (else from
