@@ -996,21 +996,30 @@ MargFigures marg_figures(const sarrt::PartPosterior& post, const sarrt_test::Mcm
   return f;
 }
 
-// Data simulated from the model on an nx x ny lattice of make_world, a
-// fraction of the cells visited (E = 1 km² each), both parts; returns the
-// true theta (the same for both parts).
-void simulate_marg_data(World& w, double frac, std::uint64_t seed, double th[2], double expo = 1.0,
-                        double q0 = -1.0) {
-  const int N = w.N;
-  th[0] = std::log(4.0 * w.hx);
-  th[1] = std::log(0.8);
+// A mission on make_world(nx, ny): truth simulated from the model (theta
+// = (log 4 cells, log 0.8), E = 1 per visited cell, injury intercept q0),
+// cells visited in a random order, both parts updated by laplace_update
+// (warm state) with the simplified-Laplace correction after every
+// observation; at 10 % and 50 % visited each part is compared with the
+// MCMC oracle at the posterior's theta, plain Laplace at the same theta beside.
+struct MargCheck {
+  double frac;
+  int part;
+  MargFigures plain, sla;
+  sarrt_test::McmcResult mc;
+};
+
+std::vector<MargCheck> marg_mission(int nx, int ny, std::uint64_t seed, double q0, int samples) {
+  auto w = make_world(nx, ny);
+  const int N = w->N;
+  const double th_true[2] = {std::log(4.0 * w->hx), std::log(0.8)};
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> nd;
   const double beta0[4] = {0.3, 0.5, -0.3, -0.4}, beta1[2] = {q0, 0.8};
   Eigen::VectorXd eta[2];
   for (int part = 0; part < 2; ++part) {
-    const auto pb = dense_problem(w, part);
-    const Eigen::MatrixXd Q = sarrt_test::dense_q(pb, th[0], th[1]);
+    const auto pb = dense_problem(*w, part);
+    const Eigen::MatrixXd Q = sarrt_test::dense_q(pb, th_true[0], th_true[1]);
     const Eigen::MatrixXd Lc = Eigen::LLT<Eigen::MatrixXd>(Q).matrixL();
     Eigen::VectorXd u(N);
     for (int c = 0; c < N; ++c) u(c) = nd(rng);
@@ -1022,66 +1031,82 @@ void simulate_marg_data(World& w, double frac, std::uint64_t seed, double th[2],
   std::vector<int> cells(static_cast<size_t>(N));
   for (int c = 0; c < N; ++c) cells[static_cast<size_t>(c)] = c;
   std::shuffle(cells.begin(), cells.end(), rng);
-  const int nv = static_cast<int>(std::lround(frac * N));
-  for (int v = 0; v < nv; ++v) {
+  std::unique_ptr<sarrt::PartPosterior> post[2] = {new_post(*w, 0), new_post(*w, 1)};
+  std::vector<MargCheck> out;
+  const int n10 = static_cast<int>(std::lround(0.1 * N)), n50 = static_cast<int>(std::lround(0.5 * N));
+  for (int v = 0; v < n50; ++v) {
     const int c = cells[static_cast<size_t>(v)];
-    std::poisson_distribution<int> pd(expo * std::exp(eta[0](c)));
+    std::poisson_distribution<int> pd(std::exp(eta[0](c)));
     const int n = pd(rng);
     std::binomial_distribution<int> bd(n, 1.0 / (1.0 + std::exp(-eta[1](c))));
-    observe(w, c, n, expo, n > 0 ? bd(rng) : 0);
-  }
-}
-
-struct MargCase {
-  MargFigures plain, sla;
-  sarrt_test::McmcResult mc;
-};
-
-MargCase marg_case(World& w, int part, const double th[2], const sarrt_test::McmcOptions& mo) {
-  MargCase r;
-  r.mc = sarrt_test::mcmc_latent(dense_problem(w, part), th[0], th[1], mo);
-  EXPECT_TRUE(r.mc.ok);
-  for (int corr = 0; corr < 2; ++corr) {
-    auto post = new_post(w, part);
-    auto opt = sarrt::laplace_fit_options(w.model[part]);
-    opt.simplified_laplace = corr != 0;
-    sarrt::LaplaceReport rep{};
-    {
+    observe(*w, c, n, 1.0, n > 0 ? bd(rng) : 0);
+    for (int part = 0; part < 2; ++part) {
+      auto opt = sarrt::laplace_update_options(w->model[part]);
+      // SARRT_MARG_CORRECTION_OFF=1 runs the mission without the correction
+      // (to show that the targets then fail).
+      opt.simplified_laplace = std::getenv("SARRT_MARG_CORRECTION_OFF") == nullptr;
+      sarrt::LaplaceReport rep{};
       NoAllocGuard g;
-      EXPECT_EQ(sarrt::laplace_at_theta(w.model[part], *w.data[part], th, opt, *w.s, post.get(), &rep), Status::kOk);
+      EXPECT_EQ(sarrt::laplace_update(w->model[part], *w->data[part], opt, sarrt::Budget{100, 0}, nullptr, *w->s,
+                                      post[part].get(), &rep),
+                Status::kOk);
+      EXPECT_EQ(rep.corrections, opt.simplified_laplace ? 1 : 0);
     }
-    EXPECT_EQ(rep.corrections, corr);
-    (corr ? r.sla : r.plain) = marg_figures(*post, r.mc, part);
+    if (v + 1 != n10 && v + 1 != n50) continue;
+    for (int part = 0; part < 2; ++part) {
+      MargCheck mk;
+      mk.frac = static_cast<double>(v + 1) / N;
+      mk.part = part;
+      sarrt_test::McmcOptions mo;
+      mo.samples = samples;
+      mo.seed = seed + 17u * static_cast<unsigned>(v + part);
+      mk.mc = sarrt_test::mcmc_latent(dense_problem(*w, part), post[part]->theta[0], post[part]->theta[1], mo);
+      EXPECT_TRUE(mk.mc.ok);
+      mk.sla = marg_figures(*post[part], mk.mc, part);  // the warm posterior of the mission
+      auto plain = new_post(*w, part);
+      auto opt = sarrt::laplace_fit_options(w->model[part]);
+      EXPECT_EQ(sarrt::laplace_at_theta(w->model[part], *w->data[part], post[part]->theta, opt, *w->s, plain.get(),
+                                        nullptr),
+                Status::kOk);
+      mk.plain = marg_figures(*plain, mk.mc, part);
+      out.push_back(mk);
+    }
   }
-  return r;
+  return out;
 }
 
-void print_case(const char* name, int part, const MargCase& c) {
-  std::printf("%s part %d: MCMC max SE/SD %.4f, min ESS %.0f, max rel SE of E[%s] %.4f | "
-              "mean err/SD median plain %.3f sla %.3f (max %.3f / %.3f) | min SD ratio %.3f | "
-              "E[%s] bias median plain %+.3f sla %+.3f, |bias| median %.3f / %.3f\n",
-              name, part, c.mc.max_se_over_sd, c.mc.min_ess, part == 0 ? "exp" : "logistic", c.mc.max_rel_se_exp,
-              c.plain.mean_err_med, c.sla.mean_err_med, c.plain.mean_err_max, c.sla.mean_err_max,
-              c.plain.sd_ratio_min, part == 0 ? "exp(eta)" : "logistic(eta)", c.plain.exp_bias_med,
-              c.sla.exp_bias_med, c.plain.exp_abs_med, c.sla.exp_abs_med);
+void check_marg(const char* name, const std::vector<MargCheck>& res) {
+  ASSERT_EQ(res.size(), 4u);
+  for (const auto& k : res) {
+    std::printf("%s %2.0f%% visited, part %d: MCMC max SE/SD %.4f (min ESS %.0f, %.1f evals/step), "
+                "max rel SE of E[%s] %.4f | median |mean err|/SD plain %.3f, corrected %.3f (max %.3f / %.3f) | "
+                "min SD ratio LA/MCMC %.3f | E[%s] median bias plain %+.3f, corrected %+.3f "
+                "(median |bias| %.3f / %.3f)\n",
+                name, 100 * k.frac, k.part, k.mc.max_se_over_sd, k.mc.min_ess, k.mc.evals_per_sample,
+                k.part == 0 ? "exp" : "logistic", k.mc.max_rel_se_exp, k.plain.mean_err_med, k.sla.mean_err_med,
+                k.plain.mean_err_max, k.sla.mean_err_max, k.plain.sd_ratio_min,
+                k.part == 0 ? "exp(eta)" : "logistic(eta)", k.plain.exp_bias_med, k.sla.exp_bias_med,
+                k.plain.exp_abs_med, k.sla.exp_abs_med);
+    SCOPED_TRACE(std::string(name) + " part " + std::to_string(k.part) + " at " + std::to_string(k.frac));
+    // The oracle's Monte Carlo error is small beside the tolerances below.
+    EXPECT_LT(k.mc.max_se_over_sd, 0.05);
+    EXPECT_LT(k.mc.max_rel_se_exp, 0.08);
+    // Targets of issue 13 (corrected, warm posterior of the mission).
+    EXPECT_LE(k.sla.mean_err_med, 0.1);
+    EXPECT_LE(std::fabs(k.sla.exp_bias_med), 0.05);
+    // ... which plain Laplace misses on these data (so the check has power:
+    // switching the correction off fails the two lines above).
+    EXPECT_GT(k.plain.mean_err_med, 0.1);
+    EXPECT_GT(std::fabs(k.plain.exp_bias_med), 0.05);
+  }
 }
 
 }  // namespace
 
-TEST(Marginals, SimplifiedLaplaceAgainstMcmcSmallLattice) {
-  const char* env = std::getenv("MARG_NX");
-  const int nx = env ? std::atoi(env) : 15, ny = env ? nx * 2 / 3 : 10;
-  const double expo = std::getenv("MARG_E") ? std::atof(std::getenv("MARG_E")) : 1.0;
-  const double q0 = std::getenv("MARG_Q0") ? std::atof(std::getenv("MARG_Q0")) : -1.0;
-  for (double frac : {0.1, 0.5}) {
-    auto w = make_world(nx, ny);
-    double th[2];
-    simulate_marg_data(*w, frac, 77, th, expo, q0);
-    for (int part = 0; part < 2; ++part) {
-      sarrt_test::McmcOptions mo;
-      mo.samples = 20000;
-      const MargCase c = marg_case(*w, part, th, mo);
-      print_case(frac < 0.3 ? "15x10 10%" : "15x10 50%", part, c);
-    }
-  }
+TEST(Marginals, SimplifiedLaplaceMatchesMcmcAlongAMission15x10) {
+  check_marg("15x10", marg_mission(15, 10, 77, -2.5, 20000));
+}
+
+TEST(Marginals, SimplifiedLaplaceMatchesMcmcAlongAMission30x20) {
+  check_marg("30x20", marg_mission(30, 20, 78, -2.5, 30000));
 }

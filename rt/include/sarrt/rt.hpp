@@ -38,6 +38,10 @@ struct Options {
   PlannerOptions planner;   ///< horizon, jumps (overridden by strategy), UCT constant
   std::uint64_t seed;       ///< planner PRNG seed (deterministic for a given seed)
   std::int32_t max_eb_steps;  ///< EB trial points per part per update, at most (default 6; laplace.hpp)
+  /// Skewness-corrected marginal means for the belief map (simplified
+  /// Laplace, sarrt/marginals.hpp): one more factorization per part and
+  /// update, optional work inside the budget (laplace.hpp). Default off.
+  bool simplified_laplace;
 };
 
 /// Defaults: MCTSJump with default_mcts_jump_options(), seed 1, 1 EB step.

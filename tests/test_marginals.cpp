@@ -1,0 +1,221 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
+// Skewness-corrected marginal means (sarrt/marginals.hpp, issue 13) on the
+// committed packs, so every target runs it: the correction against its
+// dense formula (support/dense_laplace), its place in the budget, and the
+// runtime's belief map using it along a mission. Its accuracy against the
+// exact posterior (MCMC oracle, support/mcmc_oracle) is in
+// test_host_laplace.cpp (Marginals.*AlongAMission*).
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <cstring>
+#include <memory>
+#include <vector>
+
+#include "alloc_guard.hpp"
+#include "pack_problem.hpp"
+#include "sarrt/belief.hpp"
+#include "sarrt/gmrf.hpp"
+#include "sarrt/laplace.hpp"
+#include "sarrt/marginals.hpp"
+#include "sarrt/rt.hpp"
+
+namespace {
+
+using sarrt::Status;
+using sarrt_test::NoAllocGuard;
+
+struct Part {
+  std::unique_ptr<sarrt::PackScratch> pscratch = std::make_unique<sarrt::PackScratch>();
+  sarrt::PackView view{};
+  std::unique_ptr<sarrt::GmrfTable> gmrf = std::make_unique<sarrt::GmrfTable>();
+  sarrt::LaplaceModel model{};
+  std::unique_ptr<sarrt::LaplaceScratch> s = std::make_unique<sarrt::LaplaceScratch>();
+  std::unique_ptr<sarrt::PartData> d = std::make_unique<sarrt::PartData>();
+  std::unique_ptr<sarrt::PartPosterior> fresh() const {
+    auto p = std::make_unique<sarrt::PartPosterior>();
+    std::memset(static_cast<void*>(p.get()), 0, sizeof(sarrt::PartPosterior));
+    sarrt::laplace_posterior_clear(model, p.get());
+    return p;
+  }
+};
+
+std::unique_ptr<Part> part_of(const char* pack, int part) {
+  auto b = std::make_unique<Part>();
+  const auto& f = sarrt_test::committed_pack(pack);
+  EXPECT_EQ(sarrt::validate_pack(f.data(), f.size, *b->pscratch, &b->view), Status::kOk);
+  EXPECT_EQ(sarrt::gmrf_init(b->view, b->gmrf.get()), Status::kOk);
+  EXPECT_EQ(sarrt::laplace_model_init(b->view, part, *b->gmrf, &b->model), Status::kOk);
+  EXPECT_EQ(sarrt::part_data_clear(b->d.get(), part, b->view.n_cells), Status::kOk);
+  return b;
+}
+
+// Visit k of a fixed mission: cell, persons, injured (small counts, many zeros).
+struct Visit {
+  int cell;
+  double n, m;
+};
+Visit visit(int k, int N) {
+  const int cell = (k * 7 + 3) % N;
+  const double n = static_cast<double>((k * 5 + 1) % 4);
+  return {cell, n, n > 0 && k % 3 == 0 ? 1.0 : 0.0};
+}
+void add_visit(Part& b, int part, const Visit& v, double area) {
+  if (part == 0) ASSERT_EQ(sarrt::part_data_add(b.d.get(), v.cell, v.n, area), Status::kOk);
+  else ASSERT_EQ(sarrt::part_data_add(b.d.get(), v.cell, v.m, v.n), Status::kOk);
+}
+
+// The mean shift (A delta)_c of sarrt/marginals.hpp from the dense oracle:
+// delta = Sigma A' h, h_c = 1/2 g'''_c Var(eta_c), g''' by its definition.
+Eigen::VectorXd dense_shift(const sarrt_test::DenseProblem& pb, const sarrt_test::DenseResult& dr) {
+  const int N = pb.nx * pb.ny, p = static_cast<int>(pb.X.cols()), n = N + p;
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(N, n);
+  A.leftCols(N).setIdentity();
+  A.rightCols(p) = pb.X;
+  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(n);
+  for (size_t v = 0; v < pb.cells.size(); ++v) {
+    const int c = pb.cells[v];
+    const double eta = dr.eta_mean(c), e = pb.e[v];
+    double g3;
+    if (pb.likelihood == 0) {
+      g3 = -e * std::exp(eta);
+    } else {
+      const double q = 1.0 / (1.0 + std::exp(-eta));
+      g3 = -e * q * (1.0 - q) * (1.0 - 2.0 * q);
+    }
+    rhs += A.row(c).transpose() * (0.5 * g3 * dr.eta_var(c));
+  }
+  return A * (dr.cov * rhs);
+}
+
+TEST(Marginals, MeanCorrectionMatchesItsDenseFormula) {
+  for (int part = 0; part < 2; ++part) {
+    SCOPED_TRACE(part);
+    auto b = part_of("lap10x8", part);
+    const int N = b->view.n_cells;
+    for (int k = 0; k < 20; ++k) add_visit(*b, part, visit(k, N), 0.8);
+    const double th[2] = {b->model.theta_init[0], b->model.theta_init[1] - 0.2};
+    auto opt = sarrt::laplace_fit_options(b->model);
+    auto plain = b->fresh(), corr = b->fresh();
+    sarrt::LaplaceReport rp{}, rc{};
+    {
+      NoAllocGuard g;
+      ASSERT_EQ(sarrt::laplace_at_theta(b->model, *b->d, th, opt, *b->s, plain.get(), &rp), Status::kOk);
+      opt.simplified_laplace = true;
+      ASSERT_EQ(sarrt::laplace_at_theta(b->model, *b->d, th, opt, *b->s, corr.get(), &rc), Status::kOk);
+    }
+    EXPECT_EQ(rp.corrections, 0);
+    EXPECT_EQ(rc.corrections, 1);
+    EXPECT_EQ(rc.factorizations, rp.factorizations + 1);  // the correction's own factorization, counted
+    EXPECT_EQ(rc.selinvs, rp.selinvs);
+    const auto pb = sarrt_test::dense_problem_from_pack(b->view, part, *b->d);
+    const auto dr = sarrt_test::dense_laplace(pb, th[0], th[1]);
+    ASSERT_TRUE(dr.ok);
+    const Eigen::VectorXd shift = dense_shift(pb, dr);
+    double err = 0.0, big = 0.0;
+    for (int c = 0; c < N; ++c) {
+      err = std::max(err, std::fabs((corr->eta_mean[c] - plain->eta_mean[c]) - shift(c)));
+      big = std::max(big, std::fabs(shift(c)) / std::sqrt(dr.eta_var(c)));
+      EXPECT_EQ(corr->eta_var[c], plain->eta_var[c]);  // only the means move
+    }
+    for (int i = 0; i < plain->n; ++i) EXPECT_EQ(corr->z[i], plain->z[i]);  // the mode stays (warm starts)
+    std::printf("part %d: largest shift %.3f SD, rt vs dense %.2e\n", part, big, err);
+    EXPECT_GT(big, 0.05);  // a correction worth checking
+    EXPECT_LT(err, 1e-8);
+  }
+}
+
+TEST(Marginals, CorrectionIsOptionalWorkInsideTheBudget) {
+  // Along a mission of laplace_update calls: with the correction on, every
+  // update costs the plain one's factorizations plus one; under a cap equal
+  // to the plain cost the correction is refused (means stay plain, outcome
+  // kIterationCap), never the committed posterior.
+  for (int part = 0; part < 2; ++part) {
+    SCOPED_TRACE(part);
+    auto b = part_of("lap10x8", part);
+    const int N = b->view.n_cells;
+    auto p_off = b->fresh(), p_on = b->fresh(), p_cap = b->fresh();
+    auto o_off = sarrt::laplace_update_options(b->model), o_on = o_off;
+    o_on.simplified_laplace = true;
+    int applied = 0;
+    for (int k = 0; k < 24; ++k) {
+      add_visit(*b, part, visit(k, N), 1.0);
+      sarrt::LaplaceReport r_off{}, r_on{}, r_cap{};
+      NoAllocGuard g;
+      ASSERT_EQ(sarrt::laplace_update(b->model, *b->d, o_off, sarrt::Budget{100, 0}, nullptr, *b->s, p_off.get(),
+                                      &r_off), Status::kOk);
+      ASSERT_EQ(sarrt::laplace_update(b->model, *b->d, o_on, sarrt::Budget{100, 0}, nullptr, *b->s, p_on.get(),
+                                      &r_on), Status::kOk);
+      // The correction touches eta_mean only: the EB path is the plain one, bit for bit.
+      EXPECT_EQ(p_on->theta[0], p_off->theta[0]);
+      EXPECT_EQ(p_on->theta[1], p_off->theta[1]);
+      EXPECT_EQ(r_on.factorizations, r_off.factorizations + r_on.corrections);
+      applied += r_on.corrections;
+      const sarrt::Budget cap{r_off.factorizations, 0};
+      ASSERT_EQ(sarrt::laplace_update(b->model, *b->d, o_on, cap, nullptr, *b->s, p_cap.get(), &r_cap), Status::kOk);
+      EXPECT_LE(r_cap.factorizations, cap.max_iterations);
+      if (r_cap.corrections == 0 && r_off.outcome == sarrt::Outcome::kConverged && b->d->n_visited > 0)
+        EXPECT_EQ(r_cap.outcome, sarrt::Outcome::kIterationCap);
+    }
+    EXPECT_EQ(applied, 24);
+  }
+}
+
+TEST(Marginals, RuntimeBeliefUsesTheCorrectedMeansAlongAMission) {
+  const auto& f = sarrt_test::committed_pack("rt16x12");
+  auto ws_off = std::make_unique<sarrt::Workspace>(), ws_on = std::make_unique<sarrt::Workspace>();
+  sarrt::Options o = sarrt::default_options();
+  ASSERT_FALSE(o.simplified_laplace);  // default off
+  ASSERT_EQ(sarrt::init(*ws_off, f.data(), f.size, o), Status::kOk);
+  o.simplified_laplace = true;
+  ASSERT_EQ(sarrt::init(*ws_on, f.data(), f.size, o), Status::kOk);
+  const int N = sarrt::num_cells(*ws_on);
+  const int parts = sarrt::num_parts(*ws_on);
+  ASSERT_EQ(parts, 2);
+  const sarrt::PackView& pv = *sarrt::pack_view(*ws_on);
+  const double area = pv.mission->hx * pv.mission->hy * 1e-6;
+  double worst_shift = 0.0;
+  for (int k = 0; k < 30; ++k) {
+    const Visit v = visit(k, N);
+    if (sarrt::explored(*ws_on, v.cell)) continue;
+    for (auto* ws : {ws_off.get(), ws_on.get()}) {
+      ASSERT_EQ(sarrt::observe(*ws, sarrt::Observation{v.cell, v.n, v.m, 1.0}), Status::kOk);
+    }
+    sarrt::UpdateReport r_off{}, r_on{};
+    {
+      NoAllocGuard g;
+      ASSERT_EQ(sarrt::update(*ws_off, sarrt::Budget{200, 0}, nullptr, &r_off), Status::kOk);
+      ASSERT_EQ(sarrt::update(*ws_on, sarrt::Budget{200, 0}, nullptr, &r_on), Status::kOk);
+    }
+    for (int part = 0; part < parts; ++part) {
+      EXPECT_EQ(r_on.part[part].factorizations, r_off.part[part].factorizations + r_on.part[part].corrections);
+      double t_on[2], t_off[2];
+      ASSERT_EQ(sarrt::theta(*ws_on, part, t_on), Status::kOk);
+      ASSERT_EQ(sarrt::theta(*ws_off, part, t_off), Status::kOk);
+      EXPECT_EQ(t_on[0], t_off[0]);
+      EXPECT_EQ(t_on[1], t_off[1]);
+      for (int c = 0; c < N; ++c) {
+        const double d = sarrt::eta_mean(*ws_on, part, c) - sarrt::eta_mean(*ws_off, part, c);
+        worst_shift = std::max(worst_shift, std::fabs(d) / sarrt::eta_sd(*ws_on, part, c));
+      }
+    }
+    // docs/model.md 5 with the corrected means.
+    const double* mu = sarrt::belief(*ws_on);
+    const double* m0 = sarrt::eta_mean(*ws_on, 0);
+    const double* v0 = sarrt::eta_var(*ws_on, 0);
+    const double* m1 = sarrt::eta_mean(*ws_on, 1);
+    const double* v1 = sarrt::eta_var(*ws_on, 1);
+    for (int c = 0; c < N; ++c) {
+      const double want = sarrt::explored(*ws_on, c) ? 0.0
+                                                     : area * std::exp(m0[c] + 0.5 * v0[c]) *
+                                                           sarrt::expected_logistic(m1[c], v1[c]);
+      EXPECT_NEAR(mu[c], want, 1e-12 * (1.0 + want)) << c;
+    }
+  }
+  std::printf("largest correction of a mean along the mission: %.3f posterior SD\n", worst_shift);
+  EXPECT_GT(worst_shift, 0.05);
+}
+
+}  // namespace
