@@ -880,73 +880,126 @@ TEST(EmpiricalBayes, PriorPreventsFieldCollapseEarly) {
 
 // ------------------------------------------------------------------ calibration
 
-TEST(Calibration, NinetyPercentIntervalsOfEtaCoverTheTruth) {
-  // Truth from the model: rho = 4 cells, sigma = 0.8, beta fixed; xi ~ N(0, Q^-1)
-  // (dense Cholesky). 40 % of cells visited, E = 1. EB fit, then coverage of
-  // the 90 % intervals m_c +- 1.645 sd_c of eta_c over unvisited cells.
+// Coverage of the 90 % intervals m_c +- 1.645 sd_c of eta_c over unvisited
+// cells, on data simulated from the model: 12 x 10 lattice, 40 % of cells
+// visited, E = 1, beta fixed; theta fixed at (4 cells, 0.8) or drawn per
+// replicate from the part's PC prior (restricted to the EB box). Intervals
+// from the EB plug-in, at the true theta, and with theta integrated (CCD,
+// laplace_integrate_theta), without and with the simplified-Laplace means.
+struct Coverage {
+  double eb = 0, at_true = 0, ccd = 0, ccd_sla = 0, se = 0;
+  double dtheta[2] = {0, 0};  // mean theta_hat - theta_true
+  int cells = 0, reps = 0;
+};
+
+Coverage calibration(int reps, std::uint64_t seed, bool theta_from_prior, int visited_per_10 = 4) {
   auto w = make_world(12, 10);
   const int N = w->N;
-  const double lr = std::log(4.0 * w->hx), ls = std::log(0.8);
   const auto pb0 = dense_problem(*w, 0);
-  const Eigen::MatrixXd Q = sarrt_test::dense_q(pb0, lr, ls);
-  const Eigen::MatrixXd Lc = Eigen::LLT<Eigen::MatrixXd>(Q).matrixL();  // Q = Lc Lc'
-  std::mt19937_64 rng(2024);
+  const auto box = sarrt::laplace_fit_options(w->model[0]);
+  std::mt19937_64 rng(seed);
   std::normal_distribution<double> nd;
+  std::uniform_real_distribution<double> ud(0.0, 1.0);
   const double beta[4] = {0.8, 0.5, -0.3, -0.4};
-  int covered = 0, total = 0, covered_true = 0;
-  double theta_mean[2] = {0, 0};
-  const int reps = 120;
+  const double z90 = 1.6448536269514722;
+  Coverage cv;
+  cv.reps = reps;
+  int n_eb = 0, n_true = 0, n_ccd = 0, n_sla = 0;
   std::vector<double> per_rep;
+  auto work = new_post(*w, 0);
+  std::vector<double> im(static_cast<size_t>(N)), iv(static_cast<size_t>(N));
   for (int r = 0; r < reps; ++r) {
+    double lr = std::log(4.0 * w->hx), ls = std::log(0.8);
+    if (theta_from_prior) {
+      // PC prior (docs/model.md 3): P(rho < x) = exp(-l1 / x), sigma ~ Exp(l2).
+      const double l1 = -std::log(pb0.p_rho) * pb0.rho0, l2 = -std::log(pb0.p_sigma) / pb0.sigma0;
+      do {
+        lr = std::log(-l1 / std::log(ud(rng)));
+        ls = std::log(-std::log(ud(rng)) / l2);
+      } while (lr < box.log_rho_min || lr > std::log(4.0 * w->hx * w->nx) || ls < box.log_sigma_min ||
+               ls > box.log_sigma_max);
+    }
+    const Eigen::MatrixXd Q = sarrt_test::dense_q(pb0, lr, ls);
+    const Eigen::LLT<Eigen::MatrixXd> llt(Q);
+    EXPECT_EQ(llt.info(), Eigen::Success);
+    const Eigen::MatrixXd Lc = llt.matrixL();
     Eigen::VectorXd u(N);
     for (int c = 0; c < N; ++c) u(c) = nd(rng);
     const Eigen::VectorXd xi = Lc.transpose().triangularView<Eigen::Upper>().solve(u);  // Cov = Q^-1
     Eigen::VectorXd eta = xi + pb0.X * Eigen::Map<const Eigen::Vector4d>(beta);
-    ASSERT_EQ(sarrt::part_data_clear(w->data[0].get(), 0, N), Status::kOk);
+    EXPECT_EQ(sarrt::part_data_clear(w->data[0].get(), 0, N), Status::kOk);
     std::vector<int> cells(static_cast<size_t>(N));
     for (int c = 0; c < N; ++c) cells[static_cast<size_t>(c)] = c;
     std::shuffle(cells.begin(), cells.end(), rng);
-    for (int v = 0; v < (N * 2) / 5; ++v) {
+    for (int v = 0; v < (N * visited_per_10) / 10; ++v) {
       const int c = cells[static_cast<size_t>(v)];
-      std::poisson_distribution<int> pd(std::exp(eta(c)));
-      ASSERT_EQ(sarrt::part_data_add(w->data[0].get(), c, pd(rng), 1.0), Status::kOk);
+      std::poisson_distribution<int> pd(std::exp(std::min(eta(c), 12.0)));
+      EXPECT_EQ(sarrt::part_data_add(w->data[0].get(), c, pd(rng), 1.0), Status::kOk);
     }
-    auto post = new_post(*w, 0);
-    ASSERT_EQ(sarrt::laplace_fit(w->model[0], *w->data[0], sarrt::laplace_fit_options(w->model[0]), *w->s, post.get(),
-                                 nullptr),
-              Status::kOk);
-    auto at_true = new_post(*w, 0);
+    auto post = new_post(*w, 0), at_true = new_post(*w, 0), post_sla = new_post(*w, 0);
+    auto fo = sarrt::laplace_fit_options(w->model[0]);
     const double th_true[2] = {lr, ls};
-    ASSERT_EQ(sarrt::laplace_at_theta(w->model[0], *w->data[0], th_true, sarrt::laplace_fit_options(w->model[0]),
-                                      *w->s, at_true.get(), nullptr),
-              Status::kOk);
+    auto fs = fo;
+    fs.simplified_laplace = true;
+    sarrt::ThetaIntegration ti{}, ts{};
+    sarrt::LaplaceReport irep{};
+    {
+      NoAllocGuard g;
+      EXPECT_EQ(sarrt::laplace_fit(w->model[0], *w->data[0], fo, *w->s, post.get(), nullptr), Status::kOk);
+      EXPECT_EQ(sarrt::laplace_at_theta(w->model[0], *w->data[0], th_true, fo, *w->s, at_true.get(), nullptr),
+                Status::kOk);
+      EXPECT_EQ(sarrt::laplace_integrate_theta(w->model[0], *w->data[0], fo, sarrt::Budget{1000, 0}, nullptr, *w->s,
+                                               *post, work.get(), im.data(), iv.data(), &ti, &irep),
+                Status::kOk);
+    }
+    EXPECT_EQ(ti.points, sarrt::kCcdPoints);
+    EXPECT_EQ(irep.outcome, sarrt::Outcome::kConverged);
     int cov_r = 0, tot_r = 0;
     for (int c = 0; c < N; ++c) {
       if (w->data[0]->is_visited[c]) continue;
-      const double half = 1.6448536269514722 * std::sqrt(post->eta_var[c]);
-      cov_r += std::fabs(eta(c) - post->eta_mean[c]) <= half;
-      const double half_t = 1.6448536269514722 * std::sqrt(at_true->eta_var[c]);
-      covered_true += std::fabs(eta(c) - at_true->eta_mean[c]) <= half_t;
+      const size_t k = static_cast<size_t>(c);
+      cov_r += std::fabs(eta(c) - post->eta_mean[c]) <= z90 * std::sqrt(post->eta_var[c]);
+      n_true += std::fabs(eta(c) - at_true->eta_mean[c]) <= z90 * std::sqrt(at_true->eta_var[c]);
+      n_ccd += std::fabs(eta(c) - im[k]) <= z90 * std::sqrt(iv[k]);
       ++tot_r;
     }
-    covered += cov_r;
-    total += tot_r;
+    {
+      NoAllocGuard g;
+      EXPECT_EQ(sarrt::laplace_fit(w->model[0], *w->data[0], fs, *w->s, post_sla.get(), nullptr), Status::kOk);
+      EXPECT_EQ(sarrt::laplace_integrate_theta(w->model[0], *w->data[0], fs, sarrt::Budget{1000, 0}, nullptr, *w->s,
+                                               *post_sla, work.get(), im.data(), iv.data(), &ts, nullptr),
+                Status::kOk);
+    }
+    for (int c = 0; c < N; ++c)
+      if (!w->data[0]->is_visited[c])
+        n_sla += std::fabs(eta(c) - im[static_cast<size_t>(c)]) <= z90 * std::sqrt(iv[static_cast<size_t>(c)]);
+    n_eb += cov_r;
+    cv.cells += tot_r;
     per_rep.push_back(static_cast<double>(cov_r) / tot_r);
-    theta_mean[0] += (post->theta[0] - lr) / reps;
-    theta_mean[1] += (post->theta[1] - ls) / reps;
+    cv.dtheta[0] += (post->theta[0] - lr) / reps;
+    cv.dtheta[1] += (post->theta[1] - ls) / reps;
   }
-  const double coverage = static_cast<double>(covered) / total;
   double mean = 0, var = 0;
   for (double v : per_rep) mean += v / reps;
   for (double v : per_rep) var += (v - mean) * (v - mean) / (reps - 1);
-  const double se = std::sqrt(var / reps);
-  const double coverage_true = static_cast<double>(covered_true) / total;
-  std::printf("coverage: EB %.4f, at the true theta %.4f, over %d cells in %d replicates (replicate SE %.4f); "
-              "mean theta_hat - theta_true = (%.3f, %.3f)\n",
-              coverage, coverage_true, total, reps, se, theta_mean[0], theta_mean[1]);
+  cv.se = std::sqrt(var / reps);
+  cv.eb = static_cast<double>(n_eb) / cv.cells;
+  cv.at_true = static_cast<double>(n_true) / cv.cells;
+  cv.ccd = static_cast<double>(n_ccd) / cv.cells;
+  cv.ccd_sla = static_cast<double>(n_sla) / cv.cells;
+  std::printf("coverage (%s): EB %.4f, at the true theta %.4f, theta integrated (CCD) %.4f, CCD + simplified "
+              "Laplace %.4f, over %d cells in %d replicates (replicate SE %.4f); mean theta_hat - theta_true = "
+              "(%.3f, %.3f)\n",
+              theta_from_prior ? "theta from the PC prior" : "theta fixed", cv.eb, cv.at_true, cv.ccd, cv.ccd_sla,
+              cv.cells, reps, cv.se, cv.dtheta[0], cv.dtheta[1]);
+  return cv;
+}
+
+TEST(Calibration, NinetyPercentIntervalsOfEtaCoverTheTruth) {
+  const Coverage cv = calibration(120, 2024, false);
   // At the true theta only the Laplace approximation stands between the
   // intervals and exact Bayesian calibration (fixed effects integrated):
-  EXPECT_NEAR(coverage_true, 0.90, 3 * se + 0.01);
+  EXPECT_NEAR(cv.at_true, 0.90, 3 * cv.se + 0.01);
   // Tolerance: cells of one replicate share one field draw, so the
   // replicate-level SE (measured: about 0.009) sets the noise. With theta
   // plugged in by EB the intervals ignore the uncertainty of theta and EB
@@ -954,8 +1007,27 @@ TEST(Calibration, NinetyPercentIntervalsOfEtaCoverTheTruth) {
   // the PC prior pulls to long ranges), which smooths and narrows them:
   // measured coverage 0.85. We accept [0.80, 0.93]; a bug in Var(eta_c)
   // (missing the fixed-effect terms, or the wrong W) moves it far outside.
-  EXPECT_GT(coverage, 0.80);
-  EXPECT_LT(coverage, 0.93);
+  EXPECT_GT(cv.eb, 0.80);
+  EXPECT_LT(cv.eb, 0.93);
+  // Integrating theta (CCD) carries its uncertainty into the intervals:
+  // measured 0.855, with the simplified-Laplace means 0.862 (issue 13's
+  // target 0.88 is not reached: see the test below).
+  EXPECT_GT(cv.ccd, cv.eb);
+  EXPECT_GT(cv.ccd_sla, cv.eb);
+}
+
+TEST(Calibration, ThetaIntegratedIntervalsAreCalibratedOverThePrior) {
+  // Bayesian calibration: with theta drawn from the PC prior the fully
+  // Bayesian intervals cover 90 % on average over the draws; the EB plug-in
+  // ignores the uncertainty of theta and covers less.
+  // Measured: EB 0.894, CCD 0.904 (SE 0.010); with 10 % or 20 % of the
+  // cells visited EB 0.908 / 0.898, CCD 0.924 / 0.913. The shortfall of the
+  // fixed-theta study above (truth at the prior's 11 % quantile of rho) is
+  // the prior's pull, which no integration over theta removes.
+  const Coverage cv = calibration(120, 99, true);
+  EXPECT_GE(cv.ccd, 0.88);
+  EXPECT_LE(cv.ccd, 0.93);
+  EXPECT_GT(cv.ccd, cv.eb);
 }
 
 }  // namespace

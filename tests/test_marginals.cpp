@@ -219,3 +219,114 @@ TEST(Marginals, RuntimeBeliefUsesTheCorrectedMeansAlongAMission) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Marginals, CcdDesignIntegratesAGaussianExactly) {
+  // F(theta) = -1/2 (theta - t0)' B (theta - t0): the design with its
+  // weights gives the Gaussian's mean and covariance B^-1 exactly.
+  const double t0[2] = {5.5, -0.3};
+  const double hess[3] = {-9.0, 4.0, -25.0};  // H
+  double pts[2 * sarrt::kCcdPoints], delta[sarrt::kCcdPoints], F[sarrt::kCcdPoints], w[sarrt::kCcdPoints];
+  ASSERT_EQ(sarrt::ccd_design(t0, hess, sarrt::kCcdF0, pts, delta), Status::kOk);
+  double dsum = 0.0;
+  for (int k = 0; k < sarrt::kCcdPoints; ++k) {
+    const double a = pts[2 * k] - t0[0], b = pts[2 * k + 1] - t0[1];
+    F[k] = 0.5 * (hess[0] * a * a + 2.0 * hess[1] * a * b + hess[2] * b * b);
+    dsum += delta[k];
+  }
+  EXPECT_NEAR(dsum, 1.0, 1e-15);
+  EXPECT_GT(delta[0], 0.0);
+  EXPECT_NEAR(sarrt::ccd_weights(sarrt::kCcdPoints, delta, F, w) > 0.0, 1.0, 0.0);
+  double m[2] = {0, 0}, c[3] = {0, 0, 0};
+  for (int k = 0; k < sarrt::kCcdPoints; ++k) {
+    m[0] += w[k] * pts[2 * k];
+    m[1] += w[k] * pts[2 * k + 1];
+  }
+  for (int k = 0; k < sarrt::kCcdPoints; ++k) {
+    const double a = pts[2 * k] - m[0], b = pts[2 * k + 1] - m[1];
+    c[0] += w[k] * a * a;
+    c[1] += w[k] * a * b;
+    c[2] += w[k] * b * b;
+  }
+  const double det = 9.0 * 25.0 - 16.0;
+  EXPECT_NEAR(m[0], t0[0], 1e-14);
+  EXPECT_NEAR(m[1], t0[1], 1e-14);
+  EXPECT_NEAR(c[0], 25.0 / det, 1e-14);
+  EXPECT_NEAR(c[1], 4.0 / det, 1e-14);  // B = -H = [9 -4; -4 25], B^-1 = [25 4; 4 9] / det
+  EXPECT_NEAR(c[2], 9.0 / det, 1e-14);
+  // Not negative definite, or f0 <= 1 (centre weight <= 0): refused.
+  const double bad[3] = {-1.0, 2.0, -1.0};
+  EXPECT_EQ(sarrt::ccd_design(t0, bad, sarrt::kCcdF0, pts, delta), Status::kInvalidArgument);
+  EXPECT_EQ(sarrt::ccd_design(t0, hess, 1.0, pts, delta), Status::kInvalidArgument);
+}
+
+TEST(Marginals, ThetaIntegrationMixesTheDesignAndIsAnytime) {
+  for (int part = 0; part < 2; ++part) {
+    SCOPED_TRACE(part);
+    auto b = part_of("lap10x8", part);
+    const int N = b->view.n_cells;
+    for (int k = 0; k < 16; ++k) add_visit(*b, part, visit(k, N), 1.0);
+    auto mode = b->fresh(), work = b->fresh(), at = b->fresh();
+    const auto fo = sarrt::laplace_fit_options(b->model);
+    ASSERT_EQ(sarrt::laplace_fit(b->model, *b->d, fo, *b->s, mode.get(), nullptr), Status::kOk);
+    ASSERT_TRUE(mode->hess_valid);
+    std::vector<double> m(static_cast<size_t>(N)), v(static_cast<size_t>(N));
+    sarrt::ThetaIntegration ti{};
+    sarrt::LaplaceReport rep{};
+    {
+      NoAllocGuard g;
+      ASSERT_EQ(sarrt::laplace_integrate_theta(b->model, *b->d, fo, sarrt::Budget{1000, 0}, nullptr, *b->s, *mode,
+                                               work.get(), m.data(), v.data(), &ti, &rep),
+                Status::kOk);
+    }
+    ASSERT_EQ(ti.points, sarrt::kCcdPoints);
+    EXPECT_EQ(rep.outcome, sarrt::Outcome::kConverged);
+    EXPECT_EQ(rep.selinvs, sarrt::kCcdPoints - 1);
+    // The mixture from its definition: a Laplace fit at each design point.
+    std::vector<double> em(static_cast<size_t>(N), 0.0), e2(static_cast<size_t>(N), 0.0);
+    double wsum = 0.0;
+    for (int k = 0; k < ti.points; ++k) {
+      wsum += ti.weight[k];
+      ASSERT_EQ(sarrt::laplace_at_theta(b->model, *b->d, ti.theta[k], fo, *b->s, at.get(), nullptr), Status::kOk);
+      EXPECT_NEAR(at->log_ml + at->log_prior, ti.F[k], 1e-6 * (1.0 + std::fabs(ti.F[k])));
+      for (int c = 0; c < N; ++c) {
+        em[static_cast<size_t>(c)] += ti.weight[k] * at->eta_mean[c];
+        e2[static_cast<size_t>(c)] += ti.weight[k] * (at->eta_var[c] + at->eta_mean[c] * at->eta_mean[c]);
+      }
+    }
+    EXPECT_NEAR(wsum, 1.0, 1e-12);
+    double err = 0.0, widen = 0.0;
+    for (int c = 0; c < N; ++c) {
+      const size_t k = static_cast<size_t>(c);
+      err = std::max(err, std::fabs(m[k] - em[k]) + std::fabs(v[k] - (e2[k] - em[k] * em[k])));
+      widen = std::max(widen, v[k] / mode->eta_var[c]);
+    }
+    EXPECT_LT(err, 1e-6);
+    EXPECT_GT(widen, 1.01);  // theta's uncertainty widens some marginal
+    // Anytime: a cap cuts the design; the points done are mixed, the cap holds.
+    for (std::int64_t cap : {1, 4, 9}) {
+      sarrt::ThetaIntegration tc{};
+      sarrt::LaplaceReport rc{};
+      ASSERT_EQ(sarrt::laplace_integrate_theta(b->model, *b->d, fo, sarrt::Budget{cap, 0}, nullptr, *b->s, *mode,
+                                               work.get(), m.data(), v.data(), &tc, &rc),
+                Status::kOk);
+      EXPECT_LE(rc.factorizations, cap);
+      EXPECT_LT(tc.points, sarrt::kCcdPoints);
+      EXPECT_EQ(rc.outcome, sarrt::Outcome::kIterationCap);
+      for (int c = 0; c < N; ++c) ASSERT_TRUE(std::isfinite(m[static_cast<size_t>(c)]) && v[static_cast<size_t>(c)] > 0.0);
+    }
+    // No Hessian: refused, nothing written.
+    auto nohess = b->fresh();
+    *nohess = *mode;
+    nohess->hess_valid = false;
+    m[0] = 12345.0;
+    sarrt::ThetaIntegration tn{};
+    EXPECT_EQ(sarrt::laplace_integrate_theta(b->model, *b->d, fo, sarrt::Budget{100, 0}, nullptr, *b->s, *nohess,
+                                             work.get(), m.data(), v.data(), &tn, nullptr),
+              Status::kInvalidArgument);
+    EXPECT_EQ(m[0], 12345.0);
+  }
+}
+
+}  // namespace

@@ -473,4 +473,75 @@ Status laplace_update(const LaplaceModel& m, const PartData& d, const LaplaceOpt
   return Status::kOk;
 }
 
+Status laplace_integrate_theta(const LaplaceModel& m, const PartData& d, const LaplaceOptions& opt,
+                               const Budget& budget, const Clock* clock, LaplaceScratch& s, const PartPosterior& mode,
+                               PartPosterior* work, double* eta_mean, double* eta_var, ThetaIntegration* out,
+                               LaplaceReport* rep) noexcept {
+  LaplaceReport r{};
+  double pts[2 * kCcdPoints], delta[kCcdPoints];
+  if (bad_args(m, d, work) || eta_mean == nullptr || eta_var == nullptr || out == nullptr || !mode.valid ||
+      !mode.hess_valid || mode.n_visited != d.n_visited || mode.n != m.n || !budget_valid(budget, clock) ||
+      ccd_design(mode.theta, mode.hess, kCcdF0, pts, delta) != Status::kOk) {
+    r.status = Status::kInvalidArgument;
+    r.outcome = Outcome::kFailedKeptLast;
+    finish_report(r, rep);
+    return r.status;
+  }
+  detail::scratch_begin(m, s);
+  Ctl ctl = detail::ctl_make(&budget, clock);
+  const std::int32_t N = m.n_cells;
+  ThetaIntegration ti{};
+  double F[kCcdPoints];
+  for (std::int32_t c = 0; c < N; ++c) eta_mean[c] = eta_var[c] = 0.0;
+  // The centre: the mode's own marginals.
+  ti.theta[0][0] = mode.theta[0];
+  ti.theta[0][1] = mode.theta[1];
+  F[0] = mode.log_ml + mode.log_prior;
+  double total = delta[0];
+  mix_accumulate(N, delta[0], mode.eta_mean, mode.eta_var, eta_mean, eta_var);
+  std::int32_t np = 1;
+  r.outcome = Outcome::kConverged;
+  for (std::int32_t k = 1; k < kCcdPoints; ++k) {
+    Outcome why = Outcome::kConverged;
+    if (!detail::ctl_room(ctl, 2, 1, &why)) {
+      r.outcome = why;
+      break;
+    }
+    double th[2] = {pts[2 * k], pts[2 * k + 1]};
+    detail::clamp_theta(opt, th);
+    ti.theta[np][0] = th[0];
+    ti.theta[np][1] = th[1];
+    load_z(m, mode, s);
+    ThetaEval ev{};
+    const Status st = detail::eval_theta(m, d, th, opt, s, ctl, r, &ev);
+    F[np] = -std::numeric_limits<double>::infinity();
+    if (st == Status::kOk && ev.converged && detail::ctl_allow_selinv(ctl)) {
+      double g[2];
+      detail::finish_theta(m, d, ev, s, ctl, r, g, work);
+      if (opt.simplified_laplace) (void)detail::correct_marginals(m, d, opt, s, ctl, r, work);
+      F[np] = ev.F;
+      double e = ev.F - F[0];
+      if (e > 50.0) e = 50.0;
+      const double w = delta[k] * std::exp(e);
+      total += w;
+      mix_accumulate(N, w, work->eta_mean, work->eta_var, eta_mean, eta_var);
+    }
+    ++np;
+    if (ctl.stopped) {
+      r.outcome = ctl.stop_reason;
+      break;
+    }
+  }
+  mix_finish(N, total, eta_mean, eta_var);
+  double dl[kCcdPoints];
+  for (std::int32_t k = 0; k < np; ++k) dl[k] = delta[k == 0 ? 0 : 1];
+  (void)ccd_weights(np, dl, F, ti.weight);
+  for (std::int32_t k = 0; k < np; ++k) ti.F[k] = F[k];
+  ti.points = np;
+  *out = ti;
+  r.status = Status::kOk;
+  finish_report(r, rep);
+  return Status::kOk;
+}
+
 }  // namespace sarrt

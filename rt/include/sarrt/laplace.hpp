@@ -87,6 +87,7 @@
 #include "sarrt/config.hpp"
 #include "sarrt/gmrf.hpp"
 #include "sarrt/ldl.hpp"
+#include "sarrt/marginals.hpp"
 #include "sarrt/pack.hpp"
 #include "sarrt/status.hpp"
 
@@ -265,5 +266,32 @@ struct LaplaceReport {
 [[nodiscard]] Status laplace_update(const LaplaceModel& m, const PartData& d, const LaplaceOptions& opt,
                                     const Budget& budget, const Clock* clock, LaplaceScratch& s,
                                     PartPosterior* post, LaplaceReport* rep) noexcept;
+
+/// Theta integration (sarrt/marginals.hpp: INLA's int.strategy "ccd").
+struct ThetaIntegration {
+  std::int32_t points;                 ///< design points evaluated, the centre included (1..kCcdPoints)
+  double theta[kCcdPoints][2];         ///< the design (clamped into the theta box)
+  double F[kCcdPoints];                ///< log_ml + log_prior at each evaluated point
+  double weight[kCcdPoints];           ///< integration weights of the evaluated points (sum 1)
+};
+
+/// Mixes the marginals of eta over a central composite design around the
+/// EB mode `mode` (valid, with its EB Hessian: hess_valid, and the data of
+/// `d`): the centre is `mode` itself, each other point a Laplace fit at its
+/// theta (Newton warm-started at mode.z, then one selected inverse, and the
+/// simplified-Laplace correction if opt.simplified_laplace) into `work`.
+/// Writes the mixed mean and variance of every eta_c into eta_mean[N],
+/// eta_var[N]; `mode` is not changed. Anytime: each point asks the budget
+/// (laplace_update's rules: cap = factorizations, deadline with clock) for
+/// room for two factorizations and a selected inverse before it starts;
+/// the mixture is over the points done (outcome kIterationCap / kDeadline
+/// if the design was cut, kConverged if complete). A point whose Newton
+/// fails or does not converge gets weight 0. kInvalidArgument (nothing
+/// written) on a bad budget, an invalid mode or one without its Hessian.
+/// Cost: up to 8 x (Newton + one selected inverse [+ one factorization]).
+[[nodiscard]] Status laplace_integrate_theta(const LaplaceModel& m, const PartData& d, const LaplaceOptions& opt,
+                                             const Budget& budget, const Clock* clock, LaplaceScratch& s,
+                                             const PartPosterior& mode, PartPosterior* work, double* eta_mean,
+                                             double* eta_var, ThetaIntegration* out, LaplaceReport* rep) noexcept;
 
 }  // namespace sarrt

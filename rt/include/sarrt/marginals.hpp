@@ -20,8 +20,21 @@
 // then uses the corrected mean (belief.hpp).
 //
 // Plain arrays with explicit lengths; nothing allocates; noexcept; O(length).
+//
+// Theta integration (the ccd int.strategy of INLA): a central composite
+// design of kCcdPoints points around the EB mode theta* of one part,
+// theta_k = theta* + L z_k with L L' = (-H)^-1 (H the EB model Hessian of
+// F = log p(y|theta) + log pi(theta)), z_0 = 0, axial points +-sqrt(2) f0
+// e_i and factorial points (+-f0, +-f0); design weights Delta_k of R-INLA
+// (non-centre 1 / ((np - 1)(1 + e^{-d f0^2/2}(f0^2 - 1))), centre the
+// rest), which integrate a Gaussian exactly to second order; integration
+// weights w_k proportional to Delta_k exp(F(theta_k) - F(theta*)). The mixed
+// marginal of eta_c has mean sum w_k m_k and variance
+// sum w_k (v_k + m_k^2) - mean^2.
 #pragma once
 #include <cstdint>
+
+#include "sarrt/status.hpp"
 
 namespace sarrt {
 
@@ -41,5 +54,33 @@ void sla_mean_weights(std::int32_t likelihood, std::int32_t n_visited, const std
 /// sd = sqrt(var_eta[c]) (the size of the correction in SD units; 0 for
 /// n = 0). O(n).
 double sla_apply_mean_shift(std::int32_t n, const double* shift, const double* var_eta, double* eta_mean) noexcept;
+
+/// Points of the 2-D central composite design (centre, 4 axial, 4 factorial).
+inline constexpr std::int32_t kCcdPoints = 9;
+/// R-INLA's default scaling f0 of the design.
+inline constexpr double kCcdF0 = 1.1;
+
+/// The design around theta (theta box not applied: the caller clamps).
+/// hess = (h00, h01, h11) must be negative definite and finite, f0 > 1
+/// (the centre weight is positive then); else kInvalidArgument and nothing
+/// written. points[2k], points[2k+1]: theta_k; delta[k]: design weights
+/// (sum 1; delta[0] the centre's). O(1).
+[[nodiscard]] Status ccd_design(const double theta[2], const double hess[3], double f0, double* points,
+                                double* delta) noexcept;
+
+/// Integration weights w[k] = delta[k] exp(F[k] - F[0]) / sum, over k < n
+/// (F[0] the centre's; a non-finite F[k] gets weight 0; exponents capped at
+/// 50). Returns the sum before normalization (> 0 when F[0] is finite).
+double ccd_weights(std::int32_t n, const double* delta, const double* F, double* w) noexcept;
+
+/// Mixture accumulation over n cells: acc_m[c] += w mean[c],
+/// acc_s2[c] += w (var[c] + mean[c]^2). O(n).
+void mix_accumulate(std::int32_t n, double w, const double* mean, const double* var, double* acc_m,
+                    double* acc_s2) noexcept;
+
+/// Normalizes accumulations made with weights summing to `total` (> 0) and
+/// turns the second moments into variances, in place: acc_m[c] /= total,
+/// acc_s2[c] = max(acc_s2[c] / total - acc_m[c]^2, 0). O(n).
+void mix_finish(std::int32_t n, double total, double* acc_m, double* acc_s2) noexcept;
 
 }  // namespace sarrt
