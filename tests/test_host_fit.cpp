@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "dense_laplace.hpp"
+#include "mcmc_oracle.hpp"
 #include "sarrt_host/fit_csv.hpp"
 #include "sarrt_host/mission.hpp"
 
@@ -380,6 +381,61 @@ TEST(FitEndToEnd, JsonHasTheDocumentedSchema) {
   EXPECT_EQ(p.at("eta").at("sd").size(), 30u);
   EXPECT_GT(p.at("iterations").at("factorizations").get<int>(), 0);
   EXPECT_TRUE(p.at("pc_prior").contains("rho0"));
+}
+
+TEST(FitEndToEnd, SimplifiedLaplaceAndCcdAreWrittenBesideThePlainMarginals) {
+  // --strategy simplified.laplace --int-strategy ccd: the plain fields are
+  // those of a plain run; the corrected means are closer to the exact
+  // posterior at the EB theta (MCMC oracle) than the plain ones; the CCD
+  // block has the design (9 points, weights summing to 1, the EB theta at
+  // its centre) and widens the marginals.
+  const auto o_plain = options_6x5();
+  auto o = o_plain;
+  o.simplified_laplace = true;
+  o.int_ccd = true;
+  const FitTable t = sarrt_host::read_fit_csv(kData6x5, sarrt_host::fit_needs(o));
+  const auto a = sarrt_host::fit_lattice(t, o_plain);
+  const auto b = sarrt_host::fit_lattice(t, o);
+  const auto j = sarrt_host::fit_result_json(b);
+  for (int part = 0; part < 2; ++part) {
+    const auto& ra = a.parts[static_cast<std::size_t>(part)];
+    const auto& r = b.parts[static_cast<std::size_t>(part)];
+    SCOPED_TRACE(r.name);
+    EXPECT_EQ(r.eta_mean, ra.eta_mean);
+    EXPECT_EQ(r.eta_sd, ra.eta_sd);
+    EXPECT_EQ(r.theta[0], ra.theta[0]);
+    EXPECT_TRUE(ra.eta_mean_sla.empty() && ra.eta_mean_ccd.empty());
+    ASSERT_EQ(r.eta_mean_sla.size(), 30u);
+    sarrt_test::McmcOptions mo;
+    mo.samples = 20000;
+    const auto mc = sarrt_test::mcmc_latent(dense_from(t, o, part), r.theta[0], r.theta[1], mo);
+    ASSERT_TRUE(mc.ok);
+    std::vector<double> e_plain, e_sla;
+    for (int c = 0; c < 30; ++c) {
+      e_plain.push_back(std::fabs(r.eta_mean[static_cast<std::size_t>(c)] - mc.eta_mean(c)) / mc.eta_sd(c));
+      e_sla.push_back(std::fabs(r.eta_mean_sla[static_cast<std::size_t>(c)] - mc.eta_mean(c)) / mc.eta_sd(c));
+    }
+    std::sort(e_plain.begin(), e_plain.end());
+    std::sort(e_sla.begin(), e_sla.end());
+    std::printf("%s: median |mean - MCMC| / SD plain %.3f, simplified Laplace %.3f (MCMC max SE/SD %.3f)\n",
+                r.name.c_str(), e_plain[15], e_sla[15], mc.max_se_over_sd);
+    EXPECT_LT(e_sla[15], e_plain[15]);
+    EXPECT_LT(e_sla[15], 0.1);
+    ASSERT_EQ(r.ccd.size(), 9u);
+    double wsum = 0.0;
+    for (const auto& d : r.ccd) wsum += d.weight;
+    EXPECT_NEAR(wsum, 1.0, 1e-12);
+    EXPECT_EQ(r.ccd[0].theta[0], r.theta[0]);
+    EXPECT_EQ(r.ccd[0].theta[1], r.theta[1]);
+    int wider = 0;
+    for (int c = 0; c < 30; ++c) wider += r.eta_sd_ccd[static_cast<std::size_t>(c)] > r.eta_sd[static_cast<std::size_t>(c)];
+    EXPECT_GT(wider, 15);
+    const auto& jp = j.at("parts").at(r.name);
+    EXPECT_EQ(jp.at("eta_simplified_laplace").at("mean").size(), 30u);
+    EXPECT_EQ(jp.at("eta_ccd").at("design").size(), 9u);
+    EXPECT_EQ(jp.at("eta_ccd").at("simplified_laplace"), true);
+    EXPECT_GT(jp.at("eta_ccd").at("factorizations").get<int>(), 8);
+  }
 }
 
 }  // namespace

@@ -63,6 +63,17 @@ int run(int argc, char** argv) {
   app.add_option("--ordering", o.ordering, "fill-reducing ordering")
       ->check(CLI::IsMember({"amd", "metis", "best"}))
       ->capture_default_str();
+  std::string strategy = "gaussian", int_strategy = "eb";
+  app.add_option("--strategy", strategy,
+                 "marginals beside the Gaussian ones: simplified.laplace adds skewness-corrected means "
+                 "(R-INLA control.inla strategy)")
+      ->check(CLI::IsMember({"gaussian", "simplified.laplace"}))
+      ->capture_default_str();
+  app.add_option("--int-strategy", int_strategy,
+                 "theta: eb (plug-in) or ccd (also the marginals integrated over a central composite design; "
+                 "R-INLA control.inla int.strategy)")
+      ->check(CLI::IsMember({"eb", "ccd"}))
+      ->capture_default_str();
   app.add_option("-o,--output", out, "output JSON file ('-': stdout)")->capture_default_str();
   sarrt_host::apply_cli_conventions(app, "sar-fit");
   try {
@@ -71,6 +82,8 @@ int run(int argc, char** argv) {
     return app.exit(e);
   }
   o.pc_prior = !no_pc;
+  o.simplified_laplace = strategy == "simplified.laplace";
+  o.int_ccd = int_strategy == "ccd";
   o.part = part == "population" ? sarrt_host::FitPart::kPopulation
            : part == "injury"   ? sarrt_host::FitPart::kInjury
                                 : sarrt_host::FitPart::kBoth;
@@ -98,6 +111,9 @@ int run(int argc, char** argv) {
                p.name, p.outcome, p.rho, p.sigma, p.log_ml, p.log_prior,
                std::max(std::abs(p.grad[0]), std::abs(p.grad[1])), p.newton_iterations, p.eb_steps,
                p.factorizations, p.seconds);
+    if (!p.eta_mean_ccd.empty())
+      fmt::print(stderr, "  {:<10} theta integrated: {} design points, {} factorizations, {} selected inverses\n",
+                 p.name, p.ccd.size(), p.ccd_factorizations, p.ccd_selinvs);
     capped = capped || p.outcome != "converged";
   }
   if (capped) fmt::print(stderr, "sar-fit: warning: EB stopped at its iteration cap (see --max-eb-steps)\n");

@@ -492,6 +492,36 @@ FitPartResult fit_part(const FitTable& t, const MissionSpec& spec, const sarrt::
   r.eta_mean.assign(post->eta_mean, post->eta_mean + N);
   r.eta_sd.resize(static_cast<std::size_t>(N));
   for (int c = 0; c < N; ++c) r.eta_sd[static_cast<std::size_t>(c)] = std::sqrt(post->eta_var[c]);
+  if (opt.simplified_laplace || opt.int_ccd) {
+    // Beside the plain Laplace marginals (the EB path does not depend on
+    // the correction): the corrected means at the EB theta, then theta
+    // integrated around the EB mode.
+    sarrt::LaplaceOptions lc = lo;
+    lc.simplified_laplace = opt.simplified_laplace;
+    auto mode = std::make_unique<sarrt::PartPosterior>(*post);
+    if (opt.simplified_laplace) {
+      st = sarrt::laplace_at_theta(model, *data, post->theta, lc, *scratch, mode.get(), nullptr);
+      if (st != sarrt::Status::kOk) fail("laplace_at_theta (simplified Laplace) failed", st);
+      r.eta_mean_sla.assign(mode->eta_mean, mode->eta_mean + N);
+    }
+    if (opt.int_ccd) {
+      if (!mode->hess_valid)
+        throw Error(pname + ": theta integration needs the EB Hessian (EB did not converge; see --max-eb-steps)");
+      auto work = std::make_unique<sarrt::PartPosterior>(*mode);
+      r.eta_mean_ccd.resize(static_cast<std::size_t>(N));
+      r.eta_sd_ccd.resize(static_cast<std::size_t>(N));
+      sarrt::ThetaIntegration ti{};
+      sarrt::LaplaceReport ir{};
+      st = sarrt::laplace_integrate_theta(model, *data, lc, sarrt::Budget{1000000, 0}, nullptr, *scratch, *mode,
+                                          work.get(), r.eta_mean_ccd.data(), r.eta_sd_ccd.data(), &ti, &ir);
+      if (st != sarrt::Status::kOk) fail("laplace_integrate_theta failed", st);
+      for (auto& v : r.eta_sd_ccd) v = std::sqrt(v);
+      for (int k = 0; k < ti.points; ++k)
+        r.ccd.push_back({{ti.theta[k][0], ti.theta[k][1]}, ti.F[k], ti.weight[k]});
+      r.ccd_factorizations = ir.factorizations;
+      r.ccd_selinvs = ir.selinvs;
+    }
+  }
   r.newton_iterations = rep.newton_iterations;
   r.eb_steps = rep.eb_steps;
   r.eb_accepted = rep.eb_accepted;
@@ -569,6 +599,19 @@ nlohmann::ordered_json fit_result_json(const FitResult& r) {
     jp["fixed"] = fx;
     jp["field"] = {{"mode", p.field_mode}, {"sd", p.field_sd}};
     jp["eta"] = {{"mean", p.eta_mean}, {"sd", p.eta_sd}};
+    if (!p.eta_mean_sla.empty()) jp["eta_simplified_laplace"] = {{"mean", p.eta_mean_sla}, {"sd", p.eta_sd}};
+    if (!p.eta_mean_ccd.empty()) {
+      json design = json::array();
+      for (const auto& d : p.ccd)
+        design.push_back({{"log_rho", d.theta[0]}, {"log_sigma", d.theta[1]}, {"objective", d.objective},
+                          {"weight", d.weight}});
+      jp["eta_ccd"] = {{"mean", p.eta_mean_ccd},
+                       {"sd", p.eta_sd_ccd},
+                       {"simplified_laplace", !p.eta_mean_sla.empty()},
+                       {"design", design},
+                       {"factorizations", p.ccd_factorizations},
+                       {"selected_inverses", p.ccd_selinvs}};
+    }
     jp["iterations"] = {{"newton", p.newton_iterations},
                         {"eb_steps", p.eb_steps},
                         {"eb_accepted", p.eb_accepted},

@@ -78,6 +78,14 @@ struct FitOptions {
   int max_eb_steps = 0;                       ///< 0: laplace_fit_options default
   double eb_grad_tol = 0.0;                   ///< 0: default
   std::string ordering = "best";
+  /// Also the skewness-corrected marginal means (R-INLA strategy =
+  /// "simplified.laplace"; sarrt/marginals.hpp), written beside the plain ones.
+  bool simplified_laplace = false;
+  /// Also the marginals with theta integrated over a central composite
+  /// design around the EB mode (R-INLA int.strategy = "ccd";
+  /// sarrt::laplace_integrate_theta), with the corrected means at every
+  /// design point if simplified_laplace.
+  bool int_ccd = false;
 };
 
 /// The CSV columns the options need (covariates of the fitted parts).
@@ -110,7 +118,16 @@ struct FitPartResult {
   double hess[3] = {0, 0, 0};
   std::vector<FitFixed> fixed;
   std::vector<double> field_mode, field_sd;  ///< [N]
-  std::vector<double> eta_mean, eta_sd;      ///< [N]
+  std::vector<double> eta_mean, eta_sd;      ///< [N] Gaussian (plain Laplace) at the EB theta
+  std::vector<double> eta_mean_sla;          ///< [N] simplified-Laplace means at the EB theta (if asked)
+  std::vector<double> eta_mean_ccd, eta_sd_ccd;  ///< [N] theta integrated (if asked)
+  struct DesignPoint {
+    double theta[2];
+    double objective;  ///< log_ml + log_prior
+    double weight;
+  };
+  std::vector<DesignPoint> ccd;              ///< the design of the theta integration (if asked)
+  int ccd_factorizations = 0, ccd_selinvs = 0;
   int newton_iterations = 0, eb_steps = 0, eb_accepted = 0, factorizations = 0, selinvs = 0;
   double seconds = 0;        ///< wall time of laplace_fit
   int n_visited = 0;
