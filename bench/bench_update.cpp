@@ -147,8 +147,10 @@ void set_stats(benchmark::State& state, std::vector<double>& ms) {
   state.counters["max_ms"] = ms.back();
 }
 
-void BM_IncrementalUpdate(benchmark::State& state) {
+// sla: with the simplified-Laplace correction (issue 13), same observations.
+void incremental_update(benchmark::State& state, bool sla) {
   Setup& S = setup();
+  std::mt19937_64 rng = S.rng;  // the same observations for both variants
   std::vector<double> ms, cpu;
   double facts = 0, selinvs = 0, newton = 0, eb = 0;
   std::size_t k = 0;
@@ -165,19 +167,21 @@ void BM_IncrementalUpdate(benchmark::State& state) {
     }
     const int c = S.unvisited[k++ % S.unvisited.size()];
     std::poisson_distribution<int> pd(std::exp(S.eta[0][static_cast<size_t>(c)]));
-    const int n = pd(S.rng);
+    const int n = pd(rng);
     (void)sarrt::part_data_add(S.data[0].get(), c, n, 1.0);
     (void)sarrt::part_data_add(S.data[1].get(), c, n / 3, n);
     state.ResumeTiming();
     const auto t0 = std::chrono::steady_clock::now();
     const double c0 = thread_ms();
     {
-      const bench_icount::Region region("update (both parts)", 1);
+      const bench_icount::Region region(sla ? "update with simplified Laplace (both parts)" : "update (both parts)", 1);
       for (int part = 0; part < 2; ++part) {
         sarrt::LaplaceReport rep{};
+        sarrt::LaplaceOptions lo = sarrt::laplace_update_options(S.model[part]);
+        lo.simplified_laplace = sla;
         const sarrt::Status st =
-            sarrt::laplace_update(S.model[part], *S.data[part], sarrt::laplace_update_options(S.model[part]),
-                                  sarrt::Budget{40, 0}, nullptr, *S.s, S.post[part].get(), &rep);
+            sarrt::laplace_update(S.model[part], *S.data[part], lo, sarrt::Budget{40, 0}, nullptr, *S.s,
+                                  S.post[part].get(), &rep);
         if (st != sarrt::Status::kOk) state.SkipWithError("update failed");
         facts += rep.factorizations;
         selinvs += rep.selinvs;
@@ -199,7 +203,35 @@ void BM_IncrementalUpdate(benchmark::State& state) {
   state.counters["eb_trials"] = eb / it;
   set_stats(state, ms);
 }
+void BM_IncrementalUpdate(benchmark::State& state) { incremental_update(state, false); }
 BENCHMARK(BM_IncrementalUpdate)->Unit(benchmark::kMillisecond)->Iterations(100)->MeasureProcessCPUTime();
+void BM_SimplifiedLaplaceUpdate(benchmark::State& state) { incremental_update(state, true); }
+BENCHMARK(BM_SimplifiedLaplaceUpdate)->Unit(benchmark::kMillisecond)->Iterations(100)->MeasureProcessCPUTime();
+
+// Theta integration (CCD, 8 design points beyond the EB mode) at the fitted
+// state, both parts: the cost of laplace_integrate_theta per call.
+void BM_ThetaIntegration(benchmark::State& state) {
+  Setup& S = setup();
+  auto work = std::make_unique<sarrt::PartPosterior>();
+  std::vector<double> m(static_cast<size_t>(S.N)), v(static_cast<size_t>(S.N));
+  double facts = 0, selinvs = 0;
+  for (auto _ : state) {
+    const bench_icount::Region region("theta integration (both parts)", 1);
+    for (int part = 0; part < 2; ++part) {
+      sarrt::ThetaIntegration ti{};
+      sarrt::LaplaceReport rep{};
+      if (sarrt::laplace_integrate_theta(S.model[part], *S.data0[part], sarrt::laplace_update_options(S.model[part]),
+                                         sarrt::Budget{1000, 0}, nullptr, *S.s, *S.post0[part], work.get(), m.data(),
+                                         v.data(), &ti, &rep) != sarrt::Status::kOk)
+        state.SkipWithError("integration failed");
+      facts += rep.factorizations;
+      selinvs += rep.selinvs;
+    }
+  }
+  state.counters["factorizations"] = facts / static_cast<double>(state.iterations());
+  state.counters["selinvs"] = selinvs / static_cast<double>(state.iterations());
+}
+BENCHMARK(BM_ThetaIntegration)->Unit(benchmark::kMillisecond)->Iterations(5);
 
 void BM_FitFromScratch(benchmark::State& state) {
   Setup& S = setup();

@@ -35,6 +35,12 @@
 //   lies inside L's) and Var(eta_c) from the selected inverse.
 // - Marginals: sd of every latent, and Var(eta_c) = S_cc + 2 x_c'S_{c,beta}
 //   + x_c'S_{beta,beta} x_c from the selected inverse's field-fixed entries.
+// - Optional (LaplaceOptions::simplified_laplace): eta_mean corrected for the
+//   likelihood's skewness (sarrt/marginals.hpp), computed after the commit
+//   (and after the EB trials) from the committed mode and Var(eta_c); z,
+//   sd, eta_var and the EB path are those of plain Laplace, bit for bit.
+// - Theta integration (laplace_integrate_theta): the marginals of eta mixed
+//   over a central composite design around the EB mode (marginals.hpp).
 //
 // Empirical Bayes step (2-D trust region, quasi-Newton, projected at the box):
 //   delta = -H^-1 g with H a negative-definite model Hessian of F, clipped to
