@@ -637,7 +637,9 @@ struct TickClock {
 // clock has read >= deadline, the report says kDeadline when it stopped
 // anything, and the posterior is either committed (valid, new data) or
 // bit-for-bit unchanged.
-TEST(EmpiricalBayes, CapAndDeadlineSweepsOnWarmPosteriorsAlongAReplay) {
+// sla: with the simplified-Laplace correction (issue 13), whose extra
+// factorization is optional work under the same rules.
+void cap_and_deadline_sweeps(bool sla) {
   auto w = make_world(16, 12);
   std::mt19937_64 rng(3);
   std::poisson_distribution<int> pois(2.0);
@@ -654,7 +656,8 @@ TEST(EmpiricalBayes, CapAndDeadlineSweepsOnWarmPosteriorsAlongAReplay) {
     observe(*w, row * w->nx + (row % 2 == 0 ? col : w->nx - 1 - col), n, 1.0, k % 3 == 0 ? std::min(n, 1.0) : 0.0);
     for (int part = 0; part < 2; ++part) {
       SCOPED_TRACE("obs " + std::to_string(k + 1) + " part " + std::to_string(part));
-      const auto opt = sarrt::laplace_update_options(w->model[part]);
+      auto opt = sarrt::laplace_update_options(w->model[part]);
+      opt.simplified_laplace = sla;
       const int max_selinv = 3 + opt.max_eb_steps;
       sarrt::LaplaceReport rep{};
       for (std::int64_t cap = 1; cap <= 12; ++cap) {
@@ -715,11 +718,15 @@ TEST(EmpiricalBayes, CapAndDeadlineSweepsOnWarmPosteriorsAlongAReplay) {
                 Status::kOk);
     }
   }
-  std::printf("sweeps: %d cap stops, %d deadline stops (%d uncommitted), at most %d units per update\n", cap_stops,
-              deadline_stops, uncommitted, max_units);
+  std::printf("sweeps%s: %d cap stops, %d deadline stops (%d uncommitted), at most %d units per update\n",
+              sla ? " (simplified Laplace)" : "", cap_stops, deadline_stops, uncommitted, max_units);
   EXPECT_GT(cap_stops, 0);
   EXPECT_GT(deadline_stops, 0);
 }
+
+TEST(EmpiricalBayes, CapAndDeadlineSweepsOnWarmPosteriorsAlongAReplay) { cap_and_deadline_sweeps(false); }
+
+TEST(EmpiricalBayes, CapAndDeadlineSweepsWithSimplifiedLaplaceAlongAReplay) { cap_and_deadline_sweeps(true); }
 
 // update() (rt.hpp) on the demo mission along a 20-observation replay: from
 // a copy of the warm workspace, a deadline hit at every possible step of the
