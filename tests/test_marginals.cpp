@@ -66,6 +66,12 @@ void add_visit(Part& b, int part, const Visit& v, double area) {
   if (part == 0) ASSERT_EQ(sarrt::part_data_add(b.d.get(), v.cell, v.n, area), Status::kOk);
   else ASSERT_EQ(sarrt::part_data_add(b.d.get(), v.cell, v.m, v.n), Status::kOk);
 }
+// Part `part` of lap10x8 with the first `visits` visits of the mission.
+std::unique_ptr<Part> observed(int part, int visits, double area) {
+  auto b = part_of("lap10x8", part);
+  for (int k = 0; k < visits; ++k) add_visit(*b, part, visit(k, b->view.n_cells), area);
+  return b;
+}
 
 // The mean shift (A delta)_c of sarrt/marginals.hpp from the dense oracle:
 // delta = Sigma A' h, h_c = 1/2 g'''_c Var(eta_c), g''' by its definition.
@@ -93,9 +99,8 @@ Eigen::VectorXd dense_shift(const sarrt_test::DenseProblem& pb, const sarrt_test
 TEST(Marginals, MeanCorrectionMatchesItsDenseFormula) {
   for (int part = 0; part < 2; ++part) {
     SCOPED_TRACE(part);
-    auto b = part_of("lap10x8", part);
+    auto b = observed(part, 20, 0.8);
     const int N = b->view.n_cells;
-    for (int k = 0; k < 20; ++k) add_visit(*b, part, visit(k, N), 0.8);
     const double th[2] = {b->model.theta_init[0], b->model.theta_init[1] - 0.2};
     auto opt = sarrt::laplace_fit_options(b->model);
     auto plain = b->fresh(), corr = b->fresh();
@@ -264,9 +269,8 @@ TEST(Marginals, CcdDesignIntegratesAGaussianExactly) {
 TEST(Marginals, ThetaIntegrationMixesTheDesignAndIsAnytime) {
   for (int part = 0; part < 2; ++part) {
     SCOPED_TRACE(part);
-    auto b = part_of("lap10x8", part);
+    auto b = observed(part, 16, 1.0);
     const int N = b->view.n_cells;
-    for (int k = 0; k < 16; ++k) add_visit(*b, part, visit(k, N), 1.0);
     auto mode = b->fresh(), work = b->fresh(), at = b->fresh();
     const auto fo = sarrt::laplace_fit_options(b->model);
     ASSERT_EQ(sarrt::laplace_fit(b->model, *b->d, fo, *b->s, mode.get(), nullptr), Status::kOk);

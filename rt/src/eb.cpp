@@ -233,6 +233,15 @@ void finish_report(const LaplaceReport& r, LaplaceReport* rep) noexcept {
   if (rep != nullptr) *rep = r;
 }
 
+// The report of a call refused for its arguments (nothing changed).
+Status refuse(LaplaceReport* rep) noexcept {
+  LaplaceReport r{};
+  r.status = Status::kInvalidArgument;
+  r.outcome = Outcome::kFailedKeptLast;
+  finish_report(r, rep);
+  return r.status;
+}
+
 bool bad_args(const LaplaceModel& m, const PartData& d, const PartPosterior* post) noexcept {
   return post == nullptr || d.n_cells != m.n_cells || d.likelihood != m.likelihood || m.pack == nullptr;
 }
@@ -243,10 +252,7 @@ Status laplace_fit(const LaplaceModel& m, const PartData& d, const LaplaceOption
                    PartPosterior* post, LaplaceReport* rep) noexcept {
   LaplaceReport r{};
   if (bad_args(m, d, post)) {
-    r.status = Status::kInvalidArgument;
-    r.outcome = Outcome::kFailedKeptLast;
-    finish_report(r, rep);
-    return r.status;
+    return refuse(rep);
   }
   detail::scratch_begin(m, s);
   Ctl ctl = detail::ctl_make(nullptr, nullptr);
@@ -307,10 +313,7 @@ Status laplace_update(const LaplaceModel& m, const PartData& d, const LaplaceOpt
                       const Clock* clock, LaplaceScratch& s, PartPosterior* post, LaplaceReport* rep) noexcept {
   LaplaceReport r{};
   if (bad_args(m, d, post) || !budget_valid(budget, clock)) {
-    r.status = Status::kInvalidArgument;
-    r.outcome = Outcome::kFailedKeptLast;
-    finish_report(r, rep);
-    return r.status;
+    return refuse(rep);
   }
   detail::scratch_begin(m, s);
   Ctl ctl = detail::ctl_make(&budget, clock);
@@ -482,10 +485,7 @@ Status laplace_integrate_theta(const LaplaceModel& m, const PartData& d, const L
   if (bad_args(m, d, work) || eta_mean == nullptr || eta_var == nullptr || out == nullptr || !mode.valid ||
       !mode.hess_valid || mode.n_visited != d.n_visited || mode.n != m.n || !budget_valid(budget, clock) ||
       ccd_design(mode.theta, mode.hess, kCcdF0, pts, delta) != Status::kOk) {
-    r.status = Status::kInvalidArgument;
-    r.outcome = Outcome::kFailedKeptLast;
-    finish_report(r, rep);
-    return r.status;
+    return refuse(rep);
   }
   detail::scratch_begin(m, s);
   Ctl ctl = detail::ctl_make(&budget, clock);
