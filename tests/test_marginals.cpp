@@ -334,3 +334,38 @@ TEST(Marginals, ThetaIntegrationMixesTheDesignAndIsAnytime) {
 }
 
 }  // namespace
+
+namespace {
+
+// FNV-1a over the bytes of n doubles.
+std::uint64_t fnv(const double* x, int n, std::uint64_t h) {
+  const auto* b = reinterpret_cast<const unsigned char*>(x);
+  for (std::size_t i = 0; i < sizeof(double) * static_cast<std::size_t>(n); ++i) h = (h ^ b[i]) * 1099511628211ull;
+  return h;
+}
+
+TEST(Marginals, CorrectedMeansAreTheSameBitsOnEveryTarget) {
+  // The corrected means along a mission (both parts, laplace_update with the
+  // simplified-Laplace correction) hash to one committed value on every
+  // target that runs this test (x86-64, aarch64 under qemu): the correction
+  // keeps the runtime's cross-target determinism (targets/README.md).
+  std::uint64_t h = 1469598103934665603ull;
+  for (int part = 0; part < 2; ++part) {
+    auto b = part_of("lap10x8", part);
+    auto post = b->fresh();
+    auto opt = sarrt::laplace_update_options(b->model);
+    opt.simplified_laplace = true;
+    for (int k = 0; k < 24; ++k) {
+      add_visit(*b, part, visit(k, b->view.n_cells), 1.0);
+      sarrt::LaplaceReport rep{};
+      ASSERT_EQ(sarrt::laplace_update(b->model, *b->d, opt, sarrt::Budget{100, 0}, nullptr, *b->s, post.get(), &rep),
+                Status::kOk);
+      ASSERT_EQ(rep.corrections, 1);
+      h = fnv(post->eta_mean, b->view.n_cells, h);
+    }
+  }
+  std::printf("hash of the corrected means: %016llx\n", static_cast<unsigned long long>(h));
+  EXPECT_EQ(h, 0x1768e56de634bab1ull);
+}
+
+}  // namespace

@@ -25,7 +25,10 @@ double expected_logistic(double m, double v) noexcept;
 /// zeta_m == nullptr (persons-only mission, scenario A) the injury factor is
 /// dropped. The exponent m + v/2 is capped at 100 (also for NaN) so that mu
 /// and its sums stay finite for the planner whatever the posterior.
-/// Arrays: eta_m, eta_v, zeta_m, zeta_v, explored, mu of length N.
+/// Arrays: eta_m, eta_v, zeta_m, zeta_v, explored, mu of length N. The
+/// runtime passes the parts' marginal means and variances: the Gaussian
+/// (Laplace) means, or the simplified-Laplace corrected ones when
+/// Options::simplified_laplace is set (sarrt/marginals.hpp).
 /// O(N) (O(32 N) with injury). Does not allocate. Cannot fail.
 void belief_map(std::int32_t N, double area_km2, const double* eta_m, const double* eta_v,
                 const double* zeta_m, const double* zeta_v, const std::uint8_t* explored,
