@@ -894,12 +894,15 @@ TEST(EmpiricalBayes, PriorPreventsFieldCollapseEarly) {
 // from the EB plug-in, at the true theta, and with theta integrated (CCD,
 // laplace_integrate_theta), without and with the simplified-Laplace means.
 struct Coverage {
-  double eb = 0, at_true = 0, ccd = 0, ccd_sla = 0, se = 0;
+  double eb = 0, at_true = 0, ccd = 0, ccd_sla = 0, grid = 0, se = 0;
   double dtheta[2] = {0, 0};  // mean theta_hat - theta_true
   int cells = 0, reps = 0;
 };
 
-Coverage calibration(int reps, std::uint64_t seed, bool theta_from_prior, int visited_per_10 = 4) {
+// grid: also a 7 x 7 grid over +-3 SD of the CCD's standardization (the
+// Laplace objective as weights), a reference for the integral over theta.
+Coverage calibration(int reps, std::uint64_t seed, bool theta_from_prior, int visited_per_10 = 4,
+                     bool grid = false) {
   auto w = make_world(12, 10);
   const int N = w->N;
   const auto pb0 = dense_problem(*w, 0);
@@ -911,7 +914,7 @@ Coverage calibration(int reps, std::uint64_t seed, bool theta_from_prior, int vi
   const double z90 = 1.6448536269514722;
   Coverage cv;
   cv.reps = reps;
-  int n_eb = 0, n_true = 0, n_ccd = 0, n_sla = 0;
+  int n_eb = 0, n_true = 0, n_ccd = 0, n_sla = 0, n_grid = 0;
   std::vector<double> per_rep;
   auto work = new_post(*w, 0);
   std::vector<double> im(static_cast<size_t>(N)), iv(static_cast<size_t>(N));
@@ -980,6 +983,32 @@ Coverage calibration(int reps, std::uint64_t seed, bool theta_from_prior, int vi
     for (int c = 0; c < N; ++c)
       if (!w->data[0]->is_visited[c])
         n_sla += std::fabs(eta(c) - im[static_cast<size_t>(c)]) <= z90 * std::sqrt(iv[static_cast<size_t>(c)]);
+    if (grid) {
+      // theta* + L z from the design: axial points 1 and 3 are L (a, 0) and L (0, a).
+      const double a = sarrt::kCcdF0 * std::sqrt(2.0);
+      const double L0[2] = {(ti.theta[1][0] - ti.theta[0][0]) / a, (ti.theta[1][1] - ti.theta[0][1]) / a};
+      const double L1[2] = {(ti.theta[3][0] - ti.theta[0][0]) / a, (ti.theta[3][1] - ti.theta[0][1]) / a};
+      std::vector<double> gm(static_cast<size_t>(N), 0.0), gv(static_cast<size_t>(N), 0.0);
+      auto at = new_post(*w, 0);
+      const double F0 = post->log_ml + post->log_prior;
+      double tot = 0.0;
+      for (int u = -3; u <= 3; ++u)
+        for (int v = -3; v <= 3; ++v) {
+          double th[2] = {post->theta[0] + L0[0] * u + L1[0] * v, post->theta[1] + L0[1] * u + L1[1] * v};
+          th[0] = std::min(std::max(th[0], box.log_rho_min), box.log_rho_max);
+          th[1] = std::min(std::max(th[1], box.log_sigma_min), box.log_sigma_max);
+          *at = *post;
+          if (sarrt::laplace_at_theta(w->model[0], *w->data[0], th, fo, *w->s, at.get(), nullptr) != Status::kOk)
+            continue;
+          const double wk = std::exp(std::min(at->log_ml + at->log_prior - F0, 50.0));
+          tot += wk;
+          sarrt::mix_accumulate(N, wk, at->eta_mean, at->eta_var, gm.data(), gv.data());
+        }
+      sarrt::mix_finish(N, tot, gm.data(), gv.data());
+      for (int c = 0; c < N; ++c)
+        if (!w->data[0]->is_visited[c])
+          n_grid += std::fabs(eta(c) - gm[static_cast<size_t>(c)]) <= z90 * std::sqrt(gv[static_cast<size_t>(c)]);
+    }
     n_eb += cov_r;
     cv.cells += tot_r;
     per_rep.push_back(static_cast<double>(cov_r) / tot_r);
@@ -994,6 +1023,8 @@ Coverage calibration(int reps, std::uint64_t seed, bool theta_from_prior, int vi
   cv.at_true = static_cast<double>(n_true) / cv.cells;
   cv.ccd = static_cast<double>(n_ccd) / cv.cells;
   cv.ccd_sla = static_cast<double>(n_sla) / cv.cells;
+  cv.grid = static_cast<double>(n_grid) / cv.cells;
+  if (grid) std::printf("coverage with theta integrated on a 7 x 7 grid over +-3 SD: %.4f\n", cv.grid);
   std::printf("coverage (%s): EB %.4f, at the true theta %.4f, theta integrated (CCD) %.4f, CCD + simplified "
               "Laplace %.4f, over %d cells in %d replicates (replicate SE %.4f); mean theta_hat - theta_true = "
               "(%.3f, %.3f)\n",
@@ -1003,7 +1034,7 @@ Coverage calibration(int reps, std::uint64_t seed, bool theta_from_prior, int vi
 }
 
 TEST(Calibration, NinetyPercentIntervalsOfEtaCoverTheTruth) {
-  const Coverage cv = calibration(120, 2024, false);
+  const Coverage cv = calibration(120, 2024, false, 4, true);
   // At the true theta only the Laplace approximation stands between the
   // intervals and exact Bayesian calibration (fixed effects integrated):
   EXPECT_NEAR(cv.at_true, 0.90, 3 * cv.se + 0.01);
@@ -1017,9 +1048,12 @@ TEST(Calibration, NinetyPercentIntervalsOfEtaCoverTheTruth) {
   EXPECT_GT(cv.eb, 0.80);
   EXPECT_LT(cv.eb, 0.93);
   // Integrating theta (CCD) carries its uncertainty into the intervals:
-  // measured 0.855, with the simplified-Laplace means 0.862 (issue 13's
-  // target 0.88 is not reached: see the test below).
+  // measured 0.855, with the simplified-Laplace means 0.862; a 7 x 7 grid
+  // over +-3 SD gives 0.853, so the CCD is the integral over theta and
+  // issue 13's target 0.88 is beyond any integration under this prior (the
+  // truth sits at its 11 % quantile of rho; see the test below).
   EXPECT_GT(cv.ccd, cv.eb);
+  EXPECT_NEAR(cv.ccd, cv.grid, 0.01);
   EXPECT_GT(cv.ccd_sla, cv.eb);
 }
 
