@@ -330,6 +330,15 @@ TEST(Marginals, ThetaIntegrationMixesTheDesignAndIsAnytime) {
                                              work.get(), m.data(), v.data(), &tn, nullptr),
               Status::kInvalidArgument);
     EXPECT_EQ(m[0], 12345.0);
+    // work aliasing the mode: refused, the mode unchanged.
+    auto same = b->fresh();
+    *same = *mode;
+    EXPECT_EQ(sarrt::laplace_integrate_theta(b->model, *b->d, fo, sarrt::Budget{100, 0}, nullptr, *b->s, *same,
+                                             same.get(), m.data(), v.data(), &tn, nullptr),
+              Status::kInvalidArgument);
+    EXPECT_EQ(std::memcmp(static_cast<const void*>(same.get()), static_cast<const void*>(mode.get()),
+                          sizeof(sarrt::PartPosterior)),
+              0);
   }
 }
 

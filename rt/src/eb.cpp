@@ -482,7 +482,8 @@ Status laplace_integrate_theta(const LaplaceModel& m, const PartData& d, const L
                                LaplaceReport* rep) noexcept {
   LaplaceReport r{};
   double pts[2 * kCcdPoints], delta[kCcdPoints];
-  if (bad_args(m, d, work) || eta_mean == nullptr || eta_var == nullptr || out == nullptr || !mode.valid ||
+  if (bad_args(m, d, work) || eta_mean == nullptr || eta_var == nullptr || out == nullptr || work == &mode ||
+      eta_mean == mode.eta_mean || eta_var == mode.eta_var || !mode.valid ||
       !mode.hess_valid || mode.n_visited != d.n_visited || mode.n != m.n || !budget_valid(budget, clock) ||
       ccd_design(mode.theta, mode.hess, kCcdF0, pts, delta) != Status::kOk) {
     return refuse(rep);

@@ -293,7 +293,8 @@ struct ThetaIntegration {
 /// the mixture is over the points done (outcome kIterationCap / kDeadline
 /// if the design was cut, kConverged if complete). A point whose Newton
 /// fails or does not converge gets weight 0. kInvalidArgument (nothing
-/// written) on a bad budget, an invalid mode or one without its Hessian.
+/// written) on a bad budget, an invalid mode or one without its Hessian,
+/// or `work` / the output arrays aliasing `mode`.
 /// Cost: up to 8 x (Newton + one selected inverse [+ one factorization]).
 [[nodiscard]] Status laplace_integrate_theta(const LaplaceModel& m, const PartData& d, const LaplaceOptions& opt,
                                              const Budget& budget, const Clock* clock, LaplaceScratch& s,
