@@ -1224,7 +1224,7 @@ TEST(Marginals, SimplifiedLaplaceMatchesMcmcAlongAMission30x20) {
 #if defined(__SANITIZE_ADDRESS__)
   // About 4 min under ASan on a loaded machine; the 15 x 10 case runs the
   // same code paths there.
-  GTEST_SKIP() << "30 x 20 MCMC comparison skipped under ASan (release and aarch64 run it)";
+  GTEST_SKIP() << "30 x 20 MCMC comparison skipped under ASan (the release build runs it)";
 #endif
   check_marg("30x20", marg_mission(30, 20, 78, -2.5, 30000));
 }
