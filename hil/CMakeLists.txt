@@ -41,6 +41,9 @@ if(SARRT_TESTS)
     target_compile_definitions(${name} PRIVATE SAR_NODE_PATH="$<TARGET_FILE:sar-node>")
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS hil)
   endforeach()
+  # The Cortex-M7 node's flash journal, its rules tested on the host.
+  target_sources(test_hil_link PRIVATE ${PROJECT_SOURCE_DIR}/targets/cortex-m7/flash_journal.cpp)
+  target_include_directories(test_hil_link PRIVATE ${PROJECT_SOURCE_DIR}/targets/cortex-m7)
   # The reduced experiment (CI): 1 replicate of A-D, all strategies, small
   # budgets (sar-experiment --reduced); in release it fails unless
   # mctsjump < greedy < lawnmower (geometric mean scores) and no strategy beats

@@ -130,6 +130,10 @@ int main(int argc, char** argv) {
                     b.stats.frames_out, static_cast<unsigned long long>(b.stats.bytes_out), b.stats.frames_in,
                     b.stats.retransmissions, b.crc_errors(), b.decoder().v1_frames, b.decoder().signed_frames,
                     b.decoder().unknown_msgs, b.stats.foreign, b.stats.misaddressed);
+        std::printf("  link: node heartbeats %u while waiting (max gap %.0f ms; longest wait %.0f ms with %u), "
+                    "%u node resets seen, %u sessions reopened\n",
+                    b.stats.node_heartbeats, b.stats.max_heartbeat_gap_ms, b.stats.longest_wait_ms,
+                    b.stats.heartbeats_in_longest_wait, b.stats.node_resets_seen, b.stats.sessions_reopened);
       } else {
         InProcessBrain b(setup.pack, cfg);
         r = run_search(setup, w, b, rc);

@@ -74,7 +74,9 @@ std::uint32_t Journal::recover() noexcept {
     good = (k + 1) * kJournalRecord;
   }
   dropped_ = static_cast<std::uint32_t>(total - good);
-  if (good < total) s_.truncate(good);
+  // A tail that cannot be dropped would hide every later record behind it:
+  // then nothing more is appended until a new session erases the storage.
+  stuck_ = good < total && !s_.truncate(good);
   return n_obs_;
 }
 
@@ -93,13 +95,14 @@ bool Journal::begin_session(const SarPackBegin& b) noexcept {
                                  b.size, b.crc32, b.plan_iters, b.update_iters, b.strategy, 0};
   session_ = b;
   session_.target_system = session_.target_component = 0;
+  stuck_ = false;
   have_session_ = write_record(kSession, body);
   n_obs_ = 0;
   return have_session_;
 }
 
 bool Journal::append(const SarObservation& o) noexcept {
-  if (!have_session_) return false;
+  if (!have_session_ || stuck_) return false;
   const std::uint32_t body[8] = {o.obs_id, static_cast<std::uint32_t>(o.cell), o.detected, o.injured,
                                  f2u(o.time_min), f2u(o.explored_fraction), o.kind, 0};
   if (!write_record(kObservation, body)) return false;
@@ -110,7 +113,9 @@ bool Journal::append(const SarObservation& o) noexcept {
 bool Journal::truncate_observations(std::uint32_t i) noexcept {
   if (i >= n_obs_) return true;
   n_obs_ = i;
-  return s_.truncate((static_cast<std::size_t>(i) + 1) * kJournalRecord);
+  if (s_.truncate((static_cast<std::size_t>(i) + 1) * kJournalRecord)) return true;
+  stuck_ = true;
+  return false;
 }
 
 }  // namespace sarrt_hil

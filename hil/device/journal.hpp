@@ -67,6 +67,7 @@ class Journal {
   SarPackBegin session_{};
   std::uint32_t n_obs_ = 0;
   std::uint32_t dropped_ = 0;
+  bool stuck_ = false;  // a tail could not be dropped: appends refused until begin_session
 };
 
 /// A journal in caller memory (tests, and the layout a flash driver writes).

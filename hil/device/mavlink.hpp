@@ -256,6 +256,9 @@ inline constexpr std::uint8_t kTypeQuadrotor = 2;          ///< MAV_TYPE_QUADROT
 inline constexpr std::uint8_t kTypeOnboardController = 18; ///< MAV_TYPE_ONBOARD_CONTROLLER
 inline constexpr std::uint8_t kAutopilotPx4 = 12;          ///< MAV_AUTOPILOT_PX4
 inline constexpr std::uint8_t kAutopilotInvalid = 8;       ///< MAV_AUTOPILOT_INVALID
+inline constexpr std::uint8_t kStateBoot = 1;              ///< MAV_STATE_BOOT (the node replays its journal)
+inline constexpr std::uint8_t kStateStandby = 3;           ///< MAV_STATE_STANDBY (no mission)
+inline constexpr std::uint8_t kStateActive = 4;            ///< MAV_STATE_ACTIVE (a mission is ready)
 
 /// True if a message with these target fields is for (sysid, compid):
 /// target 0 is a broadcast.

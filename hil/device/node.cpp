@@ -24,8 +24,9 @@ bool NodeLink::send(std::uint32_t msgid, const std::uint8_t* payload) noexcept {
 bool NodeLink::heartbeat() noexcept {
   std::uint8_t p[kMaxPayload] = {};
   // base_mode 0x01 (custom mode enabled), MAVLink version 3.
-  pack_heartbeat(Heartbeat{held.load(std::memory_order_relaxed), kTypeOnboardController, kAutopilotInvalid, 1,
-                           static_cast<std::uint8_t>(ready.load(std::memory_order_relaxed) != 0 ? 4 : 3), 3},
+  const std::uint8_t r = ready.load(std::memory_order_relaxed);
+  const std::uint8_t state = r == 1 ? kStateActive : r == 2 ? kStateBoot : kStateStandby;
+  pack_heartbeat(Heartbeat{held.load(std::memory_order_relaxed), kTypeOnboardController, kAutopilotInvalid, 1, state, 3},
                  p);
   return send(kMsgHeartbeat, p);
 }
@@ -278,6 +279,7 @@ std::int32_t run_node(NodeLink& tx, NodeBuffers& buf, const sarrt::Clock* clock,
 
   // Restart: recover the journal and replay it on the pack it belongs to.
   if (buf.journal != nullptr) {
+    tx.ready.store(2, std::memory_order_relaxed);  // MAV_STATE_BOOT while it recovers and replays
     Journal& j = *buf.journal;
     const std::uint32_t held = j.recover();
     st.journal_dropped_bytes = j.dropped_bytes();

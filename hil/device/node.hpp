@@ -83,7 +83,8 @@ class NodeLink {
   bool send(std::uint32_t msgid, const std::uint8_t* payload) noexcept;
   /// One HEARTBEAT: MAV_TYPE_ONBOARD_CONTROLLER, MAV_AUTOPILOT_INVALID,
   /// custom_mode = observations held, system_status 4 (active) when a
-  /// mission is ready, else 3 (standby). Safe from a timer (under the lock).
+  /// mission is ready, 1 (boot) while it recovers and replays its journal,
+  /// else 3 (standby). Safe from a timer (under the lock).
   bool heartbeat() noexcept;
   ByteStream& io() noexcept { return io_; }
   const NodeConfig& config() const noexcept { return cfg_; }
@@ -91,7 +92,7 @@ class NodeLink {
   std::uint32_t last_tx_ms() const noexcept { return last_tx_ms_.load(std::memory_order_relaxed); }
   std::uint32_t frames_out() const noexcept { return frames_out_.load(std::memory_order_relaxed); }
   std::atomic<std::uint32_t> held{0};   ///< published by the loop
-  std::atomic<std::uint8_t> ready{0};   ///< published by the loop
+  std::atomic<std::uint8_t> ready{0};   ///< published by the loop: 0 no mission, 1 ready, 2 replaying
 
  private:
   ByteStream& io_;

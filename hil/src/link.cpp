@@ -170,7 +170,7 @@ LinkBrain::LinkBrain(ByteStream& io, const sarrt_host::PackBytes& pack, const No
 
 LinkBrain::LinkBrain(ByteStream& io, const sarrt_host::PackBytes& pack, const NodeRunConfig& cfg,
                      const LinkOptions& opt)
-    : io_(io), opt_(opt), scratch_(std::make_unique<sarrt::PackScratch>()) {
+    : pack_(&pack), cfg_(cfg), io_(io), opt_(opt), scratch_(std::make_unique<sarrt::PackScratch>()) {
   if (sarrt::validate_pack(pack.data(), pack.size, *scratch_, &view_) != sarrt::Status::kOk)
     throw Error("link: invalid pack");
   mission_ = view_.mission;
@@ -430,6 +430,12 @@ SarDecision LinkBrain::exchange(const SarObservation& obs0) {
   lp.z = -50.0f;
   pack_local_position_ned(lp, pos);
   const std::uint64_t start = steady_ms();
+  auto now = [] {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  };
+  const double w0 = now();
+  double last_hb = -1;
+  std::uint32_t hbs = 0;
   for (;;) {
     send(kMsgLocalPositionNed, pos);
     send(kMsgSarObservation, p);
@@ -439,16 +445,37 @@ SarDecision LinkBrain::exchange(const SarObservation& obs0) {
     // the last frame heard (the node heartbeats while it computes), so a
     // busy node is not flooded.
     std::uint64_t heard = t0;
-    while (steady_ms() - heard < opt_.retry_ms) {
+    bool reopen = false;
+    while (!reopen && steady_ms() - heard < opt_.retry_ms) {
       if (!wait_frame(&f, opt_.retry_ms)) continue;
       heard = steady_ms();
+      if (f.msgid == kMsgHeartbeat) {
+        const Heartbeat hb = unpack_heartbeat(f.payload);
+        const double t = now();
+        ++hbs;
+        ++stats.node_heartbeats;
+        if (last_hb >= 0) stats.max_heartbeat_gap_ms = std::max(stats.max_heartbeat_gap_ms, t - last_hb);
+        last_hb = t;
+        if (hb.system_status == kStateBoot && obs.obs_id > 0) ++stats.node_resets_seen;
+        // MAV_STATE_STANDBY: the node holds no mission (reset before it
+        // journaled the session): open the session again, then resend.
+        reopen = hb.system_status == kStateStandby;
+        continue;
+      }
       if (f.msgid != kMsgSarDecision) continue;
       const SarDecision d = unpack_sar_decision(f.payload);
       if (d.obs_id != obs.obs_id) {
         ++stats.stale;  // a late duplicate of an older decision
         continue;
       }
+      const double wait = now() - w0;
+      if (wait > stats.longest_wait_ms) stats.longest_wait_ms = wait, stats.heartbeats_in_longest_wait = hbs;
       return d;
+    }
+    if (reopen) {
+      ++stats.sessions_reopened;
+      transfer(*pack_, cfg_);
+      continue;
     }
     ++stats.retransmissions;
     if (steady_ms() - start > opt_.give_up_ms) throw Error("link: no decision for observation " + std::to_string(obs.obs_id));

@@ -106,6 +106,16 @@ struct LinkStats {
   // Frames dropped: another system/component, or addressed elsewhere (misaddressed).
   std::uint32_t foreign = 0, misaddressed = 0;
   std::uint32_t resumed_from_chunk = 0;
+  // The node's heartbeats while the harness waited for decisions (the node
+  // heartbeats independently of update/plan: docs/link-protocol.md).
+  std::uint32_t node_heartbeats = 0;      ///< heard during exchanges
+  double max_heartbeat_gap_ms = 0;        ///< longest gap between two of them within one exchange
+  double longest_wait_ms = 0;             ///< the longest exchange (observation sent -> its decision)
+  std::uint32_t heartbeats_in_longest_wait = 0;
+  /// Sessions reopened because the node's heartbeat said it holds no mission
+  /// (MAV_STATE_STANDBY: it was reset and had no journaled session).
+  std::uint32_t sessions_reopened = 0;
+  std::uint32_t node_resets_seen = 0;     ///< heartbeats saying MAV_STATE_BOOT (journal replay) after the first decision
 };
 
 /// Identity and timers of the harness side.
@@ -142,6 +152,8 @@ class LinkBrain final : public Brain {
 
  private:
   void transfer(const sarrt_host::PackBytes& pack, const NodeRunConfig& cfg);
+  const sarrt_host::PackBytes* pack_ = nullptr;
+  NodeRunConfig cfg_{};
   void send(std::uint32_t msgid, const std::uint8_t* payload);
   bool wait_frame(Frame* f, std::uint32_t timeout_ms);
   void maybe_heartbeat();

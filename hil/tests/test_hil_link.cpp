@@ -22,6 +22,7 @@
 #include <vector>
 #include <thread>
 
+#include "flash_journal.hpp"
 #include "harness.hpp"
 #include "link.hpp"
 #include "sarrt_host/pack_writer.hpp"
@@ -582,6 +583,201 @@ TEST(Journal, PowerCutAtEveryByteOfTheLastRecord) {
   st3.append(jb.data(), full.size());
   Journal j3(st3);
   EXPECT_EQ(j3.recover(), 1u);
+}
+
+// ---- the Cortex-M7 journal in a flash sector (targets/cortex-m7/flash_journal.*) ----
+
+// The H743 flash rules of the model: erase sets 0xFF, a 32-byte word is
+// programmed once (aligned, in range), a power cut stops a program mid-word.
+TEST(FlashJournal, FlashRulesAreEnforced) {
+  std::vector<std::uint8_t> mem(4096, 0x00);
+  FlashSector f(mem.data(), mem.size());
+  ASSERT_EQ(f.erase(), FlashSector::Result::kOk);
+  EXPECT_TRUE(std::all_of(mem.begin(), mem.end(), [](std::uint8_t b) { return b == 0xFF; }));
+  std::uint8_t w[32], v[32];
+  for (int i = 0; i < 32; ++i) w[i] = static_cast<std::uint8_t>(0x10 + i), v[i] = 0x00;
+  EXPECT_EQ(f.program(64, w), FlashSector::Result::kOk);
+  EXPECT_EQ(std::memcmp(mem.data() + 64, w, 32), 0);
+  EXPECT_EQ(f.program(64, v), FlashSector::Result::kNotErased);  // a second program (even clearing bits only)
+  EXPECT_EQ(std::memcmp(mem.data() + 64, w, 32), 0) << "a refused program changed the word";
+  EXPECT_EQ(f.program(80, w), FlashSector::Result::kMisaligned);
+  EXPECT_EQ(f.program(4096, w), FlashSector::Result::kOutOfRange);
+  EXPECT_EQ(f.violations(), 3u);
+  f.set_power_budget(5);
+  EXPECT_EQ(f.program(128, w), FlashSector::Result::kPowerCut);
+  EXPECT_EQ(std::memcmp(mem.data() + 128, w, 5), 0);
+  EXPECT_EQ(mem[133], 0xFF);
+  // The journal layer never breaks the rules: a mission's worth of appends,
+  // truncations and reboots on one sector leaves violations at 0.
+  std::vector<std::uint8_t> sec(FlashSector::kSectorBytes, 0x00);  // QEMU cold start: zeroed RAM
+  FlashSector g(sec.data(), sec.size());
+  FlashJournalStorage st(g);
+  EXPECT_EQ(st.mount(), FlashJournalStorage::Mount::kFormatted);
+  Journal j(st);
+  ASSERT_TRUE(j.begin_session(SarPackBegin{7, 100, 0xABCD, 10, 1, 2}));
+  for (std::uint32_t k = 0; k < 40; ++k) ASSERT_TRUE(j.append(SarObservation{k, static_cast<std::int32_t>(k), 0, 0, 1.f, 1.f, 0}));
+  ASSERT_TRUE(j.truncate_observations(30));
+  ASSERT_TRUE(j.append(SarObservation{30, 99, 1, 0, 2.f, 1.f, 0}));
+  FlashSector g2(sec.data(), sec.size());
+  FlashJournalStorage st2(g2);
+  EXPECT_EQ(st2.mount(), FlashJournalStorage::Mount::kMounted);
+  Journal j2(st2);
+  EXPECT_EQ(j2.recover(), 31u);
+  SarObservation o{};
+  ASSERT_TRUE(j2.observation(30, &o));
+  EXPECT_EQ(o.cell, 99);
+  ASSERT_TRUE(j2.observation(29, &o));
+  EXPECT_EQ(o.cell, 29);
+  EXPECT_EQ(g.violations() + g2.violations(), 0u);
+  // The sector fills up: appends are refused, never written past its end.
+  std::uint32_t n = 31;
+  while (j2.append(SarObservation{n, 0, 0, 0, 1.f, 1.f, 0})) ++n;
+  const std::uint32_t slots =
+      static_cast<std::uint32_t>((FlashSector::kSectorBytes - FlashJournalStorage::kSlotsAt) / FlashJournalStorage::kSlot);
+  EXPECT_EQ(n, 31 + (slots - 42)) << "42 slots used before: the session, 40 observations, 1 after the truncation";
+  EXPECT_EQ(g2.violations(), 0u);
+  // A garbage header (not a journal) is formatted, not trusted.
+  sec[5] ^= 0x01;
+  FlashSector g3(sec.data(), sec.size());
+  FlashJournalStorage st3(g3);
+  EXPECT_EQ(st3.mount(), FlashJournalStorage::Mount::kFormatted);
+  EXPECT_EQ(st3.size(), 0u);
+}
+
+// A power cut at every byte of the last record's 64-byte slot, and then at
+// every byte of the truncation entry that drops it: the node replays what
+// survived bit for bit, the torn record is dropped (never half-applied), and
+// the journal goes on: the next record lands after it and survives a reboot.
+TEST(FlashJournal, PowerCutAtEveryByteOfTheLastRecord) {
+  const ScenarioSetup& s = setup_d();
+  const World w = draw_world(s, 31);
+  RunConfig rc = small_run(HilStrategy::kMctsJump);
+  rc.max_decisions = 6;
+  const NodeRunConfig cfg = node_config(rc);
+  std::vector<std::uint8_t> sec(FlashSector::kSectorBytes, 0x00);
+  std::vector<SarObservation> sent;
+  SarPackBegin session{};
+  {
+    FlashSector f(sec.data(), sec.size());
+    FlashJournalStorage store(f);
+    ASSERT_EQ(store.mount(), FlashJournalStorage::Mount::kFormatted);
+    Journal journal(store);
+    auto a = std::make_shared<MemQueue>(), b = std::make_shared<MemQueue>();
+    MemStream h(b, a), n(a, b);
+    auto ws = std::make_unique<sarrt::Workspace>();
+    std::vector<std::uint64_t> p1(1 << 18), p2(1 << 18);
+    std::vector<std::uint32_t> bits(chunk_bitmap_words(p1.size() * 8));
+    NodeStats ns{};
+    std::thread th([&] {
+      NodeBuffers nb{ws.get(), p1.data(), p1.size() * 8, 0, nullptr, p2.data(), bits.data()};
+      nb.journal = &journal;
+      run_node(n, nb, nullptr, &ns, 50);
+    });
+    LinkBrain link(h, s.pack, cfg, 100, 20000);
+    const RunResult r = run_search(s, w, link, rc);
+    sent.push_back(SarObservation{0, s.model.start_cell, 0, 0, 0.f, 1.f, 2});
+    for (size_t k = 0; k + 1 < r.decisions.size(); ++k) sent.push_back(r.observations[k]);
+    h.close();
+    th.join();
+    EXPECT_EQ(ns.journal_errors, 0u);
+    EXPECT_EQ(f.violations(), 0u);
+    ASSERT_EQ(journal.observations(), sent.size());
+    session = journal.session();
+  }
+  const std::uint32_t held = static_cast<std::uint32_t>(sent.size());
+  RefState ref_prev, ref_all;
+  {
+    auto ws = std::make_unique<sarrt::Workspace>();
+    NodeCore core;
+    ASSERT_EQ(core.start(ws.get(), s.pack.data(), s.pack.size, cfg), sarrt::Status::kOk);
+    SarDecision d{};
+    for (std::uint32_t k = 0; k < held; ++k) {
+      if (k + 1 == held) ref_prev = state_of(*ws);
+      ASSERT_EQ(core.apply(sent[k], nullptr, &d), NodeCore::Apply::kApplied);
+    }
+    ref_all = state_of(*ws);
+  }
+  std::vector<std::uint64_t> pre(1 << 18);
+  std::memcpy(pre.data(), s.pack.data(), s.pack.size);
+  // The sector as the mission wrote it, the power failing `cut` bytes into
+  // the last record's slot (after `entry_cut` bytes of a truncation entry in
+  // the reboot that drops it: -1 no cut there).
+  auto boot = [&](std::vector<std::uint8_t>& mem, NodeStats* ns) {
+    FlashSector f(mem.data(), mem.size());
+    FlashJournalStorage st(f);
+    EXPECT_EQ(st.mount(), FlashJournalStorage::Mount::kMounted);
+    Journal j(st);
+    auto a = std::make_shared<MemQueue>(), b = std::make_shared<MemQueue>();
+    MemStream n(a, b);
+    {
+      std::lock_guard<std::mutex> lk(a->mu);
+      a->closed = true;  // no harness: the node recovers, replays and returns
+    }
+    auto ws = std::make_unique<sarrt::Workspace>();
+    NodeBuffers nb{ws.get(), pre.data(), pre.size() * 8, s.pack.size};
+    nb.journal = &j;
+    run_node(n, nb, nullptr, ns, 50);
+    EXPECT_EQ(f.violations(), 0u);
+    return state_of(*ws);
+  };
+  auto written = [&](std::size_t cut) {
+    std::vector<std::uint8_t> mem(FlashSector::kSectorBytes, 0x00);
+    FlashSector f(mem.data(), mem.size());
+    FlashJournalStorage st(f);
+    st.mount();
+    Journal j(st);
+    EXPECT_TRUE(j.begin_session(session));
+    for (std::uint32_t k = 0; k + 1 < held; ++k) EXPECT_TRUE(j.append(sent[k]));
+    f.set_power_budget(cut);
+    j.append(sent[held - 1]);
+    return mem;
+  };
+  int cuts = 0;
+  for (std::size_t cut = 0; cut <= FlashJournalStorage::kSlot; ++cut) {
+    std::vector<std::uint8_t> mem = written(cut);
+    const bool intact = cut >= kJournalRecord;  // the 16 pad bytes are not part of the record
+    NodeStats ns{};
+    EXPECT_TRUE(bit_equal(boot(mem, &ns), intact ? ref_all : ref_prev)) << "cut at " << cut;
+    EXPECT_EQ(ns.replayed, intact ? held : held - 1) << "cut at " << cut;
+    EXPECT_EQ(ns.journal_dropped_bytes, intact || cut == 0 ? 0u : kJournalRecord) << "cut at " << cut;
+    // The journal goes on after the dropped record: one more, then a reboot.
+    {
+      FlashSector f(mem.data(), mem.size());
+      FlashJournalStorage st(f);
+      EXPECT_EQ(st.mount(), FlashJournalStorage::Mount::kMounted);
+      Journal j(st);
+      const std::uint32_t k = j.recover();
+      EXPECT_EQ(k, intact ? held : held - 1);
+      EXPECT_TRUE(j.append(SarObservation{k, 5, 0, 0, 9.f, 1.f, 0}));
+      FlashSector f2(mem.data(), mem.size());
+      FlashJournalStorage st2(f2);
+      st2.mount();
+      Journal j2(st2);
+      EXPECT_EQ(j2.recover(), k + 1) << "cut at " << cut;
+      SarObservation o{};
+      EXPECT_TRUE(j2.observation(k, &o));
+      EXPECT_EQ(o.cell, 5);
+      EXPECT_EQ(j2.dropped_bytes(), 0u);
+    }
+    ++cuts;
+  }
+  EXPECT_EQ(cuts, static_cast<int>(FlashJournalStorage::kSlot) + 1);
+  // Power cut while the reboot writes the truncation entry (every byte of
+  // its word): the next boot still drops the torn record and replays the rest.
+  for (std::size_t ecut = 0; ecut <= FlashSector::kWord; ++ecut) {
+    std::vector<std::uint8_t> mem = written(20);
+    {
+      FlashSector f(mem.data(), mem.size());
+      FlashJournalStorage st(f);
+      st.mount();
+      f.set_power_budget(ecut);
+      Journal j(st);
+      j.recover();
+    }
+    NodeStats ns{};
+    EXPECT_TRUE(bit_equal(boot(mem, &ns), ref_prev)) << "entry cut at " << ecut;
+    EXPECT_EQ(ns.replayed, held - 1) << "entry cut at " << ecut;
+  }
 }
 
 // kill -9 of sar-node (with --state-dir) at 20 random points of a scenario D

@@ -168,7 +168,7 @@ if(EXISTS ${SARRT_HOST_HIL})
   target_include_directories(m7_hil_device PUBLIC ${HIL_DEVICE_DIR})
   target_link_libraries(m7_hil_device PUBLIC sarrt)
   target_compile_options(m7_hil_device PRIVATE ${M7_SU_FLAGS} -Wall -Wextra -Werror -Wconversion -Wshadow)
-  m7_firmware(sarrt-m7-node PACK hil_D SOURCES ${M7_DIR}/node_main.cpp)
+  m7_firmware(sarrt-m7-node PACK hil_D SOURCES ${M7_DIR}/node_main.cpp ${M7_DIR}/flash_journal.cpp)
   target_link_libraries(sarrt-m7-node PRIVATE m7_hil_device)
 
   set(M7_NODE_QEMU "${QEMU_SYSTEM_ARM} -M mps2-an500 -display none -monitor none -serial stdio -semihosting-config enable=on,target=native -kernel")

@@ -73,6 +73,17 @@ SECTIONS
     __stack_top = .;
   } > RAM
 
+  /* The node's flash journal (targets/cortex-m7/flash_journal.hpp): the last
+   * 128 KiB sector of the flash, loaded by no ELF segment (on QEMU it then
+   * survives a system reset). */
+  .journal (ORIGIN(FLASH) + LENGTH(FLASH) - 128K) (NOLOAD) :
+  {
+    __journal_start = .;
+    . = . + 128K;
+    __journal_end = .;
+  } > FLASH
+  ASSERT(__data_load + SIZEOF(.data) <= __journal_start, "flash: the image reaches the journal sector")
+
   /DISCARD/ : { *(.note.GNU-stack) *(.comment) }
 }
 

@@ -25,11 +25,19 @@
 // The vector table is copied to RAM (VTOR) with the two handlers added; the
 // flash table of startup.cpp has only the core exceptions.
 // Time: APB timer 0 (25 MHz, m7::timer_ticks) extended to 64 bits.
+// Journal: flash_journal.hpp in the `.journal` sector (m7.ld): every session
+// and accepted observation is programmed before the node answers; after a
+// reset (SYSRESETREQ, or QEMU's system_reset) the node mounts it, replays it
+// on the flash pack (heartbeat MAV_STATE_BOOT meanwhile) and reports the
+// observations it holds (heartbeat custom_mode, SAR_PACK_ACK). A cold start
+// on QEMU finds the sector zeroed: no header, so it is formatted.
+#include "flash_journal.hpp"
 #include "node.hpp"
 #include "semihost.hpp"
 
 extern "C" const unsigned char sarrt_pack[];
 extern "C" const std::size_t sarrt_pack_len;
+extern "C" std::uint8_t __journal_start[], __journal_end[];
 
 namespace {
 
@@ -212,8 +220,26 @@ int main() {
   static BasepriLock lock;
   static sarrt_hil::NodeLink link(io, cfg, &lock);
   g_link = &link;
+  link.ready.store(2, std::memory_order_relaxed);  // MAV_STATE_BOOT until the journal is replayed
   start_heartbeat_timer();
+  static sarrt_hil::FlashSector sector(__journal_start, static_cast<std::size_t>(__journal_end - __journal_start));
+  static sarrt_hil::FlashJournalStorage storage(sector);
+  const sarrt_hil::FlashJournalStorage::Mount mounted = storage.mount();
+  static sarrt_hil::Journal journal(storage);
+  {
+    m7::Line j;
+    if (mounted == sarrt_hil::FlashJournalStorage::Mount::kFormatted) {
+      j.str("sarrt-m7-node: journal formatted (blank sector)");
+    } else {
+      const std::uint32_t held = journal.recover();  // run_node recovers again (idempotent)
+      j.str("sarrt-m7-node: journal holds ").u64(journal.have_session() ? 1u : 0u).str(" session, ").u64(held)
+          .str(" observations; dropped ").u64(journal.dropped_bytes()).str(" torn bytes; ")
+          .u64(storage.physical_slots_used()).str(" slots, ").u64(storage.cuts()).str(" truncations");
+    }
+    j.emit();
+  }
   sarrt_hil::NodeBuffers buf{&g_ws, nullptr, 0, sarrt_pack_len, sarrt_pack};
+  buf.journal = mounted == sarrt_hil::FlashJournalStorage::Mount::kFailed ? nullptr : &journal;
   sarrt::Clock clock{clock_ns, nullptr};
   sarrt_hil::NodeStats st{};
   sarrt_hil::run_node(link, buf, &clock, &st);
