@@ -185,6 +185,21 @@ if(EXISTS ${SARRT_HOST_HIL})
   add_test(NAME hil_m7_rx_interrupt
            COMMAND sh -c "f=${CMAKE_BINARY_DIR}/targets/hil-link/cortex-m7-node.txt; grep 'rx interrupt' $f | tail -n 1; grep -q 'rx interrupt took [1-9][0-9]* bytes while the loop computed' $f && ! grep -q 'ring drops [1-9]' $f")
   set_tests_properties(hil_m7_rx_interrupt PROPERTIES DEPENDS hil_link_m7 LABELS hil TIMEOUT 30)
+  # The flash journal across resets (QEMU monitor system_reset at 5 points of
+  # a 12-decision mission, one of them during a replay): decisions equal the
+  # uninterrupted run's (targets/common/hil_reset.sh; about 35 s).
+  set(M7_NODE_QEMU_MON "${QEMU_SYSTEM_ARM} -M mps2-an500 -display none -serial stdio -semihosting-config enable=on,target=native")
+  add_test(NAME hil_m7_journal_resets
+           COMMAND ${M7_COMMON}/hil_reset.sh ${CMAKE_BINARY_DIR}/targets/hil-resets ${SARRT_HOST_HIL}
+                   ${PROJECT_SOURCE_DIR}/hil/scenarios/D.toml "${M7_NODE_QEMU_MON}" $<TARGET_FILE:sarrt-m7-node>
+                   ${CMAKE_NM} 1,3,3,6,9)
+  set_tests_properties(hil_m7_journal_resets PROPERTIES TIMEOUT 300 LABELS hil)
+  # Heartbeats at 1 Hz from the SysTick interrupt while the node computes
+  # decisions of several seconds (100,000 plans; targets/common/hil_heartbeat.sh; about 20 s).
+  add_test(NAME hil_m7_heartbeat_during_decisions
+           COMMAND ${M7_COMMON}/hil_heartbeat.sh ${CMAKE_BINARY_DIR}/targets/hil-heartbeat ${SARRT_HOST_HIL}
+                   ${PROJECT_SOURCE_DIR}/hil/scenarios/D.toml "${M7_NODE_QEMU} $<TARGET_FILE:sarrt-m7-node>")
+  set_tests_properties(hil_m7_heartbeat_during_decisions PROPERTIES TIMEOUT 300 LABELS hil)
 else()
   message(WARNING "cortex-m7: ${SARRT_HOST_HIL} not found (build the release preset first): no sarrt-m7-node")
 endif()

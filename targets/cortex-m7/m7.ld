@@ -76,7 +76,7 @@ SECTIONS
   /* The node's flash journal (targets/cortex-m7/flash_journal.hpp): the last
    * 128 KiB sector of the flash, loaded by no ELF segment (on QEMU it then
    * survives a system reset). */
-  .journal (ORIGIN(FLASH) + LENGTH(FLASH) - 128K) (NOLOAD) :
+  .journal (ORIGIN(FLASH) + LENGTH(FLASH) - 128K) (INFO) :
   {
     __journal_start = .;
     . = . + 128K;

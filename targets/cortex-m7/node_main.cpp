@@ -19,7 +19,7 @@
 // while the main loop runs update() and plan() are kept, not left in (or
 // lost from) the one-byte register. TX waits while TX full.
 // Heartbeat: from the SysTick interrupt (100 Hz tick, one HEARTBEAT per
-// second), not from the main loop, so it goes on during a long decision;
+// second of timer 0), not from the main loop, so it goes on during a long decision;
 // frames are serialised by masking the SysTick priority (BASEPRI) while the
 // loop writes one, so the UART RX interrupt (priority 0) is never masked.
 // The vector table is copied to RAM (VTOR) with the two handlers added; the
@@ -105,9 +105,15 @@ class BasepriLock final : public sarrt_hil::FrameLock {
 };
 
 sarrt_hil::NodeLink* g_link = nullptr;
-volatile std::uint32_t g_ticks = 0;
+std::uint32_t g_last_heartbeat = 0;  // timer 0 ticks (ISR only)
+// Every 10 ms; a HEARTBEAT when a second has passed on timer 0 (the clock of
+// now_ms and decide_us; the 32-bit difference is right across a wrap).
 extern "C" void systick_handler() {
-  if (++g_ticks % 100u == 0u && g_link != nullptr) g_link->heartbeat();
+  const std::uint32_t t = m7::timer_ticks();
+  if (g_link != nullptr && t - g_last_heartbeat >= 25000000u) {
+    g_last_heartbeat = t;
+    g_link->heartbeat();
+  }
 }
 
 void install_interrupts() noexcept {
@@ -132,13 +138,23 @@ void start_heartbeat_timer() noexcept {
 
 // 64-bit tick count from the 32-bit timer 0 (wraps every 171.8 s at 25 MHz;
 // read at least once per read() call and per decision, far more often).
+// Called from the loop and from the SysTick handler (a heartbeat's
+// NodeLink::send reads now_ms): SysTick is masked meanwhile, or a tick read
+// between the loop's read and its store of `last` looked like a wrap (a
+// 171.8 s jump of the node's clock, seen as decide_us and as deadlines hit).
 std::uint64_t ticks64() noexcept {
   static std::uint32_t last = 0;
   static std::uint64_t high = 0;
+  std::uint32_t old;
+  asm volatile("mrs %0, basepri" : "=r"(old));
+  const std::uint32_t v = kSysTickPriority;
+  asm volatile("msr basepri_max, %0" ::"r"(v) : "memory");
   const std::uint32_t t = m7::timer_ticks();
   if (t < last) high += 1ull << 32;
   last = t;
-  return high | t;
+  const std::uint64_t r = high | t;
+  asm volatile("msr basepri, %0" ::"r"(old) : "memory");
+  return r;
 }
 std::uint64_t clock_ns(void*) { return ticks64() * 40u; }
 
@@ -221,6 +237,7 @@ int main() {
   static sarrt_hil::NodeLink link(io, cfg, &lock);
   g_link = &link;
   link.ready.store(2, std::memory_order_relaxed);  // MAV_STATE_BOOT until the journal is replayed
+  g_last_heartbeat = m7::timer_ticks();  // starts timer 0 before the SysTick handler reads it (its start is lazy)
   start_heartbeat_timer();
   static sarrt_hil::FlashSector sector(__journal_start, static_cast<std::size_t>(__journal_end - __journal_start));
   static sarrt_hil::FlashJournalStorage storage(sector);
