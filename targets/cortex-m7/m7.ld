@@ -74,9 +74,10 @@ SECTIONS
   } > RAM
 
   /* The node's flash journal (targets/cortex-m7/flash_journal.hpp): the last
-   * 128 KiB sector of the flash, loaded by no ELF segment (on QEMU it then
-   * survives a system reset). */
-  .journal (ORIGIN(FLASH) + LENGTH(FLASH) - 128K) (INFO) :
+   * 128 KiB sector of the flash; NOLOAD: no bytes in the image, so on QEMU
+   * (where it is RAM) a system reset leaves it as the guest wrote it
+   * (CTest hil_m7_journal_resets). */
+  .journal (ORIGIN(FLASH) + LENGTH(FLASH) - 128K) (NOLOAD) :
   {
     __journal_start = .;
     . = . + 128K;
