@@ -4,7 +4,7 @@
 // scenario's pack over a pty pair with the baud rate emulated and over UDP
 // loopback with 5 ms latency each way, with and without faults (loss,
 // duplication, reordering). Not a CTest (it takes minutes):
-//   build/release/hil/link_transfer [--scenario hil/scenarios/D.toml] [--quick]
+//   build/release/hil/link_transfer [--scenario hil/scenarios/D.toml] [--quick] [--only NAME] [--seeds N]
 // Prints per case: seconds, throughput against the line rate (pty), pack
 // bytes sent / pack bytes, chunks retransmitted, and the ratio to the
 // fault-free time of the same transport.
@@ -215,11 +215,14 @@ int fault_campaign(const ScenarioSetup& s, int missions) {
 int main(int argc, char** argv) {
   std::string scenario = SARRT_HIL_SOURCE_DIR "/hil/scenarios/D.toml";
   bool quick = false;
-  int missions = 0;
+  int missions = 0, seeds = 1;
+  std::string only;  // run only the cases whose name contains this (the fault-free case of its transport too)
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--scenario") == 0 && i + 1 < argc) scenario = argv[++i];
     else if (std::strcmp(argv[i], "--quick") == 0) quick = true;
     else if (std::strcmp(argv[i], "--missions") == 0 && i + 1 < argc) missions = std::atoi(argv[++i]);
+    else if (std::strcmp(argv[i], "--only") == 0 && i + 1 < argc) only = argv[++i];
+    else if (std::strcmp(argv[i], "--seeds") == 0 && i + 1 < argc) seeds = std::max(1, std::atoi(argv[++i]));
   }
   const ScenarioSetup s = setup_scenario(load_scenario(scenario));
   if (missions > 0) return fault_campaign(s, missions);
@@ -242,6 +245,20 @@ int main(int argc, char** argv) {
       {"udp", 0, spec(0, 0, 0.01), "udp 5 ms, 1% reordering"},
   };
   if (!quick) cases.push_back({"pty", 115200, spec(0, 0, 0), "pty 115200, no faults"});
+  // --seeds N: each faulty case N times with fault seeds 7, 8, ...
+  std::vector<Case> all;
+  for (const Case& c : cases) {
+    const bool nofault = c.f.drop == 0 && c.f.duplicate == 0 && c.f.reorder == 0;
+    if (!only.empty() && std::string(c.what).find(only) == std::string::npos &&
+        !(nofault && c.baud != 115200 && std::string(c.what).compare(0, 3, only, 0, 3) == 0))
+      continue;
+    for (int k = 0; k < (nofault ? 1 : seeds); ++k) {
+      Case d = c;
+      d.f.seed = c.f.seed + static_cast<std::uint64_t>(k);
+      all.push_back(d);
+    }
+  }
+  cases = all;
   double base_pty = 0, base_udp = 0;
   int port = 14700;
   std::printf("%-28s %8s %10s %8s %8s %10s\n", "case", "s", "line rate", "sent/pk", "retx", "x no-fault");
@@ -251,8 +268,9 @@ int main(int argc, char** argv) {
     double& base = c.transport == "pty" ? base_pty : base_udp;
     if (nofault && c.baud != 115200) base = r.s;
     const double rate = c.baud > 0 && r.s > 0 ? static_cast<double>(s.pack.size) / r.s / (c.baud / 10.0) : 0;
-    std::printf("%-28s %8.2f %9.1f%% %8.3f %8u %10.2f\n", c.what, r.s, 100 * rate, r.sent_ratio, r.retx,
-                base > 0 && c.baud != 115200 ? r.s / base : 0.0);
+    std::printf("%-28s %8.2f %9.1f%% %8.3f %8u %10.2f%s\n", c.what, r.s, 100 * rate, r.sent_ratio, r.retx,
+                base > 0 && c.baud != 115200 ? r.s / base : 0.0,
+                seeds > 1 && !nofault ? (" seed " + std::to_string(c.f.seed)).c_str() : "");
     std::fflush(stdout);
   }
   return 0;

@@ -420,7 +420,9 @@ std::int32_t run_node(NodeLink& tx, NodeBuffers& buf, const sarrt::Clock* clock,
               }
             }
           }
-          ack_for(sess, c.chunk);
+          // Names the chunk only if the node holds it (a chunk it could not
+          // keep, out of order without a bitmap, is answered like a BEGIN).
+          ack_for(sess, held || take ? c.chunk : kAckOfBegin);
           break;
         }
         case kMsgSarObservation: {

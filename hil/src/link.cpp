@@ -209,7 +209,9 @@ void LinkBrain::transfer(const sarrt_host::PackBytes& pack, const NodeRunConfig&
   auto now_ms = [] {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
   };
+  double min_rtt = 1e9;
   auto sample = [&](double r) {
+    min_rtt = std::min(min_rtt, r);
     if (!have_rtt) {
       srtt = r, rttvar = r / 2, have_rtt = true;
     } else {
@@ -264,8 +266,9 @@ void LinkBrain::transfer(const sarrt_host::PackBytes& pack, const NodeRunConfig&
     if (a.acked != kAckOfBegin) {
       if (a.acked >= nchunks || ch[a.acked].acked) {
         ++stats.stale_acks;  // a duplicate: its chunk was already acknowledged
-      } else if (ch[a.acked].sends == 1) {
-        sample(now_ms() - ch[a.acked].sent_ms);  // Karn: only chunks sent once
+      } else {
+        if (ch[a.acked].sends == 1) sample(now_ms() - ch[a.acked].sent_ms);  // Karn: only chunks sent once
+        mark(a.acked);  // the node holds the chunk it names (also beyond the bitmap's 32)
       }
     }
     for (std::uint32_t k = 0; k < std::min(a.next_missing, nchunks); ++k) {
@@ -308,11 +311,15 @@ void LinkBrain::transfer(const sarrt_host::PackBytes& pack, const NodeRunConfig&
     while (lowest < nchunks && ch[lowest].acked) ++lowest;
     const double t = now_ms();
     // Retransmit: timer expired (exponential back-off per chunk), or three
-    // chunks sent after it were acknowledged (it was lost, not reordered).
+    // chunks sent after it were acknowledged (it was lost, not reordered),
+    // or (RACK, RFC 8985) one sent after it was acknowledged and it has been
+    // out for an RTT plus a reordering window of a quarter of the minimum
+    // RTT: this finds the losses among the last chunks without a timer.
+    const double rack_ms = have_rtt ? srtt + std::max({2.0, min_rtt / 4, 2 * rttvar}) : rto;
     for (std::uint32_t k = lowest; k < next_new; ++k) {
       Chunk& c = ch[k];
       if (c.acked || c.sends == 0) continue;
-      const bool lost = max_acked_tx >= c.tx_no + 3;
+      const bool lost = max_acked_tx >= c.tx_no + 3 || (max_acked_tx > c.tx_no && t - c.sent_ms >= rack_ms);
       // Back off only while the link is silent: an ACK heard since this
       // chunk was sent shows the link is alive (a lossy radio, not an outage).
       const double backoff = last_ack_ms > c.sent_ms ? 1.0 : static_cast<double>(1u << std::min<std::uint32_t>(c.sends - 1, 4));
