@@ -463,7 +463,9 @@ SarDecision LinkBrain::exchange(const SarObservation& obs0) {
         ++stats.node_heartbeats;
         if (last_hb >= 0) stats.max_heartbeat_gap_ms = std::max(stats.max_heartbeat_gap_ms, t - last_hb);
         last_hb = t;
-        if (hb.system_status == kStateBoot && obs.obs_id > 0) ++stats.node_resets_seen;
+        if (hb.system_status == kStateBoot && node_state_ != kStateBoot) ++stats.node_resets_seen;
+        if (hb.system_status == kStateActive && node_state_ == kStateBoot) stats.held_after_resets.push_back(hb.custom_mode);
+        node_state_ = hb.system_status;
         // MAV_STATE_STANDBY: the node holds no mission (reset before it
         // journaled the session): open the session again, then resend.
         reopen = hb.system_status == kStateStandby;

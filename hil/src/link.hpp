@@ -115,7 +115,10 @@ struct LinkStats {
   /// Sessions reopened because the node's heartbeat said it holds no mission
   /// (MAV_STATE_STANDBY: it was reset and had no journaled session).
   std::uint32_t sessions_reopened = 0;
-  std::uint32_t node_resets_seen = 0;     ///< heartbeats saying MAV_STATE_BOOT (journal replay) after the first decision
+  std::uint32_t node_resets_seen = 0;     ///< MAV_STATE_BOOT heartbeat runs (a restart replaying its journal) during exchanges
+  /// After each of them: the observations the node said it holds (custom_mode
+  /// of its first MAV_STATE_ACTIVE heartbeat).
+  std::vector<std::uint32_t> held_after_resets;
 };
 
 /// Identity and timers of the harness side.
@@ -154,6 +157,7 @@ class LinkBrain final : public Brain {
   void transfer(const sarrt_host::PackBytes& pack, const NodeRunConfig& cfg);
   const sarrt_host::PackBytes* pack_ = nullptr;
   NodeRunConfig cfg_{};
+  std::uint8_t node_state_ = 0;  ///< system_status of the node's last heartbeat
   void send(std::uint32_t msgid, const std::uint8_t* payload);
   bool wait_frame(Frame* f, std::uint32_t timeout_ms);
   void maybe_heartbeat();

@@ -495,6 +495,45 @@ bool bit_equal(const RefState& a, const RefState& b) {
          std::memcmp(&a.remaining, &b.remaining, sizeof(double)) == 0;
 }
 
+
+// A mission through run_node (in a thread, over memory) with this journal;
+// returns the observations the node applied, in order (id 0 = the start).
+std::vector<SarObservation> journaled_mission(const ScenarioSetup& s, const World& w, const RunConfig& rc,
+                                              Journal& journal, NodeStats* ns) {
+  std::vector<SarObservation> sent;
+  auto a = std::make_shared<MemQueue>(), b = std::make_shared<MemQueue>();
+  MemStream h(b, a), n(a, b);
+  auto ws = std::make_unique<sarrt::Workspace>();
+  std::vector<std::uint64_t> p1(1 << 18), p2(1 << 18);
+  std::vector<std::uint32_t> bits(chunk_bitmap_words(p1.size() * 8));
+  std::thread th([&] {
+    NodeBuffers nb{ws.get(), p1.data(), p1.size() * 8, 0, nullptr, p2.data(), bits.data()};
+    nb.journal = &journal;
+    run_node(n, nb, nullptr, ns, 50);
+  });
+  LinkBrain link(h, s.pack, node_config(rc), 100, 20000);
+  const RunResult r = run_search(s, w, link, rc);
+  sent.push_back(SarObservation{0, s.model.start_cell, 0, 0, 0.f, 1.f, 2});
+  for (size_t k = 0; k + 1 < r.decisions.size(); ++k) sent.push_back(r.observations[k]);
+  h.close();
+  th.join();
+  return sent;
+}
+
+// The states of an uninterrupted run after all but the last and after all
+// of `sent`.
+void reference_states(const ScenarioSetup& s, const NodeRunConfig& cfg, const std::vector<SarObservation>& sent,
+                      RefState* prev, RefState* all) {
+  auto ws = std::make_unique<sarrt::Workspace>();
+  NodeCore core;
+  ASSERT_EQ(core.start(ws.get(), s.pack.data(), s.pack.size, cfg), sarrt::Status::kOk);
+  SarDecision d{};
+  for (std::size_t k = 0; k < sent.size(); ++k) {
+    if (k + 1 == sent.size()) *prev = state_of(*ws);
+    ASSERT_EQ(core.apply(sent[k], nullptr, &d), NodeCore::Apply::kApplied);
+  }
+  *all = state_of(*ws);
+}
 }  // namespace
 
 // Power cut at every byte offset of the last record: the restarted node
@@ -511,40 +550,12 @@ TEST(Journal, PowerCutAtEveryByteOfTheLastRecord) {
   std::vector<std::uint8_t> jbuf(1 << 16);
   MemJournalStorage store(jbuf.data(), jbuf.size());
   Journal journal(store);
-  std::vector<SarObservation> sent;
-  {
-    auto a = std::make_shared<MemQueue>(), b = std::make_shared<MemQueue>();
-    MemStream h(b, a), n(a, b);
-    auto ws = std::make_unique<sarrt::Workspace>();
-    std::vector<std::uint64_t> p1(1 << 18), p2(1 << 18);
-    std::vector<std::uint32_t> bits(chunk_bitmap_words(p1.size() * 8));
-    std::thread th([&] {
-      NodeBuffers nb{ws.get(), p1.data(), p1.size() * 8, 0, nullptr, p2.data(), bits.data()};
-      nb.journal = &journal;
-      run_node(n, nb, nullptr, nullptr, 50);
-    });
-    LinkBrain link(h, s.pack, cfg, 100, 20000);
-    const RunResult r = run_search(s, w, link, rc);
-    sent.push_back(SarObservation{0, s.model.start_cell, 0, 0, 0.f, 1.f, 2});
-    for (size_t k = 0; k + 1 < r.decisions.size(); ++k) sent.push_back(r.observations[k]);
-    h.close();
-    th.join();
-  }
+  const std::vector<SarObservation> sent = journaled_mission(s, w, rc, journal, nullptr);
   const std::uint32_t held = static_cast<std::uint32_t>(sent.size());
   ASSERT_EQ(store.size(), (held + 1) * kJournalRecord);
   // References after held - 1 and held observations.
   RefState ref_prev, ref_all;
-  {
-    auto ws = std::make_unique<sarrt::Workspace>();
-    NodeCore core;
-    ASSERT_EQ(core.start(ws.get(), s.pack.data(), s.pack.size, cfg), sarrt::Status::kOk);
-    SarDecision d{};
-    for (std::uint32_t k = 0; k < held; ++k) {
-      if (k + 1 == held) ref_prev = state_of(*ws);
-      ASSERT_EQ(core.apply(sent[k], nullptr, &d), NodeCore::Apply::kApplied);
-    }
-    ref_all = state_of(*ws);
-  }
+  reference_states(s, cfg, sent, &ref_prev, &ref_all);
   const std::vector<std::uint8_t> full(jbuf.begin(), jbuf.begin() + static_cast<std::ptrdiff_t>(store.size()));
   std::vector<std::uint64_t> pre(1 << 18);
   std::memcpy(pre.data(), s.pack.data(), s.pack.size);
@@ -662,23 +673,8 @@ TEST(FlashJournal, PowerCutAtEveryByteOfTheLastRecord) {
     FlashJournalStorage store(f);
     ASSERT_EQ(store.mount(), FlashJournalStorage::Mount::kFormatted);
     Journal journal(store);
-    auto a = std::make_shared<MemQueue>(), b = std::make_shared<MemQueue>();
-    MemStream h(b, a), n(a, b);
-    auto ws = std::make_unique<sarrt::Workspace>();
-    std::vector<std::uint64_t> p1(1 << 18), p2(1 << 18);
-    std::vector<std::uint32_t> bits(chunk_bitmap_words(p1.size() * 8));
     NodeStats ns{};
-    std::thread th([&] {
-      NodeBuffers nb{ws.get(), p1.data(), p1.size() * 8, 0, nullptr, p2.data(), bits.data()};
-      nb.journal = &journal;
-      run_node(n, nb, nullptr, &ns, 50);
-    });
-    LinkBrain link(h, s.pack, cfg, 100, 20000);
-    const RunResult r = run_search(s, w, link, rc);
-    sent.push_back(SarObservation{0, s.model.start_cell, 0, 0, 0.f, 1.f, 2});
-    for (size_t k = 0; k + 1 < r.decisions.size(); ++k) sent.push_back(r.observations[k]);
-    h.close();
-    th.join();
+    sent = journaled_mission(s, w, rc, journal, &ns);
     EXPECT_EQ(ns.journal_errors, 0u);
     EXPECT_EQ(f.violations(), 0u);
     ASSERT_EQ(journal.observations(), sent.size());
@@ -686,17 +682,7 @@ TEST(FlashJournal, PowerCutAtEveryByteOfTheLastRecord) {
   }
   const std::uint32_t held = static_cast<std::uint32_t>(sent.size());
   RefState ref_prev, ref_all;
-  {
-    auto ws = std::make_unique<sarrt::Workspace>();
-    NodeCore core;
-    ASSERT_EQ(core.start(ws.get(), s.pack.data(), s.pack.size, cfg), sarrt::Status::kOk);
-    SarDecision d{};
-    for (std::uint32_t k = 0; k < held; ++k) {
-      if (k + 1 == held) ref_prev = state_of(*ws);
-      ASSERT_EQ(core.apply(sent[k], nullptr, &d), NodeCore::Apply::kApplied);
-    }
-    ref_all = state_of(*ws);
-  }
+  reference_states(s, cfg, sent, &ref_prev, &ref_all);
   std::vector<std::uint64_t> pre(1 << 18);
   std::memcpy(pre.data(), s.pack.data(), s.pack.size);
   // The sector as the mission wrote it, the power failing `cut` bytes into

@@ -8,8 +8,9 @@
 # system_reset) when the journal holds POINTS slots (plus a random delay;
 # a repeated point resets again during the replay). Passes when the mission
 # completes, its decisions (columns 1-7 of decisions_*.csv) equal the
-# uninterrupted in-process run's, every planned reset landed, and after at
-# least 3 of them the node replayed observations from its journal.
+# uninterrupted in-process run's, every planned reset landed, after at
+# least 3 of them the node replayed observations from its journal, and the
+# counts the node reported to the harness after resets are the journal's.
 set -eu
 out=$1 hil=$2 scenario=$3 qemu=$4 elf=$5 nm=$6 points=$7
 args=${HIL_ARGS:-"--strategies mctsjump --plan-iters 300 --update-iters 3 --max-decisions 12 --maps-after 0"}
@@ -38,6 +39,13 @@ landed=$(grep -c '^qemu_resets: reset' "$out/driver.txt" || true)
 [ "$landed" -eq "$planned" ] || { echo "FAIL: $landed of $planned resets landed"; exit 1; }
 replays=$(grep -c 'journal holds 1 session, [1-9][0-9]* observations' "$out/resets.txt" || true)
 [ "$replays" -ge 3 ] || { echo "FAIL: only $replays boots replayed observations"; exit 1; }
+# The node told the harness what it holds after each reset (heartbeat
+# custom_mode once active again): each count is one the journal held at a boot.
+held=$(sed -n 's/.*node resets seen (holding \([0-9 ]*\) after them).*/\1/p' "$out/resets.txt")
+[ -n "$held" ] || { echo "FAIL: the harness heard no observation count after a reset"; exit 1; }
+for k in $held; do
+  grep -q "journal holds 1 session, $k observations" "$out/resets.txt" || { echo "FAIL: node reported $k held, no boot journal had it"; exit 1; }
+done
 for f in "$out/ref"/decisions_*.csv; do
   g="$out/resets/$(basename "$f")"
   if ! cmp -s "$(cut -d, -f1-7 "$f" > "$f.cmp"; echo "$f.cmp")" "$(cut -d, -f1-7 "$g" > "$g.cmp"; echo "$g.cmp")"; then
