@@ -210,6 +210,7 @@ void LinkBrain::transfer(const sarrt_host::PackBytes& pack, const NodeRunConfig&
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
   };
   double min_rtt = 1e9;
+  std::uint32_t covered_to = 0;  // chunks <= this: the latest ACKs say whether the node holds them
   auto sample = [&](double r) {
     min_rtt = std::min(min_rtt, r);
     if (!have_rtt) {
@@ -277,6 +278,7 @@ void LinkBrain::transfer(const sarrt_host::PackBytes& pack, const NodeRunConfig&
     }
     for (std::uint32_t k = 0; k < 32; ++k)
       if ((a.bitmap >> k) & 1u) mark(a.next_missing + 1 + k);
+    covered_to = std::max(covered_to, a.next_missing + 32);
     return false;
   };
   // 1. BEGIN until answered.
@@ -319,7 +321,10 @@ void LinkBrain::transfer(const sarrt_host::PackBytes& pack, const NodeRunConfig&
     for (std::uint32_t k = lowest; k < next_new; ++k) {
       Chunk& c = ch[k];
       if (c.acked || c.sends == 0) continue;
-      const bool lost = max_acked_tx >= c.tx_no + 3 || (max_acked_tx > c.tx_no && t - c.sent_ms >= rack_ms);
+      // The ACK rules only where the last ACK's bitmap reaches (next_missing
+      // + 32): further out, a chunk whose own ACK was lost would look lost.
+      const bool covered = k <= covered_to;
+      const bool lost = covered && (max_acked_tx >= c.tx_no + 3 || (max_acked_tx > c.tx_no && t - c.sent_ms >= rack_ms));
       // Back off only while the link is silent: an ACK heard since this
       // chunk was sent shows the link is alive (a lossy radio, not an outage).
       const double backoff = last_ack_ms > c.sent_ms ? 1.0 : static_cast<double>(1u << std::min<std::uint32_t>(c.sends - 1, 4));
