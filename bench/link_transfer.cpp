@@ -7,7 +7,8 @@
 //   build/release/hil/link_transfer [--scenario hil/scenarios/D.toml] [--quick] [--only NAME] [--seeds N]
 // Prints per case: seconds, throughput against the line rate (pty), pack
 // bytes sent / pack bytes, chunks retransmitted, and the ratio to the
-// fault-free time of the same transport.
+// fault-free time of the same transport. UDP cases (under a second each,
+// CPU-bound) are the median of 3 runs.
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -263,7 +264,12 @@ int main(int argc, char** argv) {
   int port = 14700;
   std::printf("%-28s %8s %10s %8s %8s %10s\n", "case", "s", "line rate", "sent/pk", "retx", "x no-fault");
   for (const Case& c : cases) {
-    const Result r = run_case(c, s.pack, port++);
+    // UDP cases take under a second and are CPU-bound on a loaded machine:
+    // the median of 3 runs (time, and the bytes of that run).
+    std::vector<Result> rs;
+    for (int k = 0; k < (c.transport == "udp" ? 3 : 1); ++k) rs.push_back(run_case(c, s.pack, port++));
+    std::sort(rs.begin(), rs.end(), [](const Result& x, const Result& y) { return x.s < y.s; });
+    const Result r = rs[rs.size() / 2];
     const bool nofault = c.f.drop == 0 && c.f.duplicate == 0 && c.f.reorder == 0;
     double& base = c.transport == "pty" ? base_pty : base_udp;
     if (nofault && c.baud != 115200) base = r.s;
