@@ -131,15 +131,14 @@ int main(int argc, char** argv) {
                     b.stats.retransmissions, b.crc_errors(), b.decoder().v1_frames, b.decoder().signed_frames,
                     b.decoder().unknown_msgs, b.stats.foreign, b.stats.misaddressed);
         std::printf("  link: node heartbeats %u while waiting (max gap %.0f ms; longest wait %.0f ms with %u), "
-                    "%u node resets seen (holding%s after them), %u sessions reopened\n",
+                    "%u node resets seen (holding%s after them)\n",
                     b.stats.node_heartbeats, b.stats.max_heartbeat_gap_ms, b.stats.longest_wait_ms,
                     b.stats.heartbeats_in_longest_wait, b.stats.node_resets_seen,
                     [&] {
                       std::string h;
                       for (std::uint32_t k : b.stats.held_after_resets) h += " " + std::to_string(k);
                       return h.empty() ? std::string(" -") : h;
-                    }().c_str(),
-                    b.stats.sessions_reopened);
+                    }().c_str());
       } else {
         InProcessBrain b(setup.pack, cfg);
         r = run_search(setup, w, b, rc);

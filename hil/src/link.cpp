@@ -170,7 +170,7 @@ LinkBrain::LinkBrain(ByteStream& io, const sarrt_host::PackBytes& pack, const No
 
 LinkBrain::LinkBrain(ByteStream& io, const sarrt_host::PackBytes& pack, const NodeRunConfig& cfg,
                      const LinkOptions& opt)
-    : pack_(&pack), cfg_(cfg), io_(io), opt_(opt), scratch_(std::make_unique<sarrt::PackScratch>()) {
+    : io_(io), opt_(opt), scratch_(std::make_unique<sarrt::PackScratch>()) {
   if (sarrt::validate_pack(pack.data(), pack.size, *scratch_, &view_) != sarrt::Status::kOk)
     throw Error("link: invalid pack");
   mission_ = view_.mission;
@@ -457,8 +457,7 @@ SarDecision LinkBrain::exchange(const SarObservation& obs0) {
     // the last frame heard (the node heartbeats while it computes), so a
     // busy node is not flooded.
     std::uint64_t heard = t0;
-    bool reopen = false;
-    while (!reopen && steady_ms() - heard < opt_.retry_ms) {
+    while (steady_ms() - heard < opt_.retry_ms) {
       if (!wait_frame(&f, opt_.retry_ms)) continue;
       heard = steady_ms();
       if (f.msgid == kMsgHeartbeat) {
@@ -471,9 +470,6 @@ SarDecision LinkBrain::exchange(const SarObservation& obs0) {
         if (hb.system_status == kStateBoot && node_state_ != kStateBoot) ++stats.node_resets_seen;
         if (hb.system_status == kStateActive && node_state_ == kStateBoot) stats.held_after_resets.push_back(hb.custom_mode);
         node_state_ = hb.system_status;
-        // MAV_STATE_STANDBY: the node holds no mission (reset before it
-        // journaled the session): open the session again, then resend.
-        reopen = hb.system_status == kStateStandby;
         continue;
       }
       if (f.msgid != kMsgSarDecision) continue;
@@ -485,11 +481,6 @@ SarDecision LinkBrain::exchange(const SarObservation& obs0) {
       const double wait = now() - w0;
       if (wait > stats.longest_wait_ms) stats.longest_wait_ms = wait, stats.heartbeats_in_longest_wait = hbs;
       return d;
-    }
-    if (reopen) {
-      ++stats.sessions_reopened;
-      transfer(*pack_, cfg_);
-      continue;
     }
     ++stats.retransmissions;
     if (steady_ms() - start > opt_.give_up_ms) throw Error("link: no decision for observation " + std::to_string(obs.obs_id));

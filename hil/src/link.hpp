@@ -112,9 +112,6 @@ struct LinkStats {
   double max_heartbeat_gap_ms = 0;        ///< longest gap between two of them within one exchange
   double longest_wait_ms = 0;             ///< the longest exchange (observation sent -> its decision)
   std::uint32_t heartbeats_in_longest_wait = 0;
-  /// Sessions reopened because the node's heartbeat said it holds no mission
-  /// (MAV_STATE_STANDBY: it was reset and had no journaled session).
-  std::uint32_t sessions_reopened = 0;
   std::uint32_t node_resets_seen = 0;     ///< MAV_STATE_BOOT heartbeat runs (a restart replaying its journal) during exchanges
   /// After each of them: the observations the node said it holds (custom_mode
   /// of its first MAV_STATE_ACTIVE heartbeat).
@@ -155,8 +152,6 @@ class LinkBrain final : public Brain {
 
  private:
   void transfer(const sarrt_host::PackBytes& pack, const NodeRunConfig& cfg);
-  const sarrt_host::PackBytes* pack_ = nullptr;
-  NodeRunConfig cfg_{};
   std::uint8_t node_state_ = 0;  ///< system_status of the node's last heartbeat
   void send(std::uint32_t msgid, const std::uint8_t* payload);
   bool wait_frame(Frame* f, std::uint32_t timeout_ms);

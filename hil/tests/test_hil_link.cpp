@@ -534,6 +534,22 @@ void reference_states(const ScenarioSetup& s, const NodeRunConfig& cfg, const st
   }
   *all = state_of(*ws);
 }
+
+// A node restarted on its journal with the pack preloaded and no harness:
+// it recovers, replays and returns (the stream is closed). Its state.
+RefState restarted_node(const ScenarioSetup& s, std::vector<std::uint64_t>& pre, Journal& j, NodeStats* ns) {
+  auto a = std::make_shared<MemQueue>(), b = std::make_shared<MemQueue>();
+  MemStream n(a, b);
+  {
+    std::lock_guard<std::mutex> lk(a->mu);
+    a->closed = true;
+  }
+  auto ws = std::make_unique<sarrt::Workspace>();
+  NodeBuffers nb{ws.get(), pre.data(), pre.size() * 8, s.pack.size};
+  nb.journal = &j;
+  run_node(n, nb, nullptr, ns, 50);
+  return state_of(*ws);
+}
 }  // namespace
 
 // Power cut at every byte offset of the last record: the restarted node
@@ -567,22 +583,13 @@ TEST(Journal, PowerCutAtEveryByteOfTheLastRecord) {
     st2.append(full.data(), full.size());
     st2.cut(cut);
     Journal j2(st2);
-    auto a = std::make_shared<MemQueue>(), b = std::make_shared<MemQueue>();
-    MemStream n(a, b);
-    {
-      std::lock_guard<std::mutex> lk(a->mu);
-      a->closed = true;  // no harness: the node recovers, replays and returns
-    }
-    auto ws = std::make_unique<sarrt::Workspace>();
     NodeStats ns{};
-    NodeBuffers nb{ws.get(), pre.data(), pre.size() * 8, s.pack.size};
-    nb.journal = &j2;
-    run_node(n, nb, nullptr, &ns, 50);
+    const RefState got = restarted_node(s, pre, j2, &ns);
     const bool intact = cut == full.size();
     EXPECT_EQ(ns.replayed, intact ? held : held - 1) << "cut at " << cut;
     EXPECT_EQ(j2.observations(), intact ? held : held - 1);
     EXPECT_EQ(st2.size(), (intact ? held + 1 : held) * kJournalRecord) << "torn record not dropped";
-    EXPECT_TRUE(bit_equal(state_of(*ws), intact ? ref_all : ref_prev)) << "cut at " << cut;
+    EXPECT_TRUE(bit_equal(got, intact ? ref_all : ref_prev)) << "cut at " << cut;
     ++cuts;
   }
   EXPECT_EQ(cuts, static_cast<int>(kJournalRecord) + 1);
@@ -685,27 +692,18 @@ TEST(FlashJournal, PowerCutAtEveryByteOfTheLastRecord) {
   reference_states(s, cfg, sent, &ref_prev, &ref_all);
   std::vector<std::uint64_t> pre(1 << 18);
   std::memcpy(pre.data(), s.pack.data(), s.pack.size);
-  // The sector as the mission wrote it, the power failing `cut` bytes into
-  // the last record's slot (after `entry_cut` bytes of a truncation entry in
-  // the reboot that drops it: -1 no cut there).
+  // A reboot on the sector: the node mounts it, replays and returns.
   auto boot = [&](std::vector<std::uint8_t>& mem, NodeStats* ns) {
     FlashSector f(mem.data(), mem.size());
     FlashJournalStorage st(f);
     EXPECT_EQ(st.mount(), FlashJournalStorage::Mount::kMounted);
     Journal j(st);
-    auto a = std::make_shared<MemQueue>(), b = std::make_shared<MemQueue>();
-    MemStream n(a, b);
-    {
-      std::lock_guard<std::mutex> lk(a->mu);
-      a->closed = true;  // no harness: the node recovers, replays and returns
-    }
-    auto ws = std::make_unique<sarrt::Workspace>();
-    NodeBuffers nb{ws.get(), pre.data(), pre.size() * 8, s.pack.size};
-    nb.journal = &j;
-    run_node(n, nb, nullptr, ns, 50);
+    const RefState r = restarted_node(s, pre, j, ns);
     EXPECT_EQ(f.violations(), 0u);
-    return state_of(*ws);
+    return r;
   };
+  // The sector as the mission wrote it, the power failing `cut` bytes into
+  // the last record's slot.
   auto written = [&](std::size_t cut) {
     std::vector<std::uint8_t> mem(FlashSector::kSectorBytes, 0x00);
     FlashSector f(mem.data(), mem.size());
