@@ -170,6 +170,11 @@ if(EXISTS ${SARRT_HOST_HIL})
   target_compile_options(m7_hil_device PRIVATE ${M7_SU_FLAGS} -Wall -Wextra -Werror -Wconversion -Wshadow)
   m7_firmware(sarrt-m7-node PACK hil_D SOURCES ${M7_DIR}/node_main.cpp ${M7_DIR}/flash_journal.cpp)
   target_link_libraries(sarrt-m7-node PRIVATE m7_hil_device)
+  # Test build: a power cut (SYSRESETREQ) 20 bytes into the record of
+  # observation 3 on the cold start: 32 header + 64 session + 3 x 64 + 20.
+  m7_firmware(sarrt-m7-node-powercut PACK hil_D SOURCES ${M7_DIR}/node_main.cpp ${M7_DIR}/flash_journal.cpp
+              DEFINES SARRT_M7_POWER_CUT_AT=308)
+  target_link_libraries(sarrt-m7-node-powercut PRIVATE m7_hil_device)
 
   set(M7_NODE_QEMU "${QEMU_SYSTEM_ARM} -M mps2-an500 -display none -monitor none -serial stdio -semihosting-config enable=on,target=native -kernel")
   add_test(NAME hil_link_m7
@@ -194,6 +199,13 @@ if(EXISTS ${SARRT_HOST_HIL})
                    ${PROJECT_SOURCE_DIR}/hil/scenarios/D.toml "${M7_NODE_QEMU_MON}" $<TARGET_FILE:sarrt-m7-node>
                    ${CMAKE_NM} 1,3,3,6,9)
   set_tests_properties(hil_m7_journal_resets PROPERTIES TIMEOUT 300 LABELS hil)
+  # A power cut in the middle of a journal record (the powercut build resets
+  # itself by SYSRESETREQ while programming observation 3's record): the
+  # node drops the torn record, replays 0-2, the harness's retransmission of
+  # observation 3 is applied once, and every decision equals the in-process run's.
+  add_test(NAME hil_m7_journal_power_cut
+           COMMAND sh -c "HIL_ARGS='--strategies mctsjump --plan-iters 300 --update-iters 3 --max-decisions 8 --maps-after 0' ${M7_COMMON}/hil_compare.sh ${CMAKE_BINARY_DIR}/targets/hil-power-cut ${SARRT_HOST_HIL} ${PROJECT_SOURCE_DIR}/hil/scenarios/D.toml in-process - cortex-m7-powercut '${M7_NODE_QEMU} $<TARGET_FILE:sarrt-m7-node-powercut>' && grep -q 'journal holds 1 session, 3 observations; dropped 48 torn bytes' ${CMAKE_BINARY_DIR}/targets/hil-power-cut/cortex-m7-powercut.txt && grep 'torn bytes' ${CMAKE_BINARY_DIR}/targets/hil-power-cut/cortex-m7-powercut.txt")
+  set_tests_properties(hil_m7_journal_power_cut PROPERTIES TIMEOUT 300 LABELS hil)
   # Heartbeats at 1 Hz from the SysTick interrupt while the node computes
   # decisions of several seconds (100,000 plans; targets/common/hil_heartbeat.sh; about 20 s).
   add_test(NAME hil_m7_heartbeat_during_decisions

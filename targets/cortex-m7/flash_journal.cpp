@@ -42,7 +42,10 @@ FlashSector::Result FlashSector::program(std::size_t off, const std::uint8_t* sr
     return Result::kNotErased;
   }
   for (std::size_t i = 0; i < kWord; ++i) {
-    if (budget_ == 0) return Result::kPowerCut;
+    if (budget_ == 0) {
+      if (hook_ != nullptr) hook_();
+      return Result::kPowerCut;
+    }
     if (budget_ != static_cast<std::size_t>(-1)) --budget_;
     b_[off + i] = static_cast<std::uint8_t>(b_[off + i] & src[i]);  // programming only clears bits
   }

@@ -61,11 +61,15 @@ class FlashSector {
   /// Test hook: the power fails after `bytes` more programmed bytes (the
   /// program in progress stops there, kPowerCut, and so does every later one).
   void set_power_budget(std::size_t bytes) noexcept { budget_ = bytes; }
+  /// Test hook: called when the budget runs out, in the middle of the
+  /// program (the M7 power-cut test resets the core there: SYSRESETREQ).
+  void set_power_cut_hook(void (*hook)()) noexcept { hook_ = hook; }
 
  private:
   std::uint8_t* b_;
   std::size_t n_;
   std::size_t budget_ = static_cast<std::size_t>(-1);
+  void (*hook_)() = nullptr;
   std::uint32_t violations_ = 0;
 };
 

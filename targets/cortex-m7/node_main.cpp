@@ -243,6 +243,24 @@ int main() {
   static sarrt_hil::FlashJournalStorage storage(sector);
   const sarrt_hil::FlashJournalStorage::Mount mounted = storage.mount();
   static sarrt_hil::Journal journal(storage);
+#ifdef SARRT_M7_POWER_CUT_AT
+  // Test build (sarrt-m7-node-powercut): on the cold start, the power fails
+  // SARRT_M7_POWER_CUT_AT programmed bytes later, in the middle of a flash
+  // word: the core resets there (SYSRESETREQ), leaving a torn record.
+  if (mounted == sarrt_hil::FlashJournalStorage::Mount::kFormatted) {
+    sector.set_power_budget(SARRT_M7_POWER_CUT_AT);
+    sector.set_power_cut_hook(+[] {
+      asm volatile("dsb" ::: "memory");
+      *reinterpret_cast<volatile std::uint32_t*>(0xE000ED0Cu) = 0x05FA0004u;  // AIRCR: VECTKEY | SYSRESETREQ
+      asm volatile("dsb" ::: "memory");
+      for (;;) {
+      }
+    });
+    m7::Line c;
+    c.str("sarrt-m7-node: power cut (SYSRESETREQ) planned after ").u64(SARRT_M7_POWER_CUT_AT).str(" programmed bytes");
+    c.emit();
+  }
+#endif
   {
     m7::Line j;
     if (mounted == sarrt_hil::FlashJournalStorage::Mount::kFormatted) {
