@@ -496,6 +496,13 @@ bool bit_equal(const RefState& a, const RefState& b) {
 }
 
 
+// The short scenario D mission of the power-cut tests.
+RunConfig power_cut_run() {
+  RunConfig rc = small_run(HilStrategy::kMctsJump);
+  rc.max_decisions = 6;
+  return rc;
+}
+
 // A mission through run_node (in a thread, over memory) with this journal;
 // returns the observations the node applied, in order (id 0 = the start).
 std::vector<SarObservation> journaled_mission(const ScenarioSetup& s, const World& w, const RunConfig& rc,
@@ -559,8 +566,7 @@ RefState restarted_node(const ScenarioSetup& s, std::vector<std::uint64_t>& pre,
 TEST(Journal, PowerCutAtEveryByteOfTheLastRecord) {
   const ScenarioSetup& s = setup_d();
   const World w = draw_world(s, 31);
-  RunConfig rc = small_run(HilStrategy::kMctsJump);
-  rc.max_decisions = 6;
+  const RunConfig rc = power_cut_run();
   const NodeRunConfig cfg = node_config(rc);
   // The mission through run_node with a journal in memory.
   std::vector<std::uint8_t> jbuf(1 << 16);
@@ -669,8 +675,7 @@ TEST(FlashJournal, FlashRulesAreEnforced) {
 TEST(FlashJournal, PowerCutAtEveryByteOfTheLastRecord) {
   const ScenarioSetup& s = setup_d();
   const World w = draw_world(s, 31);
-  RunConfig rc = small_run(HilStrategy::kMctsJump);
-  rc.max_decisions = 6;
+  const RunConfig rc = power_cut_run();
   const NodeRunConfig cfg = node_config(rc);
   std::vector<std::uint8_t> sec(FlashSector::kSectorBytes, 0x00);
   std::vector<SarObservation> sent;
