@@ -237,7 +237,9 @@ int main() {
   static sarrt_hil::NodeLink link(io, cfg, &lock);
   g_link = &link;
   link.ready.store(2, std::memory_order_relaxed);  // MAV_STATE_BOOT until the journal is replayed
-  g_last_heartbeat = m7::timer_ticks();  // starts timer 0 before the SysTick handler reads it (its start is lazy)
+  // Starts timer 0 before the SysTick handler reads it (its start is lazy);
+  // the first heartbeat goes out at the first tick (MAV_STATE_BOOT during a replay).
+  g_last_heartbeat = m7::timer_ticks() - 25000000u;
   start_heartbeat_timer();
   static sarrt_hil::FlashSector sector(__journal_start, static_cast<std::size_t>(__journal_end - __journal_start));
   static sarrt_hil::FlashJournalStorage storage(sector);
