@@ -209,7 +209,10 @@ void LinkBrain::transfer(const sarrt_host::PackBytes& pack, const NodeRunConfig&
   auto now_ms = [] {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
   };
+  double min_rtt = 1e9;
+  std::uint32_t covered_to = 0;  // chunks <= this: the latest ACKs say whether the node holds them
   auto sample = [&](double r) {
+    min_rtt = std::min(min_rtt, r);
     if (!have_rtt) {
       srtt = r, rttvar = r / 2, have_rtt = true;
     } else {
@@ -264,8 +267,9 @@ void LinkBrain::transfer(const sarrt_host::PackBytes& pack, const NodeRunConfig&
     if (a.acked != kAckOfBegin) {
       if (a.acked >= nchunks || ch[a.acked].acked) {
         ++stats.stale_acks;  // a duplicate: its chunk was already acknowledged
-      } else if (ch[a.acked].sends == 1) {
-        sample(now_ms() - ch[a.acked].sent_ms);  // Karn: only chunks sent once
+      } else {
+        if (ch[a.acked].sends == 1) sample(now_ms() - ch[a.acked].sent_ms);  // Karn: only chunks sent once
+        mark(a.acked);  // the node holds the chunk it names (also beyond the bitmap's 32)
       }
     }
     for (std::uint32_t k = 0; k < std::min(a.next_missing, nchunks); ++k) {
@@ -274,6 +278,7 @@ void LinkBrain::transfer(const sarrt_host::PackBytes& pack, const NodeRunConfig&
     }
     for (std::uint32_t k = 0; k < 32; ++k)
       if ((a.bitmap >> k) & 1u) mark(a.next_missing + 1 + k);
+    covered_to = std::max(covered_to, a.next_missing + 32);
     return false;
   };
   // 1. BEGIN until answered.
@@ -308,11 +313,18 @@ void LinkBrain::transfer(const sarrt_host::PackBytes& pack, const NodeRunConfig&
     while (lowest < nchunks && ch[lowest].acked) ++lowest;
     const double t = now_ms();
     // Retransmit: timer expired (exponential back-off per chunk), or three
-    // chunks sent after it were acknowledged (it was lost, not reordered).
+    // chunks sent after it were acknowledged (it was lost, not reordered),
+    // or (RACK, RFC 8985) one sent after it was acknowledged and it has been
+    // out for an RTT plus a reordering window of a quarter of the minimum
+    // RTT: this finds the losses among the last chunks without a timer.
+    const double rack_ms = have_rtt ? srtt + std::max({2.0, min_rtt / 4, 2 * rttvar}) : rto;
     for (std::uint32_t k = lowest; k < next_new; ++k) {
       Chunk& c = ch[k];
       if (c.acked || c.sends == 0) continue;
-      const bool lost = max_acked_tx >= c.tx_no + 3;
+      // The ACK rules only where the last ACK's bitmap reaches (next_missing
+      // + 32): further out, a chunk whose own ACK was lost would look lost.
+      const bool covered = k <= covered_to;
+      const bool lost = covered && (max_acked_tx >= c.tx_no + 3 || (max_acked_tx > c.tx_no && t - c.sent_ms >= rack_ms));
       // Back off only while the link is silent: an ACK heard since this
       // chunk was sent shows the link is alive (a lossy radio, not an outage).
       const double backoff = last_ack_ms > c.sent_ms ? 1.0 : static_cast<double>(1u << std::min<std::uint32_t>(c.sends - 1, 4));
@@ -430,6 +442,12 @@ SarDecision LinkBrain::exchange(const SarObservation& obs0) {
   lp.z = -50.0f;
   pack_local_position_ned(lp, pos);
   const std::uint64_t start = steady_ms();
+  auto now = [] {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  };
+  const double w0 = now();
+  double last_hb = -1;
+  std::uint32_t hbs = 0;
   for (;;) {
     send(kMsgLocalPositionNed, pos);
     send(kMsgSarObservation, p);
@@ -442,12 +460,26 @@ SarDecision LinkBrain::exchange(const SarObservation& obs0) {
     while (steady_ms() - heard < opt_.retry_ms) {
       if (!wait_frame(&f, opt_.retry_ms)) continue;
       heard = steady_ms();
+      if (f.msgid == kMsgHeartbeat) {
+        const Heartbeat hb = unpack_heartbeat(f.payload);
+        const double t = now();
+        ++hbs;
+        ++stats.node_heartbeats;
+        if (last_hb >= 0) stats.max_heartbeat_gap_ms = std::max(stats.max_heartbeat_gap_ms, t - last_hb);
+        last_hb = t;
+        if (hb.system_status == kStateBoot && node_state_ != kStateBoot) ++stats.node_resets_seen;
+        if (hb.system_status == kStateActive && node_state_ == kStateBoot) stats.held_after_resets.push_back(hb.custom_mode);
+        node_state_ = hb.system_status;
+        continue;
+      }
       if (f.msgid != kMsgSarDecision) continue;
       const SarDecision d = unpack_sar_decision(f.payload);
       if (d.obs_id != obs.obs_id) {
         ++stats.stale;  // a late duplicate of an older decision
         continue;
       }
+      const double wait = now() - w0;
+      if (wait > stats.longest_wait_ms) stats.longest_wait_ms = wait, stats.heartbeats_in_longest_wait = hbs;
       return d;
     }
     ++stats.retransmissions;

@@ -19,17 +19,25 @@
 // while the main loop runs update() and plan() are kept, not left in (or
 // lost from) the one-byte register. TX waits while TX full.
 // Heartbeat: from the SysTick interrupt (100 Hz tick, one HEARTBEAT per
-// second), not from the main loop, so it goes on during a long decision;
+// second of timer 0), not from the main loop, so it goes on during a long decision;
 // frames are serialised by masking the SysTick priority (BASEPRI) while the
 // loop writes one, so the UART RX interrupt (priority 0) is never masked.
 // The vector table is copied to RAM (VTOR) with the two handlers added; the
 // flash table of startup.cpp has only the core exceptions.
 // Time: APB timer 0 (25 MHz, m7::timer_ticks) extended to 64 bits.
+// Journal: flash_journal.hpp in the `.journal` sector (m7.ld): every session
+// and accepted observation is programmed before the node answers; after a
+// reset (SYSRESETREQ, or QEMU's system_reset) the node mounts it, replays it
+// on the flash pack (heartbeat MAV_STATE_BOOT meanwhile) and reports the
+// observations it holds (heartbeat custom_mode, SAR_PACK_ACK). A cold start
+// on QEMU finds the sector zeroed: no header, so it is formatted.
+#include "flash_journal.hpp"
 #include "node.hpp"
 #include "semihost.hpp"
 
 extern "C" const unsigned char sarrt_pack[];
 extern "C" const std::size_t sarrt_pack_len;
+extern "C" std::uint8_t __journal_start[], __journal_end[];
 
 namespace {
 
@@ -97,9 +105,15 @@ class BasepriLock final : public sarrt_hil::FrameLock {
 };
 
 sarrt_hil::NodeLink* g_link = nullptr;
-volatile std::uint32_t g_ticks = 0;
+std::uint32_t g_last_heartbeat = 0;  // timer 0 ticks (ISR only)
+// Every 10 ms; a HEARTBEAT when a second has passed on timer 0 (the clock of
+// now_ms and decide_us; the 32-bit difference is right across a wrap).
 extern "C" void systick_handler() {
-  if (++g_ticks % 100u == 0u && g_link != nullptr) g_link->heartbeat();
+  const std::uint32_t t = m7::timer_ticks();
+  if (g_link != nullptr && t - g_last_heartbeat >= 25000000u) {
+    g_last_heartbeat = t;
+    g_link->heartbeat();
+  }
 }
 
 void install_interrupts() noexcept {
@@ -124,13 +138,23 @@ void start_heartbeat_timer() noexcept {
 
 // 64-bit tick count from the 32-bit timer 0 (wraps every 171.8 s at 25 MHz;
 // read at least once per read() call and per decision, far more often).
+// Called from the loop and from the SysTick handler (a heartbeat's
+// NodeLink::send reads now_ms): SysTick is masked meanwhile, or a tick read
+// between the loop's read and its store of `last` looked like a wrap (a
+// 171.8 s jump of the node's clock, seen as decide_us and as deadlines hit).
 std::uint64_t ticks64() noexcept {
   static std::uint32_t last = 0;
   static std::uint64_t high = 0;
+  std::uint32_t old;
+  asm volatile("mrs %0, basepri" : "=r"(old));
+  const std::uint32_t v = kSysTickPriority;
+  asm volatile("msr basepri_max, %0" ::"r"(v) : "memory");
   const std::uint32_t t = m7::timer_ticks();
   if (t < last) high += 1ull << 32;
   last = t;
-  return high | t;
+  const std::uint64_t r = high | t;
+  asm volatile("msr basepri, %0" ::"r"(old) : "memory");
+  return r;
 }
 std::uint64_t clock_ns(void*) { return ticks64() * 40u; }
 
@@ -212,8 +236,47 @@ int main() {
   static BasepriLock lock;
   static sarrt_hil::NodeLink link(io, cfg, &lock);
   g_link = &link;
+  link.ready.store(2, std::memory_order_relaxed);  // MAV_STATE_BOOT until the journal is replayed
+  // Starts timer 0 before the SysTick handler reads it (its start is lazy);
+  // the first heartbeat goes out at the first tick (MAV_STATE_BOOT during a replay).
+  g_last_heartbeat = m7::timer_ticks() - 25000000u;
   start_heartbeat_timer();
+  static sarrt_hil::FlashSector sector(__journal_start, static_cast<std::size_t>(__journal_end - __journal_start));
+  static sarrt_hil::FlashJournalStorage storage(sector);
+  const sarrt_hil::FlashJournalStorage::Mount mounted = storage.mount();
+  static sarrt_hil::Journal journal(storage);
+#ifdef SARRT_M7_POWER_CUT_AT
+  // Test build (sarrt-m7-node-powercut): on the cold start, the power fails
+  // SARRT_M7_POWER_CUT_AT programmed bytes later, in the middle of a flash
+  // word: the core resets there (SYSRESETREQ), leaving a torn record.
+  if (mounted == sarrt_hil::FlashJournalStorage::Mount::kFormatted) {
+    sector.set_power_budget(SARRT_M7_POWER_CUT_AT);
+    sector.set_power_cut_hook(+[] {
+      asm volatile("dsb" ::: "memory");
+      *reinterpret_cast<volatile std::uint32_t*>(0xE000ED0Cu) = 0x05FA0004u;  // AIRCR: VECTKEY | SYSRESETREQ
+      asm volatile("dsb" ::: "memory");
+      for (;;) {
+      }
+    });
+    m7::Line c;
+    c.str("sarrt-m7-node: power cut (SYSRESETREQ) planned after ").u64(SARRT_M7_POWER_CUT_AT).str(" programmed bytes");
+    c.emit();
+  }
+#endif
+  {
+    m7::Line j;
+    if (mounted == sarrt_hil::FlashJournalStorage::Mount::kFormatted) {
+      j.str("sarrt-m7-node: journal formatted (blank sector)");
+    } else {
+      const std::uint32_t held = journal.recover();  // run_node recovers again (idempotent)
+      j.str("sarrt-m7-node: journal holds ").u64(journal.have_session() ? 1u : 0u).str(" session, ").u64(held)
+          .str(" observations; dropped ").u64(journal.dropped_bytes()).str(" torn bytes; ")
+          .u64(storage.physical_slots_used()).str(" slots, ").u64(storage.cuts()).str(" truncations");
+    }
+    j.emit();
+  }
   sarrt_hil::NodeBuffers buf{&g_ws, nullptr, 0, sarrt_pack_len, sarrt_pack};
+  buf.journal = mounted == sarrt_hil::FlashJournalStorage::Mount::kFailed ? nullptr : &journal;
   sarrt::Clock clock{clock_ns, nullptr};
   sarrt_hil::NodeStats st{};
   sarrt_hil::run_node(link, buf, &clock, &st);
