@@ -12,6 +12,15 @@
 // hot spots, nothing explored, like scenario A) and "spiky" (12 narrow hot
 // spots, peak 2, width 1 cell).
 //
+// Speed against a reference: BM_PlannerVsFrozen runs this planner and the
+// frozen copy of the planner before the second speed pass (frozen_planner.hpp)
+// on the same problem in the same process, interleaved, and reports both
+// plans/s (thread CPU time) and their ratio. Instructions per plan:
+//   valgrind --tool=callgrind --toggle-collect='sarrt::plan_mcts*' (or
+//   'frozen_planner::detail::plan_mcts*') bench_planner
+//   --benchmark_filter='BM_PlannerVsFrozen/jump:1' --benchmark_min_time=0.05
+// then Ir / plans (both print plans_per_call).
+//
 // Run: build/<dir>/bench/bench_planner [--benchmark_filter=...]
 // Throughput is the median of 5 repetitions; quality and sweep figures are
 // medians over 5 belief maps (x 1 planner seed), printed as counters:
@@ -28,6 +37,7 @@
 
 #include <time.h>
 
+#include "frozen_planner.hpp"
 #include "sarrt/planner.hpp"
 
 namespace {
@@ -122,6 +132,54 @@ void BM_PlansPerSecond(benchmark::State& st) {
   st.counters["nodes_used"] = p.diag.nodes_used;
 }
 BENCHMARK(BM_PlansPerSecond)->ArgName("jump")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)
+    ->Repetitions(5)->ReportAggregatesOnly(true);
+
+std::uint64_t cpu_ns() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<std::uint64_t>(ts.tv_sec) * 1000000000ull + static_cast<std::uint64_t>(ts.tv_nsec);
+}
+
+frozen_planner::State g_frozen;
+
+// This planner and the frozen reference, one call of 100k iterations each per
+// benchmark iteration, interleaved (same load for both). Counters: plans/s of
+// each (thread CPU time), speedup = new / frozen, and plans per call.
+void BM_PlannerVsFrozen(benchmark::State& st) {
+  const bool jump = st.range(0) != 0;
+  const Instance I = make_instance(kRealistic, 1);
+  const PlannerInput in = I.input();
+  Plan p, q;
+  std::int64_t plans = 0, fplans = 0;
+  std::uint64_t ns = 0, fns = 0;
+  planner_reset(g_state, 1);
+  frozen_planner::reset(g_frozen, 1);
+  for (auto _ : st) {
+    const std::uint64_t t0 = cpu_ns();
+    if (plan_mcts(in, opts(jump), g_state, Budget{100000, 0}, nullptr, &p) != Status::kOk)
+      st.SkipWithError("plan_mcts failed");
+    const std::uint64_t t1 = cpu_ns();
+    if (frozen_planner::plan_mcts(in, opts(jump), g_frozen, Budget{100000, 0}, nullptr, &q) != Status::kOk)
+      st.SkipWithError("frozen plan_mcts failed");
+    const std::uint64_t t2 = cpu_ns();
+    g_state.prev_length = 0;  // same problem every call: no warm start
+    g_frozen.prev_length = 0;
+    ns += t1 - t0;
+    fns += t2 - t1;
+    plans += p.diag.plans_evaluated;
+    fplans += q.diag.plans_evaluated;
+    benchmark::DoNotOptimize(p.expected_cost);
+    benchmark::DoNotOptimize(q.expected_cost);
+  }
+  const double r = static_cast<double>(plans) / (static_cast<double>(ns) * 1e-9);
+  const double fr = static_cast<double>(fplans) / (static_cast<double>(fns) * 1e-9);
+  st.counters["plans_per_s"] = r;
+  st.counters["frozen_plans_per_s"] = fr;
+  st.counters["speedup"] = r / fr;
+  st.counters["plans_per_call"] = static_cast<double>(p.diag.plans_evaluated);
+  st.counters["frozen_plans_per_call"] = static_cast<double>(q.diag.plans_evaluated);
+}
+BENCHMARK(BM_PlannerVsFrozen)->ArgName("jump")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)
     ->Repetitions(5)->ReportAggregatesOnly(true);
 
 // Decision quality against the iteration budget (deterministic: one pass).

@@ -62,6 +62,45 @@ std::vector<std::string> split(const std::string& s) {
 }
 
 std::string g_link_transport = "pipe";  // --link-transport
+std::string g_planner_spec;             // --planner
+sarrt::PlannerOptions g_planner{};      // the planner of mcts / mctsjump when --planner is given
+
+// --planner KEY=VALUE,...: the planner options of the mcts and mctsjump
+// strategies (from default_mcts_jump_options; mcts runs without jumps), e.g.
+// child_order=greedy,deep_jumps=4 (docs/planner.md). The oracle keeps its own.
+sarrt::PlannerOptions parse_planner(const std::string& spec) {
+  sarrt::PlannerOptions o = sarrt::default_mcts_jump_options();
+  for (const std::string& kv : split(spec)) {
+    const size_t eq = kv.find('=');
+    if (eq == std::string::npos) throw sarrt_host::Error("--planner wants KEY=VALUE pairs, got '" + kv + "'");
+    const std::string k = kv.substr(0, eq), v = kv.substr(eq + 1);
+    auto num = [&](double lo, double hi) {
+      char* end = nullptr;
+      const double x = std::strtod(v.c_str(), &end);
+      if (v.empty() || *end != '\0' || !(x >= lo && x <= hi))
+        throw sarrt_host::Error("--planner " + k + ": '" + v + "' is not a number in [" + std::to_string(lo) + ", " +
+                                std::to_string(hi) + "]");
+      return x;
+    };
+    if (k == "horizon") o.horizon = static_cast<std::int32_t>(num(1, sarrt::kMaxHorizon));
+    else if (k == "num_jumps") o.num_jumps = static_cast<std::int32_t>(num(0, sarrt::kMaxJumps));
+    else if (k == "deep_jumps") o.deep_jumps = static_cast<std::int32_t>(num(0, sarrt::kMaxJumps));
+    else if (k == "exploration") o.exploration = num(0, 1e6);
+    else if (k == "rollout_random") o.rollout_random = num(0, 1);
+    else if (k == "expand_visits") o.expand_visits = static_cast<std::int32_t>(num(1, 1000000));
+    else if (k == "objective" && (v == "paper" || v == "mean"))
+      o.objective = v == "paper" ? sarrt::PlanObjective::kPaper : sarrt::PlanObjective::kHorizonMean;
+    else if (k == "jumps" && (v == "mu" || v == "rate"))
+      o.jumps = v == "mu" ? sarrt::JumpChoice::kLargestMu : sarrt::JumpChoice::kBestRate;
+    else if (k == "child_order" && (v == "direction" || v == "greedy"))
+      o.child_order = v == "direction" ? sarrt::ChildOrder::kDirection : sarrt::ChildOrder::kGreedy;
+    else
+      throw sarrt_host::Error("--planner: unknown key or value '" + kv +
+                              "' (horizon, num_jumps, deep_jumps, exploration, rollout_random, expand_visits, "
+                              "objective=paper|mean, jumps=mu|rate, child_order=direction|greedy)");
+  }
+  return o;
+}
 
 void run_job(const Job& job, const std::vector<ScenarioSetup>& setups, const RunConfig& base,
              std::uint64_t world_seed, bool link, const std::string& node, const std::string& dir, int idx) {
@@ -79,7 +118,8 @@ void run_job(const Job& job, const std::vector<ScenarioSetup>& setups, const Run
     LinkBrain b(c.stream(), s.pack, node_config(rc));
     r = run_search(s, w, b, rc);
   } else {
-    InProcessBrain b(s.pack, node_config(rc), strategy_planner(job.strategy));
+    const bool mine = !g_planner_spec.empty() && (job.strategy == HilStrategy::kMcts || job.strategy == HilStrategy::kMctsJump);
+    InProcessBrain b(s.pack, node_config(rc), mine ? &g_planner : strategy_planner(job.strategy));
     r = run_search(s, w, b, rc);
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -251,6 +291,9 @@ int main(int argc, char** argv) {
                "beats the oracle (see sar-experiment.cpp check_ordering)");
   app.add_option("--check", check_dir, "only check DIR/summary.csv as --check-ordering does (no run)");
   app.add_option("--order", order, "the orderings --check-ordering / --check enforce: comma list of a<b");
+  app.add_option("--planner", g_planner_spec,
+                 "planner options of mcts and mctsjump, KEY=VALUE,... (e.g. child_order=greedy,deep_jumps=4; "
+                 "keys in docs/planner.md; in-process runs only)");
   app.add_flag("--reduced", reduced, "CI size: 1 replicate, 2000 plans, 3 factorizations, stop at 0.5, t-max 150 min");
   app.add_flag("--link", link, "run every runtime in its own sar-node process through the MAVLink link");
   app.add_option("--node", node, "sar-node executable");
@@ -273,6 +316,10 @@ int main(int argc, char** argv) {
   }
   try {
     if (!check_dir.empty()) return check_ordering(check_dir, order) == 0 ? 0 : 3;
+    if (!g_planner_spec.empty()) {
+      if (link) throw sarrt_host::Error("--planner works on in-process runs only (not with --link)");
+      g_planner = parse_planner(g_planner_spec);
+    }
     if (!merge_dirs.empty()) {
       std::filesystem::create_directories(out);
       const std::vector<std::string> sc = split(scen), st = split(strat);
@@ -320,6 +367,7 @@ int main(int argc, char** argv) {
           << " (0: no cap)\nfirst_replicate " << first_replicate << "\n"
           << "plan_iters " << rc.plan_iters << "\nupdate_iters " << rc.update_iters << "\nstop_fraction "
           << rc.stop_fraction << "\nt_max_min " << rc.t_max_min << "\njobs " << jobs << "\nlink " << link
+          << "\nplanner " << (g_planner_spec.empty() ? "default" : g_planner_spec)
           << "\nruns " << list.size() << "\n";
       sarrt_host::write_file_atomic(out + "/config.txt", cfg.str());
     }

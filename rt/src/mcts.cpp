@@ -25,6 +25,9 @@ static_assert(kMaxNodes >= 1 + 9 + kMaxJumps, "node pool must hold the root and 
 
 constexpr std::uint32_t kExploredMark = 0xFFFFFFFFu;
 constexpr std::int32_t kMaxRoot = 9 + kMaxJumps;
+static_assert(kMaxRoot < 64, "PlannerNode::flags holds the child count in 6 bits");
+/// Jump candidates of the nodes below the root (deep_jumps > 0).
+constexpr std::int32_t kMaxCandidates = 32;
 
 inline std::uint64_t rotl(std::uint64_t x, int k) noexcept { return (x << k) | (x >> (64 - k)); }
 
@@ -42,7 +45,7 @@ inline std::int32_t side_mask(std::int32_t i, std::int32_t j, std::int32_t nx, s
 
 /// One simulated plan in progress.
 struct Sim {
-  std::int32_t pos, pi, pj;
+  std::int32_t pos;
   double R, Trest, cost, t;
   std::int32_t unexplored;
   std::int32_t depth;
@@ -57,14 +60,20 @@ class Search {
         nodes_(st.nodes), H_(o.horizon), c_(o.exploration),
         expand_visits_(static_cast<std::uint32_t>(o.expand_visits)),
         mean_(o.objective == PlanObjective::kHorizonMean),
-        rate_jumps_(o.jumps == JumpChoice::kBestRate) {
-    rand_thresh_ = static_cast<std::uint64_t>(o.rollout_random * 9007199254740992.0);
+        rate_jumps_(o.jumps == JumpChoice::kBestRate), greedy_order_(o.child_order == ChildOrder::kGreedy),
+        deep_jumps_(o.deep_jumps) {
+    // rollout_random on 16 bits: a step is random when its 16-bit draw is below it
+    rand_thresh_ = static_cast<std::uint32_t>(o.rollout_random * 65536.0);
     ui_ = in.uav_cell % in.nx;
     uj_ = in.uav_cell / in.nx;
     for (std::int32_t c = 0; c < lat.n; ++c) st.mark[c] = in.explored[c] ? kExploredMark : 0u;
     st.epoch = 0;
     build_toward();
     for (std::int32_t k = 0; k < kBonusTable; ++k) st.bonus[k] = -1.0;
+    for (std::int32_t c = 0; c < lat.n; ++c) {
+      const std::int32_t m = side_mask(c % lat.nx, c / lat.nx, lat.nx, lat.ny);
+      st.toward[c] = static_cast<std::uint8_t>((st.toward[c] & 0x0Fu) | static_cast<std::uint32_t>(m << 4));
+    }
     for (std::int32_t m = 0; m < 16; ++m) {
       dirlists_[m].n = 0;
       for (std::int32_t d = 0; d < 9; ++d) {
@@ -75,6 +84,7 @@ class Search {
     }
     build_neighbours();
     build_root(o.num_jumps);
+    if (deep_jumps_ > 0) build_candidates();
     nodes_[0] = PlannerNode{0.0, 0u, -1, 0.0f, static_cast<std::uint16_t>(in.uav_cell), 4, 0};
     used_ = 1;
   }
@@ -112,18 +122,35 @@ class Search {
     return result;
   }
 
+  /// 16 random bits: four per xoshiro draw.
+  std::uint32_t bits16() noexcept {
+    if (rleft_ == 0) {
+      rbits_ = next();
+      rleft_ = 4;
+    }
+    const std::uint32_t r = static_cast<std::uint32_t>(rbits_ & 0xFFFFu);
+    rbits_ >>= 16;
+    --rleft_;
+    return r;
+  }
+  std::int32_t sides(std::int32_t c) const noexcept { return st_.toward[c] >> 4; }
+
   static constexpr std::uint8_t kClosed = 0x80;
+  static constexpr std::uint8_t kAllVisited = 0x40;  // every child visited at least once
   static bool closed(const PlannerNode& nd) noexcept { return (nd.flags & kClosed) != 0; }
-  static std::int32_t num_children(const PlannerNode& nd) noexcept { return nd.flags & 0x7F; }
+  static std::int32_t num_children(const PlannerNode& nd) noexcept { return nd.flags & 0x3F; }
 
   void build_root(std::int32_t num_jumps) noexcept;
   void build_toward() noexcept;
   void build_neighbours() noexcept;
+  void build_candidates() noexcept;
+  std::int32_t deep_jump_targets(const Sim& s, std::int32_t* out) const noexcept;
+  void greedy_sort(std::int32_t* cells, std::uint8_t* dirs, std::int32_t k, std::int32_t from) const noexcept;
   bool expand(std::int32_t node, const Sim& s) noexcept;
-  std::int32_t select(std::int32_t node) const noexcept;
-  std::int32_t rollout_dir(const Sim& s, bool greedy_only) noexcept;
+  std::int32_t select(std::int32_t node) noexcept;
+  [[gnu::always_inline]] std::int32_t rollout_dir(const Sim& s, bool greedy_only) noexcept;
 
-  void apply(Sim& s, std::int32_t c, double flight, std::int32_t ni, std::int32_t nj) noexcept {
+  void apply(Sim& s, std::int32_t c, double flight) noexcept {
     const std::uint32_t epoch = st_.epoch;
     double d = flight;
     double Rn = s.R;
@@ -138,20 +165,15 @@ class Search {
     s.t += d;
     s.R = Rn;
     s.pos = c;
-    s.pi = ni;
-    s.pj = nj;
     s.cells[s.depth++] = c;
   }
-  void step_dir(Sim& s, std::int32_t d) noexcept {
-    apply(s, s.pos + lat_.doff[d], lat_.fl[d], s.pi + kDirDx[d], s.pj + kDirDy[d]);
-  }
+  void step_dir(Sim& s, std::int32_t d) noexcept { apply(s, s.pos + lat_.doff[d], lat_.fl[d]); }
   void step_jump(Sim& s, std::int32_t c) noexcept {
-    const std::int32_t ci = c % lat_.nx, cj = c / lat_.nx;
-    apply(s, c, lat_.flight_ij(ci - s.pi, cj - s.pj), ci, cj);
+    apply(s, c, lat_.flight_ij(c % lat_.nx - s.pos % lat_.nx, c / lat_.nx - s.pos / lat_.nx));
   }
   /// Direction from s.pos to c if c is one of its 8 neighbours, else -1.
   std::int32_t dir_to(const Sim& s, std::int32_t c) const noexcept {
-    const std::int32_t di = c % lat_.nx - s.pi, dj = c / lat_.nx - s.pj;
+    const std::int32_t di = c % lat_.nx - s.pos % lat_.nx, dj = c / lat_.nx - s.pos / lat_.nx;
     if (di < -1 || di > 1 || dj < -1 || dj > 1 || (di == 0 && dj == 0)) return -1;
     return (dj + 1) * 3 + (di + 1);
   }
@@ -169,7 +191,13 @@ class Search {
   std::uint32_t expand_visits_;
   bool mean_;
   bool rate_jumps_;
-  std::uint64_t rand_thresh_ = 0;
+  bool greedy_order_;
+  std::int32_t deep_jumps_;
+  std::uint32_t rand_thresh_ = 0;
+  std::uint64_t rbits_ = 0;
+  std::int32_t rleft_ = 0;
+  std::int32_t ncand_ = 0;
+  std::int32_t cand_[kMaxCandidates] = {};
   std::int32_t ui_ = 0, uj_ = 0;
 
   DirList dirlists_[16] = {};
@@ -178,7 +206,7 @@ class Search {
   std::uint8_t root_dir_[kMaxRoot] = {};
   std::int32_t greedy_root_ = 0;
 
-  double cmin_ = 0.0, cmax_ = 0.0, inv_range_ = 0.0;
+  double cmin_ = 0.0, cmax_ = 0.0, range_ = 0.0;
   bool have_cost_ = false;
   std::int32_t best_cells_[kMaxHorizon] = {};
   std::int32_t best_len_ = 0;
@@ -188,12 +216,14 @@ class Search {
 // Rollouts that reach explored ground (no unexplored neighbour) follow a
 // step toward the nearest unexplored cell instead of a random walk: 8-
 // connected multi-source breadth-first search from the unexplored cells.
+// toward[c]: low 4 bits that direction (4: c is unexplored, 15: none), high
+// 4 bits c's side mask (which neighbours exist), filled by the constructor.
 void Search::build_toward() noexcept {
   std::int32_t* q = st_.queue;
   std::uint8_t* tw = st_.toward;
   std::int32_t head = 0, tail = 0;
   for (std::int32_t c = 0; c < lat_.n; ++c) {
-    tw[c] = in_.explored[c] ? 255 : 4;
+    tw[c] = in_.explored[c] ? 15 : 4;
     if (!in_.explored[c]) q[tail++] = c;
   }
   while (head < tail) {
@@ -203,7 +233,7 @@ void Search::build_toward() noexcept {
       const std::int32_t i = ui + kDirDx[d], j = uj + kDirDy[d];
       if (d == 4 || i < 0 || i >= lat_.nx || j < 0 || j >= lat_.ny) continue;
       const std::int32_t v = u + lat_.doff[d];
-      if (tw[v] != 255) continue;
+      if (tw[v] != 15) continue;
       tw[v] = static_cast<std::uint8_t>(8 - d);  // from v, the opposite direction leads to u
       q[tail++] = v;
     }
@@ -233,8 +263,8 @@ void Search::build_neighbours() noexcept {
       }
       ord[q] = d, om[q] = mu_[v], od[q] = dd;
     }
-    std::uint32_t w = 0xFFFFFFFFu;
-    for (std::int32_t q = m - 1; q >= 0; --q) w = (w << 4) | static_cast<std::uint32_t>(ord[q]);
+    std::uint32_t w = 0xFFFFFFFFu;  // the 7 best (the 8th, the worst, is left to the fallback)
+    for (std::int32_t q = (m < 7 ? m : 7) - 1; q >= 0; --q) w = (w << 4) | static_cast<std::uint32_t>(ord[q]);
     st_.nbord[c] = w;
   }
 }
@@ -304,6 +334,80 @@ void Search::build_root(std::int32_t num_jumps) noexcept {
   greedy_root_ = best;
 }
 
+// Jump candidates for the nodes below the root (deep_jumps > 0): the
+// kMaxCandidates unexplored cells of largest mu / (flight from the UAV + T)
+// (greedy's ranking from where the UAV is; ties: lower index). A node's jumps
+// are the deep_jumps candidates of best rate from the node's cell that its
+// plan has not explored and that are not its neighbours.
+void Search::build_candidates() noexcept {
+  double cd[kMaxCandidates];
+  ncand_ = 0;
+  for (std::int32_t c = 0; c < lat_.n; ++c) {
+    if (in_.explored[c] || !(mu_[c] > 0.0)) continue;
+    const double d = lat_.flight(in_.uav_cell, c) + T_[c];
+    const auto better = [&](std::int32_t k) { return greedy_better(mu_[c], d, mu_[cand_[k]], cd[k]); };
+    if (ncand_ == kMaxCandidates && !better(ncand_ - 1)) continue;
+    std::int32_t k = ncand_ < kMaxCandidates ? ncand_++ : ncand_ - 1;
+    while (k > 0 && better(k - 1)) {
+      cand_[k] = cand_[k - 1];
+      cd[k] = cd[k - 1];
+      --k;
+    }
+    cand_[k] = c;
+    cd[k] = d;
+  }
+}
+
+std::int32_t Search::deep_jump_targets(const Sim& s, std::int32_t* out) const noexcept {
+  double od[kMaxJumps];
+  std::int32_t n = 0;
+  const std::uint32_t ep = st_.epoch;
+  for (std::int32_t q = 0; q < ncand_; ++q) {
+    const std::int32_t c = cand_[q];
+    if (st_.mark[c] >= ep || lat_.adjacent_or_same(s.pos, c)) continue;
+    const double d = lat_.flight(s.pos, c) + T_[c];
+    const auto better = [&](std::int32_t k) { return greedy_better(mu_[c], d, mu_[out[k]], od[k]); };
+    if (n == deep_jumps_ && !better(n - 1)) continue;
+    std::int32_t k = n < deep_jumps_ ? n++ : n - 1;
+    while (k > 0 && better(k - 1)) {
+      out[k] = out[k - 1];
+      od[k] = od[k - 1];
+      --k;
+    }
+    out[k] = c;
+    od[k] = d;
+  }
+  return n;
+}
+
+// Greedy child order (ChildOrder::kGreedy): children the plan would explore
+// first, by greedy_better on mu / (flight + T) from `from` (stable), then the
+// fly-throughs in their order. Unvisited children are tried in this order.
+void Search::greedy_sort(std::int32_t* cells, std::uint8_t* dirs, std::int32_t k,
+                         std::int32_t from) const noexcept {
+  const std::uint32_t ep = st_.epoch;
+  double km[kMaxRoot], kd[kMaxRoot];
+  bool ke[kMaxRoot];
+  for (std::int32_t q = 0; q < k; ++q) {
+    const std::int32_t c = cells[q];
+    ke[q] = st_.mark[c] < ep;
+    km[q] = mu_[c];
+    kd[q] = lat_.flight(from, c) + T_[c];
+  }
+  for (std::int32_t q = 1; q < k; ++q) {  // insertion sort: at most 8 + kMaxJumps entries
+    const std::int32_t c = cells[q];
+    const std::uint8_t dr = dirs[q];
+    const double m = km[q], d = kd[q];
+    const bool e = ke[q];
+    std::int32_t r = q;
+    while (r > 0 && e && (!ke[r - 1] || greedy_better(m, d, km[r - 1], kd[r - 1]))) {
+      cells[r] = cells[r - 1], dirs[r] = dirs[r - 1], km[r] = km[r - 1], kd[r] = kd[r - 1], ke[r] = ke[r - 1];
+      --r;
+    }
+    cells[r] = c, dirs[r] = dr, km[r] = m, kd[r] = d, ke[r] = e;
+  }
+}
+
 bool Search::expand(std::int32_t node, const Sim& s) noexcept {
   std::int32_t cells[kMaxRoot];
   std::uint8_t dirs[kMaxRoot];
@@ -314,67 +418,90 @@ bool Search::expand(std::int32_t node, const Sim& s) noexcept {
       dirs[k] = root_dir_[k];
     }
   } else {
-    const DirList& L = dirlists_[side_mask(s.pi, s.pj, lat_.nx, lat_.ny)];
+    const DirList& L = dirlists_[sides(s.pos)];
     for (; k < L.n; ++k) {
       cells[k] = s.pos + lat_.doff[L.d[k]];
       dirs[k] = static_cast<std::uint8_t>(L.d[k]);
     }
+    if (deep_jumps_ > 0) {
+      std::int32_t jt[kMaxJumps];
+      const std::int32_t nj = deep_jump_targets(s, jt);
+      for (std::int32_t q = 0; q < nj; ++q) {
+        cells[k] = jt[q];
+        dirs[k++] = kDirJump;
+      }
+    }
   }
   if (k == 0 || used_ + k > kMaxNodes) return false;
+  if (greedy_order_) greedy_sort(cells, dirs, k, s.pos);
   const std::int32_t first = used_;
   used_ += k;
   for (std::int32_t q = 0; q < k; ++q)
     nodes_[first + q] = PlannerNode{0.0, 0u, -1, 0.0f, static_cast<std::uint16_t>(cells[q]), dirs[q], 0};
   nodes_[node].first_child = first;
-  nodes_[node].flags = static_cast<std::uint8_t>(k);  // k <= 9 + kMaxJumps < 128
+  nodes_[node].flags = static_cast<std::uint8_t>(k);  // k <= 9 + kMaxJumps < 64
   return true;
 }
 
-std::int32_t Search::select(std::int32_t node) const noexcept {
+// sqrt(ln N) for the UCT bonus, from a per-call table filled on first use:
+// exact for N < kBonusExact; above, N is rounded down to 5 significant bits
+// (N's bucket [m, m + 2^(e-4)) with m = (16..31) << (e-4)), so the bonus is
+// off by at most 0.5 % and no log runs per visit.
+constexpr std::int32_t kBonusExact = 512;
+static_assert(kBonusExact + 16 * 23 <= kBonusTable, "bonus table holds the exact part and the buckets");
+
+std::int32_t Search::select(std::int32_t node) noexcept {
   const PlannerNode& p = nodes_[node];
   const std::int32_t first = p.first_child, end = first + num_children(p);
-  // exploration term c * sqrt(ln N / n) = (c sqrt(ln N)) * (1 / sqrt(n)), the latter cached per
-  // node, sqrt(ln N) from the table (filled on first use in this call) below kBonusTable visits
   const std::uint32_t N = p.visits > 0 ? p.visits : 1u;
-  double sl;
-  if (N < static_cast<std::uint32_t>(kBonusTable)) {
-    double& e = st_.bonus[N];
-    if (e < 0.0) e = std::sqrt(std::log(static_cast<double>(N)));
-    sl = e;
-  } else {
-    sl = std::sqrt(std::log(static_cast<double>(N)));
+  std::uint32_t idx = N, base = N;
+  if (N >= static_cast<std::uint32_t>(kBonusExact)) {
+    const std::int32_t e = 31 - __builtin_clz(N);  // N >= 2^9: e in 9..31
+    const std::uint32_t m = N >> (e - 4);          // 16..31
+    idx = static_cast<std::uint32_t>(kBonusExact) + static_cast<std::uint32_t>(e - 9) * 16u + (m - 16u);
+    base = m << (e - 4);
   }
-  const double cs = c_ * sl;
+  double& sl = st_.bonus[idx];
+  if (sl < 0.0) sl = std::sqrt(std::log(static_cast<double>(base)));
+  // score q = (c_max - mean) / (c_max - c_min) + c sqrt(ln N) / sqrt(n), ranked as
+  // q * (c_max - c_min) - c_max = k / sqrt(n) - mean; closed children have mean +inf.
+  const double k = c_ * sl * (range_ > 0.0 ? range_ : 1.0);
   std::int32_t best = -1;
-  double best_score = 0.0;
-  for (std::int32_t q = first; q < end; ++q) {
-    const PlannerNode& ch = nodes_[q];
-    if (closed(ch)) continue;
-    if (ch.visits == 0) return q;  // unvisited first, in action order
-    const double score =
-        (cmax_ - ch.mean_cost) * inv_range_ + cs * static_cast<double>(ch.inv_sqrt_visits);
-    if (best < 0 || score > best_score) {
-      best = q;
+  double best_score = -HUGE_VAL;
+  const PlannerNode* ch = nodes_ + first;
+  const PlannerNode* const stop = nodes_ + end;
+  if ((p.flags & kAllVisited) == 0) {
+    for (; ch != stop; ++ch)
+      if (ch->visits == 0) return static_cast<std::int32_t>(ch - nodes_);  // unvisited first, in child order
+    nodes_[node].flags = static_cast<std::uint8_t>(p.flags | kAllVisited);
+    ch = nodes_ + first;
+  }
+  for (; ch != stop; ++ch) {
+    const double score = k * static_cast<double>(ch->inv_sqrt_visits) - ch->mean_cost;
+    if (score > best_score) {
+      best = static_cast<std::int32_t>(ch - nodes_);
       best_score = score;
     }
   }
   return best;
 }
 
-std::int32_t Search::rollout_dir(const Sim& s, bool greedy_only) noexcept {
-  const std::uint64_t r = next();
-  if (greedy_only || (r >> 11) >= rand_thresh_) {
+inline std::int32_t Search::rollout_dir(const Sim& s, bool greedy_only) noexcept {
+  const std::uint32_t r = rand_thresh_ > 0 ? bits16() : 0xFFFFFFFFu;
+  if (greedy_only || r >= rand_thresh_) {
     const std::uint32_t ep = st_.epoch;
     std::uint32_t w = st_.nbord[s.pos];
-    for (std::int32_t k = 0; k < 8 && (w & 0xFu) != 0xFu; ++k, w >>= 4) {  // 8 neighbours fill all 32 bits
+    for (; (w & 0xFu) != 0xFu; w >>= 4) {  // at most 7 entries, then 0xF
       const std::int32_t d = static_cast<std::int32_t>(w & 0xFu);
       if (st_.mark[s.pos + lat_.doff[d]] < ep) return d;
     }
-    const std::uint8_t t = st_.toward[s.pos];
-    if (t < 9 && t != 4) return t;
+    const std::uint32_t t = st_.toward[s.pos] & 0x0Fu;
+    if (t < 9 && t != 4) return static_cast<std::int32_t>(t);
   }
-  const DirList& L = dirlists_[side_mask(s.pi, s.pj, lat_.nx, lat_.ny)];
-  return L.d[((r & 0xFFFFFFFFull) * static_cast<std::uint64_t>(L.n)) >> 32];
+  const DirList& L = dirlists_[sides(s.pos)];
+  // uniform neighbour: r is uniform below rand_thresh_ here; else a fresh draw
+  const std::uint32_t u = r < rand_thresh_ ? (r * 65536u) / rand_thresh_ : bits16();
+  return L.d[(u * static_cast<std::uint32_t>(L.n)) >> 16];
 }
 
 std::int32_t Search::iterate(const std::int32_t* forced, std::int32_t nforced,
@@ -387,8 +514,6 @@ std::int32_t Search::iterate(const std::int32_t* forced, std::int32_t nforced,
   ++st_.epoch;
   Sim s;
   s.pos = in_.uav_cell;
-  s.pi = ui_;
-  s.pj = uj_;
   s.R = tot_.R;
   s.Trest = tot_.T;
   s.cost = 0.0;
@@ -400,7 +525,8 @@ std::int32_t Search::iterate(const std::int32_t* forced, std::int32_t nforced,
   path[plen++] = 0;
   std::int32_t node = 0;
   bool in_tree = true;
-  while (s.depth < H_ && s.unexplored > 0) {
+  // Tree policy and forced actions; then the rollout (second loop).
+  while (s.depth < H_ && s.unexplored > 0 && (in_tree || s.depth < nforced)) {
     bool is_forced = s.depth < nforced;
     if (in_tree) {
       // Leaves get children once visited expand_visits times (forced paths at once): the
@@ -423,13 +549,14 @@ std::int32_t Search::iterate(const std::int32_t* forced, std::int32_t nforced,
       }
       if (ch < 0) ch = select(node);
       if (ch >= 0) {
-        const bool fresh = nodes_[ch].visits == 0;
-        if (nodes_[ch].dir == kDirJump) {
-          step_jump(s, nodes_[ch].cell);
-        } else if (nodes_[ch].dir == 4) {
-          apply(s, s.pos, 0.0, s.pi, s.pj);
+        const PlannerNode& c = nodes_[ch];
+        const bool fresh = c.visits == 0;
+        if (c.dir == kDirJump) {
+          step_jump(s, c.cell);
+        } else if (c.dir == 4) {
+          apply(s, s.pos, 0.0);
         } else {
-          step_dir(s, nodes_[ch].dir);
+          step_dir(s, c.dir);
         }
         path[plen++] = ch;
         node = ch;
@@ -446,8 +573,9 @@ std::int32_t Search::iterate(const std::int32_t* forced, std::int32_t nforced,
       }
       nforced = s.depth;
     }
-    step_dir(s, rollout_dir(s, greedy_only));
+    if (s.depth < H_ && s.unexplored > 0) step_dir(s, rollout_dir(s, greedy_only));
   }
+  while (s.depth < H_ && s.unexplored > 0) step_dir(s, rollout_dir(s, greedy_only));
   double total;
   if (mean_) {
     total = s.cost / s.t;
@@ -465,7 +593,10 @@ std::int32_t Search::iterate(const std::int32_t* forced, std::int32_t nforced,
       const std::int32_t end = nd.first_child + num_children(nd);
       for (std::int32_t q = nd.first_child; q < end && closing; ++q) closing = closed(nodes_[q]);
     }
-    if (closing) nd.flags = static_cast<std::uint8_t>(nd.flags | kClosed);
+    if (closing) {
+      nd.flags = static_cast<std::uint8_t>(nd.flags | kClosed);
+      nd.mean_cost = HUGE_VAL;  // never selected again (select ranks k / sqrt(n) - mean)
+    }
   }
   if (!have_cost_ || total < best_cost_) {
     best_cost_ = total;
@@ -476,7 +607,7 @@ std::int32_t Search::iterate(const std::int32_t* forced, std::int32_t nforced,
     if (!have_cost_ || total < cmin_) cmin_ = total;
     if (!have_cost_ || total > cmax_) cmax_ = total;
     have_cost_ = true;
-    inv_range_ = cmax_ > cmin_ ? 1.0 / (cmax_ - cmin_) : 0.0;
+    range_ = cmax_ - cmin_;
   }
   return nforced;
 }

@@ -20,7 +20,9 @@ bool options_ok(const PlannerOptions& o) noexcept {
          std::isfinite(o.rollout_random) && o.rollout_random >= 0.0 && o.rollout_random <= 1.0 &&
          o.expand_visits >= 1 && o.expand_visits <= 1000000 &&
          (o.objective == PlanObjective::kPaper || o.objective == PlanObjective::kHorizonMean) &&
-         (o.jumps == JumpChoice::kLargestMu || o.jumps == JumpChoice::kBestRate);
+         (o.jumps == JumpChoice::kLargestMu || o.jumps == JumpChoice::kBestRate) &&
+         (o.child_order == ChildOrder::kDirection || o.child_order == ChildOrder::kGreedy) &&
+         o.deep_jumps >= 0 && o.deep_jumps <= kMaxJumps;
 }
 
 Status validate(const PlannerInput& in, std::int32_t horizon, Lattice* lat, Totals* tot) noexcept {
@@ -129,11 +131,11 @@ void replay(const Lattice& lat, const PlannerInput& in, const Totals& tot,
 using namespace planner_detail;
 
 PlannerOptions default_mcts_options() noexcept {
-  return PlannerOptions{20, 0, 0.3, 0.3, 8, PlanObjective::kPaper, JumpChoice::kLargestMu};
+  return PlannerOptions{20, 0, 0.3, 0.3, 8, PlanObjective::kPaper, JumpChoice::kLargestMu, ChildOrder::kDirection, 0};
 }
 
 PlannerOptions rate_mcts_options() noexcept {
-  return PlannerOptions{20, 0, 0.3, 0.1, 8, PlanObjective::kHorizonMean, JumpChoice::kBestRate};
+  return PlannerOptions{20, 0, 0.3, 0.1, 8, PlanObjective::kHorizonMean, JumpChoice::kBestRate, ChildOrder::kDirection, 0};
 }
 
 PlannerOptions default_mcts_jump_options() noexcept {

@@ -41,7 +41,8 @@ namespace sarrt {
 
 /// Maximum number of jump targets of MCTSJump (the paper uses 10).
 inline constexpr std::int32_t kMaxJumps = 16;
-/// Entries of the UCT exploration-bonus table (visit counts below it use the table).
+/// Entries of the UCT exploration-bonus table: sqrt(ln N), exact below 512 visits, on
+/// 5-significant-bit buckets of N above (mcts.cpp), so no log runs per visit.
 inline constexpr std::int32_t kBonusTable = 1024;
 
 /// What an action does when the UAV arrives in its target cell.
@@ -114,9 +115,17 @@ enum class JumpChoice : std::uint8_t {
   kBestRate = 1,   ///< the num_jumps cells of largest mu_c / (flight from the UAV + T_c) (greedy's ranking)
 };
 
+/// In which order a new tree node's children are tried (each unvisited child is
+/// tried once, in this order, before UCT ranks them).
+enum class ChildOrder : std::uint8_t {
+  kDirection = 0,  ///< the paper's: stay, then the 8 directions south-west to north-east, then the jumps
+  kGreedy = 1,     ///< by mu_c / (flight + T_c) from the node's cell (greedy's ranking; stable), then
+                   ///< the cells the plan has already explored (fly-throughs), in direction order
+};
+
 /// Planner options (a mission option in the pack; see default_mcts_options).
 /// Brace-initialising only the first five fields gives the paper's planner
-/// (objective kPaper, jumps kLargestMu).
+/// (objective kPaper, jumps kLargestMu, child order kDirection, no deep jumps).
 struct PlannerOptions {
   std::int32_t horizon;        ///< actions per plan, 1..kMaxHorizon (paper: 20)
   std::int32_t num_jumps;      ///< 0: MCTS; > 0: MCTSJump with that many jump targets (paper: 10), <= kMaxJumps
@@ -125,6 +134,11 @@ struct PlannerOptions {
   std::int32_t expand_visits;  ///< a tree leaf gets its children once visited this often, 1..1000000
   PlanObjective objective;     ///< what the search minimises
   JumpChoice jumps;            ///< how jump targets are ranked
+  ChildOrder child_order;      ///< order in which new children are tried
+  std::int32_t deep_jumps;     ///< MCTSJump: jumps per node below the root (0: the paper, jumps only at
+                               ///< the root), 0..kMaxJumps: the cells of best mu_c / (flight + T_c) from the
+                               ///< node's cell among the 32 best such cells from the UAV, not yet explored in
+                               ///< the plan and not adjacent; ignored when num_jumps == 0
 };
 
 /// MCTS defaults (the paper's planner): horizon 20, no jumps, exploration 0.3, rollout_random
@@ -147,7 +161,7 @@ struct PlannerNode {
   float inv_sqrt_visits;     ///< 1 / sqrt(visits), cached for UCT
   std::uint16_t cell;        ///< target cell of the action leading here
   std::uint8_t dir;          ///< neighbour direction 0..8 ((dj+1)*3 + di+1), 255 for a jump
-  std::uint8_t flags;        ///< bits 0..6: number of children; bit 7: closed (subtree exhausted)
+  std::uint8_t flags;        ///< bits 0..5: number of children; bit 6: all children visited; bit 7: closed (subtree exhausted)
 };
 static_assert(sizeof(PlannerNode) == 24, "PlannerNode layout");
 static_assert(kMaxCells <= 65535, "PlannerNode stores cells in 16 bits");
@@ -163,9 +177,9 @@ struct PlannerState {
   PlannerNode nodes[kMaxNodes];
   std::uint32_t mark[kMaxCells];   ///< per-plan explored marks (epoch stamps)
   std::int32_t queue[kMaxCells];   ///< breadth-first search scratch
-  std::uint8_t toward[kMaxCells];  ///< per cell: direction of a step toward the nearest unexplored cell
+  std::uint8_t toward[kMaxCells];  ///< per cell: low 4 bits the direction of a step toward the nearest unexplored cell, high 4 bits which neighbours exist
   std::uint32_t nbord[kMaxCells];  ///< per cell: its unexplored neighbours' directions, 4 bits each, best greedy ratio first, 0xF ends
-  double bonus[kBonusTable];       ///< sqrt(ln n) for n < kBonusTable, filled on demand (< 0: not yet)
+  double bonus[kBonusTable];       ///< sqrt(ln N) per visit count or bucket, filled on demand (< 0: not yet)
   std::uint32_t epoch;
   std::uint64_t rng[4];            ///< xoshiro256** state
   Action prev[kMaxHorizon];        ///< previous best plan
