@@ -418,6 +418,89 @@ TEST(Mcts, ReturnedCostEqualsEvaluatePlanBitwise) {
   }
 }
 
+// Deep jumps (PlannerOptions::deep_jumps): with as many jumps as unexplored
+// cells, every depth may fly to any unexplored cell, so on a tiny lattice the
+// converged tree is the exact optimum over every order of cells (with the
+// neighbour fly-throughs). Exhaustive reference over the same moves. With
+// deep_jumps = 0 the tree cannot represent a jump after the first step, and
+// the first check fails on 3 of these 8 instances (counted below).
+double exhaustive_any_order(const Instance& I, std::int32_t H, std::vector<std::int32_t>& cur,
+                            std::vector<std::uint8_t>& ex, std::int32_t pos) {
+  const std::int32_t left = static_cast<std::int32_t>(std::count(ex.begin(), ex.end(), 0));
+  if (static_cast<std::int32_t>(cur.size()) == H || left == 0) return ref_cost(I, cur);
+  double best = 1e300;
+  for (std::int32_t c = 0; c < I.nx * I.ny; ++c) {
+    const std::int32_t di = c % I.nx - pos % I.nx, dj = c / I.nx - pos / I.nx;
+    const bool adj = std::abs(di) <= 1 && std::abs(dj) <= 1;
+    const bool root_stay = cur.empty() && c == pos && !ex[c];
+    if (c == pos && !root_stay) continue;
+    if (!adj && ex[c]) continue;  // far moves are jumps: to unexplored cells only
+    const std::uint8_t was = ex[c];
+    ex[c] = 1;
+    cur.push_back(c);
+    best = std::min(best, exhaustive_any_order(I, H, cur, ex, c));
+    cur.pop_back();
+    ex[c] = was;
+  }
+  return best;
+}
+
+TEST(Mcts, DeepJumpsReachTheOptimumOverEveryCellOrder) {
+  int better_than_root_jumps = 0;
+  for (std::uint32_t seed = 1; seed <= 8; ++seed) {
+    const Instance I = random_instance(4, 3, 500 + seed, 0.2);
+    std::vector<std::int32_t> cur;
+    std::vector<std::uint8_t> ex = I.explored;
+    const double opt = exhaustive_any_order(I, 3, cur, ex, I.uav);
+    for (ChildOrder order : {ChildOrder::kDirection, ChildOrder::kGreedy}) {
+      PlannerOptions o = opts(3, kMaxJumps);
+      o.deep_jumps = kMaxJumps;
+      o.child_order = order;
+      Plan p;
+      planner_reset(g_state, seed);
+      ASSERT_EQ(plan_mcts(I.input(), o, g_state, Budget{2000000, 0}, nullptr, &p), Status::kOk);
+      EXPECT_EQ(p.diag.outcome, Outcome::kConverged) << "seed " << seed;
+      EXPECT_NEAR(p.expected_cost, opt, 1e-9 * opt) << "seed " << seed;
+      o.deep_jumps = 0;
+      Plan q;
+      planner_reset(g_state, seed);
+      ASSERT_EQ(plan_mcts(I.input(), o, g_state, Budget{2000000, 0}, nullptr, &q), Status::kOk);
+      EXPECT_GE(q.expected_cost, opt - 1e-9 * opt);
+      if (order == ChildOrder::kGreedy && q.expected_cost > opt + 1e-9 * opt) ++better_than_root_jumps;
+    }
+  }
+  EXPECT_GT(better_than_root_jumps, 0) << "no instance needs a jump below the root: the test shows nothing";
+}
+
+// Greedy child order: with horizon 1 each iteration costs one root action,
+// unvisited ones in child order. The seed costs the greedy action A; one more
+// iteration then tries the next child: with kGreedy the second-best ratio B
+// (built to be cheaper in J than A), with kDirection the south-west
+// neighbour (a poor cell). So only kGreedy returns B after one iteration.
+TEST(Mcts, GreedyChildOrderTriesTheNextBestRatioFirst) {
+  Instance I{3, 3, 80.0, 80.0, 10.0, std::vector<double>(9, 0.01), std::vector<double>(9, 2.0),
+             std::vector<std::uint8_t>(9, 0), 4};
+  I.explored[4] = 1;
+  const std::int32_t A = 7, B = 5;  // north, east of the centre
+  I.mu[A] = 1.0, I.T[A] = 1.0;
+  I.mu[B] = 3.0, I.T[B] = 4.0;
+  Plan pa, pb;
+  ASSERT_EQ(evaluate_plan(I.input(), &A, 1, &pa), Status::kOk);
+  ASSERT_EQ(evaluate_plan(I.input(), &B, 1, &pb), Status::kOk);
+  ASSERT_LT(pb.expected_cost, pa.expected_cost);  // B is the cheaper plan, A the greedy one
+  Plan g;
+  ASSERT_EQ(plan_greedy(I.input(), opts(1, 0), &g), Status::kOk);
+  ASSERT_EQ(g.action.cell, A);
+  for (ChildOrder order : {ChildOrder::kDirection, ChildOrder::kGreedy}) {
+    PlannerOptions o = opts(1, 0);
+    o.child_order = order;
+    Plan p;
+    planner_reset(g_state, 1);
+    ASSERT_EQ(plan_mcts(I.input(), o, g_state, Budget{1, 0}, nullptr, &p), Status::kOk);
+    EXPECT_EQ(p.action.cell, order == ChildOrder::kGreedy ? B : A);
+  }
+}
+
 TEST(Mcts, DeterministicForSeedAndIterationBudget) {
   const Instance I = realistic_instance(2);
   static Plan a[3], b[3];
