@@ -129,12 +129,31 @@ double ref_mean_cost(const Instance& I, const std::vector<std::int32_t>& cells) 
   return cost / t;
 }
 
+/// Independent kRate search cost: minus the expected targets found per minute over the plan.
+double ref_rate_cost(const Instance& I, const std::vector<std::int32_t>& cells) {
+  std::vector<std::uint8_t> ex = I.explored;
+  double found = 0.0, t = 0.0;
+  std::int32_t pos = I.uav;
+  for (std::int32_t c : cells) {
+    const double dx = (c % I.nx - pos % I.nx) * I.hx, dy = (c / I.nx - pos / I.nx) * I.hy;
+    t += std::sqrt(dx * dx + dy * dy) / I.speed / 60.0;
+    if (!ex[c]) {
+      t += I.T[c];
+      found += I.mu[c];
+      ex[c] = 1;
+    }
+    pos = c;
+  }
+  return -found / t;
+}
+
 double ref_search_cost(const Instance& I, const std::vector<std::int32_t>& cells, PlanObjective o);
 
 double ref_search_cost(const Instance& I, const std::vector<std::int32_t>& cells, PlanObjective o) {
   switch (o) {
     case PlanObjective::kPaper: return ref_cost(I, cells);
     case PlanObjective::kHorizonMean: return ref_mean_cost(I, cells);
+    case PlanObjective::kRate: return ref_rate_cost(I, cells);
   }
   return 0.0;
 }
@@ -344,41 +363,42 @@ class Tiny : public ::testing::TestWithParam<TinyCase> {};
 TEST_P(Tiny, MctsFindsExhaustiveOptimumAndJumpIsNeverWorse) {
   const TinyCase tc = GetParam();
   const Instance I = random_instance(tc.nx, tc.ny, tc.seed, tc.p_explored);
-  for (const PlanObjective obj : {PlanObjective::kPaper, PlanObjective::kHorizonMean}) {
+  for (const PlanObjective obj : {PlanObjective::kPaper, PlanObjective::kHorizonMean, PlanObjective::kRate}) {
   SCOPED_TRACE(static_cast<int>(obj));
   Exhaustive e0{I, tc.H, obj}, ej{I, tc.H, obj};
   const double opt = e0.run(0), opt_tree = ej.run(10);
+  const double scale = std::abs(opt);  // kRate costs are negative
   // MCTSJump also costs the baseline greedy plan (jumps at every step, outside the tree).
   Plan gp;
   ASSERT_EQ(plan_greedy(I.input(), opts(tc.H, 0, obj), &gp), Status::kOk);
   std::vector<std::int32_t> gcells;
   for (std::int32_t k = 0; k < gp.length; ++k) gcells.push_back(gp.steps[k].cell);
   const double opt_jump = std::min(opt_tree, ref_search_cost(I, gcells, obj));
-  ASSERT_LE(opt_jump, opt + 1e-12);
+  ASSERT_LE(opt_jump, opt + 1e-12 * scale);
   if (ej.nodes > kMaxNodes) GTEST_SKIP() << "node pool too small to exhaust this tree: " << ej.nodes;
   Plan p, pj;
   const auto cost = [&](const Plan& x) { return obj != PlanObjective::kPaper ? x.search_cost : x.expected_cost; };
   planner_reset(g_state, 1);
   ASSERT_EQ(plan_mcts(I.input(), opts(tc.H, 0, obj), g_state, Budget{2000000, 0}, nullptr, &p), Status::kOk);
   EXPECT_EQ(p.diag.outcome, Outcome::kConverged);
-  EXPECT_NEAR(cost(p), opt, 1e-9 * opt);
+  EXPECT_NEAR(cost(p), opt, 1e-9 * scale);
   planner_reset(g_state, 1);
   ASSERT_EQ(plan_mcts(I.input(), opts(tc.H, 10, obj), g_state, Budget{2000000, 0}, nullptr, &pj), Status::kOk);
   EXPECT_EQ(pj.diag.outcome, Outcome::kConverged);
-  EXPECT_NEAR(cost(pj), opt_jump, 1e-9 * opt);
-  EXPECT_LE(cost(pj), cost(p) + 1e-12 * opt);
+  EXPECT_NEAR(cost(pj), opt_jump, 1e-9 * scale);
+  EXPECT_LE(cost(pj), cost(p) + 1e-12 * scale);
   // The returned plan is what it claims to cost, and not below the optimum at any budget.
   std::vector<std::int32_t> cells;
   for (std::int32_t k = 0; k < p.length; ++k) cells.push_back(p.steps[k].cell);
-  EXPECT_NEAR(ref_search_cost(I, cells, obj), cost(p), 1e-12 * opt);
-  EXPECT_NEAR(ref_cost(I, cells), p.expected_cost, 1e-12 * opt);  // J is reported under both
+  EXPECT_NEAR(ref_search_cost(I, cells, obj), cost(p), 1e-12 * scale);
+  EXPECT_NEAR(ref_cost(I, cells), p.expected_cost, 1e-12 * scale);  // J is reported under both
   for (std::int64_t it : {0, 1, 5, 50, 500}) {
     planner_reset(g_state, 9);
     FakeClock fc;
     const Clock clk{&FakeClock::now, &fc};
     const Budget b = it == 0 ? Budget{0, 1} : Budget{it, 0};
     ASSERT_EQ(plan_mcts(I.input(), opts(tc.H, 10, obj), g_state, b, it == 0 ? &clk : nullptr, &pj), Status::kOk);
-    EXPECT_GE(cost(pj), opt_jump - 1e-12 * opt) << it;
+    EXPECT_GE(cost(pj), opt_jump - 1e-12 * scale) << it;
     EXPECT_TRUE(is_root_action_legal(I, pj.action, 10)) << it;
   }
   }

@@ -88,8 +88,10 @@ sarrt::PlannerOptions parse_planner(const std::string& spec) {
     else if (k == "exploration") o.exploration = num(0, 1e6);
     else if (k == "rollout_random") o.rollout_random = num(0, 1);
     else if (k == "expand_visits") o.expand_visits = static_cast<std::int32_t>(num(1, 1000000));
-    else if (k == "objective" && (v == "paper" || v == "mean"))
-      o.objective = v == "paper" ? sarrt::PlanObjective::kPaper : sarrt::PlanObjective::kHorizonMean;
+    else if (k == "objective" && (v == "paper" || v == "mean" || v == "rate"))
+      o.objective = v == "paper"  ? sarrt::PlanObjective::kPaper
+                    : v == "mean" ? sarrt::PlanObjective::kHorizonMean
+                                  : sarrt::PlanObjective::kRate;
     else if (k == "jumps" && (v == "mu" || v == "rate"))
       o.jumps = v == "mu" ? sarrt::JumpChoice::kLargestMu : sarrt::JumpChoice::kBestRate;
     else if (k == "child_order" && (v == "direction" || v == "greedy"))
@@ -97,7 +99,7 @@ sarrt::PlannerOptions parse_planner(const std::string& spec) {
     else
       throw sarrt_host::Error("--planner: unknown key or value '" + kv +
                               "' (horizon, num_jumps, deep_jumps, exploration, rollout_random, expand_visits, "
-                              "objective=paper|mean, jumps=mu|rate, child_order=direction|greedy)");
+                              "objective=paper|mean|rate, jumps=mu|rate, child_order=direction|greedy)");
   }
   return o;
 }

@@ -17,7 +17,7 @@ Status plan_greedy(const PlannerInput& in, const PlannerOptions& options, Plan* 
   if (s != Status::kOk) return s;
   std::int32_t cells[kMaxHorizon];
   const std::int32_t n = greedy_plan(lat, in, options.horizon, cells);
-  replay(lat, in, tot, cells, n, false, out);
+  replay(lat, in, tot, cells, n, PlanObjective::kPaper, out);
   out->diag = PlanDiagnostics{0, 1, 0, 0, Outcome::kConverged};
   return Status::kOk;
 }
@@ -35,7 +35,7 @@ Status plan_lawnmower(const PlannerInput& in, const PlannerOptions& options, Pla
     const std::int32_t c = lawnmower_cell(in.nx, in.ny, in.hx, in.hy, origin, k);
     if (!in.explored[c]) cells[n++] = c;
   }
-  replay(lat, in, tot, cells, n, false, out);
+  replay(lat, in, tot, cells, n, PlanObjective::kPaper, out);
   out->diag = PlanDiagnostics{0, 1, 0, 0, Outcome::kConverged};
   return Status::kOk;
 }

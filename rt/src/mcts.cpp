@@ -59,7 +59,7 @@ class Search {
       : in_(in), lat_(lat), tot_(tot), mu_(in.mu), T_(in.explore_time), st_(st),
         nodes_(st.nodes), H_(o.horizon), c_(o.exploration),
         expand_visits_(static_cast<std::uint32_t>(o.expand_visits)),
-        mean_(o.objective == PlanObjective::kHorizonMean),
+        objective_(o.objective),
         rate_jumps_(o.jumps == JumpChoice::kBestRate), greedy_order_(o.child_order == ChildOrder::kGreedy),
         deep_jumps_(o.deep_jumps) {
     // rollout_random on 16 bits: a step is random when its 16-bit draw is below it
@@ -106,7 +106,7 @@ class Search {
     best_len_ = n;
     for (std::int32_t k = 0; k < n; ++k) best_cells_[k] = cells[k];
   }
-  bool mean() const noexcept { return mean_; }
+  PlanObjective objective() const noexcept { return objective_; }
 
  private:
   std::uint64_t next() noexcept {  // xoshiro256**
@@ -189,7 +189,7 @@ class Search {
   std::int32_t H_;
   double c_;
   std::uint32_t expand_visits_;
-  bool mean_;
+  PlanObjective objective_;
   bool rate_jumps_;
   bool greedy_order_;
   std::int32_t deep_jumps_;
@@ -577,8 +577,10 @@ std::int32_t Search::iterate(const std::int32_t* forced, std::int32_t nforced,
   }
   while (s.depth < H_ && s.unexplored > 0) step_dir(s, rollout_dir(s, greedy_only));
   double total;
-  if (mean_) {
+  if (objective_ == PlanObjective::kHorizonMean) {
     total = s.cost / s.t;
+  } else if (objective_ == PlanObjective::kRate) {
+    total = (s.R - tot_.R) / s.t;  // minus the expected targets found per minute
   } else {
     total = s.cost + s.R * s.Trest * 0.5;
   }
@@ -617,7 +619,7 @@ std::int32_t Search::iterate(const std::int32_t* forced, std::int32_t nforced,
 void finish(const Lattice& lat, const PlannerInput& in, const Totals& tot, const Search& search,
             Outcome outcome, std::int64_t iterations, std::int64_t plans, std::int32_t warm,
             PlannerState& state, Plan* out) noexcept {
-  replay(lat, in, tot, search.best_cells(), search.best_length(), search.mean(), out);
+  replay(lat, in, tot, search.best_cells(), search.best_length(), search.objective(), out);
   out->diag = PlanDiagnostics{iterations, plans, search.nodes_used(), warm, outcome};
   for (std::int32_t k = 0; k < out->length; ++k)
     state.prev[k] = Action{out->steps[k].cell, out->steps[k].kind};
@@ -655,7 +657,7 @@ Status plan_mcts(const PlannerInput& in, const PlannerOptions& options, PlannerS
   if (options.num_jumps > 0) {
     std::int32_t gc[kMaxHorizon];
     const std::int32_t gn = greedy_plan(lat, in, options.horizon, gc);
-    replay(lat, in, tot, gc, gn, options.objective == PlanObjective::kHorizonMean, out);
+    replay(lat, in, tot, gc, gn, options.objective, out);
     search.offer(gc, gn, out->search_cost);
     ++plans;
   }

@@ -19,7 +19,8 @@ bool options_ok(const PlannerOptions& o) noexcept {
          o.num_jumps <= kMaxJumps && std::isfinite(o.exploration) && o.exploration >= 0.0 &&
          std::isfinite(o.rollout_random) && o.rollout_random >= 0.0 && o.rollout_random <= 1.0 &&
          o.expand_visits >= 1 && o.expand_visits <= 1000000 &&
-         (o.objective == PlanObjective::kPaper || o.objective == PlanObjective::kHorizonMean) &&
+         (o.objective == PlanObjective::kPaper || o.objective == PlanObjective::kHorizonMean ||
+          o.objective == PlanObjective::kRate) &&
          (o.jumps == JumpChoice::kLargestMu || o.jumps == JumpChoice::kBestRate) &&
          (o.child_order == ChildOrder::kDirection || o.child_order == ChildOrder::kGreedy) &&
          o.deep_jumps >= 0 && o.deep_jumps <= kMaxJumps;
@@ -95,7 +96,7 @@ std::int32_t greedy_plan(const Lattice& lat, const PlannerInput& in, std::int32_
 }
 
 void replay(const Lattice& lat, const PlannerInput& in, const Totals& tot,
-            const std::int32_t* cells, std::int32_t n, bool mean, Plan* out) noexcept {
+            const std::int32_t* cells, std::int32_t n, PlanObjective objective, Plan* out) noexcept {
   double R = tot.R, Trest = tot.T, cost = 0.0, t = 0.0;
   std::int32_t pos = in.uav_cell;
   for (std::int32_t k = 0; k < n; ++k) {
@@ -123,7 +124,8 @@ void replay(const Lattice& lat, const PlannerInput& in, const Totals& tot,
   out->cost_to_go = R * Trest * 0.5;
   out->expected_cost = cost + out->cost_to_go;
   out->search_cost = out->expected_cost;
-  if (mean) out->search_cost = cost / t;
+  if (objective == PlanObjective::kHorizonMean) out->search_cost = cost / t;
+  if (objective == PlanObjective::kRate) out->search_cost = (R - tot.R) / t;
 }
 
 }  // namespace planner_detail
@@ -208,7 +210,7 @@ Status evaluate_plan(const PlannerInput& in, const std::int32_t* cells, std::int
   if (s != Status::kOk) return s;
   for (std::int32_t k = 0; k < n; ++k)
     if (cells[k] < 0 || cells[k] >= lat.n) return Status::kOutOfRange;
-  replay(lat, in, tot, cells, n, false, out);
+  replay(lat, in, tot, cells, n, PlanObjective::kPaper, out);
   out->diag = PlanDiagnostics{0, 1, 0, 0, Outcome::kConverged};
   return Status::kOk;
 }

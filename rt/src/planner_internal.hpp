@@ -74,11 +74,11 @@ std::int32_t greedy_plan(const Lattice& lat, const PlannerInput& in, std::int32_
                          std::int32_t* cells) noexcept;
 
 /// Costs cells[0..n) from in.uav_cell into *out (docs/model.md 6), deriving the
-/// kinds; search_cost = horizon cost / duration (mean: kHorizonMean) or
-/// expected_cost.
+/// kinds; search_cost as plan_mcts ranks plans under `objective`
+/// (expected_cost for kPaper).
 /// Arithmetic identical to the MCTS simulation. O(n^2).
 void replay(const Lattice& lat, const PlannerInput& in, const Totals& tot,
-            const std::int32_t* cells, std::int32_t n, bool mean, Plan* out) noexcept;
+            const std::int32_t* cells, std::int32_t n, PlanObjective objective, Plan* out) noexcept;
 
 }  // namespace planner_detail
 }  // namespace sarrt

@@ -107,6 +107,9 @@ struct PlannerInput {
 enum class PlanObjective : std::uint8_t {
   kPaper = 0,        ///< J: horizon cost + lawnmower cost-to-go R_H * T_rest / 2 (docs/model.md 6)
   kHorizonMean = 1,  ///< horizon cost / plan duration: the mean of R(t) over the plan (no cost-to-go)
+  kRate = 2,         ///< -(R_0 - R_H) / plan duration: expected targets found per minute over the plan,
+                     ///< negated (no cost-to-go); the half-time is the time to find a fixed amount
+
 };
 
 /// How MCTSJump picks its jump targets.
