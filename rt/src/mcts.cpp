@@ -43,6 +43,22 @@ inline std::int32_t side_mask(std::int32_t i, std::int32_t j, std::int32_t nx, s
          (static_cast<std::int32_t>(j > 0) << 2) | (static_cast<std::int32_t>(j < ny - 1) << 3);
 }
 
+/// Keeps the cap best cells by greedy_better on (mu, d) in cells/ds[0..n),
+/// sorted best first (stable: an equal newcomer goes after): offers cell c.
+inline void keep_best(const double* mu, std::int32_t c, double d, std::int32_t* cells, double* ds,
+                      std::int32_t& n, std::int32_t cap) noexcept {
+  const auto better = [&](std::int32_t k) { return greedy_better(mu[c], d, mu[cells[k]], ds[k]); };
+  if (n == cap && !better(n - 1)) return;
+  std::int32_t k = n < cap ? n++ : n - 1;
+  while (k > 0 && better(k - 1)) {
+    cells[k] = cells[k - 1];
+    ds[k] = ds[k - 1];
+    --k;
+  }
+  cells[k] = c;
+  ds[k] = d;
+}
+
 /// One simulated plan in progress.
 struct Sim {
   std::int32_t pos;
@@ -289,17 +305,7 @@ void Search::build_root(std::int32_t num_jumps) noexcept {
   std::int32_t ntop = 0;
   for (std::int32_t c = 0; c < lat_.n && num_jumps > 0; ++c) {
     if (in_.explored[c]) continue;
-    const double d = rate_jumps_ ? lat_.flight(u, c) + T_[c] : 1.0;
-    const auto better = [&](std::int32_t k) { return greedy_better(mu_[c], d, mu_[top[k]], top_d[k]); };
-    if (ntop == num_jumps && !better(ntop - 1)) continue;
-    std::int32_t k = ntop < num_jumps ? ntop++ : ntop - 1;
-    while (k > 0 && better(k - 1)) {
-      top[k] = top[k - 1];
-      top_d[k] = top_d[k - 1];
-      --k;
-    }
-    top[k] = c;
-    top_d[k] = d;
+    keep_best(mu_, c, rate_jumps_ ? lat_.flight(u, c) + T_[c] : 1.0, top, top_d, ntop, num_jumps);
   }
   for (std::int32_t k = 0; k < ntop; ++k) {
     if (lat_.adjacent_or_same(u, top[k])) continue;
@@ -344,17 +350,7 @@ void Search::build_candidates() noexcept {
   ncand_ = 0;
   for (std::int32_t c = 0; c < lat_.n; ++c) {
     if (in_.explored[c] || !(mu_[c] > 0.0)) continue;
-    const double d = lat_.flight(in_.uav_cell, c) + T_[c];
-    const auto better = [&](std::int32_t k) { return greedy_better(mu_[c], d, mu_[cand_[k]], cd[k]); };
-    if (ncand_ == kMaxCandidates && !better(ncand_ - 1)) continue;
-    std::int32_t k = ncand_ < kMaxCandidates ? ncand_++ : ncand_ - 1;
-    while (k > 0 && better(k - 1)) {
-      cand_[k] = cand_[k - 1];
-      cd[k] = cd[k - 1];
-      --k;
-    }
-    cand_[k] = c;
-    cd[k] = d;
+    keep_best(mu_, c, lat_.flight(in_.uav_cell, c) + T_[c], cand_, cd, ncand_, kMaxCandidates);
   }
 }
 
@@ -365,17 +361,7 @@ std::int32_t Search::deep_jump_targets(const Sim& s, std::int32_t* out) const no
   for (std::int32_t q = 0; q < ncand_; ++q) {
     const std::int32_t c = cand_[q];
     if (st_.mark[c] >= ep || lat_.adjacent_or_same(s.pos, c)) continue;
-    const double d = lat_.flight(s.pos, c) + T_[c];
-    const auto better = [&](std::int32_t k) { return greedy_better(mu_[c], d, mu_[out[k]], od[k]); };
-    if (n == deep_jumps_ && !better(n - 1)) continue;
-    std::int32_t k = n < deep_jumps_ ? n++ : n - 1;
-    while (k > 0 && better(k - 1)) {
-      out[k] = out[k - 1];
-      od[k] = od[k - 1];
-      --k;
-    }
-    out[k] = c;
-    od[k] = d;
+    keep_best(mu_, c, lat_.flight(s.pos, c) + T_[c], out, od, n, deep_jumps_);
   }
   return n;
 }
