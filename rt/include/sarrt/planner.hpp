@@ -26,10 +26,13 @@
 // kPaper (the default): J itself. kHorizonMean: the horizon cost divided by
 // the plan's duration (the mean of R(t) over the plan, no cost-to-go): it
 // prefers plans that remove much belief early per minute, the way the
-// half-time counts. A Smith-rule cost-to-go was tried and removed (it made
-// the search hover beside the good cells: docs/planner.md). The defaults
-// stay the paper's planner because no variant beat it on the half-time in
-// the probes of docs/planner.md (the same 4 replicates of B-D per variant).
+// half-time counts. kRate: minus the expected targets found per minute over
+// the plan. A Smith-rule cost-to-go was tried and removed (it made the
+// search hover beside the good cells: docs/planner.md). The defaults stay
+// the paper's planner (kPaper, root jumps only, direction child order)
+// because no variant (these objectives, deep jumps, greedy child order)
+// beat it on the half-time, paired by replicate on the default map and the
+// Kotka window (docs/planner.md sections 2 and 6).
 #pragma once
 #include <cstdint>
 
