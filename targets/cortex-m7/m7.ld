@@ -73,6 +73,18 @@ SECTIONS
     __stack_top = .;
   } > RAM
 
+  /* The node's flash journal (targets/cortex-m7/flash_journal.hpp): the last
+   * 128 KiB sector of the flash; NOLOAD: no bytes in the image, so on QEMU
+   * (where it is RAM) a system reset leaves it as the guest wrote it
+   * (CTest hil_m7_journal_resets). */
+  .journal (ORIGIN(FLASH) + LENGTH(FLASH) - 128K) (NOLOAD) :
+  {
+    __journal_start = .;
+    . = . + 128K;
+    __journal_end = .;
+  } > FLASH
+  ASSERT(__data_load + SIZEOF(.data) <= __journal_start, "flash: the image reaches the journal sector")
+
   /DISCARD/ : { *(.note.GNU-stack) *(.comment) }
 }
 
