@@ -74,42 +74,93 @@ target_compile_options(m7_support PRIVATE ${M7_SU_FLAGS} -Wall -Wextra -Werror -
 
 # No heap: any reference to these becomes an undefined __wrap_ symbol.
 set(M7_HEAP_TRAP -Wl,--wrap=malloc,--wrap=free,--wrap=calloc,--wrap=realloc,--wrap=_malloc_r,--wrap=_free_r,--wrap=_calloc_r,--wrap=_realloc_r)
+# Linker scripts: h743.ld (the STM32H743 blocks; every image) and m7.ld (one
+# 1 MiB RAM; kept for images whose Workspace does not fit a block yet).
+set(M7_H743_LD ${M7_DIR}/h743.ld)
 function(m7_firmware name)
-  cmake_parse_arguments(F "" "PACK" "SOURCES;DEFINES" ${ARGN})
+  cmake_parse_arguments(F "" "PACK;LD" "SOURCES;DEFINES" ${ARGN})
+  if(NOT F_LD)
+    set(F_LD ${M7_H743_LD})
+  endif()
   add_executable(${name} ${F_SOURCES} $<TARGET_OBJECTS:m7_pack_${F_PACK}>)
   set_target_properties(${name} PROPERTIES SUFFIX ".elf")
   target_link_libraries(${name} PRIVATE m7_support)
   target_compile_definitions(${name} PRIVATE ${F_DEFINES})
   target_compile_options(${name} PRIVATE ${M7_SU_FLAGS} -Wall -Wextra -Werror)
-  target_link_options(${name} PRIVATE -T${M7_DIR}/m7.ld -nostartfiles --specs=nano.specs ${M7_HEAP_TRAP}
+  target_link_options(${name} PRIVATE -T${F_LD} -nostartfiles --specs=nano.specs ${M7_HEAP_TRAP}
                       -Wl,-Map=$<TARGET_FILE:${name}>.map -Wl,--print-memory-usage)
-  set_property(TARGET ${name} APPEND PROPERTY LINK_DEPENDS ${M7_DIR}/m7.ld)
+  set_property(TARGET ${name} APPEND PROPERTY LINK_DEPENDS ${F_LD})
 endfunction()
 
 foreach(mission ${M7_MISSIONS})
-  m7_firmware(sarrt-m7-tests-${mission} PACK ${mission} SOURCES ${M7_DIR}/ontarget.cpp
+  m7_firmware(sarrt-m7-tests-${mission} LD ${M7_DIR}/m7.ld PACK ${mission} SOURCES ${M7_DIR}/ontarget.cpp
               DEFINES SARRT_M7_REF_HEADER="${M7_GEN}/ref_${mission}.hpp")
   add_dependencies(sarrt-m7-tests-${mission} m7_ref_${mission})
   set_source_files_properties(${M7_DIR}/ontarget.cpp PROPERTIES OBJECT_DEPENDS ${M7_GEN}/ref_${mission}.hpp)
 endforeach()
 # Replays: the CI one (demo, kCiSteps, CI budgets) and the full one (50 x 33,
 # every observation, full budgets; label slow).
-m7_firmware(sarrt-m7-replay-ci PACK demo SOURCES ${M7_DIR}/replay_main.cpp
+m7_firmware(sarrt-m7-replay-ci LD ${M7_DIR}/m7.ld PACK demo SOURCES ${M7_DIR}/replay_main.cpp
             DEFINES SARRT_M7_REPLAY_STEPS=sarrt_targets::kCiSteps
                     SARRT_M7_REPLAY_UPDATE_ITERS=sarrt_targets::kCiUpdateIterations
                     SARRT_M7_REPLAY_PLAN_ITERS=sarrt_targets::kCiPlanIterations)
-m7_firmware(sarrt-m7-replay-full PACK bayreuth SOURCES ${M7_DIR}/replay_main.cpp
+m7_firmware(sarrt-m7-replay-full LD ${M7_DIR}/m7.ld PACK bayreuth SOURCES ${M7_DIR}/replay_main.cpp
             DEFINES SARRT_M7_REPLAY_STEPS=sarrt_targets::kReplayObsBayreuthCount
                     SARRT_M7_REPLAY_UPDATE_ITERS=sarrt_targets::kFullUpdateIterations
                     SARRT_M7_REPLAY_PLAN_ITERS=sarrt_targets::kFullPlanIterations)
 
-# Link traps, built only by their tests: a malloc reference and a RAM overflow
-# must fail the link.
+# Link traps, built only by their tests: a malloc reference and an overflow of
+# any block of the H743 layout must fail the link. Block sizes as in h743.ld
+# (name, input section attribute of h743.hpp, bytes the trap array adds
+# beyond what the block can hold). DTCM also holds the 12 KiB stack; FLASH
+# ends where the journal sector starts.
 add_executable(m7-trap-malloc EXCLUDE_FROM_ALL ${M7_DIR}/trap_malloc.cpp)
-add_executable(m7-trap-ram EXCLUDE_FROM_ALL ${M7_DIR}/trap_ram.cpp)
-foreach(t m7-trap-malloc m7-trap-ram)
+set(M7_TRAPS m7-trap-malloc)
+set(M7_STACK_BYTES 12288)
+set(M7_BLOCKS "DTCM:SARRT_M7_IN_DTCM:131072" "AXI:SARRT_M7_IN_AXI:524288"
+              "SRAM123:SARRT_M7_IN_SRAM123:294912" "SRAM4:SARRT_M7_IN_SRAM4:65536" "FLASH::1966080")
+set(M7_FIT_DEFS SARRT_FIT)
+set(M7_BLOCK_NAMES DTCM AXI SRAM123 SRAM4 FLASH)
+foreach(b ${M7_BLOCKS})
+  string(REPLACE ":" ";" b "${b}")
+  list(GET b 0 block)
+  list(GET b 1 attr)
+  list(GET b 2 bytes)
+  string(TOLOWER ${block} lower)
+  if(block STREQUAL "DTCM")
+    math(EXPR trap "${bytes} - ${M7_STACK_BYTES} + 8")     # cannot fit beside the stack
+    math(EXPR fit "${bytes} - ${M7_STACK_BYTES} - 1024")    # fits beside the stack, .data and .bss
+  elseif(block STREQUAL "FLASH")
+    math(EXPR trap "${bytes} + 8")
+    math(EXPR fit "${bytes} - 65536")                       # code of the image: < 64 KiB
+  else()
+    math(EXPR trap "${bytes} + 8")
+    set(fit ${bytes})                                        # nothing else lives there
+  endif()
+  add_executable(m7-trap-${lower} EXCLUDE_FROM_ALL ${M7_DIR}/trap_block.cpp)
+  if(block STREQUAL "FLASH")
+    target_compile_definitions(m7-trap-${lower} PRIVATE SARRT_TRAP_FLASH SARRT_TRAP_BYTES=${trap})
+  else()
+    target_compile_definitions(m7-trap-${lower} PRIVATE SARRT_TRAP_IN=${attr} SARRT_TRAP_BYTES=${trap})
+  endif()
+  list(APPEND M7_TRAPS m7-trap-${lower})
+  list(APPEND M7_FIT_DEFS SARRT_FIT_${block}=${fit})
+  add_test(NAME m7_link_trap_${lower} COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target m7-trap-${lower})
+  set(others ${M7_BLOCK_NAMES})
+  list(REMOVE_ITEM others ${block})
+  string(REPLACE ";" "|" others "${others}")
+  set_tests_properties(m7_link_trap_${lower} PROPERTIES
+    PASS_REGULAR_EXPRESSION "will not fit in region `${block}'"
+    FAIL_REGULAR_EXPRESSION "region `(${others})'")
+  set(M7_TRAP_TESTS ${M7_TRAP_TESTS} m7_link_trap_${lower})
+endforeach()
+add_executable(m7-fit-blocks ${M7_DIR}/trap_block.cpp)
+target_compile_definitions(m7-fit-blocks PRIVATE ${M7_FIT_DEFS})
+list(APPEND M7_TRAPS m7-fit-blocks)
+foreach(t ${M7_TRAPS})
   target_link_libraries(${t} PRIVATE m7_support)
-  target_link_options(${t} PRIVATE -T${M7_DIR}/m7.ld -nostartfiles --specs=nano.specs ${M7_HEAP_TRAP})
+  target_link_options(${t} PRIVATE -T${M7_H743_LD} -nostartfiles --specs=nano.specs ${M7_HEAP_TRAP})
+  set_property(TARGET ${t} APPEND PROPERTY LINK_DEPENDS ${M7_H743_LD})
 endforeach()
 
 # --- Tests ---------------------------------------------------------------------
@@ -120,9 +171,24 @@ set_tests_properties(m7_ontarget_demo m7_ontarget_bayreuth PROPERTIES
   PASS_REGULAR_EXPRESSION " 0 failed" FAIL_REGULAR_EXPRESSION "FAIL " TIMEOUT 600)
 add_test(NAME m7_link_trap_malloc COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target m7-trap-malloc)
 set_tests_properties(m7_link_trap_malloc PROPERTIES PASS_REGULAR_EXPRESSION "undefined reference to `__wrap_malloc'")
-add_test(NAME m7_link_trap_ram COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target m7-trap-ram)
-set_tests_properties(m7_link_trap_ram PROPERTIES PASS_REGULAR_EXPRESSION "will not fit in region `RAM'|RAM budget")
-set_tests_properties(m7_link_trap_malloc m7_link_trap_ram PROPERTIES RUN_SERIAL TRUE)
+add_test(NAME m7_link_fit_blocks COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target m7-fit-blocks)
+# Startup zeroes every block: QEMU first fills each RAM block with 0xA5 (a
+# loader device per block), then the fit image checks its nearly block-sized
+# arrays are all zero (exit code = arrays not cleared).
+set(M7_FILL ${CMAKE_BINARY_DIR}/targets/data/fill_a5.bin)
+add_custom_command(OUTPUT ${M7_FILL}
+  COMMAND ${SARRT_PYTHON3} -c "import sys; open(sys.argv[1], 'wb').write(bytes([0xA5]) * 524288)" ${M7_FILL}
+  COMMENT "0xA5 fill for m7_zero_blocks" VERBATIM)
+add_custom_target(m7_fill ALL DEPENDS ${M7_FILL})
+set(M7_FILL_ARGS)
+foreach(base 0x20000000 0x20100000 0x20200000 0x20300000)  # h743.ld: DTCM, AXI, SRAM123, SRAM4
+  list(APPEND M7_FILL_ARGS -device loader,file=${M7_FILL},addr=${base})
+endforeach()
+add_test(NAME m7_zero_blocks COMMAND ${QEMU_SYSTEM_ARM} -M mps2-an500 -nographic -monitor none -serial none
+                                     -semihosting-config enable=on,target=native ${M7_FILL_ARGS}
+                                     -kernel $<TARGET_FILE:m7-fit-blocks>)
+set_tests_properties(m7_zero_blocks PROPERTIES TIMEOUT 120)
+set_tests_properties(m7_link_trap_malloc ${M7_TRAP_TESTS} m7_link_fit_blocks PROPERTIES RUN_SERIAL TRUE)
 add_test(NAME rt_symbol_allowlist_m7
          COMMAND ${M7_COMMON}/check_cross_symbols.sh ${PROJECT_SOURCE_DIR}/tests/check_rt_symbols.sh
                  $<TARGET_FILE:sarrt> ${CMAKE_NM})
@@ -168,7 +234,7 @@ if(EXISTS ${SARRT_HOST_HIL})
   target_include_directories(m7_hil_device PUBLIC ${HIL_DEVICE_DIR})
   target_link_libraries(m7_hil_device PUBLIC sarrt)
   target_compile_options(m7_hil_device PRIVATE ${M7_SU_FLAGS} -Wall -Wextra -Werror -Wconversion -Wshadow)
-  m7_firmware(sarrt-m7-node PACK hil_D SOURCES ${M7_DIR}/node_main.cpp)
+  m7_firmware(sarrt-m7-node LD ${M7_DIR}/m7.ld PACK hil_D SOURCES ${M7_DIR}/node_main.cpp)
   target_link_libraries(sarrt-m7-node PRIVATE m7_hil_device)
 
   set(M7_NODE_QEMU "${QEMU_SYSTEM_ARM} -M mps2-an500 -display none -monitor none -serial stdio -semihosting-config enable=on,target=native -kernel")

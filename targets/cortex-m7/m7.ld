@@ -47,6 +47,14 @@ SECTIONS
     __init_array_end = .;
   } > FLASH
 
+  /* (start, end) pairs that startup.cpp zeroes (h743.ld has one per block). */
+  .zero_table : ALIGN(4)
+  {
+    __zero_table_start = .;
+    LONG(__bss_start) LONG(__bss_end)
+    __zero_table_end = .;
+  } > FLASH
+
   .data : ALIGN(8)
   {
     __data_start = .;

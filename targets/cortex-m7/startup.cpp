@@ -2,15 +2,23 @@
 // SPDX-FileCopyrightText: 2026 The sarrt authors
 // startup.cpp: vector table and reset handler of the Cortex-M7 firmware.
 // Reset: enable the FPU (CPACR CP10/CP11 full access, then dsb/isb) before
-// any floating-point instruction, copy .data from flash, zero .bss, run the
-// static constructors, call main, exit through semihosting with its result.
+// any floating-point instruction, copy .data from flash, zero every RAM block's
+// .bss (the linker script's zero table: .bss and, in h743.ld, .dtcm_bss,
+// .axi_bss, .sram123_bss, .sram4_bss), run the static constructors, call
+// main, exit through semihosting with its result.
 // No heap, no C library start-up (-nostartfiles).
 #include <cstdint>
 
 #include "semihost.hpp"
 
 extern "C" {
-extern std::uint32_t __data_start, __data_end, __data_load, __bss_start, __bss_end, __stack_top, __stack_limit;
+extern std::uint32_t __data_start, __data_end, __data_load, __stack_top, __stack_limit;
+struct ZeroRange {
+  std::uint32_t* start;
+  std::uint32_t* end;
+};
+extern const ZeroRange __zero_table_start[];
+extern const ZeroRange __zero_table_end[];
 extern void (*__init_array_start[])();
 extern void (*__init_array_end[])();
 int main();
@@ -41,7 +49,8 @@ extern "C" [[noreturn]] __attribute__((used)) void sarrt_c_reset() {
   // before .data exists; the speed of start-up is irrelevant).
   volatile std::uint32_t* src = &__data_load;
   for (volatile std::uint32_t* dst = &__data_start; dst < &__data_end;) *dst++ = *src++;
-  for (volatile std::uint32_t* dst = &__bss_start; dst < &__bss_end;) *dst++ = 0;
+  for (const ZeroRange* z = __zero_table_start; z < __zero_table_end; ++z)
+    for (volatile std::uint32_t* dst = z->start; dst < z->end;) *dst++ = 0;
   // Paint the free stack for the high-water mark (m7::stack_high_water).
   std::uint32_t* sp;
   asm volatile("mov %0, sp" : "=r"(sp));
