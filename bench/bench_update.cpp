@@ -49,7 +49,7 @@ struct Setup {
   sarrt::PackView view{};
   std::unique_ptr<sarrt::GmrfTable> tab = std::make_unique<sarrt::GmrfTable>();
   sarrt::LaplaceModel model[2]{};
-  std::unique_ptr<sarrt::LaplaceScratch> s = std::make_unique<sarrt::LaplaceScratch>();
+  std::unique_ptr<sarrt::LaplaceScratchBuffer> s = std::make_unique<sarrt::LaplaceScratchBuffer>();
   std::unique_ptr<sarrt::PartData> data[2], data0[2];
   std::unique_ptr<sarrt::PartPosterior> post[2], post0[2];
   std::vector<int> unvisited;

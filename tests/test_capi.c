@@ -71,6 +71,107 @@ static union {
   uint64_t align_u;
 } g_static_ws;
 
+/* A few search steps; returns a hash of the plan cells and beliefs. */
+static uint64_t mission_hash(void* ws, int steps) {
+  uint64_t h = 1469598103934665603ull;
+  int32_t n = sarrt_num_cells(ws), c;
+  int step;
+  for (step = 0; step < steps; ++step) {
+    sarrt_action a;
+    if (sarrt_plan(ws, 500, 0, NULL, NULL, &a) != SARRT_OK) return 0;
+    h = (h ^ (uint64_t)(uint32_t)a.cell) * 1099511628211ull;
+    if (a.kind == SARRT_FLY_THROUGH) {
+      if (sarrt_move_to(ws, a.cell) != SARRT_OK) return 0;
+      continue;
+    }
+    if (sarrt_observe(ws, a.cell, (double)(step % 3), (double)(step % 3 == 2), 1.0) != SARRT_OK) return 0;
+    if (sarrt_update(ws, 10, 0, NULL, NULL, NULL) != SARRT_OK) return 0;
+  }
+  for (c = 0; c < n; ++c) {
+    double b = sarrt_belief(ws, c);
+    uint64_t u;
+    memcpy(&u, &b, sizeof u);
+    h = (h ^ u) * 1099511628211ull;
+  }
+  return h;
+}
+
+/* The regions API: sizes equal the macros (capacity) or fit the pack, a
+ * mission in regions runs bit for bit as in one workspace, bad regions are
+ * refused with nothing written, and a moved state region is not initialized. */
+static void check_regions(const void* pack, size_t len) {
+  static const size_t macro[SARRT_NUM_PIECES] = {SARRT_PIECE_STATE_BYTES,      SARRT_PIECE_PART_DATA_BYTES,
+                                                 SARRT_PIECE_POSTERIORS_BYTES, SARRT_PIECE_BELIEF_BYTES,
+                                                 SARRT_PIECE_SCRATCH_BYTES,    SARRT_PIECE_FACTOR_SEG0_BYTES,
+                                                 SARRT_PIECE_FACTOR_SEG1_BYTES};
+  sarrt_piece_size cap[SARRT_NUM_PIECES], need[SARRT_NUM_PIECES];
+  sarrt_region r[SARRT_NUM_PIECES], bad[SARRT_NUM_PIECES];
+  void* block[SARRT_NUM_PIECES];
+  void *ws = NULL, *out = NULL, *one;
+  uint64_t h_regions, h_one;
+  int k;
+  CHECK(sarrt_memory_requirements(NULL, 0, cap) == SARRT_OK);
+  for (k = 0; k < SARRT_NUM_PIECES; ++k) CHECK(cap[k].bytes == macro[k] && cap[k].align == SARRT_PIECE_ALIGN);
+  CHECK(sarrt_memory_requirements(pack, len, NULL) == SARRT_INVALID_ARGUMENT);
+  CHECK(sarrt_memory_requirements(pack, len, need) == SARRT_OK);
+  for (k = 0; k < SARRT_NUM_PIECES; ++k) {
+    CHECK(need[k].bytes <= cap[k].bytes);
+    block[k] = malloc(need[k].bytes + 8);
+    memset(block[k], 0x6B, need[k].bytes + 8);
+    r[k].base = need[k].bytes ? block[k] : NULL;
+    r[k].bytes = need[k].bytes;
+  }
+  CHECK(sarrt_init_regions(r, pack, len, NULL, NULL) == SARRT_INVALID_ARGUMENT);
+  memcpy(bad, r, sizeof bad);
+  bad[SARRT_PIECE_BELIEF].bytes -= 8;
+  CHECK(sarrt_init_regions(bad, pack, len, NULL, &out) == SARRT_INVALID_ARGUMENT);
+  memcpy(bad, r, sizeof bad);
+  bad[SARRT_PIECE_SCRATCH].base = (unsigned char*)bad[SARRT_PIECE_SCRATCH].base + 4;
+  CHECK(sarrt_init_regions(bad, pack, len, NULL, &out) == SARRT_INVALID_ARGUMENT);
+  memcpy(bad, r, sizeof bad);
+  bad[SARRT_PIECE_POSTERIORS].base = bad[SARRT_PIECE_PART_DATA].base;
+  CHECK(sarrt_init_regions(bad, pack, len, NULL, &out) == SARRT_INVALID_ARGUMENT);
+  CHECK(out == NULL);
+  CHECK(((unsigned char*)block[SARRT_PIECE_STATE])[0] == 0x6B && ((unsigned char*)block[SARRT_PIECE_BELIEF])[0] == 0x6B);
+  CHECK(sarrt_init_regions(r, pack, len, NULL, &ws) == SARRT_OK);
+  CHECK(ws == block[SARRT_PIECE_STATE]);
+  h_regions = mission_hash(ws, 6);
+  one = aligned_alloc(sarrt_workspace_align(), sarrt_workspace_size());
+  CHECK(sarrt_init(one, sarrt_workspace_size(), pack, len, NULL) == SARRT_OK);
+  h_one = mission_hash(one, 6);
+  CHECK(h_regions != 0 && h_regions == h_one);
+  {
+    /* Moved: not initialized at the new place, still fine at the old one. */
+    void* moved = malloc(need[SARRT_PIECE_STATE].bytes);
+    memcpy(moved, ws, need[SARRT_PIECE_STATE].bytes);
+    CHECK(sarrt_is_initialized(moved) == 0 && sarrt_num_cells(moved) == -1);
+    CHECK(sarrt_is_initialized(ws) == 1);
+    free(moved);
+  }
+  free(one);
+  for (k = 0; k < SARRT_NUM_PIECES; ++k) free(block[k]);
+}
+
+/* A caller compiled with another profile: SARRT_LAYOUT_MISMATCH, not a size error. */
+static void check_profile_mismatch(const void* pack, size_t len) {
+  void* ws = aligned_alloc(sarrt_workspace_align(), sarrt_workspace_size());
+  sarrt_region r[SARRT_NUM_PIECES];
+  void* out = NULL;
+  memset(r, 0, sizeof r);
+#if defined(SARRT_PROFILE_CORTEX_M7)
+  const uint32_t other_tag = 1u + 16u * (uint32_t)sizeof(void*);
+  const size_t other_size = SARRT_WORKSPACE_SIZE_HOST;
+#else
+  const uint32_t other_tag = 2u + 16u * (uint32_t)sizeof(void*);
+  const size_t other_size = SARRT_WORKSPACE_SIZE_CORTEX_M7;
+#endif
+  CHECK(sarrt_init_profile(ws, sarrt_workspace_size(), other_tag, other_size, pack, len, NULL) == SARRT_LAYOUT_MISMATCH);
+  CHECK(sarrt_init_profile(ws, other_size, SARRT_PROFILE_TAG, other_size, pack, len, NULL) == SARRT_LAYOUT_MISMATCH);
+  CHECK(sarrt_init_profile(ws, sarrt_workspace_size(), SARRT_PROFILE_TAG, SARRT_WORKSPACE_SIZE, pack, len, NULL) == SARRT_OK);
+  CHECK(sarrt_init_regions_profile(r, other_tag, pack, len, NULL, &out) == SARRT_LAYOUT_MISMATCH);
+  free(ws);
+}
+
 int main(int argc, char** argv) {
   if (argc < 2) { fprintf(stderr, "usage: test_capi PACK\n"); return 2; }
   size_t len = 0;
@@ -81,7 +182,7 @@ int main(int argc, char** argv) {
   CHECK(ws != NULL);
   memset(ws, 0, sarrt_workspace_size());
 
-  CHECK(sarrt_workspace_size() <= SARRT_WORKSPACE_SIZE);
+  CHECK(sarrt_workspace_size() == SARRT_WORKSPACE_SIZE);
   CHECK(sarrt_workspace_align() == SARRT_WORKSPACE_ALIGN);
   CHECK(sarrt_max_horizon() == SARRT_MAX_HORIZON);
   {
@@ -208,6 +309,9 @@ int main(int argc, char** argv) {
   CHECK(steps_ok);
   CHECK(observed > 0 && sarrt_remaining_expected(ws) < remaining_before);
   CHECK(sarrt_update(ws, 0, 0, NULL, NULL, NULL) == SARRT_INVALID_ARGUMENT); /* no cap, no deadline */
+
+  check_regions(pack, len);
+  check_profile_mismatch(pack, len);
 
   printf("%d passed, %d failed\n", passed, failed);
   free(ws);

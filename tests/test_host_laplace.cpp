@@ -52,7 +52,7 @@ struct World {
   sarrt::PackView view{};
   std::unique_ptr<sarrt::GmrfTable> tab = std::make_unique<sarrt::GmrfTable>();
   sarrt::LaplaceModel model[2]{};
-  std::unique_ptr<sarrt::LaplaceScratch> s = std::make_unique<sarrt::LaplaceScratch>();
+  std::unique_ptr<sarrt::LaplaceScratchBuffer> s = std::make_unique<sarrt::LaplaceScratchBuffer>();
   std::unique_ptr<sarrt::PartData> data[2] = {std::make_unique<sarrt::PartData>(),
                                               std::make_unique<sarrt::PartData>()};
   std::vector<int> fixed_cov[2];  // covariate index per fixed effect, -1 intercept

@@ -232,7 +232,7 @@ TEST(Runtime, InternalIncrementalPosteriorMatchesFromScratchAtSameTheta) {
     sarrt::laplace_posterior_clear(ws->model[k], fresh.get());
     sarrt::LaplaceOptions lo = sarrt::laplace_fit_options(ws->model[k]);
     sarrt::LaplaceReport rep{};
-    ASSERT_EQ(sarrt::laplace_at_theta(ws->model[k], ws->data[k], inc.theta, lo, ws->scratch.laplace, fresh.get(), &rep),
+    ASSERT_EQ(sarrt::laplace_at_theta(ws->model[k], ws->data[k], inc.theta, lo, *ws->laplace, fresh.get(), &rep),
               sarrt::Status::kOk);
     double worst_m = 0, worst_v = 0;
     for (int c = 0; c < ws->pack.n_cells; ++c) {
@@ -275,7 +275,7 @@ TEST(Runtime, InternalSkipsInjuryPartWhenNobodyWasDetected) {
   auto redo = std::make_unique<sarrt::PartPosterior>(ws->post[1]);
   sarrt::LaplaceReport lr{};
   ASSERT_EQ(sarrt::laplace_at_theta(ws->model[1], ws->data[1], redo->theta, sarrt::laplace_fit_options(ws->model[1]),
-                                    ws->scratch.laplace, redo.get(), &lr),
+                                    *ws->laplace, redo.get(), &lr),
             sarrt::Status::kOk);
   for (int c = 0; c < ws->pack.n_cells; ++c) {
     ASSERT_NEAR(redo->eta_mean[c], before->eta_mean[c], 1e-5);
@@ -433,7 +433,7 @@ TEST(Runtime, InternalFailedInitLeavesStateBytesUnchanged) {
   ASSERT_EQ(sarrt::init(*ws, good.data(), good.size, sarrt::default_options()), sarrt::Status::kOk);
   run_loop(*ws, 6, 500);
   // The state is every byte before the scratch (which carries nothing between calls).
-  constexpr std::size_t kState = offsetof(sarrt::detail::WorkspaceImpl, scratch);
+  constexpr std::size_t kState = sarrt::detail::piece_offset(static_cast<std::int32_t>(sarrt::Piece::kScratch));
   std::vector<unsigned char> before(kState);
   std::memcpy(before.data(), ws.get(), kState);
   sarrt_host::PackBytes bad = good;
@@ -672,20 +672,30 @@ TEST(Runtime, ProfileFitNamesTheExceededCapacity) {
   EXPECT_TRUE(sarrt_host::profile_misfit(big, sarrt::kHostCapacity).empty());
 }
 
-// The pieces workspace_pieces() reports cover the workspace (no piece left
-// out: at most the header allowance of rt.hpp plus padding is unaccounted).
-TEST(Runtime, WorkspacePiecesCoverTheWorkspace) {
+// The capacity pieces are capacity.h's macros, and a Workspace is exactly
+// the pieces one after the other (the factor values in one segment).
+TEST(Runtime, CapacityPiecesAreTheMacrosAndCoverTheWorkspace) {
   sarrt::PieceSize p[sarrt::kNumPieces];
-  sarrt::workspace_pieces(p);
-  std::size_t sum = 0;
+  ASSERT_EQ(sarrt::memory_requirements(nullptr, 0, p), sarrt::Status::kOk);
+  const std::size_t macro[sarrt::kNumPieces] = {SARRT_PIECE_STATE_BYTES_HOST,       SARRT_PIECE_PART_DATA_BYTES_HOST,
+                                                SARRT_PIECE_POSTERIORS_BYTES_HOST,  SARRT_PIECE_BELIEF_BYTES_HOST,
+                                                SARRT_PIECE_SCRATCH_BYTES_HOST,     SARRT_PIECE_FACTOR_SEG0_BYTES_HOST,
+                                                SARRT_PIECE_FACTOR_SEG1_BYTES_HOST};
   for (int k = 0; k < sarrt::kNumPieces; ++k) {
-    EXPECT_GT(p[k].bytes, 0u) << sarrt::piece_name(static_cast<sarrt::Piece>(k));
-    EXPECT_TRUE(p[k].align == 4 || p[k].align == 8) << k;
-    sum += p[k].bytes;
+    EXPECT_EQ(p[k].bytes, macro[k]) << sarrt::piece_name(static_cast<sarrt::Piece>(k));
+    EXPECT_EQ(p[k].align, std::size_t{SARRT_PIECE_ALIGN});
+    EXPECT_EQ(p[k].bytes % SARRT_PIECE_ALIGN, 0u);
   }
-  EXPECT_LE(sum, sizeof(sarrt::Workspace));
-  EXPECT_GE(sum + 2048, sizeof(sarrt::Workspace));
-  EXPECT_STREQ(sarrt::piece_name(sarrt::Piece::kFactorValues), "factor values");
+  sarrt::PieceSize w[sarrt::kNumPieces];
+  sarrt::workspace_pieces(w);
+  for (int k = 0; k < sarrt::kNumPieces; ++k) EXPECT_EQ(w[k].bytes, p[k].bytes);
+  std::size_t sum = 0;
+  for (int k = 0; k < 5; ++k) sum += p[k].bytes;
+  const std::size_t values = (sarrt::kMaxLatent + sarrt::kMaxNnzL) * sizeof(double);
+  EXPECT_EQ(sum + std::max(values, sizeof(sarrt::PlannerState)), sizeof(sarrt::Workspace));
+  EXPECT_EQ(sizeof(sarrt::Workspace), std::size_t{SARRT_WORKSPACE_SIZE_HOST});
+  EXPECT_GE(p[5].bytes + p[6].bytes, values);
+  EXPECT_STREQ(sarrt::piece_name(sarrt::Piece::kFactorSeg1), "factor values 1");
 }
 
 // The pack writer records the API version it was built with (sarrt/version.h).
@@ -693,4 +703,197 @@ TEST(Runtime, PackRecordsTheWriterVersion) {
   const auto* h = static_cast<const sarrt::PackHeader*>(demo_pack().data());
   EXPECT_EQ(h->version, sarrt::kPackVersion);
   EXPECT_EQ(h->writer_version, static_cast<std::uint32_t>(SARRT_VERSION_NUMBER));
+}
+
+// ---------------------------------------------------------------- Memory
+
+namespace {
+
+// One region per piece, each in its own heap block, filled with a pattern.
+struct Regions {
+  std::vector<std::unique_ptr<std::uint64_t[]>> block;
+  sarrt::Memory mem{};
+  explicit Regions(const sarrt::PieceSize* need, unsigned char fill = 0x5A) {
+    for (int k = 0; k < sarrt::kNumPieces; ++k) {
+      const std::size_t words = need[k].bytes / 8 + 1;
+      block.emplace_back(new std::uint64_t[words]);
+      std::memset(block.back().get(), fill, words * 8);
+      mem.piece[k] = sarrt::Region{need[k].bytes ? block.back().get() : nullptr, need[k].bytes};
+    }
+  }
+  std::vector<unsigned char> bytes(sarrt::Piece p) const {
+    const auto& r = mem.piece[static_cast<int>(p)];
+    const auto* b = static_cast<const unsigned char*>(r.base);
+    return b ? std::vector<unsigned char>(b, b + r.bytes) : std::vector<unsigned char>{};
+  }
+};
+
+sarrt::PieceSize need_of(const sarrt_host::PackBytes& pack, sarrt::Piece p) {
+  sarrt::PieceSize n[sarrt::kNumPieces];
+  EXPECT_EQ(sarrt::memory_requirements(pack.data(), pack.size, n), sarrt::Status::kOk);
+  return n[static_cast<int>(p)];
+}
+
+}  // namespace
+
+// A mission in caller-provided regions runs exactly as in one Workspace,
+// whatever the split of the factor values (segment 0 from the diagonal
+// alone to every value), along a whole mission.
+TEST(Memory, RegionsRunTheMissionBitForBitForEverySplit) {
+  const auto& pack = demo_pack();
+  auto ref = new_workspace();
+  ASSERT_EQ(sarrt::init(*ref, pack.data(), pack.size, sarrt::default_options()), sarrt::Status::kOk);
+  const std::vector<std::int32_t> ref_cells = run_loop(*ref, 14, 600);
+  const Seen ref_seen = seen(*ref);
+  auto pv = std::make_unique<sarrt::PackScratch>();
+  sarrt::PackView view{};
+  ASSERT_EQ(sarrt::validate_pack(pack.data(), pack.size, *pv, &view), sarrt::Status::kOk);
+  const std::int32_t n0 = view.part[0].n, n1 = view.part[1].n;
+  const std::size_t all = static_cast<std::size_t>(std::max(n0 + view.part[0].nnz_l, n1 + view.part[1].nnz_l)) * 8;
+  const std::size_t diag = static_cast<std::size_t>(std::max(n0, n1)) * 8;
+  int splits = 0;
+  for (std::size_t seg0 : {diag, diag + 8, all / 3, all / 2 + 8, all - 8, all, std::size_t{SARRT_PIECE_FACTOR_SEG0_BYTES_HOST}}) {
+    SCOPED_TRACE(seg0);
+    sarrt::PieceSize need[sarrt::kNumPieces];
+    ASSERT_EQ(sarrt::memory_requirements_split(pack.data(), pack.size, seg0, need), sarrt::Status::kOk);
+    if (seg0 < all) {
+      EXPECT_GT(need[6].bytes, 0u);
+      ++splits;
+    }
+    Regions r(need);
+    sarrt::Workspace* ws = nullptr;
+    ASSERT_EQ(sarrt::init(r.mem, pack.data(), pack.size, sarrt::default_options(), &ws), sarrt::Status::kOk);
+    ASSERT_EQ(static_cast<void*>(ws), r.mem.piece[0].base);
+    EXPECT_EQ(run_loop(*ws, 14, 600), ref_cells);
+    EXPECT_TRUE(seen(*ws) == ref_seen);
+  }
+  EXPECT_GE(splits, 5);
+}
+
+// memory_requirements(pack) is enough and every byte of it is needed: a
+// region one step (8 bytes) smaller is refused, and so is every other bad
+// region (null, misaligned, overlapping), with nothing written.
+TEST(Memory, RequirementsAreExactAndBadRegionsAreRefused) {
+  const auto& pack = demo_pack();
+  sarrt::PieceSize need[sarrt::kNumPieces];
+  ASSERT_EQ(sarrt::memory_requirements(pack.data(), pack.size, need), sarrt::Status::kOk);
+  sarrt::PieceSize cap[sarrt::kNumPieces];
+  ASSERT_EQ(sarrt::memory_requirements(nullptr, 0, cap), sarrt::Status::kOk);
+  for (int k = 0; k < sarrt::kNumPieces; ++k) EXPECT_LE(need[k].bytes, cap[k].bytes) << k;
+  EXPECT_LT(need[3].bytes, cap[3].bytes);  // the demo lattice is smaller than the capacity
+  {
+    Regions r(need);
+    sarrt::Workspace* ws = nullptr;
+    EXPECT_EQ(sarrt::init(r.mem, pack.data(), pack.size, sarrt::default_options(), &ws), sarrt::Status::kOk);
+    EXPECT_TRUE(sarrt::is_initialized(*ws));
+  }
+  const sarrt::Options o = sarrt::default_options();
+  Regions r(need, 0x3C);
+  std::vector<std::vector<unsigned char>> before;
+  for (int k = 0; k < 5; ++k) before.push_back(r.bytes(static_cast<sarrt::Piece>(k)));
+  sarrt::Workspace* ws = nullptr;
+  const auto refuse = [&](sarrt::Memory m) {
+    EXPECT_EQ(sarrt::init(m, pack.data(), pack.size, o, &ws), sarrt::Status::kInvalidArgument);
+  };
+  for (int k = 0; k < sarrt::kNumPieces; ++k) {
+    SCOPED_TRACE(sarrt::piece_name(static_cast<sarrt::Piece>(k)));
+    if (need[k].bytes == 0) continue;
+    sarrt::Memory m = r.mem;
+    m.piece[k].bytes -= 8;
+    refuse(m);
+    m = r.mem;
+    m.piece[k].base = nullptr;
+    refuse(m);
+    m = r.mem;
+    m.piece[k].base = static_cast<unsigned char*>(m.piece[k].base) + 4;
+    refuse(m);
+    m = r.mem;
+    const int other = k == 0 ? 1 : 0;  // overlapping another piece by 8 bytes
+    m.piece[k].base = static_cast<unsigned char*>(m.piece[other].base) + m.piece[other].bytes - 8;
+    refuse(m);
+  }
+  EXPECT_EQ(sarrt::init(r.mem, pack.data(), pack.size, o, nullptr), sarrt::Status::kInvalidArgument);
+  EXPECT_EQ(sarrt::init_checked(r.mem, sarrt::kProfileTag ^ 3u, pack.data(), pack.size, o, &ws),
+            sarrt::Status::kLayoutMismatch);
+  EXPECT_EQ(ws, nullptr);
+  // The refused calls wrote nothing (the scratch pieces included: the
+  // regions are checked before validation, and the sizes needing the pack
+  // fail after validation, which writes only the planner's segment).
+  for (int k = 0; k < 5; ++k) EXPECT_TRUE(r.bytes(static_cast<sarrt::Piece>(k)) == before[static_cast<std::size_t>(k)]) << k;
+  sarrt::PieceSize bad[sarrt::kNumPieces];
+  EXPECT_EQ(sarrt::memory_requirements(pack.data(), pack.size, nullptr), sarrt::Status::kInvalidArgument);
+  sarrt_host::PackBytes crc = pack;
+  crc.bytes()[crc.size / 2] ^= 4;
+  EXPECT_EQ(sarrt::memory_requirements(crc.data(), crc.size, bad), sarrt::Status::kBadChecksum);
+  EXPECT_EQ(sarrt::memory_requirements_split(pack.data(), pack.size, 8, bad), sarrt::Status::kInvalidArgument);
+}
+
+// A failed init in the regions of a running mission (bad regions, a bad
+// pack, bad options) leaves that mission usable bit for bit: its state
+// pieces are unchanged and it goes on exactly as a twin that never saw the
+// failed calls.
+TEST(Memory, FailedInitLeavesThePreviousMissionBitForBit) {
+  const auto& pack = demo_pack();
+  sarrt::PieceSize need[sarrt::kNumPieces];
+  ASSERT_EQ(sarrt::memory_requirements(pack.data(), pack.size, need), sarrt::Status::kOk);
+  Regions r(need), twin_r(need);
+  sarrt::Workspace *ws = nullptr, *twin = nullptr;
+  ASSERT_EQ(sarrt::init(r.mem, pack.data(), pack.size, sarrt::default_options(), &ws), sarrt::Status::kOk);
+  ASSERT_EQ(sarrt::init(twin_r.mem, pack.data(), pack.size, sarrt::default_options(), &twin), sarrt::Status::kOk);
+  run_loop(*ws, 7, 500);
+  run_loop(*twin, 7, 500);
+  std::vector<std::vector<unsigned char>> before;
+  for (int k = 0; k < 4; ++k) before.push_back(r.bytes(static_cast<sarrt::Piece>(k)));
+  sarrt::Workspace* out = ws;
+  sarrt::Memory small = r.mem;
+  small.piece[3].bytes -= 8;
+  EXPECT_EQ(sarrt::init(small, pack.data(), pack.size, sarrt::default_options(), &out), sarrt::Status::kInvalidArgument);
+  sarrt::Memory overlap = r.mem;
+  overlap.piece[4].base = r.mem.piece[2].base;
+  EXPECT_EQ(sarrt::init(overlap, pack.data(), pack.size, sarrt::default_options(), &out), sarrt::Status::kInvalidArgument);
+  sarrt_host::PackBytes bad = pack;
+  part_info(bad, 1)->likelihood = 0;
+  fix_crc(bad);
+  EXPECT_EQ(sarrt::init(r.mem, bad.data(), bad.size, sarrt::default_options(), &out), sarrt::Status::kCorruptPack);
+  sarrt::Options o = sarrt::default_options();
+  o.planner.horizon = 0;
+  EXPECT_EQ(sarrt::init(r.mem, pack.data(), pack.size, o, &out), sarrt::Status::kInvalidArgument);
+  EXPECT_EQ(out, ws);
+  for (int k = 0; k < 4; ++k) EXPECT_TRUE(r.bytes(static_cast<sarrt::Piece>(k)) == before[static_cast<std::size_t>(k)]) << k;
+  EXPECT_TRUE(seen(*ws) == seen(*twin));
+  EXPECT_EQ(run_loop(*ws, 9, 500), run_loop(*twin, 9, 500));
+  EXPECT_TRUE(seen(*ws) == seen(*twin));
+}
+
+// The relocation rule of rt.hpp: the pieces of a Memory must not move; a
+// state piece copied elsewhere is not initialized (every call refuses, no
+// stale pointer is followed), while at its place it goes on.
+TEST(Memory, MovedStatePieceIsNotInitialized) {
+  const auto& pack = demo_pack();
+  sarrt::PieceSize need[sarrt::kNumPieces];
+  ASSERT_EQ(sarrt::memory_requirements(pack.data(), pack.size, need), sarrt::Status::kOk);
+  Regions r(need);
+  sarrt::Workspace* ws = nullptr;
+  ASSERT_EQ(sarrt::init(r.mem, pack.data(), pack.size, sarrt::default_options(), &ws), sarrt::Status::kOk);
+  run_loop(*ws, 4, 300);
+  std::unique_ptr<std::uint64_t[]> copy(new std::uint64_t[need[0].bytes / 8]);
+  std::memcpy(copy.get(), r.mem.piece[0].base, need[0].bytes);
+  auto& moved = *reinterpret_cast<sarrt::Workspace*>(copy.get());
+  EXPECT_FALSE(sarrt::is_initialized(moved));
+  sarrt::Plan plan;
+  EXPECT_EQ(sarrt::plan(moved, sarrt::Budget{10, 0}, nullptr, &plan), sarrt::Status::kNotInitialized);
+  EXPECT_EQ(sarrt::belief(moved), nullptr);
+  EXPECT_TRUE(sarrt::is_initialized(*ws));
+  EXPECT_EQ(sarrt::plan(*ws, sarrt::Budget{10, 0}, nullptr, &plan), sarrt::Status::kOk);
+}
+
+// A self-contained Workspace and Memory regions hold the same mission; a
+// Workspace is also a valid set of regions' worth of bytes for the sizes.
+TEST(Memory, RequirementsForTheCommittedPacksFitTheirProfile) {
+  const auto& pack = demo_pack();
+  sarrt::PieceSize need[sarrt::kNumPieces];
+  ASSERT_EQ(sarrt::memory_requirements(pack.data(), pack.size, need), sarrt::Status::kOk);
+  std::size_t total = 0;
+  for (const auto& p : need) total += p.bytes;
+  EXPECT_LT(total, sizeof(sarrt::Workspace));
 }

@@ -35,7 +35,7 @@ struct Bound {
   sarrt::PackView view{};
   std::unique_ptr<sarrt::GmrfTable> gmrf = std::make_unique<sarrt::GmrfTable>();
   sarrt::LaplaceModel model[2]{};
-  std::unique_ptr<sarrt::LaplaceScratch> scratch = std::make_unique<sarrt::LaplaceScratch>();
+  std::unique_ptr<sarrt::LaplaceScratchBuffer> scratch = std::make_unique<sarrt::LaplaceScratchBuffer>();
   std::unique_ptr<sarrt::PartData> data[2] = {std::make_unique<sarrt::PartData>(),
                                               std::make_unique<sarrt::PartData>()};
   int N = 0;

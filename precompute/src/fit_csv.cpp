@@ -445,7 +445,7 @@ FitPartResult fit_part(const FitTable& t, const MissionSpec& spec, const sarrt::
   sarrt::LaplaceOptions lo = sarrt::laplace_fit_options(model);
   if (opt.max_eb_steps > 0) lo.max_eb_steps = opt.max_eb_steps;
   if (opt.eb_grad_tol > 0) lo.eb_grad_tol = opt.eb_grad_tol;
-  auto scratch = std::make_unique<sarrt::LaplaceScratch>();
+  auto scratch = std::make_unique<sarrt::LaplaceScratchBuffer>();
   auto post = std::make_unique<sarrt::PartPosterior>();
   sarrt::laplace_posterior_clear(model, post.get());
   sarrt::LaplaceReport rep{};

@@ -185,7 +185,7 @@ PriorPredictive prior_predictive(const MissionSpec& spec, const PackBytes& bytes
   // The device's prior belief (what init() computes): the Laplace posterior
   // with no data at the pack's initial theta, then the belief map.
   {
-    auto ls = std::make_unique<sarrt::LaplaceScratch>();
+    auto ls = std::make_unique<sarrt::LaplaceScratchBuffer>();
     auto d = std::make_unique<sarrt::PartData>();
     std::vector<std::unique_ptr<sarrt::PartPosterior>> post;
     for (int part = 0; part < nparts; ++part) {

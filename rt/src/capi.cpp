@@ -43,7 +43,7 @@ static_assert(SARRT_EXPLORE == static_cast<int>(sarrt::ActionKind::kExplore) &&
               "action kind");
 static_assert(SARRT_MAX_HORIZON == sarrt::kMaxHorizon, "horizon capacity");
 static_assert(SARRT_WORKSPACE_ALIGN == sarrt::kWorkspaceAlign, "workspace alignment");
-static_assert(sizeof(sarrt::Workspace) <= SARRT_WORKSPACE_SIZE, "SARRT_WORKSPACE_SIZE too small for this build");
+static_assert(sizeof(sarrt::Workspace) == SARRT_WORKSPACE_SIZE, "SARRT_WORKSPACE_SIZE disagrees with this build");
 
 sarrt::Workspace* ws_of(void* p) noexcept { return static_cast<sarrt::Workspace*>(p); }
 const sarrt::Workspace& ws_ref(const void* p) noexcept { return *static_cast<const sarrt::Workspace*>(p); }
@@ -90,22 +90,68 @@ void sarrt_default_options(sarrt_options* opt) {
 
 const char* sarrt_status_name(int status) { return sarrt::status_name(static_cast<sarrt::Status>(status)); }
 
-int sarrt_init(void* mem, size_t mem_size, const void* pack, size_t pack_len, const sarrt_options* opt) {
+namespace {
+int options_of(const sarrt_options* opt, sarrt::Options* o) noexcept {
+  *o = sarrt::default_options();
+  if (opt != nullptr) {
+    if (opt->strategy < 0 || opt->strategy > 3) return SARRT_INVALID_ARGUMENT;
+    o->strategy = static_cast<sarrt::Strategy>(opt->strategy);
+    o->planner.horizon = opt->horizon;
+    o->planner.exploration = opt->exploration;
+    o->seed = opt->seed;
+  }
+  return SARRT_OK;
+}
+}  // namespace
+
+int sarrt_init_profile(void* mem, size_t mem_size, uint32_t profile_tag, size_t caller_workspace_size,
+                       const void* pack, size_t pack_len, const sarrt_options* opt) {
+  // A caller compiled with another profile (or other SARRT_MAX_* values)
+  // than the library: its SARRT_WORKSPACE_SIZE or tag differs.
+  if (profile_tag != sarrt::kProfileTag || caller_workspace_size != sizeof(sarrt::Workspace))
+    return SARRT_LAYOUT_MISMATCH;
   if (mem == nullptr || mem_size < sizeof(sarrt::Workspace) ||
       reinterpret_cast<std::uintptr_t>(mem) % alignof(sarrt::Workspace) != 0)
     return SARRT_INVALID_ARGUMENT;
-  sarrt::Options o = sarrt::default_options();
-  if (opt != nullptr) {
-    if (opt->strategy < 0 || opt->strategy > 3) return SARRT_INVALID_ARGUMENT;
-    o.strategy = static_cast<sarrt::Strategy>(opt->strategy);
-    o.planner.horizon = opt->horizon;
-    o.planner.exploration = opt->exploration;
-    o.seed = opt->seed;
-  }
+  sarrt::Options o;
+  if (options_of(opt, &o) != SARRT_OK) return SARRT_INVALID_ARGUMENT;
   // The Workspace is an array of bytes: placement new (allowed: it does not
   // allocate) only begins its lifetime (no initialization, the bytes are unchanged).
   sarrt::Workspace* ws = ::new (mem) sarrt::Workspace;
   return static_cast<int>(sarrt::init(*ws, pack, pack_len, o));
+}
+
+int sarrt_memory_requirements(const void* pack, size_t pack_len, sarrt_piece_size out[SARRT_NUM_PIECES]) {
+  if (out == nullptr) return SARRT_INVALID_ARGUMENT;
+  sarrt::PieceSize p[sarrt::kNumPieces];
+  const sarrt::Status s = sarrt::memory_requirements(pack, pack_len, p);
+  if (s != sarrt::Status::kOk) return static_cast<int>(s);
+  for (int k = 0; k < sarrt::kNumPieces; ++k) out[k] = sarrt_piece_size{p[k].bytes, p[k].align};
+  return SARRT_OK;
+}
+
+int sarrt_memory_requirements_split(const void* pack, size_t pack_len, size_t seg0_bytes,
+                                    sarrt_piece_size out[SARRT_NUM_PIECES]) {
+  if (out == nullptr) return SARRT_INVALID_ARGUMENT;
+  sarrt::PieceSize p[sarrt::kNumPieces];
+  const sarrt::Status s = sarrt::memory_requirements_split(pack, pack_len, seg0_bytes, p);
+  if (s != sarrt::Status::kOk) return static_cast<int>(s);
+  for (int k = 0; k < sarrt::kNumPieces; ++k) out[k] = sarrt_piece_size{p[k].bytes, p[k].align};
+  return SARRT_OK;
+}
+
+int sarrt_init_regions_profile(const sarrt_region regions[SARRT_NUM_PIECES], uint32_t profile_tag, const void* pack,
+                               size_t pack_len, const sarrt_options* opt, void** ws) {
+  if (profile_tag != sarrt::kProfileTag) return SARRT_LAYOUT_MISMATCH;
+  if (regions == nullptr || ws == nullptr) return SARRT_INVALID_ARGUMENT;
+  sarrt::Options o;
+  if (options_of(opt, &o) != SARRT_OK) return SARRT_INVALID_ARGUMENT;
+  sarrt::Memory m{};
+  for (int k = 0; k < sarrt::kNumPieces; ++k) m.piece[k] = sarrt::Region{regions[k].base, regions[k].bytes};
+  sarrt::Workspace* w = nullptr;
+  const sarrt::Status s = sarrt::init_checked(m, profile_tag, pack, pack_len, o, &w);
+  if (s == sarrt::Status::kOk) *ws = w;
+  return static_cast<int>(s);
 }
 
 int sarrt_observe(void* ws, int32_t cell, double detected, double injured, double explored_fraction) {

@@ -11,11 +11,7 @@
 namespace sarrt {
 namespace {
 
-// The value buffer of ldl.hpp (one segment, s.V, until the runtime gives
-// split regions).
-LdlValues values_of(const LaplaceModel& m, LaplaceScratch& s) noexcept {
-  return ldl_one_segment(s.V, m.n + m.part->nnz_l);
-}
+LdlValues values_of(const LaplaceModel& m, LaplaceScratch& s) noexcept { return laplace_values(m, s); }
 
 constexpr double kHalfLog2Pi = 0.91893853320467274178;
 
@@ -160,6 +156,30 @@ double var_eta_cell(const LaplaceModel& m, const LdlValues& S, std::int32_t c) n
 }
 
 }  // namespace
+
+// ---------------------------------------------------------------- value buffer
+
+LdlValues laplace_values(const LaplaceModel& m, const LaplaceScratch& s) noexcept {
+  const std::int32_t count = m.n + m.part->nnz_l;
+  if (count <= s.vseg_slots[0]) return ldl_one_segment(s.vseg[0], count);
+  // The largest j with n + Lp[j] <= vseg_slots[0] (Lp nondecreasing, Lp[0] = 0).
+  std::int32_t lo = 0, hi = m.n;
+  while (lo < hi) {
+    const std::int32_t mid = lo + (hi - lo + 1) / 2;
+    if (static_cast<std::int64_t>(m.n) + m.pat.Lp[mid] <= s.vseg_slots[0]) lo = mid;
+    else hi = mid - 1;
+  }
+  return LdlValues{{s.vseg[0], s.vseg[1]}, m.n + m.pat.Lp[lo]};
+}
+
+bool laplace_values_fit(const LaplaceModel& m, const LaplaceScratch& s) noexcept {
+  const std::int32_t count = m.n + m.part->nnz_l;
+  if (s.vseg[0] == nullptr) return false;
+  if (count <= s.vseg_slots[0]) return true;
+  if (s.vseg_slots[0] < m.n) return false;  // D must be in segment 0
+  const LdlValues v = laplace_values(m, s);
+  return s.vseg[1] != nullptr && count - v.cut <= s.vseg_slots[1];
+}
 
 // ---------------------------------------------------------------- data
 

@@ -100,7 +100,7 @@ bool slot_is(const PartView& pv, const std::int32_t* iperm, std::int32_t slot, s
 
 Status validate_part(const Reader& r, std::uint32_t part, std::int32_t N, std::int32_t n_cov,
                      const std::int32_t* Qp, const std::int32_t* Qi, std::int32_t nnz_q,
-                     PackScratch& scratch, PartView* pv) noexcept {
+                     PackScratch* scratch, PartView* pv) noexcept {
   const auto id = [part](SectionId s) { return static_cast<std::uint32_t>(s) + part; };
   const PartInfo* info = r.get<PartInfo>(id(SectionId::kPartInfo), ElemType::kStruct, 1);
   if (info == nullptr) return Status::kCorruptPack;
@@ -151,13 +151,23 @@ Status validate_part(const Reader& r, std::uint32_t part, std::int32_t N, std::i
       return Status::kCorruptPack;
   }
 
+  // Without scratch (pack_shape): only what needs none; the pattern is
+  // checked by validate_pack.
+  if (scratch == nullptr) {
+    if (v.Lp[0] != 0 || v.Lp[n] != nnz_l) return Status::kCorruptPack;
+    for (std::int32_t j = 0; j < n; ++j)
+      if (v.Lp[j + 1] < v.Lp[j]) return Status::kCorruptPack;
+    *pv = v;
+    return Status::kOk;
+  }
+  PackScratch& sc = *scratch;
   // Permutation, fixed effects last.
-  for (std::int32_t k = 0; k < n; ++k) scratch.iperm[k] = -1;
+  for (std::int32_t k = 0; k < n; ++k) sc.iperm[k] = -1;
   for (std::int32_t k = 0; k < n; ++k) {
     const std::int32_t o = v.perm[k];
-    if (o < 0 || o >= n || scratch.iperm[o] != -1) return Status::kCorruptPack;
+    if (o < 0 || o >= n || sc.iperm[o] != -1) return Status::kCorruptPack;
     if ((k >= N) != (o >= N)) return Status::kCorruptPack;
-    scratch.iperm[o] = k;
+    sc.iperm[o] = k;
   }
 
   // Column pointers, row indices, elimination tree, closure of the pattern:
@@ -173,27 +183,27 @@ Status validate_part(const Reader& r, std::uint32_t part, std::int32_t N, std::i
       prev = i;
     }
   }
-  for (std::int32_t k = 0; k < n; ++k) scratch.mark[k] = -1;
+  for (std::int32_t k = 0; k < n; ++k) sc.mark[k] = -1;
   for (std::int32_t j = 0; j < n; ++j) {
     if (v.Lp[j + 1] == v.Lp[j]) continue;  // a root of the elimination tree
     const std::int32_t par = v.Li[v.Lp[j]];
-    for (std::int32_t s = v.Lp[par]; s < v.Lp[par + 1]; ++s) scratch.mark[v.Li[s]] = j;
+    for (std::int32_t s = v.Lp[par]; s < v.Lp[par + 1]; ++s) sc.mark[v.Li[s]] = j;
     for (std::int32_t s = v.Lp[j] + 1; s < v.Lp[j + 1]; ++s)
-      if (scratch.mark[v.Li[s]] != j) return Status::kCorruptPack;
+      if (sc.mark[v.Li[s]] != j) return Status::kCorruptPack;
   }
 
   // Slot maps: every structurally non-zero entry of P has the slot its
   // permuted position implies.
   for (std::int32_t c = 0; c < N; ++c)
     for (std::int32_t e = Qp[c]; e < Qp[c + 1]; ++e)
-      if (!slot_is(v, scratch.iperm, v.q2l[e], Qi[e], c)) return Status::kCorruptPack;
+      if (!slot_is(v, sc.iperm, v.q2l[e], Qi[e], c)) return Status::kCorruptPack;
   for (std::int32_t c = 0; c < N; ++c)
     for (std::int32_t k = 0; k < p; ++k)
-      if (!slot_is(v, scratch.iperm, v.b2l[c * p + k], N + k, c)) return Status::kCorruptPack;
+      if (!slot_is(v, sc.iperm, v.b2l[c * p + k], N + k, c)) return Status::kCorruptPack;
   std::int32_t e = 0;
   for (std::int32_t l = 0; l < p; ++l)
     for (std::int32_t k = l; k < p; ++k, ++e)
-      if (!slot_is(v, scratch.iperm, v.f2l[e], N + k, N + l)) return Status::kCorruptPack;
+      if (!slot_is(v, sc.iperm, v.f2l[e], N + k, N + l)) return Status::kCorruptPack;
 
   *pv = v;
   return Status::kOk;
@@ -212,7 +222,8 @@ std::uint32_t crc32(const void* data, std::size_t len, std::uint32_t crc) noexce
   return ~crc;
 }
 
-Status validate_pack(const void* bytes, std::size_t len, PackScratch& scratch, PackView* out) noexcept {
+namespace {
+Status validate(const void* bytes, std::size_t len, PackScratch* scratch, PackView* out) noexcept {
   if (bytes == nullptr || out == nullptr) return Status::kInvalidArgument;
   if ((reinterpret_cast<std::uintptr_t>(bytes) & 7u) != 0) return Status::kMisaligned;
   if (len < sizeof(PackHeader)) return Status::kCorruptPack;
@@ -301,5 +312,16 @@ Status validate_pack(const void* bytes, std::size_t len, PackScratch& scratch, P
   *out = v;
   return Status::kOk;
 }
+}  // namespace
+
+Status validate_pack(const void* bytes, std::size_t len, PackScratch& scratch, PackView* out) noexcept {
+  return validate(bytes, len, &scratch, out);
+}
+
+namespace detail {
+Status pack_shape(const void* bytes, std::size_t len, PackView* out) noexcept {
+  return validate(bytes, len, nullptr, out);
+}
+}  // namespace detail
 
 }  // namespace sarrt

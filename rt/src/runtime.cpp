@@ -26,20 +26,39 @@ namespace {
 bool header_ok(const Workspace& ws) noexcept {
   StateHeader h;  // a byte copy: garbage memory is never read as typed fields
   std::memcpy(&h, ws.opaque, sizeof h);
-  return h.magic == kWorkspaceMagic && h.check == header_check(h) && h.profile == kProfileTag &&
-         h.impl_bytes == sizeof(WorkspaceImpl);
+  if (h.magic != kWorkspaceMagic || h.check != header_check(h) || h.profile != kProfileTag ||
+      h.impl_bytes != sizeof(WorkspaceImpl))
+    return false;
+  // A Memory state is bound to its regions: at another address it is not ours.
+  return h.self_contained != 0u || h.state_addr == reinterpret_cast<std::uintptr_t>(&ws);
 }
 }  // namespace
+
+void bind_self(WorkspaceImpl& w) noexcept {
+  w.data = self_piece<PartData>(w, 1);
+  w.post = self_piece<PartPosterior>(w, 2);
+  w.mu = self_piece<double>(w, 3);
+  w.explored = reinterpret_cast<std::uint8_t*>(w.mu + w.hdr.n_cells);
+  w.laplace = self_piece<LaplaceScratch>(w, 4);
+  w.seg[0] = self_piece<double>(w, 5);
+  w.seg[1] = nullptr;
+  w.seg_slots[0] = static_cast<std::int64_t>(kWorkspaceValueBytes / sizeof(double));
+  w.seg_slots[1] = 0;
+  w.planner = self_piece<PlannerState>(w, 5);
+  w.pack_scratch = self_piece<PackScratch>(w, 5);
+}
 
 WorkspaceImpl* checked(Workspace& ws) noexcept {
   if (!header_ok(ws)) return nullptr;
   WorkspaceImpl& w = raw(ws);
-  // Relocation: the only pointers into the workspace itself are the models'.
+  // Relocation: the pointers into the workspace itself are the models' and,
+  // for a self-contained Workspace, the pieces'.
   for (std::int32_t k = 0; k < w.n_parts; ++k) {
     w.model[k].pack = &w.pack;
     w.model[k].part = &w.pack.part[k];
     w.model[k].gmrf = &w.gmrf;
   }
+  if (w.hdr.self_contained != 0u) bind_self(w);
   return &w;
 }
 
@@ -76,6 +95,15 @@ void refresh_belief(WorkspaceImpl& ws) noexcept {
   const bool injury = ws.n_parts == 2;
   belief_map(ws.pack.n_cells, ws.area_km2, pl.eta_mean, pl.eta_var, injury ? ws.post[1].eta_mean : nullptr,
              injury ? ws.post[1].eta_var : nullptr, ws.explored, ws.mu);
+}
+
+// The factor segments into the scratch's value buffer address (the scratch
+// piece carries nothing between calls, so this is set before every use).
+void bind_values(WorkspaceImpl& ws) noexcept {
+  ws.laplace->vseg[0] = ws.seg[0];
+  ws.laplace->vseg[1] = ws.seg[1];
+  ws.laplace->vseg_slots[0] = ws.seg_slots[0];
+  ws.laplace->vseg_slots[1] = ws.seg_slots[1];
 }
 
 PlannerInput planner_input(const WorkspaceImpl& ws) noexcept {
@@ -147,15 +175,41 @@ bool options_valid(const Options& opt) noexcept {
 
 }  // namespace
 
-Status init_checked(Workspace& wsp, std::size_t ws_bytes, std::uint32_t profile_tag, const void* pack,
-                    std::size_t pack_len, const Options& opt) noexcept {
-  if (ws_bytes != sizeof(Workspace) || profile_tag != kProfileTag) return Status::kLayoutMismatch;
+namespace {
+
+// Where init puts each piece (the state's pointers, or the caller's regions).
+struct Binding {
+  bool self_contained;
+  PartData* data;
+  PartPosterior* post;
+  double* mu;
+  LaplaceScratch* laplace;
+  double* seg[2];
+  std::int64_t seg_slots[2];
+  void* seg0;  // where the planner's tree and the validation scratch go
+};
+
+// The value buffer of a model in the binding's factor segments.
+LaplaceScratch values_scratch(const Binding& b) noexcept {
+  LaplaceScratch ls;
+  ls.vseg[0] = b.seg[0];
+  ls.vseg[1] = b.seg[1];
+  ls.vseg_slots[0] = b.seg_slots[0];
+  ls.vseg_slots[1] = b.seg_slots[1];
+  return ls;
+}
+
+// The common part of both inits: `state` is where the state goes, `b` the
+// other pieces (checked by the caller up to the sizes that need the pack).
+// `mem_sizes`: the region sizes to check against the pack (Memory), or null.
+Status init_core(unsigned char* state, const Binding& b, const Region* regions, const void* pack,
+                 std::size_t pack_len, const Options& opt) noexcept {
   if (pack == nullptr) return Status::kInvalidArgument;
   if (!options_valid(opt)) return Status::kInvalidArgument;
-  WorkspaceImpl& ws = detail::raw(wsp);
+  WorkspaceImpl& ws = *std::launder(reinterpret_cast<WorkspaceImpl*>(static_cast<void*>(state)));
 
-  // Validation writes only the scratch and a local view: on failure the
-  // state is as it was (the scratch carries nothing between calls).
+  // Validation writes only segment 0 (scratch) and a local view: on failure
+  // the state is as it was (the scratch carries nothing between calls).
   // The guard sums (scrub.hpp) of what is about to be validated.
   std::uint64_t guard[2] = {0, 0};
   if (pack_len >= sizeof(PackHeader) && reinterpret_cast<std::uintptr_t>(pack) % 8 == 0) {
@@ -164,8 +218,27 @@ Status init_checked(Workspace& wsp, std::size_t ws_bytes, std::uint32_t profile_
     if (ph.total_bytes <= pack_len) pack_guard_sum(pack, ph.total_bytes, guard);
   }
   PackView view{};
-  Status s = validate_pack(pack, pack_len, ws.scratch.pack, &view);
+  Status s = validate_pack(pack, pack_len, *std::launder(reinterpret_cast<PackScratch*>(b.seg0)), &view);
   if (s != Status::kOk) return s;
+  const std::int32_t n_parts = view.mission->injury_enabled != 0u ? 2 : 1;
+  const std::int32_t N = view.n_cells;
+  if (regions != nullptr) {
+    // The sizes this pack needs (the pack is known only now).
+    PieceSize need[kNumPieces];
+    detail::requirements_of(view, need);
+    for (std::int32_t k = 0; k < kNumPieces; ++k)
+      if (k != static_cast<std::int32_t>(Piece::kFactorSeg0) && k != static_cast<std::int32_t>(Piece::kFactorSeg1) &&
+          regions[k].bytes < need[k].bytes)
+        return Status::kInvalidArgument;
+    const LaplaceScratch vs = values_scratch(b);
+    for (std::int32_t k = 0; k < n_parts; ++k) {
+      LaplaceModel m{};
+      m.n = view.part[k].n;
+      m.part = &view.part[k];
+      m.pat = LdlPattern{view.part[k].n, view.part[k].Lp, view.part[k].Li, nullptr};
+      if (!laplace_values_fit(m, vs)) return Status::kInvalidArgument;
+    }
+  }
   // Nothing below can fail for a validated pack: gmrf_init and
   // laplace_model_init check only what validate_pack checked, theta_init is
   // clamped into the EB box, and the prior precision at a theta in the box
@@ -177,8 +250,19 @@ Status init_checked(Workspace& wsp, std::size_t ws_bytes, std::uint32_t profile_
   if (s != Status::kOk) return s;
   ws.opt = opt;
   ws.pack = view;
-  ws.n_parts = view.mission->injury_enabled != 0u ? 2 : 1;
-  const std::int32_t N = view.n_cells;
+  ws.n_parts = n_parts;
+  ws.data = b.data;
+  ws.post = b.post;
+  ws.mu = b.mu;
+  ws.explored = reinterpret_cast<std::uint8_t*>(b.mu + N);
+  ws.laplace = b.laplace;
+  ws.seg[0] = b.seg[0];
+  ws.seg[1] = b.seg[1];
+  ws.seg_slots[0] = b.seg_slots[0];
+  ws.seg_slots[1] = b.seg_slots[1];
+  ws.planner = std::launder(reinterpret_cast<PlannerState*>(b.seg0));
+  ws.pack_scratch = std::launder(reinterpret_cast<PackScratch*>(b.seg0));
+  bind_values(ws);
   ws.area_km2 = view.mission->hx * view.mission->hy * 1e-6;
   for (std::int32_t c = 0; c < N; ++c) ws.explored[c] = 0;
   ws.n_observed = 0;
@@ -197,14 +281,14 @@ Status init_checked(Workspace& wsp, std::size_t ws_bytes, std::uint32_t profile_
     // The prior posterior at theta_init: the mode is the prior mean, one
     // factorization and one selected inverse give the marginals.
     LaplaceReport rep{};
-    s = laplace_at_theta(ws.model[k], ws.data[k], ws.model[k].theta_init, lo, ws.scratch.laplace, &ws.post[k], &rep);
+    s = laplace_at_theta(ws.model[k], ws.data[k], ws.model[k].theta_init, lo, *ws.laplace, &ws.post[k], &rep);
     if (s != Status::kOk) return s;
     // The prior fit is at theta_init, not an EB optimum: the first update runs.
     ws.last_outcome[k] = Outcome::kIterationCap;
   }
   refresh_belief(ws);
-  planner_reset(ws.scratch.planner, opt.seed);
-  planner_save(ws.scratch.planner, ws.planner_keep);
+  planner_reset(*ws.planner, opt.seed);
+  planner_save(*ws.planner, ws.planner_keep);
   scrub_arm(ws.scrub, pack, ws.pack, guard);
   detail::StateHeader h{};
   h.magic = detail::kWorkspaceMagic;
@@ -214,9 +298,76 @@ Status init_checked(Workspace& wsp, std::size_t ws_bytes, std::uint32_t profile_
   h.pack_len = pack_len;
   h.n_cells = N;
   h.n_parts = ws.n_parts;
+  h.self_contained = b.self_contained ? 1u : 0u;
+  h.state_addr = b.self_contained ? 0u : reinterpret_cast<std::uintptr_t>(state);
   h.check = detail::header_check(h);
   ws.hdr = h;
   return Status::kOk;
+}
+
+bool overlap(const Region& a, const Region& b) noexcept {
+  if (a.bytes == 0 || b.bytes == 0) return false;
+  const std::uintptr_t a0 = reinterpret_cast<std::uintptr_t>(a.base), b0 = reinterpret_cast<std::uintptr_t>(b.base);
+  return a0 < b0 + b.bytes && b0 < a0 + a.bytes;
+}
+
+}  // namespace
+
+Status init_checked(Workspace& wsp, std::size_t ws_bytes, std::uint32_t profile_tag, const void* pack,
+                    std::size_t pack_len, const Options& opt) noexcept {
+  if (ws_bytes != sizeof(Workspace) || profile_tag != kProfileTag) return Status::kLayoutMismatch;
+  unsigned char* base = wsp.opaque;
+  Binding b{};
+  b.self_contained = true;
+  b.data = std::launder(reinterpret_cast<PartData*>(base + detail::piece_offset(1)));
+  b.post = std::launder(reinterpret_cast<PartPosterior*>(base + detail::piece_offset(2)));
+  b.mu = std::launder(reinterpret_cast<double*>(base + detail::piece_offset(3)));
+  b.laplace = std::launder(reinterpret_cast<LaplaceScratch*>(base + detail::piece_offset(4)));
+  b.seg0 = base + detail::piece_offset(5);
+  b.seg[0] = std::launder(reinterpret_cast<double*>(base + detail::piece_offset(5)));
+  b.seg[1] = nullptr;
+  b.seg_slots[0] = static_cast<std::int64_t>(detail::kWorkspaceValueBytes / sizeof(double));
+  b.seg_slots[1] = 0;
+  return init_core(base, b, nullptr, pack, pack_len, opt);
+}
+
+Status init_checked(const Memory& mem, std::uint32_t profile_tag, const void* pack, std::size_t pack_len,
+                    const Options& opt, Workspace** wsp) noexcept {
+  if (profile_tag != kProfileTag) return Status::kLayoutMismatch;
+  if (wsp == nullptr) return Status::kInvalidArgument;
+  const Region* r = mem.piece;
+  constexpr std::int32_t kSeg1 = static_cast<std::int32_t>(Piece::kFactorSeg1);
+  for (std::int32_t k = 0; k < kNumPieces; ++k) {
+    const bool may_be_empty = k == kSeg1 && r[k].bytes == 0;
+    if (may_be_empty) continue;
+    if (r[k].base == nullptr || reinterpret_cast<std::uintptr_t>(r[k].base) % kPieceAlign != 0)
+      return Status::kInvalidArgument;
+    if (reinterpret_cast<std::uintptr_t>(r[k].base) > UINTPTR_MAX - r[k].bytes) return Status::kInvalidArgument;
+  }
+  for (std::int32_t k = 0; k < kNumPieces; ++k)
+    for (std::int32_t l = k + 1; l < kNumPieces; ++l)
+      if (overlap(r[k], r[l])) return Status::kInvalidArgument;
+  // Sizes that do not depend on the pack (the rest after validation). The
+  // planner's tree and the validation scratch go into segment 0, or into
+  // segment 1 if segment 0 is too small for them.
+  if (r[0].bytes < detail::kStatePieceBytes || r[4].bytes < sizeof(LaplaceScratch)) return Status::kInvalidArgument;
+  void* tree = r[5].bytes >= detail::kSeg0MinBytes ? r[5].base : r[kSeg1].bytes >= detail::kSeg0MinBytes ? r[kSeg1].base : nullptr;
+  if (tree == nullptr) return Status::kInvalidArgument;
+  Binding b{};
+  b.self_contained = false;
+  b.data = static_cast<PartData*>(r[1].base);
+  b.post = static_cast<PartPosterior*>(r[2].base);
+  b.mu = static_cast<double*>(r[3].base);
+  b.laplace = static_cast<LaplaceScratch*>(r[4].base);
+  b.seg0 = tree;
+  b.seg[0] = static_cast<double*>(r[5].base);
+  b.seg[1] = r[kSeg1].bytes != 0 ? static_cast<double*>(r[kSeg1].base) : nullptr;
+  b.seg_slots[0] = static_cast<std::int64_t>(r[5].bytes / sizeof(double));
+  b.seg_slots[1] = static_cast<std::int64_t>(r[kSeg1].bytes / sizeof(double));
+  unsigned char* state = static_cast<unsigned char*>(r[0].base);
+  const Status s = init_core(state, b, r, pack, pack_len, opt);
+  if (s == Status::kOk) *wsp = std::launder(reinterpret_cast<Workspace*>(static_cast<void*>(state)));
+  return s;
 }
 
 Status observe(Workspace& wsp, const Observation& obs) noexcept {
@@ -265,6 +416,7 @@ Status update(Workspace& wsp, const Budget& budget, const Clock* clock, UpdateRe
   if (scrub_guard(ws.scrub) != Status::kOk) return Status::kCorruptPack;  // before any kernel reads the pack
   UpdateReport rep{};
   rep.outcome = Outcome::kConverged;
+  bind_values(ws);
   for (std::int32_t k = 0; k < ws.n_parts; ++k) {
     if (!ws.dirty[k] && ws.last_outcome[k] == Outcome::kConverged) {
       rep.part[k].outcome = Outcome::kConverged;  // nothing new: the posterior stands
@@ -272,7 +424,7 @@ Status update(Workspace& wsp, const Budget& budget, const Clock* clock, UpdateRe
     }
     LaplaceOptions lo = laplace_update_options(ws.model[k]);
     lo.max_eb_steps = ws.opt.max_eb_steps;
-    const Status s = laplace_update(ws.model[k], ws.data[k], lo, budget, clock, ws.scratch.laplace, &ws.post[k],
+    const Status s = laplace_update(ws.model[k], ws.data[k], lo, budget, clock, *ws.laplace, &ws.post[k],
                                     &rep.part[k]);
     // A numerical failure keeps the last good posterior of the part.
     if (s != Status::kOk) rep.part[k].outcome = Outcome::kFailedKeptLast;
@@ -304,9 +456,9 @@ Status plan(Workspace& wsp, const Budget& budget, const Clock* clock, Plan* out)
   switch (ws.opt.strategy) {
     case Strategy::kMcts:
     case Strategy::kMctsJump:
-      planner_restore(ws.planner_keep, ws.scratch.planner);
-      s = plan_mcts(in, po, ws.scratch.planner, budget, clock, out);
-      planner_save(ws.scratch.planner, ws.planner_keep);
+      planner_restore(ws.planner_keep, *ws.planner);
+      s = plan_mcts(in, po, *ws.planner, budget, clock, out);
+      planner_save(*ws.planner, ws.planner_keep);
       break;
     case Strategy::kGreedy: s = plan_greedy(in, po, out); break;
     case Strategy::kLawnmower: s = plan_lawnmower(in, po, out); break;
@@ -328,9 +480,9 @@ Diagnostics diagnostics(const Workspace& wsp) noexcept {
   d.uav_cell = ws.uav_cell;
   d.remaining_expected = remaining_expected(wsp);
   for (std::int32_t k = 0; k < ws.n_parts; ++k) {
-    d.theta[k][0] = ws.post[k].theta[0];
-    d.theta[k][1] = ws.post[k].theta[1];
-    d.log_ml[k] = ws.post[k].log_ml;
+    d.theta[k][0] = detail::posteriors_of(ws)[k].theta[0];
+    d.theta[k][1] = detail::posteriors_of(ws)[k].theta[1];
+    d.log_ml[k] = detail::posteriors_of(ws)[k].log_ml;
   }
   d.last_plan = ws.last_plan;
   return d;
@@ -358,34 +510,34 @@ std::int32_t num_parts(const Workspace& ws) noexcept {
 
 const double* belief(const Workspace& ws) noexcept {
   const WorkspaceImpl* w = detail::checked(ws);
-  return w != nullptr ? w->mu : nullptr;
+  return w != nullptr ? detail::mu_of(*w) : nullptr;
 }
 
 bool explored(const Workspace& ws, std::int32_t cell) noexcept {
   const WorkspaceImpl* w = detail::checked(ws);
-  return w != nullptr && cell >= 0 && cell < w->pack.n_cells && w->explored[cell] != 0;
+  return w != nullptr && cell >= 0 && cell < w->pack.n_cells && detail::explored_of(*w)[cell] != 0;
 }
 
 const double* eta_mean(const Workspace& ws, std::int32_t part) noexcept {
   const WorkspaceImpl* w = part_of(ws, part);
-  return w != nullptr ? w->post[part].eta_mean : nullptr;
+  return w != nullptr ? detail::posteriors_of(*w)[part].eta_mean : nullptr;
 }
 
 const double* eta_var(const Workspace& ws, std::int32_t part) noexcept {
   const WorkspaceImpl* w = part_of(ws, part);
-  return w != nullptr ? w->post[part].eta_var : nullptr;
+  return w != nullptr ? detail::posteriors_of(*w)[part].eta_var : nullptr;
 }
 
 double eta_mean(const Workspace& ws, std::int32_t part, std::int32_t cell) noexcept {
   const WorkspaceImpl* w = part_of(ws, part);
   if (w == nullptr || cell < 0 || cell >= w->pack.n_cells) return kNaN;
-  return w->post[part].eta_mean[cell];
+  return detail::posteriors_of(*w)[part].eta_mean[cell];
 }
 
 double eta_sd(const Workspace& ws, std::int32_t part, std::int32_t cell) noexcept {
   const WorkspaceImpl* w = part_of(ws, part);
   if (w == nullptr || cell < 0 || cell >= w->pack.n_cells) return kNaN;
-  return std::sqrt(w->post[part].eta_var[cell]);
+  return std::sqrt(detail::posteriors_of(*w)[part].eta_var[cell]);
 }
 
 Status theta(const Workspace& ws, std::int32_t part, double out[2]) noexcept {
@@ -393,21 +545,22 @@ Status theta(const Workspace& ws, std::int32_t part, double out[2]) noexcept {
   if (w == nullptr) return Status::kNotInitialized;
   if (part < 0 || part >= w->n_parts) return Status::kOutOfRange;
   if (out == nullptr) return Status::kInvalidArgument;
-  out[0] = w->post[part].theta[0];
-  out[1] = w->post[part].theta[1];
+  out[0] = detail::posteriors_of(*w)[part].theta[0];
+  out[1] = detail::posteriors_of(*w)[part].theta[1];
   return Status::kOk;
 }
 
 double log_ml(const Workspace& ws, std::int32_t part) noexcept {
   const WorkspaceImpl* w = part_of(ws, part);
-  return w != nullptr ? w->post[part].log_ml : kNaN;
+  return w != nullptr ? detail::posteriors_of(*w)[part].log_ml : kNaN;
 }
 
 double remaining_expected(const Workspace& ws) noexcept {
   const WorkspaceImpl* w = detail::checked(ws);
   if (w == nullptr) return kNaN;
   double r = 0.0;
-  for (std::int32_t c = 0; c < w->pack.n_cells; ++c) r += w->mu[c];
+  const double* mu = detail::mu_of(*w);
+  for (std::int32_t c = 0; c < w->pack.n_cells; ++c) r += mu[c];
   return r;
 }
 
@@ -450,11 +603,87 @@ const PackView* pack_view(const Workspace& ws) noexcept {
   return w != nullptr ? &w->pack : nullptr;
 }
 
+namespace detail {
+void requirements_of(const PackView& view, PieceSize out[kNumPieces]) noexcept {
+  const std::int32_t n_parts = view.mission->injury_enabled != 0u ? 2 : 1;
+  const std::int32_t N = view.n_cells;
+  std::int64_t slots = 0;  // the larger part's factor values
+  for (std::int32_t k = 0; k < n_parts; ++k) {
+    const std::int64_t c = static_cast<std::int64_t>(view.part[k].n) + view.part[k].nnz_l;
+    if (c > slots) slots = c;
+  }
+  const std::size_t values = static_cast<std::size_t>(slots) * sizeof(double);
+  out[0] = PieceSize{kStatePieceBytes, kPieceAlign};
+  out[1] = PieceSize{round8(static_cast<std::size_t>(n_parts) * sizeof(PartData)), kPieceAlign};
+  out[2] = PieceSize{round8(static_cast<std::size_t>(n_parts) * sizeof(PartPosterior)), kPieceAlign};
+  out[3] = PieceSize{round8(static_cast<std::size_t>(N) * (sizeof(double) + 1u)), kPieceAlign};
+  out[4] = PieceSize{round8(sizeof(LaplaceScratch)), kPieceAlign};
+  const std::size_t seg0 = cmax(kSeg0MinBytes, values <= kSeg0SplitBytes ? values : kSeg0SplitBytes);
+  out[5] = PieceSize{seg0, kPieceAlign};
+  out[6] = PieceSize{0, kPieceAlign};
+}
+
+namespace {
+// What segment 1 needs for the split init chooses from seg0_bytes.
+std::size_t seg1_need(const PackView& view, std::size_t seg0_bytes) noexcept {
+  const std::int32_t n_parts = view.mission->injury_enabled != 0u ? 2 : 1;
+  LaplaceScratch vs;
+  vs.vseg[0] = nullptr;
+  vs.vseg[1] = nullptr;
+  vs.vseg_slots[0] = static_cast<std::int64_t>(seg0_bytes / sizeof(double));
+  vs.vseg_slots[1] = 0;
+  std::int64_t need = 0;
+  for (std::int32_t k = 0; k < n_parts; ++k) {
+    LaplaceModel m{};
+    m.n = view.part[k].n;
+    m.part = &view.part[k];
+    m.pat = LdlPattern{view.part[k].n, view.part[k].Lp, view.part[k].Li, nullptr};
+    const LdlValues v = laplace_values(m, vs);
+    const std::int64_t rest = static_cast<std::int64_t>(m.n) + view.part[k].nnz_l - v.cut;
+    if (rest > need) need = rest;
+  }
+  return static_cast<std::size_t>(need) * sizeof(double);
+}
+}  // namespace
+}  // namespace detail
+
+Status memory_requirements(const void* pack, std::size_t pack_len, PieceSize out[kNumPieces]) noexcept {
+  if (out == nullptr) return Status::kInvalidArgument;
+  if (pack == nullptr) {
+    for (std::int32_t k = 0; k < kNumPieces; ++k) out[k] = PieceSize{detail::kCapacityPieceBytes[k], kPieceAlign};
+    return Status::kOk;
+  }
+  PackView view{};
+  const Status s = detail::pack_shape(pack, pack_len, &view);
+  if (s != Status::kOk) return s;
+  PieceSize r[kNumPieces];
+  detail::requirements_of(view, r);
+  r[6].bytes = detail::seg1_need(view, r[5].bytes);
+  for (std::int32_t k = 0; k < kNumPieces; ++k) out[k] = r[k];
+  return Status::kOk;
+}
+
+Status memory_requirements_split(const void* pack, std::size_t pack_len, std::size_t seg0_bytes,
+                                 PieceSize out[kNumPieces]) noexcept {
+  if (out == nullptr || pack == nullptr) return Status::kInvalidArgument;
+  PackView view{};
+  const Status s = detail::pack_shape(pack, pack_len, &view);
+  if (s != Status::kOk) return s;
+  std::int32_t n_max = 0;
+  for (std::int32_t k = 0; k < 2; ++k)
+    if (view.part[k].present && view.part[k].n > n_max) n_max = view.part[k].n;
+  if (seg0_bytes < static_cast<std::size_t>(n_max) * sizeof(double)) return Status::kInvalidArgument;
+  PieceSize r[kNumPieces];
+  detail::requirements_of(view, r);
+  r[5].bytes = seg0_bytes;
+  r[6].bytes = detail::seg1_need(view, seg0_bytes);
+  if (seg0_bytes < detail::kSeg0MinBytes) r[6].bytes = detail::cmax(r[6].bytes, detail::kSeg0MinBytes);
+  for (std::int32_t k = 0; k < kNumPieces; ++k) out[k] = r[k];
+  return Status::kOk;
+}
+
 void workspace_pieces(PieceSize out[kNumPieces]) noexcept {
-  if (out == nullptr) return;
-  constexpr std::size_t align[kNumPieces] = {alignof(WorkspaceImpl), alignof(PartData), alignof(PartPosterior),
-                                             alignof(double), alignof(LaplaceScratch), alignof(double)};
-  for (std::int32_t k = 0; k < kNumPieces; ++k) out[k] = PieceSize{detail::kPieceBytes[k], align[k]};
+  if (out != nullptr) (void)memory_requirements(nullptr, 0, out);
 }
 
 const char* piece_name(Piece p) noexcept {
@@ -464,7 +693,8 @@ const char* piece_name(Piece p) noexcept {
     case Piece::kPosteriors: return "posteriors";
     case Piece::kBelief: return "belief map";
     case Piece::kScratch: return "scratch";
-    case Piece::kFactorValues: return "factor values";
+    case Piece::kFactorSeg0: return "factor values 0";
+    case Piece::kFactorSeg1: return "factor values 1";
   }
   return "unknown piece";
 }

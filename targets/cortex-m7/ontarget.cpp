@@ -28,6 +28,7 @@ union Memory {
     sarrt::PackScratch pack;
     sarrt::GmrfTable gmrf;
     sarrt::LaplaceScratch laplace;
+    double values[sarrt::kMaxLatent + sarrt::kMaxNnzL];  // the factor values (pieces kFactorSeg0/1 in the runtime)
   } k;
 } g_mem;
 static_assert(sizeof(Memory) == sizeof(sarrt::Workspace), "the kernel tests need no RAM beyond the workspace");
@@ -113,21 +114,21 @@ void test_factor() {
   const sarrt::LdlWork work{s.ldl_x, s.ldl_iw};
   double logdet = 0.0;
   const std::uint32_t t0 = m7::timer_ticks();
-  st = sarrt_targets::factor_case(m, s.V, work, &logdet);
+  st = sarrt_targets::factor_case(m, g_mem.k.values, work, &logdet);
   const std::uint32_t t1 = m7::timer_ticks();
   const std::int32_t total = m.n + m.part->nnz_l;
   std::int32_t differ = 0;
-  for (std::int32_t k = 0; k < total; ++k) differ += bits(s.V[k]) != ref::kFactor[k];
+  for (std::int32_t k = 0; k < total; ++k) differ += bits(g_mem.k.values[k]) != ref::kFactor[k];
   m7::Line l;
   l.str("entries differing from the host: ").i64(differ).str(" of ").i64(total);
   check("factor: LDL' bit-identical to the host", st == sarrt::Status::kOk && differ == 0, l.c_str());
   check("factor: log det bit-identical", bits(logdet) == ref::kLogdet);
-  sarrt::ldl_selinv(m.pat, sarrt::ldl_one_segment(s.V, total), work);
+  sarrt::ldl_selinv(m.pat, sarrt::ldl_one_segment(g_mem.k.values, total), work);
   const std::uint32_t t2 = m7::timer_ticks();
   differ = 0;
-  for (std::int32_t k = 0; k < m.n; ++k) differ += bits(s.V[k]) != ref::kSelinvDiag[k];
+  for (std::int32_t k = 0; k < m.n; ++k) differ += bits(g_mem.k.values[k]) != ref::kSelinvDiag[k];
   const std::uint64_t h =
-      sarrt_targets::fnv1a64(s.V, static_cast<std::size_t>(total) * sizeof(double), sarrt_targets::kFnvOffset);
+      sarrt_targets::fnv1a64(g_mem.k.values, static_cast<std::size_t>(total) * sizeof(double), sarrt_targets::kFnvOffset);
   check("selinv: diagonal and hash bit-identical", differ == 0 && h == ref::kSelinvHash);
   m7::Line t;
   t.str("ticks (25 MHz virtual; x40 = instructions under -icount shift=0): factor ")

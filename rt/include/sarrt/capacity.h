@@ -21,12 +21,6 @@
 #define SARRT_HOST_MAX_NNZ_L 600000
 #define SARRT_HOST_MAX_NODES 65536
 
-/* Upper bounds of sizeof(sarrt::Workspace) per profile, on 32- and 64-bit
- * targets (checked by static_assert in rt/src/capi.cpp for the profile the
- * library is built with; valid only without SARRT_MAX_* overrides). */
-#define SARRT_WORKSPACE_SIZE_HOST 6434816u
-#define SARRT_WORKSPACE_SIZE_CORTEX_M7 991232u
-
 #if defined(SARRT_PROFILE_CORTEX_M7)
 #ifndef SARRT_MAX_CELLS
 #define SARRT_MAX_CELLS SARRT_CORTEX_M7_MAX_CELLS
@@ -37,7 +31,6 @@
 #ifndef SARRT_MAX_NODES
 #define SARRT_MAX_NODES SARRT_CORTEX_M7_MAX_NODES
 #endif
-#define SARRT_WORKSPACE_SIZE SARRT_WORKSPACE_SIZE_CORTEX_M7
 #else
 #ifndef SARRT_MAX_CELLS
 #define SARRT_MAX_CELLS SARRT_HOST_MAX_CELLS
@@ -48,7 +41,6 @@
 #ifndef SARRT_MAX_NODES
 #define SARRT_MAX_NODES SARRT_HOST_MAX_NODES
 #endif
-#define SARRT_WORKSPACE_SIZE SARRT_WORKSPACE_SIZE_HOST
 #endif
 
 #ifndef SARRT_MAX_FIXED
@@ -61,5 +53,98 @@
 #define SARRT_MAX_HORIZON 20
 #endif
 #define SARRT_WORKSPACE_ALIGN 8
+
+/* The pieces of the runtime's memory (rt.hpp Piece, sarrt.h
+ * sarrt_init_regions), in bytes, as functions of the capacities: K cells,
+ * F fixed effects, Z = nnz(L), M planner nodes, H horizon (latent dimension
+ * K + F). Every piece is aligned to SARRT_PIECE_ALIGN. rt checks each
+ * formula against the real layout by static_assert (rt/src/capi.cpp, for
+ * the profile the library is built with; valid on 32- and 64-bit targets),
+ * and memory_requirements(nullptr) / sarrt_memory_requirements(NULL) return
+ * exactly these values (CTest test_capi, test_host_runtime). */
+#define SARRT_PIECE_ALIGN 8u
+#define SARRT_R8_(x) ((((x) + 7u) / 8u) * 8u)
+#define SARRT_R4_(x) ((((x) + 3u) / 4u) * 4u)
+#define SARRT_MAX_(a, b) ((a) > (b) ? (a) : (b))
+#define SARRT_MIN_(a, b) ((a) < (b) ? (a) : (b))
+#define SARRT_PIECE_STATE_BYTES_FOR(K) (4144u + 8u * (K))
+#define SARRT_PIECE_PART_DATA_BYTES_FOR(K) (2u * (SARRT_R8_(12u + 5u * (K)) + 24u * (K)))
+#define SARRT_PIECE_POSTERIORS_BYTES_FOR(K, F) (2u * (144u + 16u * ((K) + (F)) + 16u * (K)))
+#define SARRT_PIECE_BELIEF_BYTES_FOR(K) SARRT_R8_(9u * (K))
+#define SARRT_PIECE_SCRATCH_BYTES_FOR(K, F) (40u + SARRT_R8_(20u * ((K) + (F))) + 64u * ((K) + (F)) + 16u * (K))
+/* Factor values: K + F + Z doubles; segment 0 also holds the planner's tree. */
+#define SARRT_FACTOR_VALUE_BYTES_FOR(K, F, Z) (8u * ((K) + (F) + (Z)))
+#define SARRT_SEG0_MIN_BYTES_FOR(K, M, H) \
+  (24u * (M) + SARRT_R8_(SARRT_R4_(9u * (K)) + 4u * (K)) + 8192u + 64u + 8u * (H))
+/* Segment 0 as proposed: all values if they fit in 448 KiB, else 448 KiB. */
+#define SARRT_SEG0_SPLIT_BYTES 458752u
+#define SARRT_PIECE_FACTOR_SEG0_BYTES_FOR(K, F, Z, M, H)                   \
+  SARRT_MAX_(SARRT_SEG0_MIN_BYTES_FOR(K, M, H),                              \
+             SARRT_MIN_(SARRT_FACTOR_VALUE_BYTES_FOR(K, F, Z), SARRT_SEG0_SPLIT_BYTES))
+/* Segment 1: the rest, plus one column of slack (the split is at a whole column). */
+#define SARRT_PIECE_FACTOR_SEG1_BYTES_FOR(K, F, Z, M, H)                                                  \
+  (SARRT_FACTOR_VALUE_BYTES_FOR(K, F, Z) <= SARRT_MAX_(SARRT_SEG0_MIN_BYTES_FOR(K, M, H), SARRT_SEG0_SPLIT_BYTES) \
+       ? 0u                                                                                                \
+       : SARRT_FACTOR_VALUE_BYTES_FOR(K, F, Z) -                                                           \
+             SARRT_MAX_(SARRT_SEG0_MIN_BYTES_FOR(K, M, H), SARRT_SEG0_SPLIT_BYTES) + 8u * ((K) + (F)))
+/* One Workspace (init(Workspace&), sarrt_init): every piece, the factor values in one segment. */
+#define SARRT_WORKSPACE_SIZE_FOR(K, F, Z, M, H)                                                  \
+  (SARRT_PIECE_STATE_BYTES_FOR(K) + SARRT_PIECE_PART_DATA_BYTES_FOR(K) +                         \
+   SARRT_PIECE_POSTERIORS_BYTES_FOR(K, F) + SARRT_PIECE_BELIEF_BYTES_FOR(K) +                    \
+   SARRT_PIECE_SCRATCH_BYTES_FOR(K, F) +                                                          \
+   SARRT_MAX_(SARRT_SEG0_MIN_BYTES_FOR(K, M, H), SARRT_FACTOR_VALUE_BYTES_FOR(K, F, Z)))
+
+/* Per profile (the defaults above; SARRT_MAX_FIXED and SARRT_MAX_HORIZON as set). */
+#define SARRT_PIECE_STATE_BYTES_CORTEX_M7 SARRT_PIECE_STATE_BYTES_FOR(SARRT_CORTEX_M7_MAX_CELLS)
+#define SARRT_PIECE_PART_DATA_BYTES_CORTEX_M7 SARRT_PIECE_PART_DATA_BYTES_FOR(SARRT_CORTEX_M7_MAX_CELLS)
+#define SARRT_PIECE_POSTERIORS_BYTES_CORTEX_M7 SARRT_PIECE_POSTERIORS_BYTES_FOR(SARRT_CORTEX_M7_MAX_CELLS, SARRT_MAX_FIXED)
+#define SARRT_PIECE_BELIEF_BYTES_CORTEX_M7 SARRT_PIECE_BELIEF_BYTES_FOR(SARRT_CORTEX_M7_MAX_CELLS)
+#define SARRT_PIECE_SCRATCH_BYTES_CORTEX_M7 SARRT_PIECE_SCRATCH_BYTES_FOR(SARRT_CORTEX_M7_MAX_CELLS, SARRT_MAX_FIXED)
+#define SARRT_PIECE_FACTOR_SEG0_BYTES_CORTEX_M7                                                   \
+  SARRT_PIECE_FACTOR_SEG0_BYTES_FOR(SARRT_CORTEX_M7_MAX_CELLS, SARRT_MAX_FIXED, SARRT_CORTEX_M7_MAX_NNZ_L, \
+                                    SARRT_CORTEX_M7_MAX_NODES, SARRT_MAX_HORIZON)
+#define SARRT_PIECE_FACTOR_SEG1_BYTES_CORTEX_M7                                                   \
+  SARRT_PIECE_FACTOR_SEG1_BYTES_FOR(SARRT_CORTEX_M7_MAX_CELLS, SARRT_MAX_FIXED, SARRT_CORTEX_M7_MAX_NNZ_L, \
+                                    SARRT_CORTEX_M7_MAX_NODES, SARRT_MAX_HORIZON)
+#define SARRT_WORKSPACE_SIZE_CORTEX_M7                                                          \
+  SARRT_WORKSPACE_SIZE_FOR(SARRT_CORTEX_M7_MAX_CELLS, SARRT_MAX_FIXED, SARRT_CORTEX_M7_MAX_NNZ_L, \
+                           SARRT_CORTEX_M7_MAX_NODES, SARRT_MAX_HORIZON)
+#define SARRT_PIECE_STATE_BYTES_HOST SARRT_PIECE_STATE_BYTES_FOR(SARRT_HOST_MAX_CELLS)
+#define SARRT_PIECE_PART_DATA_BYTES_HOST SARRT_PIECE_PART_DATA_BYTES_FOR(SARRT_HOST_MAX_CELLS)
+#define SARRT_PIECE_POSTERIORS_BYTES_HOST SARRT_PIECE_POSTERIORS_BYTES_FOR(SARRT_HOST_MAX_CELLS, SARRT_MAX_FIXED)
+#define SARRT_PIECE_BELIEF_BYTES_HOST SARRT_PIECE_BELIEF_BYTES_FOR(SARRT_HOST_MAX_CELLS)
+#define SARRT_PIECE_SCRATCH_BYTES_HOST SARRT_PIECE_SCRATCH_BYTES_FOR(SARRT_HOST_MAX_CELLS, SARRT_MAX_FIXED)
+#define SARRT_PIECE_FACTOR_SEG0_BYTES_HOST                                                             \
+  SARRT_PIECE_FACTOR_SEG0_BYTES_FOR(SARRT_HOST_MAX_CELLS, SARRT_MAX_FIXED, SARRT_HOST_MAX_NNZ_L, SARRT_HOST_MAX_NODES, \
+                                    SARRT_MAX_HORIZON)
+#define SARRT_PIECE_FACTOR_SEG1_BYTES_HOST                                                             \
+  SARRT_PIECE_FACTOR_SEG1_BYTES_FOR(SARRT_HOST_MAX_CELLS, SARRT_MAX_FIXED, SARRT_HOST_MAX_NNZ_L, SARRT_HOST_MAX_NODES, \
+                                    SARRT_MAX_HORIZON)
+#define SARRT_WORKSPACE_SIZE_HOST                                                                   \
+  SARRT_WORKSPACE_SIZE_FOR(SARRT_HOST_MAX_CELLS, SARRT_MAX_FIXED, SARRT_HOST_MAX_NNZ_L, SARRT_HOST_MAX_NODES, \
+                           SARRT_MAX_HORIZON)
+
+/* The build's own profile (with any SARRT_MAX_* overrides). */
+#define SARRT_PIECE_STATE_BYTES SARRT_PIECE_STATE_BYTES_FOR(SARRT_MAX_CELLS)
+#define SARRT_PIECE_PART_DATA_BYTES SARRT_PIECE_PART_DATA_BYTES_FOR(SARRT_MAX_CELLS)
+#define SARRT_PIECE_POSTERIORS_BYTES SARRT_PIECE_POSTERIORS_BYTES_FOR(SARRT_MAX_CELLS, SARRT_MAX_FIXED)
+#define SARRT_PIECE_BELIEF_BYTES SARRT_PIECE_BELIEF_BYTES_FOR(SARRT_MAX_CELLS)
+#define SARRT_PIECE_SCRATCH_BYTES SARRT_PIECE_SCRATCH_BYTES_FOR(SARRT_MAX_CELLS, SARRT_MAX_FIXED)
+#define SARRT_PIECE_FACTOR_SEG0_BYTES \
+  SARRT_PIECE_FACTOR_SEG0_BYTES_FOR(SARRT_MAX_CELLS, SARRT_MAX_FIXED, SARRT_MAX_NNZ_L, SARRT_MAX_NODES, SARRT_MAX_HORIZON)
+#define SARRT_PIECE_FACTOR_SEG1_BYTES \
+  SARRT_PIECE_FACTOR_SEG1_BYTES_FOR(SARRT_MAX_CELLS, SARRT_MAX_FIXED, SARRT_MAX_NNZ_L, SARRT_MAX_NODES, SARRT_MAX_HORIZON)
+#define SARRT_WORKSPACE_SIZE \
+  SARRT_WORKSPACE_SIZE_FOR(SARRT_MAX_CELLS, SARRT_MAX_FIXED, SARRT_MAX_NNZ_L, SARRT_MAX_NODES, SARRT_MAX_HORIZON)
+#define SARRT_NUM_PIECES 7
+
+/* The profile tag init compares (rt.hpp kProfileTag): 1 = host, 2 =
+ * cortex_m7, plus 16 * the pointer size. */
+#if defined(SARRT_PROFILE_CORTEX_M7)
+#define SARRT_PROFILE_ID 2u
+#else
+#define SARRT_PROFILE_ID 1u
+#endif
+#define SARRT_PROFILE_TAG (SARRT_PROFILE_ID + 16u * (unsigned)sizeof(void*))
 
 #endif /* SARRT_CAPACITY_H */

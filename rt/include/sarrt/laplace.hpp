@@ -160,10 +160,17 @@ struct PartPosterior {
 /// Makes `post` an invalid (unfitted) posterior of the model. O(1).
 void laplace_posterior_clear(const LaplaceModel& m, PartPosterior* post) noexcept;
 
-/// Shared scratch: one value buffer and the work vectors (lives in the
-/// caller's Workspace; both parts use it one after the other).
+/// Shared scratch: the work vectors and the address of the value buffer of
+/// ldl.hpp (D then L, then the selected inverse), which lives elsewhere (the
+/// runtime's factor pieces; LaplaceScratchBuffer below for host code). Both
+/// parts use it one after the other. The value buffer is given in two
+/// segments: a model's n + nnz(L) slots are all in vseg[0] if they fit in
+/// vseg_slots[0], else split at the largest prefix of whole columns that fits
+/// (ldl.hpp LdlValues), the rest in vseg[1], which must then hold them
+/// (laplace_values_fit). Results are bit-identical for every split.
 struct LaplaceScratch {
-  double V[kMaxLatent + kMaxNnzL];  ///< value buffer of ldl.hpp (D then L, then selected inverse)
+  double* vseg[2];                  ///< value buffer segments (vseg[1] may be null if unused)
+  std::int64_t vseg_slots[2];       ///< their capacity in doubles
   double ldl_x[kMaxLatent];         ///< LdlWork::x (kept zero)
   std::int32_t ldl_iw[3 * kMaxLatent];
   double z[kMaxLatent];             ///< current Newton iterate (original order)
@@ -176,6 +183,25 @@ struct LaplaceScratch {
   double eta[kMaxCells];            ///< linear predictor at visited cells
   double w[kMaxCells];              ///< W_c at visited cells
   bool sens_valid;                  ///< dz holds dz*/dtheta of the last finished theta
+};
+
+/// The value buffer of model m in s's segments (split as said above).
+LdlValues laplace_values(const LaplaceModel& m, const LaplaceScratch& s) noexcept;
+/// True if s's segments hold the value buffer of model m. O(log n).
+bool laplace_values_fit(const LaplaceModel& m, const LaplaceScratch& s) noexcept;
+
+/// A LaplaceScratch with its own one-segment value buffer of the profile's
+/// capacity (host tools and tests: allocate it on the heap, it is large).
+struct LaplaceScratchBuffer : LaplaceScratch {
+  double values[kMaxLatent + kMaxNnzL];
+  LaplaceScratchBuffer() noexcept : LaplaceScratch() {
+    vseg[0] = values;
+    vseg[1] = nullptr;
+    vseg_slots[0] = static_cast<std::int64_t>(kMaxLatent) + kMaxNnzL;
+    vseg_slots[1] = 0;
+  }
+  LaplaceScratchBuffer(const LaplaceScratchBuffer&) = delete;
+  LaplaceScratchBuffer& operator=(const LaplaceScratchBuffer&) = delete;
 };
 
 struct LaplaceOptions {

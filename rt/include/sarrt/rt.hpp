@@ -4,8 +4,10 @@
 //
 //   init(pack) -> [observe(cell, n, m) -> update(budget) -> plan(budget)]*
 //
-// All state lives in one caller-owned Workspace (plain fixed arrays sized by
-// rt/config.hpp; sizeof(Workspace) is the RAM footprint). The pack is read
+// All state lives in caller-owned memory: one Workspace (plain fixed arrays
+// sized by rt/config.hpp; sizeof(Workspace) is the RAM footprint), or one
+// caller-provided region per piece (Memory: each piece can go into its own
+// RAM block; memory_requirements gives the sizes before anything is allocated). The pack is read
 // in place and must outlive the workspace. No function allocates, throws or
 // blocks past its budget; every one is noexcept. A call that fails returns
 // its Status and changes nothing already stored. Reaching an iteration cap
@@ -85,56 +87,112 @@ inline constexpr std::uint32_t kProfileTag =
 #endif
     + 16u * static_cast<std::uint32_t>(sizeof(void*));
 
-namespace detail {
-constexpr std::size_t cmax(std::size_t a, std::size_t b) noexcept { return a > b ? a : b; }
-/// Bytes of the scratch shared by validation, inference and the planner.
-inline constexpr std::size_t kScratchBytes = cmax(sizeof(PackScratch), cmax(sizeof(LaplaceScratch), sizeof(PlannerState)));
-/// Bytes of the kept state: the per-part model, data and posterior, the
-/// belief map and explored flags, the eigenvalue table, plus 1 KiB for the
-/// header, options, pack view, counters and the planner's warm start.
-inline constexpr std::size_t kStateBytes =
-    1024 + sizeof(Options) + sizeof(PackView) + sizeof(GmrfTable) + sizeof(PlanDiagnostics) +
-    static_cast<std::size_t>(kMaxHorizon) * sizeof(Action) +
-    static_cast<std::size_t>(kNumParts) * (sizeof(LaplaceModel) + sizeof(PartData) + sizeof(PartPosterior)) +
-    static_cast<std::size_t>(kMaxCells) * (sizeof(std::uint8_t) + sizeof(double));
-}  // namespace detail
-
-/// Alignment and size of a Workspace for this capacity profile (the C twins
-/// are sarrt_workspace_align() / sarrt_workspace_size()).
-inline constexpr std::size_t kWorkspaceAlign = 8;
-inline constexpr std::size_t kWorkspaceBytes = (detail::kStateBytes + detail::kScratchBytes + 7u) / 8u * 8u;
-
-/// The pieces of the runtime's memory. Today all of them live inside the one
-/// Workspace below (caller-provided regions per piece are not implemented
-/// yet: targets/README.md); workspace_pieces() reports them so that a
-/// firmware integrator sees what each costs before anything is allocated.
+/// The pieces of the runtime's memory. A firmware gives each piece as its
+/// own region (Memory, init(Memory)), so that each can go into a RAM block
+/// of its own; init(Workspace&) carves all of them out of one Workspace.
 enum class Piece : std::int32_t {
-  kState = 0,         ///< header, options, pack view, eigenvalue table, models, counters, planner warm start
-  kPartData = 1,      ///< observations of both parts (PartData x 2)
-  kPosteriors = 2,    ///< posteriors of both parts (PartPosterior x 2)
-  kBelief = 3,        ///< belief map and explored flags
-  kScratch = 4,       ///< validation / inference work vectors / planner tree, minus the factor values
-  kFactorValues = 5,  ///< the factor's value buffer (D, L, selected inverse); the planner's tree overlaps it
+  kState = 0,        ///< header, options, pack view, eigenvalue table, models, counters, planner warm start
+  kPartData = 1,     ///< observations of the parts (PartData per part)
+  kPosteriors = 2,   ///< posteriors of the parts (PartPosterior per part)
+  kBelief = 3,       ///< belief map and explored flags
+  kScratch = 4,      ///< inference work vectors (LaplaceScratch)
+  kFactorSeg0 = 5,   ///< factor values, slots before the split column (D and the first columns of L);
+                     ///< the planner's tree and init's validation scratch overlap it (or segment 1,
+                     ///< if segment 0 is smaller than the tree)
+  kFactorSeg1 = 6,   ///< factor values from the split column on (may be empty)
 };
-inline constexpr std::int32_t kNumPieces = 6;
+inline constexpr std::int32_t kNumPieces = 7;
 struct PieceSize {
   std::size_t bytes;
   std::size_t align;
 };
-/// Size and alignment of each piece of this profile's Workspace, indexed by
-/// Piece; the sizes add up to at most sizeof(Workspace). Cannot fail.
+
+/// One caller-provided memory region.
+struct Region {
+  void* base;
+  std::size_t bytes;
+};
+/// The runtime's memory, one region per Piece (index = Piece).
+struct Memory {
+  Region piece[kNumPieces];
+};
+
+namespace detail {
+constexpr std::size_t cmax(std::size_t a, std::size_t b) noexcept { return a > b ? a : b; }
+constexpr std::size_t round8(std::size_t b) noexcept { return (b + 7u) / 8u * 8u; }
+/// The capacity sizes of the pieces (memory_requirements(nullptr)): the
+/// formulas of capacity.h, checked against the real layout by static_assert
+/// (rt/src/workspace_internal.hpp).
+inline constexpr std::size_t kStatePieceBytes = SARRT_PIECE_STATE_BYTES;
+inline constexpr std::size_t kFactorValueBytes = SARRT_FACTOR_VALUE_BYTES_FOR(SARRT_MAX_CELLS, SARRT_MAX_FIXED, SARRT_MAX_NNZ_L);
+/// What segment 0 must hold at least besides values: the planner's tree and
+/// the validation scratch overlap it.
+inline constexpr std::size_t kSeg0MinBytes = SARRT_SEG0_MIN_BYTES_FOR(SARRT_MAX_CELLS, SARRT_MAX_NODES, SARRT_MAX_HORIZON);
+/// Segment 0's size memory_requirements() proposes when the values do not
+/// fit in one piece: 448 KiB, so that segment 0 leaves 12.5 % of a 512 KiB
+/// RAM block free.
+inline constexpr std::size_t kSeg0SplitBytes = SARRT_SEG0_SPLIT_BYTES;
+inline constexpr std::size_t kCapacityPieceBytes[kNumPieces] = {
+    SARRT_PIECE_STATE_BYTES,   SARRT_PIECE_PART_DATA_BYTES,   SARRT_PIECE_POSTERIORS_BYTES,
+    SARRT_PIECE_BELIEF_BYTES,  SARRT_PIECE_SCRATCH_BYTES,     SARRT_PIECE_FACTOR_SEG0_BYTES,
+    SARRT_PIECE_FACTOR_SEG1_BYTES};
+constexpr std::size_t sum_pieces(std::int32_t k) noexcept {
+  return k == 5 ? 0u : kCapacityPieceBytes[k] + sum_pieces(k + 1);
+}
+/// A Workspace holds the factor values in one segment (no column slack).
+inline constexpr std::size_t kWorkspaceValueBytes = cmax(kSeg0MinBytes, kFactorValueBytes);
+}  // namespace detail
+
+/// Alignment of every piece and of a Workspace (the C twins are
+/// SARRT_PIECE_ALIGN / SARRT_WORKSPACE_ALIGN).
+inline constexpr std::size_t kPieceAlign = SARRT_PIECE_ALIGN;
+inline constexpr std::size_t kWorkspaceAlign = 8;
+/// Size of a Workspace for this capacity profile: the capacity pieces one
+/// after the other, the factor values in one segment (the C twin is
+/// sarrt_workspace_size()).
+inline constexpr std::size_t kWorkspaceBytes = detail::sum_pieces(0) + detail::kWorkspaceValueBytes;
+static_assert(kWorkspaceBytes == SARRT_WORKSPACE_SIZE, "capacity.h's SARRT_WORKSPACE_SIZE_FOR disagrees");
+
+/// Size and alignment of every piece (indexed by Piece) that init() needs.
+/// pack == nullptr: this profile's capacity (any pack that fits the profile
+/// initializes in regions of these sizes; equal to capacity.h's
+/// SARRT_PIECE_<NAME>_BYTES_<PROFILE> macros). Else the sizes that this pack
+/// needs (validated first: the pack's status on failure, out untouched), so
+/// a firmware can size its regions per mission. The factor values are
+/// proposed in one piece (kFactorSeg0, kFactorSeg1 empty) if they fit in
+/// 448 KiB, else split: kFactorSeg0 448 KiB, kFactorSeg1 the rest. Segment 0
+/// also holds the planner's tree, so it is never smaller than that. Any other
+/// split is fine (memory_requirements_split). kInvalidArgument for a null
+/// out. O(pack size) for a pack, O(1) for nullptr.
+[[nodiscard]] Status memory_requirements(const void* pack, std::size_t pack_len, PieceSize out[kNumPieces]) noexcept;
+/// As memory_requirements for a pack (not nullptr), with segment 0 given as
+/// seg0_bytes: out[kFactorSeg1] is then what segment 1 needs for the split
+/// that init() chooses from seg0_bytes (the largest prefix of whole columns
+/// that fits), and at least the planner's tree if segment 0 cannot hold it
+/// (the tree goes into segment 1 then). kInvalidArgument for a null out or
+/// pack, or a seg0_bytes below the factor's diagonal (n doubles).
+[[nodiscard]] Status memory_requirements_split(const void* pack, std::size_t pack_len, std::size_t seg0_bytes,
+                                               PieceSize out[kNumPieces]) noexcept;
+/// The capacity pieces (memory_requirements(nullptr)); kept for old callers.
 void workspace_pieces(PieceSize out[kNumPieces]) noexcept;
 /// Short static name of a piece ("state", "part data", ...); never null.
 const char* piece_name(Piece p) noexcept;
 
 /// The whole runtime state, opaque: its layout is private to rt (read it
-/// through the accessors below). Zero-initialization is not required: init()
-/// sets everything, and every other call recognises a workspace that init()
-/// built by a magic value and a checksum of its state header, so calls on
-/// uninitialized or garbage memory return kNotInitialized (never a crash).
-/// Relocation: a workspace may be copied (memcpy, or plain assignment) to
-/// any other kWorkspaceAlign-aligned address between calls and used there;
-/// the pack it was initialized with must stay where it was.
+/// through the accessors below). Either a Workspace object holding every
+/// piece (init(Workspace&, ...)), or, after init(const Memory&, ...), the
+/// state piece of a Memory (the other pieces are elsewhere; sizeof does not
+/// apply then: never copy it by assignment). Zero-initialization is not
+/// required: init() sets everything, and every other call recognises a
+/// workspace that init() built by a magic value and a checksum of its state
+/// header, so calls on uninitialized or garbage memory return
+/// kNotInitialized (never a crash).
+/// Relocation: a Workspace initialized by init(Workspace&, ...) may be copied
+/// (memcpy, or plain assignment) to any other kWorkspaceAlign-aligned address
+/// between calls and used there. The pieces of a Memory must not move: the
+/// state records their addresses, and a state piece found at another address
+/// than init() gave it is not initialized (kNotInitialized; re-run init to
+/// move). In both cases the pack must stay where it was.
 /// Threading and interrupts: calls on one workspace must not overlap (none is
 /// reentrant for the same workspace: the caller serializes them, e.g. one
 /// task owns it; an interrupt handler must not call into a workspace whose
@@ -173,6 +231,30 @@ struct Workspace {
 /// init_checked with the caller's compile-time view of the layout.
 [[nodiscard]] inline Status init(Workspace& ws, const void* pack, std::size_t pack_len, const Options& opt) noexcept {
   return init_checked(ws, sizeof(Workspace), kProfileTag, pack, pack_len, opt);
+}
+
+/// init with the runtime's memory in caller-provided regions (one per Piece,
+/// sizes from memory_requirements). The regions are checked first: each
+/// base non-null and kPieceAlign-aligned (kFactorSeg1 may be {nullptr, 0}
+/// when segment 0 holds every value), no two overlapping (an empty region
+/// overlaps nothing), the state and scratch at least their fixed sizes, one
+/// factor segment large enough for the planner's tree (segment 0 if it is,
+/// else segment 1); else kInvalidArgument and nothing is written. Then the
+/// pack is validated (its status on failure), writing only into the tree's
+/// segment; then the sizes that depend on the pack (part data, posteriors,
+/// belief, factor values: each part's values split at the largest prefix of
+/// whole columns that fits in segment 0, the rest in segment 1) are checked:
+/// kInvalidArgument if one is too small. On any failure only the scratch
+/// pieces (kScratch, kFactorSeg0, kFactorSeg1) may have been written, so a
+/// mission initialized in the same regions before stays usable bit for bit.
+/// Then as init(Workspace&). On success *ws (non-null, else
+/// kInvalidArgument; untouched on failure) is the workspace to pass to every
+/// other call: the state region itself. Time as init plus O(log n).
+[[nodiscard]] Status init_checked(const Memory& mem, std::uint32_t profile_tag, const void* pack,
+                                  std::size_t pack_len, const Options& opt, Workspace** ws) noexcept;
+[[nodiscard]] inline Status init(const Memory& mem, const void* pack, std::size_t pack_len, const Options& opt,
+                                 Workspace** ws) noexcept {
+  return init_checked(mem, kProfileTag, pack, pack_len, opt, ws);
 }
 
 /// Records that the UAV explored a cell (it is now there). The posterior is

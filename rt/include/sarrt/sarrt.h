@@ -6,16 +6,19 @@
  * (rt uses no exceptions, RTTI or heap, so no -lstdc++ is needed with gcc for
  * the runtime itself; link with g++ if your toolchain wants it).
  *
- * Memory: the caller owns the workspace memory: at least
- * sarrt_workspace_size() bytes (compile time: SARRT_WORKSPACE_SIZE, an upper
- * bound for this capacity profile on 32- and 64-bit targets), aligned to
- * sarrt_workspace_align() (SARRT_WORKSPACE_ALIGN), typically a static array.
+ * Memory: the caller owns the runtime's memory: either one workspace of at
+ * least sarrt_workspace_size() bytes (compile time: SARRT_WORKSPACE_SIZE,
+ * exact for this capacity profile on 32- and 64-bit targets), aligned to
+ * sarrt_workspace_align() (SARRT_WORKSPACE_ALIGN), typically a static array;
+ * or one region per piece (sarrt_init_regions; sizes from
+ * sarrt_memory_requirements or the SARRT_PIECE_* macros of capacity.h).
  * It need not be zeroed: a workspace that sarrt_init built is recognised by a
  * magic value and a checksum of its state header, so every call on memory
  * that sarrt_init did not build (whatever its bytes, also after a failed
  * sarrt_init on such memory) returns SARRT_NOT_INITIALIZED (accessors: their
- * "none" value). Relocation: between calls the workspace may be copied to
- * another suitably aligned buffer and used there; the pack must not move.
+ * "none" value). Relocation: between calls a workspace from sarrt_init may
+ * be copied to another suitably aligned buffer and used there; regions from
+ * sarrt_init_regions must not move; the pack must not move.
  *
  * Threading and interrupts: calls on one workspace must not overlap (the
  * caller serializes them; an interrupt handler must not call into a
@@ -65,8 +68,8 @@ enum { SARRT_EXPLORE = 0, SARRT_FLY_THROUGH = 1, SARRT_JUMP = 2 };
 /* Outcomes of a bounded computation (not errors). */
 enum { SARRT_CONVERGED = 0, SARRT_ITERATION_CAP = 1, SARRT_DEADLINE = 2, SARRT_FAILED_KEPT_LAST = 3 };
 
-/* Workspace size and alignment at compile time: SARRT_WORKSPACE_SIZE (an
- * upper bound for the profile the including code is compiled with:
+/* Workspace size and alignment at compile time: SARRT_WORKSPACE_SIZE (for
+ * the profile the including code is compiled with:
  * SARRT_WORKSPACE_SIZE_HOST or SARRT_WORKSPACE_SIZE_CORTEX_M7) and
  * SARRT_WORKSPACE_ALIGN, in sarrt/capacity.h. */
 
@@ -133,12 +136,60 @@ void sarrt_default_options(sarrt_options* opt);
 const char* sarrt_status_name(int status);
 
 /* mem: at least sarrt_workspace_size() bytes aligned to sarrt_workspace_align()
- * (else SARRT_INVALID_ARGUMENT, nothing written; a buffer sized with another
- * profile's SARRT_WORKSPACE_SIZE than the library's is caught here). pack: 8-byte aligned, must
- * outlive the workspace. opt may be NULL (defaults). Options that sarrt_plan
- * would refuse are refused here (SARRT_INVALID_ARGUMENT). On failure the
- * workspace is as it was (an initialized one stays usable). */
-int sarrt_init(void* mem, size_t mem_size, const void* pack, size_t pack_len, const sarrt_options* opt);
+ * (else SARRT_INVALID_ARGUMENT, nothing written). A caller compiled with
+ * another capacity profile or other SARRT_MAX_* values than the library gets
+ * SARRT_LAYOUT_MISMATCH (sarrt_init passes the caller's SARRT_PROFILE_TAG and
+ * SARRT_WORKSPACE_SIZE). pack: 8-byte aligned, must outlive the workspace.
+ * opt may be NULL (defaults). Options that sarrt_plan would refuse are
+ * refused here (SARRT_INVALID_ARGUMENT). On failure the workspace is as it
+ * was (an initialized one stays usable). */
+int sarrt_init_profile(void* mem, size_t mem_size, uint32_t profile_tag, size_t caller_workspace_size,
+                       const void* pack, size_t pack_len, const sarrt_options* opt);
+static inline int sarrt_init(void* mem, size_t mem_size, const void* pack, size_t pack_len, const sarrt_options* opt) {
+  return sarrt_init_profile(mem, mem_size, SARRT_PROFILE_TAG, SARRT_WORKSPACE_SIZE, pack, pack_len, opt);
+}
+
+/* Caller-provided memory regions (rt.hpp Memory): one region per piece, so
+ * that each piece can go into a RAM block of its own. */
+enum {
+  SARRT_PIECE_STATE = 0,       /* the state; also the workspace handle */
+  SARRT_PIECE_PART_DATA = 1,   /* observations */
+  SARRT_PIECE_POSTERIORS = 2,  /* posteriors */
+  SARRT_PIECE_BELIEF = 3,      /* belief map and explored flags */
+  SARRT_PIECE_SCRATCH = 4,     /* inference work vectors */
+  SARRT_PIECE_FACTOR_SEG0 = 5, /* factor values before the split column; the planner's tree */
+  SARRT_PIECE_FACTOR_SEG1 = 6  /* factor values from the split column on (may be empty) */
+};
+typedef struct sarrt_region {
+  void* base;
+  size_t bytes;
+} sarrt_region;
+typedef struct sarrt_piece_size {
+  size_t bytes;
+  size_t align;
+} sarrt_piece_size;
+/* Sizes per piece (rt.hpp memory_requirements): pack NULL gives this
+ * profile's capacity (= the SARRT_PIECE_<NAME>_BYTES macros of capacity.h;
+ * compile time for another profile: SARRT_PIECE_<NAME>_BYTES_CORTEX_M7 /
+ * _HOST), else what this pack needs (the pack's status if it is refused). */
+int sarrt_memory_requirements(const void* pack, size_t pack_len, sarrt_piece_size out[SARRT_NUM_PIECES]);
+/* As sarrt_memory_requirements for a pack with segment 0 of seg0_bytes. */
+int sarrt_memory_requirements_split(const void* pack, size_t pack_len, size_t seg0_bytes,
+                                    sarrt_piece_size out[SARRT_NUM_PIECES]);
+/* init in regions: each base non-NULL and SARRT_PIECE_ALIGN-aligned (the
+ * factor segment 1 may be {NULL, 0} when segment 0 holds every value), each
+ * at least what the pack needs, none overlapping another; else
+ * SARRT_INVALID_ARGUMENT and nothing written (a mission already in these
+ * regions stays usable bit for bit, also after a refused pack or options).
+ * On success *ws is the workspace for every other call (the state region).
+ * The regions must not move: a state region copied elsewhere is not
+ * initialized there (SARRT_NOT_INITIALIZED). */
+int sarrt_init_regions_profile(const sarrt_region regions[SARRT_NUM_PIECES], uint32_t profile_tag, const void* pack,
+                               size_t pack_len, const sarrt_options* opt, void** ws);
+static inline int sarrt_init_regions(const sarrt_region regions[SARRT_NUM_PIECES], const void* pack, size_t pack_len,
+                                     const sarrt_options* opt, void** ws) {
+  return sarrt_init_regions_profile(regions, SARRT_PROFILE_TAG, pack, pack_len, opt, ws);
+}
 /* explored_fraction in (0, 1] scales the exposure (1 = the whole cell). */
 int sarrt_observe(void* ws, int32_t cell, double detected, double injured, double explored_fraction);
 int sarrt_move_to(void* ws, int32_t cell);
