@@ -18,11 +18,19 @@ namespace sarrt_targets {
 /// O(flops of one factorization). Fails with the factorization's status.
 [[nodiscard]] sarrt::Status factor_case(const sarrt::LaplaceModel& m, double* V, const sarrt::LdlWork& work,
                                         double* logdet) noexcept;
+/// The same with the n + nnz_l slots in the segments of `vals` (ldl.hpp
+/// LdlValues; bit-identical results for every split).
+[[nodiscard]] sarrt::Status factor_case(const sarrt::LaplaceModel& m, const sarrt::LdlValues& vals,
+                                        const sarrt::LdlWork& work, double* logdet) noexcept;
 
 /// One step of a mission: init from the pack, observe obs, update with
 /// `update_iterations`, plan with `plan_iterations`. *post_hash gets the
 /// FNV-1a 64 of theta, eta_mean, eta_var of every part; *plan the plan.
 [[nodiscard]] sarrt::Status one_step(sarrt::Workspace& ws, const void* pack, std::size_t len, const ReplayObs& obs,
+                                     std::int64_t update_iterations, std::int64_t plan_iterations,
+                                     std::uint64_t* post_hash, sarrt::Plan* plan) noexcept;
+/// The same with the runtime's memory in caller-provided regions.
+[[nodiscard]] sarrt::Status one_step(const sarrt::Memory& mem, const void* pack, std::size_t len, const ReplayObs& obs,
                                      std::int64_t update_iterations, std::int64_t plan_iterations,
                                      std::uint64_t* post_hash, sarrt::Plan* plan) noexcept;
 

@@ -78,14 +78,21 @@ std::uint64_t fnv1a64(const void* data, std::size_t len, std::uint64_t h) noexce
   return h;
 }
 
-ReplayResult replay_run(sarrt::Workspace& ws, const ReplayConfig& cfg, ReplaySink sink, void* ctx,
-                        const ReplayHooks* hooks) noexcept {
-  ReplayResult r{sarrt::Status::kOk, 0, kFnvOffset};
-  Buf b;
+namespace {
+
+sarrt::Options replay_options(const ReplayConfig& cfg) noexcept {
   sarrt::Options opt = sarrt::default_options();
   opt.seed = cfg.seed;
-  sarrt::Status st = sarrt::init(ws, cfg.pack, cfg.pack_len, opt);
-  if (st != sarrt::Status::kOk) return fail(b, sink, ctx, r, st, "init");
+  return opt;
+}
+
+// The replay on a workspace that init gave (status init_st; ws used only if kOk).
+ReplayResult replay_after_init(sarrt::Workspace* wsp, sarrt::Status st, const ReplayConfig& cfg, ReplaySink sink,
+                               void* ctx, const ReplayHooks* hooks) noexcept {
+  ReplayResult r{sarrt::Status::kOk, 0, kFnvOffset};
+  Buf b;
+  if (st != sarrt::Status::kOk || wsp == nullptr) return fail(b, sink, ctx, r, st, "init");
+  sarrt::Workspace& ws = *wsp;
   const std::int32_t n_cells = sarrt::num_cells(ws), n_parts = sarrt::num_parts(ws);
   b.s("replay cells ").i(n_cells).s(" parts ").i(n_parts).s(" steps ").i(cfg.n_steps);
   b.s(" update_iters ").i(cfg.update_iterations).s(" plan_iters ").i(cfg.plan_iterations);
@@ -147,6 +154,20 @@ ReplayResult replay_run(sarrt::Workspace& ws, const ReplayConfig& cfg, ReplaySin
   b.s("checksum ").x(r.checksum).s(" steps ").i(r.steps_done);
   b.flush(sink, ctx);
   return r;
+}
+
+}  // namespace
+
+ReplayResult replay_run(sarrt::Workspace& ws, const ReplayConfig& cfg, ReplaySink sink, void* ctx,
+                        const ReplayHooks* hooks) noexcept {
+  return replay_after_init(&ws, sarrt::init(ws, cfg.pack, cfg.pack_len, replay_options(cfg)), cfg, sink, ctx, hooks);
+}
+
+ReplayResult replay_run(const sarrt::Memory& mem, const ReplayConfig& cfg, ReplaySink sink, void* ctx,
+                        const ReplayHooks* hooks) noexcept {
+  sarrt::Workspace* ws = nullptr;
+  const sarrt::Status st = sarrt::init(mem, cfg.pack, cfg.pack_len, replay_options(cfg), &ws);
+  return replay_after_init(ws, st, cfg, sink, ctx, hooks);
 }
 
 }  // namespace sarrt_targets

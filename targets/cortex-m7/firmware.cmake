@@ -66,7 +66,7 @@ endforeach()
 # Stack depth report for tools/footprint: every object of the image.
 set(M7_SU_FLAGS -fstack-usage -fcallgraph-info=su)
 target_compile_options(sarrt PRIVATE ${M7_SU_FLAGS})
-add_library(m7_support STATIC ${M7_DIR}/startup.cpp ${M7_DIR}/semihost.cpp
+add_library(m7_support STATIC ${M7_DIR}/startup.cpp ${M7_DIR}/semihost.cpp ${M7_DIR}/h743_memory.cpp
             ${M7_COMMON}/replay.cpp ${M7_COMMON}/replay_obs.cpp ${M7_COMMON}/cases.cpp)
 target_include_directories(m7_support PUBLIC ${M7_DIR} ${M7_COMMON})
 target_link_libraries(m7_support PUBLIC sarrt)
@@ -74,13 +74,22 @@ target_compile_options(m7_support PRIVATE ${M7_SU_FLAGS} -Wall -Wextra -Werror -
 
 # No heap: any reference to these becomes an undefined __wrap_ symbol.
 set(M7_HEAP_TRAP -Wl,--wrap=malloc,--wrap=free,--wrap=calloc,--wrap=realloc,--wrap=_malloc_r,--wrap=_free_r,--wrap=_calloc_r,--wrap=_realloc_r)
-# Linker scripts: h743.ld (the STM32H743 blocks; every image) and m7.ld (one
-# 1 MiB RAM; kept for images whose Workspace does not fit a block yet).
+# Linker scripts: h743.ld (the STM32H743 blocks) and m7.ld (one flat 1 MiB
+# RAM). SARRT_M7_LAYOUT picks the images' script: h743 once the runtime's
+# pieces fit the blocks (tools/footprint --memory), flat until then; the
+# traps and the fit image always use h743.ld.
 set(M7_H743_LD ${M7_DIR}/h743.ld)
+set(SARRT_M7_LAYOUT flat CACHE STRING "linker layout of the Cortex-M7 images: h743 (h743.ld) or flat (m7.ld)")
+set_property(CACHE SARRT_M7_LAYOUT PROPERTY STRINGS h743 flat)
+if(SARRT_M7_LAYOUT STREQUAL "h743")
+  set(M7_IMAGE_LD ${M7_H743_LD})
+else()
+  set(M7_IMAGE_LD ${M7_DIR}/m7.ld)
+endif()
 function(m7_firmware name)
   cmake_parse_arguments(F "" "PACK;LD" "SOURCES;DEFINES" ${ARGN})
   if(NOT F_LD)
-    set(F_LD ${M7_H743_LD})
+    set(F_LD ${M7_IMAGE_LD})
   endif()
   add_executable(${name} ${F_SOURCES} $<TARGET_OBJECTS:m7_pack_${F_PACK}>)
   set_target_properties(${name} PROPERTIES SUFFIX ".elf")
@@ -92,19 +101,30 @@ function(m7_firmware name)
   set_property(TARGET ${name} APPEND PROPERTY LINK_DEPENDS ${F_LD})
 endfunction()
 
+# The H743 probe: the 50 x 33 replay image linked with h743.ld whatever
+# SARRT_M7_LAYOUT says, with --noinhibit-exec so that a block overflow is
+# reported (ld's warnings in the build log) and the ELF still written:
+# tools/footprint --memory reads the block table from it while the images
+# are on the flat layout. Never run.
+m7_firmware(sarrt-m7-h743-probe LD ${M7_H743_LD} PACK bayreuth SOURCES ${M7_DIR}/replay_main.cpp
+            DEFINES SARRT_M7_REPLAY_STEPS=sarrt_targets::kReplayObsBayreuthCount
+                    SARRT_M7_REPLAY_UPDATE_ITERS=sarrt_targets::kFullUpdateIterations
+                    SARRT_M7_REPLAY_PLAN_ITERS=sarrt_targets::kFullPlanIterations)
+target_link_options(sarrt-m7-h743-probe PRIVATE -Wl,--noinhibit-exec)
+
 foreach(mission ${M7_MISSIONS})
-  m7_firmware(sarrt-m7-tests-${mission} LD ${M7_DIR}/m7.ld PACK ${mission} SOURCES ${M7_DIR}/ontarget.cpp
+  m7_firmware(sarrt-m7-tests-${mission} PACK ${mission} SOURCES ${M7_DIR}/ontarget.cpp
               DEFINES SARRT_M7_REF_HEADER="${M7_GEN}/ref_${mission}.hpp")
   add_dependencies(sarrt-m7-tests-${mission} m7_ref_${mission})
   set_source_files_properties(${M7_DIR}/ontarget.cpp PROPERTIES OBJECT_DEPENDS ${M7_GEN}/ref_${mission}.hpp)
 endforeach()
 # Replays: the CI one (demo, kCiSteps, CI budgets) and the full one (50 x 33,
 # every observation, full budgets; label slow).
-m7_firmware(sarrt-m7-replay-ci LD ${M7_DIR}/m7.ld PACK demo SOURCES ${M7_DIR}/replay_main.cpp
+m7_firmware(sarrt-m7-replay-ci PACK demo SOURCES ${M7_DIR}/replay_main.cpp
             DEFINES SARRT_M7_REPLAY_STEPS=sarrt_targets::kCiSteps
                     SARRT_M7_REPLAY_UPDATE_ITERS=sarrt_targets::kCiUpdateIterations
                     SARRT_M7_REPLAY_PLAN_ITERS=sarrt_targets::kCiPlanIterations)
-m7_firmware(sarrt-m7-replay-full LD ${M7_DIR}/m7.ld PACK bayreuth SOURCES ${M7_DIR}/replay_main.cpp
+m7_firmware(sarrt-m7-replay-full PACK bayreuth SOURCES ${M7_DIR}/replay_main.cpp
             DEFINES SARRT_M7_REPLAY_STEPS=sarrt_targets::kReplayObsBayreuthCount
                     SARRT_M7_REPLAY_UPDATE_ITERS=sarrt_targets::kFullUpdateIterations
                     SARRT_M7_REPLAY_PLAN_ITERS=sarrt_targets::kFullPlanIterations)

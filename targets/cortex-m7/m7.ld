@@ -1,6 +1,7 @@
 /* SPDX-License-Identifier: BSD-3-Clause */
 /* SPDX-FileCopyrightText: 2026 The sarrt authors */
-/* Linker script: Cortex-M7 firmware for QEMU mps2-an500, clamped to an
+/* Linker script (flat layout, SARRT_M7_LAYOUT=flat; the default is h743.ld):
+ * Cortex-M7 firmware for QEMU mps2-an500, clamped to an
  * STM32H743-class budget so that an overflow is a link error:
  *   FLASH 2 MiB  (code, constant data, the embedded mission pack)
  *   RAM   1 MiB  (.data, .bss incl. the Workspace, the stack)
@@ -69,6 +70,8 @@ SECTIONS
     __bss_start = .;
     *(.bss .bss.*)
     *(COMMON)
+    /* The H743 block sections (h743.hpp), all in the one RAM here. */
+    *(.dtcm_bss .dtcm_bss.*) *(.axi_bss .axi_bss.*) *(.sram123_bss .sram123_bss.*) *(.sram4_bss .sram4_bss.*)
     . = ALIGN(8);
     __bss_end = .;
   } > RAM

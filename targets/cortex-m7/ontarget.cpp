@@ -8,8 +8,10 @@
 // the host's results, and the CI replay's checksum. Prints one line per test
 // and "N passed, N failed"; the exit code (semihosting) is the failure count.
 #include <cstring>
+#include <new>
 
 #include "cases.hpp"
+#include "h743_memory.hpp"
 #include "replay.hpp"
 #include "sarrt/rt.hpp"
 #include "semihost.hpp"
@@ -20,19 +22,20 @@ extern "C" const std::size_t sarrt_pack_len;
 
 namespace {
 
-// .bss: the RAM footprint, checked by the linker script. Before init() the
-// kernel tests use the same memory through the public kernel types.
-union Memory {
-  sarrt::Workspace ws;
-  struct Kernels {
-    sarrt::PackScratch pack;
-    sarrt::GmrfTable gmrf;
-    sarrt::LaplaceScratch laplace;
-    double values[sarrt::kMaxLatent + sarrt::kMaxNnzL];  // the factor values (pieces kFactorSeg0/1 in the runtime)
-  } k;
-} g_mem;
-static_assert(sizeof(Memory) == sizeof(sarrt::Workspace), "the kernel tests need no RAM beyond the workspace");
-sarrt::Workspace& g_ws = g_mem.ws;
+// The runtime's memory: one static array per piece in its H743 block
+// (h743_memory.cpp; the linker script checks every block). Before init()
+// the kernel tests use the same pieces through the public kernel types: the
+// validation scratch at the start of factor segment 0 (where init puts it),
+// the eigenvalue table in the state piece, the Laplace work vectors in the
+// scratch piece, the factor values in the two factor segments.
+const sarrt::Memory& g_mem = m7::h743_memory();
+unsigned char* piece(sarrt::Piece p) { return static_cast<unsigned char*>(g_mem.piece[static_cast<int>(p)].base); }
+std::size_t piece_bytes(sarrt::Piece p) { return g_mem.piece[static_cast<int>(p)].bytes; }
+template <class T>
+T& in_piece(sarrt::Piece p) {
+  return *new (piece(p)) T;  // trivial types: no initialization, no allocation
+}
+sarrt::PackScratch& pack_scratch() { return in_piece<sarrt::PackScratch>(sarrt::Piece::kFactorSeg0); }
 int g_passed = 0, g_failed = 0;
 
 void check(const char* name, bool ok, const char* detail = "") {
@@ -49,21 +52,21 @@ std::uint64_t bits(double v) {
   return b;
 }
 
-// Copy of the pack in RAM for the corruption tests: the memory is unused
-// before init() except for the validation scratch at its start.
+// Copy of the pack in RAM for the corruption tests: factor segment 0 after
+// the validation scratch (unused before init()).
 unsigned char* pack_copy_area(std::size_t* cap) {
   constexpr std::size_t kOff = (sizeof(sarrt::PackScratch) + 63) / 64 * 64;
-  *cap = sizeof(g_mem) - kOff;
-  return reinterpret_cast<unsigned char*>(&g_mem) + kOff;
+  *cap = piece_bytes(sarrt::Piece::kFactorSeg0) - kOff;
+  return piece(sarrt::Piece::kFactorSeg0) + kOff;
 }
 
 void test_pack() {
   sarrt::PackView view{};
-  sarrt::Status st = sarrt::validate_pack(sarrt_pack, sarrt_pack_len, g_mem.k.pack, &view);
+  sarrt::Status st = sarrt::validate_pack(sarrt_pack, sarrt_pack_len, pack_scratch(), &view);
   check("pack: embedded pack accepted", st == sarrt::Status::kOk, sarrt::status_name(st));
-  st = sarrt::validate_pack(sarrt_pack, sarrt_pack_len - 8, g_mem.k.pack, &view);
+  st = sarrt::validate_pack(sarrt_pack, sarrt_pack_len - 8, pack_scratch(), &view);
   check("pack: truncated rejected", st != sarrt::Status::kOk, sarrt::status_name(st));
-  st = sarrt::validate_pack(sarrt_pack + 1, sarrt_pack_len - 1, g_mem.k.pack, &view);
+  st = sarrt::validate_pack(sarrt_pack + 1, sarrt_pack_len - 1, pack_scratch(), &view);
   check("pack: misaligned rejected", st == sarrt::Status::kMisaligned, sarrt::status_name(st));
   std::size_t cap = 0;
   unsigned char* copy = pack_copy_area(&cap);
@@ -74,14 +77,14 @@ void test_pack() {
     return;
   }
   std::memcpy(copy, sarrt_pack, sarrt_pack_len);
-  st = sarrt::validate_pack(copy, sarrt_pack_len, g_mem.k.pack, &view);
+  st = sarrt::validate_pack(copy, sarrt_pack_len, pack_scratch(), &view);
   check("pack: RAM copy accepted", st == sarrt::Status::kOk, sarrt::status_name(st));
   copy[sarrt_pack_len / 2] ^= 0x10;
-  st = sarrt::validate_pack(copy, sarrt_pack_len, g_mem.k.pack, &view);
+  st = sarrt::validate_pack(copy, sarrt_pack_len, pack_scratch(), &view);
   check("pack: bit flip rejected (crc)", st == sarrt::Status::kBadChecksum, sarrt::status_name(st));
   copy[sarrt_pack_len / 2] ^= 0x10;
   // Corrupt the structure and fix the CRC: an L row index of part 0 out of range.
-  st = sarrt::validate_pack(copy, sarrt_pack_len, g_mem.k.pack, &view);
+  st = sarrt::validate_pack(copy, sarrt_pack_len, pack_scratch(), &view);
   if (st == sarrt::Status::kOk && view.part[0].nnz_l > 0) {
     const std::size_t off = static_cast<std::size_t>(reinterpret_cast<const unsigned char*>(view.part[0].Li) -
                                                      reinterpret_cast<const unsigned char*>(copy));
@@ -91,7 +94,7 @@ void test_pack() {
     std::memcpy(&h, copy, sizeof h);
     h.crc32 = sarrt::crc32(copy + 24, sarrt_pack_len - 24);
     std::memcpy(copy, &h, sizeof h);
-    st = sarrt::validate_pack(copy, sarrt_pack_len, g_mem.k.pack, &view);
+    st = sarrt::validate_pack(copy, sarrt_pack_len, pack_scratch(), &view);
     check("pack: bad index with valid crc rejected", st == sarrt::Status::kCorruptPack, sarrt::status_name(st));
   } else {
     check("pack: bad index with valid crc rejected", false, "could not re-validate the copy");
@@ -100,8 +103,9 @@ void test_pack() {
 
 void test_factor() {
   sarrt::PackView view{};
-  sarrt::Status st = sarrt::validate_pack(sarrt_pack, sarrt_pack_len, g_mem.k.pack, &view);
-  sarrt::GmrfTable& gmrf = g_mem.k.gmrf;  // before init(): the workspace is free storage
+  sarrt::Status st = sarrt::validate_pack(sarrt_pack, sarrt_pack_len, pack_scratch(), &view);
+  static_assert(sizeof(sarrt::GmrfTable) <= SARRT_PIECE_STATE_BYTES_CORTEX_M7, "the table fits the state piece");
+  sarrt::GmrfTable& gmrf = in_piece<sarrt::GmrfTable>(sarrt::Piece::kState);  // before init(): free storage
   sarrt::LaplaceModel m{};
   if (st == sarrt::Status::kOk) st = sarrt::gmrf_init(view, &gmrf);
   if (st == sarrt::Status::kOk) st = sarrt::laplace_model_init(view, 0, gmrf, &m);
@@ -109,26 +113,40 @@ void test_factor() {
     check("factor: model matches the reference", false, sarrt::status_name(st));
     return;
   }
-  sarrt::LaplaceScratch& s = g_mem.k.laplace;
+  sarrt::LaplaceScratch& s = in_piece<sarrt::LaplaceScratch>(sarrt::Piece::kScratch);
+  for (int k = 0; k < 2; ++k) {
+    const sarrt::Piece seg = k == 0 ? sarrt::Piece::kFactorSeg0 : sarrt::Piece::kFactorSeg1;
+    s.vseg[k] = reinterpret_cast<double*>(piece(seg));
+    s.vseg_slots[k] = static_cast<std::int64_t>(piece_bytes(seg) / sizeof(double));
+  }
+  if (!sarrt::laplace_values_fit(m, s)) {
+    check("factor: values fit the two factor pieces", false);
+    return;
+  }
+  const sarrt::LdlValues vals = sarrt::laplace_values(m, s);  // split at a whole column, as init splits
   for (std::int32_t k = 0; k < m.n; ++k) s.ldl_x[k] = 0.0;
   const sarrt::LdlWork work{s.ldl_x, s.ldl_iw};
   double logdet = 0.0;
   const std::uint32_t t0 = m7::timer_ticks();
-  st = sarrt_targets::factor_case(m, g_mem.k.values, work, &logdet);
+  st = sarrt_targets::factor_case(m, vals, work, &logdet);
   const std::uint32_t t1 = m7::timer_ticks();
   const std::int32_t total = m.n + m.part->nnz_l;
   std::int32_t differ = 0;
-  for (std::int32_t k = 0; k < total; ++k) differ += bits(g_mem.k.values[k]) != ref::kFactor[k];
+  for (std::int32_t k = 0; k < total; ++k) differ += bits(sarrt::ldl_slot(vals, k)) != ref::kFactor[k];
   m7::Line l;
-  l.str("entries differing from the host: ").i64(differ).str(" of ").i64(total);
+  l.str("entries differing from the host: ").i64(differ).str(" of ").i64(total).str("; split at slot ").i64(vals.cut);
   check("factor: LDL' bit-identical to the host", st == sarrt::Status::kOk && differ == 0, l.c_str());
   check("factor: log det bit-identical", bits(logdet) == ref::kLogdet);
-  sarrt::ldl_selinv(m.pat, sarrt::ldl_one_segment(g_mem.k.values, total), work);
+  sarrt::ldl_selinv(m.pat, vals, work);
   const std::uint32_t t2 = m7::timer_ticks();
   differ = 0;
-  for (std::int32_t k = 0; k < m.n; ++k) differ += bits(g_mem.k.values[k]) != ref::kSelinvDiag[k];
-  const std::uint64_t h =
-      sarrt_targets::fnv1a64(g_mem.k.values, static_cast<std::size_t>(total) * sizeof(double), sarrt_targets::kFnvOffset);
+  for (std::int32_t k = 0; k < m.n; ++k) differ += bits(sarrt::ldl_slot(vals, k)) != ref::kSelinvDiag[k];
+  // The hash of the slots in order: segment 0's, then segment 1's.
+  const std::int32_t in0 = vals.cut < total ? vals.cut : total;
+  std::uint64_t h = sarrt_targets::fnv1a64(vals.seg[0], static_cast<std::size_t>(in0) * sizeof(double),
+                                           sarrt_targets::kFnvOffset);
+  if (total > in0)
+    h = sarrt_targets::fnv1a64(vals.seg[1], static_cast<std::size_t>(total - in0) * sizeof(double), h);
   check("selinv: diagonal and hash bit-identical", differ == 0 && h == ref::kSelinvHash);
   m7::Line t;
   t.str("ticks (25 MHz virtual; x40 = instructions under -icount shift=0): factor ")
@@ -141,7 +159,7 @@ void test_step() {
   sarrt::Plan plan{};
   const sarrt_targets::ReplayObs* obs =
       ref::kCells == 50 * 33 ? sarrt_targets::kReplayObsBayreuth : sarrt_targets::kReplayObsDemo;
-  const sarrt::Status st = sarrt_targets::one_step(g_ws, sarrt_pack, sarrt_pack_len, obs[0],
+  const sarrt::Status st = sarrt_targets::one_step(g_mem, sarrt_pack, sarrt_pack_len, obs[0],
                                                    sarrt_targets::kCiUpdateIterations,
                                                    sarrt_targets::kCiPlanIterations, &post_hash, &plan);
   check("update: posterior bit-identical to the host", st == sarrt::Status::kOk && post_hash == ref::kStepPostHash,
@@ -149,9 +167,14 @@ void test_step() {
   check("plan: action and cost identical to the host",
         st == sarrt::Status::kOk && plan.action.cell == ref::kStepActionCell &&
             static_cast<int>(plan.action.kind) == ref::kStepActionKind && bits(plan.expected_cost) == ref::kStepPlanCost);
-  const sarrt::Diagnostics d = sarrt::diagnostics(g_ws);
   m7::Line l;
-  l.str("sizeof(Workspace) ").u64(d.workspace_bytes).str(" bytes; pack ").u64(sarrt_pack_len).str(" bytes");
+  l.str("pieces ");
+  std::size_t total = 0;
+  for (const sarrt::Region& r : g_mem.piece) {
+    l.u64(r.bytes).str(" ");
+    total += r.bytes;
+  }
+  l.str("= ").u64(total).str(" bytes; pack ").u64(sarrt_pack_len).str(" bytes");
   l.emit();
 }
 
@@ -160,7 +183,7 @@ void test_replay() {
       ref::kCells == 50 * 33 ? sarrt_targets::kReplayObsBayreuth : sarrt_targets::kReplayObsDemo;
   const sarrt_targets::ReplayConfig cfg{sarrt_pack, sarrt_pack_len, obs, sarrt_targets::kCiSteps,
                                         sarrt_targets::kCiUpdateIterations, sarrt_targets::kCiPlanIterations, 1};
-  const auto r = sarrt_targets::replay_run(g_ws, cfg, [](void*, const char*) {}, nullptr, nullptr);
+  const auto r = sarrt_targets::replay_run(g_mem, cfg, [](void*, const char*) {}, nullptr, nullptr);
   check("replay: CI replay checksum equals the host's",
         r.status == sarrt::Status::kOk && r.checksum == ref::kReplayChecksum, sarrt::status_name(r.status));
 }

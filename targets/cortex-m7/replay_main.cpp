@@ -6,6 +6,8 @@
 // (SARRT_M7_REPLAY_STEPS, _UPDATE_ITERS, _PLAN_ITERS). Exit code 0 if every
 // step ran. With -icount shift=0 each step also reports the instructions of
 // update and plan ("icount" lines, to stderr too but filtered by the compare).
+// The runtime's memory: the pieces on the H743 layout (h743_memory.cpp).
+#include "h743_memory.hpp"
 #include "replay.hpp"
 #include "semihost.hpp"
 
@@ -13,7 +15,6 @@ extern "C" const unsigned char sarrt_pack[];
 extern "C" const std::size_t sarrt_pack_len;
 
 namespace {
-sarrt::Workspace g_ws;
 std::uint32_t g_t0;
 }  // namespace
 
@@ -36,7 +37,7 @@ int main() {
       },
       nullptr};
   const auto r = sarrt_targets::replay_run(
-      g_ws, cfg,
+      m7::h743_memory(), cfg,
       [](void*, const char* line) {
         m7::write0(line);
         m7::write0("\n");
