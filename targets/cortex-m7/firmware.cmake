@@ -71,6 +71,10 @@ add_library(m7_support STATIC ${M7_DIR}/startup.cpp ${M7_DIR}/semihost.cpp ${M7_
 target_include_directories(m7_support PUBLIC ${M7_DIR} ${M7_COMMON})
 target_link_libraries(m7_support PUBLIC sarrt)
 target_compile_options(m7_support PRIVATE ${M7_SU_FLAGS} -Wall -Wextra -Werror -Wconversion)
+# ccache restores .su but not .ci (-fcallgraph-info) files, so objects from
+# its cache would leave holes in the call graph: these targets compile
+# without it (tools/footprint --stack-check also names objects without .ci).
+set_property(TARGET sarrt m7_support PROPERTY CXX_COMPILER_LAUNCHER "")
 
 # No heap: any reference to these becomes an undefined __wrap_ symbol.
 set(M7_HEAP_TRAP -Wl,--wrap=malloc,--wrap=free,--wrap=calloc,--wrap=realloc,--wrap=_malloc_r,--wrap=_free_r,--wrap=_calloc_r,--wrap=_realloc_r)
@@ -99,6 +103,7 @@ function(m7_firmware name)
   target_link_options(${name} PRIVATE -T${F_LD} -nostartfiles --specs=nano.specs ${M7_HEAP_TRAP}
                       -Wl,-Map=$<TARGET_FILE:${name}>.map -Wl,--print-memory-usage)
   set_property(TARGET ${name} APPEND PROPERTY LINK_DEPENDS ${F_LD})
+  set_property(TARGET ${name} PROPERTY CXX_COMPILER_LAUNCHER "")  # .ci files (see m7_support)
 endfunction()
 
 # The H743 probe: the 50 x 33 replay image linked with h743.ld whatever
@@ -209,6 +214,12 @@ add_test(NAME m7_zero_blocks COMMAND ${QEMU_SYSTEM_ARM} -M mps2-an500 -nographic
                                      -kernel $<TARGET_FILE:m7-fit-blocks>)
 set_tests_properties(m7_zero_blocks PROPERTIES TIMEOUT 120)
 set_tests_properties(m7_link_trap_malloc ${M7_TRAP_TESTS} m7_link_fit_blocks PROPERTIES RUN_SERIAL TRUE)
+# The static worst-case stack (GCC's call graph, -fcallgraph-info=su) of the
+# 50 x 33 images and the node fits their reserved stack, and no single frame
+# is larger (a frame of 166 KB overran the 12 KiB stack silently).
+add_test(NAME m7_stack_fits COMMAND ${SARRT_PYTHON3} ${PROJECT_SOURCE_DIR}/tools/footprint --stack-check
+                                    --build ${CMAKE_BINARY_DIR})
+set_tests_properties(m7_stack_fits PROPERTIES TIMEOUT 120)
 add_test(NAME rt_symbol_allowlist_m7
          COMMAND ${M7_COMMON}/check_cross_symbols.sh ${PROJECT_SOURCE_DIR}/tests/check_rt_symbols.sh
                  $<TARGET_FILE:sarrt> ${CMAKE_NM})
@@ -254,6 +265,7 @@ if(EXISTS ${SARRT_HOST_HIL})
   target_include_directories(m7_hil_device PUBLIC ${HIL_DEVICE_DIR})
   target_link_libraries(m7_hil_device PUBLIC sarrt)
   target_compile_options(m7_hil_device PRIVATE ${M7_SU_FLAGS} -Wall -Wextra -Werror -Wconversion -Wshadow)
+  set_property(TARGET m7_hil_device PROPERTY CXX_COMPILER_LAUNCHER "")
   m7_firmware(sarrt-m7-node LD ${M7_DIR}/m7.ld PACK hil_D SOURCES ${M7_DIR}/node_main.cpp)
   target_link_libraries(sarrt-m7-node PRIVATE m7_hil_device)
 
