@@ -220,6 +220,10 @@ set_tests_properties(m7_link_trap_malloc ${M7_TRAP_TESTS} m7_link_fit_blocks PRO
 add_test(NAME m7_stack_fits COMMAND ${SARRT_PYTHON3} ${PROJECT_SOURCE_DIR}/tools/footprint --stack-check
                                     --build ${CMAKE_BINARY_DIR})
 set_tests_properties(m7_stack_fits PROPERTIES TIMEOUT 120)
+# targets/README.md's H743 block table is the one the linked images give.
+add_test(NAME m7_block_table_up_to_date COMMAND ${SARRT_PYTHON3} ${PROJECT_SOURCE_DIR}/tools/footprint --memory-check
+                                                --build ${CMAKE_BINARY_DIR})
+set_tests_properties(m7_block_table_up_to_date PROPERTIES TIMEOUT 120)
 add_test(NAME rt_symbol_allowlist_m7
          COMMAND ${M7_COMMON}/check_cross_symbols.sh ${PROJECT_SOURCE_DIR}/tests/check_rt_symbols.sh
                  $<TARGET_FILE:sarrt> ${CMAKE_NM})
