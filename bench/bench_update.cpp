@@ -47,10 +47,10 @@ struct Setup {
   sarrt_host::PackBytes bytes;
   std::unique_ptr<sarrt::PackScratch> ps = std::make_unique<sarrt::PackScratch>();
   sarrt::PackView view{};
-  std::unique_ptr<sarrt::GmrfTable> tab = std::make_unique<sarrt::GmrfTable>();
+  std::unique_ptr<sarrt::GmrfTableBuffer> tab = std::make_unique<sarrt::GmrfTableBuffer>();
   sarrt::LaplaceModel model[2]{};
   std::unique_ptr<sarrt::LaplaceScratchBuffer> s = std::make_unique<sarrt::LaplaceScratchBuffer>();
-  std::unique_ptr<sarrt::PartData> data[2], data0[2];
+  std::unique_ptr<sarrt::PartDataBuffer> data[2], data0[2];
   std::unique_ptr<sarrt::PartPosterior> post[2], post0[2];
   std::vector<int> unvisited;
   std::vector<double> eta[2];
@@ -99,8 +99,8 @@ Setup& setup() {
       S.eta[part][static_cast<size_t>(c)] =
           (part == 0 ? 1.0 + 0.8 * sp.cov[0][static_cast<size_t>(c)] : -1.0 + 1.2 * sp.cov[4][static_cast<size_t>(c)]) + xi;
     }
-    S.data[part] = std::make_unique<sarrt::PartData>();
-    S.data0[part] = std::make_unique<sarrt::PartData>();
+    S.data[part] = std::make_unique<sarrt::PartDataBuffer>();
+    S.data0[part] = std::make_unique<sarrt::PartDataBuffer>();
     S.post[part] = std::make_unique<sarrt::PartPosterior>();
     S.post0[part] = std::make_unique<sarrt::PartPosterior>();
     (void)sarrt::part_data_clear(S.data[part].get(), part, S.N);
@@ -126,7 +126,7 @@ Setup& setup() {
     if (sarrt::laplace_fit(S.model[part], *S.data[part], sarrt::laplace_fit_options(S.model[part]), *S.s,
                            S.post[part].get(), nullptr) != sarrt::Status::kOk)
       std::abort();
-    std::memcpy(static_cast<void*>(S.data0[part].get()), S.data[part].get(), sizeof(sarrt::PartData));
+    sarrt::part_data_copy(*S.data[part], S.data0[part].get());
     std::memcpy(static_cast<void*>(S.post0[part].get()), S.post[part].get(), sizeof(sarrt::PartPosterior));
   }
   return S;
@@ -159,7 +159,7 @@ void BM_IncrementalUpdate(benchmark::State& state) {
     // update's posterior (100 iterations: 30 % -> 36 % visited).
     if (k == 0) {
       for (int part = 0; part < 2; ++part) {
-        std::memcpy(static_cast<void*>(S.data[part].get()), S.data0[part].get(), sizeof(sarrt::PartData));
+        sarrt::part_data_copy(*S.data0[part], S.data[part].get());
         std::memcpy(static_cast<void*>(S.post[part].get()), S.post0[part].get(), sizeof(sarrt::PartPosterior));
       }
     }

@@ -50,11 +50,11 @@ struct World {
   sarrt_host::PackBytes bytes;
   std::unique_ptr<sarrt::PackScratch> pscratch = std::make_unique<sarrt::PackScratch>();
   sarrt::PackView view{};
-  std::unique_ptr<sarrt::GmrfTable> tab = std::make_unique<sarrt::GmrfTable>();
+  std::unique_ptr<sarrt::GmrfTableBuffer> tab = std::make_unique<sarrt::GmrfTableBuffer>();
   sarrt::LaplaceModel model[2]{};
   std::unique_ptr<sarrt::LaplaceScratchBuffer> s = std::make_unique<sarrt::LaplaceScratchBuffer>();
-  std::unique_ptr<sarrt::PartData> data[2] = {std::make_unique<sarrt::PartData>(),
-                                              std::make_unique<sarrt::PartData>()};
+  std::unique_ptr<sarrt::PartDataBuffer> data[2] = {std::make_unique<sarrt::PartDataBuffer>(),
+                                              std::make_unique<sarrt::PartDataBuffer>()};
   std::vector<int> fixed_cov[2];  // covariate index per fixed effect, -1 intercept
 };
 
@@ -246,9 +246,9 @@ TEST(PartData, RefusesBadObservationsAndChangesNothing) {
   EXPECT_EQ(b.n_visited, 0);
   EXPECT_EQ(sarrt::part_data_add(&p, 0, 40, 1), Status::kOk);
   EXPECT_EQ(sarrt::part_data_add(&p, 0, 1, 1), Status::kAlreadyExplored);
-  EXPECT_NEAR(p.log_const[0], -std::lgamma(41.0), 1e-12);  // Stirling branch
+  EXPECT_NEAR(p.log_const_sum, -std::lgamma(41.0), 1e-12);  // Stirling branch
   EXPECT_EQ(sarrt::part_data_add(&b, 1, 3, 7), Status::kOk);
-  EXPECT_NEAR(b.log_const[1], std::log(35.0), 1e-13);
+  EXPECT_NEAR(b.log_const_sum, std::log(35.0), 1e-13);
 }
 
 // ------------------------------------------------------------------ Laplace vs dense
@@ -256,6 +256,8 @@ TEST(PartData, RefusesBadObservationsAndChangesNothing) {
 void expect_matches_dense(World& w, int part, const double th[2]) {
   SCOPED_TRACE("part " + std::to_string(part));
   auto post = new_post(w, part);
+  std::vector<double> latent_sd(sarrt::kMaxLatent);
+  post->latent_sd = latent_sd.data();
   const auto opt = sarrt::laplace_fit_options(w.model[part]);
   sarrt::LaplaceReport rep{};
   {
@@ -270,7 +272,7 @@ void expect_matches_dense(World& w, int part, const double th[2]) {
   double ez = 0, esd = 0, em = 0, ev = 0;
   for (int i = 0; i < n; ++i) {
     ez = std::max(ez, rel(post->z[i], dr.z(i)));
-    esd = std::max(esd, std::fabs(post->sd[i] - dr.sd(i)) / dr.sd(i));
+    esd = std::max(esd, std::fabs(post->latent_sd[i] - dr.sd(i)) / dr.sd(i));
   }
   for (int c = 0; c < w.N; ++c) {
     em = std::max(em, rel(post->eta_mean[c], dr.eta_mean(c)));

@@ -33,11 +33,11 @@ struct Bound {
   const sarrt_test::PackFile* file = nullptr;
   std::unique_ptr<sarrt::PackScratch> pscratch = std::make_unique<sarrt::PackScratch>();
   sarrt::PackView view{};
-  std::unique_ptr<sarrt::GmrfTable> gmrf = std::make_unique<sarrt::GmrfTable>();
+  std::unique_ptr<sarrt::GmrfTableBuffer> gmrf = std::make_unique<sarrt::GmrfTableBuffer>();
   sarrt::LaplaceModel model[2]{};
   std::unique_ptr<sarrt::LaplaceScratchBuffer> scratch = std::make_unique<sarrt::LaplaceScratchBuffer>();
-  std::unique_ptr<sarrt::PartData> data[2] = {std::make_unique<sarrt::PartData>(),
-                                              std::make_unique<sarrt::PartData>()};
+  std::unique_ptr<sarrt::PartDataBuffer> data[2] = {std::make_unique<sarrt::PartDataBuffer>(),
+                                              std::make_unique<sarrt::PartDataBuffer>()};
   int N = 0;
 
   // n persons seen in `cell` with exposure E, m of them injured: both parts.
@@ -89,6 +89,8 @@ void check_against_dense(Bound& b, int part, double log_rho, double log_sigma) {
                std::to_string(log_sigma) + ")");
   const double th[2] = {log_rho, log_sigma};
   auto post = b.unfitted(part);
+  std::vector<double> latent_sd(sarrt::kMaxLatent);
+  post->latent_sd = latent_sd.data();
   sarrt::LaplaceReport rep{};
   {
     NoAllocGuard g;
@@ -103,7 +105,7 @@ void check_against_dense(Bound& b, int part, double log_rho, double log_sigma) {
   double worst[4] = {0, 0, 0, 0};  // z, sd, eta mean, eta var
   for (int i = 0; i < post->n; ++i) {
     worst[0] = std::max(worst[0], rel_err(post->z[i], ref.z(i)));
-    worst[1] = std::max(worst[1], std::fabs(post->sd[i] / ref.sd(i) - 1.0));
+    worst[1] = std::max(worst[1], std::fabs(post->latent_sd[i] / ref.sd(i) - 1.0));
   }
   for (int c = 0; c < b.N; ++c) {
     worst[2] = std::max(worst[2], rel_err(post->eta_mean[c], ref.eta_mean(c)));
@@ -160,7 +162,7 @@ TEST(LaplaceOnPacks, NoDataGivesThePrior) {
     const sarrt::PartView& pv = b->view.part[part];
     for (int k = 0; k < pv.p; ++k) {
       EXPECT_NEAR(post->z[b->N + k], pv.fixed[k].prior_mean, 1e-10) << "fixed effect " << k;
-      EXPECT_NEAR(post->sd[b->N + k], pv.fixed[k].prior_sd, 1e-8 * pv.fixed[k].prior_sd) << "fixed effect " << k;
+      EXPECT_NEAR(post->sd_fixed[k], pv.fixed[k].prior_sd, 1e-8 * pv.fixed[k].prior_sd) << "fixed effect " << k;
     }
   }
 }

@@ -428,7 +428,7 @@ FitPartResult fit_part(const FitTable& t, const MissionSpec& spec, const sarrt::
   sarrt::LaplaceModel model{};
   sarrt::Status st = sarrt::laplace_model_init(view, part, tab, &model);
   if (st != sarrt::Status::kOk) fail("laplace_model_init", st);
-  auto data = std::make_unique<sarrt::PartData>();
+  auto data = std::make_unique<sarrt::PartDataBuffer>();
   st = sarrt::part_data_clear(data.get(), part, model.n_cells);
   if (st != sarrt::Status::kOk) fail("part_data_clear", st);
   const int N = model.n_cells;
@@ -447,6 +447,8 @@ FitPartResult fit_part(const FitTable& t, const MissionSpec& spec, const sarrt::
   if (opt.eb_grad_tol > 0) lo.eb_grad_tol = opt.eb_grad_tol;
   auto scratch = std::make_unique<sarrt::LaplaceScratchBuffer>();
   auto post = std::make_unique<sarrt::PartPosterior>();
+  std::vector<double> latent_sd(static_cast<std::size_t>(sarrt::kMaxLatent));
+  post->latent_sd = latent_sd.data();  // the field SDs (the device keeps none)
   sarrt::laplace_posterior_clear(model, post.get());
   sarrt::LaplaceReport rep{};
   const auto t0 = std::chrono::steady_clock::now();
@@ -484,11 +486,11 @@ FitPartResult fit_part(const FitTable& t, const MissionSpec& spec, const sarrt::
     if (!f.intercept)
       ff.cov = static_cast<int>(std::find(t.cov_names.begin(), t.cov_names.end(), f.name) - t.cov_names.begin());
     ff.mode = post->z[static_cast<std::size_t>(N) + k];
-    ff.sd = post->sd[static_cast<std::size_t>(N) + k];
+    ff.sd = post->sd_fixed[k];
     r.fixed.push_back(ff);
   }
   r.field_mode.assign(post->z, post->z + N);
-  r.field_sd.assign(post->sd, post->sd + N);
+  r.field_sd.assign(post->latent_sd, post->latent_sd + N);
   r.eta_mean.assign(post->eta_mean, post->eta_mean + N);
   r.eta_sd.resize(static_cast<std::size_t>(N));
   for (int c = 0; c < N; ++c) r.eta_sd[static_cast<std::size_t>(c)] = std::sqrt(post->eta_var[c]);
@@ -514,7 +516,7 @@ FitResult fit_lattice(const FitTable& t, const FitOptions& opt) {
   auto view = std::make_unique<sarrt::PackView>();
   sarrt::Status st = sarrt::validate_pack(bytes.data(), bytes.size, *pscratch, view.get());
   if (st != sarrt::Status::kOk) throw Error(std::string("validate_pack: ") + sarrt::status_name(st));
-  auto tab = std::make_unique<sarrt::GmrfTable>();
+  auto tab = std::make_unique<sarrt::GmrfTableBuffer>();
   st = sarrt::gmrf_init(*view, tab.get());
   if (st != sarrt::Status::kOk) throw Error(std::string("gmrf_init: ") + sarrt::status_name(st));
   FitResult r;

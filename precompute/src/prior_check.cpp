@@ -77,7 +77,7 @@ PriorPredictive prior_predictive(const MissionSpec& spec, const PackBytes& bytes
   sarrt::PackView pk{};
   if (sarrt::validate_pack(bytes.data(), bytes.size, *scratch, &pk) != sarrt::Status::kOk)
     throw Error("prior check: the mission's pack does not validate");
-  auto tab = std::make_unique<sarrt::GmrfTable>();
+  auto tab = std::make_unique<sarrt::GmrfTableBuffer>();
   if (sarrt::gmrf_init(pk, tab.get()) != sarrt::Status::kOk) throw Error("prior check: gmrf_init failed");
   const int N = pk.n_cells;
   const double area_km2 = tab->a * 1e-6;
@@ -186,7 +186,7 @@ PriorPredictive prior_predictive(const MissionSpec& spec, const PackBytes& bytes
   // with no data at the pack's initial theta, then the belief map.
   {
     auto ls = std::make_unique<sarrt::LaplaceScratchBuffer>();
-    auto d = std::make_unique<sarrt::PartData>();
+    auto d = std::make_unique<sarrt::PartDataBuffer>();
     std::vector<std::unique_ptr<sarrt::PartPosterior>> post;
     for (int part = 0; part < nparts; ++part) {
       sarrt::LaplaceModel m{};

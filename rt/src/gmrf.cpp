@@ -53,6 +53,8 @@ Status gmrf_init(const PackView& pack, GmrfTable* out) noexcept {
   if (ncell != static_cast<std::uint64_t>(pack.n_cells)) return Status::kInvalidArgument;
   const auto nx = static_cast<std::int32_t>(mi.nx);
   const auto ny = static_cast<std::int32_t>(mi.ny);
+  if (out->lam == nullptr) return Status::kInvalidArgument;
+  if (nx + ny > out->lam_capacity) return Status::kCapacity;
   out->nx = nx;
   out->ny = ny;
   out->n_cells = nx * ny;

@@ -72,7 +72,7 @@ double objective(const LaplaceModel& m, const PartData& d, const QCoef& q, const
     s.eta[c] = eta;
     if (d.likelihood == kPoisson) {
       const double mu = d.e[c] * std::exp(eta);
-      ll += d.y[c] * eta - mu + d.log_const[c];
+      ll += d.y[c] * eta - mu;
       s.w[c] = mu;
       s.t2[c] = d.y[c] - mu;
     } else {
@@ -87,12 +87,12 @@ double objective(const LaplaceModel& m, const PartData& d, const QCoef& q, const
         l1pe = std::log(1.0 + ep);
         p = ep / (1.0 + ep);
       }
-      ll += d.y[c] * eta - d.e[c] * l1pe + d.log_const[c];
+      ll += d.y[c] * eta - d.e[c] * l1pe;
       s.w[c] = d.e[c] * p * (1.0 - p);
       s.t2[c] = d.y[c] - d.e[c] * p;
     }
   }
-  return ll - 0.5 * quad;
+  return (ll + d.log_const_sum) - 0.5 * quad;
 }
 
 // Writes P = Qz + A'WA (W = s.w at visited cells) into the value buffer and factors it.
@@ -159,26 +159,31 @@ double var_eta_cell(const LaplaceModel& m, const LdlValues& S, std::int32_t c) n
 
 // ---------------------------------------------------------------- value buffer
 
-LdlValues laplace_values(const LaplaceModel& m, const LaplaceScratch& s) noexcept {
+LdlValues laplace_values_in(const LaplaceModel& m, double* seg0, double* seg1, std::int64_t seg0_slots) noexcept {
   const std::int32_t count = m.n + m.part->nnz_l;
-  if (count <= s.vseg_slots[0]) return ldl_one_segment(s.vseg[0], count);
-  // The largest j with n + Lp[j] <= vseg_slots[0] (Lp nondecreasing, Lp[0] = 0).
+  if (count <= seg0_slots) return ldl_one_segment(seg0, count);
+  // The largest j with n + Lp[j] <= seg0_slots (Lp nondecreasing, Lp[0] = 0).
   std::int32_t lo = 0, hi = m.n;
   while (lo < hi) {
     const std::int32_t mid = lo + (hi - lo + 1) / 2;
-    if (static_cast<std::int64_t>(m.n) + m.pat.Lp[mid] <= s.vseg_slots[0]) lo = mid;
+    if (static_cast<std::int64_t>(m.n) + m.pat.Lp[mid] <= seg0_slots) lo = mid;
     else hi = mid - 1;
   }
-  return LdlValues{{s.vseg[0], s.vseg[1]}, m.n + m.pat.Lp[lo]};
+  return LdlValues{{seg0, seg1}, m.n + m.pat.Lp[lo]};
 }
 
-bool laplace_values_fit(const LaplaceModel& m, const LaplaceScratch& s) noexcept {
+bool laplace_values_fit_in(const LaplaceModel& m, const double* seg0, const double* seg1, std::int64_t seg0_slots,
+                           std::int64_t seg1_slots) noexcept {
   const std::int32_t count = m.n + m.part->nnz_l;
-  if (s.vseg[0] == nullptr) return false;
-  if (count <= s.vseg_slots[0]) return true;
-  if (s.vseg_slots[0] < m.n) return false;  // D must be in segment 0
-  const LdlValues v = laplace_values(m, s);
-  return s.vseg[1] != nullptr && count - v.cut <= s.vseg_slots[1];
+  if (seg0 == nullptr) return false;
+  if (count <= seg0_slots) return true;
+  if (seg0_slots < m.n) return false;  // D must be in segment 0
+  const LdlValues v = laplace_values_in(m, nullptr, nullptr, seg0_slots);
+  return seg1 != nullptr && count - v.cut <= seg1_slots;
+}
+
+LdlValues laplace_values(const LaplaceModel& m, const LaplaceScratch& s) noexcept {
+  return laplace_values_in(m, s.vseg[0], s.vseg[1], s.vseg_slots[0]);
 }
 
 // ---------------------------------------------------------------- data
@@ -189,13 +194,27 @@ Status part_data_clear(PartData* d, std::int32_t likelihood, std::int32_t n_cell
   d->likelihood = likelihood;
   d->n_cells = n_cells;
   d->n_visited = 0;
+  d->log_const_sum = 0.0;
   for (std::int32_t c = 0; c < n_cells; ++c) {
     d->is_visited[c] = 0;
     d->y[c] = 0.0;
     d->e[c] = 0.0;
-    d->log_const[c] = 0.0;
   }
   return Status::kOk;
+}
+
+void part_data_copy(const PartData& from, PartData* to) noexcept {
+  if (to == nullptr) return;
+  to->likelihood = from.likelihood;
+  to->n_cells = from.n_cells;
+  to->n_visited = from.n_visited;
+  to->log_const_sum = from.log_const_sum;
+  for (std::int32_t v = 0; v < from.n_visited; ++v) to->visited[v] = from.visited[v];
+  for (std::int32_t c = 0; c < from.n_cells; ++c) {
+    to->is_visited[c] = from.is_visited[c];
+    to->y[c] = from.y[c];
+    to->e[c] = from.e[c];
+  }
 }
 
 Status part_data_add(PartData* d, std::int32_t cell, double y, double e) noexcept {
@@ -216,7 +235,7 @@ Status part_data_add(PartData* d, std::int32_t cell, double y, double e) noexcep
   d->visited[d->n_visited++] = cell;
   d->y[cell] = y;
   d->e[cell] = e;
-  d->log_const[cell] = lc;
+  d->log_const_sum += lc;
   return Status::kOk;
 }
 
@@ -563,11 +582,14 @@ void finish_theta(const LaplaceModel& m, const PartData& d, const ThetaEval& ev,
   post->tau = t.tau;
   for (std::int32_t i = 0; i < n; ++i) post->z[i] = s.z[i];
   for (std::int32_t c = 0; c < N; ++c) {
-    post->sd[c] = std::sqrt(ldl_slot(S, m.part->q2l[pk.Qp[c]]));
+    if (post->latent_sd != nullptr) post->latent_sd[c] = std::sqrt(ldl_slot(S, m.part->q2l[pk.Qp[c]]));
     post->eta_mean[c] = eta_of(m, s.z, c);
     post->eta_var[c] = var_eta_cell(m, S, c);
   }
-  for (std::int32_t k = 0; k < p; ++k) post->sd[N + k] = std::sqrt(ldl_slot(S, m.part->f2l[fidx(p, k, k)]));
+  for (std::int32_t k = 0; k < p; ++k) {
+    post->sd_fixed[k] = std::sqrt(ldl_slot(S, m.part->f2l[fidx(p, k, k)]));
+    if (post->latent_sd != nullptr) post->latent_sd[N + k] = post->sd_fixed[k];
+  }
   post->log_ml = ev.log_ml;
   post->log_prior = ev.log_prior;
   post->grad[0] = grad[0];

@@ -34,8 +34,35 @@ bool header_ok(const Workspace& ws) noexcept {
 }
 }  // namespace
 
+void bind_part_data(PartData* hdr, std::int32_t n_cells, std::int32_t n_parts) noexcept {
+  const std::size_t N = static_cast<std::size_t>(n_cells);
+  unsigned char* base = reinterpret_cast<unsigned char*>(hdr) + kPartDataHeaderBytes;
+  auto* visited = std::launder(reinterpret_cast<std::int32_t*>(base));
+  std::uint8_t* flags = base + round8(4u * N);
+  auto* d = std::launder(reinterpret_cast<double*>(base + round8(4u * N) + round8(static_cast<std::size_t>(n_parts) * N)));
+  hdr[0].visited = visited;
+  hdr[0].is_visited = flags;
+  hdr[0].y = d;
+  hdr[0].e = d + N;
+  if (n_parts == 2) {
+    hdr[1].visited = visited;    // both parts see every observation in the same order
+    hdr[1].is_visited = flags + N;
+    hdr[1].y = d + 2 * N;
+    hdr[1].e = d;                // the binomial trials n_c are the Poisson counts
+  }
+}
+
+std::size_t part_data_bytes(std::int32_t n_cells, std::int32_t n_parts) noexcept {
+  const std::size_t N = static_cast<std::size_t>(n_cells);
+  return kPartDataHeaderBytes + round8(4u * N) + round8(static_cast<std::size_t>(n_parts) * N) +
+         sizeof(double) * N * (n_parts == 2 ? 3u : 2u);
+}
+
 void bind_self(WorkspaceImpl& w) noexcept {
+  w.gmrf.lam = self_piece<double>(w, 0) + kStateFixedBytes / sizeof(double);
+  w.gmrf.lam_capacity = kMaxCells + 1;
   w.data = self_piece<PartData>(w, 1);
+  bind_part_data(w.data, w.hdr.n_cells, w.n_parts);
   w.post = self_piece<PartPosterior>(w, 2);
   w.mu = self_piece<double>(w, 3);
   w.explored = reinterpret_cast<std::uint8_t*>(w.mu + w.hdr.n_cells);
@@ -180,6 +207,7 @@ namespace {
 // Where init puts each piece (the state's pointers, or the caller's regions).
 struct Binding {
   bool self_contained;
+  std::size_t state_bytes;
   PartData* data;
   PartPosterior* post;
   double* mu;
@@ -189,15 +217,6 @@ struct Binding {
   void* seg0;  // where the planner's tree and the validation scratch go
 };
 
-// The value buffer of a model in the binding's factor segments.
-LaplaceScratch values_scratch(const Binding& b) noexcept {
-  LaplaceScratch ls;
-  ls.vseg[0] = b.seg[0];
-  ls.vseg[1] = b.seg[1];
-  ls.vseg_slots[0] = b.seg_slots[0];
-  ls.vseg_slots[1] = b.seg_slots[1];
-  return ls;
-}
 
 // The common part of both inits: `state` is where the state goes, `b` the
 // other pieces (checked by the caller up to the sizes that need the pack).
@@ -230,13 +249,12 @@ Status init_core(unsigned char* state, const Binding& b, const Region* regions, 
       if (k != static_cast<std::int32_t>(Piece::kFactorSeg0) && k != static_cast<std::int32_t>(Piece::kFactorSeg1) &&
           regions[k].bytes < need[k].bytes)
         return Status::kInvalidArgument;
-    const LaplaceScratch vs = values_scratch(b);
     for (std::int32_t k = 0; k < n_parts; ++k) {
       LaplaceModel m{};
       m.n = view.part[k].n;
       m.part = &view.part[k];
       m.pat = LdlPattern{view.part[k].n, view.part[k].Lp, view.part[k].Li, nullptr};
-      if (!laplace_values_fit(m, vs)) return Status::kInvalidArgument;
+      if (!laplace_values_fit_in(m, b.seg[0], b.seg[1], b.seg_slots[0], b.seg_slots[1])) return Status::kInvalidArgument;
     }
   }
   // Nothing below can fail for a validated pack: gmrf_init and
@@ -246,12 +264,15 @@ Status init_core(unsigned char* state, const Binding& b, const Region* regions, 
   // numerical failure happen anyway, the workspace is left uninitialized
   // (its magic is cleared first), never half built.
   std::memset(&ws.hdr, 0, sizeof ws.hdr);
+  ws.gmrf.lam = std::launder(reinterpret_cast<double*>(state + detail::kStateFixedBytes));
+  ws.gmrf.lam_capacity = static_cast<std::int32_t>((b.state_bytes - detail::kStateFixedBytes) / sizeof(double));
   s = gmrf_init(view, &ws.gmrf);
   if (s != Status::kOk) return s;
   ws.opt = opt;
   ws.pack = view;
   ws.n_parts = n_parts;
   ws.data = b.data;
+  detail::bind_part_data(ws.data, N, n_parts);
   ws.post = b.post;
   ws.mu = b.mu;
   ws.explored = reinterpret_cast<std::uint8_t*>(b.mu + N);
@@ -276,6 +297,7 @@ Status init_core(unsigned char* state, const Binding& b, const Region* regions, 
     detail::clamp_theta(lo, ws.model[k].theta_init);
     s = part_data_clear(&ws.data[k], ws.model[k].likelihood, N);
     if (s != Status::kOk) return s;
+    ws.post[k].latent_sd = nullptr;  // the device keeps no latent SDs
     laplace_posterior_clear(ws.model[k], &ws.post[k]);
     ws.dirty[k] = false;
     // The prior posterior at theta_init: the mode is the prior mean, one
@@ -319,6 +341,7 @@ Status init_checked(Workspace& wsp, std::size_t ws_bytes, std::uint32_t profile_
   unsigned char* base = wsp.opaque;
   Binding b{};
   b.self_contained = true;
+  b.state_bytes = detail::kStatePieceBytes;
   b.data = std::launder(reinterpret_cast<PartData*>(base + detail::piece_offset(1)));
   b.post = std::launder(reinterpret_cast<PartPosterior*>(base + detail::piece_offset(2)));
   b.mu = std::launder(reinterpret_cast<double*>(base + detail::piece_offset(3)));
@@ -350,11 +373,14 @@ Status init_checked(const Memory& mem, std::uint32_t profile_tag, const void* pa
   // Sizes that do not depend on the pack (the rest after validation). The
   // planner's tree and the validation scratch go into segment 0, or into
   // segment 1 if segment 0 is too small for them.
-  if (r[0].bytes < detail::kStatePieceBytes || r[4].bytes < sizeof(LaplaceScratch)) return Status::kInvalidArgument;
+  if (r[0].bytes < detail::kStateFixedBytes || r[1].bytes < detail::kPartDataHeaderBytes ||
+      r[4].bytes < sizeof(LaplaceScratch))
+    return Status::kInvalidArgument;
   void* tree = r[5].bytes >= detail::kSeg0MinBytes ? r[5].base : r[kSeg1].bytes >= detail::kSeg0MinBytes ? r[kSeg1].base : nullptr;
   if (tree == nullptr) return Status::kInvalidArgument;
   Binding b{};
   b.self_contained = false;
+  b.state_bytes = r[0].bytes;
   b.data = static_cast<PartData*>(r[1].base);
   b.post = static_cast<PartPosterior*>(r[2].base);
   b.mu = static_cast<double*>(r[3].base);
@@ -613,8 +639,9 @@ void requirements_of(const PackView& view, PieceSize out[kNumPieces]) noexcept {
     if (c > slots) slots = c;
   }
   const std::size_t values = static_cast<std::size_t>(slots) * sizeof(double);
-  out[0] = PieceSize{kStatePieceBytes, kPieceAlign};
-  out[1] = PieceSize{round8(static_cast<std::size_t>(n_parts) * sizeof(PartData)), kPieceAlign};
+  const std::size_t span = static_cast<std::size_t>(view.mission->nx) + view.mission->ny;
+  out[0] = PieceSize{kStateFixedBytes + sizeof(double) * span, kPieceAlign};
+  out[1] = PieceSize{part_data_bytes(N, n_parts), kPieceAlign};
   out[2] = PieceSize{round8(static_cast<std::size_t>(n_parts) * sizeof(PartPosterior)), kPieceAlign};
   out[3] = PieceSize{round8(static_cast<std::size_t>(N) * (sizeof(double) + 1u)), kPieceAlign};
   out[4] = PieceSize{round8(sizeof(LaplaceScratch)), kPieceAlign};
@@ -627,18 +654,14 @@ namespace {
 // What segment 1 needs for the split init chooses from seg0_bytes.
 std::size_t seg1_need(const PackView& view, std::size_t seg0_bytes) noexcept {
   const std::int32_t n_parts = view.mission->injury_enabled != 0u ? 2 : 1;
-  LaplaceScratch vs;
-  vs.vseg[0] = nullptr;
-  vs.vseg[1] = nullptr;
-  vs.vseg_slots[0] = static_cast<std::int64_t>(seg0_bytes / sizeof(double));
-  vs.vseg_slots[1] = 0;
+  const auto slots0 = static_cast<std::int64_t>(seg0_bytes / sizeof(double));
   std::int64_t need = 0;
   for (std::int32_t k = 0; k < n_parts; ++k) {
     LaplaceModel m{};
     m.n = view.part[k].n;
     m.part = &view.part[k];
     m.pat = LdlPattern{view.part[k].n, view.part[k].Lp, view.part[k].Li, nullptr};
-    const LdlValues v = laplace_values(m, vs);
+    const LdlValues v = laplace_values_in(m, nullptr, nullptr, slots0);
     const std::int64_t rest = static_cast<std::int64_t>(m.n) + view.part[k].nnz_l - v.cut;
     if (rest > need) need = rest;
   }

@@ -91,9 +91,10 @@ inline constexpr const std::size_t (&kPieceBytes)[kNumPieces] = kCapacityPieceBy
 
 // capacity.h's piece formulas against the real layout (exact where the
 // struct has no pointer; the state is an upper bound).
-static_assert(sizeof(WorkspaceImpl) <= kStatePieceBytes, "capacity.h's SARRT_PIECE_STATE_BYTES_FOR is too small");
-static_assert(kStatePieceBytes == round8(4096u + sizeof(GmrfTable)), "SARRT_PIECE_STATE_BYTES_FOR disagrees");
-static_assert(kCapacityPieceBytes[1] == round8(kNumParts * sizeof(PartData)), "SARRT_PIECE_PART_DATA_BYTES_FOR disagrees");
+static_assert(round8(sizeof(WorkspaceImpl)) <= kStateFixedBytes, "capacity.h's SARRT_STATE_FIXED_BYTES is too small");
+static_assert(kStatePieceBytes == kStateFixedBytes + sizeof(double) * (kMaxCells + 1u),
+              "SARRT_PIECE_STATE_BYTES_FOR disagrees");
+static_assert(round8(kNumParts * sizeof(PartData)) <= kPartDataHeaderBytes, "SARRT_PART_DATA_HEADER_BYTES too small");
 static_assert(kCapacityPieceBytes[2] == round8(kNumParts * sizeof(PartPosterior)),
               "SARRT_PIECE_POSTERIORS_BYTES_FOR disagrees");
 static_assert(kCapacityPieceBytes[3] == round8(static_cast<std::size_t>(kMaxCells) * 9u),
@@ -146,6 +147,11 @@ inline const std::uint8_t* explored_of(const WorkspaceImpl& w) noexcept {
 /// self-contained Workspace the piece pointers, so a workspace copied to
 /// another address works (rt.hpp: relocation rule).
 WorkspaceImpl* checked(Workspace& ws) noexcept;
+/// Points the parts' PartData arrays into the part data piece that starts
+/// with the headers `hdr` (the layout of part_data_bytes).
+void bind_part_data(PartData* hdr, std::int32_t n_cells, std::int32_t n_parts) noexcept;
+/// Bytes of the part data piece for a pack.
+std::size_t part_data_bytes(std::int32_t n_cells, std::int32_t n_parts) noexcept;
 /// Points a self-contained Workspace's piece pointers into itself.
 void bind_self(WorkspaceImpl& w) noexcept;
 /// The sizes of the pieces for a pack (its shape: pack_shape or validate_pack).

@@ -27,6 +27,7 @@ union Memory {
   struct Kernels {
     sarrt::PackScratch pack;
     sarrt::GmrfTable gmrf;
+    double lam[sarrt::kMaxCells + 1];  // the eigenvalue table's storage
     sarrt::LaplaceScratch laplace;
     double values[sarrt::kMaxLatent + sarrt::kMaxNnzL];  // the factor values (pieces kFactorSeg0/1 in the runtime)
   } k;
@@ -102,6 +103,8 @@ void test_factor() {
   sarrt::PackView view{};
   sarrt::Status st = sarrt::validate_pack(sarrt_pack, sarrt_pack_len, g_mem.k.pack, &view);
   sarrt::GmrfTable& gmrf = g_mem.k.gmrf;  // before init(): the workspace is free storage
+  gmrf.lam = g_mem.k.lam;
+  gmrf.lam_capacity = sarrt::kMaxCells + 1;
   sarrt::LaplaceModel m{};
   if (st == sarrt::Status::kOk) st = sarrt::gmrf_init(view, &gmrf);
   if (st == sarrt::Status::kOk) st = sarrt::laplace_model_init(view, 0, gmrf, &m);

@@ -54,7 +54,7 @@ int main(int argc, char** argv) {
   sarrt::PackView view{};
   sarrt::Status st = sarrt::validate_pack(pack.data(), pack.len, *pack_scratch, &view);
   if (st != sarrt::Status::kOk) return die("validate_pack", st);
-  auto gmrf = std::make_unique<sarrt::GmrfTable>();
+  auto gmrf = std::make_unique<sarrt::GmrfTableBuffer>();
   st = sarrt::gmrf_init(view, gmrf.get());
   if (st != sarrt::Status::kOk) return die("gmrf_init", st);
   sarrt::LaplaceModel m{};

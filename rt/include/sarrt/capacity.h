@@ -67,9 +67,16 @@
 #define SARRT_R4_(x) ((((x) + 3u) / 4u) * 4u)
 #define SARRT_MAX_(a, b) ((a) > (b) ? (a) : (b))
 #define SARRT_MIN_(a, b) ((a) < (b) ? (a) : (b))
-#define SARRT_PIECE_STATE_BYTES_FOR(K) (4144u + 8u * (K))
-#define SARRT_PIECE_PART_DATA_BYTES_FOR(K) (2u * (SARRT_R8_(12u + 5u * (K)) + 24u * (K)))
-#define SARRT_PIECE_POSTERIORS_BYTES_FOR(K, F) (2u * (144u + 16u * ((K) + (F)) + 16u * (K)))
+/* State: the fixed state (at most SARRT_STATE_FIXED_BYTES) and the
+ * eigenvalue table (nx + ny <= K + 1 doubles). */
+#define SARRT_STATE_FIXED_BYTES 1536u
+#define SARRT_PIECE_STATE_BYTES_FOR(K) (SARRT_STATE_FIXED_BYTES + 8u * ((K) + 1u))
+/* Part data: two headers, the shared visit list, a visited flag per part and
+ * cell, and n_c, E_c, m_c per cell (the binomial part's trials are n_c). */
+#define SARRT_PART_DATA_HEADER_BYTES 112u
+#define SARRT_PIECE_PART_DATA_BYTES_FOR(K) \
+  (SARRT_PART_DATA_HEADER_BYTES + SARRT_R8_(4u * (K)) + SARRT_R8_(2u * (K)) + 24u * (K))
+#define SARRT_PIECE_POSTERIORS_BYTES_FOR(K, F) (2u * (152u + 8u * ((K) + (F)) + 8u * (F) + 16u * (K)))
 #define SARRT_PIECE_BELIEF_BYTES_FOR(K) SARRT_R8_(9u * (K))
 #define SARRT_PIECE_SCRATCH_BYTES_FOR(K, F) (40u + SARRT_R8_(20u * ((K) + (F))) + 64u * ((K) + (F)) + 16u * (K))
 /* Factor values: K + F + Z doubles; segment 0 also holds the planner's tree. */

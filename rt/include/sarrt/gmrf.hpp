@@ -34,12 +34,28 @@
 
 namespace sarrt {
 
-/// Eigenvalue table of the lattice Laplacian (built once per pack).
+/// Eigenvalue table of the lattice Laplacian (built once per pack). The
+/// nx + ny eigenvalues live where `lam` points (set by the owner, with its
+/// capacity: the runtime's state piece sized per pack, GmrfTableBuffer below
+/// for host code).
 struct GmrfTable {
   std::int32_t nx, ny, n_cells;
+  std::int32_t lam_capacity;      ///< doubles at lam (set by the owner)
   double hx, hy;
   double a;                       ///< cell area hx*hy (m²)
-  double lam[kMaxCells + 1];      ///< [0,nx): (2-2cos(pi k/nx))/hx²; [nx, nx+ny): (2-2cos(pi l/ny))/hy²
+  double* lam;                    ///< [0,nx): (2-2cos(pi k/nx))/hx²; [nx, nx+ny): (2-2cos(pi l/ny))/hy²
+};
+
+/// A GmrfTable with its own storage for any lattice of the profile (host
+/// tools and tests).
+struct GmrfTableBuffer : GmrfTable {
+  double storage[kMaxCells + 1];
+  GmrfTableBuffer() noexcept : GmrfTable() {
+    lam = storage;
+    lam_capacity = kMaxCells + 1;
+  }
+  GmrfTableBuffer(const GmrfTableBuffer&) = delete;
+  GmrfTableBuffer& operator=(const GmrfTableBuffer&) = delete;
 };
 
 /// theta and the derived parameters of docs/model.md 3.
@@ -66,8 +82,9 @@ struct PcPriorParams {
 double sarrt_sin_quadrant(double x) noexcept;
 
 /// Fills the eigenvalue table from the pack's mission info. O(nx + ny).
-/// Fails with kInvalidArgument on a null pointer or non-positive sizes,
-/// kCapacity if nx*ny > kMaxCells; then *out is untouched.
+/// Fails with kInvalidArgument on a null pointer (out, or out->lam) or
+/// non-positive sizes, kCapacity if nx*ny > kMaxCells or nx + ny >
+/// out->lam_capacity; then *out is untouched.
 [[nodiscard]] Status gmrf_init(const PackView& pack, GmrfTable* out) noexcept;
 
 /// theta -> rho, sigma, kappa, tau. O(1), exp/sqrt only.

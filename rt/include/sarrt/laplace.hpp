@@ -95,17 +95,45 @@ namespace sarrt {
 /// Likelihood of a part (PartInfo::likelihood).
 enum Likelihood : std::int32_t { kPoisson = 0, kBinomial = 1 };
 
-/// Observations of one part. Plain arrays; part_data_clear + part_data_add.
+/// Observations of one part: part_data_clear + part_data_add. The arrays
+/// live where the pointers say (set by the owner for N cells: the runtime's
+/// part data piece, PartDataBuffer below for host code). The runtime's two
+/// parts share `visited` (both see every observation, in the same order)
+/// and the binomial part's `e` is the Poisson part's `y` (the trials n_c are
+/// the detected counts): part_data_add writes the same values into them.
 struct PartData {
   std::int32_t likelihood;            ///< kPoisson or kBinomial
   std::int32_t n_cells;               ///< N
   std::int32_t n_visited;
-  std::int32_t visited[kMaxCells];    ///< [n_visited] visited cells, in visit order
-  std::uint8_t is_visited[kMaxCells]; ///< [N] 1 if visited
-  double y[kMaxCells];                ///< [N] Poisson: n_c; binomial: m_c (0 if unvisited)
-  double e[kMaxCells];                ///< [N] Poisson: exposure E_c; binomial: trials n_c (0 if unvisited)
-  double log_const[kMaxCells];        ///< [N] -log n_c! (Poisson) or log C(n_c, m_c) (binomial)
+  std::int32_t* visited;              ///< [n_visited] visited cells, in visit order
+  std::uint8_t* is_visited;           ///< [N] 1 if visited
+  double* y;                          ///< [N] Poisson: n_c; binomial: m_c (0 if unvisited)
+  double* e;                          ///< [N] Poisson: exposure E_c; binomial: trials n_c (0 if unvisited)
+  double log_const_sum;               ///< sum over the visited cells, in visit order, of -log n_c! (Poisson)
+                                      ///< or log C(n_c, m_c) (binomial): the constant of log p(y|eta)
 };
+
+/// A PartData with its own arrays for any lattice of the profile (host tools
+/// and tests). Copy one with part_data_copy (a plain copy would share the
+/// other's arrays).
+struct PartDataBuffer : PartData {
+  std::int32_t visited_storage[kMaxCells];
+  std::uint8_t is_visited_storage[kMaxCells];
+  double y_storage[kMaxCells];
+  double e_storage[kMaxCells];
+  PartDataBuffer() noexcept : PartData() {
+    visited = visited_storage;
+    is_visited = is_visited_storage;
+    y = y_storage;
+    e = e_storage;
+  }
+  PartDataBuffer(const PartDataBuffer&) = delete;
+  PartDataBuffer& operator=(const PartDataBuffer&) = delete;
+};
+
+/// Copies the observations of `from` into `to`'s own arrays (which must hold
+/// from.n_cells cells). O(N). Cannot fail (nothing happens for a null to).
+void part_data_copy(const PartData& from, PartData* to) noexcept;
 
 /// Empties `d` for a part with N cells. O(N). kInvalidArgument on bad args.
 [[nodiscard]] Status part_data_clear(PartData* d, std::int32_t likelihood, std::int32_t n_cells) noexcept;
@@ -146,7 +174,12 @@ struct PartPosterior {
   double theta[2];               ///< (log rho, log sigma)
   double rho, sigma, kappa, tau;
   double z[kMaxLatent];          ///< [n] mode z*, original latent order (field, then fixed)
-  double sd[kMaxLatent];         ///< [n] marginal SD of every latent
+  double sd_fixed[kMaxFixed];    ///< [p] marginal SD of the fixed effects (z[N..n))
+  /// Optional (host tools and tests; the runtime leaves it null, the device
+  /// never reads latent SDs: eta_sd() gives sd(eta_c) from eta_var): if
+  /// non-null, [n] marginal SD of every latent, written with the posterior.
+  /// laplace_posterior_clear keeps it.
+  double* latent_sd;
   double eta_mean[kMaxCells];    ///< [N] E(eta_c) = (A z*)_c
   double eta_var[kMaxCells];     ///< [N] Var(eta_c)
   double log_ml;                 ///< Laplace log p(y|theta), all constants
@@ -185,10 +218,14 @@ struct LaplaceScratch {
   bool sens_valid;                  ///< dz holds dz*/dtheta of the last finished theta
 };
 
-/// The value buffer of model m in s's segments (split as said above).
+/// The value buffer of model m in segments seg0 (seg0_slots doubles) and
+/// seg1 (split as said above). O(log n).
+LdlValues laplace_values_in(const LaplaceModel& m, double* seg0, double* seg1, std::int64_t seg0_slots) noexcept;
+/// True if the segments hold the value buffer of model m. O(log n).
+bool laplace_values_fit_in(const LaplaceModel& m, const double* seg0, const double* seg1, std::int64_t seg0_slots,
+                           std::int64_t seg1_slots) noexcept;
+/// laplace_values_in with s's segments.
 LdlValues laplace_values(const LaplaceModel& m, const LaplaceScratch& s) noexcept;
-/// True if s's segments hold the value buffer of model m. O(log n).
-bool laplace_values_fit(const LaplaceModel& m, const LaplaceScratch& s) noexcept;
 
 /// A LaplaceScratch with its own one-segment value buffer of the profile's
 /// capacity (host tools and tests: allocate it on the heap, it is large).

@@ -124,6 +124,10 @@ constexpr std::size_t round8(std::size_t b) noexcept { return (b + 7u) / 8u * 8u
 /// formulas of capacity.h, checked against the real layout by static_assert
 /// (rt/src/workspace_internal.hpp).
 inline constexpr std::size_t kStatePieceBytes = SARRT_PIECE_STATE_BYTES;
+/// The state without its eigenvalue table (8 * (nx + ny) bytes after it).
+inline constexpr std::size_t kStateFixedBytes = SARRT_STATE_FIXED_BYTES;
+/// The part data piece without its arrays (the two PartData headers).
+inline constexpr std::size_t kPartDataHeaderBytes = SARRT_PART_DATA_HEADER_BYTES;
 inline constexpr std::size_t kFactorValueBytes = SARRT_FACTOR_VALUE_BYTES_FOR(SARRT_MAX_CELLS, SARRT_MAX_FIXED, SARRT_MAX_NNZ_L);
 /// What segment 0 must hold at least besides values: the planner's tree and
 /// the validation scratch overlap it.
