@@ -79,11 +79,12 @@ set_property(TARGET sarrt m7_support PROPERTY CXX_COMPILER_LAUNCHER "")
 # No heap: any reference to these becomes an undefined __wrap_ symbol.
 set(M7_HEAP_TRAP -Wl,--wrap=malloc,--wrap=free,--wrap=calloc,--wrap=realloc,--wrap=_malloc_r,--wrap=_free_r,--wrap=_calloc_r,--wrap=_realloc_r)
 # Linker scripts: h743.ld (the STM32H743 blocks) and m7.ld (one flat 1 MiB
-# RAM). SARRT_M7_LAYOUT picks the images' script: h743 once the runtime's
-# pieces fit the blocks (tools/footprint --memory), flat until then; the
-# traps and the fit image always use h743.ld.
+# RAM). SARRT_M7_LAYOUT picks the images' script (default h743; flat for a
+# profile whose pieces do not fit the blocks); the traps, the fit image and
+# the probe always use h743.ld. sarrt-m7-node stays on m7.ld: hil/device's
+# NodeBuffers takes one Workspace, not a Memory.
 set(M7_H743_LD ${M7_DIR}/h743.ld)
-set(SARRT_M7_LAYOUT flat CACHE STRING "linker layout of the Cortex-M7 images: h743 (h743.ld) or flat (m7.ld)")
+set(SARRT_M7_LAYOUT h743 CACHE STRING "linker layout of the Cortex-M7 images: h743 (h743.ld) or flat (m7.ld)")
 set_property(CACHE SARRT_M7_LAYOUT PROPERTY STRINGS h743 flat)
 if(SARRT_M7_LAYOUT STREQUAL "h743")
   set(M7_IMAGE_LD ${M7_H743_LD})

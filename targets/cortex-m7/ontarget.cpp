@@ -104,8 +104,13 @@ void test_pack() {
 void test_factor() {
   sarrt::PackView view{};
   sarrt::Status st = sarrt::validate_pack(sarrt_pack, sarrt_pack_len, pack_scratch(), &view);
-  static_assert(sizeof(sarrt::GmrfTable) <= SARRT_PIECE_STATE_BYTES_CORTEX_M7, "the table fits the state piece");
-  sarrt::GmrfTable& gmrf = in_piece<sarrt::GmrfTable>(sarrt::Piece::kState);  // before init(): free storage
+  // Before init() the state piece is free storage: the table, then its eigenvalues.
+  constexpr std::size_t kLamOff = (sizeof(sarrt::GmrfTable) + 7) / 8 * 8;
+  static_assert(kLamOff + sizeof(double) * (sarrt::kMaxCells + 1) <= SARRT_PIECE_STATE_BYTES_CORTEX_M7,
+                "the eigenvalue table fits the state piece");
+  sarrt::GmrfTable& gmrf = in_piece<sarrt::GmrfTable>(sarrt::Piece::kState);
+  gmrf.lam = reinterpret_cast<double*>(piece(sarrt::Piece::kState) + kLamOff);
+  gmrf.lam_capacity = sarrt::kMaxCells + 1;
   sarrt::LaplaceModel m{};
   if (st == sarrt::Status::kOk) st = sarrt::gmrf_init(view, &gmrf);
   if (st == sarrt::Status::kOk) st = sarrt::laplace_model_init(view, 0, gmrf, &m);
@@ -114,16 +119,15 @@ void test_factor() {
     return;
   }
   sarrt::LaplaceScratch& s = in_piece<sarrt::LaplaceScratch>(sarrt::Piece::kScratch);
-  for (int k = 0; k < 2; ++k) {
-    const sarrt::Piece seg = k == 0 ? sarrt::Piece::kFactorSeg0 : sarrt::Piece::kFactorSeg1;
-    s.vseg[k] = reinterpret_cast<double*>(piece(seg));
-    s.vseg_slots[k] = static_cast<std::int64_t>(piece_bytes(seg) / sizeof(double));
-  }
-  if (!sarrt::laplace_values_fit(m, s)) {
+  double* seg0 = reinterpret_cast<double*>(piece(sarrt::Piece::kFactorSeg0));
+  double* seg1 = reinterpret_cast<double*>(piece(sarrt::Piece::kFactorSeg1));
+  const auto slots0 = static_cast<std::int64_t>(piece_bytes(sarrt::Piece::kFactorSeg0) / sizeof(double));
+  const auto slots1 = static_cast<std::int64_t>(piece_bytes(sarrt::Piece::kFactorSeg1) / sizeof(double));
+  if (!sarrt::laplace_values_fit_in(m, seg0, seg1, slots0, slots1)) {
     check("factor: values fit the two factor pieces", false);
     return;
   }
-  const sarrt::LdlValues vals = sarrt::laplace_values(m, s);  // split at a whole column, as init splits
+  const sarrt::LdlValues vals = sarrt::laplace_values_in(m, seg0, seg1, slots0);  // split at a whole column, as init
   for (std::int32_t k = 0; k < m.n; ++k) s.ldl_x[k] = 0.0;
   const sarrt::LdlWork work{s.ldl_x, s.ldl_iw};
   double logdet = 0.0;
