@@ -4,8 +4,9 @@
 # CTest examples_installed: the package as a user gets it. Installs the rt
 # component of BUILD into a fresh prefix, checks that it carries no host
 # dependency, builds examples/search.c with the README's pkg-config line and
-# both examples with find_package(sarrt) (examples/CMakeLists.txt), runs the
-# three on PACK and checks they print the same lines.
+# the examples with find_package(sarrt) (examples/CMakeLists.txt), runs the
+# search examples on PACK and checks they print the same lines, and that
+# examples/regions.c (memory in one region per piece) decides the same.
 #   test_installed.sh BUILD SOURCE PACK WORKDIR CC CXX
 set -euo pipefail
 build=$1 src=$2 pack=$3 work=$4 cc=$5 cxx=$6
@@ -46,4 +47,11 @@ diff "$work/c_pkgconfig.txt" "$work/c_cmake.txt"
 diff "$work/c_pkgconfig.txt" "$work/cpp_cmake.txt"
 n=$(grep -c '^decision ' "$work/c_pkgconfig.txt")
 ((n > 0)) || { echo "examples_installed: no decisions printed" >&2; exit 1; }
-echo "examples_installed: $n decisions, identical from C (pkg-config), C and C++ (find_package)"
+# 3. The regions API (sarrt_init_regions in static arrays per piece): the
+# same first decisions as search.c in one workspace.
+"$work/build/regions_c" "$pack" 3 > "$work/regions.txt"
+cat "$work/regions.txt"
+pick() { sed -E 's/^(decision [0-9]+):.* cell ([0-9]+)[ ,].*cost ([^ ]+).*/\1 \2 \3/'; }
+diff <(grep '^decision ' "$work/regions.txt" | pick) <(grep '^decision ' "$work/c_pkgconfig.txt" | head -3 | pick) \
+  || { echo "examples_installed: regions.c decided otherwise than search.c" >&2; exit 1; }
+echo "examples_installed: $n decisions, identical from C (pkg-config), C and C++ (find_package); regions.c agrees"

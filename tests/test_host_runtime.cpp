@@ -897,3 +897,45 @@ TEST(Memory, RequirementsForTheCommittedPacksFitTheirProfile) {
   for (const auto& p : need) total += p.bytes;
   EXPECT_LT(total, sizeof(sarrt::Workspace));
 }
+
+// rt.hpp: the scratch pieces (scratch, both factor segments) carry nothing
+// between calls: overwriting them with garbage before every call changes no
+// decision and no bit of the state a caller can see, along a whole mission.
+TEST(Memory, ScratchPiecesCarryNothingBetweenCalls) {
+  const auto& pack = demo_pack();
+  sarrt::PieceSize need[sarrt::kNumPieces];
+  ASSERT_EQ(sarrt::memory_requirements_split(pack.data(), pack.size, 24 * 1024, need), sarrt::Status::kOk);
+  ASSERT_GT(need[6].bytes, 0u);  // a split and the tree in segment 1
+  Regions r(need), twin_r(need);
+  sarrt::Workspace *ws = nullptr, *twin = nullptr;
+  ASSERT_EQ(sarrt::init(r.mem, pack.data(), pack.size, sarrt::default_options(), &ws), sarrt::Status::kOk);
+  ASSERT_EQ(sarrt::init(twin_r.mem, pack.data(), pack.size, sarrt::default_options(), &twin), sarrt::Status::kOk);
+  World world_a, world_b;
+  int fill = 0;
+  const auto clobber = [&] {
+    for (int k = 4; k < sarrt::kNumPieces; ++k)
+      if (r.mem.piece[k].base != nullptr) std::memset(r.mem.piece[k].base, (fill++ * 37) & 0xFF, r.mem.piece[k].bytes);
+  };
+  for (int step = 0; step < 16; ++step) {
+    sarrt::Plan pa, pb;
+    clobber();
+    ASSERT_EQ(sarrt::plan(*ws, sarrt::Budget{400, 0}, nullptr, &pa), sarrt::Status::kOk);
+    ASSERT_EQ(sarrt::plan(*twin, sarrt::Budget{400, 0}, nullptr, &pb), sarrt::Status::kOk);
+    ASSERT_EQ(pa.action.cell, pb.action.cell) << step;
+    ASSERT_EQ(pa.expected_cost, pb.expected_cost) << step;
+    if (pa.action.kind == sarrt::ActionKind::kFlyThrough) {
+      clobber();
+      ASSERT_EQ(sarrt::move_to(*ws, pa.action.cell), sarrt::Status::kOk);
+      ASSERT_EQ(sarrt::move_to(*twin, pb.action.cell), sarrt::Status::kOk);
+      continue;
+    }
+    clobber();
+    ASSERT_EQ(sarrt::observe(*ws, world_a.visit(*ws, pa.action.cell)), sarrt::Status::kOk);
+    ASSERT_EQ(sarrt::observe(*twin, world_b.visit(*twin, pb.action.cell)), sarrt::Status::kOk);
+    clobber();
+    ASSERT_EQ(sarrt::update(*ws, sarrt::Budget{20, 0}, nullptr, nullptr), sarrt::Status::kOk);
+    ASSERT_EQ(sarrt::update(*twin, sarrt::Budget{20, 0}, nullptr, nullptr), sarrt::Status::kOk);
+    clobber();
+    ASSERT_TRUE(seen(*ws) == seen(*twin)) << step;
+  }
+}
