@@ -382,5 +382,29 @@ TEST_P(RuntimeOnPacks, PastDeadlinesGiveAValidPlanAndNoFactorization) {
   EXPECT_EQ(sarrt::diagnostics(*ws).n_pending, 0);
 }
 
+// rt.hpp init(const Memory&): a mission in one region per piece, with the
+// factor values split a few columns after the diagonal (so nearly all of
+// them and the planner's tree are in segment 1), decides and ends exactly as
+// in one Workspace, on every target.
+TEST_P(RuntimeOnPacks, RegionsWithASplitFactorDecideAsOneWorkspace) {
+  const MissionCase& mc = GetParam();
+  const sarrt_test::PackFile& p = sarrt_test::committed_pack(mc.pack);
+  const std::size_t seg0 = static_cast<std::size_t>(mc.nx * mc.ny + sarrt::kMaxFixed) * sizeof(double) + 512;
+  sarrt::PieceSize need[sarrt::kNumPieces];
+  ASSERT_EQ(sarrt::memory_requirements_split(p.data(), p.size, seg0, need), Status::kOk);
+  ASSERT_GT(need[static_cast<int>(sarrt::Piece::kFactorSeg1)].bytes, need[static_cast<int>(sarrt::Piece::kFactorSeg0)].bytes);
+  std::vector<std::vector<std::uint64_t>> block;
+  sarrt::Memory mem{};
+  for (int k = 0; k < sarrt::kNumPieces; ++k) {
+    block.emplace_back(need[k].bytes / 8 + 1, 0x5A5A5A5A5A5A5A5Aull);
+    mem.piece[k] = sarrt::Region{block.back().data(), need[k].bytes};
+  }
+  sarrt::Workspace* ws = nullptr;
+  ASSERT_EQ(sarrt::init(mem, p.data(), p.size, sarrt::default_options(), &ws), Status::kOk);
+  auto one = initialized(mc);
+  Flight fa(mc, *ws), fb(mc, *one);
+  fly_twins(fa, fb, 25);
+}
+
 INSTANTIATE_TEST_SUITE_P(CommittedPacks, RuntimeOnPacks, ::testing::Values(kBoth, kPersonsOnly),
                          [](const ::testing::TestParamInfo<MissionCase>& i) { return std::string(i.param.pack); });
