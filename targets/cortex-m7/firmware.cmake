@@ -66,25 +66,57 @@ endforeach()
 # Stack depth report for tools/footprint: every object of the image.
 set(M7_SU_FLAGS -fstack-usage -fcallgraph-info=su)
 target_compile_options(sarrt PRIVATE ${M7_SU_FLAGS})
-add_library(m7_support STATIC ${M7_DIR}/startup.cpp ${M7_DIR}/semihost.cpp
+add_library(m7_support STATIC ${M7_DIR}/startup.cpp ${M7_DIR}/semihost.cpp ${M7_DIR}/h743_memory.cpp
             ${M7_COMMON}/replay.cpp ${M7_COMMON}/replay_obs.cpp ${M7_COMMON}/cases.cpp)
 target_include_directories(m7_support PUBLIC ${M7_DIR} ${M7_COMMON})
 target_link_libraries(m7_support PUBLIC sarrt)
 target_compile_options(m7_support PRIVATE ${M7_SU_FLAGS} -Wall -Wextra -Werror -Wconversion)
+# ccache restores .su but not .ci (-fcallgraph-info) files, so objects from
+# its cache would leave holes in the call graph: these targets compile
+# without it (tools/footprint --stack-check also names objects without .ci).
+set_property(TARGET sarrt m7_support PROPERTY CXX_COMPILER_LAUNCHER "")
 
 # No heap: any reference to these becomes an undefined __wrap_ symbol.
 set(M7_HEAP_TRAP -Wl,--wrap=malloc,--wrap=free,--wrap=calloc,--wrap=realloc,--wrap=_malloc_r,--wrap=_free_r,--wrap=_calloc_r,--wrap=_realloc_r)
+# Linker scripts: h743.ld (the STM32H743 blocks) and m7.ld (one flat 1 MiB
+# RAM). SARRT_M7_LAYOUT picks the images' script (default h743; flat for a
+# profile whose pieces do not fit the blocks); the traps, the fit image and
+# the probe always use h743.ld. sarrt-m7-node stays on m7.ld: hil/device's
+# NodeBuffers takes one Workspace, not a Memory.
+set(M7_H743_LD ${M7_DIR}/h743.ld)
+set(SARRT_M7_LAYOUT h743 CACHE STRING "linker layout of the Cortex-M7 images: h743 (h743.ld) or flat (m7.ld)")
+set_property(CACHE SARRT_M7_LAYOUT PROPERTY STRINGS h743 flat)
+if(SARRT_M7_LAYOUT STREQUAL "h743")
+  set(M7_IMAGE_LD ${M7_H743_LD})
+else()
+  set(M7_IMAGE_LD ${M7_DIR}/m7.ld)
+endif()
 function(m7_firmware name)
-  cmake_parse_arguments(F "" "PACK" "SOURCES;DEFINES" ${ARGN})
+  cmake_parse_arguments(F "" "PACK;LD" "SOURCES;DEFINES" ${ARGN})
+  if(NOT F_LD)
+    set(F_LD ${M7_IMAGE_LD})
+  endif()
   add_executable(${name} ${F_SOURCES} $<TARGET_OBJECTS:m7_pack_${F_PACK}>)
   set_target_properties(${name} PROPERTIES SUFFIX ".elf")
   target_link_libraries(${name} PRIVATE m7_support)
   target_compile_definitions(${name} PRIVATE ${F_DEFINES})
   target_compile_options(${name} PRIVATE ${M7_SU_FLAGS} -Wall -Wextra -Werror)
-  target_link_options(${name} PRIVATE -T${M7_DIR}/m7.ld -nostartfiles --specs=nano.specs ${M7_HEAP_TRAP}
+  target_link_options(${name} PRIVATE -T${F_LD} -nostartfiles --specs=nano.specs ${M7_HEAP_TRAP}
                       -Wl,-Map=$<TARGET_FILE:${name}>.map -Wl,--print-memory-usage)
-  set_property(TARGET ${name} APPEND PROPERTY LINK_DEPENDS ${M7_DIR}/m7.ld)
+  set_property(TARGET ${name} APPEND PROPERTY LINK_DEPENDS ${F_LD})
+  set_property(TARGET ${name} PROPERTY CXX_COMPILER_LAUNCHER "")  # .ci files (see m7_support)
 endfunction()
+
+# The H743 probe: the 50 x 33 replay image linked with h743.ld whatever
+# SARRT_M7_LAYOUT says, with --noinhibit-exec so that a block overflow is
+# reported (ld's warnings in the build log) and the ELF still written:
+# tools/footprint --memory reads the block table from it while the images
+# are on the flat layout. Never run.
+m7_firmware(sarrt-m7-h743-probe LD ${M7_H743_LD} PACK bayreuth SOURCES ${M7_DIR}/replay_main.cpp
+            DEFINES SARRT_M7_REPLAY_STEPS=sarrt_targets::kReplayObsBayreuthCount
+                    SARRT_M7_REPLAY_UPDATE_ITERS=sarrt_targets::kFullUpdateIterations
+                    SARRT_M7_REPLAY_PLAN_ITERS=sarrt_targets::kFullPlanIterations)
+target_link_options(sarrt-m7-h743-probe PRIVATE -Wl,--noinhibit-exec)
 
 foreach(mission ${M7_MISSIONS})
   m7_firmware(sarrt-m7-tests-${mission} PACK ${mission} SOURCES ${M7_DIR}/ontarget.cpp
@@ -103,13 +135,58 @@ m7_firmware(sarrt-m7-replay-full PACK bayreuth SOURCES ${M7_DIR}/replay_main.cpp
                     SARRT_M7_REPLAY_UPDATE_ITERS=sarrt_targets::kFullUpdateIterations
                     SARRT_M7_REPLAY_PLAN_ITERS=sarrt_targets::kFullPlanIterations)
 
-# Link traps, built only by their tests: a malloc reference and a RAM overflow
-# must fail the link.
+# Link traps, built only by their tests: a malloc reference and an overflow of
+# any block of the H743 layout must fail the link. Block sizes as in h743.ld
+# (name, input section attribute of h743.hpp, bytes the trap array adds
+# beyond what the block can hold). DTCM also holds the 12 KiB stack; FLASH
+# ends where the journal sector starts.
 add_executable(m7-trap-malloc EXCLUDE_FROM_ALL ${M7_DIR}/trap_malloc.cpp)
-add_executable(m7-trap-ram EXCLUDE_FROM_ALL ${M7_DIR}/trap_ram.cpp)
-foreach(t m7-trap-malloc m7-trap-ram)
+set(M7_TRAPS m7-trap-malloc)
+set(M7_STACK_BYTES 12288)
+set(M7_BLOCKS "DTCM:SARRT_M7_IN_DTCM:131072" "AXI:SARRT_M7_IN_AXI:524288"
+              "SRAM123:SARRT_M7_IN_SRAM123:294912" "SRAM4:SARRT_M7_IN_SRAM4:65536" "FLASH::1966080")
+set(M7_FIT_DEFS SARRT_FIT)
+set(M7_BLOCK_NAMES DTCM AXI SRAM123 SRAM4 FLASH)
+foreach(b ${M7_BLOCKS})
+  string(REPLACE ":" ";" b "${b}")
+  list(GET b 0 block)
+  list(GET b 1 attr)
+  list(GET b 2 bytes)
+  string(TOLOWER ${block} lower)
+  if(block STREQUAL "DTCM")
+    math(EXPR trap "${bytes} - ${M7_STACK_BYTES} + 8")     # cannot fit beside the stack
+    math(EXPR fit "${bytes} - ${M7_STACK_BYTES} - 1024")    # fits beside the stack, .data and .bss
+  elseif(block STREQUAL "FLASH")
+    math(EXPR trap "${bytes} + 8")
+    math(EXPR fit "${bytes} - 65536")                       # code of the image: < 64 KiB
+  else()
+    math(EXPR trap "${bytes} + 8")
+    set(fit ${bytes})                                        # nothing else lives there
+  endif()
+  add_executable(m7-trap-${lower} EXCLUDE_FROM_ALL ${M7_DIR}/trap_block.cpp)
+  if(block STREQUAL "FLASH")
+    target_compile_definitions(m7-trap-${lower} PRIVATE SARRT_TRAP_FLASH SARRT_TRAP_BYTES=${trap})
+  else()
+    target_compile_definitions(m7-trap-${lower} PRIVATE SARRT_TRAP_IN=${attr} SARRT_TRAP_BYTES=${trap})
+  endif()
+  list(APPEND M7_TRAPS m7-trap-${lower})
+  list(APPEND M7_FIT_DEFS SARRT_FIT_${block}=${fit})
+  add_test(NAME m7_link_trap_${lower} COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target m7-trap-${lower})
+  set(others ${M7_BLOCK_NAMES})
+  list(REMOVE_ITEM others ${block})
+  string(REPLACE ";" "|" others "${others}")
+  set_tests_properties(m7_link_trap_${lower} PROPERTIES
+    PASS_REGULAR_EXPRESSION "will not fit in region `${block}'"
+    FAIL_REGULAR_EXPRESSION "region `(${others})'")
+  set(M7_TRAP_TESTS ${M7_TRAP_TESTS} m7_link_trap_${lower})
+endforeach()
+add_executable(m7-fit-blocks ${M7_DIR}/trap_block.cpp)
+target_compile_definitions(m7-fit-blocks PRIVATE ${M7_FIT_DEFS})
+list(APPEND M7_TRAPS m7-fit-blocks)
+foreach(t ${M7_TRAPS})
   target_link_libraries(${t} PRIVATE m7_support)
-  target_link_options(${t} PRIVATE -T${M7_DIR}/m7.ld -nostartfiles --specs=nano.specs ${M7_HEAP_TRAP})
+  target_link_options(${t} PRIVATE -T${M7_H743_LD} -nostartfiles --specs=nano.specs ${M7_HEAP_TRAP})
+  set_property(TARGET ${t} APPEND PROPERTY LINK_DEPENDS ${M7_H743_LD})
 endforeach()
 
 # --- Tests ---------------------------------------------------------------------
@@ -120,9 +197,34 @@ set_tests_properties(m7_ontarget_demo m7_ontarget_bayreuth PROPERTIES
   PASS_REGULAR_EXPRESSION " 0 failed" FAIL_REGULAR_EXPRESSION "FAIL " TIMEOUT 600)
 add_test(NAME m7_link_trap_malloc COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target m7-trap-malloc)
 set_tests_properties(m7_link_trap_malloc PROPERTIES PASS_REGULAR_EXPRESSION "undefined reference to `__wrap_malloc'")
-add_test(NAME m7_link_trap_ram COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target m7-trap-ram)
-set_tests_properties(m7_link_trap_ram PROPERTIES PASS_REGULAR_EXPRESSION "will not fit in region `RAM'|RAM budget")
-set_tests_properties(m7_link_trap_malloc m7_link_trap_ram PROPERTIES RUN_SERIAL TRUE)
+add_test(NAME m7_link_fit_blocks COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target m7-fit-blocks)
+# Startup zeroes every block: QEMU first fills each RAM block with 0xA5 (a
+# loader device per block), then the fit image checks its nearly block-sized
+# arrays are all zero (exit code = arrays not cleared).
+set(M7_FILL ${CMAKE_BINARY_DIR}/targets/data/fill_a5.bin)
+add_custom_command(OUTPUT ${M7_FILL}
+  COMMAND ${SARRT_PYTHON3} -c "import sys; open(sys.argv[1], 'wb').write(bytes([0xA5]) * 524288)" ${M7_FILL}
+  COMMENT "0xA5 fill for m7_zero_blocks" VERBATIM)
+add_custom_target(m7_fill ALL DEPENDS ${M7_FILL})
+set(M7_FILL_ARGS)
+foreach(base 0x20000000 0x20100000 0x20200000 0x20300000)  # h743.ld: DTCM, AXI, SRAM123, SRAM4
+  list(APPEND M7_FILL_ARGS -device loader,file=${M7_FILL},addr=${base})
+endforeach()
+add_test(NAME m7_zero_blocks COMMAND ${QEMU_SYSTEM_ARM} -M mps2-an500 -nographic -monitor none -serial none
+                                     -semihosting-config enable=on,target=native ${M7_FILL_ARGS}
+                                     -kernel $<TARGET_FILE:m7-fit-blocks>)
+set_tests_properties(m7_zero_blocks PROPERTIES TIMEOUT 120)
+set_tests_properties(m7_link_trap_malloc ${M7_TRAP_TESTS} m7_link_fit_blocks PROPERTIES RUN_SERIAL TRUE)
+# The static worst-case stack (GCC's call graph, -fcallgraph-info=su) of the
+# 50 x 33 images and the node fits their reserved stack, and no single frame
+# is larger (a frame of 166 KB overran the 12 KiB stack silently).
+add_test(NAME m7_stack_fits COMMAND ${SARRT_PYTHON3} ${PROJECT_SOURCE_DIR}/tools/footprint --stack-check
+                                    --build ${CMAKE_BINARY_DIR})
+set_tests_properties(m7_stack_fits PROPERTIES TIMEOUT 120)
+# targets/README.md's H743 block table is the one the linked images give.
+add_test(NAME m7_block_table_up_to_date COMMAND ${SARRT_PYTHON3} ${PROJECT_SOURCE_DIR}/tools/footprint --memory-check
+                                                --build ${CMAKE_BINARY_DIR})
+set_tests_properties(m7_block_table_up_to_date PROPERTIES TIMEOUT 120)
 add_test(NAME rt_symbol_allowlist_m7
          COMMAND ${M7_COMMON}/check_cross_symbols.sh ${PROJECT_SOURCE_DIR}/tests/check_rt_symbols.sh
                  $<TARGET_FILE:sarrt> ${CMAKE_NM})
@@ -168,11 +270,13 @@ if(EXISTS ${SARRT_HOST_HIL})
   target_include_directories(m7_hil_device PUBLIC ${HIL_DEVICE_DIR})
   target_link_libraries(m7_hil_device PUBLIC sarrt)
   target_compile_options(m7_hil_device PRIVATE ${M7_SU_FLAGS} -Wall -Wextra -Werror -Wconversion -Wshadow)
-  m7_firmware(sarrt-m7-node PACK hil_D SOURCES ${M7_DIR}/node_main.cpp ${M7_DIR}/flash_journal.cpp)
+  set_property(TARGET m7_hil_device PROPERTY CXX_COMPILER_LAUNCHER "")
+  # The node still takes one Workspace (hil/device NodeBuffers): flat layout.
+  m7_firmware(sarrt-m7-node LD ${M7_DIR}/m7.ld PACK hil_D SOURCES ${M7_DIR}/node_main.cpp ${M7_DIR}/flash_journal.cpp)
   target_link_libraries(sarrt-m7-node PRIVATE m7_hil_device)
   # Test build: a power cut (SYSRESETREQ) 20 bytes into the record of
   # observation 3 on the cold start: 32 header + 64 session + 3 x 64 + 20.
-  m7_firmware(sarrt-m7-node-powercut PACK hil_D SOURCES ${M7_DIR}/node_main.cpp ${M7_DIR}/flash_journal.cpp
+  m7_firmware(sarrt-m7-node-powercut LD ${M7_DIR}/m7.ld PACK hil_D SOURCES ${M7_DIR}/node_main.cpp ${M7_DIR}/flash_journal.cpp
               DEFINES SARRT_M7_POWER_CUT_AT=308)
   target_link_libraries(sarrt-m7-node-powercut PRIVATE m7_hil_device)
 
