@@ -30,7 +30,9 @@ bool header_ok(const Workspace& ws) noexcept {
       h.impl_bytes != sizeof(WorkspaceImpl))
     return false;
   // A Memory state is bound to its regions: at another address it is not ours.
-  return h.self_contained != 0u || h.state_addr == reinterpret_cast<std::uintptr_t>(&ws);
+  std::uint64_t addr;
+  std::memcpy(&addr, ws.opaque + offsetof(WorkspaceImpl, state_addr), sizeof addr);
+  return addr == 0u || addr == reinterpret_cast<std::uintptr_t>(&ws);
 }
 }  // namespace
 
@@ -79,13 +81,17 @@ WorkspaceImpl* checked(Workspace& ws) noexcept {
   if (!header_ok(ws)) return nullptr;
   WorkspaceImpl& w = raw(ws);
   // Relocation: the pointers into the workspace itself are the models' and,
-  // for a self-contained Workspace, the pieces'.
-  for (std::int32_t k = 0; k < w.n_parts; ++k) {
-    w.model[k].pack = &w.pack;
-    w.model[k].part = &w.pack.part[k];
-    w.model[k].gmrf = &w.gmrf;
+  // for a self-contained Workspace, the pieces' (a Memory state does not
+  // move: header_ok refuses it elsewhere).
+  if (w.bound_at != static_cast<const void*>(&w)) {
+    for (std::int32_t k = 0; k < w.n_parts; ++k) {
+      w.model[k].pack = &w.pack;
+      w.model[k].part = &w.pack.part[k];
+      w.model[k].gmrf = &w.gmrf;
+    }
+    if (w.self_contained != 0u) bind_self(w);
+    w.bound_at = &w;
   }
-  if (w.hdr.self_contained != 0u) bind_self(w);
   return &w;
 }
 
@@ -320,10 +326,11 @@ Status init_core(unsigned char* state, const Binding& b, const Region* regions, 
   h.pack_len = pack_len;
   h.n_cells = N;
   h.n_parts = ws.n_parts;
-  h.self_contained = b.self_contained ? 1u : 0u;
-  h.state_addr = b.self_contained ? 0u : reinterpret_cast<std::uintptr_t>(state);
+  ws.self_contained = b.self_contained ? 1u : 0u;
+  ws.state_addr = b.self_contained ? 0u : reinterpret_cast<std::uintptr_t>(state);
   h.check = detail::header_check(h);
   ws.hdr = h;
+  ws.bound_at = &ws;
   return Status::kOk;
 }
 

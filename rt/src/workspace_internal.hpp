@@ -30,9 +30,6 @@ struct StateHeader {
   std::uint64_t pack_len;
   std::int32_t n_cells;
   std::int32_t n_parts;
-  std::uint64_t state_addr;   ///< address of the state piece (Memory mode: must not move)
-  std::uint32_t self_contained;  ///< 1: init(Workspace&), pieces inside the Workspace; 0: Memory
-  std::uint32_t reserved;
 };
 
 struct PlannerKeep {
@@ -50,6 +47,10 @@ struct PlannerKeep {
 /// init(const Memory&) (which must not move).
 struct WorkspaceImpl {
   StateHeader hdr;
+  // Read (by byte copy) only after the header checked: outside its checksum,
+  // which every call computes, so that it costs no more than before.
+  std::uint64_t state_addr;         ///< address of the state piece (Memory: must not move); 0 if self-contained
+  std::uint32_t self_contained;     ///< 1: init(Workspace&), the pieces inside the Workspace; 0: Memory
   Options opt;
   PackView pack;
   GmrfTable gmrf;
@@ -77,6 +78,10 @@ struct WorkspaceImpl {
   /// inference's.
   PlannerKeep planner_keep;
   ScrubState scrub;                 ///< pack scrub and guard (scrub.hpp), armed by init
+  /// Where the pointers into the state (models, and for a self-contained
+  /// Workspace the pieces) were last bound: checked() rebinds them only
+  /// after the Workspace was copied elsewhere.
+  const void* bound_at;
 };
 
 /// Offsets of the pieces inside a Workspace (init(Workspace&)): the
@@ -129,13 +134,13 @@ T* self_piece(const WorkspaceImpl& w, std::int32_t k) noexcept {
       const_cast<unsigned char*>(reinterpret_cast<const unsigned char*>(&w)) + piece_offset(k)));
 }
 inline const PartPosterior* posteriors_of(const WorkspaceImpl& w) noexcept {
-  return w.hdr.self_contained != 0u ? self_piece<PartPosterior>(w, 2) : w.post;
+  return w.self_contained != 0u ? self_piece<PartPosterior>(w, 2) : w.post;
 }
 inline const double* mu_of(const WorkspaceImpl& w) noexcept {
-  return w.hdr.self_contained != 0u ? self_piece<double>(w, 3) : w.mu;
+  return w.self_contained != 0u ? self_piece<double>(w, 3) : w.mu;
 }
 inline const std::uint8_t* explored_of(const WorkspaceImpl& w) noexcept {
-  return w.hdr.self_contained != 0u
+  return w.self_contained != 0u
              ? reinterpret_cast<const std::uint8_t*>(self_piece<double>(w, 3) + w.hdr.n_cells)
              : w.explored;
 }
