@@ -30,10 +30,10 @@ using sarrt_test::NoAllocGuard;
 struct Part {
   std::unique_ptr<sarrt::PackScratch> pscratch = std::make_unique<sarrt::PackScratch>();
   sarrt::PackView view{};
-  std::unique_ptr<sarrt::GmrfTable> gmrf = std::make_unique<sarrt::GmrfTable>();
+  std::unique_ptr<sarrt::GmrfTableBuffer> gmrf = std::make_unique<sarrt::GmrfTableBuffer>();
   sarrt::LaplaceModel model{};
-  std::unique_ptr<sarrt::LaplaceScratch> s = std::make_unique<sarrt::LaplaceScratch>();
-  std::unique_ptr<sarrt::PartData> d = std::make_unique<sarrt::PartData>();
+  std::unique_ptr<sarrt::LaplaceScratchBuffer> s = std::make_unique<sarrt::LaplaceScratchBuffer>();
+  std::unique_ptr<sarrt::PartDataBuffer> d = std::make_unique<sarrt::PartDataBuffer>();
   std::unique_ptr<sarrt::PartPosterior> fresh() const {
     auto p = std::make_unique<sarrt::PartPosterior>();
     std::memset(static_cast<void*>(p.get()), 0, sizeof(sarrt::PartPosterior));
