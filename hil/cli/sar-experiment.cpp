@@ -62,6 +62,7 @@ std::vector<std::string> split(const std::string& s) {
 }
 
 std::string g_link_transport = "pipe";  // --link-transport
+LinkOptions g_link_ids;                 // --sysid, --compid (the harness's MAVLink identity)
 
 void run_job(const Job& job, const std::vector<ScenarioSetup>& setups, const RunConfig& base,
              std::uint64_t world_seed, bool link, const std::string& node, const std::string& dir, int idx) {
@@ -75,8 +76,10 @@ void run_job(const Job& job, const std::vector<ScenarioSetup>& setups, const Run
   if (job.strategy == HilStrategy::kOracle) {
     r = run_oracle(s, w, rc);
   } else if (link) {
-    NodeConnection c = connect_node({node}, g_link_transport, 20000 + (idx + 97 * static_cast<int>(::getpid() % 100)) % 30000);
-    LinkBrain b(c.stream(), s.pack, node_config(rc));
+    std::vector<std::string> argv{node};
+    for (const std::string& a : node_identity_args(g_link_ids)) argv.push_back(a);
+    NodeConnection c = connect_node(argv, g_link_transport, 20000 + (idx + 97 * static_cast<int>(::getpid() % 100)) % 30000);
+    LinkBrain b(c.stream(), s.pack, node_config(rc), g_link_ids);
     r = run_search(s, w, b, rc);
   } else {
     InProcessBrain b(s.pack, node_config(rc), strategy_planner(job.strategy));
@@ -256,6 +259,8 @@ int main(int argc, char** argv) {
   app.add_option("--node", node, "sar-node executable");
   app.add_option("--link-transport", g_link_transport, "with --link: pipe, udp, tcp (loopback) or pty:BAUD (emulated)")
       ->capture_default_str();
+  int sysid = 1, compid = 1;
+  add_identity_options(app, sysid, compid);
   app.add_flag("-q,--quiet", quiet, "no progress output (a bar on a terminal, else a line per 10 % of the runs)");
   app.add_option("--out", out, "output directory");
   sarrt_host::apply_cli_conventions(app, "sar-experiment");
@@ -282,6 +287,7 @@ int main(int argc, char** argv) {
       std::printf("sar-experiment: merged %zu shards -> %s/{runs,summary,timing}.csv\n", merge_dirs.size(), out.c_str());
       return check && check_ordering(out, order) != 0 ? 3 : 0;
     }
+    g_link_ids = link_identity(LinkOptions{}, sysid, compid);
     if (link) {
       const std::string why = sarrt_host::cannot_execute(node);
       if (!why.empty()) throw sarrt_host::Error("cannot start the node '" + node + "' (--node): " + why);

@@ -54,6 +54,8 @@ int main(int argc, char** argv) {
                  "talk to the node over this transport instead of its stdin/stdout: udp:HOST:PORT, udpin:HOST:PORT, "
                  "tcp:HOST:PORT, tcpin:HOST:PORT, serial:PATH:BAUD, pty:PATH:BAUD, ptymaster:LINK:BAUD "
                  "(with --node-cmd the node is started too, after the transport is open)");
+  int sysid = 1, compid = 1;
+  add_identity_options(app, sysid, compid);
   app.add_option("--retry-ms", retry_ms, "link retransmission timer (ms of silence)")
       ->check(sarrt_host::within(1, 600000));
   app.add_option("--max-decisions", rc.max_decisions, "stop after this many decisions")->check(sarrt_host::within(1, 1 << 30));
@@ -71,8 +73,13 @@ int main(int argc, char** argv) {
       std::printf("%s: %zu bytes\n", write_pack.c_str(), static_cast<std::size_t>(setup.pack.size));
       return 0;
     }
+    LinkOptions lo = link_identity(LinkOptions{}, sysid, compid);
     std::vector<std::string> node_argv = node_cmd.empty() ? std::vector<std::string>{node} : split_command(node_cmd);
     if (node_argv.empty()) throw std::runtime_error("empty --node-cmd");
+    // The node this process starts from --node is paired with the harness's
+    // ids; a --node-cmd or a node behind --connect is given them by its user.
+    if (node_cmd.empty())
+      for (const std::string& a : node_identity_args(lo)) node_argv.push_back(a);
     if (!node_cmd.empty()) link = true;
     if (link && (connect.empty() || !node_cmd.empty())) {  // a node this process starts
       const std::string why = sarrt_host::cannot_execute(node_argv[0]);
@@ -87,7 +94,6 @@ int main(int argc, char** argv) {
         conn_proc = std::make_unique<NodeProcess>(node_argv[0], std::vector<std::string>(node_argv.begin() + 1, node_argv.end()));
       link = true;
     }
-    LinkOptions lo;
     lo.retry_ms = retry_ms;
     // The emulated vehicle's local origin: the lattice's south-west corner
     // (GPS_GLOBAL_ORIGIN; docs/link-protocol.md).
@@ -125,11 +131,12 @@ int main(int argc, char** argv) {
         r = run_search(setup, w, b, rc);
         std::printf("  link: pack %.1f s (%u chunks sent, %u retransmitted, from chunk %u), %u frames out (%llu bytes), "
                     "%u in, %u retransmissions, %u crc errors, dropped: %u v1, %u signed, %u unknown, %u foreign, "
-                    "%u misaddressed\n",
+                    "%u misaddressed; setpoints %u to %u/%u, %u elsewhere\n",
                     tpack, b.stats.chunks_sent, b.stats.chunks_retransmitted, b.stats.resumed_from_chunk,
                     b.stats.frames_out, static_cast<unsigned long long>(b.stats.bytes_out), b.stats.frames_in,
                     b.stats.retransmissions, b.crc_errors(), b.decoder().v1_frames, b.decoder().signed_frames,
-                    b.decoder().unknown_msgs, b.stats.foreign, b.stats.misaddressed);
+                    b.decoder().unknown_msgs, b.stats.foreign, b.stats.misaddressed, b.stats.setpoints_to_us, sysid,
+                    compid, b.stats.setpoints_elsewhere);
         std::printf("  link: node heartbeats %u while waiting (max gap %.0f ms; longest wait %.0f ms with %u), "
                     "%u node resets seen (holding%s after them)\n",
                     b.stats.node_heartbeats, b.stats.max_heartbeat_gap_ms, b.stats.longest_wait_ms,

@@ -5,7 +5,7 @@
 // serial device (--link, hil/src/transport.hpp). The node loop is the device
 // code; this file supplies the stream, a clock, a heartbeat thread and
 // static memory (two pack buffers: a new pack never overwrites the live one).
-//   sar-node [--pack FILE] [--link udpin:127.0.0.1:14540] [--sysid 1 --compid 191]
+//   sar-node [--pack FILE] [--link udpin:127.0.0.1:14540] [--sysid 1 --compid 191 --autopilot-compid 1]
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <atomic>
@@ -55,9 +55,24 @@ int main(int argc, char** argv) {
                  "stdio | udpin:HOST:PORT | udp:HOST:PORT | tcpin:HOST:PORT | tcp:HOST:PORT | serial:PATH:BAUD | "
                  "pty:PATH:BAUD")
       ->capture_default_str();
-  app.add_option("--sysid", sysid, "MAVLink system id (the vehicle's)")->check(CLI::Range(1, 255))->capture_default_str();
+  app.add_option("--sysid", sysid, "MAVLink system id (the vehicle's: sar-hil --sysid)")
+      ->check(sarrt_host::within(1, 255))
+      ->capture_default_str();
   app.add_option("--compid", compid, "MAVLink component id (191 = MAV_COMP_ID_ONBOARD_COMPUTER)")
-      ->check(CLI::Range(1, 255))
+      ->check(sarrt_host::within(1, 255))
+      ->capture_default_str();
+  int autopilot_compid = cfg.autopilot_compid, peer_sysid = cfg.peer_sysid, peer_compid = cfg.peer_compid;
+  app.add_option("--autopilot-compid", autopilot_compid,
+                 "component id of the vehicle's autopilot in --sysid (setpoints go to it; its GPS_GLOBAL_ORIGIN "
+                 "is the local origin); sar-hil --compid when the harness emulates the autopilot")
+      ->check(sarrt_host::within(1, 255))
+      ->capture_default_str();
+  app.add_option("--peer-sysid", peer_sysid,
+                 "take SAR_* commands only from this system (sar-hil --sysid); 0: any, counted 'foreign' otherwise")
+      ->check(sarrt_host::within(0, 255))
+      ->capture_default_str();
+  app.add_option("--peer-compid", peer_compid, "take SAR_* commands only from this component (sar-hil --compid); 0: any")
+      ->check(sarrt_host::within(0, 255))
       ->capture_default_str();
   app.add_option("--max-plan-iters", cfg.max_plan_iters, "largest plan_iters a BEGIN may ask")
       ->check(CLI::Range(std::int64_t{1}, std::int64_t{1} << 31))
@@ -78,6 +93,9 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   cfg.sysid = static_cast<std::uint8_t>(sysid);
   cfg.compid = static_cast<std::uint8_t>(compid);
+  cfg.autopilot_compid = static_cast<std::uint8_t>(autopilot_compid);
+  cfg.peer_sysid = static_cast<std::uint8_t>(peer_sysid);
+  cfg.peer_compid = static_cast<std::uint8_t>(peer_compid);
   std::size_t preloaded = 0;
   std::unique_ptr<sarrt_hil::FileJournalStorage> jstore;
   std::unique_ptr<sarrt_hil::Journal> journal;
@@ -152,10 +170,10 @@ int main(int argc, char** argv) {
     std::fprintf(stderr,
                  "sar-node: frames in %u out %u, crc errors %u, seq gaps %u, observations %u, duplicates %u, "
                  "out of order %u, chunks %u (duplicate %u, stale %u), dropped v1 %u signed %u unknown %u "
-                 "misaddressed %u, packs refused %u switched %u, mean decision %.1f ms\n",
+                 "misaddressed %u foreign %u, packs refused %u switched %u, mean decision %.1f ms\n",
                  st.frames_in, st.frames_out, st.crc_errors, st.seq_gaps, st.observations_applied, st.duplicates,
                  st.out_of_order, st.chunks, st.chunks_duplicate, st.chunks_stale, st.v1_dropped, st.signed_dropped,
-                 st.unknown_dropped, st.misaddressed, st.packs_refused, st.packs_switched,
+                 st.unknown_dropped, st.misaddressed, st.foreign, st.packs_refused, st.packs_switched,
                  st.observations_applied ? st.decide_us_total / 1000.0 / st.observations_applied : 0.0);
   return 0;
 }

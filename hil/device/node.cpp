@@ -207,6 +207,10 @@ std::int32_t run_node(NodeLink& tx, NodeBuffers& buf, const sarrt::Clock* clock,
   Frame f;
   // Peer (harness / GCS) the answers go to: the sender of the last accepted frame.
   std::uint8_t peer_sys = 0, peer_comp = 0;
+  // Commands only from the configured peer (0: any; docs/link-protocol.md, Identity).
+  auto from_peer = [&cfg](const Frame& fr) {
+    return (cfg.peer_sysid == 0 || fr.sysid == cfg.peer_sysid) && (cfg.peer_compid == 0 || fr.compid == cfg.peer_compid);
+  };
   // Setpoint stream of the current move (until its observation arrives).
   bool moving = false;
   std::int32_t move_cell = -1;
@@ -329,6 +333,10 @@ std::int32_t run_node(NodeLink& tx, NodeBuffers& buf, const sarrt::Clock* clock,
             ++st.misaddressed;
             break;
           }
+          if (!from_peer(f)) {
+            ++st.foreign;
+            break;
+          }
           peer_sys = f.sysid, peer_comp = f.compid;
           if (pk.have_live_session && same_session(b, pk.live_session) && core.ready()) {
             ack_for(b, kAckOfBegin);  // a retransmitted BEGIN of the running mission
@@ -378,6 +386,10 @@ std::int32_t run_node(NodeLink& tx, NodeBuffers& buf, const sarrt::Clock* clock,
           unpack_sar_pack_chunk(f.payload, &c);
           if (!addressed_to(c.target_system, c.target_component, cfg.sysid, cfg.compid)) {
             ++st.misaddressed;
+            break;
+          }
+          if (!from_peer(f)) {
+            ++st.foreign;
             break;
           }
           ++st.chunks;
@@ -431,6 +443,10 @@ std::int32_t run_node(NodeLink& tx, NodeBuffers& buf, const sarrt::Clock* clock,
             ++st.misaddressed;
             break;
           }
+          if (!from_peer(f)) {
+            ++st.foreign;
+            break;
+          }
           peer_sys = f.sysid, peer_comp = f.compid;
           SarDecision d{};
           const NodeCore::Apply a = core.apply(o, clock, &d);
@@ -460,7 +476,10 @@ std::int32_t run_node(NodeLink& tx, NodeBuffers& buf, const sarrt::Clock* clock,
           break;
         }
         case kMsgGpsGlobalOrigin: {
-          if (f.sysid != cfg.sysid || f.compid != cfg.autopilot_compid) break;  // only our vehicle's origin
+          if (f.sysid != cfg.sysid || f.compid != cfg.autopilot_compid) {  // only our vehicle's origin
+            ++st.foreign;
+            break;
+          }
           const GpsGlobalOrigin g = unpack_gps_global_origin(f.payload);
           if (!have_origin || g.latitude != origin.latitude || g.longitude != origin.longitude) {
             origin = g;

@@ -63,7 +63,10 @@ class FrameLock {
 struct NodeConfig {
   std::uint8_t sysid = 1;                       ///< the vehicle's system
   std::uint8_t compid = kCompOnboardComputer;   ///< MAV_COMP_ID_ONBOARD_COMPUTER
-  std::uint8_t autopilot_compid = kCompAutopilot1;  ///< setpoints go to (sysid, this)
+  std::uint8_t autopilot_compid = kCompAutopilot1;  ///< setpoints go to (sysid, this); its GPS_GLOBAL_ORIGIN only
+  /// SAR_* commands (BEGIN, CHUNK, OBSERVATION) are taken only from this
+  /// sender (0: any system / component); others are counted `foreign`.
+  std::uint8_t peer_sysid = 0, peer_compid = 0;
   std::int64_t max_plan_iters = 1000000;        ///< a BEGIN asking more is refused (kInvalidArgument)
   std::int64_t max_update_iters = 100;          ///< factorizations per part per update, same rule
   std::uint32_t decision_deadline_ms = 10000;   ///< update + plan end by this (needs a clock); 0: none
@@ -193,6 +196,7 @@ struct NodeStats {
   std::uint32_t v1_dropped, signed_dropped, unknown_dropped, misaddressed;
   std::uint32_t chunks_duplicate, chunks_stale, packs_refused, packs_switched;
   std::uint32_t replayed, journal_dropped_bytes, journal_errors;
+  std::uint32_t foreign;  ///< commands not from cfg's peer, GPS_GLOBAL_ORIGIN not from its autopilot: ignored
   std::uint64_t decide_us_total;
 };
 

@@ -159,6 +159,24 @@ std::string default_node_path() {
   return "sar-node";
 }
 
+LinkOptions link_identity(LinkOptions o, int sysid, int compid) {
+  if (sysid < 1 || sysid > 255 || compid < 1 || compid > 255)
+    throw Error("MAVLink ids must be 1..255 (sysid " + std::to_string(sysid) + ", compid " + std::to_string(compid) + ")");
+  o.sysid = static_cast<std::uint8_t>(sysid);
+  o.compid = static_cast<std::uint8_t>(compid);
+  o.node_sysid = o.sysid;  // the node is a component of the vehicle's system
+  return o;
+}
+
+std::vector<std::string> node_identity_args(const LinkOptions& o) {
+  const LinkOptions d;
+  if (o.sysid == d.sysid && o.compid == d.compid && o.node_sysid == d.node_sysid && o.node_compid == d.node_compid)
+    return {};
+  return {"--sysid",      std::to_string(o.node_sysid), "--compid",     std::to_string(o.node_compid),
+          "--autopilot-compid", std::to_string(o.compid), "--peer-sysid", std::to_string(o.sysid),
+          "--peer-compid", std::to_string(o.compid)};
+}
+
 LinkBrain::LinkBrain(ByteStream& io, const sarrt_host::PackBytes& pack, const NodeRunConfig& cfg,
                      std::uint32_t retry_ms, std::uint32_t give_up_ms)
     : LinkBrain(io, pack, cfg, [&] {
@@ -303,7 +321,14 @@ void LinkBrain::transfer(const sarrt_host::PackBytes& pack, const NodeRunConfig&
       break;
     }
     if (!begun) ++stats.retransmissions;
-    if (steady_ms() - last_progress > opt_.give_up_ms) throw Error("link: no answer to SAR_PACK_BEGIN");
+    if (steady_ms() - last_progress > opt_.give_up_ms) {
+      std::string hint;
+      if (other_node_sys_ >= 0)
+        hint = " (a node heartbeats as " + std::to_string(other_node_sys_) + "/" + std::to_string(other_node_comp_) +
+               ", the harness expects " + std::to_string(opt_.node_sysid) + "/" + std::to_string(opt_.node_compid) +
+               ": give the node sar-hil's --sysid; hil/README.md, identity)";
+      throw Error("link: no answer to SAR_PACK_BEGIN" + hint);
+    }
   }
   while (next_new < nchunks && ch[next_new].acked) ++next_new;
   stats.resumed_from_chunk = next_new;
@@ -406,7 +431,14 @@ bool LinkBrain::wait_frame(Frame* f, std::uint32_t timeout_ms) {
       ++stats.frames_in;
       if (f->sysid != opt_.node_sysid || f->compid != opt_.node_compid) {
         ++stats.foreign;  // another component (a GCS, the real autopilot): not our node
+        if (f->msgid == kMsgHeartbeat && unpack_heartbeat(f->payload).type == kTypeOnboardController)
+          other_node_sys_ = f->sysid, other_node_comp_ = f->compid;
         continue;
+      }
+      if (f->msgid == kMsgSetPositionTargetLocalNed) {
+        const SetPositionTargetLocalNed t = unpack_set_position_target_local_ned(f->payload);
+        ++(addressed_to(t.target_system, t.target_component, opt_.sysid, opt_.compid) ? stats.setpoints_to_us
+                                                                                      : stats.setpoints_elsewhere);
       }
       std::uint8_t ts = 0, tc = 0;
       if (f->msgid == kMsgSarPackAck) ts = get_u8(f->payload, 20), tc = get_u8(f->payload, 21);

@@ -105,6 +105,9 @@ struct LinkStats {
   double srtt_ms = 0, rto_ms = 0;
   // Frames dropped: another system/component, or addressed elsewhere (misaddressed).
   std::uint32_t foreign = 0, misaddressed = 0;
+  // The node's SET_POSITION_TARGET_LOCAL_NED: addressed to this harness (the
+  // autopilot it emulates) or elsewhere (the node's --autopilot-compid / --sysid differ).
+  std::uint32_t setpoints_to_us = 0, setpoints_elsewhere = 0;
   std::uint32_t resumed_from_chunk = 0;
   // The node's heartbeats while the harness waited for decisions (the node
   // heartbeats independently of update/plan: docs/link-protocol.md).
@@ -133,6 +136,16 @@ struct LinkOptions {
   /// takes the lattice's south-west corner as the local origin).
   double origin_lat = std::numeric_limits<double>::quiet_NaN(), origin_lon = std::numeric_limits<double>::quiet_NaN();
 };
+
+/// The identity of a harness that emulates the autopilot (sysid, compid):
+/// the node is the onboard computer (compid 191) of the same system
+/// (docs/link-protocol.md, "Identity": the pairing rule).
+LinkOptions link_identity(LinkOptions o, int sysid, int compid);
+/// sar-node options that pair a node with o's harness: --sysid (the harness's
+/// system), --compid, --autopilot-compid (the harness), --peer-sysid /
+/// --peer-compid (commands only from the harness). Empty for the default ids
+/// (1/1 and 1/191: a node with no options, e.g. a target build, pairs already).
+std::vector<std::string> node_identity_args(const LinkOptions& o);
 
 /// Harness side of the protocol over a stream.
 class LinkBrain final : public Brain {
@@ -167,6 +180,7 @@ class LinkBrain final : public Brain {
   std::uint64_t last_hb_ms_ = 0;
   LocalFrame frame_{};  ///< lattice -> the emulated vehicle's local NED (LOCAL_POSITION_NED)
   std::uint32_t node_observations_ = 0;
+  int other_node_sys_ = -1, other_node_comp_ = -1;  ///< an onboard controller heard at other ids (for the error)
 };
 
 /// A node process and the stream to it over a transport kind: "pipe" (its

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // SPDX-FileCopyrightText: 2026 The sarrt authors
 // run_options.hpp: the run-budget options that sar-hil and sar-experiment
-// share (one definition of their names, ranges and meaning).
+// share (one definition of their names, ranges and meaning), and the
+// harness's MAVLink identity.
 #pragma once
 #include <CLI/CLI.hpp>
 
@@ -21,6 +22,19 @@ inline void add_run_budget_options(CLI::App& app, RunConfig& rc) {
       ->check(sarrt_host::above(0.0, 1.0));
   app.add_option("--t-max", rc.t_max_min, "stop a run at this mission time (minutes)")
       ->check(sarrt_host::above(0.0, 1e9));
+}
+
+/// --sysid, --compid: the MAVLink identity of the harness, which emulates
+/// the vehicle's autopilot (1..255 each; docs/link-protocol.md, Identity).
+inline void add_identity_options(CLI::App& app, int& sysid, int& compid) {
+  app.add_option("--sysid", sysid,
+                 "MAVLink system id of the harness (the emulated vehicle); the node must be in this system")
+      ->check(sarrt_host::within(1, 255))
+      ->capture_default_str();
+  app.add_option("--compid", compid,
+                 "MAVLink component id of the harness (1 = MAV_COMP_ID_AUTOPILOT1); the node's --autopilot-compid")
+      ->check(sarrt_host::within(1, 255))
+      ->capture_default_str();
 }
 
 }  // namespace sarrt_hil
