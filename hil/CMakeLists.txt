@@ -80,7 +80,7 @@ if(SARRT_TESTS)
   set_tests_properties(hil_replicate_reproduces_experiment PROPERTIES TIMEOUT 240 LABELS hil)
   # CLI conventions and option validation of the host tools (docs/cli.md), one CTest per item.
   foreach(case version help_defaults plan_iters stop_fraction t_max not_a_number scenario_values fit_options
-          fit_binary fit_file_name osm_truncated node_cannot_start not_reached progress_plain precompute_report)
+          fit_binary fit_file_name osm_truncated node_cannot_start mavlink_ids not_reached progress_plain precompute_report)
     add_test(NAME cli_${case} COMMAND sh ${PROJECT_SOURCE_DIR}/tests/cli/cli_check.sh ${case} ${CMAKE_BINARY_DIR}
              ${PROJECT_SOURCE_DIR})
     set_tests_properties(cli_${case} PROPERTIES TIMEOUT 120 LABELS cli)

@@ -437,8 +437,12 @@ bool LinkBrain::wait_frame(Frame* f, std::uint32_t timeout_ms) {
       }
       if (f->msgid == kMsgSetPositionTargetLocalNed) {
         const SetPositionTargetLocalNed t = unpack_set_position_target_local_ned(f->payload);
-        ++(addressed_to(t.target_system, t.target_component, opt_.sysid, opt_.compid) ? stats.setpoints_to_us
-                                                                                      : stats.setpoints_elsewhere);
+        if (addressed_to(t.target_system, t.target_component, opt_.sysid, opt_.compid)) {
+          ++stats.setpoints_to_us;
+          stats.last_setpoint_x = t.x, stats.last_setpoint_y = t.y;
+        } else {
+          ++stats.setpoints_elsewhere;
+        }
       }
       std::uint8_t ts = 0, tc = 0;
       if (f->msgid == kMsgSarPackAck) ts = get_u8(f->payload, 20), tc = get_u8(f->payload, 21);

@@ -108,6 +108,7 @@ struct LinkStats {
   // The node's SET_POSITION_TARGET_LOCAL_NED: addressed to this harness (the
   // autopilot it emulates) or elsewhere (the node's --autopilot-compid / --sysid differ).
   std::uint32_t setpoints_to_us = 0, setpoints_elsewhere = 0;
+  float last_setpoint_x = 0, last_setpoint_y = 0;  ///< of the last one addressed here (local NED, m)
   std::uint32_t resumed_from_chunk = 0;
   // The node's heartbeats while the harness waited for decisions (the node
   // heartbeats independently of update/plan: docs/link-protocol.md).

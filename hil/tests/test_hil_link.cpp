@@ -955,6 +955,138 @@ TEST(Identity, NodeIdentitySetpointStreamAndDroppedFrames) {
   EXPECT_EQ(st.observations_applied, 1u);
 }
 
+// sar-hil --sysid/--compid: a harness at 42/7 (the emulated autopilot) and
+// sar-node at 42/200 paired by node_identity_args (the options sar-hil gives
+// the node it starts) run the mission of the default 1/1 <-> 1/191 run with
+// identical decisions, the setpoints go to the harness (the node's
+// --autopilot-compid) and take its GPS_GLOBAL_ORIGIN (an origin inside the
+// map: without it the setpoints would be about 1.5 km off).
+TEST(Identity, NonDefaultIdsOnBothSidesGiveTheDefaultRunsDecisions) {
+  const ScenarioSetup& s = setup_d();
+  const World w = draw_world(s, 11);
+  RunConfig rc = small_run(HilStrategy::kMctsJump);
+  const sarrt_host::MissionSpec& m = s.model;
+  const auto o = sarrt_host::map_to_lonlat(m.origin_x + 1200.0, m.origin_y + 900.0, m.epsg);
+  LinkOptions base;
+  base.origin_lat = o.second, base.origin_lon = o.first;
+  LinkOptions ids = link_identity(base, 42, 7);
+  ids.node_compid = 200;
+  const std::vector<std::string> args = node_identity_args(ids);
+  ASSERT_TRUE(node_identity_args(base).empty()) << "the default ids need no node options";
+  std::vector<RunResult> runs;
+  std::vector<LinkStats> stats;
+  for (int k = 0; k < 2; ++k) {
+    NodeProcess proc(SAR_NODE_PATH, k == 1 ? args : std::vector<std::string>{});
+    LinkOptions l = k == 1 ? ids : base;
+    l.give_up_ms = 20000;
+    LinkBrain link(proc.stream(), s.pack, node_config(rc), l);
+    runs.push_back(run_search(s, w, link, rc));
+    stats.push_back(link.stats);
+  }
+  ASSERT_EQ(runs[0].decisions.size(), runs[1].decisions.size());
+  ASSERT_GE(runs[0].decisions.size(), 10u);
+  for (size_t k = 0; k < runs[0].decisions.size(); ++k) {
+    EXPECT_EQ(runs[0].decisions[k].cell, runs[1].decisions[k].cell) << "decision " << k;
+    EXPECT_EQ(runs[0].decisions[k].kind, runs[1].decisions[k].kind);
+    EXPECT_EQ(runs[0].decisions[k].expected_cost, runs[1].decisions[k].expected_cost);
+    EXPECT_EQ(runs[1].decisions[k].target_system, 42);
+    EXPECT_EQ(runs[1].decisions[k].target_component, 7);
+  }
+  for (const LinkStats& st : stats) {
+    EXPECT_GT(st.setpoints_to_us, 0u);
+    EXPECT_EQ(st.setpoints_elsewhere, 0u) << "setpoints not addressed to the harness's autopilot identity";
+    EXPECT_EQ(st.foreign, 0u);
+    EXPECT_EQ(st.misaddressed, 0u);
+  }
+  EXPECT_EQ(stats[0].last_setpoint_x, stats[1].last_setpoint_x) << "the node did not take 42/7's origin";
+  EXPECT_EQ(stats[0].last_setpoint_y, stats[1].last_setpoint_y);
+  std::printf("42/7 <-> 42/200: %zu decisions equal to 1/1 <-> 1/191's, %u setpoints to 42/7\n",
+              runs[1].decisions.size(), stats[1].setpoints_to_us);
+}
+
+// The node of 42/7's harness ignores the old default identity: frames from
+// 1/1 (send_raw's sender) addressed to the old node 1/191 are misaddressed,
+// those addressed to 42/200 or broadcast come from a sender that is not its
+// peer (foreign): none is applied or answered, and the origin of 1/1 is not
+// taken. A harness whose ids the node was not given names both in its error.
+TEST(Identity, FramesFromTheOldDefaultIdentityAreIgnored) {
+  const ScenarioSetup& s = setup_d();
+  LinkOptions lo = link_identity(LinkOptions{}, 42, 7);
+  lo.node_compid = 200;
+  lo.give_up_ms = 5000;
+  NodeConfig nc;
+  nc.sysid = 42, nc.compid = 200, nc.autopilot_compid = 7, nc.peer_sysid = 42, nc.peer_compid = 7;
+  nc.heartbeat_ms = 200;
+  auto a = std::make_shared<MemQueue>(), b = std::make_shared<MemQueue>();
+  MemStream h(b, a), n(a, b);
+  auto ws = std::make_unique<sarrt::Workspace>();
+  std::vector<std::uint64_t> p1(1 << 18);
+  std::memcpy(p1.data(), s.pack.data(), s.pack.size);
+  NodeStats st{};
+  std::thread th([&] {
+    NodeLink tx(n, nc);
+    NodeBuffers nb{ws.get(), p1.data(), p1.size() * 8, s.pack.size};
+    run_node(tx, nb, nullptr, &st);
+  });
+  const NodeRunConfig cfg = node_config(small_run(HilStrategy::kGreedy));
+  LinkBrain link(h, s.pack, cfg, lo);
+  ASSERT_EQ(link.exchange(SarObservation{0, s.model.start_cell, 0, 0, 0.f, 1.f, 2}).status, 0);
+  // The old identity (1/1) sends observation 1, a new BEGIN and an origin.
+  SarObservation ob{1, s.model.start_cell, 3, 1, 1.f, 1.f, 0};
+  std::uint8_t q[kMaxPayload] = {};
+  std::uint8_t seq = 100;
+  for (const std::pair<int, int>& t : {std::pair<int, int>{1, kCompOnboardComputer}, {42, 200}, {0, 0}}) {
+    ob.target_system = static_cast<std::uint8_t>(t.first), ob.target_component = static_cast<std::uint8_t>(t.second);
+    pack_sar_observation(ob, q);
+    send_raw(h, kMsgSarObservation, q, seq++);
+  }
+  SarPackBegin bg{cfg.seed + 1, static_cast<std::uint32_t>(s.pack.size), sarrt::crc32(s.pack.data(), s.pack.size),
+                  static_cast<std::uint32_t>(cfg.plan_iters), static_cast<std::uint32_t>(cfg.update_iters),
+                  static_cast<std::uint8_t>(cfg.strategy)};
+  pack_sar_pack_begin(bg, q);
+  send_raw(h, kMsgSarPackBegin, q, seq++);
+  std::memset(q, 0, sizeof q);
+  pack_gps_global_origin(GpsGlobalOrigin{480000000, 110000000, 0, 0}, q);
+  send_raw(h, kMsgGpsGlobalOrigin, q, seq++);
+  Decoder dec;
+  for (const Frame& f : drain(h, dec, 600)) {
+    EXPECT_NE(f.msgid, kMsgSarDecision) << "an observation from 1/1 was obeyed";
+    EXPECT_NE(f.msgid, kMsgSarPackAck) << "a BEGIN from 1/1 was answered";
+    EXPECT_EQ(f.sysid, 42);
+    EXPECT_EQ(f.compid, 200);
+  }
+  // The harness's own observation 1 is still the next one: applied, answered.
+  const SarDecision d = link.exchange(SarObservation{1, s.model.start_cell, 0, 0, 1.f, 1.f, 0});
+  EXPECT_EQ(d.obs_id, 1u);
+  EXPECT_EQ(d.target_system, 42);
+  EXPECT_EQ(d.target_component, 7);
+  EXPECT_EQ(link.stats.misaddressed, 0u);
+  h.close();
+  th.join();
+  EXPECT_EQ(st.misaddressed, 1u) << "to 1/191";
+  EXPECT_EQ(st.foreign, 4u) << "two observations, a BEGIN and an origin from 1/1";
+  EXPECT_EQ(st.observations_applied, 2u);
+
+  // A node left at the default ids: the harness's error names both.
+  auto a2 = std::make_shared<MemQueue>(), b2 = std::make_shared<MemQueue>();
+  MemStream h2(b2, a2), n2(a2, b2);
+  std::thread th2([&] {
+    NodeBuffers nb{ws.get(), p1.data(), p1.size() * 8, s.pack.size};
+    run_node(n2, nb, nullptr, nullptr, 200);
+  });
+  LinkOptions lo2 = link_identity(LinkOptions{}, 42, 7);
+  lo2.give_up_ms = 1500;
+  try {
+    LinkBrain never(h2, s.pack, cfg, lo2);
+    ADD_FAILURE() << "a node at 1/191 answered a harness at 42/7";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("heartbeats as 1/191, the harness expects 42/191"), std::string::npos)
+        << e.what();
+  }
+  h2.close();
+  th2.join();
+}
+
 // The host node heartbeats at 1 Hz from its own thread while a decision
 // runs (a 4 s decision: its deadline; about 4 heartbeats expected).
 TEST(Identity, HeartbeatsGoOnDuringALongDecision) {

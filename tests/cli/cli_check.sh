@@ -92,6 +92,17 @@ case $CASE in
     expect 1 "cannot start the node 'no-such-emulator-xyz': not found in PATH" $H --node-cmd "no-such-emulator-xyz -x"
     expect 1 "cannot start the node '$S/README.md' \(--node\): not executable" \
         "$EXP" --link --node "$S/README.md" --scenarios D --replicates 1 --out "$T/e" ;;
+  mavlink_ids)
+    # The harness's MAVLink identity (hil/README.md, identity): 1..255, the option named.
+    NODE=$B/hil/sar-node
+    expect 105 "--sysid: '0' is outside \[1, 255\]" $H --sysid 0
+    expect 105 "--compid: '256' is outside \[1, 255\]" $H --compid 256
+    expect 105 "--sysid: 'x' is not a plain decimal number" $H --sysid x
+    expect 105 "--compid: '0' is outside \[1, 255\]" "$EXP" --link --compid 0 --out "$T/e"
+    expect 105 "--autopilot-compid: '0' is outside \[1, 255\]" "$NODE" --autopilot-compid 0
+    expect 105 "--peer-sysid: '256' is outside \[0, 255\]" "$NODE" --peer-sysid 256
+    # Valid ids reach the node sar-hil starts: its setpoints go to the harness.
+    expect 0 "setpoints [1-9][0-9]* to 42/7, 0 elsewhere" $H --link --sysid 42 --compid 7 --plan-iters 300 ;;
   not_reached)
     expect 0 "lawnmower +half-time +not reached" $H --strategies lawnmower --t-max 5 ;;
   progress_plain)
