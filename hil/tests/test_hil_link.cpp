@@ -955,6 +955,33 @@ TEST(Identity, NodeIdentitySetpointStreamAndDroppedFrames) {
   EXPECT_EQ(st.observations_applied, 1u);
 }
 
+namespace {
+// A node loop (configuration cfg, the pack preloaded) in a thread behind an
+// in-memory channel; h is the harness's end. Stopped (and joined) at the
+// latest by the destructor, also when a check throws.
+struct PreloadedNode {
+  std::shared_ptr<MemQueue> a = std::make_shared<MemQueue>(), b = std::make_shared<MemQueue>();
+  MemStream h{b, a}, n{a, b};
+  std::unique_ptr<sarrt::Workspace> ws = std::make_unique<sarrt::Workspace>();
+  std::vector<std::uint64_t> p1 = std::vector<std::uint64_t>(1 << 18);
+  NodeStats st{};
+  std::thread th;
+  PreloadedNode(const sarrt_host::PackBytes& pack, const NodeConfig& cfg) {
+    std::memcpy(p1.data(), pack.data(), pack.size);
+    th = std::thread([this, cfg, len = pack.size] {
+      NodeLink tx(n, cfg);
+      NodeBuffers nb{ws.get(), p1.data(), p1.size() * 8, len};
+      run_node(tx, nb, nullptr, &st);
+    });
+  }
+  void stop() {
+    h.close();
+    if (th.joinable()) th.join();
+  }
+  ~PreloadedNode() { stop(); }
+};
+}  // namespace
+
 // sar-hil --sysid/--compid: a harness at 42/7 (the emulated autopilot) and
 // sar-node at 42/200 paired by node_identity_args (the options sar-hil gives
 // the node it starts) run the mission of the default 1/1 <-> 1/191 run with
@@ -1017,17 +1044,9 @@ TEST(Identity, FramesFromTheOldDefaultIdentityAreIgnored) {
   NodeConfig nc;
   nc.sysid = 42, nc.compid = 200, nc.autopilot_compid = 7, nc.peer_sysid = 42, nc.peer_compid = 7;
   nc.heartbeat_ms = 200;
-  auto a = std::make_shared<MemQueue>(), b = std::make_shared<MemQueue>();
-  MemStream h(b, a), n(a, b);
-  auto ws = std::make_unique<sarrt::Workspace>();
-  std::vector<std::uint64_t> p1(1 << 18);
-  std::memcpy(p1.data(), s.pack.data(), s.pack.size);
-  NodeStats st{};
-  std::thread th([&] {
-    NodeLink tx(n, nc);
-    NodeBuffers nb{ws.get(), p1.data(), p1.size() * 8, s.pack.size};
-    run_node(tx, nb, nullptr, &st);
-  });
+  PreloadedNode node(s.pack, nc);
+  MemStream& h = node.h;
+  const NodeStats& st = node.st;
   const NodeRunConfig cfg = node_config(small_run(HilStrategy::kGreedy));
   LinkBrain link(h, s.pack, cfg, lo);
   ASSERT_EQ(link.exchange(SarObservation{0, s.model.start_cell, 0, 0, 0.f, 1.f, 2}).status, 0);
@@ -1061,30 +1080,24 @@ TEST(Identity, FramesFromTheOldDefaultIdentityAreIgnored) {
   EXPECT_EQ(d.target_system, 42);
   EXPECT_EQ(d.target_component, 7);
   EXPECT_EQ(link.stats.misaddressed, 0u);
-  h.close();
-  th.join();
+  node.stop();
   EXPECT_EQ(st.misaddressed, 1u) << "to 1/191";
   EXPECT_EQ(st.foreign, 4u) << "two observations, a BEGIN and an origin from 1/1";
   EXPECT_EQ(st.observations_applied, 2u);
 
   // A node left at the default ids: the harness's error names both.
-  auto a2 = std::make_shared<MemQueue>(), b2 = std::make_shared<MemQueue>();
-  MemStream h2(b2, a2), n2(a2, b2);
-  std::thread th2([&] {
-    NodeBuffers nb{ws.get(), p1.data(), p1.size() * 8, s.pack.size};
-    run_node(n2, nb, nullptr, nullptr, 200);
-  });
+  NodeConfig dflt;
+  dflt.heartbeat_ms = 200;
+  PreloadedNode node2(s.pack, dflt);
   LinkOptions lo2 = link_identity(LinkOptions{}, 42, 7);
   lo2.give_up_ms = 1500;
   try {
-    LinkBrain never(h2, s.pack, cfg, lo2);
+    LinkBrain never(node2.h, s.pack, cfg, lo2);
     ADD_FAILURE() << "a node at 1/191 answered a harness at 42/7";
   } catch (const std::exception& e) {
     EXPECT_NE(std::string(e.what()).find("heartbeats as 1/191, the harness expects 42/191"), std::string::npos)
         << e.what();
   }
-  h2.close();
-  th2.join();
 }
 
 // The host node heartbeats at 1 Hz from its own thread while a decision
