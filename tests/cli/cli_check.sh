@@ -102,7 +102,9 @@ case $CASE in
     expect 105 "--autopilot-compid: '0' is outside \[1, 255\]" "$NODE" --autopilot-compid 0
     expect 105 "--peer-sysid: '256' is outside \[0, 255\]" "$NODE" --peer-sysid 256
     # Valid ids reach the node sar-hil starts: its setpoints go to the harness.
-    expect 0 "setpoints [1-9][0-9]* to 42/7, 0 elsewhere" $H --link --sysid 42 --compid 7 --plan-iters 300 ;;
+    expect 0 "setpoints [1-9][0-9]* to 42/7, 0 elsewhere" $H --link --sysid 42 --compid 7 --plan-iters 300
+    expect 0 "1 runs in" "$EXP" --link --link-transport udp --sysid 42 --compid 7 --scenarios D --replicates 1 \
+        --strategies greedy --plan-iters 300 --update-iters 3 --t-max 10 -q --out "$T/e" ;;
   not_reached)
     expect 0 "lawnmower +half-time +not reached" $H --strategies lawnmower --t-max 5 ;;
   progress_plain)
