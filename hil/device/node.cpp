@@ -9,6 +9,12 @@ namespace sarrt_hil {
 
 using sarrt::Status;
 
+/// Bytes of the live pack scrubbed per loop step (issue 14): verify_pack
+/// re-checks the pack's CRC incrementally between decisions, about 10
+/// instructions per byte (sarrt/scrub.hpp), so a step costs ~40 k
+/// instructions and an 800 KB pack is covered in ~200 steps.
+constexpr std::size_t kScrubBytesPerStep = 4096;
+
 // ---- NodeLink ------------------------------------------------------------------
 bool NodeLink::send(std::uint32_t msgid, const std::uint8_t* payload) noexcept {
   std::uint8_t frame[kMaxFrame];
@@ -227,11 +233,20 @@ std::int32_t run_node(NodeLink& tx, NodeBuffers& buf, const sarrt::Clock* clock,
     tx.held.store(core.ready() ? core.next_id() : 0u, std::memory_order_relaxed);
     tx.ready.store(core.ready() ? 1 : 0, std::memory_order_relaxed);
   };
+  // True once verify_pack (or update/plan's guard) found the live pack changed.
+  auto live_corrupt = [&]() {
+    return core.ready() && sarrt::verify_pack(*core.workspace(), 0, nullptr) == Status::kCorruptPack;
+  };
+  bool corrupt_reported = false;
   auto ack_for = [&](const SarPackBegin& b, std::uint32_t acked) {
     SarPackAck a{};
     a.crc32 = b.crc32;
     a.acked = acked;
-    if (pk.live != nullptr && core.ready() && pk.have_live_session && same_session(b, pk.live_session)) {
+    if (pk.live != nullptr && core.ready() && pk.have_live_session && same_session(b, pk.live_session) &&
+        live_corrupt()) {
+      a.state = 2;  // the scrub found the live pack changed: refused until a good pack is started
+      a.init_status = static_cast<std::uint8_t>(Status::kCorruptPack);
+    } else if (pk.live != nullptr && core.ready() && pk.have_live_session && same_session(b, pk.live_session)) {
       a.state = 1;
       a.next_missing = (pk.live_size + kChunkData - 1) / kChunkData;
       a.observations = core.next_id();
@@ -272,6 +287,7 @@ std::int32_t run_node(NodeLink& tx, NodeBuffers& buf, const sarrt::Clock* clock,
     pk.live_size = b.size;
     pk.live_session = b;
     pk.have_live_session = true;
+    corrupt_reported = false;
     moving = false;
     update_frame();
   };
@@ -328,7 +344,7 @@ std::int32_t run_node(NodeLink& tx, NodeBuffers& buf, const sarrt::Clock* clock,
             break;
           }
           peer_sys = f.sysid, peer_comp = f.compid;
-          if (pk.have_live_session && same_session(b, pk.live_session) && core.ready()) {
+          if (pk.have_live_session && same_session(b, pk.live_session) && core.ready() && !live_corrupt()) {
             ack_for(b, kAckOfBegin);  // a retransmitted BEGIN of the running mission
             break;
           }
@@ -342,7 +358,7 @@ std::int32_t run_node(NodeLink& tx, NodeBuffers& buf, const sarrt::Clock* clock,
             ack_for(b, kAckOfBegin);
             break;
           }
-          if (pk.live != nullptr && b.crc32 == pk.live_crc && b.size == pk.live_size) {
+          if (pk.live != nullptr && b.crc32 == pk.live_crc && b.size == pk.live_size && !live_corrupt()) {
             start_on(b, pk.live);  // a new mission on the pack in use (validated again by init)
           } else if (buf.rom_pack != nullptr) {  // in place (flash): that pack or none
             if (buf.preloaded_len == b.size && sarrt::crc32(buf.rom_pack, b.size) == b.crc32)
@@ -473,6 +489,16 @@ std::int32_t run_node(NodeLink& tx, NodeBuffers& buf, const sarrt::Clock* clock,
     st.v1_dropped = dec.v1_frames;
     st.signed_dropped = dec.signed_frames;
     st.unknown_dropped = dec.unknown_msgs;
+    // Scrub the live pack between decisions: once a pass finds it changed,
+    // update/plan refuse (decisions carry kCorruptPack, the last good belief
+    // and plan stay), and the node says so once with an ACK of the live
+    // session in state 2 (kCorruptPack); a BEGIN of the same pack then
+    // transfers it again into the free buffer.
+    if (core.ready() && sarrt::verify_pack(*core.workspace(), kScrubBytesPerStep, nullptr) == Status::kCorruptPack &&
+        !corrupt_reported && pk.have_live_session) {
+      corrupt_reported = true;
+      ack_for(pk.live_session, kAckOfBegin);
+    }
     const std::uint64_t now = io.now_ms();
     if (moving && core.ready() && now - last_setpoint_ms >= cfg.setpoint_ms) {
       send_setpoint(tx, *sarrt::pack_view(*core.workspace())->mission, frame, move_cell, static_cast<std::uint32_t>(now));

@@ -10,6 +10,7 @@
 #include <cerrno>
 #include <cstring>
 
+#include "sarrt_host/atomic_file.hpp"
 #include "sarrt_host/mission.hpp"
 
 namespace sarrt_hil {
@@ -65,24 +66,10 @@ bool FileJournalStorage::truncate(std::size_t n) noexcept {
   return true;
 }
 
+// One implementation of the atomic writer for every host output
+// (sarrt_host/atomic_file.hpp: temporary in the same directory, fsync, rename).
 void write_file_atomically(const std::string& path, const void* data, std::size_t n) {
-  const std::string tmp = path + ".tmp";
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw Error("cannot write " + tmp + ": " + std::strerror(errno));
-  std::size_t done = 0;
-  while (done < n) {
-    const ssize_t k = ::write(fd, static_cast<const char*>(data) + done, n - done);
-    if (k < 0) {
-      if (errno == EINTR) continue;
-      const int e = errno;
-      ::close(fd);
-      ::unlink(tmp.c_str());
-      throw Error("cannot write " + tmp + ": " + std::strerror(e));
-    }
-    done += static_cast<std::size_t>(k);
-  }
-  if (::fsync(fd) != 0 || ::close(fd) != 0 || ::rename(tmp.c_str(), path.c_str()) != 0)
-    throw Error("cannot write " + path + ": " + std::strerror(errno));
+  sarrt_host::write_file_atomic(path, data, n);
 }
 
 }  // namespace sarrt_hil

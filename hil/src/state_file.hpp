@@ -31,8 +31,9 @@ class FileJournalStorage final : public JournalStorage {
   bool sync_;
 };
 
-/// Writes bytes to path atomically (temporary file in the same directory,
-/// fsync, rename). Throws on failure.
+/// Writes bytes to path atomically: sarrt_host::write_file_atomic (temporary
+/// file in the same directory, fsync, rename; the one writer of every host
+/// output). Throws sarrt_host::Error on failure.
 void write_file_atomically(const std::string& path, const void* data, std::size_t n);
 
 }  // namespace sarrt_hil

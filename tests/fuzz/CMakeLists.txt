@@ -7,6 +7,9 @@
 #   fuzz_mission_toml   host: mission.toml -> spec -> pack -> check_pack (TOML-aware mutator)
 #   fuzz_covariate_csv  host: the mission's covariate CSV (row/field-aware mutator)
 #   fuzz_fit_csv        host: sar-fit's cells.csv (row/field-aware mutator)
+#   fuzz_mavlink        hil/device: the MAVLink decoder, bytes pushed in random splits
+#   fuzz_node           hil/device: run_node fed frame sequences chosen by the input
+#                       (transfers, swaps, observations, restarts, bit flips)
 # Seed corpora: corpus_<name>/ (corpus_pack for both pack targets: small
 # packs from sar-precompute, tests/fuzz/make_corpus); reproducers of past
 # findings: repro/ (packs) and repro_<name>/.
@@ -52,6 +55,23 @@ if(SARRT_HOST_TOOLS)
   endforeach()
 endif()
 
+# Link targets (the device side of hil/): corpus_<name>/ and repro_<name>/ replayed the same way.
+set(SARRT_FUZZ_LINK_TARGETS fuzz_mavlink fuzz_node)
+if(TARGET sarrt_hil_device)
+  # Writes corpus_mavlink/ and corpus_node/ (make_link_seeds tests/fuzz).
+  add_executable(make_link_seeds make_link_seeds.cpp)
+  target_link_libraries(make_link_seeds PRIVATE sarrt_hil_device)
+  foreach(t ${SARRT_FUZZ_LINK_TARGETS})
+    string(REGEX REPLACE "^fuzz_" "" name ${t})
+    add_executable(${t}_replay ${t}.cpp replay_main.cpp)
+    target_link_libraries(${t}_replay PRIVATE sarrt_hil_device)
+    target_compile_definitions(${t}_replay PRIVATE SARRT_FUZZ_PACK_DIR="${SARRT_FUZZ_CORPUS}")
+    target_compile_options(${t}_replay PRIVATE -Wall -Wextra -Werror)
+    add_test(NAME ${t}_replay_corpus COMMAND ${t}_replay --expect-valid ${CMAKE_CURRENT_SOURCE_DIR}/corpus_${name})
+    add_test(NAME ${t}_replay_repro COMMAND ${t}_replay ${CMAKE_CURRENT_SOURCE_DIR}/repro_${name})
+  endforeach()
+endif()
+
 if(SARRT_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "SARRT_FUZZ=ON needs clang (libFuzzer): CXX=clang++ CC=clang cmake ...")
@@ -68,8 +88,10 @@ if(SARRT_FUZZ)
       list(APPEND SARRT_RT_FUZZ_SRCS ${SARRT_RT_DIR}/${s})
     endif()
   endforeach()
-  set(SARRT_FUZZ_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g
-    ${SARRT_FUZZ_EXTRA_FLAGS})
+  # No vptr check: rt and hil/device have no RTTI (as in the asan preset).
+  # Checksum loops carry no coverage hooks (coverage_ignore.txt; still under ASan/UBSan).
+  set(SARRT_FUZZ_FLAGS -fsanitize=address,undefined -fno-sanitize=vptr -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g
+    -fsanitize-coverage-ignorelist=${CMAKE_CURRENT_SOURCE_DIR}/coverage_ignore.txt ${SARRT_FUZZ_EXTRA_FLAGS})
   add_library(sarrt_fuzz_rt STATIC ${SARRT_RT_FUZZ_SRCS})
   target_include_directories(sarrt_fuzz_rt PUBLIC ${SARRT_RT_DIR}/include)
   target_link_libraries(sarrt_fuzz_rt PUBLIC Eigen3::Eigen)
@@ -81,6 +103,24 @@ if(SARRT_FUZZ)
     target_compile_options(${t} PRIVATE -fsanitize=fuzzer ${SARRT_FUZZ_FLAGS})
     target_link_options(${t} PRIVATE -fsanitize=fuzzer ${SARRT_FUZZ_FLAGS})
   endforeach()
+  if(TARGET sarrt_hil_device)
+    # The device side of hil/ again, instrumented, over the instrumented rt.
+    get_target_property(SARRT_DEV_SRCS sarrt_hil_device SOURCES)
+    get_target_property(SARRT_DEV_DIR sarrt_hil_device SOURCE_DIR)
+    list(TRANSFORM SARRT_DEV_SRCS PREPEND ${SARRT_DEV_DIR}/ REGEX "^[^/]")
+    add_library(sarrt_fuzz_hil_device STATIC ${SARRT_DEV_SRCS})
+    target_include_directories(sarrt_fuzz_hil_device PUBLIC ${SARRT_DEV_DIR}/device)
+    target_link_libraries(sarrt_fuzz_hil_device PUBLIC sarrt_fuzz_rt)
+    target_compile_options(sarrt_fuzz_hil_device PRIVATE -fno-exceptions -fno-rtti -fsanitize=fuzzer-no-link
+      ${SARRT_FUZZ_FLAGS})
+    foreach(t ${SARRT_FUZZ_LINK_TARGETS})
+      add_executable(${t} ${t}.cpp)
+      target_link_libraries(${t} PRIVATE sarrt_fuzz_hil_device)
+      target_compile_definitions(${t} PRIVATE SARRT_FUZZ_PACK_DIR="${SARRT_FUZZ_CORPUS}")
+      target_compile_options(${t} PRIVATE -fsanitize=fuzzer ${SARRT_FUZZ_FLAGS})
+      target_link_options(${t} PRIVATE -fsanitize=fuzzer ${SARRT_FUZZ_FLAGS})
+    endforeach()
+  endif()
   if(SARRT_HOST_TOOLS)
     # The host library again, instrumented, over the instrumented rt (its
     # imported dependencies are directory-scoped: found here again).
