@@ -98,6 +98,81 @@ bool slot_is(const PartView& pv, const std::int32_t* iperm, std::int32_t slot, s
   return column_of(pv.Lp, n, s) == col && static_cast<std::int32_t>(pv.Li[s]) == row;
 }
 
+// L (QL1) at (a, b) of the symmetric lattice Laplacian stored as its lower
+// triangle in the Q pattern (0 outside it). O(log column length).
+double laplacian_at(const PackView& v, std::int32_t a, std::int32_t b) noexcept {
+  const std::int32_t col = a < b ? a : b, row = a < b ? b : a;
+  std::int32_t lo = v.Qp[col], hi = v.Qp[col + 1];
+  while (lo < hi) {
+    const std::int32_t mid = lo + (hi - lo) / 2;
+    if (v.Qi[mid] < row) lo = mid + 1;
+    else hi = mid;
+  }
+  return lo < v.Qp[col + 1] && v.Qi[lo] == row ? v.QL1[lo] : 0.0;
+}
+
+// Q = tau^2 a (kappa^4 I + 2 kappa^2 L + L L) is positive definite for every
+// theta if L is positive semidefinite and QL2 is L L. Checked here (found by
+// fuzz_pack: a pack with one QL2 entry of -3.7e198 passed validation and made
+// init's prior fit fail with kNotPositiveDefinite; tests/fuzz/repro/): L is
+// a weighted graph Laplacian (off-diagonal <= 0, diagonally dominant, so
+// PSD) with at most kMaxNeighbours neighbours per cell, and every stored
+// QL2 entry equals (L L)_ij = sum_k L_ik L_kj within 1e-9 of
+// sum_k |L_ik L_kj|. Row by row: cursor[j] (scratch) walks column j, so the
+// entries of row i in the columns before it are found in one scan of Q's
+// band. O(N * band + nnz_q * neighbours * log), once at validation.
+constexpr std::int32_t kMaxNeighbours = 64;
+bool q_is_laplacian_square(const PackView& v, std::int32_t N, std::int32_t* cursor) noexcept {
+  std::int32_t band = 0;
+  for (std::int32_t c = 0; c < N; ++c) {
+    cursor[c] = v.Qp[c];
+    for (std::int32_t e = v.Qp[c]; e < v.Qp[c + 1]; ++e) {
+      if (v.Qi[e] - c > band) band = v.Qi[e] - c;
+      if (v.Qi[e] != c && v.QL1[e] > 0.0) return false;
+    }
+  }
+  std::int32_t nb[kMaxNeighbours];  // L's neighbours of row i (k != i)
+  double lv[kMaxNeighbours];
+  std::int32_t qe[kMaxNeighbours * 4];  // Q entries (i, j), j <= i, of row i
+  for (std::int32_t i = 0; i < N; ++i) {
+    std::int32_t n_nb = 0, n_q = 0;
+    for (std::int32_t j = i - band > 0 ? i - band : 0; j <= i; ++j) {
+      const std::int32_t e = cursor[j];
+      if (e >= v.Qp[j + 1] || v.Qi[e] != i) continue;
+      ++cursor[j];
+      if (n_q == kMaxNeighbours * 4) return false;
+      qe[n_q++] = e;
+      if (j != i && v.QL1[e] != 0.0) {
+        if (n_nb == kMaxNeighbours) return false;
+        nb[n_nb] = j;
+        lv[n_nb++] = v.QL1[e];
+      }
+    }
+    for (std::int32_t e = v.Qp[i] + 1; e < v.Qp[i + 1]; ++e)
+      if (v.QL1[e] != 0.0) {
+        if (n_nb == kMaxNeighbours) return false;
+        nb[n_nb] = v.Qi[e];
+        lv[n_nb++] = v.QL1[e];
+      }
+    const double d = v.QL1[v.Qp[i]];
+    double off = 0.0;
+    for (std::int32_t t = 0; t < n_nb; ++t) off += lv[t];
+    if (!(d + off >= -1e-9 * d)) return false;
+    for (std::int32_t q = 0; q < n_q; ++q) {  // (L L)_ij = L_ii L_ij + sum_k L_ik L_kj
+      const std::int32_t e = qe[q], j = column_of(v.Qp, N, e);
+      double sum = d * laplacian_at(v, i, j), mag = sum < 0.0 ? -sum : sum;
+      for (std::int32_t t = 0; t < n_nb; ++t) {
+        const double term = lv[t] * laplacian_at(v, nb[t], j);
+        sum += term;
+        mag += term < 0.0 ? -term : term;
+      }
+      const double err = v.QL2[e] - sum;
+      if (!((err < 0.0 ? -err : err) <= 1e-9 * mag + 1e-300)) return false;
+    }
+  }
+  return true;
+}
+
 Status validate_part(const Reader& r, std::uint32_t part, std::int32_t N, std::int32_t n_cov,
                      const std::int32_t* Qp, const std::int32_t* Qi, std::int32_t nnz_q,
                      PackScratch& scratch, PartView* pv) noexcept {
@@ -289,6 +364,7 @@ Status validate_pack(const void* bytes, std::size_t len, PackScratch& scratch, P
       if (v.Qi[e] <= v.Qi[e - 1] || v.Qi[e] >= N) return Status::kCorruptPack;
   }
   if (!all_finite(v.QL1, v.nnz_q) || !all_finite(v.QL2, v.nnz_q)) return Status::kCorruptPack;
+  if (!q_is_laplacian_square(v, N, scratch.mark)) return Status::kCorruptPack;
 
   for (std::uint32_t part = 0; part < 2; ++part) {
     const bool present = r.find(sid(SectionId::kPartInfo) + part) != nullptr;
