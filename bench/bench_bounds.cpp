@@ -20,6 +20,8 @@
 #include <memory>
 #include <vector>
 
+#include "pack_file.hpp"
+
 #include "sarrt/ldl.hpp"
 #include "sarrt/pack.hpp"
 
@@ -113,14 +115,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   const int reps = argc > 2 ? std::atoi(argv[2]) : 10;
-  std::FILE* f = std::fopen(argv[1], "rb");
-  if (f == nullptr) {
-    std::perror(argv[1]);
-    return 1;
-  }
-  std::vector<std::uint64_t> buf(1 << 20);
-  const std::size_t len = std::fread(buf.data(), 1, buf.size() * 8, f);
-  std::fclose(f);
+  std::vector<std::uint64_t> buf;
+  const std::size_t len = read_pack_file(argv[1], buf);
+  if (len == 0) return 1;
   auto scratch = std::make_unique<sarrt::PackScratch>();
   sarrt::PackView v{};
   if (sarrt::validate_pack(buf.data(), len, *scratch, &v) != Status::kOk) {

@@ -11,6 +11,8 @@
 #include <memory>
 #include <vector>
 
+#include "pack_file.hpp"
+
 #include "sarrt/rt.hpp"
 #include "sarrt/scrub.hpp"
 
@@ -20,14 +22,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   const int steps = argc > 2 ? std::atoi(argv[2]) : 20;
-  std::FILE* f = std::fopen(argv[1], "rb");
-  if (f == nullptr) {
-    std::perror(argv[1]);
-    return 1;
-  }
-  std::vector<std::uint64_t> buf(1 << 20);
-  const std::size_t len = std::fread(buf.data(), 1, buf.size() * 8, f);
-  std::fclose(f);
+  std::vector<std::uint64_t> buf;
+  const std::size_t len = read_pack_file(argv[1], buf);
+  if (len == 0) return 1;
   auto ws = std::make_unique<sarrt::Workspace>();
   sarrt::Status s = sarrt::init(*ws, buf.data(), len, sarrt::default_options());
   if (s != sarrt::Status::kOk) {

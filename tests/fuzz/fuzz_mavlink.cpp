@@ -22,17 +22,12 @@
 #include <cstdlib>
 #include <cstring>
 
+#include "fuzz_check.hpp"
 #include "mavlink.hpp"
 
 namespace {
 
-#define MAV_CHECK(cond)                                                               \
-  do {                                                                                \
-    if (!(cond)) {                                                                    \
-      std::fprintf(stderr, "fuzz_mavlink: invariant broken at line %d: %s\n", __LINE__, #cond); \
-      std::abort();                                                                   \
-    }                                                                                 \
-  } while (0)
+#define MAV_CHECK(cond) SARRT_FUZZ_REQUIRE("fuzz_mavlink", "invariant", cond)
 
 using namespace sarrt_hil;
 
@@ -41,8 +36,8 @@ constexpr std::size_t kMaxInput = 1 << 16;
 struct Result {
   std::uint32_t n_frames;
   std::uint16_t digest;  // CRC-16 chain over every decoded frame's bytes
-  std::uint32_t frames_ok, crc_errors, unknown_msgs, bytes_skipped, v1_frames, signed_frames;
   std::size_t decoded_bytes;
+  Decoder end;  // the decoder at the end (its counters)
 };
 
 // The wire bytes of a decoded frame (what the sender must have sent).
@@ -134,17 +129,12 @@ Result decode(const std::uint8_t* s, std::size_t n, std::uint32_t seed) {
     ++r.n_frames;
     check_frame(f, s, n, &pos, &r);
   }
-  r.frames_ok = d.frames_ok;
-  r.crc_errors = d.crc_errors;
-  r.unknown_msgs = d.unknown_msgs;
-  r.bytes_skipped = d.bytes_skipped;
-  r.v1_frames = d.v1_frames;
-  r.signed_frames = d.signed_frames;
-  MAV_CHECK(r.frames_ok == r.n_frames);
-  const std::size_t accounted = r.bytes_skipped + r.decoded_bytes;
+  r.end = d;
+  MAV_CHECK(d.frames_ok == r.n_frames);
+  const std::size_t accounted = d.bytes_skipped + r.decoded_bytes;
   MAV_CHECK(accounted <= n);
   MAV_CHECK(n - accounted < static_cast<std::size_t>(2 * kMaxFrame));
-  MAV_CHECK(r.crc_errors + r.unknown_msgs <= r.bytes_skipped);
+  MAV_CHECK(d.crc_errors + d.unknown_msgs <= d.bytes_skipped);
   return r;
 }
 
@@ -156,8 +146,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const Result a = decode(data + 1, size - 1, seed);
   const Result b = decode(data + 1, size - 1, 0);
   MAV_CHECK(a.n_frames == b.n_frames && a.digest == b.digest && a.decoded_bytes == b.decoded_bytes);
-  MAV_CHECK(a.crc_errors == b.crc_errors && a.unknown_msgs == b.unknown_msgs && a.bytes_skipped == b.bytes_skipped);
-  MAV_CHECK(a.v1_frames == b.v1_frames && a.signed_frames == b.signed_frames);
+  const Decoder &x = a.end, &y = b.end;
+  MAV_CHECK(x.crc_errors == y.crc_errors && x.unknown_msgs == y.unknown_msgs && x.bytes_skipped == y.bytes_skipped);
+  MAV_CHECK(x.v1_frames == y.v1_frames && x.signed_frames == y.signed_frames);
   return 0;
 }
 

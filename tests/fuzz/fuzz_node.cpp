@@ -52,6 +52,7 @@
 #include <string>
 #include <vector>
 
+#include "fuzz_check.hpp"
 #include "journal.hpp"
 #include "mavlink.hpp"
 #include "node.hpp"
@@ -65,13 +66,7 @@ namespace {
 
 using namespace sarrt_hil;
 
-#define NODE_CHECK(cond)                                                                 \
-  do {                                                                                   \
-    if (!(cond)) {                                                                       \
-      std::fprintf(stderr, "fuzz_node: invariant broken at line %d: %s\n", __LINE__, #cond); \
-      std::abort();                                                                      \
-    }                                                                                    \
-  } while (0)
+#define NODE_CHECK(cond) SARRT_FUZZ_REQUIRE("fuzz_node", "invariant", cond)
 
 constexpr std::size_t kCap = 16384;           // bytes of each pack buffer
 constexpr std::int64_t kMaxPlan = 48;         // node limits

@@ -16,6 +16,7 @@
 #include <cstdlib>
 #include <cstring>
 
+#include "fuzz_check.hpp"
 #include "sarrt/rt.hpp"
 
 namespace sarrt_fuzz {
@@ -23,13 +24,7 @@ namespace sarrt_fuzz {
 inline constexpr std::size_t kMaxInput = std::size_t{4} << 20;  // larger inputs are skipped
 
 // A contract of rt.hpp that does not hold: make the fuzzer report it.
-#define SARRT_FUZZ_CHECK(cond)                                                    \
-  do {                                                                            \
-    if (!(cond)) {                                                                \
-      std::fprintf(stderr, "fuzz_pack: contract broken at line %d: %s\n", __LINE__, #cond); \
-      std::abort();                                                               \
-    }                                                                             \
-  } while (0)
+#define SARRT_FUZZ_CHECK(cond) SARRT_FUZZ_REQUIRE("fuzz_pack", "contract", cond)
 
 /// How far the last input got: 0 refused by validate_pack, 1 validated,
 /// 2 init succeeded, 3 every call after init ran (for the replay driver).
