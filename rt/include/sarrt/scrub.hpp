@@ -30,24 +30,33 @@
 //
 // Why a guard rather than bounds-safe kernels. The kernels (gmrf, ldl,
 // laplace, planner) index arrays with pack indices (Q2L/B2L/F2L slots, Lp,
-// Li, perm, parent, Qp, Qi) in their inner loops, and read pack values
-// (covariates, explore times, Q entries, priors) that validate_pack bounded.
-// Bounds-safe indexing would add a compare and branch to every indexed
-// access of every factorization, would not stop a changed value (a NaN
-// explore time, a covariate of 1e308) from putting NaN into the belief, and
-// spreads the check over every kernel. The guard, measured in instructions
-// in the same run (callgrind; command `tools/scrub_cost`, which prints
-// these figures): demo pack (120,680 bytes) 75 k per update = 0.36 % of an
-// incremental update (21.1 M), 1.4 k per plan = 0.03 % of a 1,000-iteration
-// MCTSJump plan; the paper's 50 x 33 pack (857,896 bytes) 0.54 M = 0.17 %
-// of an update, 8.3 k = 0.15 % of a plan. A full CRC of the pack at every
-// call instead (13.6 instructions per byte) would cost 3.8-7.8 % of an
-// update and 33-213 % of a plan: hence the sum per call, the CRC in idle
-// time. Bounds-safe kernels were not built to be measured: they would not
-// cover values, and would touch every kernel's inner loops. The guard
-// covers values as well as indices. What it does not cover: a change DURING
-// an update or plan call (between the guard and the kernel's read); the
-// window is that call's duration, and the next call or scrub pass sees it.
+// Li, perm, Qp, Qi) in their inner loops, and read pack values (covariates,
+// explore times, Q entries, priors) that validate_pack bounded. Bounds-safe
+// indexing adds a compare and branch to every indexed access of every
+// factorization, does not stop a changed value (a NaN explore time, a
+// covariate of 1e308) from putting NaN into the belief, and spreads the
+// check over every kernel. Measured in instructions (callgrind, one run per
+// pack; command `tools/scrub_cost`, which prints these figures):
+//  - the guard: demo pack (107,160 bytes) 67 k per update = 0.21 % of an
+//    incremental update (31.4 M), 1.4 k per plan = 0.04 % of a
+//    1,000-iteration MCTSJump plan; the paper's 50 x 33 pack (778,608
+//    bytes) 0.49 M = 0.14 % of an update (360 M), 8.3 k = 0.11 % of a plan;
+//  - bounds-safe index use (bench_bounds: one simplicial left-looking LDL'
+//    of the pack's part-0 pattern, the algorithm of ldl_factor_reference,
+//    compiled from one template with and without a check of every index
+//    before its use, same input): +14.1 % per factorization on the demo
+//    pack (1.39 M -> 1.59 M), +11.9 % on the 50 x 33 pack (24.7 M ->
+//    27.7 M). At that share of the production ldl_factor (15.1 M) and
+//    the ~7 factorizations of an update, the checks would cost ~13 M = ~3.6 %
+//    of an update for the factorization alone (selected inverse, assembly
+//    and the Laplace loops not counted): about 25 times the guard, and
+//    covering indices only;
+//  - a full CRC of the pack at every call instead (13.6 instructions per
+//    byte): 2.9-4.6 % of an update and 40-134 % of a plan.
+// Hence the guard sum per call and the CRC in idle time. What the guard
+// does not cover: a change DURING an update or plan call (between the
+// guard and the kernel's read); the window is that call's duration, and
+// the next call or scrub pass sees it.
 #pragma once
 #include <cstddef>
 #include <cstdint>
