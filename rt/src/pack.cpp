@@ -121,7 +121,7 @@ double laplacian_at(const PackView& v, std::int32_t a, std::int32_t b) noexcept 
 // sum_k |L_ik L_kj|. Row by row: cursor[j] (scratch) walks column j, so the
 // entries of row i in the columns before it are found in one scan of Q's
 // band. O(N * band + nnz_q * neighbours * log), once at validation.
-constexpr std::int32_t kMaxNeighbours = 64;
+constexpr std::int32_t kMaxNeighbours = 16;  // a lattice has 4 or 8; 448 bytes of stack
 bool q_is_laplacian_square(const PackView& v, std::int32_t N, std::int32_t* cursor) noexcept {
   std::int32_t band = 0;
   for (std::int32_t c = 0; c < N; ++c) {
