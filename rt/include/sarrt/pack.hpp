@@ -176,12 +176,16 @@ std::uint32_t crc32(const void* data, std::size_t len, std::uint32_t crc = 0) no
 /// Checks, in order: alignment, magic, version, sizes, CRC, section table
 /// (bounds, alignment, types, duplicates), capacities (rt/config.hpp), every
 /// value finite and covariates and prior means within +-1e3, prior SDs in
-/// [1e-3, 1e3], PC prior scales and probabilities within [1e-12, 1e12] (so
-/// that a validated pack always initializes: rt.hpp init), every
+/// [1e-3, 1e3], PC prior scales and probabilities within [1e-12, 1e12], QL1 a
+/// weighted graph Laplacian (off-diagonal <= 0, diagonally dominant, at most
+/// 16 neighbours per cell) and QL2 its square within 1e-9, so that Q is
+/// positive definite for every theta (so that a validated pack always
+/// initializes: rt.hpp init), every
 /// index in range, the permutation, the elimination tree and the closure of
 /// the L pattern (each column's pattern minus its parent lies in the parent's
 /// column), and that every slot of Q2L/B2L/F2L sits at the row and column the
-/// permutation puts its entry. O(total_bytes + nnz_l + nnz_q log n). Does not
+/// permutation puts its entry. O(total_bytes + nnz_l + nnz_q log n + N *
+/// band of Q). Does not
 /// allocate. On any failure returns its Status and leaves `out` untouched.
 [[nodiscard]] Status validate_pack(const void* bytes, std::size_t len, PackScratch& scratch,
                                    PackView* out) noexcept;
