@@ -104,13 +104,22 @@ if(SARRT_FUZZ)
     target_link_options(${t} PRIVATE -fsanitize=fuzzer ${SARRT_FUZZ_FLAGS})
   endforeach()
   if(TARGET sarrt_hil_device)
-    # The device side of hil/ again, instrumented, over the instrumented rt.
+    # rt once more for the link targets: edge coverage only (no compare
+    # tracing: the hooks took ~45 % of fuzz_node's time in rt's numeric
+    # loops, whose compares the operations do not steer), ASan + UBSan as above.
+    add_library(sarrt_fuzz_rt_edges STATIC ${SARRT_RT_FUZZ_SRCS})
+    target_include_directories(sarrt_fuzz_rt_edges PUBLIC ${SARRT_RT_DIR}/include)
+    target_link_libraries(sarrt_fuzz_rt_edges PUBLIC Eigen3::Eigen)
+    target_compile_definitions(sarrt_fuzz_rt_edges PUBLIC EIGEN_DONT_VECTORIZE EIGEN_MPL2_ONLY)
+    target_compile_options(sarrt_fuzz_rt_edges PRIVATE -fno-exceptions -fno-rtti
+      -fsanitize-coverage=inline-8bit-counters,pc-table ${SARRT_FUZZ_FLAGS})
+    # The device side of hil/ again, fully instrumented, over that rt.
     get_target_property(SARRT_DEV_SRCS sarrt_hil_device SOURCES)
     get_target_property(SARRT_DEV_DIR sarrt_hil_device SOURCE_DIR)
     list(TRANSFORM SARRT_DEV_SRCS PREPEND ${SARRT_DEV_DIR}/ REGEX "^[^/]")
     add_library(sarrt_fuzz_hil_device STATIC ${SARRT_DEV_SRCS})
     target_include_directories(sarrt_fuzz_hil_device PUBLIC ${SARRT_DEV_DIR}/device)
-    target_link_libraries(sarrt_fuzz_hil_device PUBLIC sarrt_fuzz_rt)
+    target_link_libraries(sarrt_fuzz_hil_device PUBLIC sarrt_fuzz_rt_edges)
     target_compile_options(sarrt_fuzz_hil_device PRIVATE -fno-exceptions -fno-rtti -fsanitize=fuzzer-no-link
       ${SARRT_FUZZ_FLAGS})
     foreach(t ${SARRT_FUZZ_LINK_TARGETS})
