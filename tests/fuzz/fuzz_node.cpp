@@ -28,11 +28,12 @@
 // a 20 ms decision deadline on a fake clock), an in-memory transport and an
 // in-memory journal. Invariants (abort = finding):
 //  - no crash, no sanitizer report, no hang (libFuzzer's timeout);
-//  - every decision with status 0 is planned on a validated pack: the pack
-//    the workspace reads is, byte for byte, one of A, B, M and passes
-//    validate_pack (issue 14 finding 1: chunks of a new pack written over
-//    the live one); after a FLIP, once the node has had enough loop steps to
-//    scrub the pack twice, no new decision has status 0 (kCorruptPack);
+//  - every decision is made on a validated pack: the pack the workspace
+//    reads is, byte for byte, one of A, B, M and passes validate_pack, and
+//    no decision says kCorruptPack unless a FLIP happened (issue 14 finding
+//    1: chunks of a new pack written over the live one); after a FLIP, once
+//    the node has had enough loop steps to scrub the pack twice, no new
+//    decision has status 0 (kCorruptPack);
 //  - no observation is applied twice: the journal holds the ids 0, 1, 2, ...
 //    of the running mission, each once, and a decision for an id already
 //    answered repeats the stored one;
@@ -432,10 +433,16 @@ class Harness final : public ByteStream {
     NODE_CHECK(std::isfinite(R) && d.remaining_expected == static_cast<float>(R));
     NODE_CHECK(d.iterations <= static_cast<std::uint32_t>(kMaxPlan));
     NODE_CHECK(d.decide_us <= kDeadlineMs * 1000u + 2000u);
+    if (!flipped) {
+      // Nothing but a FLIP may change the pack a mission runs on (finding 1:
+      // chunks of a new pack written over the live one; with update/plan's
+      // guard that shows as kCorruptPack instead of a crash).
+      check_live_pack();
+      NODE_CHECK(d.status != static_cast<std::uint8_t>(sarrt::Status::kCorruptPack));
+    }
     if (d.status == 0) {
       NODE_CHECK(d.cell >= 0 && d.cell < sarrt::num_cells(g_ws));
       NODE_CHECK(!std::isnan(d.expected_cost));
-      if (!flipped) check_live_pack();
       if (flip_live && live_buffer() == flip_buf_ && !intact(flip_buf_)) {
         // Two scrub passes (the node scrubs >= kScrubStepBytes per loop step)
         // and the corruption must have been found.
