@@ -282,6 +282,12 @@ std::int32_t run_node(NodeLink& tx, NodeBuffers& buf, const sarrt::Clock* clock,
     if (p != pk.live && pk.live != nullptr) ++st.packs_switched;
     if (buf.journal != nullptr && !from_journal && !buf.journal->begin_session(b)) ++st.journal_errors;
     if (p == pk.rx && buf.on_pack_ready != nullptr) buf.on_pack_ready(buf.ctx, p, b.size);
+    // A transfer into the buffer this mission now runs on (a preloaded pack
+    // started while another pack was arriving in that buffer) ends here: its
+    // chunks must never reach a live pack. The sender's next chunk is
+    // answered "no such session" and it begins again, into the free buffer.
+    // (Found by fuzz_node: tests/fuzz/repro_node/preloaded_start_during_transfer.bin.)
+    if (pk.rx_active && static_cast<const void*>(pk.rx) == p) pk.rx_active = false;
     pk.live = p;
     pk.live_crc = b.crc32;
     pk.live_size = b.size;
