@@ -227,11 +227,13 @@ struct Workspace {
 /// On a failure of validation or options the workspace's state is exactly
 /// as it was: an initialized workspace stays usable and gives the same
 /// results as if the failed call had not happened; an uninitialized one
-/// stays uninitialized. Not proven for every byte pattern: fuzzing of
-/// format-1 packs found validated packs whose prior fit failed with
-/// kNotPositiveDefinite (tests/fuzz/pending/, now refused as kBadVersion by
-/// the stricter format-2 validation); should the prior fit of a validated
-/// pack fail, the workspace is left uninitialized, never half built.
+/// stays uninitialized. validate_pack also checks that Q's Laplacian
+/// sections make Q positive definite for every theta (QL1 a weighted graph
+/// Laplacian, QL2 its square): fuzzing had found packs with a changed QL2
+/// entry that validated and then failed the prior fit with
+/// kNotPositiveDefinite (tests/fuzz/repro/validated_pack_qL2_not_square_*,
+/// replayed by CTest). Should the prior fit of a validated pack still fail,
+/// the workspace is left uninitialized, never half built.
 /// The scratch part of the workspace carries nothing between calls and may
 /// be overwritten by a failed init.
 [[nodiscard]] Status init_checked(Workspace& ws, std::size_t ws_bytes, std::uint32_t profile_tag, const void* pack,
