@@ -375,7 +375,7 @@ Status validate(const void* bytes, std::size_t len, PackScratch* scratch, PackVi
       if (v.Qi[e] <= v.Qi[e - 1] || v.Qi[e] >= N) return Status::kCorruptPack;
   }
   if (!all_finite(v.QL1, v.nnz_q) || !all_finite(v.QL2, v.nnz_q)) return Status::kCorruptPack;
-  if (!q_is_laplacian_square(v, N, scratch.mark)) return Status::kCorruptPack;
+  if (scratch != nullptr && !q_is_laplacian_square(v, N, scratch->mark)) return Status::kCorruptPack;
 
   for (std::uint32_t part = 0; part < 2; ++part) {
     const bool present = r.find(sid(SectionId::kPartInfo) + part) != nullptr;
