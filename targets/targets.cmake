@@ -4,6 +4,7 @@
 set(SARRT_TARGETS_DIR ${PROJECT_SOURCE_DIR}/targets)
 if(CMAKE_SYSTEM_NAME STREQUAL "Generic")
   include(${SARRT_TARGETS_DIR}/cortex-m7/firmware.cmake)
+  include(${SARRT_TARGETS_DIR}/cortex-m7/calls.cmake)
 else()
   include(${SARRT_TARGETS_DIR}/common/linux.cmake)
 endif()

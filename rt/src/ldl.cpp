@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 
 #include "ldl_internal.hpp"
@@ -264,9 +265,9 @@ double ldl_logdet(const LdlPattern& pat, const LdlValues& V) noexcept {
 namespace {
 
 // Index maps of the selected inverse: for a chain of supernode columns
-// k, k+1, .. at positions s, s+1, .. of column j, at(v) is the offset in
-// column k of the row at position s + 1 + v of column j; in column k + c it
-// is at(v) - c. Direct: column k holds exactly the rows of column j past s.
+// k, k+1, .. at positions s, s+1, .. of the group's row set R, at(v) is the
+// offset in column k of the row at position s + 1 + v of R; in column k + c
+// it is at(v) - c. Direct: column k holds exactly the rows of R past s.
 struct Direct {
   int32_t operator()(int32_t v) const noexcept { return v; }
 };
@@ -274,159 +275,236 @@ struct Indirect {
   const int32_t* off;
   int32_t operator()(int32_t v) const noexcept { return off[v]; }
 };
-// at(v0 + u) - c: the rows from v0 on, in column k + c.
-template <class Map>
-struct Shifted {
-  Map at;
-  int32_t v0, c;
-  int32_t operator()(int32_t u) const noexcept { return at(v0 + u) - c; }
-};
 
-// sum_t a_t l_t over G <= 4 terms in a fixed order: pairs, then the pairs' sums.
-template <int G>
-inline double dot(const double* a, const double* l) noexcept {
-  if (G == 1) return a[0] * l[0];
-  if (G == 2) return a[0] * l[0] + a[1] * l[1];
-  if (G == 3) return (a[0] * l[0] + a[1] * l[1]) + a[2] * l[2];
-  return (a[0] * l[0] + a[1] * l[1]) + (a[2] * l[2] + a[3] * l[3]);
-}
+// Z += S(R,R) Lt for one chain column kt at position v of R (S(kt,kt) = skk,
+// S(R_u, kt) = sk[at(u - s - 1) - t] for u > v): with lv = Lt row v,
+//   Z(u,:) += S(R_u,kt) lv          (u > v, ascending),
+//   Z(v,:) += S(kt,kt) lv + sum_{u > v} S(R_u,kt) Lt(u,:)   (the sum in one
+//             accumulator per column, u ascending, added last).
+// Rows of Lt and Z are W doubles wide (row-major); every column c of the
+// group is summed on its own, in an order fixed by the pattern, so the
+// compiler may vectorize over c without changing a bit (-ffp-contract=off).
+#if defined(__SSE2__) || defined(__ARM_NEON)
+#define SARRT_LDL_PAIRS 1
+// Two lanes of doubles (SSE2 / NEON). Lane-wise IEEE multiply and add, the
+// same operations as the scalar loop (no contraction: -ffp-contract=off).
+typedef double Pair __attribute__((vector_size(16)));
+#endif
 
-// The rows v in [v0, rest) past a group of G columns (takahashi_group):
-// z_v += sum_t S(v,kt) l_t and zt_t += sum_v S(v,kt) l_v, the latter in two
-// partial sums (even and odd rows from v0, added at the end) so that
-// consecutive rows do not wait on each other's additions.
-template <int G, class Map>
-inline void group_rows(const double* const* col, const double* l, double* zt, Map at, int32_t c, int32_t v0,
-                       int32_t rest, const std::uint16_t* rows, double* z, const double* x) noexcept {
-  double za[G], zb[G];
-  for (int32_t t = 0; t < G; ++t) za[t] = zb[t] = 0.0;
-  int32_t v = v0;
-  for (; v + 2 <= rest; v += 2) {
-    const int32_t o0 = at(v) - c, o1 = at(v + 1) - c;
-    const double x0 = x[rows[v]], x1 = x[rows[v + 1]];
-    double a[G], b[G];
-    for (int32_t t = 0; t < G; ++t) {
-      a[t] = col[t][o0 - t];
-      b[t] = col[t][o1 - t];
-      za[t] += a[t] * x0;
-      zb[t] += b[t] * x1;
+template <int W, class Map>
+inline void block_column(const double* sk, double skk, Map at, int32_t s, int32_t t, int32_t v, int32_t m,
+                         const double* Lt, double* Z) noexcept {
+#ifdef SARRT_LDL_PAIRS
+  if (W % 2 == 0) {
+    constexpr int32_t H = W / 2 > 0 ? W / 2 : 1;
+    Pair lv[H], acc[H];
+    const Pair sv = {skk, skk};
+    for (int32_t h = 0; h < H; ++h) {
+      std::memcpy(&lv[h], Lt + v * W + 2 * h, sizeof(Pair));
+      acc[h] = sv * lv[h];
     }
-    z[v] += dot<G>(a, l);
-    z[v + 1] += dot<G>(b, l);
-  }
-  if (v < rest) {
-    const int32_t o0 = at(v) - c;
-    const double x0 = x[rows[v]];
-    double a[G];
-    for (int32_t t = 0; t < G; ++t) {
-      a[t] = col[t][o0 - t];
-      za[t] += a[t] * x0;
+    for (int32_t u = v + 1; u < m; ++u) {
+      const double a = sk[at(u - s - 1) - t];
+      const Pair av = {a, a};
+      double* const zu = Z + u * W;
+      const double* const lu = Lt + u * W;
+      for (int32_t h = 0; h < H; ++h) {
+        Pair z, l;
+        std::memcpy(&z, zu + 2 * h, sizeof(Pair));
+        std::memcpy(&l, lu + 2 * h, sizeof(Pair));
+        z += av * lv[h];
+        acc[h] += av * l;
+        std::memcpy(zu + 2 * h, &z, sizeof(Pair));
+      }
     }
-    z[v] += dot<G>(a, l);
-  }
-  for (int32_t t = 0; t < G; ++t) zt[t] += za[t] + zb[t];
-}
-
-// Takahashi updates from g (1..4) consecutive chain columns kt = k + c + t
-// (already inverted; positions s + c + t of column j) to column j, with
-// l = L(:,j) dense in x, z at the slots of column j (z[v] is the slot of
-// position s + 1 + v, so column kt's own z is z[c + t - 1]) and `rest` rows
-// of column j past s:
-//   z_i  += sum_t S(i,kt) l_kt   for the rows i past the group (one load
-//           and store of z_i per group, the sum over t in a fixed order),
-//   z_kt += S(kt,kt) l_kt + sum_{i past kt} S(i,kt) l_i,
-// the triangle inside the group done first, rows in ascending order. For
-// g = 1 the sum z_kt is split in four partial sums (latency).
-template <class Map>
-inline void takahashi_group(const LdlPattern& pat, const LdlValues& V, const double* D, Map at, int32_t k,
-                            int32_t c, int32_t g, int32_t rest, const std::uint16_t* rows, double* z,
-                            const double* x) noexcept {
-  const double* col[4];
-  double l[4], zt[4];
-  for (int32_t t = 0; t < g; ++t) {
-    col[t] = ldl_column(V, pat, k + c + t);
-    l[t] = x[k + c + t];
-    zt[t] = D[k + c + t] * l[t];
-  }
-  // Triangle: rows k + c + t2 (v = c + t2 - 1) of the columns t < t2.
-  for (int32_t t2 = 1; t2 < g; ++t2) {
-    const int32_t v = c + t2 - 1;
-    for (int32_t t = 0; t < t2; ++t) {
-      const double a = col[t][at(v) - c - t];
-      zt[t] += a * l[t2];
-      z[v] += a * l[t];
+    double* const zv = Z + v * W;
+    for (int32_t h = 0; h < H; ++h) {
+      Pair z;
+      std::memcpy(&z, zv + 2 * h, sizeof(Pair));
+      z += acc[h];
+      std::memcpy(zv + 2 * h, &z, sizeof(Pair));
     }
-  }
-  const int32_t v0 = c + g - 1;  // rows past the group: v in [v0, rest)
-  if (g == 1) {
-    const Shifted<Map> at1{at, v0, c};
-    z[c - 1] += zt[0] + ldl_detail::takahashi_cols(col[0], at1, rows + v0, z + v0, rest - v0, l[0], x);
     return;
   }
-  switch (g) {
-    case 2: group_rows<2>(col, l, zt, at, c, v0, rest, rows, z, x); break;
-    case 3: group_rows<3>(col, l, zt, at, c, v0, rest, rows, z, x); break;
-    default: group_rows<4>(col, l, zt, at, c, v0, rest, rows, z, x); break;
+#endif
+  const double* const lv = Lt + v * W;
+  double acc[W];
+  for (int32_t c = 0; c < W; ++c) acc[c] = skk * lv[c];
+  for (int32_t u = v + 1; u < m; ++u) {
+    const double a = sk[at(u - s - 1) - t];
+    double* const zu = Z + u * W;
+    const double* const lu = Lt + u * W;
+    for (int32_t c = 0; c < W; ++c) {
+      zu[c] += a * lv[c];
+      acc[c] += a * lu[c];
+    }
   }
-  for (int32_t t = 0; t < g; ++t) z[c + t - 1] += zt[t];
+  double* const zv = Z + v * W;
+  for (int32_t c = 0; c < W; ++c) zv[c] += acc[c];
+}
+
+// Z = S(R,R) Lt over the m rows R of the group (positions ascending; the
+// columns of R in chains of consecutive supernode columns, which share one
+// index map). mark[] flags the rows of R.
+template <int W>
+void block_update(const LdlPattern& pat, const LdlValues& V, const double* D, const std::uint16_t* R, int32_t m,
+                  const int32_t* mark, int32_t* off, const double* Lt, double* Z) noexcept {
+  const int32_t* const Lp = pat.Lp;
+  const std::uint16_t* const Li = pat.Li;
+  const int32_t n = pat.n;
+  int32_t s = 0;  // Z is zero on entry (x is cleared after each group)
+  while (s < m) {
+    const int32_t k = R[s];
+    int32_t chain = 1;  // columns k .. k + chain - 1 at positions s .. s + chain - 1
+    while (s + chain < m && R[s + chain] == k + chain && joins_next(Lp, Li, n, k + chain - 1)) ++chain;
+    const int32_t q0 = Lp[k];
+    const int32_t len = Lp[k + 1] - q0;
+    if (len == m - s - 1) {
+      for (int32_t t = 0; t < chain; ++t)
+        block_column<W>(ldl_column(V, pat, k + t), D[k + t], Direct{}, s, t, s + t, m, Lt, Z);
+    } else {
+      ldl_detail::record_offsets(Li, q0, len, mark, off);
+      for (int32_t t = 0; t < chain; ++t)
+        block_column<W>(ldl_column(V, pat, k + t), D[k + t], Indirect{off}, s, t, s + t, m, Lt, Z);
+    }
+    s += chain;
+  }
+}
+
+// The selected inverse of the group's columns g1 - W + 1 .. g1 (one
+// supernode), from Z = S(R,R) L(R,group) (Lt: L(R,group), both row-major W
+// wide). Columns from last to first; for column j (c = j - g0) with A the
+// group's columns after j and l = L(:,j):
+//   S(R,j) = -(Z(:,c) + sum_{a in A, ascending} S(R,a) l_a),
+//   S(a,j) = -(sum_u S(R_u,a) l_{R_u} + sum_{b in A, ascending} S(a,b) l_b),
+//   S(j,j) = 1/d_j - sum_{i in A then R, ascending} l_i S(i,j).
+// S(a,b) (a > b in the group) is slot a - b - 1 of column b; S(R,a) starts
+// at slot g1 - a of column a.
+template <int W>
+void block_finish(const LdlPattern& pat, const LdlValues& V, double* D, int32_t g1, int32_t m, const double* Lt,
+                  const double* Z) noexcept {
+  const int32_t g0 = g1 - W + 1;
+  for (int32_t c = W - 1; c >= 0; --c) {
+    const int32_t j = g0 + c;
+    const int32_t na = W - 1 - c;  // columns of A
+    double* const lj = ldl_column(V, pat, j);
+    double* const zr = lj + na;  // the R part of column j
+    double la[W];
+    double za[W];
+    for (int32_t b = 0; b < na; ++b) la[b] = lj[b];
+    for (int32_t u = 0; u < m; ++u) zr[u] = Z[u * W + c];
+    for (int32_t b = 0; b < na; ++b) {
+      const int32_t a = j + 1 + b;
+      const double* const sra = ldl_column(V, pat, a) + (g1 - a);
+      const double lb = la[b];
+      double d0 = 0.0, d1 = 0.0;
+      int32_t u = 0;
+      for (; u + 2 <= m; u += 2) {
+        zr[u] += sra[u] * lb;
+        zr[u + 1] += sra[u + 1] * lb;
+        d0 += sra[u] * Lt[u * W + c];
+        d1 += sra[u + 1] * Lt[(u + 1) * W + c];
+      }
+      if (u < m) {
+        zr[u] += sra[u] * lb;
+        d0 += sra[u] * Lt[u * W + c];
+      }
+      za[b] = d0 + d1;
+    }
+    for (int32_t b = 0; b < na; ++b) {  // row a = j + 1 + b
+      const int32_t a = j + 1 + b;
+      double z = za[b];
+      for (int32_t e = 0; e < na; ++e) {
+        const int32_t bb = j + 1 + e;
+        const double sab = a == bb ? D[a] : (a > bb ? ldl_column(V, pat, bb)[a - bb - 1] : ldl_column(V, pat, a)[bb - a - 1]);
+        z += sab * la[e];
+      }
+      lj[b] = -z;
+    }
+    double sjj = 1.0 / D[j];
+    for (int32_t b = 0; b < na; ++b) sjj -= la[b] * lj[b];
+    for (int32_t u = 0; u < m; ++u) {
+      zr[u] = -zr[u];
+      sjj -= Lt[u * W + c] * zr[u];
+    }
+    D[j] = sjj;
+  }
+}
+
+template <int W>
+void selinv_group(const LdlPattern& pat, const LdlValues& V, double* D, int32_t g1, int32_t* mark, int32_t* off,
+                  double* x) noexcept {
+  const int32_t p0 = pat.Lp[g1];
+  const int32_t m = pat.Lp[g1 + 1] - p0;
+  const std::uint16_t* const R = pat.Li + p0;
+  for (int32_t u = 0; u < m; ++u) mark[R[u]] = 1;
+  if (W == 1) {  // one column: L(R,j) read in place, Z = x[0 .. m)
+    double* const lj = ldl_column(V, pat, g1);
+    block_update<1>(pat, V, D, R, m, mark, off, lj, x);
+    for (int32_t u = 0; u < m; ++u) mark[R[u]] = 0;
+    double sjj = 1.0 / D[g1];
+    for (int32_t u = 0; u < m; ++u) {
+      const double sij = -x[u];
+      sjj -= lj[u] * sij;
+      lj[u] = sij;
+      x[u] = 0.0;
+    }
+    D[g1] = sjj;
+    return;
+  }
+  double* const Lt = x;
+  double* const Z = x + m * W;
+  const int32_t g0 = g1 - W + 1;
+  for (int32_t c = 0; c < W; ++c) {
+    const double* const rc = ldl_column(V, pat, g0 + c) + (W - 1 - c);
+    for (int32_t u = 0; u < m; ++u) Lt[u * W + c] = rc[u];
+  }
+  block_update<W>(pat, V, D, R, m, mark, off, Lt, Z);
+  for (int32_t u = 0; u < m; ++u) mark[R[u]] = 0;
+  block_finish<W>(pat, V, D, g1, m, Lt, Z);
+  for (int32_t i = 0; i < 2 * m * W; ++i) x[i] = 0.0;
 }
 
 }  // namespace
 
 // Takahashi: with P the pattern of column j and l = L(P,j),
 //   S(P,j) = -S(P,P) l,   S(j,j) = 1/d_j - l' S(P,j).
-// S(P,P) lies in the columns k in P (> j, already done): for k in P and
-// i in P with i > k, S(i,k) is in column k (P is a clique of the filled
-// graph), so one pass over those entries of column k gives both S(i,k) l_k
-// (to row i) and S(i,k) l_i (to row k). The slots of column j accumulate
-// z = S(P,P) l and then receive S(P,j) = -z; l is kept dense in x.
-// The columns of P are taken in chains k, k+1, .. of consecutive rows of P
-// that are consecutive columns of one supernode (column k = {k+1} + column
-// k+1), four columns per pass over the rows past them. The rows of P inside
-// column k: if column k has exactly the rows of P past k, directly;
-// otherwise by one branch-free pass over column k that records their
-// offsets (mark[] flags the rows of P), reused along the chain (row offsets
-// in column k+c are those in column k minus c).
+// Supernodal: the columns are taken from last to first in groups of W
+// (8, 4, 2 or 1) consecutive columns of one supernode, g0 .. g1. They share
+// the rows R of column g1 (column g0 + c has rows g0 + c + 1 .. g1, then R),
+// so S(R,R) L(R,group) is one pass over S(R,R) for all W columns
+// (block_update: each S(i,k) loaded once for 4 W multiply-adds), the rest
+// is inside the group (block_finish). S(R,R) lies in the columns k in R
+// (> g1, already done): R is a clique of the filled graph, so for k in R the
+// rows of R past k are rows of column k, found directly (column k holds
+// exactly them) or by one branch-free pass over column k that records their
+// offsets (mark[] flags R), shared along a chain of consecutive supernode
+// columns k, k+1, .. of R (offsets in column k+c are those in column k
+// minus c). x holds L(R,group) and Z (2 m W doubles <= n: W is halved until
+// it fits).
 void ldl_selinv(const LdlPattern& pat, const LdlValues& V, const LdlWork& work) noexcept {
   const int32_t n = pat.n;
   if (n <= 0) return;
   const int32_t* const Lp = pat.Lp;
   const std::uint16_t* const Li = pat.Li;
   double* const D = V.seg[0];
-  double* const x = work.x;
-  int32_t* const mark = work.iw;      // [n] 1 at the rows of column j
+  int32_t* const mark = work.iw;      // [n] 1 at the rows of R
   int32_t* const off = work.iw + n;   // [n] their offsets inside a column k
   for (int32_t i = 0; i < n; ++i) mark[i] = 0;
-  for (int32_t j = n - 1; j >= 0; --j) {
-    const int32_t p0 = Lp[j];
-    const int32_t p1 = Lp[j + 1];
-    double* const lj = ldl_column(V, pat, j);  // lj[s - p0] is slot n + s
-    ldl_detail::selinv_open_column(Li, p0, p1, lj, x, mark);
-    int32_t s = p0;
-    while (s < p1) {
-      const int32_t k = Li[s];
-      const int32_t rest = p1 - (s + 1);
-      int32_t chain = 1;  // columns k .. k + chain - 1 at positions s .. s + chain - 1
-      while (s + chain < p1 && Li[s + chain] == k + chain && joins_next(Lp, Li, n, k + chain - 1)) ++chain;
-      const std::uint16_t* const rows = Li + s + 1;
-      double* const z = lj + (s - p0) + 1;
-      const int32_t q0 = Lp[k];
-      const int32_t len = Lp[k + 1] - q0;
-      if (len == rest) {
-        for (int32_t c = 0; c < chain; c += 4) {
-          const int32_t g = chain - c < 4 ? chain - c : 4;
-          takahashi_group(pat, V, D, Direct{}, k, c, g, rest, rows, z, x);
-        }
-      } else {
-        ldl_detail::record_offsets(Li, q0, len, mark, off);
-        for (int32_t c = 0; c < chain; c += 4) {
-          const int32_t g = chain - c < 4 ? chain - c : 4;
-          takahashi_group(pat, V, D, Indirect{off}, k, c, g, rest, rows, z, x);
-        }
-      }
-      s += chain;
+  int32_t j = n - 1;
+  while (j >= 0) {
+    const int32_t m = Lp[j + 1] - Lp[j];
+    int32_t w = 1;  // columns j - w + 1 .. j of one supernode
+    while (w < 8 && j - w >= 0 && joins_next(Lp, Li, n, j - w)) ++w;
+    int32_t W = w >= 8 ? 8 : (w >= 4 ? 4 : (w >= 2 ? 2 : 1));
+    while (W > 1 && 2 * static_cast<std::int64_t>(m) * W > n) W /= 2;
+    switch (W) {
+      case 8: selinv_group<8>(pat, V, D, j, mark, off, work.x); break;
+      case 4: selinv_group<4>(pat, V, D, j, mark, off, work.x); break;
+      case 2: selinv_group<2>(pat, V, D, j, mark, off, work.x); break;
+      default: selinv_group<1>(pat, V, D, j, mark, off, work.x); break;  // m <= n always fits
     }
-    D[j] = ldl_detail::selinv_close_column(Li, p0, p1, lj, x, mark, D[j]);
+    j -= W;
   }
 }
 
