@@ -343,6 +343,106 @@ inline void block_column(const double* sk, double skk, Map at, int32_t s, int32_
   for (int32_t c = 0; c < W; ++c) zv[c] += acc[c];
 }
 
+// Two consecutive chain columns kt = k + t, k + t + 1 at positions v, v + 1
+// of R in one pass over the rows past them (one load and store of Z(u,:)
+// per two columns): the same sums as block_column for each in
+// turn, in the fixed order
+//   Z(v+1,:) += S(R_{v+1},kt) lv;  acc0 = S(kt,kt) lv + S(R_{v+1},kt) l_{v+1};
+//   per u > v + 1: Z(u,:) += S(R_u,kt) lv + S(R_u,kt+1) l_{v+1},
+//                  acc0 += S(R_u,kt) Lt(u,:), acc1 += S(R_u,kt+1) Lt(u,:);
+//   Z(v,:) += acc0, Z(v+1,:) += acc1 (acc1 starts at S(kt+1,kt+1) l_{v+1}).
+template <int W, class Map>
+inline void block_column2(const double* s0, const double* s1, double skk0, double skk1, Map at, int32_t s,
+                          int32_t t, int32_t v, int32_t m, const double* Lt, double* Z) noexcept {
+#ifdef SARRT_LDL_PAIRS
+  if (W % 2 == 0) {
+    constexpr int32_t H = W / 2 > 0 ? W / 2 : 1;
+    Pair l0[H], l1[H], acc0[H], acc1[H];
+    const Pair sv0 = {skk0, skk0}, sv1 = {skk1, skk1};
+    const double a01 = s0[at(v - s) - t];
+    const Pair av01 = {a01, a01};
+    double* const z1 = Z + (v + 1) * W;
+    for (int32_t h = 0; h < H; ++h) {
+      std::memcpy(&l0[h], Lt + v * W + 2 * h, sizeof(Pair));
+      std::memcpy(&l1[h], Lt + (v + 1) * W + 2 * h, sizeof(Pair));
+      acc0[h] = sv0 * l0[h];
+      acc1[h] = sv1 * l1[h];
+      Pair z;
+      std::memcpy(&z, z1 + 2 * h, sizeof(Pair));
+      z += av01 * l0[h];
+      std::memcpy(z1 + 2 * h, &z, sizeof(Pair));
+      acc0[h] += av01 * l1[h];
+    }
+    for (int32_t u = v + 2; u < m; ++u) {
+      const int32_t o = at(u - s - 1) - t;
+      const double a0 = s0[o], a1 = s1[o - 1];
+      const Pair av0 = {a0, a0}, av1 = {a1, a1};
+      double* const zu = Z + u * W;
+      const double* const lu = Lt + u * W;
+      for (int32_t h = 0; h < H; ++h) {
+        Pair z, l;
+        std::memcpy(&z, zu + 2 * h, sizeof(Pair));
+        std::memcpy(&l, lu + 2 * h, sizeof(Pair));
+        z += av0 * l0[h] + av1 * l1[h];
+        acc0[h] += av0 * l;
+        acc1[h] += av1 * l;
+        std::memcpy(zu + 2 * h, &z, sizeof(Pair));
+      }
+    }
+    double* const z0 = Z + v * W;
+    for (int32_t h = 0; h < H; ++h) {
+      Pair z;
+      std::memcpy(&z, z0 + 2 * h, sizeof(Pair));
+      z += acc0[h];
+      std::memcpy(z0 + 2 * h, &z, sizeof(Pair));
+      std::memcpy(&z, z1 + 2 * h, sizeof(Pair));
+      z += acc1[h];
+      std::memcpy(z1 + 2 * h, &z, sizeof(Pair));
+    }
+    return;
+  }
+#endif
+  const double* const l0 = Lt + v * W;
+  const double* const l1 = Lt + (v + 1) * W;
+  double* const z1 = Z + (v + 1) * W;
+  double acc0[W], acc1[W];
+  const double a01 = s0[at(v - s) - t];
+  for (int32_t c = 0; c < W; ++c) {
+    acc0[c] = skk0 * l0[c];
+    acc1[c] = skk1 * l1[c];
+    z1[c] += a01 * l0[c];
+    acc0[c] += a01 * l1[c];
+  }
+  for (int32_t u = v + 2; u < m; ++u) {
+    const int32_t o = at(u - s - 1) - t;
+    const double a0 = s0[o], a1 = s1[o - 1];
+    double* const zu = Z + u * W;
+    const double* const lu = Lt + u * W;
+    for (int32_t c = 0; c < W; ++c) {
+      zu[c] += a0 * l0[c] + a1 * l1[c];
+      acc0[c] += a0 * lu[c];
+      acc1[c] += a1 * lu[c];
+    }
+  }
+  double* const z0 = Z + v * W;
+  for (int32_t c = 0; c < W; ++c) {
+    z0[c] += acc0[c];
+    z1[c] += acc1[c];
+  }
+}
+
+// The chain columns t = 0 .. chain - 1 (k + t at position s + t of R): in
+// pairs, an odd last one alone.
+template <int W, class Map>
+inline void block_chain(const LdlPattern& pat, const LdlValues& V, const double* D, Map at, int32_t k, int32_t chain,
+                        int32_t s, int32_t m, const double* Lt, double* Z) noexcept {
+  int32_t t = 0;
+  for (; t + 1 < chain; t += 2)
+    block_column2<W>(ldl_column(V, pat, k + t), ldl_column(V, pat, k + t + 1), D[k + t], D[k + t + 1], at, s, t,
+                     s + t, m, Lt, Z);
+  for (; t < chain; ++t) block_column<W>(ldl_column(V, pat, k + t), D[k + t], at, s, t, s + t, m, Lt, Z);
+}
+
 // Z = S(R,R) Lt over the m rows R of the group (positions ascending; the
 // columns of R in chains of consecutive supernode columns, which share one
 // index map). mark[] flags the rows of R.
@@ -360,12 +460,10 @@ void block_update(const LdlPattern& pat, const LdlValues& V, const double* D, co
     const int32_t q0 = Lp[k];
     const int32_t len = Lp[k + 1] - q0;
     if (len == m - s - 1) {
-      for (int32_t t = 0; t < chain; ++t)
-        block_column<W>(ldl_column(V, pat, k + t), D[k + t], Direct{}, s, t, s + t, m, Lt, Z);
+      block_chain<W>(pat, V, D, Direct{}, k, chain, s, m, Lt, Z);
     } else {
       ldl_detail::record_offsets(Li, q0, len, mark, off);
-      for (int32_t t = 0; t < chain; ++t)
-        block_column<W>(ldl_column(V, pat, k + t), D[k + t], Indirect{off}, s, t, s + t, m, Lt, Z);
+      block_chain<W>(pat, V, D, Indirect{off}, k, chain, s, m, Lt, Z);
     }
     s += chain;
   }
@@ -389,8 +487,8 @@ void block_finish(const LdlPattern& pat, const LdlValues& V, double* D, int32_t 
     const int32_t na = W - 1 - c;  // columns of A
     double* const lj = ldl_column(V, pat, j);
     double* const zr = lj + na;  // the R part of column j
-    double la[W];
-    double za[W];
+    double la[W] = {};
+    double za[W] = {};
     for (int32_t b = 0; b < na; ++b) la[b] = lj[b];
     for (int32_t u = 0; u < m; ++u) zr[u] = Z[u * W + c];
     for (int32_t b = 0; b < na; ++b) {
