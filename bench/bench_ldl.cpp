@@ -258,6 +258,19 @@ std::unique_ptr<Setup> make_setup(int nx, int ny, bool nested_dissection) {
       max_l = std::max(max_l, std::abs(Lcx[Lcp[j] + t]));
     }
   }
+  // Check: the selected inverse agrees with the reference kernel's (they sum
+  // in different orders) to 1e-10 of the largest entry.
+  {
+    std::vector<double> Sa = S->Vf, Sb = S->Vf;
+    sarrt::ldl_selinv(S->pat(), Setup::one(Sa), S->work());
+    sarrt::ldl_selinv_reference(S->pat(), Setup::one(Sb), S->work());
+    double max_d = 0.0, max_s = 0.0;
+    for (std::size_t t = 0; t < Sa.size(); ++t) {
+      max_d = std::max(max_d, std::abs(Sa[t] - Sb[t]));
+      max_s = std::max(max_s, std::abs(Sb[t]));
+    }
+    if (!(max_d <= 1e-10 * max_s)) die("ldl_selinv disagrees with ldl_selinv_reference");
+  }
   // Inner-loop trips: factor (= selinv's updates), and the rows selinv's
   // offset passes walk (as in ldl_selinv: one pass per supernode chain).
   double pairs = 0.0, offset_rows = 0.0;

@@ -115,21 +115,26 @@ double ldl_logdet(const LdlPattern& pat, const LdlValues& V) noexcept;
 /// afterwards slot j = S(j,j) and slot n+s = S(Li[s], j) for s in column j.
 /// Needs the L pattern to be closed under the elimination tree (validated
 /// at pack load) and V as left by a successful ldl_factor. S(i,j) outside
-/// the pattern is not computed. Time O(sum_j |L_j|^2) (the same inner
-/// trips as ldl_factor, two multiply-adds each) plus one pass over column k
-/// for each column j and chain of consecutive supernode columns k in its
-/// pattern whose rows differ from those of column j (on the 50 x 33 AMD
-/// lattice: 2.0 M updates + 0.7 M pass rows). The chain's columns are taken
-/// four at a time (one load and store of each row's sum per four columns);
-/// the order of the operations depends on the pattern only (bit-identical
-/// across targets and splits of V, as ldl_factor). bench_ldl prints its time
-/// as a ratio to ldl_factor's.
+/// the pattern is not computed. Supernodal: the columns are taken in groups
+/// of up to 8 consecutive columns of one supernode (supernodes found from
+/// the pattern, as ldl_factor), which share the rows R below the group; one
+/// pass over S(R,R) serves the whole group (each S(i,k) loaded once for
+/// 4 x width multiply-adds, two chain columns of R per pass over its rows),
+/// with L(R, group) and the group's sums held in work.x (2 |R| x width
+/// doubles; the width is halved until that fits in n). Time O(sum_j |L_j|^2)
+/// (the same inner trips as ldl_factor, two multiply-adds each) plus one
+/// pass over column k per group and chain of consecutive supernode columns
+/// k of R whose rows differ from R past k. The order of the operations
+/// depends on the pattern only (bit-identical across targets and splits of
+/// V, as ldl_factor; on SSE2 / NEON two columns of a group are computed per
+/// vector operation, lane by lane the same IEEE operations as the scalar
+/// loop). bench_ldl prints its time as a ratio to ldl_factor's.
 /// Does not allocate; work.x must be zero on entry and is left zero;
 /// work.iw[0..2n) is used (contents not kept). Cannot fail.
 void ldl_selinv(const LdlPattern& pat, const LdlValues& V, const LdlWork& work) noexcept;
 
-/// The first kernel of ldl_selinv (one chain column per pass), kept as the
-/// reference for tests and bench_ldl. Same contract; agrees with
+/// The first kernel of ldl_selinv (column by column, one chain column per
+/// pass), kept as the reference for tests and bench_ldl. Same contract; agrees with
 /// ldl_selinv to rounding, not bit for bit.
 void ldl_selinv_reference(const LdlPattern& pat, const LdlValues& V, const LdlWork& work) noexcept;
 
