@@ -289,6 +289,16 @@ struct Indirect {
 // Two lanes of doubles (SSE2 / NEON). Lane-wise IEEE multiply and add, the
 // same operations as the scalar loop (no contraction: -ffp-contract=off).
 typedef double Pair __attribute__((vector_size(16)));
+inline Pair pair_at(const double* p) noexcept {
+  Pair v;
+  std::memcpy(&v, p, sizeof(Pair));
+  return v;
+}
+inline void pair_add(double* p, Pair v) noexcept {  // p[0..1] += v
+  Pair z = pair_at(p);
+  z += v;
+  std::memcpy(p, &z, sizeof(Pair));
+}
 #endif
 
 template <int W, class Map>
@@ -300,7 +310,7 @@ inline void block_column(const double* sk, double skk, Map at, int32_t s, int32_
     Pair lv[H], acc[H];
     const Pair sv = {skk, skk};
     for (int32_t h = 0; h < H; ++h) {
-      std::memcpy(&lv[h], Lt + v * W + 2 * h, sizeof(Pair));
+      lv[h] = pair_at(Lt + v * W + 2 * h);
       acc[h] = sv * lv[h];
     }
     for (int32_t u = v + 1; u < m; ++u) {
@@ -309,21 +319,11 @@ inline void block_column(const double* sk, double skk, Map at, int32_t s, int32_
       double* const zu = Z + u * W;
       const double* const lu = Lt + u * W;
       for (int32_t h = 0; h < H; ++h) {
-        Pair z, l;
-        std::memcpy(&z, zu + 2 * h, sizeof(Pair));
-        std::memcpy(&l, lu + 2 * h, sizeof(Pair));
-        z += av * lv[h];
-        acc[h] += av * l;
-        std::memcpy(zu + 2 * h, &z, sizeof(Pair));
+        acc[h] += av * pair_at(lu + 2 * h);
+        pair_add(zu + 2 * h, av * lv[h]);
       }
     }
-    double* const zv = Z + v * W;
-    for (int32_t h = 0; h < H; ++h) {
-      Pair z;
-      std::memcpy(&z, zv + 2 * h, sizeof(Pair));
-      z += acc[h];
-      std::memcpy(zv + 2 * h, &z, sizeof(Pair));
-    }
+    for (int32_t h = 0; h < H; ++h) pair_add(Z + v * W + 2 * h, acc[h]);
     return;
   }
 #endif
@@ -363,14 +363,11 @@ inline void block_column2(const double* s0, const double* s1, double skk0, doubl
     const Pair av01 = {a01, a01};
     double* const z1 = Z + (v + 1) * W;
     for (int32_t h = 0; h < H; ++h) {
-      std::memcpy(&l0[h], Lt + v * W + 2 * h, sizeof(Pair));
-      std::memcpy(&l1[h], Lt + (v + 1) * W + 2 * h, sizeof(Pair));
+      l0[h] = pair_at(Lt + v * W + 2 * h);
+      l1[h] = pair_at(Lt + (v + 1) * W + 2 * h);
       acc0[h] = sv0 * l0[h];
       acc1[h] = sv1 * l1[h];
-      Pair z;
-      std::memcpy(&z, z1 + 2 * h, sizeof(Pair));
-      z += av01 * l0[h];
-      std::memcpy(z1 + 2 * h, &z, sizeof(Pair));
+      pair_add(z1 + 2 * h, av01 * l0[h]);
       acc0[h] += av01 * l1[h];
     }
     for (int32_t u = v + 2; u < m; ++u) {
@@ -380,24 +377,15 @@ inline void block_column2(const double* s0, const double* s1, double skk0, doubl
       double* const zu = Z + u * W;
       const double* const lu = Lt + u * W;
       for (int32_t h = 0; h < H; ++h) {
-        Pair z, l;
-        std::memcpy(&z, zu + 2 * h, sizeof(Pair));
-        std::memcpy(&l, lu + 2 * h, sizeof(Pair));
-        z += av0 * l0[h] + av1 * l1[h];
+        const Pair l = pair_at(lu + 2 * h);
         acc0[h] += av0 * l;
         acc1[h] += av1 * l;
-        std::memcpy(zu + 2 * h, &z, sizeof(Pair));
+        pair_add(zu + 2 * h, av0 * l0[h] + av1 * l1[h]);
       }
     }
-    double* const z0 = Z + v * W;
     for (int32_t h = 0; h < H; ++h) {
-      Pair z;
-      std::memcpy(&z, z0 + 2 * h, sizeof(Pair));
-      z += acc0[h];
-      std::memcpy(z0 + 2 * h, &z, sizeof(Pair));
-      std::memcpy(&z, z1 + 2 * h, sizeof(Pair));
-      z += acc1[h];
-      std::memcpy(z1 + 2 * h, &z, sizeof(Pair));
+      pair_add(Z + v * W + 2 * h, acc0[h]);
+      pair_add(z1 + 2 * h, acc1[h]);
     }
     return;
   }
