@@ -187,6 +187,34 @@ TEST(Ldl, FactorMatchesReferenceKernel) {
   EXPECT_GE(widest, 20);  // widths 1..3 (head only), 4, 5-7 (head + group), >= 12 (paired groups)
 }
 
+// The supernodal selected inverse against the column kernel kept as
+// ldl_selinv_reference, entry by entry (relative to each entry's own size,
+// so that a wrong small entry cannot hide behind the large ones), on every
+// random case, the dense superset pattern (one supernode: groups of 8, 4, 2
+// and 1 columns and the width halved to fit) and the mid-size lattices.
+TEST(Ldl, SelectedInverseMatchesReferenceKernelEntryByEntry) {
+  std::vector<Case> cs = all_cases();
+  cs.push_back({20, 15, 6, Order::kAmd, 77});
+  cs.push_back({20, 15, 6, Order::kRandom, 78});
+  for (const Case& c : cs) {
+    for (bool dense : {false, true}) {
+      SCOPED_TRACE(c.name() + (dense ? " dense" : ""));
+      Problem pr = make_problem(c, dense);
+      std::vector<double> V = pr.V0;
+      LdlScratch ws(pr.S.n);
+      ASSERT_EQ(sarrt::ldl_factor(pr.S.pattern(), one(V), ws.work(), 0.0, nullptr), Status::kOk);
+      std::vector<double> R = V;
+      sarrt::ldl_selinv(pr.S.pattern(), one(V), ws.work());
+      EXPECT_TRUE(ws.x_is_zero());
+      sarrt::ldl_selinv_reference(pr.S.pattern(), one(R), ws.work());
+      double worst = 0.0;
+      for (std::size_t t = 0; t < V.size(); ++t)
+        worst = std::max(worst, std::abs(V[t] - R[t]) / std::max(std::abs(R[t]), 1e-300));
+      EXPECT_LE(worst, 1e-9);
+    }
+  }
+}
+
 TEST(Ldl, WorksOnClosedSupersetPattern) {
   for (Order o : {Order::kIdentity, Order::kRandom}) {
     Problem pr = make_problem({5, 4, 2, o, 5}, /*dense_pattern=*/true);
