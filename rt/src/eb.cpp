@@ -97,15 +97,23 @@ void box_step(const LaplaceOptions& o, const double h[3], const double g[2], con
   }
   double alpha = 1.0;
   const double lo[2] = {o.log_rho_min, o.log_sigma_min}, hi[2] = {o.log_rho_max, o.log_sigma_max};
+  int limit = -1;  // the coordinate whose bound shortened the step
   for (int k = 0; k < 2; ++k) {
     double a = alpha;
     if (th[k] + delta[k] > hi[k] && delta[k] > 0.0) a = (hi[k] - th[k]) / delta[k];
     if (th[k] + delta[k] < lo[k] && delta[k] < 0.0) a = (lo[k] - th[k]) / delta[k];
-    if (a < alpha) alpha = a;
+    if (a < alpha) {
+      alpha = a;
+      limit = k;
+    }
   }
   if (alpha < 0.0) alpha = 0.0;
   delta[0] *= alpha;
   delta[1] *= alpha;
+  // Land exactly on that bound (th + alpha delta can miss it by rounding;
+  // a theta a few ulps inside a bound is not "on" it, and the next step
+  // from there would be cut to nothing).
+  if (limit >= 0 && alpha > 0.0) delta[limit] = (delta[limit] > 0.0 ? hi[limit] : lo[limit]) - th[limit];
 }
 
 // Gain of the quadratic model of F along delta: g'delta + 1/2 delta'H delta.
