@@ -43,8 +43,13 @@ replays=$(grep -c 'journal holds 1 session, [1-9][0-9]* observations' "$out/rese
 # custom_mode once active again): each count is one the journal held at a boot.
 held=$(sed -n 's/.*node resets seen (holding \([0-9 ]*\) after them).*/\1/p' "$out/resets.txt")
 [ -n "$held" ] || { echo "FAIL: the harness heard no observation count after a reset"; exit 1; }
+# The first active heartbeat may follow the first observation the harness
+# resent after the reset (a 1 Hz heartbeat; on a quiet host the node applies
+# it first), so a count is the one of a boot or one more.
 for k in $held; do
-  grep -q "journal holds 1 session, $k observations" "$out/resets.txt" || { echo "FAIL: node reported $k held, no boot journal had it"; exit 1; }
+  grep -q "journal holds 1 session, $k observations" "$out/resets.txt" ||
+    grep -q "journal holds 1 session, $((k - 1)) observations" "$out/resets.txt" ||
+    { echo "FAIL: node reported $k held, no boot journal had it or one less"; exit 1; }
 done
 for f in "$out/ref"/decisions_*.csv; do
   g="$out/resets/$(basename "$f")"

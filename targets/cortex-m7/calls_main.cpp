@@ -13,6 +13,8 @@
 // One semihosting line per call: "icount call <name> <instructions>", the
 // count from the virtual timer (ticks * 40 under -icount shift=0, to within
 // 40 instructions). Exit code 0 if every call returned kOk.
+// The runtime's memory: the pieces on the H743 layout (h743_memory.cpp).
+#include "h743_memory.hpp"
 #include "replay.hpp"
 #include "semihost.hpp"
 
@@ -20,7 +22,7 @@ extern "C" const unsigned char sarrt_pack[];
 extern "C" const std::size_t sarrt_pack_len;
 
 namespace {
-sarrt::Workspace g_ws;
+sarrt::Workspace* g_ws = nullptr;  // the state piece, set by init
 constexpr std::int64_t kPlans[] = {SARRT_M7_CALLS_PLANS};
 
 struct Call {
@@ -58,34 +60,36 @@ int main() {
     const sarrt_targets::ReplayObs& o = obs[t];
     const sarrt::Observation ob{o.cell, static_cast<double>(o.detected), static_cast<double>(o.injured), 1.0};
     const Call c("observe", -1);
-    good = ok(sarrt::observe(g_ws, ob), "observe") && good;
+    good = ok(sarrt::observe(*g_ws, ob), "observe") && good;
   };
   for (std::int64_t k = 1; k <= SARRT_M7_CALLS_CAPS; ++k) {
     {
       const Call c("init", -1);
-      good = ok(sarrt::init(g_ws, sarrt_pack, sarrt_pack_len, opt), "init") && good;
+      good = ok(sarrt::init(m7::h743_memory(), sarrt_pack, sarrt_pack_len, opt, &g_ws), "init") && good;
     }
+    if (g_ws == nullptr) return 1;
     for (std::int32_t t = 0; t < steps; ++t) {
       observe(t);
       sarrt::UpdateReport rep{};
       const Call c("update cap=", k);
-      good = ok(sarrt::update(g_ws, sarrt::Budget{k, 0}, nullptr, &rep), "update") && good;
+      good = ok(sarrt::update(*g_ws, sarrt::Budget{k, 0}, nullptr, &rep), "update") && good;
     }
   }
-  good = ok(sarrt::init(g_ws, sarrt_pack, sarrt_pack_len, opt), "init") && good;
+  good = ok(sarrt::init(m7::h743_memory(), sarrt_pack, sarrt_pack_len, opt, &g_ws), "init") && good;
+  if (!good) return 1;
   std::int64_t n_max = 0;
   for (const std::int64_t n : kPlans) n_max = n > n_max ? n : n_max;
   constexpr std::size_t kNumPlans = sizeof(kPlans) / sizeof(kPlans[0]);
   for (std::int32_t t = 0; t < steps; ++t) {
     observe(t);
     sarrt::UpdateReport rep{};
-    good = ok(sarrt::update(g_ws, sarrt::Budget{sarrt_targets::kFullUpdateIterations, 0}, nullptr, &rep), "update") &&
+    good = ok(sarrt::update(*g_ws, sarrt::Budget{sarrt_targets::kFullUpdateIterations, 0}, nullptr, &rep), "update") &&
            good;
     for (const std::int64_t n : kPlans) {
       if (n == n_max && kNumPlans > 1 && t >= SARRT_M7_CALLS_PLAN_STEPS) continue;
       sarrt::Plan p{};
       const Call c("plan n=", n);
-      good = ok(sarrt::plan(g_ws, sarrt::Budget{n, 0}, nullptr, &p), "plan") && good;
+      good = ok(sarrt::plan(*g_ws, sarrt::Budget{n, 0}, nullptr, &p), "plan") && good;
     }
   }
   m7::Line l;

@@ -106,12 +106,19 @@ class BasepriLock final : public sarrt_hil::FrameLock {
 
 sarrt_hil::NodeLink* g_link = nullptr;
 std::uint32_t g_last_heartbeat = 0;  // timer 0 ticks (ISR only)
+std::uint8_t g_last_ready = 0xFF;    // the state the last heartbeat reported (ISR only)
 // Every 10 ms; a HEARTBEAT when a second has passed on timer 0 (the clock of
-// now_ms and decide_us; the 32-bit difference is right across a wrap).
+// now_ms and decide_us; the 32-bit difference is right across a wrap), and at
+// once when the node's state changed (the end of a journal replay is
+// announced within a tick, with the observations it holds, not up to a
+// second later after the harness's next observation).
 extern "C" void systick_handler() {
   const std::uint32_t t = m7::timer_ticks();
-  if (g_link != nullptr && t - g_last_heartbeat >= 25000000u) {
+  if (g_link == nullptr) return;
+  const std::uint8_t r = g_link->ready.load(std::memory_order_relaxed);
+  if (t - g_last_heartbeat >= 25000000u || r != g_last_ready) {
     g_last_heartbeat = t;
+    g_last_ready = r;
     g_link->heartbeat();
   }
 }
