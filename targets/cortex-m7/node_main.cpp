@@ -3,7 +3,7 @@
 // node_main.cpp: the HIL node on the Cortex-M7 (QEMU mps2-an500): hil/device's
 // run_node over CMSDK APB UART0, with the scenario's pack in flash (a const
 // array from tools/pack2c.py, used in place: NodeBuffers::rom_pack; the
-// 963 KiB Workspace leaves no RAM for a downloaded copy). The harness's
+// 893 KiB Workspace leaves no RAM for a downloaded copy). The harness's
 // SAR_PACK_BEGIN only checks size + CRC; a BEGIN of another pack is refused.
 // QEMU maps UART0 to -serial (stdio, a pipe or a socket); diagnostics go to
 // semihosting SYS_WRITE0 (QEMU's stderr), so the serial stream carries only
