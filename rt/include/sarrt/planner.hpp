@@ -121,7 +121,7 @@ enum class JumpChoice : std::uint8_t {
   kBestRate = 1,   ///< the num_jumps cells of largest mu_c / (flight from the UAV + T_c) (greedy's ranking)
 };
 
-/// In which order a new tree node's children are tried (each unvisited child is
+/// In which order a freshly expanded tree node's children are tried (each unvisited child is
 /// tried once, in this order, before UCT ranks them).
 enum class ChildOrder : std::uint8_t {
   kDirection = 0,  ///< the paper's: stay, then the 8 directions south-west to north-east, then the jumps
@@ -140,7 +140,7 @@ struct PlannerOptions {
   std::int32_t expand_visits;  ///< a tree leaf gets its children once visited this often, 1..1000000
   PlanObjective objective;     ///< what the search minimises
   JumpChoice jumps;            ///< how jump targets are ranked
-  ChildOrder child_order;      ///< order in which new children are tried
+  ChildOrder child_order;      ///< order in which untried children are tried
   std::int32_t deep_jumps;     ///< MCTSJump: jumps per node below the root (0: the paper, jumps only at
                                ///< the root), 0..kMaxJumps: the cells of best mu_c / (flight + T_c) from the
                                ///< node's cell among the 32 best such cells from the UAV, not yet explored in
