@@ -40,7 +40,18 @@ bool NodeLink::heartbeat() noexcept {
 // ---- NodeCore ------------------------------------------------------------------
 sarrt::Status NodeCore::start(sarrt::Workspace* ws, const void* pack, std::size_t len, const NodeRunConfig& cfg,
                               const NodeConfig& limits) noexcept {
-  if (ws == nullptr || cfg.plan_iters <= 0 || cfg.plan_iters > limits.max_plan_iters || cfg.update_iters < 0 ||
+  if (ws == nullptr) return Status::kInvalidArgument;
+  return start_on(ws, nullptr, pack, len, cfg, limits);
+}
+
+sarrt::Status NodeCore::start(const sarrt::Memory& mem, const void* pack, std::size_t len, const NodeRunConfig& cfg,
+                              const NodeConfig& limits) noexcept {
+  return start_on(nullptr, &mem, pack, len, cfg, limits);
+}
+
+sarrt::Status NodeCore::start_on(sarrt::Workspace* ws, const sarrt::Memory* mem, const void* pack, std::size_t len,
+                                 const NodeRunConfig& cfg, const NodeConfig& limits) noexcept {
+  if (cfg.plan_iters <= 0 || cfg.plan_iters > limits.max_plan_iters || cfg.update_iters < 0 ||
       cfg.update_iters > limits.max_update_iters || static_cast<std::uint32_t>(cfg.strategy) > 3u)
     return Status::kInvalidArgument;
   sarrt::Options opt = sarrt::default_options();
@@ -51,7 +62,7 @@ sarrt::Status NodeCore::start(sarrt::Workspace* ws, const void* pack, std::size_
   opt.seed = cfg.seed;
   // init validates the pack; on failure ws keeps its previous state, and so
   // does this core (the previous mission goes on).
-  const Status s = sarrt::init(*ws, pack, len, opt);
+  const Status s = mem != nullptr ? sarrt::init(*mem, pack, len, opt, &ws) : sarrt::init(*ws, pack, len, opt);
   if (s != Status::kOk) return s;
   ws_ = ws;
   pack_ = pack;
@@ -279,7 +290,7 @@ std::int32_t run_node(NodeLink& tx, NodeBuffers& buf, const sarrt::Clock* clock,
   auto start_on = [&](const SarPackBegin& b, const void* p, bool from_journal = false) {
     const NodeRunConfig rc{static_cast<sarrt::Strategy>(b.strategy), b.seed, static_cast<std::int64_t>(b.plan_iters),
                            static_cast<std::int64_t>(b.update_iters)};
-    const Status s = core.start(buf.ws, p, b.size, rc, cfg);
+    const Status s = buf.mem != nullptr ? core.start(*buf.mem, p, b.size, rc, cfg) : core.start(buf.ws, p, b.size, rc, cfg);
     if (s != Status::kOk) {
       refuse(b, s);
       return;

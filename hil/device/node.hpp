@@ -130,6 +130,12 @@ class NodeCore {
   /// workspace keep their previous mission (init leaves ws unchanged).
   sarrt::Status start(sarrt::Workspace* ws, const void* pack, std::size_t len, const NodeRunConfig& cfg,
                       const NodeConfig& limits = NodeConfig{}) noexcept;
+  /// The same on caller-provided memory regions (rt.hpp `Memory`, e.g. the
+  /// pieces placed in the H743's RAM blocks): the workspace is the state
+  /// region that init names. Same refusals; on failure the previous mission
+  /// goes on (init leaves the regions' state as it was).
+  sarrt::Status start(const sarrt::Memory& mem, const void* pack, std::size_t len, const NodeRunConfig& cfg,
+                      const NodeConfig& limits = NodeConfig{}) noexcept;
   /// Applies obs if obs.obs_id is the next id (observe or move_to, update,
   /// plan) and writes the decision; answers the last applied id with the
   /// stored decision (kDuplicate); drops anything else. clock (may be null)
@@ -146,6 +152,8 @@ class NodeCore {
   const void* pack() const noexcept { return pack_; }
 
  private:
+  sarrt::Status start_on(sarrt::Workspace* ws, const sarrt::Memory* mem, const void* pack, std::size_t len,
+                         const NodeRunConfig& cfg, const NodeConfig& limits) noexcept;
   sarrt::Workspace* ws_ = nullptr;
   const void* pack_ = nullptr;
   NodeRunConfig cfg_{};
@@ -182,6 +190,9 @@ struct NodeBuffers {
   /// next to the journal, so a restarted node has it without a new transfer).
   void (*on_pack_ready)(void* ctx, const void* pack, std::size_t len) = nullptr;
   void* ctx = nullptr;
+  /// Non-null: the runtime's memory as regions (NodeCore::start(const
+  /// Memory&, ...)); `ws` is then unused (may be null).
+  const sarrt::Memory* mem = nullptr;
 };
 
 /// Words of NodeBuffers::chunk_bits for packs of cap bytes.

@@ -563,6 +563,59 @@ RefState restarted_node(const ScenarioSetup& s, std::vector<std::uint64_t>& pre,
 // drops the torn record (never half-applies it), replays the rest and holds
 // exactly the observations before it, with the posterior and the belief bit
 // for bit those of an uninterrupted run; the intact journal replays all.
+// NodeCore on caller-provided memory regions (NodeBuffers::mem, as the
+// Cortex-M7 node runs on the H743 blocks): the decisions, belief and
+// posterior means of a whole scenario-D mission equal those of one Workspace
+// bit for bit, with the factor split between two segments; a start with a
+// region too small is refused and the running mission goes on.
+TEST(Journal, NodeCoreOnMemoryRegionsDecidesAsOnOneWorkspace) {
+  const ScenarioSetup& s = setup_d();
+  const World w = draw_world(s, 31);
+  const RunConfig rc = power_cut_run();
+  const NodeRunConfig cfg = node_config(rc);
+  std::vector<std::uint8_t> jbuf(1 << 16);
+  MemJournalStorage store(jbuf.data(), jbuf.size());
+  Journal journal(store);
+  const std::vector<SarObservation> sent = journaled_mission(s, w, rc, journal, nullptr);
+  ASSERT_GT(sent.size(), 3u);
+  sarrt::PieceSize need[sarrt::kNumPieces];
+  // Segment 0 of half the factor: both segments are used.
+  sarrt::PieceSize one[sarrt::kNumPieces];
+  ASSERT_EQ(sarrt::memory_requirements(s.pack.data(), s.pack.size, one), sarrt::Status::kOk);
+  const std::size_t seg0 = one[static_cast<int>(sarrt::Piece::kFactorSeg0)].bytes / 2;
+  ASSERT_EQ(sarrt::memory_requirements_split(s.pack.data(), s.pack.size, seg0, need), sarrt::Status::kOk);
+  ASSERT_GT(need[static_cast<int>(sarrt::Piece::kFactorSeg1)].bytes, 0u);
+  std::vector<std::unique_ptr<std::uint64_t[]>> block;
+  sarrt::Memory mem{};
+  for (int k = 0; k < sarrt::kNumPieces; ++k) {
+    block.emplace_back(new std::uint64_t[need[k].bytes / 8 + 1]);
+    mem.piece[k] = sarrt::Region{need[k].bytes ? block.back().get() : nullptr, need[k].bytes};
+  }
+  auto ws = std::make_unique<sarrt::Workspace>();
+  NodeCore a, b;
+  ASSERT_EQ(a.start(ws.get(), s.pack.data(), s.pack.size, cfg), sarrt::Status::kOk);
+  ASSERT_EQ(b.start(mem, s.pack.data(), s.pack.size, cfg), sarrt::Status::kOk);
+  ASSERT_NE(b.workspace(), nullptr);
+  for (std::size_t k = 0; k < sent.size(); ++k) {
+    SCOPED_TRACE("observation " + std::to_string(k));
+    SarDecision da{}, db{};
+    ASSERT_EQ(a.apply(sent[k], nullptr, &da), NodeCore::Apply::kApplied);
+    ASSERT_EQ(b.apply(sent[k], nullptr, &db), NodeCore::Apply::kApplied);
+    EXPECT_EQ(std::memcmp(&da, &db, sizeof da), 0);
+    if (k == 1) {
+      // A start on a scratch region one byte short is refused; b goes on.
+      sarrt::Memory small = mem;
+      small.piece[static_cast<int>(sarrt::Piece::kScratch)].bytes -= 1;
+      EXPECT_NE(b.start(small, s.pack.data(), s.pack.size, cfg), sarrt::Status::kOk);
+    }
+  }
+  const RefState ra = state_of(*a.workspace()), rb = state_of(*b.workspace());
+  EXPECT_EQ(ra.mu, rb.mu);
+  EXPECT_EQ(ra.eta0, rb.eta0);
+  EXPECT_EQ(ra.eta1, rb.eta1);
+  EXPECT_EQ(ra.remaining, rb.remaining);
+}
+
 TEST(Journal, PowerCutAtEveryByteOfTheLastRecord) {
   const ScenarioSetup& s = setup_d();
   const World w = draw_world(s, 31);

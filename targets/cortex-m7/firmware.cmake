@@ -81,8 +81,8 @@ set(M7_HEAP_TRAP -Wl,--wrap=malloc,--wrap=free,--wrap=calloc,--wrap=realloc,--wr
 # Linker scripts: h743.ld (the STM32H743 blocks) and m7.ld (one flat 1 MiB
 # RAM). SARRT_M7_LAYOUT picks the images' script (default h743; flat for a
 # profile whose pieces do not fit the blocks); the traps, the fit image and
-# the probe always use h743.ld. sarrt-m7-node stays on m7.ld: hil/device's
-# NodeBuffers takes one Workspace, not a Memory.
+# the probe always use h743.ld. sarrt-m7-node gives hil/device the pieces as
+# a Memory (NodeBuffers::mem).
 set(M7_H743_LD ${M7_DIR}/h743.ld)
 set(SARRT_M7_LAYOUT h743 CACHE STRING "linker layout of the Cortex-M7 images: h743 (h743.ld) or flat (m7.ld)")
 set_property(CACHE SARRT_M7_LAYOUT PROPERTY STRINGS h743 flat)
@@ -271,12 +271,11 @@ if(EXISTS ${SARRT_HOST_HIL})
   target_link_libraries(m7_hil_device PUBLIC sarrt)
   target_compile_options(m7_hil_device PRIVATE ${M7_SU_FLAGS} -Wall -Wextra -Werror -Wconversion -Wshadow)
   set_property(TARGET m7_hil_device PROPERTY CXX_COMPILER_LAUNCHER "")
-  # The node still takes one Workspace (hil/device NodeBuffers): flat layout.
-  m7_firmware(sarrt-m7-node LD ${M7_DIR}/m7.ld PACK hil_D SOURCES ${M7_DIR}/node_main.cpp ${M7_DIR}/flash_journal.cpp)
+  m7_firmware(sarrt-m7-node PACK hil_D SOURCES ${M7_DIR}/node_main.cpp ${M7_DIR}/flash_journal.cpp)
   target_link_libraries(sarrt-m7-node PRIVATE m7_hil_device)
   # Test build: a power cut (SYSRESETREQ) 20 bytes into the record of
   # observation 3 on the cold start: 32 header + 64 session + 3 x 64 + 20.
-  m7_firmware(sarrt-m7-node-powercut LD ${M7_DIR}/m7.ld PACK hil_D SOURCES ${M7_DIR}/node_main.cpp ${M7_DIR}/flash_journal.cpp
+  m7_firmware(sarrt-m7-node-powercut PACK hil_D SOURCES ${M7_DIR}/node_main.cpp ${M7_DIR}/flash_journal.cpp
               DEFINES SARRT_M7_POWER_CUT_AT=308)
   target_link_libraries(sarrt-m7-node-powercut PRIVATE m7_hil_device)
 

@@ -3,7 +3,7 @@
 // node_main.cpp: the HIL node on the Cortex-M7 (QEMU mps2-an500): hil/device's
 // run_node over CMSDK APB UART0, with the scenario's pack in flash (a const
 // array from tools/pack2c.py, used in place: NodeBuffers::rom_pack; the
-// 893 KiB Workspace leaves no RAM for a downloaded copy). The harness's
+// H743 RAM blocks hold the runtime's pieces, with no room for a downloaded copy). The harness's
 // SAR_PACK_BEGIN only checks size + CRC; a BEGIN of another pack is refused.
 // QEMU maps UART0 to -serial (stdio, a pipe or a socket); diagnostics go to
 // semihosting SYS_WRITE0 (QEMU's stderr), so the serial stream carries only
@@ -33,6 +33,7 @@
 // on QEMU finds the sector zeroed: no header, so it is formatted.
 #include "flash_journal.hpp"
 #include "node.hpp"
+#include "h743_memory.hpp"
 #include "semihost.hpp"
 
 extern "C" const unsigned char sarrt_pack[];
@@ -47,7 +48,6 @@ struct CmsdkUart {
 CmsdkUart* const kUart0 = reinterpret_cast<CmsdkUart*>(0x40004000u);
 constexpr std::uint32_t kTxFull = 1u, kRxFull = 2u;
 
-sarrt::Workspace g_ws;
 
 // ---- interrupts ---------------------------------------------------------------
 volatile std::uint32_t* const kVtor = reinterpret_cast<volatile std::uint32_t*>(0xE000ED08u);
@@ -282,7 +282,9 @@ int main() {
     }
     j.emit();
   }
-  sarrt_hil::NodeBuffers buf{&g_ws, nullptr, 0, sarrt_pack_len, sarrt_pack};
+  // The runtime's pieces in the H743's RAM blocks (h743_memory.cpp).
+  sarrt_hil::NodeBuffers buf{nullptr, nullptr, 0, sarrt_pack_len, sarrt_pack};
+  buf.mem = &m7::h743_memory();
   buf.journal = mounted == sarrt_hil::FlashJournalStorage::Mount::kFailed ? nullptr : &journal;
   sarrt::Clock clock{clock_ns, nullptr};
   sarrt_hil::NodeStats st{};
