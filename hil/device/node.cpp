@@ -228,6 +228,19 @@ std::int32_t run_node(NodeLink& tx, NodeBuffers& buf, const sarrt::Clock* clock,
   auto from_peer = [&cfg](const Frame& fr) {
     return (cfg.peer_sysid == 0 || fr.sysid == cfg.peer_sysid) && (cfg.peer_compid == 0 || fr.compid == cfg.peer_compid);
   };
+  // A SAR_* command is taken only if it is addressed to this node and comes
+  // from its peer; anything else is counted (misaddressed, foreign) and dropped.
+  auto accepted = [&](std::uint8_t target_sys, std::uint8_t target_comp, const Frame& fr) {
+    if (!addressed_to(target_sys, target_comp, cfg.sysid, cfg.compid)) {
+      ++st.misaddressed;
+      return false;
+    }
+    if (!from_peer(fr)) {
+      ++st.foreign;
+      return false;
+    }
+    return true;
+  };
   // Setpoint stream of the current move (until its observation arrives).
   bool moving = false;
   std::int32_t move_cell = -1;
@@ -362,14 +375,7 @@ std::int32_t run_node(NodeLink& tx, NodeBuffers& buf, const sarrt::Clock* clock,
       switch (f.msgid) {
         case kMsgSarPackBegin: {
           const SarPackBegin b = unpack_sar_pack_begin(f.payload);
-          if (!addressed_to(b.target_system, b.target_component, cfg.sysid, cfg.compid)) {
-            ++st.misaddressed;
-            break;
-          }
-          if (!from_peer(f)) {
-            ++st.foreign;
-            break;
-          }
+          if (!accepted(b.target_system, b.target_component, f)) break;
           peer_sys = f.sysid, peer_comp = f.compid;
           if (pk.have_live_session && same_session(b, pk.live_session) && core.ready() && !live_corrupt()) {
             ack_for(b, kAckOfBegin);  // a retransmitted BEGIN of the running mission
@@ -417,14 +423,7 @@ std::int32_t run_node(NodeLink& tx, NodeBuffers& buf, const sarrt::Clock* clock,
         case kMsgSarPackChunk: {
           SarPackChunk c;
           unpack_sar_pack_chunk(f.payload, &c);
-          if (!addressed_to(c.target_system, c.target_component, cfg.sysid, cfg.compid)) {
-            ++st.misaddressed;
-            break;
-          }
-          if (!from_peer(f)) {
-            ++st.foreign;
-            break;
-          }
+          if (!accepted(c.target_system, c.target_component, f)) break;
           ++st.chunks;
           if (!pk.rx_active || c.crc32 != pk.rx_session.crc32) {
             ++st.chunks_stale;
@@ -472,14 +471,7 @@ std::int32_t run_node(NodeLink& tx, NodeBuffers& buf, const sarrt::Clock* clock,
         }
         case kMsgSarObservation: {
           const SarObservation o = unpack_sar_observation(f.payload);
-          if (!addressed_to(o.target_system, o.target_component, cfg.sysid, cfg.compid)) {
-            ++st.misaddressed;
-            break;
-          }
-          if (!from_peer(f)) {
-            ++st.foreign;
-            break;
-          }
+          if (!accepted(o.target_system, o.target_component, f)) break;
           peer_sys = f.sysid, peer_comp = f.compid;
           SarDecision d{};
           const NodeCore::Apply a = core.apply(o, clock, &d);

@@ -559,10 +559,6 @@ RefState restarted_node(const ScenarioSetup& s, std::vector<std::uint64_t>& pre,
 }
 }  // namespace
 
-// Power cut at every byte offset of the last record: the restarted node
-// drops the torn record (never half-applies it), replays the rest and holds
-// exactly the observations before it, with the posterior and the belief bit
-// for bit those of an uninterrupted run; the intact journal replays all.
 // NodeCore on caller-provided memory regions (NodeBuffers::mem, as the
 // Cortex-M7 node runs on the H743 blocks): the decisions, belief and
 // posterior means of a whole scenario-D mission equal those of one Workspace
@@ -616,6 +612,10 @@ TEST(Journal, NodeCoreOnMemoryRegionsDecidesAsOnOneWorkspace) {
   EXPECT_EQ(ra.remaining, rb.remaining);
 }
 
+// Power cut at every byte offset of the last record: the restarted node
+// drops the torn record (never half-applies it), replays the rest and holds
+// exactly the observations before it, with the posterior and the belief bit
+// for bit those of an uninterrupted run; the intact journal replays all.
 TEST(Journal, PowerCutAtEveryByteOfTheLastRecord) {
   const ScenarioSetup& s = setup_d();
   const World w = draw_world(s, 31);
