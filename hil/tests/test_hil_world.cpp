@@ -8,8 +8,11 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
+
+#include <unistd.h>
 
 #include "harness.hpp"
 #include "world.hpp"
@@ -163,7 +166,11 @@ std::string scenario_error(const std::string& from, const std::string& to, const
   }
   // Prepended lines stay top-level keys.
   text = append + text;
-  const std::string path = ::testing::TempDir() + "/scenario_strict.toml";
+  // One folder per process: CTest runs these cases in parallel processes,
+  // which must not share the file (the messages name it).
+  const std::string dir = ::testing::TempDir() + "/sarrt_scenario_" + std::to_string(::getpid());
+  std::filesystem::create_directories(dir);
+  const std::string path = dir + "/scenario_strict.toml";
   std::ofstream(path) << text;
   try {
     (void)setup_scenario(load_scenario(path));
