@@ -172,6 +172,8 @@ void fd_hessian(const LaplaceModel& m, const PartData& d, const LaplaceOptions& 
   double hd[2];
   pc_log_prior(m.pc, post.theta, nullptr, hd);
   double col[2][2] = {{hd[0] - 1.0, 0.0}, {0.0, hd[1] - 1.0}};
+  const bool predict_stop = ctl.predict_stop;
+  ctl.predict_stop = false;  // differences of gradients need the factor at the mode
   for (int k = 0; k < 2; ++k) {
     double th[2] = {post.theta[0], post.theta[1]};
     th[k] += kFdStep;
@@ -184,6 +186,7 @@ void fd_hessian(const LaplaceModel& m, const PartData& d, const LaplaceOptions& 
     col[k][0] = (g[0] - post.grad[0]) / kFdStep;
     col[k][1] = (g[1] - post.grad[1]) / kFdStep;
   }
+  ctl.predict_stop = predict_stop;
   h[0] = col[0][0];
   h[1] = 0.5 * (col[0][1] + col[1][0]);
   h[2] = col[1][1];
@@ -325,6 +328,7 @@ Status laplace_update(const LaplaceModel& m, const PartData& d, const LaplaceOpt
   }
   detail::scratch_begin(m, s);
   Ctl ctl = detail::ctl_make(&budget, clock);
+  ctl.predict_stop = true;
   double th[2];
   if (post->valid) {
     th[0] = post->theta[0];

@@ -451,9 +451,13 @@ Status eval_theta(const LaplaceModel& m, const PartData& d, const double theta[2
   // floor of the gradient) Newton ends too.
   constexpr double kTrust = 0.05;
   constexpr double kFloorZone = 1e-6;
+  constexpr double kSafety = 4.0;
+  constexpr double kFactorTol = 10.0;
   bool converged = false;
   double lam_prev = 0.0;
   bool prev_full_trusted = false;
+  bool prev_full = false;
+  double c_quad = 0.0;  // largest lambda_{k+1} / lambda_k^2 seen after a full step
   for (std::int32_t it = 0; it < opt.max_newton; ++it) {
     gradient_pivot(m, d, s.z, s);
     ldl_solve(m.pat, values_of(m, s), s.g);
@@ -465,7 +469,13 @@ Status eval_theta(const LaplaceModel& m, const PartData& d, const double theta[2
     // gradient is at its rounding level (far above it, a slow but real
     // decrease is not a floor: kFloorZone).
     const bool floor = prev_full_trusted && lam <= kFloorZone && lam > 0.25 * lam_prev;
-    if (lam <= opt.newton_tol || floor || !std::isfinite(lam)) {
+    if (prev_full && lam_prev > 0.0) {
+      const double c = lam / (lam_prev * lam_prev);
+      if (c > c_quad) c_quad = c;
+    }
+    const bool predicted = ctl.predict_stop && c_quad > 0.0 && lam <= kFactorTol * opt.newton_tol &&
+                           kSafety * c_quad * lam * lam <= opt.newton_tol;
+    if (lam <= opt.newton_tol || floor || predicted || !std::isfinite(lam)) {
       if (!std::isfinite(lam)) return Status::kNoProgress;
       // Take the (tiny) last step without refactoring: z error O(lambda²),
       // the factor stays that of the previous iterate (difference O(lambda) SD).
@@ -489,6 +499,7 @@ Status eval_theta(const LaplaceModel& m, const PartData& d, const double theta[2
     }
     if (!ok) return Status::kNoProgress;  // lambda > kTrust: f must increase along dz
     prev_full_trusted = step == 1.0 && lam <= kTrust;
+    prev_full = step == 1.0;
     lam_prev = lam;
     for (std::int32_t i = 0; i < n; ++i) s.z[i] = s.z_try[i];
     f = ft;

@@ -31,6 +31,7 @@ struct Ctl {
   std::uint64_t t_start;  // clock reading at the start of the last unit
   std::int32_t last_kind; // 0 none, 1 factorization, 2 selected inverse
   std::uint64_t est[2];   // largest measured duration: factorization, selected inverse (0: unknown)
+  bool predict_stop;      // Newton may stop on its predicted next decrement (laplace_update)
 };
 /// A controller for one call (budget may be null: unlimited).
 Ctl ctl_make(const Budget* budget, const Clock* clock) noexcept;
