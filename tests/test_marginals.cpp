@@ -374,7 +374,7 @@ TEST(Marginals, CorrectedMeansAreTheSameBitsOnEveryTarget) {
     }
   }
   std::printf("hash of the corrected means: %016llx\n", static_cast<unsigned long long>(h));
-  EXPECT_EQ(h, 0xccc98158ee7d5fc1ull);  // after the supernodal selected inverse (issue 10)
+  EXPECT_EQ(h, 0xc4244c2f8d4ae05aull);  // after the predicted Newton stop of laplace_update (issue 10)
 }
 
 }  // namespace
