@@ -451,6 +451,12 @@ Status eval_theta(const LaplaceModel& m, const PartData& d, const double theta[2
   // floor of the gradient) Newton ends too.
   constexpr double kTrust = 0.05;
   constexpr double kFloorZone = 1e-6;
+  // Predicted stop (laplace_update only, ctl.predict_stop): after a full
+  // step lambda falls as lambda_{k+1} ~ C lambda_k^2; with C the largest
+  // ratio measured in this run, if kSafety C lambda^2 <= newton_tol the
+  // last step is taken as below instead of confirming it with one more
+  // factorization, provided lambda <= kFactorTol newton_tol (the factor,
+  // hence log|P| and the marginals, stays that close to the mode).
   constexpr double kSafety = 4.0;
   constexpr double kFactorTol = 10.0;
   bool converged = false;

@@ -23,7 +23,13 @@
 //   near the mode, so rounding cannot make Newton run to max_newton at a
 //   mode it has reached. The last (tiny) step is taken without refactoring:
 //   the factor at the returned mode is the one of the last factored
-//   iterate, O(lambda) SD away.
+//   iterate, O(lambda) SD away. laplace_update (not laplace_fit,
+//   laplace_at_theta or the finite-difference Hessians) also stops when the
+//   quadratic convergence seen in its own Newton run predicts the next
+//   decrement below newton_tol: lambda <= 10 newton_tol and
+//   4 C lambda^2 <= newton_tol, C the largest lambda_{k+1} / lambda_k^2
+//   after a full step in this run; that saves the confirming factorization
+//   (tested: tests/test_newton_stop.cpp).
 // - Laplace log marginal likelihood with every constant:
 //     log p(y|z*) - 1/2 (z*-mu)'Qz(z*-mu) + 1/2 log|Qz| - 1/2 log|P| ,
 //   (the 2 pi terms cancel), log|Q| in closed form (gmrf.hpp), log|P| from D.
@@ -271,7 +277,8 @@ struct LaplaceOptions {
 
 /// Defaults for bounded updates (laplace_update): newton_tol 1e-4 (decrement,
 /// SD units; the last step is still taken, so the mode is accurate to
-/// O(1e-8) SD, the factor and marginals to O(1e-4) SD), 20 Newton steps, up to 6 EB trial points (eb_gain_tol 1e-3,
+/// newton_tol / 4 SD, the factor and marginals to 10 newton_tol = 1e-3 SD:
+/// the predicted stop above), 20 Newton steps, up to 6 EB trial points (eb_gain_tol 1e-3,
 /// eb_track_step 0.002), step cap 0.5. Box from the model.
 LaplaceOptions laplace_update_options(const LaplaceModel& m) noexcept;
 /// Defaults for fits to convergence (laplace_fit): newton_tol 1e-8,
