@@ -51,12 +51,23 @@ inline Group group_at(const LdlPattern& pat, const LdlValues& V, const double* D
   return g;
 }
 
-// The sum of one group at row u, in the fixed order of its width.
-inline double head_value(const Group& g, int32_t width, int32_t u) noexcept {
-  switch (width) {
-    case 1: return g.t[0] * g.e[0][u];
-    case 2: return g.t[0] * g.e[0][u] + g.t[1] * g.e[1][u];
-    default: return (g.t[0] * g.e[0][u] + g.t[1] * g.e[1][u]) + g.t[2] * g.e[2][u];
+// The sum of one group at row u, in the fixed order of its width (HW
+// head columns, or four: group_value).
+template <int HW>
+inline double head_value_t(const Group& g, int32_t u) noexcept {
+  if (HW == 1) return g.t[0] * g.e[0][u];
+  if (HW == 2) return g.t[0] * g.e[0][u] + g.t[1] * g.e[1][u];
+  return (g.t[0] * g.e[0][u] + g.t[1] * g.e[1][u]) + g.t[2] * g.e[2][u];
+}
+// The head rows of one pass: scattered into x (no groups follow) or
+// written to acc.
+template <int HW>
+inline void head_rows(const Group& h, const std::uint16_t* r, int32_t len, bool scatter, double* x,
+                      double* acc) noexcept {
+  if (scatter) {
+    for (int32_t u = 0; u < len; ++u) x[r[u]] -= head_value_t<HW>(h, u);
+  } else {
+    for (int32_t u = 0; u < len; ++u) acc[u] = head_value_t<HW>(h, u);
   }
 }
 inline double group_value(const Group& g, int32_t u) noexcept {
@@ -97,11 +108,12 @@ inline double panel_update(const LdlPattern& pat, const LdlValues& V, const doub
     int32_t g = 0;  // groups done
     if (hw > 0) {
       const Group h = group_at(pat, V, D, k0, hw, kl, base, u0, d);
-      if (ng == 0) {
-        for (int32_t u = 0; u < len; ++u) x[r[u]] -= head_value(h, hw, u);
-        continue;
+      switch (hw) {
+        case 1: head_rows<1>(h, r, len, ng == 0, x, acc); break;
+        case 2: head_rows<2>(h, r, len, ng == 0, x, acc); break;
+        default: head_rows<3>(h, r, len, ng == 0, x, acc); break;
       }
-      for (int32_t u = 0; u < len; ++u) acc[u] = head_value(h, hw, u);
+      if (ng == 0) continue;
     } else {
       const Group f = group_at(pat, V, D, k0, 4, kl, base, u0, d);
       if (ng == 1) {
