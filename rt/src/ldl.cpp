@@ -288,6 +288,28 @@ struct Indirect {
   int32_t operator()(int32_t v) const noexcept { return off[v]; }
 };
 
+// ldl_detail::record_offsets unrolled by four (the same offsets; one loop
+// test per four entries of column k).
+inline void record_offsets4(const std::uint16_t* Li, int32_t q0, int32_t len, const int32_t* mark,
+                            int32_t* off) noexcept {
+  const std::uint16_t* const rows = Li + q0;
+  int32_t cnt = 0, q = 0;
+  for (; q + 4 <= len; q += 4) {
+    off[cnt] = q;
+    cnt += mark[rows[q]];
+    off[cnt] = q + 1;
+    cnt += mark[rows[q + 1]];
+    off[cnt] = q + 2;
+    cnt += mark[rows[q + 2]];
+    off[cnt] = q + 3;
+    cnt += mark[rows[q + 3]];
+  }
+  for (; q < len; ++q) {
+    off[cnt] = q;
+    cnt += mark[rows[q]];
+  }
+}
+
 // Z += S(R,R) Lt for one chain column kt at position v of R (S(kt,kt) = skk,
 // S(R_u, kt) = sk[at(u - s - 1) - t] for u > v): with lv = Lt row v,
 //   Z(u,:) += S(R_u,kt) lv          (u > v, ascending),
@@ -462,7 +484,7 @@ void block_update(const LdlPattern& pat, const LdlValues& V, const double* D, co
     if (len == m - s - 1) {
       block_chain<W>(pat, V, D, Direct{}, k, chain, s, m, Lt, Z);
     } else {
-      ldl_detail::record_offsets(Li, q0, len, mark, off);
+      record_offsets4(Li, q0, len, mark, off);
       block_chain<W>(pat, V, D, Indirect{off}, k, chain, s, m, Lt, Z);
     }
     s += chain;
