@@ -79,11 +79,18 @@ if(SARRT_TESTS)
             ${CMAKE_CURRENT_SOURCE_DIR}/scenarios ${CMAKE_BINARY_DIR}/hil_replicate_check)
   set_tests_properties(hil_replicate_reproduces_experiment PROPERTIES TIMEOUT 240 LABELS hil)
   # CLI conventions and option validation of the host tools (docs/cli.md), one CTest per item.
+  # cli_precompute_report builds three packs (the 50 x 33 one among them): 36 s in release and
+  # over 120 s under ASan + UBSan at load 10 on 2 cores, so the sanitizer pass gets 5x the room.
+  if(SARRT_SANITIZE)
+    set(SARRT_CLI_TIMEOUT 600)
+  else()
+    set(SARRT_CLI_TIMEOUT 240)
+  endif()
   foreach(case version help_defaults plan_iters stop_fraction t_max not_a_number scenario_values fit_options
           fit_binary fit_file_name osm_truncated node_cannot_start mavlink_ids not_reached progress_plain precompute_report)
     add_test(NAME cli_${case} COMMAND sh ${PROJECT_SOURCE_DIR}/tests/cli/cli_check.sh ${case} ${CMAKE_BINARY_DIR}
              ${PROJECT_SOURCE_DIR})
-    set_tests_properties(cli_${case} PROPERTIES TIMEOUT 120 LABELS cli)
+    set_tests_properties(cli_${case} PROPERTIES TIMEOUT ${SARRT_CLI_TIMEOUT} LABELS cli)
   endforeach()
 endif()
 
