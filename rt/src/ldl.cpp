@@ -347,6 +347,7 @@ inline void block_column(const double* sk, double skk, Map at, int32_t s, int32_
       lv[h] = pair_at(Lt + v * W + 2 * h);
       acc[h] = sv * lv[h];
     }
+#pragma GCC unroll 4  // sequential semantics: the same operations, in order
     for (int32_t u = v + 1; u < m; ++u) {
       const double a = sk[at(u - s - 1) - t];
       const Pair av = {a, a};
@@ -364,6 +365,7 @@ inline void block_column(const double* sk, double skk, Map at, int32_t s, int32_
   const double* const lv = Lt + v * W;
   double acc[W];
   for (int32_t c = 0; c < W; ++c) acc[c] = skk * lv[c];
+#pragma GCC unroll 4  // sequential semantics: the same operations, in order
   for (int32_t u = v + 1; u < m; ++u) {
     const double a = sk[at(u - s - 1) - t];
     double* const zu = Z + u * W;
@@ -404,6 +406,7 @@ inline void block_column2(const double* s0, const double* s1, double skk0, doubl
       pair_add(z1 + 2 * h, av01 * l0[h]);
       acc0[h] += av01 * l1[h];
     }
+#pragma GCC unroll 4  // sequential semantics: the same operations, in order
     for (int32_t u = v + 2; u < m; ++u) {
       const int32_t o = at(u - s - 1) - t;
       const double a0 = s0[o], a1 = s1[o - 1];
@@ -435,6 +438,7 @@ inline void block_column2(const double* s0, const double* s1, double skk0, doubl
     z1[c] += a01 * l0[c];
     acc0[c] += a01 * l1[c];
   }
+#pragma GCC unroll 4  // sequential semantics: the same operations, in order
   for (int32_t u = v + 2; u < m; ++u) {
     const int32_t o = at(u - s - 1) - t;
     const double a0 = s0[o], a1 = s1[o - 1];
