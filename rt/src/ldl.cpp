@@ -65,8 +65,10 @@ template <int HW>
 inline void head_rows(const Group& h, const std::uint16_t* r, int32_t len, bool scatter, double* x,
                       double* acc) noexcept {
   if (scatter) {
+#pragma GCC unroll 4  // sequential semantics: the same operations, in order
     for (int32_t u = 0; u < len; ++u) x[r[u]] -= head_value_t<HW>(h, u);
   } else {
+#pragma GCC unroll 4  // sequential semantics: the same operations, in order
     for (int32_t u = 0; u < len; ++u) acc[u] = head_value_t<HW>(h, u);
   }
 }
@@ -117,22 +119,27 @@ inline double panel_update(const LdlPattern& pat, const LdlValues& V, const doub
     } else {
       const Group f = group_at(pat, V, D, k0, 4, kl, base, u0, d);
       if (ng == 1) {
+#pragma GCC unroll 4  // sequential semantics: the same operations, in order
         for (int32_t u = 0; u < len; ++u) x[r[u]] -= group_value(f, u);
         continue;
       }
+#pragma GCC unroll 4  // sequential semantics: the same operations, in order
       for (int32_t u = 0; u < len; ++u) acc[u] = group_value(f, u);
       g = 1;
     }
     for (; g + 2 < ng; g += 2) {  // two groups per pass over acc
       const Group q = group_at(pat, V, D, k0 + hw + 4 * g, 4, kl, base, u0, d);
       const Group q2 = group_at(pat, V, D, k0 + hw + 4 * g + 4, 4, kl, base, u0, d);
+#pragma GCC unroll 4  // sequential semantics: the same operations, in order
       for (int32_t u = 0; u < len; ++u) acc[u] += group_value(q, u) + group_value(q2, u);
     }
     for (; g + 1 < ng; ++g) {
       const Group q = group_at(pat, V, D, k0 + hw + 4 * g, 4, kl, base, u0, d);
+#pragma GCC unroll 4  // sequential semantics: the same operations, in order
       for (int32_t u = 0; u < len; ++u) acc[u] += group_value(q, u);
     }
     const Group q = group_at(pat, V, D, k0 + hw + 4 * g, 4, kl, base, u0, d);
+#pragma GCC unroll 4  // sequential semantics: the same operations, in order
     for (int32_t u = 0; u < len; ++u) x[r[u]] -= acc[u] + group_value(q, u);
   }
   return d;
@@ -192,6 +199,7 @@ Status ldl_factor(const LdlPattern& pat, const LdlValues& V, const LdlWork& work
     const int32_t p0 = Lp[j];
     const int32_t p1 = Lp[j + 1];
     double* const lj = ldl_column(V, pat, j);
+#pragma GCC unroll 4  // sequential semantics: the same operations, in order
     for (int32_t s = p0; s < p1; ++s) x[Li[s]] = lj[s - p0];
     double d = D[j];
     if (j > j0) d = panel_update(pat, V, D, j0, j - 1, Lp[j - 1], x, d);
@@ -244,6 +252,7 @@ void ldl_lsolve(const LdlPattern& pat, const LdlValues& V, double* b) noexcept {
     const double* const lj = ldl_column(V, pat, j);
     const std::uint16_t* const r = Li + Lp[j];
     const int32_t m = Lp[j + 1] - Lp[j];
+#pragma GCC unroll 4  // sequential semantics: the same operations, in order
     for (int32_t u = 0; u < m; ++u) b[r[u]] -= lj[u] * bj;
   }
 }
@@ -257,6 +266,7 @@ void ldl_ltsolve(const LdlPattern& pat, const LdlValues& V, double* b) noexcept 
     const double* const lj = ldl_column(V, pat, j);
     const std::uint16_t* const r = Li + Lp[j];
     const int32_t m = Lp[j + 1] - Lp[j];
+#pragma GCC unroll 4  // sequential semantics: the same operations, in order
     for (int32_t u = 0; u < m; ++u) bj -= lj[u] * b[r[u]];
     b[j] = bj;
   }
