@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <random>
 #include <vector>
@@ -779,5 +780,171 @@ TEST(Planner, NoHeapAllocation) {
     EXPECT_EQ(plan_lawnmower(in, default_mcts_options(), &p), Status::kOk);
     EXPECT_EQ(evaluate_plan(in, cells, 3, &p), Status::kOk);
     EXPECT_EQ(guard.allocations(), 0u);
+  }
+}
+
+// ---- Pinned search results (the speed work must not change what the search does) ----
+//
+// Each case runs a short mission (decisions with warm starts, the UAV taking
+// the planned action) and hashes everything the search produced: every plan
+// step and cost (bits), the diagnostics, the random state after the call and
+// the whole tree (per node: visits, mean cost bits, first child, cell, kind,
+// flags). The hashes were recorded from the planner of this commit; a change
+// to the hot loops or the node layout that alters any search decision, the
+// random stream or a rounding fails here. The inputs use no libm (only IEEE
+// + - * /), so the same hashes hold on every target.
+
+namespace {
+
+struct Fnv {
+  std::uint64_t h = 1469598103934665603ull;
+  void bytes(const void* p, std::size_t n) {
+    const auto* b = static_cast<const unsigned char*>(p);
+    for (std::size_t k = 0; k < n; ++k) h = (h ^ b[k]) * 1099511628211ull;
+  }
+  void i64(std::int64_t v) { bytes(&v, sizeof v); }
+  void f64(double v) { bytes(&v, sizeof v); }
+};
+
+/// A libm-free field: i.i.d. base plus rational hot spots 0.4 / (1 + d^2 / 4).
+Instance pinned_instance(std::int32_t nx, std::int32_t ny, std::uint32_t seed, double p_explored,
+                         std::int32_t nhot) {
+  std::mt19937 gen(seed);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  Instance I{nx, ny, 80.0, 81.8, 10.0, {}, {}, {}, 0};
+  const double bt[5] = {1.0, 2.0, 0.5, 0.5, 0.75};
+  std::vector<double> hx, hy;
+  for (std::int32_t h = 0; h < nhot; ++h) {
+    hx.push_back(U(gen) * nx);
+    hy.push_back(U(gen) * ny);
+  }
+  for (std::int32_t j = 0; j < ny; ++j)
+    for (std::int32_t i = 0; i < nx; ++i) {
+      double m = 0.01 + 0.04 * U(gen);
+      for (std::int32_t h = 0; h < nhot; ++h) {
+        const double dx = i - hx[h], dy = j - hy[h];
+        m += 0.4 / (1.0 + (dx * dx + dy * dy) / 4.0);
+      }
+      I.mu.push_back(m);
+      I.T.push_back(bt[gen() % 5]);
+      I.explored.push_back(U(gen) < p_explored ? 1 : 0);
+    }
+  I.uav = static_cast<std::int32_t>(gen() % static_cast<std::uint32_t>(nx * ny));
+  if (std::count(I.explored.begin(), I.explored.end(), 0) == 0) I.explored[0] = 0;
+  return I;
+}
+
+struct MissionStats {
+  int converged = 0, warm = 0;
+  std::int32_t max_nodes = 0;
+};
+
+/// Hash of a mission of `decisions` plans of `its` iterations from seed `seed`.
+std::uint64_t mission_hash(Instance I, const PlannerOptions& o, std::int64_t its, int decisions,
+                           std::uint64_t seed, MissionStats* st) {
+  Fnv f;
+  planner_reset(g_state, seed);
+  for (int k = 0; k < decisions; ++k) {
+    Plan p;
+    if (plan_mcts(I.input(), o, g_state, Budget{its, 0}, nullptr, &p) != Status::kOk) return 0;
+    for (std::int32_t q = 0; q < p.length; ++q) {
+      f.i64(p.steps[q].cell);
+      f.i64(static_cast<std::int64_t>(p.steps[q].kind));
+      f.f64(p.steps[q].t_start);
+      f.f64(p.steps[q].t_end);
+    }
+    f.f64(p.horizon_cost);
+    f.f64(p.cost_to_go);
+    f.f64(p.expected_cost);
+    f.f64(p.search_cost);
+    f.i64(p.diag.iterations);
+    f.i64(p.diag.plans_evaluated);
+    f.i64(p.diag.nodes_used);
+    f.i64(p.diag.warm_started);
+    f.i64(static_cast<std::int64_t>(p.diag.outcome));
+    for (std::uint64_t r : g_state.rng) f.i64(static_cast<std::int64_t>(r));
+    for (std::int32_t q = 0; q < p.diag.nodes_used; ++q) {
+      const PlannerNode& nd = g_state.nodes[q];
+      f.i64(nd.visits);
+      f.f64(nd.mean_cost);
+      f.i64(nd.first_child);
+      f.i64(nd.cell);
+      f.i64(nd.dir);
+      f.i64(nd.flags);
+    }
+    st->converged += p.diag.outcome == Outcome::kConverged;
+    st->warm += static_cast<int>(p.diag.warm_started);
+    st->max_nodes = std::max(st->max_nodes, p.diag.nodes_used);
+    if (p.action.kind != ActionKind::kFlyThrough) I.explored[p.action.cell] = 1;
+    I.uav = p.action.cell;
+    if (std::count(I.explored.begin(), I.explored.end(), 0) == 0) break;
+  }
+  return f.h;
+}
+
+struct PinnedCase {
+  const char* name;
+  std::int32_t nx, ny;
+  std::uint32_t map_seed;
+  double p_explored;
+  std::int32_t nhot;
+  PlannerOptions o;
+  std::int64_t its;
+  int decisions;
+  std::uint64_t expect;
+};
+
+PlannerOptions with(PlannerOptions o, void (*edit)(PlannerOptions&)) {
+  edit(o);
+  return o;
+}
+
+}  // namespace
+
+TEST(Mcts, PinnedSearchResultsOnSeedsAndStates) {
+  const PinnedCase cases[] = {
+      {"mctsjump 50x33", 50, 33, 3, 0.1, 4, default_mcts_jump_options(), 6000, 4, 0xcb082209111627bull},
+      {"mcts 50x33", 50, 33, 4, 0.1, 4, default_mcts_options(), 6000, 4, 0xa5de17a0ef80499full},
+      {"mctsjump 50x33 nothing explored", 50, 33, 5, 0.0, 6, default_mcts_jump_options(), 4000, 3, 0xce3715fabcae7d51ull},
+      {"rate options 30x20", 30, 20, 6, 0.3, 3, rate_mcts_options(), 5000, 4, 0x99377216fdc12353ull},
+      {"rate objective, jumps 10", 30, 20, 7, 0.2, 3,
+       with(default_mcts_jump_options(), [](PlannerOptions& o) { o.objective = PlanObjective::kRate; }), 5000, 3, 0x6494ec316e232e18ull},
+      {"greedy order, deep jumps 4, expand 2", 40, 25, 8, 0.15, 5,
+       with(default_mcts_jump_options(),
+            [](PlannerOptions& o) {
+              o.child_order = ChildOrder::kGreedy;
+              o.deep_jumps = 4;
+              o.expand_visits = 2;
+            }),
+       4000, 3, 0x9688dd399531dee0ull},
+      {"no random rollout steps", 50, 33, 9, 0.1, 4,
+       with(default_mcts_options(), [](PlannerOptions& o) { o.rollout_random = 0.0; }), 5000, 3, 0x70f6486d6c7934c2ull},
+      {"all random rollout steps, c 1", 50, 33, 10, 0.1, 4,
+       with(default_mcts_jump_options(),
+            [](PlannerOptions& o) {
+              o.rollout_random = 1.0;
+              o.exploration = 1.0;
+            }),
+       5000, 3, 0xe47f6392a5caadbeull},
+      {"tiny, horizon 5: converges, runs out of cells", 4, 3, 11, 0.2, 1,
+       with(default_mcts_jump_options(),
+            [](PlannerOptions& o) {
+              o.horizon = 5;
+              o.num_jumps = 3;
+            }),
+       200000, 8, 0xd520c4b18fa11d47ull},
+      {"small, horizon 12, mostly explored", 9, 7, 12, 0.6, 2,
+       with(default_mcts_options(), [](PlannerOptions& o) { o.horizon = 12; }), 20000, 5, 0xcc3983222b85c0f3ull},
+      {"mctsjump 50x33, expand 1 (pool fills)", 50, 33, 13, 0.1, 4,
+       with(default_mcts_jump_options(), [](PlannerOptions& o) { o.expand_visits = 1; }), 30000, 2, 0x25e7bf7abfa3164aull},
+  };
+  for (const PinnedCase& c : cases) {
+    const Instance I = pinned_instance(c.nx, c.ny, c.map_seed, c.p_explored, c.nhot);
+    MissionStats st;
+    const std::uint64_t h = mission_hash(I, c.o, c.its, c.decisions, c.map_seed * 7919u, &st);
+    EXPECT_EQ(h, c.expect) << c.name << ": 0x" << std::hex << h << "ull";
+    EXPECT_GT(st.warm, 0) << c.name;  // the warm start is part of what is pinned
+    if (c.o.horizon == 5) EXPECT_GT(st.converged, 0) << c.name;  // the closing logic is pinned too
+    if (c.o.expand_visits == 1) EXPECT_GT(st.max_nodes, kMaxNodes - 30) << c.name;  // and a full pool
   }
 }
