@@ -23,6 +23,15 @@ namespace {
 
 static_assert(kMaxNodes >= 1 + 9 + kMaxJumps, "node pool must hold the root and its children");
 
+// GCC's SLP vectorizer pairs the rollout's scalar updates (R, Trest) into
+// vector operations that cost more shuffles than they save; the arithmetic is
+// the same either way (no contraction, no reassociation).
+#if defined(__GNUC__) && !defined(__clang__)
+#define SARRT_NO_SLP __attribute__((optimize("no-tree-slp-vectorize")))
+#else
+#define SARRT_NO_SLP
+#endif
+
 constexpr std::uint32_t kExploredMark = 0xFFFFFFFFu;
 constexpr std::int32_t kMaxRoot = 9 + kMaxJumps;
 static_assert(kMaxRoot < 64, "PlannerNode::flags holds the child count in 6 bits");
@@ -98,6 +107,10 @@ class Search {
         if (ok) dirlists_[m].d[dirlists_[m].n++] = d;
       }
     }
+    for (std::int32_t d = 0; d < 9; ++d) {
+      off1_[d + 1] = lat.doff[d];
+      fl1_[d + 1] = lat.fl[d];
+    }
     build_neighbours();
     build_root(o.num_jumps);
     if (deep_jumps_ > 0) build_candidates();
@@ -138,17 +151,6 @@ class Search {
     return result;
   }
 
-  /// 16 random bits: four per xoshiro draw.
-  std::uint32_t bits16() noexcept {
-    if (rleft_ == 0) {
-      rbits_ = next();
-      rleft_ = 4;
-    }
-    const std::uint32_t r = static_cast<std::uint32_t>(rbits_ & 0xFFFFu);
-    rbits_ >>= 16;
-    --rleft_;
-    return r;
-  }
   std::int32_t sides(std::int32_t c) const noexcept { return st_.toward[c] >> 4; }
 
   static constexpr std::uint8_t kClosed = 0x80;
@@ -164,7 +166,8 @@ class Search {
   void greedy_sort(std::int32_t* cells, std::uint8_t* dirs, std::int32_t k, std::int32_t from) const noexcept;
   bool expand(std::int32_t node, const Sim& s) noexcept;
   std::int32_t select(std::int32_t node) noexcept;
-  [[gnu::always_inline]] std::int32_t rollout_dir(const Sim& s, bool greedy_only) noexcept;
+  template <bool kCountCells>
+  [[gnu::noinline]] SARRT_NO_SLP void rollout(Sim& s, bool greedy_only) noexcept;
 
   void apply(Sim& s, std::int32_t c, double flight) noexcept {
     const std::uint32_t epoch = st_.epoch;
@@ -210,13 +213,15 @@ class Search {
   bool greedy_order_;
   std::int32_t deep_jumps_;
   std::uint32_t rand_thresh_ = 0;
-  std::uint64_t rbits_ = 0;
+  std::uint64_t rbits_ = 0;  ///< rollout draws: 16 random bits at a time, four per xoshiro draw
   std::int32_t rleft_ = 0;
   std::int32_t ncand_ = 0;
   std::int32_t cand_[kMaxCandidates] = {};
   std::int32_t ui_ = 0, uj_ = 0;
 
   DirList dirlists_[16] = {};
+  std::intptr_t off1_[16] = {};  ///< cell offset of direction e - 1 (e = 1..9, as in nbord)
+  double fl1_[16] = {};          ///< flight time of direction e - 1
   std::int32_t nroot_ = 0;
   std::int32_t root_cell_[kMaxRoot] = {};
   std::uint8_t root_dir_[kMaxRoot] = {};
@@ -259,8 +264,8 @@ void Search::build_toward() noexcept {
 // The rollout's greedy step from c: the first neighbour, in the order of
 // greedy_better over c's unexplored neighbours (stable: direction order on
 // ties), that this plan has not explored yet. The order is built once per
-// call (4 bits per direction in nbord), so a step is a few mark tests
-// instead of 8 ratio comparisons.
+// call (nbord: direction + 1 in 4 bits each, best first, 0 ends), so a step
+// is a few mark tests instead of 8 ratio comparisons.
 void Search::build_neighbours() noexcept {
   for (std::int32_t c = 0; c < lat_.n; ++c) {
     const std::int32_t ci = c % lat_.nx, cj = c / lat_.nx;
@@ -279,8 +284,8 @@ void Search::build_neighbours() noexcept {
       }
       ord[q] = d, om[q] = mu_[v], od[q] = dd;
     }
-    std::uint32_t w = 0xFFFFFFFFu;  // the 7 best (the 8th, the worst, is left to the fallback)
-    for (std::int32_t q = (m < 7 ? m : 7) - 1; q >= 0; --q) w = (w << 4) | static_cast<std::uint32_t>(ord[q]);
+    std::uint32_t w = 0;  // the 7 best (the 8th, the worst, is left to the fallback)
+    for (std::int32_t q = (m < 7 ? m : 7) - 1; q >= 0; --q) w = (w << 4) | static_cast<std::uint32_t>(ord[q] + 1);
     st_.nbord[c] = w;
   }
 }
@@ -452,8 +457,6 @@ std::int32_t Search::select(std::int32_t node) noexcept {
   // score q = (c_max - mean) / (c_max - c_min) + c sqrt(ln N) / sqrt(n), ranked as
   // q * (c_max - c_min) - c_max = k / sqrt(n) - mean; closed children have mean +inf.
   const double k = c_ * sl * (range_ > 0.0 ? range_ : 1.0);
-  std::int32_t best = -1;
-  double best_score = -HUGE_VAL;
   const PlannerNode* ch = nodes_ + first;
   const PlannerNode* const stop = nodes_ + end;
   if ((p.flags & kAllVisited) == 0) {
@@ -462,32 +465,127 @@ std::int32_t Search::select(std::int32_t node) noexcept {
     nodes_[node].flags = static_cast<std::uint8_t>(p.flags | kAllVisited);
     ch = nodes_ + first;
   }
-  for (; ch != stop; ++ch) {
-    const double score = k * static_cast<double>(ch->inv_sqrt_visits) - ch->mean_cost;
-    if (score > best_score) {
-      best = static_cast<std::int32_t>(ch - nodes_);
-      best_score = score;
+  // The first child of the largest score (strictly larger wins), two per pass.
+  const PlannerNode* best = nullptr;
+  double best_score = -HUGE_VAL;
+  if ((stop - ch) & 1) {
+    const double s0 = k * static_cast<double>(ch->inv_sqrt_visits) - ch->mean_cost;
+    if (s0 > best_score) {
+      best = ch;
+      best_score = s0;
+    }
+    ++ch;
+  }
+  for (; ch != stop; ch += 2) {
+    const double s0 = k * static_cast<double>(ch[0].inv_sqrt_visits) - ch[0].mean_cost;
+    const double s1 = k * static_cast<double>(ch[1].inv_sqrt_visits) - ch[1].mean_cost;
+    if (s0 > best_score) {
+      best = ch;
+      best_score = s0;
+    }
+    if (s1 > best_score) {
+      best = ch + 1;
+      best_score = s1;
     }
   }
-  return best;
+  return best != nullptr ? static_cast<std::int32_t>(best - nodes_) : -1;
 }
 
-inline std::int32_t Search::rollout_dir(const Sim& s, bool greedy_only) noexcept {
-  const std::uint32_t r = rand_thresh_ > 0 ? bits16() : 0xFFFFFFFFu;
-  if (greedy_only || r >= rand_thresh_) {
-    const std::uint32_t ep = st_.epoch;
-    std::uint32_t w = st_.nbord[s.pos];
-    for (; (w & 0xFu) != 0xFu; w >>= 4) {  // at most 7 entries, then 0xF
-      const std::int32_t d = static_cast<std::int32_t>(w & 0xFu);
-      if (st_.mark[s.pos + lat_.doff[d]] < ep) return d;
+// The rollout policy from s to the horizon: per step one 16-bit draw (when
+// rollout_random > 0); below rand_thresh_ a uniform neighbour, else the first
+// neighbour in nbord order that the plan has not explored, else the step
+// toward the nearest unexplored cell, else a uniform neighbour (a fresh draw).
+// Its state lives in locals for the whole rollout. kCountCells: stop when no
+// unexplored cell is left (only possible when fewer than H_ are unexplored;
+// otherwise s.unexplored is left stale, nothing reads it after the rollout).
+template <bool kCountCells>
+void Search::rollout(Sim& s, bool greedy_only) noexcept {
+  std::int32_t* cp = s.cells + s.depth;  // the next step's slot
+  std::int32_t* const cend = s.cells + H_;
+  if (cp >= cend || (kCountCells && s.unexplored <= 0)) return;
+  PlannerState& st = st_;
+  const std::uint32_t ep = st.epoch, thresh = rand_thresh_;
+  const bool draws = thresh > 0;
+  const double* const mu = mu_;
+  const double* const T = T_;
+  std::intptr_t pos = s.pos;
+  std::int32_t unexplored = s.unexplored;
+  double R = s.R, Trest = s.Trest, cost = s.cost, t = s.t;
+  std::uint64_t rbits = rbits_;
+  std::int32_t rleft = rleft_;
+  const auto draw = [&]() noexcept {  // 16 random bits, four per xoshiro draw
+    if (rleft == 0) {
+      rbits = next();
+      rleft = 4;
     }
-    const std::uint32_t t = st_.toward[s.pos] & 0x0Fu;
-    if (t < 9 && t != 4) return static_cast<std::int32_t>(t);
-  }
-  const DirList& L = dirlists_[sides(s.pos)];
-  // uniform neighbour: r is uniform below rand_thresh_ here; else a fresh draw
-  const std::uint32_t u = r < rand_thresh_ ? (r * 65536u) / rand_thresh_ : bits16();
-  return L.d[(u * static_cast<std::uint32_t>(L.n)) >> 16];
+    const std::uint32_t r = static_cast<std::uint32_t>(rbits & 0xFFFFu);
+    rbits >>= 16;
+    --rleft;
+    return r;
+  };
+  do {
+    const std::uint32_t r = draws ? draw() : 0xFFFFFFFFu;
+    std::int32_t d = -1;
+    if (greedy_only || r >= thresh) {
+      std::uint32_t w = st.nbord[pos];
+      std::intptr_t c = 0;
+      if (w != 0) {
+        std::uint32_t e;
+        for (;;) {  // at most 7 entries (direction + 1), then 0
+          e = w & 0xFu;
+          c = pos + off1_[e];
+          if (st.mark[c] < ep) break;
+          w >>= 4;
+          if (w == 0) break;
+        }
+        if (w != 0) {  // the greedy step: c unexplored in this plan
+          const double dd = fl1_[e] + T[c];
+          const double Rn = R - mu[c];
+          Trest -= T[c];
+          if (kCountCells) --unexplored;
+          st.mark[c] = ep;
+          cost += dd * (R + Rn) * 0.5;
+          t += dd;
+          R = Rn;
+          pos = c;
+          *cp++ = static_cast<std::int32_t>(c);
+          continue;
+        }
+      }
+      const std::uint32_t tw = st.toward[pos] & 0x0Fu;
+      if (tw < 9 && tw != 4) d = static_cast<std::int32_t>(tw);
+    }
+    if (d < 0) {
+      const DirList& L = dirlists_[st.toward[pos] >> 4];
+      // uniform neighbour: r is uniform below thresh here; else a fresh draw
+      const std::uint32_t u = r < thresh ? (r * 65536u) / thresh : draw();
+      d = L.d[(u * static_cast<std::uint32_t>(L.n)) >> 16];
+    }
+    const std::intptr_t c = pos + off1_[d + 1];
+    double dd = fl1_[d + 1];
+    double Rn = R;
+    if (st.mark[c] < ep) {
+      dd += T[c];
+      Rn = R - mu[c];
+      Trest -= T[c];
+      if (kCountCells) --unexplored;
+      st.mark[c] = ep;
+    }
+    cost += dd * (R + Rn) * 0.5;
+    t += dd;
+    R = Rn;
+    pos = c;
+    *cp++ = static_cast<std::int32_t>(c);
+  } while (cp < cend && (!kCountCells || unexplored > 0));
+  rbits_ = rbits;
+  rleft_ = rleft;
+  s.pos = static_cast<std::int32_t>(pos);
+  s.depth = static_cast<std::int32_t>(cp - s.cells);
+  s.unexplored = unexplored;
+  s.R = R;
+  s.Trest = Trest;
+  s.cost = cost;
+  s.t = t;
 }
 
 std::int32_t Search::iterate(const std::int32_t* forced, std::int32_t nforced,
@@ -559,9 +657,13 @@ std::int32_t Search::iterate(const std::int32_t* forced, std::int32_t nforced,
       }
       nforced = s.depth;
     }
-    if (s.depth < H_ && s.unexplored > 0) step_dir(s, rollout_dir(s, greedy_only));
+    break;  // out of the tree, nothing forced left: the rollout takes over
   }
-  while (s.depth < H_ && s.unexplored > 0) step_dir(s, rollout_dir(s, greedy_only));
+  if (tot_.count >= H_) {
+    rollout<false>(s, greedy_only);  // every step finds an unexplored cell left somewhere
+  } else {
+    rollout<true>(s, greedy_only);
+  }
   double total;
   if (objective_ == PlanObjective::kHorizonMean) {
     total = s.cost / s.t;
