@@ -165,7 +165,7 @@ class Search {
   std::int32_t deep_jump_targets(const Sim& s, std::int32_t* out) const noexcept;
   void greedy_sort(std::int32_t* cells, std::uint8_t* dirs, std::int32_t k, std::int32_t from) const noexcept;
   bool expand(std::int32_t node, const Sim& s) noexcept;
-  std::int32_t select(std::int32_t node) noexcept;
+  [[gnu::always_inline]] std::int32_t select(std::int32_t node) noexcept;
   template <bool kCountCells>
   [[gnu::noinline]] SARRT_NO_SLP void rollout(Sim& s, bool greedy_only) noexcept;
 
@@ -189,6 +189,16 @@ class Search {
   void step_dir(Sim& s, std::int32_t d) noexcept { apply(s, s.pos + lat_.doff[d], lat_.fl[d]); }
   void step_jump(Sim& s, std::int32_t c) noexcept {
     apply(s, c, lat_.flight_ij(c % lat_.nx - s.pos % lat_.nx, c / lat_.nx - s.pos / lat_.nx));
+  }
+  /// The action of child node c.
+  void take(Sim& s, const PlannerNode& c) noexcept {
+    if (c.dir == kDirJump) {
+      step_jump(s, c.cell);
+    } else if (c.dir == 4) {
+      apply(s, s.pos, 0.0);
+    } else {
+      step_dir(s, c.dir);
+    }
   }
   /// Direction from s.pos to c if c is one of its 8 neighbours, else -1.
   std::int32_t dir_to(const Sim& s, std::int32_t c) const noexcept {
@@ -441,7 +451,7 @@ bool Search::expand(std::int32_t node, const Sim& s) noexcept {
 constexpr std::int32_t kBonusExact = 512;
 static_assert(kBonusExact + 16 * 23 <= kBonusTable, "bonus table holds the exact part and the buckets");
 
-std::int32_t Search::select(std::int32_t node) noexcept {
+inline std::int32_t Search::select(std::int32_t node) noexcept {
   const PlannerNode& p = nodes_[node];
   const std::int32_t first = p.first_child, end = first + num_children(p);
   const std::uint32_t N = p.visits > 0 ? p.visits : 1u;
@@ -609,8 +619,20 @@ std::int32_t Search::iterate(const std::int32_t* forced, std::int32_t nforced,
   path[plen++] = 0;
   std::int32_t node = 0;
   bool in_tree = true;
-  // Tree policy and forced actions; then the rollout (second loop).
-  while (s.depth < H_ && s.unexplored > 0 && (in_tree || s.depth < nforced)) {
+  // Tree policy, with the forced actions first (seed iterations) or without
+  // (every other iteration: the same steps, fewer tests); then the rollout.
+  while (nforced == 0 && s.depth < H_ && s.unexplored > 0) {
+    const PlannerNode& nd = nodes_[node];
+    if (nd.first_child < 0 && ((node != 0 && nd.visits < expand_visits_) || !expand(node, s))) break;
+    const std::int32_t ch = select(node);
+    if (ch < 0) break;
+    const bool fresh = nodes_[ch].visits == 0;
+    take(s, nodes_[ch]);
+    path[plen++] = ch;
+    node = ch;
+    if (fresh) break;
+  }
+  while (nforced > 0 && s.depth < H_ && s.unexplored > 0 && (in_tree || s.depth < nforced)) {
     bool is_forced = s.depth < nforced;
     if (in_tree) {
       // Leaves get children once visited expand_visits times (forced paths at once): the
@@ -633,15 +655,8 @@ std::int32_t Search::iterate(const std::int32_t* forced, std::int32_t nforced,
       }
       if (ch < 0) ch = select(node);
       if (ch >= 0) {
-        const PlannerNode& c = nodes_[ch];
-        const bool fresh = c.visits == 0;
-        if (c.dir == kDirJump) {
-          step_jump(s, c.cell);
-        } else if (c.dir == 4) {
-          apply(s, s.pos, 0.0);
-        } else {
-          step_dir(s, c.dir);
-        }
+        const bool fresh = nodes_[ch].visits == 0;
+        take(s, nodes_[ch]);
         path[plen++] = ch;
         node = ch;
         if (fresh && !is_forced) in_tree = false;
