@@ -14,3 +14,6 @@ endif()
 target_compile_options(sarrt PRIVATE
   $<$<COMPILE_LANGUAGE:CXX>:-fno-exceptions -fno-rtti>
   -Wall -Wextra -Werror -Wconversion -Wdouble-promotion -Wshadow)
+# The planner's hot loops: sqrt without the errno branch (results unchanged:
+# IEEE sqrt either way; mcts.cpp reads no errno).
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/mcts.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)

@@ -166,7 +166,7 @@ class Search {
   void greedy_sort(std::int32_t* cells, std::uint8_t* dirs, std::int32_t k, std::int32_t from) const noexcept;
   bool expand(std::int32_t node, const Sim& s) noexcept;
   [[gnu::always_inline]] std::int32_t select(std::int32_t node) noexcept;
-  template <bool kCountCells>
+  template <bool kCountCells, bool kDraws>
   [[gnu::noinline]] SARRT_NO_SLP void rollout(Sim& s, bool greedy_only) noexcept;
 
   void apply(Sim& s, std::int32_t c, double flight) noexcept {
@@ -508,14 +508,15 @@ inline std::int32_t Search::select(std::int32_t node) noexcept {
 // Its state lives in locals for the whole rollout. kCountCells: stop when no
 // unexplored cell is left (only possible when fewer than H_ are unexplored;
 // otherwise s.unexplored is left stale, nothing reads it after the rollout).
-template <bool kCountCells>
+// kDraws: rand_thresh_ > 0.
+template <bool kCountCells, bool kDraws>
 void Search::rollout(Sim& s, bool greedy_only) noexcept {
   std::int32_t* cp = s.cells + s.depth;  // the next step's slot
   std::int32_t* const cend = s.cells + H_;
   if (cp >= cend || (kCountCells && s.unexplored <= 0)) return;
   PlannerState& st = st_;
   const std::uint32_t ep = st.epoch, thresh = rand_thresh_;
-  const bool draws = thresh > 0;
+  const std::uint32_t gthresh = greedy_only ? 0u : thresh;  // r >= gthresh: try the greedy step
   const double* const mu = mu_;
   const double* const T = T_;
   std::intptr_t pos = s.pos;
@@ -534,9 +535,9 @@ void Search::rollout(Sim& s, bool greedy_only) noexcept {
     return r;
   };
   do {
-    const std::uint32_t r = draws ? draw() : 0xFFFFFFFFu;
+    const std::uint32_t r = kDraws ? draw() : 0xFFFFFFFFu;
     std::int32_t d = -1;
-    if (greedy_only || r >= thresh) {
+    if (r >= gthresh) {
       std::uint32_t w = st.nbord[pos];
       std::intptr_t c = 0;
       if (w != 0) {
@@ -674,10 +675,12 @@ std::int32_t Search::iterate(const std::int32_t* forced, std::int32_t nforced,
     }
     break;  // out of the tree, nothing forced left: the rollout takes over
   }
+  // count >= H_: every step finds an unexplored cell left somewhere
+  const bool draws = rand_thresh_ > 0;
   if (tot_.count >= H_) {
-    rollout<false>(s, greedy_only);  // every step finds an unexplored cell left somewhere
+    draws ? rollout<false, true>(s, greedy_only) : rollout<false, false>(s, greedy_only);
   } else {
-    rollout<true>(s, greedy_only);
+    draws ? rollout<true, true>(s, greedy_only) : rollout<true, false>(s, greedy_only);
   }
   double total;
   if (objective_ == PlanObjective::kHorizonMean) {
