@@ -525,13 +525,12 @@ void Search::rollout(Sim& s, bool greedy_only) noexcept {
   std::uint64_t rbits = rbits_;
   std::int32_t rleft = rleft_;
   const auto draw = [&]() noexcept {  // 16 random bits, four per xoshiro draw
-    if (rleft == 0) {
+    if (--rleft < 0) {
       rbits = next();
-      rleft = 4;
+      rleft = 3;
     }
     const std::uint32_t r = static_cast<std::uint32_t>(rbits & 0xFFFFu);
     rbits >>= 16;
-    --rleft;
     return r;
   };
   do {
