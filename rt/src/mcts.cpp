@@ -35,6 +35,8 @@ static_assert(kMaxNodes >= 1 + 9 + kMaxJumps, "node pool must hold the root and 
 constexpr std::uint32_t kExploredMark = 0xFFFFFFFFu;
 constexpr std::int32_t kMaxRoot = 9 + kMaxJumps;
 static_assert(kMaxRoot < 64, "PlannerNode::flags holds the child count in 6 bits");
+constexpr std::int32_t kRootSlots = 32;  ///< leaves of the root's tournament (select_root)
+static_assert(kMaxRoot <= kRootSlots, "the root's tournament holds every root child");
 /// Jump candidates of the nodes below the root (deep_jumps > 0).
 constexpr std::int32_t kMaxCandidates = 32;
 
@@ -166,6 +168,7 @@ class Search {
   void greedy_sort(std::int32_t* cells, std::uint8_t* dirs, std::int32_t k, std::int32_t from) const noexcept;
   bool expand(std::int32_t node, const Sim& s) noexcept;
   [[gnu::always_inline]] std::int32_t select(std::int32_t node) noexcept;
+  std::int32_t select_root(double k) noexcept;
   template <bool kCountCells, bool kDraws>
   [[gnu::noinline]] SARRT_NO_SLP void rollout(Sim& s, bool greedy_only) noexcept;
 
@@ -238,6 +241,13 @@ class Search {
   std::int32_t greedy_root_ = 0;
 
   double cmin_ = 0.0, cmax_ = 0.0, range_ = 0.0;
+  double krange_ = 1.0;  ///< range_ > 0 ? range_ : 1
+  double root_sc_[kRootSlots + 1] = {};      ///< cached scores of the root's children (select_root)
+  std::uint8_t root_win_[2 * kRootSlots] = {};  ///< tournament: winner per match, leaves at root_leaves_ + q
+  std::int32_t root_leaves_ = 1;
+  double root_k_ = 0.0;  ///< the k the scores were computed with
+  bool root_valid_ = false;
+  std::int32_t root_dirty_ = -1;   ///< the root child updated since, -1: none
   bool have_cost_ = false;
   std::int32_t best_cells_[kMaxHorizon] = {};
   std::int32_t best_len_ = 0;
@@ -462,11 +472,11 @@ inline std::int32_t Search::select(std::int32_t node) noexcept {
     idx = static_cast<std::uint32_t>(kBonusExact) + static_cast<std::uint32_t>(e - 9) * 16u + (m - 16u);
     base = m << (e - 4);
   }
-  double& sl = st_.bonus[idx];
-  if (sl < 0.0) sl = std::sqrt(std::log(static_cast<double>(base)));
+  double& csl = st_.bonus[idx];  // c * sqrt(ln N)
+  if (csl < 0.0) csl = c_ * std::sqrt(std::log(static_cast<double>(base)));
   // score q = (c_max - mean) / (c_max - c_min) + c sqrt(ln N) / sqrt(n), ranked as
   // q * (c_max - c_min) - c_max = k / sqrt(n) - mean; closed children have mean +inf.
-  const double k = c_ * sl * (range_ > 0.0 ? range_ : 1.0);
+  const double k = csl * krange_;
   const PlannerNode* ch = nodes_ + first;
   const PlannerNode* const stop = nodes_ + end;
   if ((p.flags & kAllVisited) == 0) {
@@ -475,6 +485,7 @@ inline std::int32_t Search::select(std::int32_t node) noexcept {
     nodes_[node].flags = static_cast<std::uint8_t>(p.flags | kAllVisited);
     ch = nodes_ + first;
   }
+  if (node == 0) return select_root(k);
   // The first child of the largest score (strictly larger wins), two per pass.
   const PlannerNode* best = nullptr;
   double best_score = -HUGE_VAL;
@@ -499,6 +510,47 @@ inline std::int32_t Search::select(std::int32_t node) noexcept {
     }
   }
   return best != nullptr ? static_cast<std::int32_t>(best - nodes_) : -1;
+}
+
+// The root's children's scores, cached: k changes only when the root's visit
+// count enters a new bonus bucket (every visit below kBonusExact) or the cost
+// range changes, and between two root selections only the root child on the
+// last path changed; so most selections rescore that one child (the same
+// expression as in select: the same bits) and replay its matches in a
+// tournament over the children. A match between the winners a (earlier
+// children) and b (later ones) goes to b only if its score is strictly
+// larger, which is what the scan in select does, so the winner is the same
+// child. Slot kRootSlots holds -inf: "no child" (and children of score -inf
+// or NaN, which the scan never takes).
+std::int32_t Search::select_root(double k) noexcept {
+  const std::int32_t first = nodes_[0].first_child, n = num_children(nodes_[0]);
+  const PlannerNode* const ch = nodes_ + first;
+  const auto leaf = [&](std::int32_t q) noexcept {
+    const double v = k * static_cast<double>(ch[q].inv_sqrt_visits) - ch[q].mean_cost;
+    root_sc_[q] = v;
+    root_win_[root_leaves_ + q] = static_cast<std::uint8_t>(v > -HUGE_VAL ? q : kRootSlots);
+  };
+  const auto match = [&](std::int32_t i) noexcept {
+    const std::uint8_t a = root_win_[2 * i], b = root_win_[2 * i + 1];
+    root_win_[i] = root_sc_[b] > root_sc_[a] ? b : a;
+  };
+  if (!(k == root_k_) || !root_valid_) {
+    root_leaves_ = 1;
+    while (root_leaves_ < n) root_leaves_ *= 2;
+    root_sc_[kRootSlots] = -HUGE_VAL;
+    for (std::int32_t q = 0; q < root_leaves_; ++q) root_win_[root_leaves_ + q] = kRootSlots;
+    for (std::int32_t q = 0; q < n; ++q) leaf(q);
+    for (std::int32_t i = root_leaves_ - 1; i >= 1; --i) match(i);
+    root_k_ = k;
+    root_valid_ = true;
+  } else if (root_dirty_ >= 0) {
+    const std::int32_t q = root_dirty_ - first;
+    leaf(q);
+    for (std::int32_t i = (root_leaves_ + q) >> 1; i >= 1; i >>= 1) match(i);
+  }
+  root_dirty_ = -1;
+  const std::int32_t w = root_win_[1];  // the final (the only leaf if one child)
+  return w < kRootSlots ? first + w : -1;
 }
 
 // The rollout policy from s to the horizon: per step one 16-bit draw (when
@@ -705,6 +757,10 @@ std::int32_t Search::iterate(const std::int32_t* forced, std::int32_t nforced,
       nd.mean_cost = HUGE_VAL;  // never selected again (select ranks k / sqrt(n) - mean)
     }
   }
+  if (plen > 1) {  // the root child on this path changed: one dirty score, two invalidate the cache
+    if (root_dirty_ >= 0 && root_dirty_ != path[1]) root_valid_ = false;
+    root_dirty_ = path[1];
+  }
   if (!have_cost_ || total < best_cost_) {
     best_cost_ = total;
     best_len_ = s.depth;
@@ -715,6 +771,7 @@ std::int32_t Search::iterate(const std::int32_t* forced, std::int32_t nforced,
     if (!have_cost_ || total > cmax_) cmax_ = total;
     have_cost_ = true;
     range_ = cmax_ - cmin_;
+    krange_ = range_ > 0.0 ? range_ : 1.0;
   }
   return nforced;
 }
