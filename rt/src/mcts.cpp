@@ -70,13 +70,13 @@ inline void keep_best(const double* mu, std::int32_t c, double d, std::int32_t* 
   ds[k] = d;
 }
 
-/// One simulated plan in progress.
-struct Sim {
-  std::int32_t pos;
-  double R, Trest, cost, t;
+/// One simulated plan in progress; its cells go to *cp++ (Search::cells_).
+/// Small and passed by value, so the hot loops keep it in registers.
+struct Walk {
+  std::int32_t* cp;
+  std::intptr_t pos;
   std::int32_t unexplored;
-  std::int32_t depth;
-  std::int32_t cells[kMaxHorizon];
+  double R, Trest, cost, t;
 };
 
 class Search {
@@ -164,48 +164,57 @@ class Search {
   void build_toward() noexcept;
   void build_neighbours() noexcept;
   void build_candidates() noexcept;
-  std::int32_t deep_jump_targets(const Sim& s, std::int32_t* out) const noexcept;
+  std::int32_t deep_jump_targets(std::int32_t pos, std::int32_t* out) const noexcept;
   void greedy_sort(std::int32_t* cells, std::uint8_t* dirs, std::int32_t k, std::int32_t from) const noexcept;
-  bool expand(std::int32_t node, const Sim& s) noexcept;
-  [[gnu::always_inline]] std::int32_t select(std::int32_t node) noexcept;
-  std::int32_t select_root(double k) noexcept;
+  bool expand(std::int32_t node, std::int32_t pos) noexcept;
+  [[gnu::always_inline]] PlannerNode* select(PlannerNode* p) noexcept;
+  PlannerNode* select_root(double k) noexcept;
   template <bool kCountCells, bool kDraws>
-  [[gnu::noinline]] SARRT_NO_SLP void rollout(Sim& s, bool greedy_only) noexcept;
+  [[gnu::noinline]] SARRT_NO_SLP Walk rollout(Walk w, bool greedy_only) noexcept;
 
-  void apply(Sim& s, std::int32_t c, double flight) noexcept {
-    const std::uint32_t epoch = st_.epoch;
-    double d = flight;
-    double Rn = s.R;
-    if (st_.mark[c] < epoch) {
-      d += T_[c];
-      Rn = s.R - mu_[c];
-      s.Trest -= T_[c];
-      --s.unexplored;
-      st_.mark[c] = epoch;
-    }
-    s.cost += d * (s.R + Rn) * 0.5;
-    s.t += d;
-    s.R = Rn;
-    s.pos = c;
-    s.cells[s.depth++] = c;
+  // The step arithmetic (docs/model.md 6), in one place: w moves into cell c,
+  // d minutes (flight, plus T_c if it explores c), leaving Rn expected
+  // targets unfound.
+  static void finish(Walk& w, std::intptr_t c, double d, double Rn) noexcept {
+    w.cost += d * (w.R + Rn) * 0.5;
+    w.t += d;
+    w.R = Rn;
+    w.pos = c;
+    *w.cp++ = static_cast<std::int32_t>(c);
   }
-  void step_dir(Sim& s, std::int32_t d) noexcept { apply(s, s.pos + lat_.doff[d], lat_.fl[d]); }
-  void step_jump(Sim& s, std::int32_t c) noexcept {
-    apply(s, c, lat_.flight_ij(c % lat_.nx - s.pos % lat_.nx, c / lat_.nx - s.pos / lat_.nx));
+  /// Into cell c, `flight` minutes away, which this plan has not explored: explores it.
+  void step_fresh(Walk& w, std::intptr_t c, double flight, std::uint32_t ep) noexcept {
+    const double d = flight + T_[c];
+    const double Rn = w.R - mu_[c];
+    w.Trest -= T_[c];
+    --w.unexplored;
+    st_.mark[c] = ep;
+    finish(w, c, d, Rn);
   }
-  /// The action of child node c.
-  void take(Sim& s, const PlannerNode& c) noexcept {
-    if (c.dir == kDirJump) {
-      step_jump(s, c.cell);
-    } else if (c.dir == 4) {
-      apply(s, s.pos, 0.0);
+  /// Into cell c, `flight` minutes away: explores it unless this plan (or the search) has.
+  void step_into(Walk& w, std::intptr_t c, double flight, std::uint32_t ep) noexcept {
+    if (st_.mark[c] < ep) {
+      step_fresh(w, c, flight, ep);
     } else {
-      step_dir(s, c.dir);
+      finish(w, c, flight, w.R);
     }
   }
-  /// Direction from s.pos to c if c is one of its 8 neighbours, else -1.
-  std::int32_t dir_to(const Sim& s, std::int32_t c) const noexcept {
-    const std::int32_t di = c % lat_.nx - s.pos % lat_.nx, dj = c / lat_.nx - s.pos / lat_.nx;
+  void step_dir(Walk& w, std::int32_t d, std::uint32_t ep) noexcept {
+    step_into(w, w.pos + lat_.doff[d], lat_.fl[d], ep);
+  }
+  /// The action of child node c (its cell: a neighbour, the UAV's own cell (fl[4] = 0), or a jump).
+  void take(Walk& w, const PlannerNode& c, std::uint32_t ep) noexcept {
+    const std::int32_t cell = c.cell, pos = static_cast<std::int32_t>(w.pos);
+    const double fl = c.dir == kDirJump
+                          ? lat_.flight_ij(cell % lat_.nx - pos % lat_.nx, cell / lat_.nx - pos / lat_.nx)
+                          : lat_.fl[c.dir];
+    step_into(w, cell, fl, ep);
+  }
+  std::int32_t depth(const Walk& w) const noexcept { return static_cast<std::int32_t>(w.cp - cells_); }
+  /// Direction from pos to c if c is one of its 8 neighbours, else -1.
+  std::int32_t dir_to(std::intptr_t from, std::int32_t c) const noexcept {
+    const std::int32_t pos = static_cast<std::int32_t>(from);
+    const std::int32_t di = c % lat_.nx - pos % lat_.nx, dj = c / lat_.nx - pos / lat_.nx;
     if (di < -1 || di > 1 || dj < -1 || dj > 1 || (di == 0 && dj == 0)) return -1;
     return (dj + 1) * 3 + (di + 1);
   }
@@ -247,9 +256,10 @@ class Search {
   std::int32_t root_leaves_ = 1;
   double root_k_ = 0.0;  ///< the k the scores were computed with
   bool root_valid_ = false;
-  std::int32_t root_dirty_ = -1;   ///< the root child updated since, -1: none
+  const PlannerNode* root_dirty_ = nullptr;  ///< the root child updated since, null: none
   bool have_cost_ = false;
   std::int32_t best_cells_[kMaxHorizon] = {};
+  std::int32_t cells_[kMaxHorizon] = {};  ///< the plan being costed
   std::int32_t best_len_ = 0;
   double best_cost_ = 0.0;
 };
@@ -379,14 +389,14 @@ void Search::build_candidates() noexcept {
   }
 }
 
-std::int32_t Search::deep_jump_targets(const Sim& s, std::int32_t* out) const noexcept {
+std::int32_t Search::deep_jump_targets(std::int32_t pos, std::int32_t* out) const noexcept {
   double od[kMaxJumps];
   std::int32_t n = 0;
   const std::uint32_t ep = st_.epoch;
   for (std::int32_t q = 0; q < ncand_; ++q) {
     const std::int32_t c = cand_[q];
-    if (st_.mark[c] >= ep || lat_.adjacent_or_same(s.pos, c)) continue;
-    keep_best(mu_, c, lat_.flight(s.pos, c) + T_[c], out, od, n, deep_jumps_);
+    if (st_.mark[c] >= ep || lat_.adjacent_or_same(pos, c)) continue;
+    keep_best(mu_, c, lat_.flight(pos, c) + T_[c], out, od, n, deep_jumps_);
   }
   return n;
 }
@@ -419,7 +429,7 @@ void Search::greedy_sort(std::int32_t* cells, std::uint8_t* dirs, std::int32_t k
   }
 }
 
-bool Search::expand(std::int32_t node, const Sim& s) noexcept {
+bool Search::expand(std::int32_t node, std::int32_t pos) noexcept {
   std::int32_t cells[kMaxRoot];
   std::uint8_t dirs[kMaxRoot];
   std::int32_t k = 0;
@@ -429,14 +439,14 @@ bool Search::expand(std::int32_t node, const Sim& s) noexcept {
       dirs[k] = root_dir_[k];
     }
   } else {
-    const DirList& L = dirlists_[sides(s.pos)];
+    const DirList& L = dirlists_[sides(pos)];
     for (; k < L.n; ++k) {
-      cells[k] = s.pos + lat_.doff[L.d[k]];
+      cells[k] = pos + lat_.doff[L.d[k]];
       dirs[k] = static_cast<std::uint8_t>(L.d[k]);
     }
     if (deep_jumps_ > 0) {
       std::int32_t jt[kMaxJumps];
-      const std::int32_t nj = deep_jump_targets(s, jt);
+      const std::int32_t nj = deep_jump_targets(pos, jt);
       for (std::int32_t q = 0; q < nj; ++q) {
         cells[k] = jt[q];
         dirs[k++] = kDirJump;
@@ -444,7 +454,7 @@ bool Search::expand(std::int32_t node, const Sim& s) noexcept {
     }
   }
   if (k == 0 || used_ + k > kMaxNodes) return false;
-  if (greedy_order_) greedy_sort(cells, dirs, k, s.pos);
+  if (greedy_order_) greedy_sort(cells, dirs, k, pos);
   const std::int32_t first = used_;
   used_ += k;
   for (std::int32_t q = 0; q < k; ++q)
@@ -461,8 +471,8 @@ bool Search::expand(std::int32_t node, const Sim& s) noexcept {
 constexpr std::int32_t kBonusExact = 512;
 static_assert(kBonusExact + 16 * 23 <= kBonusTable, "bonus table holds the exact part and the buckets");
 
-inline std::int32_t Search::select(std::int32_t node) noexcept {
-  const PlannerNode& p = nodes_[node];
+inline PlannerNode* Search::select(PlannerNode* node) noexcept {
+  const PlannerNode& p = *node;
   const std::int32_t first = p.first_child, end = first + num_children(p);
   const std::uint32_t N = p.visits > 0 ? p.visits : 1u;
   std::uint32_t idx = N, base = N;
@@ -477,17 +487,17 @@ inline std::int32_t Search::select(std::int32_t node) noexcept {
   // score q = (c_max - mean) / (c_max - c_min) + c sqrt(ln N) / sqrt(n), ranked as
   // q * (c_max - c_min) - c_max = k / sqrt(n) - mean; closed children have mean +inf.
   const double k = csl * krange_;
-  const PlannerNode* ch = nodes_ + first;
-  const PlannerNode* const stop = nodes_ + end;
+  PlannerNode* ch = nodes_ + first;
+  PlannerNode* const stop = nodes_ + end;
   if ((p.flags & kAllVisited) == 0) {
     for (; ch != stop; ++ch)
-      if (ch->visits == 0) return static_cast<std::int32_t>(ch - nodes_);  // unvisited first, in child order
-    nodes_[node].flags = static_cast<std::uint8_t>(p.flags | kAllVisited);
+      if (ch->visits == 0) return ch;  // unvisited first, in child order
+    node->flags = static_cast<std::uint8_t>(p.flags | kAllVisited);
     ch = nodes_ + first;
   }
-  if (node == 0) return select_root(k);
+  if (node == nodes_) return select_root(k);
   // The first child of the largest score (strictly larger wins), two per pass.
-  const PlannerNode* best = nullptr;
+  PlannerNode* best = nullptr;
   double best_score = -HUGE_VAL;
   if ((stop - ch) & 1) {
     const double s0 = k * static_cast<double>(ch->inv_sqrt_visits) - ch->mean_cost;
@@ -509,7 +519,7 @@ inline std::int32_t Search::select(std::int32_t node) noexcept {
       best_score = s1;
     }
   }
-  return best != nullptr ? static_cast<std::int32_t>(best - nodes_) : -1;
+  return best;
 }
 
 // The root's children's scores, cached: k changes only when the root's visit
@@ -522,7 +532,7 @@ inline std::int32_t Search::select(std::int32_t node) noexcept {
 // larger, which is what the scan in select does, so the winner is the same
 // child. Slot kRootSlots holds -inf: "no child" (and children of score -inf
 // or NaN, which the scan never takes).
-std::int32_t Search::select_root(double k) noexcept {
+PlannerNode* Search::select_root(double k) noexcept {
   const std::int32_t first = nodes_[0].first_child, n = num_children(nodes_[0]);
   const PlannerNode* const ch = nodes_ + first;
   const auto leaf = [&](std::int32_t q) noexcept {
@@ -543,14 +553,14 @@ std::int32_t Search::select_root(double k) noexcept {
     for (std::int32_t i = root_leaves_ - 1; i >= 1; --i) match(i);
     root_k_ = k;
     root_valid_ = true;
-  } else if (root_dirty_ >= 0) {
-    const std::int32_t q = root_dirty_ - first;
+  } else if (root_dirty_ != nullptr) {
+    const std::int32_t q = static_cast<std::int32_t>(root_dirty_ - ch);
     leaf(q);
     for (std::int32_t i = (root_leaves_ + q) >> 1; i >= 1; i >>= 1) match(i);
   }
-  root_dirty_ = -1;
+  root_dirty_ = nullptr;
   const std::int32_t w = root_win_[1];  // the final (the only leaf if one child)
-  return w < kRootSlots ? first + w : -1;
+  return w < kRootSlots ? nodes_ + first + w : nullptr;
 }
 
 // The rollout policy from s to the horizon: per step one 16-bit draw (when
@@ -558,22 +568,14 @@ std::int32_t Search::select_root(double k) noexcept {
 // neighbour in nbord order that the plan has not explored, else the step
 // toward the nearest unexplored cell, else a uniform neighbour (a fresh draw).
 // Its state lives in locals for the whole rollout. kCountCells: stop when no
-// unexplored cell is left (only possible when fewer than H_ are unexplored;
-// otherwise s.unexplored is left stale, nothing reads it after the rollout).
+// unexplored cell is left (only possible when fewer than H_ are unexplored).
 // kDraws: rand_thresh_ > 0.
 template <bool kCountCells, bool kDraws>
-void Search::rollout(Sim& s, bool greedy_only) noexcept {
-  std::int32_t* cp = s.cells + s.depth;  // the next step's slot
-  std::int32_t* const cend = s.cells + H_;
-  if (cp >= cend || (kCountCells && s.unexplored <= 0)) return;
-  PlannerState& st = st_;
-  const std::uint32_t ep = st.epoch, thresh = rand_thresh_;
+Walk Search::rollout(Walk w, bool greedy_only) noexcept {
+  std::int32_t* const cend = cells_ + H_;
+  if (w.cp >= cend || (kCountCells && w.unexplored <= 0)) return w;
+  const std::uint32_t ep = st_.epoch, thresh = rand_thresh_;
   const std::uint32_t gthresh = greedy_only ? 0u : thresh;  // r >= gthresh: try the greedy step
-  const double* const mu = mu_;
-  const double* const T = T_;
-  std::intptr_t pos = s.pos;
-  std::int32_t unexplored = s.unexplored;
-  double R = s.R, Trest = s.Trest, cost = s.cost, t = s.t;
   std::uint64_t rbits = rbits_;
   std::int32_t rleft = rleft_;
   const auto draw = [&]() noexcept {  // 16 random bits, four per xoshiro draw
@@ -589,65 +591,36 @@ void Search::rollout(Sim& s, bool greedy_only) noexcept {
     const std::uint32_t r = kDraws ? draw() : 0xFFFFFFFFu;
     std::int32_t d = -1;
     if (r >= gthresh) {
-      std::uint32_t w = st.nbord[pos];
-      std::intptr_t c = 0;
-      if (w != 0) {
+      std::uint32_t nb = st_.nbord[w.pos];
+      if (nb != 0) {
         std::uint32_t e;
+        std::intptr_t c;
         for (;;) {  // at most 7 entries (direction + 1), then 0
-          e = w & 0xFu;
-          c = pos + off1_[e];
-          if (st.mark[c] < ep) break;
-          w >>= 4;
-          if (w == 0) break;
+          e = nb & 0xFu;
+          c = w.pos + off1_[e];
+          if (st_.mark[c] < ep) break;
+          nb >>= 4;
+          if (nb == 0) break;
         }
-        if (w != 0) {  // the greedy step: c unexplored in this plan
-          const double dd = fl1_[e] + T[c];
-          const double Rn = R - mu[c];
-          Trest -= T[c];
-          if (kCountCells) --unexplored;
-          st.mark[c] = ep;
-          cost += dd * (R + Rn) * 0.5;
-          t += dd;
-          R = Rn;
-          pos = c;
-          *cp++ = static_cast<std::int32_t>(c);
+        if (nb != 0) {  // the greedy step: c unexplored in this plan
+          step_fresh(w, c, fl1_[e], ep);
           continue;
         }
       }
-      const std::uint32_t tw = st.toward[pos] & 0x0Fu;
+      const std::uint32_t tw = st_.toward[w.pos] & 0x0Fu;
       if (tw < 9 && tw != 4) d = static_cast<std::int32_t>(tw);
     }
     if (d < 0) {
-      const DirList& L = dirlists_[st.toward[pos] >> 4];
+      const DirList& L = dirlists_[st_.toward[w.pos] >> 4];
       // uniform neighbour: r is uniform below thresh here; else a fresh draw
       const std::uint32_t u = r < thresh ? (r * 65536u) / thresh : draw();
       d = L.d[(u * static_cast<std::uint32_t>(L.n)) >> 16];
     }
-    const std::intptr_t c = pos + off1_[d + 1];
-    double dd = fl1_[d + 1];
-    double Rn = R;
-    if (st.mark[c] < ep) {
-      dd += T[c];
-      Rn = R - mu[c];
-      Trest -= T[c];
-      if (kCountCells) --unexplored;
-      st.mark[c] = ep;
-    }
-    cost += dd * (R + Rn) * 0.5;
-    t += dd;
-    R = Rn;
-    pos = c;
-    *cp++ = static_cast<std::int32_t>(c);
-  } while (cp < cend && (!kCountCells || unexplored > 0));
+    step_into(w, w.pos + off1_[d + 1], fl1_[d + 1], ep);
+  } while (w.cp < cend && (!kCountCells || w.unexplored > 0));
   rbits_ = rbits;
   rleft_ = rleft;
-  s.pos = static_cast<std::int32_t>(pos);
-  s.depth = static_cast<std::int32_t>(cp - s.cells);
-  s.unexplored = unexplored;
-  s.R = R;
-  s.Trest = Trest;
-  s.cost = cost;
-  s.t = t;
+  return w;
 }
 
 std::int32_t Search::iterate(const std::int32_t* forced, std::int32_t nforced,
@@ -657,58 +630,57 @@ std::int32_t Search::iterate(const std::int32_t* forced, std::int32_t nforced,
       st_.mark[c] = in_.explored[c] ? kExploredMark : 0u;
     st_.epoch = 0;
   }
-  ++st_.epoch;
-  Sim s;
-  s.pos = in_.uav_cell;
-  s.R = tot_.R;
-  s.Trest = tot_.T;
-  s.cost = 0.0;
-  s.t = 0.0;
-  s.unexplored = tot_.count;
-  s.depth = 0;
-  std::int32_t path[kMaxHorizon + 1];
+  const std::uint32_t ep = ++st_.epoch;
+  Walk w{cells_, in_.uav_cell, tot_.count, tot_.R, tot_.T, 0.0, 0.0};
+  std::int32_t* const cend = cells_ + H_;
+  PlannerNode* path[kMaxHorizon + 1];
   std::int32_t plen = 0;
-  path[plen++] = 0;
-  std::int32_t node = 0;
-  bool in_tree = true;
+  path[plen++] = nodes_;
+  PlannerNode* node = nodes_;
   // Tree policy, with the forced actions first (seed iterations) or without
   // (every other iteration: the same steps, fewer tests); then the rollout.
-  while (nforced == 0 && s.depth < H_ && s.unexplored > 0) {
-    const PlannerNode& nd = nodes_[node];
-    if (nd.first_child < 0 && ((node != 0 && nd.visits < expand_visits_) || !expand(node, s))) break;
-    const std::int32_t ch = select(node);
-    if (ch < 0) break;
-    const bool fresh = nodes_[ch].visits == 0;
-    take(s, nodes_[ch]);
+  while (nforced == 0 && w.cp < cend && w.unexplored > 0) {
+    const PlannerNode& nd = *node;
+    if (nd.first_child < 0 &&
+        ((node != nodes_ && nd.visits < expand_visits_) ||
+         !expand(static_cast<std::int32_t>(node - nodes_), static_cast<std::int32_t>(w.pos))))
+      break;
+    PlannerNode* const ch = select(node);
+    if (ch == nullptr) break;
+    const bool fresh = ch->visits == 0;
+    take(w, *ch, ep);
     path[plen++] = ch;
     node = ch;
     if (fresh) break;
   }
-  while (nforced > 0 && s.depth < H_ && s.unexplored > 0 && (in_tree || s.depth < nforced)) {
-    bool is_forced = s.depth < nforced;
+  bool in_tree = true;
+  while (nforced > 0 && w.cp < cend && w.unexplored > 0 && (in_tree || depth(w) < nforced)) {
+    const std::int32_t dep = depth(w);
+    bool is_forced = dep < nforced;
     if (in_tree) {
       // Leaves get children once visited expand_visits times (forced paths at once): the
       // pool then lasts expand_visits times more iterations before the tree stops growing.
-      if (nodes_[node].first_child < 0 &&
-          ((node != 0 && !is_forced && nodes_[node].visits < expand_visits_) || !expand(node, s)))
+      if (node->first_child < 0 &&
+          ((node != nodes_ && !is_forced && node->visits < expand_visits_) ||
+           !expand(static_cast<std::int32_t>(node - nodes_), static_cast<std::int32_t>(w.pos))))
         in_tree = false;
     }
     if (in_tree) {
-      std::int32_t ch = -1;
+      PlannerNode* ch = nullptr;
       if (is_forced) {
-        const PlannerNode& p = nodes_[node];
+        const PlannerNode& p = *node;
         for (std::int32_t q = p.first_child; q < p.first_child + num_children(p); ++q)
-          if (nodes_[q].cell == forced[s.depth]) ch = q;
-        if (ch < 0 || closed(nodes_[ch])) {
-          nforced = s.depth;
+          if (nodes_[q].cell == forced[dep]) ch = nodes_ + q;
+        if (ch == nullptr || closed(*ch)) {
+          nforced = dep;
           is_forced = false;
-          ch = -1;
+          ch = nullptr;
         }
       }
-      if (ch < 0) ch = select(node);
-      if (ch >= 0) {
-        const bool fresh = nodes_[ch].visits == 0;
-        take(s, nodes_[ch]);
+      if (ch == nullptr) ch = select(node);
+      if (ch != nullptr) {
+        const bool fresh = ch->visits == 0;
+        take(w, *ch, ep);
         path[plen++] = ch;
         node = ch;
         if (fresh && !is_forced) in_tree = false;
@@ -717,33 +689,34 @@ std::int32_t Search::iterate(const std::int32_t* forced, std::int32_t nforced,
       in_tree = false;
     }
     if (is_forced) {
-      const std::int32_t d = dir_to(s, forced[s.depth]);
+      const std::int32_t d = dir_to(w.pos, forced[dep]);
       if (d >= 0) {
-        step_dir(s, d);
+        step_dir(w, d, ep);
         continue;
       }
-      nforced = s.depth;
+      nforced = dep;
     }
     break;  // out of the tree, nothing forced left: the rollout takes over
   }
   // count >= H_: every step finds an unexplored cell left somewhere
   const bool draws = rand_thresh_ > 0;
   if (tot_.count >= H_) {
-    draws ? rollout<false, true>(s, greedy_only) : rollout<false, false>(s, greedy_only);
+    w = draws ? rollout<false, true>(w, greedy_only) : rollout<false, false>(w, greedy_only);
   } else {
-    draws ? rollout<true, true>(s, greedy_only) : rollout<true, false>(s, greedy_only);
+    w = draws ? rollout<true, true>(w, greedy_only) : rollout<true, false>(w, greedy_only);
   }
+  const std::int32_t len = depth(w);
   double total;
   if (objective_ == PlanObjective::kHorizonMean) {
-    total = s.cost / s.t;
+    total = w.cost / w.t;
   } else if (objective_ == PlanObjective::kRate) {
-    total = (s.R - tot_.R) / s.t;  // minus the expected targets found per minute
+    total = (w.R - tot_.R) / w.t;  // minus the expected targets found per minute
   } else {
-    total = s.cost + s.R * s.Trest * 0.5;
+    total = w.cost + w.R * w.Trest * 0.5;
   }
-  bool closing = plen - 1 == s.depth;  // the last node ends the plan: nothing below it
+  bool closing = plen - 1 == len;  // the last node ends the plan: nothing below it
   for (std::int32_t k = plen - 1; k >= 0; --k) {
-    PlannerNode& nd = nodes_[path[k]];
+    PlannerNode& nd = *path[k];
     const std::uint32_t v = ++nd.visits;
     const double dv = static_cast<double>(v);
     nd.mean_cost += (total - nd.mean_cost) / dv;
@@ -758,13 +731,13 @@ std::int32_t Search::iterate(const std::int32_t* forced, std::int32_t nforced,
     }
   }
   if (plen > 1) {  // the root child on this path changed: one dirty score, two invalidate the cache
-    if (root_dirty_ >= 0 && root_dirty_ != path[1]) root_valid_ = false;
+    if (root_dirty_ != nullptr && root_dirty_ != path[1]) root_valid_ = false;
     root_dirty_ = path[1];
   }
   if (!have_cost_ || total < best_cost_) {
     best_cost_ = total;
-    best_len_ = s.depth;
-    for (std::int32_t k = 0; k < s.depth; ++k) best_cells_[k] = s.cells[k];
+    best_len_ = len;
+    for (std::int32_t k = 0; k < len; ++k) best_cells_[k] = cells_[k];
   }
   if (!have_cost_ || total < cmin_ || total > cmax_) {
     if (!have_cost_ || total < cmin_) cmin_ = total;

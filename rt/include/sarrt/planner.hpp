@@ -44,7 +44,7 @@ namespace sarrt {
 
 /// Maximum number of jump targets of MCTSJump (the paper uses 10).
 inline constexpr std::int32_t kMaxJumps = 16;
-/// Entries of the UCT exploration-bonus table: sqrt(ln N), exact below 512 visits, on
+/// Entries of the UCT exploration-bonus table: c sqrt(ln N), exact below 512 visits, on
 /// 5-significant-bit buckets of N above (mcts.cpp), so no log runs per visit.
 inline constexpr std::int32_t kBonusTable = 1024;
 
@@ -184,8 +184,8 @@ struct PlannerState {
   std::uint32_t mark[kMaxCells];   ///< per-plan explored marks (epoch stamps)
   std::int32_t queue[kMaxCells];   ///< breadth-first search scratch
   std::uint8_t toward[kMaxCells];  ///< per cell: low 4 bits the direction of a step toward the nearest unexplored cell, high 4 bits which neighbours exist
-  std::uint32_t nbord[kMaxCells];  ///< per cell: its unexplored neighbours' directions, 4 bits each, best greedy ratio first, 0xF ends
-  double bonus[kBonusTable];       ///< sqrt(ln N) per visit count or bucket, filled on demand (< 0: not yet)
+  std::uint32_t nbord[kMaxCells];  ///< per cell: its unexplored neighbours' directions + 1, 4 bits each, best greedy ratio first, 0 ends
+  double bonus[kBonusTable];       ///< c sqrt(ln N) (c: the exploration constant) per visit count or bucket, filled on demand (< 0: not yet)
   std::uint32_t epoch;
   std::uint64_t rng[4];            ///< xoshiro256** state
   Action prev[kMaxHorizon];        ///< previous best plan
