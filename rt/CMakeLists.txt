@@ -14,6 +14,13 @@ endif()
 target_compile_options(sarrt PRIVATE
   $<$<COMPILE_LANGUAGE:CXX>:-fno-exceptions -fno-rtti>
   -Wall -Wextra -Werror -Wconversion -Wdouble-promotion -Wshadow)
-# The planner's hot loops: sqrt without the errno branch (results unchanged:
-# IEEE sqrt either way; mcts.cpp reads no errno).
-set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/mcts.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+# The planner's hot loops (mcts.cpp): sqrt without the errno branch, and no SLP
+# vectorization (GCC pairs the scalar plan sums into vector operations that
+# cost more shuffles than they save). Results unchanged: IEEE sqrt either way,
+# mcts.cpp reads no errno, and the arithmetic is the same operation by operation.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/mcts.cpp PROPERTIES
+    COMPILE_OPTIONS "-fno-math-errno;-fno-tree-slp-vectorize")
+else()
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/mcts.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+endif()

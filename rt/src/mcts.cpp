@@ -23,15 +23,6 @@ namespace {
 
 static_assert(kMaxNodes >= 1 + 9 + kMaxJumps, "node pool must hold the root and its children");
 
-// GCC's SLP vectorizer pairs the rollout's scalar updates (R, Trest) into
-// vector operations that cost more shuffles than they save; the arithmetic is
-// the same either way (no contraction, no reassociation).
-#if defined(__GNUC__) && !defined(__clang__)
-#define SARRT_NO_SLP __attribute__((optimize("no-tree-slp-vectorize")))
-#else
-#define SARRT_NO_SLP
-#endif
-
 constexpr std::uint32_t kExploredMark = 0xFFFFFFFFu;
 constexpr std::int32_t kMaxRoot = 9 + kMaxJumps;
 static_assert(kMaxRoot < 64, "PlannerNode::flags holds the child count in 6 bits");
@@ -170,7 +161,7 @@ class Search {
   [[gnu::always_inline]] PlannerNode* select(PlannerNode* p) noexcept;
   PlannerNode* select_root(double k) noexcept;
   template <bool kCountCells, bool kDraws>
-  [[gnu::noinline]] SARRT_NO_SLP Walk rollout(Walk w, bool greedy_only) noexcept;
+  [[gnu::noinline]] Walk rollout(Walk w, bool greedy_only) noexcept;
 
   // The step arithmetic (docs/model.md 6), in one place: w moves into cell c,
   // d minutes (flight, plus T_c if it explores c), leaving Rn expected
