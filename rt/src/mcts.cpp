@@ -194,11 +194,17 @@ class Search {
     step_into(w, w.pos + lat_.doff[d], lat_.fl[d], ep);
   }
   /// The action of child node c (its cell: a neighbour, the UAV's own cell (fl[4] = 0), or a jump).
+  /// The root's children are nodes 1..nroot_ (the root is expanded first), their jump flights in root_jump_fl_.
   void take(Walk& w, const PlannerNode& c, std::uint32_t ep) noexcept {
     const std::int32_t cell = c.cell, pos = static_cast<std::int32_t>(w.pos);
-    const double fl = c.dir == kDirJump
-                          ? lat_.flight_ij(cell % lat_.nx - pos % lat_.nx, cell / lat_.nx - pos / lat_.nx)
-                          : lat_.fl[c.dir];
+    double fl;
+    if (c.dir != kDirJump) {
+      fl = lat_.fl[c.dir];
+    } else if (&c - nodes_ <= nroot_) {
+      fl = root_jump_fl_[&c - nodes_ - 1];
+    } else {
+      fl = lat_.flight_ij(cell % lat_.nx - pos % lat_.nx, cell / lat_.nx - pos / lat_.nx);
+    }
     step_into(w, cell, fl, ep);
   }
   std::int32_t depth(const Walk& w) const noexcept { return static_cast<std::int32_t>(w.cp - cells_); }
@@ -238,6 +244,7 @@ class Search {
   std::int32_t nroot_ = 0;
   std::int32_t root_cell_[kMaxRoot] = {};
   std::uint8_t root_dir_[kMaxRoot] = {};
+  double root_jump_fl_[kMaxRoot] = {};  ///< flight from the UAV to root child node q + 1
   std::int32_t greedy_root_ = 0;
 
   double cmin_ = 0.0, cmax_ = 0.0, range_ = 0.0;
@@ -450,6 +457,8 @@ bool Search::expand(std::int32_t node, std::int32_t pos) noexcept {
   used_ += k;
   for (std::int32_t q = 0; q < k; ++q)
     nodes_[first + q] = PlannerNode{0.0, 0u, -1, 0.0f, static_cast<std::uint16_t>(cells[q]), dirs[q], 0};
+  if (node == 0)  // what take() would compute from the UAV's cell
+    for (std::int32_t q = 0; q < k; ++q) root_jump_fl_[q] = lat_.flight(pos, cells[q]);
   nodes_[node].first_child = first;
   nodes_[node].flags = static_cast<std::uint8_t>(k);  // k <= 9 + kMaxJumps < 64
   return true;
