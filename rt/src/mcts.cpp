@@ -239,8 +239,8 @@ class Search {
   std::int32_t ui_ = 0, uj_ = 0;
 
   DirList dirlists_[16] = {};
-  std::intptr_t off1_[16] = {};  ///< cell offset of direction e - 1 (e = 1..9, as in nbord)
-  double fl1_[16] = {};          ///< flight time of direction e - 1
+  std::intptr_t off1_[10] = {};  ///< cell offset of direction e - 1 (e = 1..9, as in nbord)
+  double fl1_[10] = {};          ///< flight time of direction e - 1
   std::int32_t nroot_ = 0;
   std::int32_t root_cell_[kMaxRoot] = {};
   std::uint8_t root_dir_[kMaxRoot] = {};
