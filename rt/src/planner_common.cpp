@@ -67,16 +67,19 @@ std::int32_t greedy_target(const Lattice& lat, const PlannerInput& in, std::int3
   std::int32_t best = -1;
   double best_mu = 0.0, best_d = 1.0;
   const std::int32_t fi = from % lat.nx, fj = from / lat.nx;
-  for (std::int32_t c = 0; c < lat.n; ++c) {
-    if (in.explored[c]) continue;
-    bool skip = false;
-    for (std::int32_t k = 0; k < nskip; ++k) skip = skip || skip_cells[k] == c;
-    if (skip) continue;
-    const double d = lat.flight_ij(c % lat.nx - fi, c / lat.nx - fj) + in.explore_time[c];
-    if (best < 0 || greedy_better(in.mu[c], d, best_mu, best_d)) {
-      best = c;
-      best_mu = in.mu[c];
-      best_d = d;
+  for (std::int32_t j = 0, c = 0; j < lat.ny; ++j) {
+    for (std::int32_t i = 0; i < lat.nx; ++i, ++c) {  // c = j * nx + i, in index order
+      if (in.explored[c]) continue;
+      const double d = lat.flight_ij(i - fi, j - fj) + in.explore_time[c];
+      if (best < 0 || greedy_better(in.mu[c], d, best_mu, best_d)) {
+        // a skipped cell is left out; looked up only for a cell that would win
+        bool skip = false;
+        for (std::int32_t k = 0; k < nskip; ++k) skip = skip || skip_cells[k] == c;
+        if (skip) continue;
+        best = c;
+        best_mu = in.mu[c];
+        best_d = d;
+      }
     }
   }
   return best;
