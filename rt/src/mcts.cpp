@@ -160,6 +160,7 @@ class Search {
   bool expand(std::int32_t node, std::int32_t pos) noexcept;
   [[gnu::always_inline]] PlannerNode* select(PlannerNode* p) noexcept;
   PlannerNode* select_root(double k) noexcept;
+  [[gnu::noinline, gnu::cold]] double fill_bonus(std::uint32_t idx, std::uint32_t N) noexcept;
   template <bool kCountCells, bool kDraws>
   [[gnu::noinline]] Walk rollout(Walk w, bool greedy_only) noexcept;
 
@@ -475,15 +476,14 @@ inline PlannerNode* Search::select(PlannerNode* node) noexcept {
   const PlannerNode& p = *node;
   const std::int32_t first = p.first_child, end = first + num_children(p);
   const std::uint32_t N = p.visits > 0 ? p.visits : 1u;
-  std::uint32_t idx = N, base = N;
+  std::uint32_t idx = N;
   if (N >= static_cast<std::uint32_t>(kBonusExact)) {
-    const std::int32_t e = 31 - __builtin_clz(N);  // N >= 2^9: e in 9..31
-    const std::uint32_t m = N >> (e - 4);          // 16..31
-    idx = static_cast<std::uint32_t>(kBonusExact) + static_cast<std::uint32_t>(e - 9) * 16u + (m - 16u);
-    base = m << (e - 4);
+    // kBonusExact + (e - 9) * 16 + (m - 16) with e = floor(log2 N) in 9..31, m = N >> (e - 4) in 16..31
+    const std::uint32_t e = static_cast<std::uint32_t>(31 - __builtin_clz(N));
+    idx = 16u * e + (N >> (e - 4u)) + static_cast<std::uint32_t>(kBonusExact - 9 * 16 - 16);
   }
-  double& csl = st_.bonus[idx];  // c * sqrt(ln N)
-  if (csl < 0.0) csl = c_ * std::sqrt(std::log(static_cast<double>(base)));
+  double csl = st_.bonus[idx];  // c * sqrt(ln N)
+  if (csl < 0.0) csl = fill_bonus(idx, N);
   // score q = (c_max - mean) / (c_max - c_min) + c sqrt(ln N) / sqrt(n), ranked as
   // q * (c_max - c_min) - c_max = k / sqrt(n) - mean; closed children have mean +inf.
   const double k = csl * krange_;
@@ -520,6 +520,16 @@ inline PlannerNode* Search::select(PlannerNode* node) noexcept {
     }
   }
   return best;
+}
+
+double Search::fill_bonus(std::uint32_t idx, std::uint32_t N) noexcept {
+  std::uint32_t base = N;  // N below kBonusExact, else the bucket's lowest count m << (e - 4)
+  if (N >= static_cast<std::uint32_t>(kBonusExact)) {
+    const std::int32_t e = 31 - __builtin_clz(N);
+    base = (N >> (e - 4)) << (e - 4);
+  }
+  st_.bonus[idx] = c_ * std::sqrt(std::log(static_cast<double>(base)));
+  return st_.bonus[idx];
 }
 
 // The root's children's scores, cached: k changes only when the root's visit
