@@ -114,7 +114,11 @@ class Search {
   /// Costs one plan: forced[0..nforced) first (truncated at the first
   /// illegal move), then the tree policy, then the rollout policy.
   /// Returns the number of forced actions actually taken.
-  std::int32_t iterate(const std::int32_t* forced, std::int32_t nforced, bool greedy_only) noexcept;
+  std::int32_t iterate(const std::int32_t* forced, std::int32_t nforced, bool greedy_only) noexcept {
+    // fewer unexplored cells than actions: a plan can run out of cells to explore
+    return tot_.count < H_ ? iterate_t<true>(forced, nforced, greedy_only)
+                           : iterate_t<false>(forced, nforced, greedy_only);
+  }
 
   std::int32_t greedy_root_cell() const noexcept { return root_cell_[greedy_root_]; }
   bool root_closed() const noexcept { return closed(nodes_[0]); }
@@ -163,6 +167,9 @@ class Search {
   [[gnu::noinline, gnu::cold]] double fill_bonus(std::uint32_t idx, std::uint32_t N) noexcept;
   template <bool kCountCells, bool kDraws>
   [[gnu::noinline]] Walk rollout(Walk w, bool greedy_only) noexcept;
+  /// iterate(); kCountCells: stop a plan when no unexplored cell is left (tot_.count < H_).
+  template <bool kCountCells>
+  std::int32_t iterate_t(const std::int32_t* forced, std::int32_t nforced, bool greedy_only) noexcept;
 
   // The step arithmetic (docs/model.md 6), in one place: w moves into cell c,
   // d minutes (flight, plus T_c if it explores c), leaving Rn expected
@@ -633,8 +640,9 @@ Walk Search::rollout(Walk w, bool greedy_only) noexcept {
   return w;
 }
 
-std::int32_t Search::iterate(const std::int32_t* forced, std::int32_t nforced,
-                             bool greedy_only) noexcept {
+template <bool kCountCells>
+std::int32_t Search::iterate_t(const std::int32_t* forced, std::int32_t nforced,
+                               bool greedy_only) noexcept {
   if (st_.epoch >= kExploredMark - 1u) {  // wrap: restamp the marks
     for (std::int32_t c = 0; c < lat_.n; ++c)
       st_.mark[c] = in_.explored[c] ? kExploredMark : 0u;
@@ -649,7 +657,7 @@ std::int32_t Search::iterate(const std::int32_t* forced, std::int32_t nforced,
   PlannerNode* node = nodes_;
   // Tree policy, with the forced actions first (seed iterations) or without
   // (every other iteration: the same steps, fewer tests); then the rollout.
-  while (nforced == 0 && w.cp < cend && w.unexplored > 0) {
+  while (nforced == 0 && w.cp < cend && (!kCountCells || w.unexplored > 0)) {
     const PlannerNode& nd = *node;
     if (nd.first_child < 0 &&
         ((node != nodes_ && nd.visits < expand_visits_) ||
@@ -664,7 +672,7 @@ std::int32_t Search::iterate(const std::int32_t* forced, std::int32_t nforced,
     if (fresh) break;
   }
   bool in_tree = true;
-  while (nforced > 0 && w.cp < cend && w.unexplored > 0 && (in_tree || depth(w) < nforced)) {
+  while (nforced > 0 && w.cp < cend && (!kCountCells || w.unexplored > 0) && (in_tree || depth(w) < nforced)) {
     const std::int32_t dep = depth(w);
     bool is_forced = dep < nforced;
     if (in_tree) {
@@ -708,13 +716,7 @@ std::int32_t Search::iterate(const std::int32_t* forced, std::int32_t nforced,
     }
     break;  // out of the tree, nothing forced left: the rollout takes over
   }
-  // count >= H_: every step finds an unexplored cell left somewhere
-  const bool draws = rand_thresh_ > 0;
-  if (tot_.count >= H_) {
-    w = draws ? rollout<false, true>(w, greedy_only) : rollout<false, false>(w, greedy_only);
-  } else {
-    w = draws ? rollout<true, true>(w, greedy_only) : rollout<true, false>(w, greedy_only);
-  }
+  w = rand_thresh_ > 0 ? rollout<kCountCells, true>(w, greedy_only) : rollout<kCountCells, false>(w, greedy_only);
   const std::int32_t len = depth(w);
   double total;
   if (objective_ == PlanObjective::kHorizonMean) {
