@@ -33,7 +33,8 @@ ExternalProject_Add(targets_host_x86_64
   BINARY_DIR ${M7_HOST_BIN}
   CMAKE_ARGS -DCMAKE_BUILD_TYPE=Release -DCMAKE_C_COMPILER=gcc -DCMAKE_CXX_COMPILER=g++ -DSARRT_PROFILE=cortex_m7
   INSTALL_COMMAND "" BUILD_ALWAYS ON
-  BUILD_BYPRODUCTS ${M7_HOST_BIN}/sar-mkref ${M7_HOST_BIN}/sar-replay ${M7_HOST_BIN}/sar-bench-replay ${M7_HOST_BIN}/sar-node)
+  BUILD_BYPRODUCTS ${M7_HOST_BIN}/sar-mkref ${M7_HOST_BIN}/sar-replay ${M7_HOST_BIN}/sar-bench-replay ${M7_HOST_BIN}/sar-node
+                   ${M7_HOST_BIN}/sar-pieces)
 ExternalProject_Add(targets_host_aarch64
   SOURCE_DIR ${SARRT_TARGETS_DIR}/host
   BINARY_DIR ${M7_A64_BIN}
@@ -43,6 +44,19 @@ ExternalProject_Add(targets_host_aarch64
   BUILD_BYPRODUCTS ${M7_A64_BIN}/sar-replay ${M7_A64_BIN}/sar-bench-replay)
 
 # --- Packs, their const arrays, the references ------------------------------
+# pack2c writes each pack's const array and the header of its memory pieces
+# (pack_<mission>_pieces.h: sar-pieces = rt's memory_requirements_split with
+# factor segment 0 = M7_SEG0_BYTES = 460 KiB, which leaves 10.2 % of the
+# 512 KiB AXI SRAM free; the rest of the values, segment 1, goes to DTCM),
+# which the per-mission images compile h743_memory.cpp with.
+set(M7_SEG0_BYTES 471040)
+function(m7_pack2c mission pack)
+  add_custom_command(OUTPUT ${M7_GEN}/pack_${mission}.cpp ${M7_GEN}/pack_${mission}_pieces.h
+    COMMAND ${SARRT_PYTHON3} ${PROJECT_SOURCE_DIR}/tools/pack2c.py --header ${M7_GEN}/pack_${mission}_pieces.h
+            --pieces "${M7_HOST_BIN}/sar-pieces {pack} ${M7_SEG0_BYTES}" ${pack} ${M7_GEN}/pack_${mission}.cpp sarrt_pack
+    DEPENDS ${pack} ${PROJECT_SOURCE_DIR}/tools/pack2c.py targets_host_x86_64 ${M7_HOST_BIN}/sar-pieces
+    COMMENT "pack2c ${mission}.sarpack (and its memory pieces)")
+endfunction()
 set(M7_MISSIONS demo bayreuth)
 foreach(mission ${M7_MISSIONS})
   set(pack ${CMAKE_BINARY_DIR}/targets/data/${mission}.sarpack)
@@ -50,10 +64,7 @@ foreach(mission ${M7_MISSIONS})
     COMMAND ${SARRT_HOST_PRECOMPUTE} ${PROJECT_SOURCE_DIR}/data/missions/${mission}.toml -o ${pack} > ${pack}.txt
     DEPENDS ${SARRT_HOST_PRECOMPUTE} ${PROJECT_SOURCE_DIR}/data/missions/${mission}.toml
     COMMENT "sar-precompute ${mission}.toml (host)")
-  add_custom_command(OUTPUT ${M7_GEN}/pack_${mission}.cpp
-    COMMAND ${SARRT_PYTHON3} ${PROJECT_SOURCE_DIR}/tools/pack2c.py ${pack} ${M7_GEN}/pack_${mission}.cpp sarrt_pack
-    DEPENDS ${pack} ${PROJECT_SOURCE_DIR}/tools/pack2c.py
-    COMMENT "pack2c ${mission}.sarpack")
+  m7_pack2c(${mission} ${pack})
   add_custom_command(OUTPUT ${M7_GEN}/ref_${mission}.hpp
     COMMAND ${M7_HOST_BIN}/sar-mkref ${pack} ${M7_GEN}/ref_${mission}.hpp ref
     DEPENDS ${pack} targets_host_x86_64 ${M7_HOST_BIN}/sar-mkref
@@ -66,7 +77,7 @@ endforeach()
 # Stack depth report for tools/footprint: every object of the image.
 set(M7_SU_FLAGS -fstack-usage -fcallgraph-info=su)
 target_compile_options(sarrt PRIVATE ${M7_SU_FLAGS})
-add_library(m7_support STATIC ${M7_DIR}/startup.cpp ${M7_DIR}/semihost.cpp ${M7_DIR}/h743_memory.cpp
+add_library(m7_support STATIC ${M7_DIR}/startup.cpp ${M7_DIR}/semihost.cpp
             ${M7_COMMON}/replay.cpp ${M7_COMMON}/replay_obs.cpp ${M7_COMMON}/cases.cpp)
 target_include_directories(m7_support PUBLIC ${M7_DIR} ${M7_COMMON})
 target_link_libraries(m7_support PUBLIC sarrt)
@@ -91,12 +102,19 @@ if(SARRT_M7_LAYOUT STREQUAL "h743")
 else()
   set(M7_IMAGE_LD ${M7_DIR}/m7.ld)
 endif()
+# Each image compiles h743_memory.cpp itself: with SIZED (per mission) its
+# pieces are the sizes its pack needs (pack_<PACK>_pieces.h) and the image
+# runs only that pack; without, the cortex_m7 profile's capacity (any pack).
 function(m7_firmware name)
-  cmake_parse_arguments(F "" "PACK;LD" "SOURCES;DEFINES" ${ARGN})
+  cmake_parse_arguments(F "SIZED" "PACK;LD" "SOURCES;DEFINES" ${ARGN})
   if(NOT F_LD)
     set(F_LD ${M7_IMAGE_LD})
   endif()
-  add_executable(${name} ${F_SOURCES} $<TARGET_OBJECTS:m7_pack_${F_PACK}>)
+  add_executable(${name} ${F_SOURCES} ${M7_DIR}/h743_memory.cpp $<TARGET_OBJECTS:m7_pack_${F_PACK}>)
+  if(F_SIZED)
+    target_sources(${name} PRIVATE ${M7_GEN}/pack_${F_PACK}_pieces.h)  # generated before the image compiles
+    target_compile_definitions(${name} PRIVATE SARRT_M7_PIECES_HEADER="${M7_GEN}/pack_${F_PACK}_pieces.h")
+  endif()
   set_target_properties(${name} PROPERTIES SUFFIX ".elf")
   target_link_libraries(${name} PRIVATE m7_support)
   target_compile_definitions(${name} PRIVATE ${F_DEFINES})
@@ -112,14 +130,19 @@ endfunction()
 # reported (ld's warnings in the build log) and the ELF still written:
 # tools/footprint --memory reads the block table from it while the images
 # are on the flat layout. Never run.
-m7_firmware(sarrt-m7-h743-probe LD ${M7_H743_LD} PACK bayreuth SOURCES ${M7_DIR}/replay_main.cpp
+m7_firmware(sarrt-m7-h743-probe SIZED LD ${M7_H743_LD} PACK bayreuth SOURCES ${M7_DIR}/replay_main.cpp
             DEFINES SARRT_M7_REPLAY_STEPS=sarrt_targets::kReplayObsBayreuthCount
                     SARRT_M7_REPLAY_UPDATE_ITERS=sarrt_targets::kFullUpdateIterations
                     SARRT_M7_REPLAY_PLAN_ITERS=sarrt_targets::kFullPlanIterations)
 target_link_options(sarrt-m7-h743-probe PRIVATE -Wl,--noinhibit-exec)
 
 foreach(mission ${M7_MISSIONS})
-  m7_firmware(sarrt-m7-tests-${mission} PACK ${mission} SOURCES ${M7_DIR}/ontarget.cpp
+  if(mission STREQUAL "bayreuth")
+    set(sized SIZED)  # the 50 x 33 images: pieces sized for the mission (targets/README.md block table)
+  else()
+    set(sized)        # the demo images: the profile's capacity (the generic sizes)
+  endif()
+  m7_firmware(sarrt-m7-tests-${mission} ${sized} PACK ${mission} SOURCES ${M7_DIR}/ontarget.cpp
               DEFINES SARRT_M7_REF_HEADER="${M7_GEN}/ref_${mission}.hpp")
   add_dependencies(sarrt-m7-tests-${mission} m7_ref_${mission})
   set_source_files_properties(${M7_DIR}/ontarget.cpp PROPERTIES OBJECT_DEPENDS ${M7_GEN}/ref_${mission}.hpp)
@@ -130,7 +153,7 @@ m7_firmware(sarrt-m7-replay-ci PACK demo SOURCES ${M7_DIR}/replay_main.cpp
             DEFINES SARRT_M7_REPLAY_STEPS=sarrt_targets::kCiSteps
                     SARRT_M7_REPLAY_UPDATE_ITERS=sarrt_targets::kCiUpdateIterations
                     SARRT_M7_REPLAY_PLAN_ITERS=sarrt_targets::kCiPlanIterations)
-m7_firmware(sarrt-m7-replay-full PACK bayreuth SOURCES ${M7_DIR}/replay_main.cpp
+m7_firmware(sarrt-m7-replay-full SIZED PACK bayreuth SOURCES ${M7_DIR}/replay_main.cpp
             DEFINES SARRT_M7_REPLAY_STEPS=sarrt_targets::kReplayObsBayreuthCount
                     SARRT_M7_REPLAY_UPDATE_ITERS=sarrt_targets::kFullUpdateIterations
                     SARRT_M7_REPLAY_PLAN_ITERS=sarrt_targets::kFullPlanIterations)
@@ -260,10 +283,7 @@ if(EXISTS ${SARRT_HOST_HIL})
     COMMAND ${SARRT_HOST_HIL} --scenario ${PROJECT_SOURCE_DIR}/hil/scenarios/D.toml --write-pack ${hil_pack} > ${hil_pack}.txt
     DEPENDS ${SARRT_HOST_HIL} ${PROJECT_SOURCE_DIR}/hil/scenarios/D.toml
     COMMENT "sar-hil --write-pack (scenario D, host)")
-  add_custom_command(OUTPUT ${M7_GEN}/pack_hil_D.cpp
-    COMMAND ${SARRT_PYTHON3} ${PROJECT_SOURCE_DIR}/tools/pack2c.py ${hil_pack} ${M7_GEN}/pack_hil_D.cpp sarrt_pack
-    DEPENDS ${hil_pack} ${PROJECT_SOURCE_DIR}/tools/pack2c.py
-    COMMENT "pack2c hil_D.sarpack")
+  m7_pack2c(hil_D ${hil_pack})
   add_library(m7_pack_hil_D OBJECT ${M7_GEN}/pack_hil_D.cpp)
   set(HIL_DEVICE_DIR ${PROJECT_SOURCE_DIR}/hil/device)
   add_library(m7_hil_device STATIC ${HIL_DEVICE_DIR}/mavlink.cpp ${HIL_DEVICE_DIR}/node.cpp ${HIL_DEVICE_DIR}/journal.cpp ${HIL_DEVICE_DIR}/geo.cpp)
@@ -271,11 +291,11 @@ if(EXISTS ${SARRT_HOST_HIL})
   target_link_libraries(m7_hil_device PUBLIC sarrt)
   target_compile_options(m7_hil_device PRIVATE ${M7_SU_FLAGS} -Wall -Wextra -Werror -Wconversion -Wshadow)
   set_property(TARGET m7_hil_device PROPERTY CXX_COMPILER_LAUNCHER "")
-  m7_firmware(sarrt-m7-node PACK hil_D SOURCES ${M7_DIR}/node_main.cpp ${M7_DIR}/flash_journal.cpp)
+  m7_firmware(sarrt-m7-node SIZED PACK hil_D SOURCES ${M7_DIR}/node_main.cpp ${M7_DIR}/flash_journal.cpp)
   target_link_libraries(sarrt-m7-node PRIVATE m7_hil_device)
   # Test build: a power cut (SYSRESETREQ) 20 bytes into the record of
   # observation 3 on the cold start: 32 header + 64 session + 3 x 64 + 20.
-  m7_firmware(sarrt-m7-node-powercut PACK hil_D SOURCES ${M7_DIR}/node_main.cpp ${M7_DIR}/flash_journal.cpp
+  m7_firmware(sarrt-m7-node-powercut SIZED PACK hil_D SOURCES ${M7_DIR}/node_main.cpp ${M7_DIR}/flash_journal.cpp
               DEFINES SARRT_M7_POWER_CUT_AT=308)
   target_link_libraries(sarrt-m7-node-powercut PRIVATE m7_hil_device)
 

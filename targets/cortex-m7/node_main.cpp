@@ -33,6 +33,7 @@
 // on QEMU finds the sector zeroed: no header, so it is formatted.
 #include "flash_journal.hpp"
 #include "node.hpp"
+#include "h743.hpp"
 #include "h743_memory.hpp"
 #include "semihost.hpp"
 
@@ -64,9 +65,11 @@ constexpr std::uint32_t kSysTickPriority = 0x80;  // below the UART's 0
 using Vector = void (*)();
 alignas(256) Vector g_ram_vectors[16 + 32];
 
-// RX ring buffer (single producer: the ISR; single consumer: the loop).
+// RX ring buffer (single producer: the ISR; single consumer: the loop). In
+// SRAM4 beside the part data: DTCM holds the stack and factor segment 1
+// (h743_memory.cpp), and 4 KiB more there would leave it < 10 % free.
 constexpr std::uint32_t kRing = 4096;
-std::uint8_t g_ring[kRing];
+SARRT_M7_IN_SRAM4 std::uint8_t g_ring[kRing];
 volatile std::uint32_t g_head = 0, g_tail = 0;  // head: written by the ISR
 volatile std::uint32_t g_rx_dropped = 0, g_rx_isr_bytes = 0;
 
@@ -282,7 +285,9 @@ int main() {
     }
     j.emit();
   }
-  // The runtime's pieces in the H743's RAM blocks (h743_memory.cpp).
+  // The runtime's pieces in the H743's RAM blocks (h743_memory.cpp), sized
+  // for the flash pack (a line says why if they do not fit it).
+  (void)m7::h743_memory_fits(sarrt_pack, sarrt_pack_len);
   sarrt_hil::NodeBuffers buf{nullptr, nullptr, 0, sarrt_pack_len, sarrt_pack};
   buf.mem = &m7::h743_memory();
   buf.journal = mounted == sarrt_hil::FlashJournalStorage::Mount::kFailed ? nullptr : &journal;

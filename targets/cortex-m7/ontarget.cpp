@@ -105,12 +105,12 @@ void test_factor() {
   sarrt::PackView view{};
   sarrt::Status st = sarrt::validate_pack(sarrt_pack, sarrt_pack_len, pack_scratch(), &view);
   // Before init() the state piece is free storage: the table, then its eigenvalues.
+  // (A per-mission state piece holds the mission's nx + ny eigenvalues only.)
   constexpr std::size_t kLamOff = (sizeof(sarrt::GmrfTable) + 7) / 8 * 8;
-  static_assert(kLamOff + sizeof(double) * (sarrt::kMaxCells + 1) <= SARRT_PIECE_STATE_BYTES_CORTEX_M7,
-                "the eigenvalue table fits the state piece");
+  static_assert(kLamOff <= SARRT_STATE_FIXED_BYTES, "the table fits the state piece's fixed part");
   sarrt::GmrfTable& gmrf = in_piece<sarrt::GmrfTable>(sarrt::Piece::kState);
   gmrf.lam = reinterpret_cast<double*>(piece(sarrt::Piece::kState) + kLamOff);
-  gmrf.lam_capacity = sarrt::kMaxCells + 1;
+  gmrf.lam_capacity = static_cast<std::int32_t>((piece_bytes(sarrt::Piece::kState) - kLamOff) / sizeof(double));
   sarrt::LaplaceModel m{};
   if (st == sarrt::Status::kOk) st = sarrt::gmrf_init(view, &gmrf);
   if (st == sarrt::Status::kOk) st = sarrt::laplace_model_init(view, 0, gmrf, &m);
@@ -196,6 +196,10 @@ void test_replay() {
 
 int main() {
   m7::write0("sarrt on-target tests (Cortex-M7, QEMU mps2-an500)\n");
+  check(m7::h743_memory_sized_per_mission() ? "memory: pieces sized for this mission fit its pack"
+                                            : "memory: capacity-sized pieces fit the pack",
+        m7::h743_memory_fits(sarrt_pack, sarrt_pack_len));
+  check("memory: a truncated pack is refused before init", !m7::h743_memory_check(sarrt_pack, sarrt_pack_len - 8, nullptr));
   test_pack();
   test_factor();
   test_step();

@@ -19,6 +19,7 @@ std::uint32_t g_t0;
 }  // namespace
 
 int main() {
+  if (!m7::h743_memory_fits(sarrt_pack, sarrt_pack_len)) return 1;
   const bool paper = sarrt_pack_len > 500000;  // the 50 x 33 pack
   const sarrt_targets::ReplayConfig cfg{sarrt_pack,
                                         sarrt_pack_len,

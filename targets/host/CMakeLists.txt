@@ -8,6 +8,8 @@
 #   sar-replay        mission replay -> decision log on stdout
 #   sar-bench-replay  per-step update / plan times over a replay
 #   sar-mkref         references of the on-target tests (generated header)
+#   sar-pieces        a pack's memory pieces (memory_requirements), read by
+#                     tools/pack2c.py --header for the per-mission firmware
 #   sar-node          the HIL node (hil/device over stdin/stdout), the reference
 #                     of the Cortex-M7 node firmware's link test (same profile)
 cmake_minimum_required(VERSION 3.20)
@@ -30,7 +32,7 @@ target_include_directories(sarrt_targets_common PUBLIC ${common})
 target_link_libraries(sarrt_targets_common PUBLIC sarrt)
 target_compile_options(sarrt_targets_common PRIVATE -fno-exceptions -fno-rtti -Wall -Wextra -Werror -Wconversion)
 
-foreach(t sar-replay sar-bench-replay sar-mkref)
+foreach(t sar-replay sar-bench-replay sar-mkref sar-pieces)
   string(REPLACE "sar-" "" src ${t})
   string(REPLACE "-" "_" src ${src})
   add_executable(${t} ${CMAKE_CURRENT_SOURCE_DIR}/${src}.cpp)
