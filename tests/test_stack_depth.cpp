@@ -8,8 +8,8 @@
 // region of kRegionBytes with an inaccessible guard below it; the deepest
 // byte the call wrote, measured from the thread function's own frame, must
 // stay within the budget: the M7 images' 12 KiB stack (targets/cortex-m7/
-// h743.ld STACK_SIZE) in optimized builds (64-bit frames are at least as
-// large as the 32-bit M7's), more in unoptimized and sanitizer builds. The
+// h743.ld STACK_SIZE; 64-bit frames are at least as large as the 32-bit
+// M7's), more in sanitizer builds (redzones around the locals). The
 // region is much larger than the budget, so a large local is measured and
 // reported, not a crash. On the committed pack rt16x12 (both parts), warm
 // state along a whole mission; no CHOLMOD or GDAL, so every target runs it.
@@ -36,10 +36,8 @@ using sarrt::Status;
 constexpr std::size_t kM7StackBytes = 12u * 1024u;
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
 constexpr std::size_t kBudget = 8u * kM7StackBytes;  // redzones around every local
-#elif !defined(__OPTIMIZE__)
-constexpr std::size_t kBudget = 4u * kM7StackBytes;  // -O0: every temporary has its own slot
 #else
-constexpr std::size_t kBudget = kM7StackBytes;
+constexpr std::size_t kBudget = kM7StackBytes;  // release 5,415 bytes, debug (-O0) 5,103 on x86-64
 #endif
 constexpr std::size_t kRegionBytes = 1024u * 1024u;  // the thread's stack: room to measure a large frame
 constexpr std::size_t kGuardBytes = 64u * 1024u;     // PROT_NONE below it
