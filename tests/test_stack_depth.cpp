@@ -8,8 +8,9 @@
 // region of kRegionBytes with an inaccessible guard below it; the deepest
 // byte the call wrote, measured from the thread function's own frame, must
 // stay within the budget: the M7 images' 12 KiB stack (targets/cortex-m7/
-// h743.ld STACK_SIZE; 64-bit frames are at least as large as the 32-bit
-// M7's), more in sanitizer builds (redzones around the locals). The
+// h743.ld STACK_SIZE; the deepest call takes about as much on x86-64,
+// 5,415 bytes, as on the M7, 5,228 measured), more in sanitizer builds
+// (redzones around the locals). The
 // region is much larger than the budget, so a large local is measured and
 // reported, not a crash. On the committed pack rt16x12 (both parts), warm
 // state along a whole mission; no CHOLMOD or GDAL, so every target runs it.
