@@ -36,7 +36,7 @@ using sarrt::Status;
 // The M7 images' stack (h743.ld: STACK_SIZE = 0x3000).
 constexpr std::size_t kM7StackBytes = 12u * 1024u;
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-constexpr std::size_t kBudget = 8u * kM7StackBytes;  // redzones around every local
+constexpr std::size_t kBudget = 2u * kM7StackBytes;  // redzones around every local (asan preset: 8,392 bytes)
 #else
 constexpr std::size_t kBudget = kM7StackBytes;  // release 5,415 bytes, debug (-O0) 5,103 on x86-64
 #endif
