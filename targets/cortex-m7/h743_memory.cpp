@@ -18,8 +18,9 @@
 //                      firmware's own .data/.bss
 //   AXI SRAM (512 KiB) factor values segment 0 (the planner's tree and
 //                      init's validation scratch overlap it)
-//   SRAM1-3  (288 KiB) the scratch, the posteriors, the belief map, the state
-//   SRAM4    ( 64 KiB) the part data (observations)
+//   SRAM1-3  (288 KiB) the scratch, the posteriors, the belief map (and
+//                      the state at capacity size)
+//   SRAM4    ( 64 KiB) the part data (observations), the state (per mission)
 // The factor values are the only piece that can be split, so they fill the
 // two blocks whose other contents are fixed (the stack in DTCM); the other
 // pieces fill SRAM1-3 and SRAM4. tools/footprint --memory prints the
@@ -45,9 +46,9 @@ constexpr bool kPerMission = true;
 // The mission's pieces leave each block of fixed contents >= 10 % free (the
 // firmware's own .bss comes on top: the block table checks the linked image).
 static_assert(10u * kSeg0Bytes <= 9u * kAxiBytes, "factor segment 0 leaves < 10 % of AXI SRAM free");
-static_assert(10u * (kScratch + kPosteriors + kBelief + kState) <= 9u * kSram123Bytes,
+static_assert(10u * (kScratch + kPosteriors + kBelief) <= 9u * kSram123Bytes,
               "the pieces in SRAM1-3 leave < 10 % of it free");
-static_assert(10u * kPartData <= 9u * kSram4Bytes, "the part data leave < 10 % of SRAM4 free");
+static_assert(10u * (kPartData + kState) <= 9u * kSram4Bytes, "the pieces in SRAM4 leave < 10 % of it free");
 #else
 constexpr std::size_t kState = SARRT_PIECE_STATE_BYTES_CORTEX_M7, kPartData = SARRT_PIECE_PART_DATA_BYTES_CORTEX_M7,
                       kPosteriors = SARRT_PIECE_POSTERIORS_BYTES_CORTEX_M7, kBelief = SARRT_PIECE_BELIEF_BYTES_CORTEX_M7,
@@ -76,8 +77,12 @@ SARRT_M7_PIECE(factor_seg0, SARRT_M7_IN_AXI, kSeg0Bytes);
 SARRT_M7_PIECE(scratch, SARRT_M7_IN_SRAM123, kScratch);
 SARRT_M7_PIECE(posteriors, SARRT_M7_IN_SRAM123, kPosteriors);
 SARRT_M7_PIECE(belief, SARRT_M7_IN_SRAM123, kBelief);
-SARRT_M7_PIECE(state, SARRT_M7_IN_SRAM123, kState);
 SARRT_M7_PIECE(part_data, SARRT_M7_IN_SRAM4, kPartData);
+#if defined(SARRT_M7_PIECES_HEADER)
+SARRT_M7_PIECE(state, SARRT_M7_IN_SRAM4, kState);  // 2,200 bytes for 50 x 33: SRAM1-3 keeps 11.6 % free
+#else
+SARRT_M7_PIECE(state, SARRT_M7_IN_SRAM123, kState);  // 14,744 bytes at capacity: SRAM4 would keep 1.8 %
+#endif
 
 #if defined(SARRT_M7_PIECES_HEADER)
 // The CRC of the pack the pieces were sized for, as a symbol: tools/footprint
