@@ -35,7 +35,6 @@
 #endif
 
 namespace {
-constexpr std::size_t kAxiBytes = 512u * 1024u, kSram123Bytes = 288u * 1024u, kSram4Bytes = 64u * 1024u;  // h743.ld
 #if defined(SARRT_M7_PIECES_HEADER)
 constexpr std::size_t kState = SARRT_MISSION_PIECE_STATE_BYTES, kPartData = SARRT_MISSION_PIECE_PART_DATA_BYTES,
                       kPosteriors = SARRT_MISSION_PIECE_POSTERIORS_BYTES, kBelief = SARRT_MISSION_PIECE_BELIEF_MAP_BYTES,
@@ -43,12 +42,9 @@ constexpr std::size_t kState = SARRT_MISSION_PIECE_STATE_BYTES, kPartData = SARR
 constexpr std::size_t kSeg1Bytes =
     SARRT_MISSION_PIECE_FACTOR_VALUES_1_BYTES > 0u ? SARRT_MISSION_PIECE_FACTOR_VALUES_1_BYTES : 8u;
 constexpr bool kPerMission = true;
-// The mission's pieces leave each block of fixed contents >= 10 % free (the
-// firmware's own .bss comes on top: the block table checks the linked image).
-static_assert(10u * kSeg0Bytes <= 9u * kAxiBytes, "factor segment 0 leaves < 10 % of AXI SRAM free");
-static_assert(10u * (kScratch + kPosteriors + kBelief) <= 9u * kSram123Bytes,
-              "the pieces in SRAM1-3 leave < 10 % of it free");
-static_assert(10u * (kPartData + kState) <= 9u * kSram4Bytes, "the pieces in SRAM4 leave < 10 % of it free");
+// Whether each block keeps >= 10 % free is checked on the linked image (the
+// firmware's own .bss comes on top): tools/footprint --memory-check, CTest
+// m7_block_table_up_to_date; a block that overflows fails the link.
 #else
 constexpr std::size_t kState = SARRT_PIECE_STATE_BYTES_CORTEX_M7, kPartData = SARRT_PIECE_PART_DATA_BYTES_CORTEX_M7,
                       kPosteriors = SARRT_PIECE_POSTERIORS_BYTES_CORTEX_M7, kBelief = SARRT_PIECE_BELIEF_BYTES_CORTEX_M7,
