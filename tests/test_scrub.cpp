@@ -285,6 +285,73 @@ TEST(Scrub, NanExploreTimeAndHugeCovariateAfterInit) {
   }
 }
 
+namespace {
+// A clock that changes one pack byte at its flip_at-th reading: a change
+// DURING an update or plan call (after the guard at its start). The clock is
+// read before each factorization (update) and each planner iteration (plan).
+struct FlipClock {
+  std::uint8_t* byte = nullptr;
+  std::uint64_t reads = 0, flip_at = 0, t = 0;
+};
+std::uint64_t flip_now(void* ctx) {
+  auto* c = static_cast<FlipClock*>(ctx);
+  if (++c->reads == c->flip_at) *c->byte ^= 0x01u;
+  return c->t += 1000;
+}
+constexpr std::uint64_t kFarDeadline = std::uint64_t{1} << 60;  // never reached: the caps end the calls
+
+// Warm start, then an observation of an unexplored cell (so that update has work).
+void warm_with_pending(sarrt::Workspace& ws, Pack& p) {
+  warm_start(ws, p);
+  for (std::int32_t c = 0; c < sarrt::num_cells(ws); ++c)
+    if (!sarrt::explored(ws, c)) {
+      ASSERT_EQ(sarrt::observe(ws, {c, 0, 0, 1.0}), Status::kOk);
+      return;
+    }
+}
+}  // namespace
+
+// A pack byte changed in the middle of an update or a plan call (from the
+// clock callback, after the guard at the call's start): the call's result,
+// computed on changed bytes, is not returned as good: kCorruptPack, the
+// belief and the last plan as before the call, the workspace marked, every
+// later call refused. The number of clock readings of a clean call (same
+// warm state) places the change in its middle.
+TEST(Scrub, ChangeDuringUpdateOrPlanIsRefusedAtTheEnd) {
+  Pack p = load("small_bumps.sarpack");
+  auto ws = std::make_unique<sarrt::Workspace>();
+  auto clean = std::make_unique<sarrt::Workspace>();
+  for (const bool in_plan : {false, true}) {
+    warm_with_pending(*clean, p);
+    warm_with_pending(*ws, p);
+    ASSERT_FALSE(HasFatalFailure());
+    const sarrt::PackView* view = sarrt::pack_view(*ws);
+    // The lowest byte of a covariate (update) / of an explore time (plan): one ulp.
+    auto* byte = reinterpret_cast<std::uint8_t*>(const_cast<double*>(in_plan ? view->explore_time + 1 : view->covariates + 2));
+    const sarrt::Budget b{in_plan ? kPlan.max_iterations : kUpdate.max_iterations, kFarDeadline};
+    FlipClock count;
+    const sarrt::Clock counting{flip_now, &count};
+    sarrt::Plan plan{};
+    if (in_plan) ASSERT_EQ(sarrt::plan(*clean, b, &counting, &plan), Status::kOk);
+    else ASSERT_EQ(sarrt::update(*clean, b, &counting, nullptr), Status::kOk);
+    ASSERT_GE(count.reads, 4u) << (in_plan ? "plan" : "update");
+    const std::int32_t N = sarrt::num_cells(*ws);
+    const std::vector<double> mu(sarrt::belief(*ws), sarrt::belief(*ws) + N);
+    const sarrt::PlanDiagnostics last = sarrt::diagnostics(*ws).last_plan;
+    FlipClock flip;
+    flip.byte = byte;
+    flip.flip_at = count.reads / 2;
+    const sarrt::Clock flipping{flip_now, &flip};
+    const Status s = in_plan ? sarrt::plan(*ws, b, &flipping, &plan) : sarrt::update(*ws, b, &flipping, nullptr);
+    const std::string what = in_plan ? "changed during plan" : "changed during update";
+    EXPECT_GE(flip.reads, flip.flip_at) << what;  // the byte was changed inside the call
+    EXPECT_EQ(s, Status::kCorruptPack) << what;
+    EXPECT_EQ(finding(*ws), sarrt::ScrubFinding::kGuardMismatch) << what;
+    *byte ^= 0x01u;  // put back: the mark is sticky
+    expect_refused_and_kept(*ws, mu, last, what);
+  }
+}
+
 // The C twin.
 TEST(Scrub, CApi) {
   Pack p = load("tiny_persons.sarpack");

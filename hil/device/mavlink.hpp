@@ -94,6 +94,9 @@ class Decoder {
   std::size_t push(const std::uint8_t* p, std::size_t n) noexcept;
   /// Extracts the next valid frame into *f; false when more bytes are needed.
   bool poll(Frame* f) noexcept;
+  /// Bytes taken by push() and not yet consumed by poll(): every byte pushed
+  /// is, at any time, in a returned frame, counted in bytes_skipped, or here.
+  std::int32_t buffered() const noexcept { return n_; }
 
   std::uint32_t frames_ok = 0;
   std::uint32_t crc_errors = 0;

@@ -251,10 +251,14 @@ std::int32_t run_node(NodeLink& tx, NodeBuffers& buf, const sarrt::Clock* clock,
   bool have_origin = false;
   GpsGlobalOrigin origin{};
   LocalFrame frame{};
+  // The running mission's lattice, copied when init validated it: setpoints
+  // never read the live pack, which may have changed since (a transfer into
+  // the only buffer, a bit flip; found by fuzz_node: nx 0, division by zero,
+  // tests/fuzz/repro_node/setpoint_after_live_pack_changed.bin).
+  sarrt::MissionInfo mission{};
   auto update_frame = [&]() {
     frame = LocalFrame{};
-    if (have_origin && core.ready())
-      frame = local_frame(*sarrt::pack_view(*core.workspace())->mission, origin.latitude * 1e-7, origin.longitude * 1e-7);
+    if (have_origin && core.ready()) frame = local_frame(mission, origin.latitude * 1e-7, origin.longitude * 1e-7);
   };
   bool first_heartbeat = true;
 
@@ -324,6 +328,7 @@ std::int32_t run_node(NodeLink& tx, NodeBuffers& buf, const sarrt::Clock* clock,
     pk.have_live_session = true;
     corrupt_reported = false;
     moving = false;
+    mission = *sarrt::pack_view(*core.workspace())->mission;
     update_frame();
   };
 
@@ -492,7 +497,7 @@ std::int32_t run_node(NodeLink& tx, NodeBuffers& buf, const sarrt::Clock* clock,
             moving = d.cell >= 0;
             move_cell = d.cell;
             if (moving) {
-              send_setpoint(tx, *sarrt::pack_view(*core.workspace())->mission, frame, move_cell, d.obs_id);
+              send_setpoint(tx, mission, frame, move_cell, d.obs_id);
               last_setpoint_ms = io.now_ms();
             }
           } else if (a == NodeCore::Apply::kOutOfOrder) {
@@ -533,7 +538,7 @@ std::int32_t run_node(NodeLink& tx, NodeBuffers& buf, const sarrt::Clock* clock,
     }
     const std::uint64_t now = io.now_ms();
     if (moving && core.ready() && now - last_setpoint_ms >= cfg.setpoint_ms) {
-      send_setpoint(tx, *sarrt::pack_view(*core.workspace())->mission, frame, move_cell, static_cast<std::uint32_t>(now));
+      send_setpoint(tx, mission, frame, move_cell, static_cast<std::uint32_t>(now));
       last_setpoint_ms = now;
     }
     if (cfg.heartbeat_ms > 0 && (first_heartbeat || now - last_heartbeat_ms >= cfg.heartbeat_ms)) {

@@ -341,6 +341,11 @@ Status validate(const void* bytes, std::size_t len, PackScratch* scratch, PackVi
   if (!all_finite(geo, 7) || m.hx <= 0.0 || m.hy <= 0.0 || m.speed_mps <= 0.0 || m.width_m <= 0.0 ||
       m.height_m <= 0.0 || m.start_cell >= N64 || m.injury_enabled > 1u)
     return Status::kCorruptPack;
+  // A cell size the prior's scaling (Q = tau^2 a (...), a = hx hy) survives in
+  // double: an hx of 4.5e-307 with the Laplacian of 80 m cells validated and
+  // then failed init (found by fuzz_pack_nocrc: tests/fuzz/repro/cell_size_4e-307.sarpack).
+  if (m.hx < kMinCellSizeM || m.hy < kMinCellSizeM || m.hx > kMaxCellSizeM || m.hy > kMaxCellSizeM)
+    return Status::kCorruptPack;
   v.n_cells = N;
 
   const auto sid = [](SectionId s) { return static_cast<std::uint32_t>(s); };

@@ -470,6 +470,10 @@ Status update(Workspace& wsp, const Budget& budget, const Clock* clock, UpdateRe
       ws.dirty[k] = false;
     if (severity(rep.part[k].outcome) > severity(rep.outcome)) rep.outcome = rep.part[k].outcome;
   }
+  // The guard again, after the kernels: a pack changed DURING the call gives
+  // kCorruptPack, not a result computed on changed bytes returned as good
+  // (the belief is not refreshed from it; scrub.hpp).
+  if (scrub_guard(ws.scrub) != Status::kOk) return Status::kCorruptPack;
   ws.n_in_posterior = ws.post[0].n_visited;
   rep.observations = ws.n_in_posterior;
   refresh_belief(ws);
@@ -493,11 +497,16 @@ Status plan(Workspace& wsp, const Budget& budget, const Clock* clock, Plan* out)
     case Strategy::kMctsJump:
       planner_restore(ws.planner_keep, *ws.planner);
       s = plan_mcts(in, po, *ws.planner, budget, clock, out);
-      planner_save(*ws.planner, ws.planner_keep);
       break;
     case Strategy::kGreedy: s = plan_greedy(in, po, out); break;
     case Strategy::kLawnmower: s = plan_lawnmower(in, po, out); break;
   }
+  // The guard again, after the planner: a plan made on a pack changed during
+  // the call is refused, not returned as good, and the search tree is not
+  // kept (the previous best plan stays; scrub.hpp).
+  if (scrub_guard_plan(ws.scrub) != Status::kOk) return Status::kCorruptPack;
+  if (ws.opt.strategy == Strategy::kMcts || ws.opt.strategy == Strategy::kMctsJump)
+    planner_save(*ws.planner, ws.planner_keep);
   if (s == Status::kOk) ws.last_plan = out->diag;
   return s;
 }

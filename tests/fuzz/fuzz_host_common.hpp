@@ -69,13 +69,28 @@ int host_input(std::size_t size, Body&& body) {
   }
 
 /// A per-process scratch directory (removed by the OS's tmp cleaning; the
-/// files in it are rewritten per input).
+/// files in it are rewritten per input). In memory (/dev/shm) where there is
+/// one: fuzz_covariate_csv writes its input there per execution, and on the
+/// disk of the shared machine that write waited for I/O (3,000 executions:
+/// 15.9 s wall, 1.67 s CPU; 5.95 s, 1.10 s in /dev/shm; tests/fuzz/README.md).
 inline const std::string& scratch_dir() {
   static const std::string d = [] {
-    const auto p = std::filesystem::temp_directory_path() / ("sarrt_fuzz_" + std::to_string(::getpid()));
+    std::error_code ec;
+    const std::filesystem::path shm = "/dev/shm";
+    const std::filesystem::path base =
+        std::filesystem::is_directory(shm, ec) ? shm : std::filesystem::temp_directory_path();
+    const auto p = base / ("sarrt_fuzz_" + std::to_string(::getpid()));
     std::filesystem::create_directories(p);
     return p.string();
   }();
+  // Removed at a normal exit (memory, not disk: do not leave it behind).
+  static const struct Remove {
+    ~Remove() {
+      std::error_code ec;
+      std::filesystem::remove_all(d, ec);
+    }
+  } remove_at_exit;
+  (void)remove_at_exit;
   return d;
 }
 

@@ -11,8 +11,11 @@
 //  - a frame with canonical truncation and compat 0 re-encodes through
 //    encode_frame to exactly those bytes, and every frame re-decodes to itself;
 //  - the payload is zero-extended to the message's full length (len <= it);
-//  - counters: frames_ok = frames returned; bytes pushed = bytes_skipped +
-//    bytes of the decoded frames + bytes still buffered (< 2 * kMaxFrame);
+//  - counters: frames_ok = frames returned; after every push and poll,
+//    exactly: bytes taken by push = bytes_skipped + bytes of the decoded
+//    frames + Decoder::buffered() (so a byte dropped without its
+//    bytes_skipped increment is found at the poll that drops it), and at the
+//    end buffered() < 2 * kMaxFrame;
 //  - the split does not matter: one byte per push gives the same frames and
 //    the same counters.
 // Host test code (device headers).
@@ -117,10 +120,13 @@ Result decode(const std::uint8_t* s, std::size_t n, std::uint32_t seed) {
     const std::size_t took = d.push(s + off, piece);
     MAV_CHECK(took <= piece);
     off += took;
+    MAV_CHECK(off == d.bytes_skipped + r.decoded_bytes + static_cast<std::size_t>(d.buffered()));
     while (d.poll(&f)) {
       ++r.n_frames;
       check_frame(f, s, n, &pos, &r);
+      MAV_CHECK(off == d.bytes_skipped + r.decoded_bytes + static_cast<std::size_t>(d.buffered()));
     }
+    MAV_CHECK(off == d.bytes_skipped + r.decoded_bytes + static_cast<std::size_t>(d.buffered()));
     // No progress only if the buffer was full, and then poll made room.
     zero_takes = took == 0 ? zero_takes + 1 : 0;
     MAV_CHECK(zero_takes < 2);
@@ -131,9 +137,8 @@ Result decode(const std::uint8_t* s, std::size_t n, std::uint32_t seed) {
   }
   r.end = d;
   MAV_CHECK(d.frames_ok == r.n_frames);
-  const std::size_t accounted = d.bytes_skipped + r.decoded_bytes;
-  MAV_CHECK(accounted <= n);
-  MAV_CHECK(n - accounted < static_cast<std::size_t>(2 * kMaxFrame));
+  MAV_CHECK(n == d.bytes_skipped + r.decoded_bytes + static_cast<std::size_t>(d.buffered()));
+  MAV_CHECK(d.buffered() >= 0 && d.buffered() < 2 * kMaxFrame);
   MAV_CHECK(d.crc_errors + d.unknown_msgs <= d.bytes_skipped);
   return r;
 }

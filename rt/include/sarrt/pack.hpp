@@ -91,12 +91,16 @@ static_assert(sizeof(SectionEntry) == 16, "section entry layout");
 /// Terrain classes of the terrain fractions and explore times (docs/model.md 6).
 enum Terrain : std::uint32_t { kBuilding = 0, kRoad = 1, kWater = 2, kForest = 3, kField = 4, kNumTerrain = 5 };
 
+/// The cell sizes validate_pack accepts (metres; 1 mm to 1,000 km).
+inline constexpr double kMinCellSizeM = 1e-3;
+inline constexpr double kMaxCellSizeM = 1e6;
+
 struct MissionInfo {           // 96 bytes
   std::uint32_t nx, ny;        // lattice
   std::uint32_t n_cov;         // covariates stored per cell
   std::uint32_t start_cell;    // UAV start cell
   double width_m, height_m;    // region W x H (metres)
-  double hx, hy;               // cell size (metres) = W/nx, H/ny
+  double hx, hy;               // cell size (metres) = W/nx, H/ny, in [kMinCellSizeM, kMaxCellSizeM]
   double speed_mps;            // flight speed (docs/model.md 6: 10 m/s)
   double origin_x, origin_y;   // map coordinates of the south-west corner (metadata)
   std::uint32_t epsg;          // CRS of origin (0 = none)
