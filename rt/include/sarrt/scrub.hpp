@@ -14,7 +14,8 @@
 //     a mismatch the workspace is marked corrupt.
 //
 //  2. A guard at every update() and plan(), BEFORE any kernel reads the
-//     pack: a 64-bit Fletcher sum (two additions per 8-byte word) compared
+//     pack and again at the END of the call, before its result is kept: a
+//     64-bit Fletcher sum (two additions per 8-byte word) compared
 //     with its value at init, over the whole pack for update(), over what
 //     the planner reads (the mission struct and the explore times) for
 //     plan(). A mismatch marks the workspace corrupt. Any change of a single
@@ -24,7 +25,7 @@
 //
 // Once the workspace is marked corrupt (by either), observe(), move_to(),
 // update() and plan() refuse with kCorruptPack and change nothing: the last
-// good belief (belief(), the posteriors), the last plan's diagnostics and the
+// good belief (belief(), the posteriors; but see "DURING" below), the last plan's diagnostics and the
 // planner's previous best plan stay readable. Only a successful init()
 // (of a good pack) clears the mark.
 //
@@ -37,26 +38,34 @@
 // covariate of 1e308) from putting NaN into the belief, and spreads the
 // check over every kernel. Measured in instructions (callgrind, one run per
 // pack; command `tools/scrub_cost`, which prints these figures):
-//  - the guard: demo pack (107,160 bytes) 67 k per update = 0.21 % of an
-//    incremental update (31.4 M), 1.4 k per plan = 0.04 % of a
-//    1,000-iteration MCTSJump plan; the paper's 50 x 33 pack (778,608
-//    bytes) 0.49 M = 0.14 % of an update (360 M), 8.3 k = 0.11 % of a plan;
+//  - the guard, both checks of a call (at its start and at its end): demo
+//    pack (107,160 bytes) 134 k per update = 0.51 % of an incremental
+//    update (26.0 M), 2.9 k per plan = 0.10 % of a 1,000-iteration
+//    MCTSJump plan; the paper's 50 x 33 pack (778,608 bytes) 0.97 M =
+//    0.34 % of an update (284 M), 16.6 k = 0.23 % of a plan;
 //  - bounds-safe index use (bench_bounds: one simplicial left-looking LDL'
 //    of the pack's part-0 pattern, the algorithm of ldl_factor_reference,
 //    compiled from one template with and without a check of every index
 //    before its use, same input): +14.1 % per factorization on the demo
 //    pack (1.39 M -> 1.59 M), +11.9 % on the 50 x 33 pack (24.7 M ->
 //    27.7 M). At that share of the production ldl_factor (15.1 M) and
-//    the ~7 factorizations of an update, the checks would cost ~13 M = ~3.6 %
+//    the ~7 factorizations of an update, the checks would cost ~13 M = ~4.4 %
 //    of an update for the factorization alone (selected inverse, assembly
-//    and the Laplace loops not counted): about 25 times the guard, and
+//    and the Laplace loops not counted): about 13 times both guards, and
 //    covering indices only;
 //  - a full CRC of the pack at every call instead (13.6 instructions per
-//    byte): 2.9-4.6 % of an update and 40-134 % of a plan.
-// Hence the guard sum per call and the CRC in idle time. What the guard
-// does not cover: a change DURING an update or plan call (between the
-// guard and the kernel's read); the window is that call's duration, and
-// the next call or scrub pass sees it.
+//    byte): 3.7-5.6 % of an update and 51-147 % of a plan.
+// Hence the guard sum per call and the CRC in idle time.
+//
+// A change DURING an update or plan call (after the guard at its start) is
+// seen by the guard at its end: the call returns kCorruptPack and marks the
+// workspace, belief() is not refreshed from what the call computed and the
+// last plan's diagnostics stay (test Scrub.ChangeDuringUpdateOrPlanIsRefusedAtTheEnd). Not undone: the
+// posteriors (eta_mean, eta_var, theta) that update() committed in place
+// during such a call (a copy to restore them would cost the memory of the
+// posteriors again); every later call refuses, so they feed nothing. Not
+// covered: a kernel reading a changed index during the call itself (the
+// window is that call's duration).
 #pragma once
 #include <cstddef>
 #include <cstdint>
