@@ -298,6 +298,9 @@ std::uint32_t crc32(const void* data, std::size_t len, std::uint32_t crc) noexce
 }
 
 namespace {
+// |a - b| <= 1e-9 |a| (a > 0 finite).
+bool near_rel(double a, double b) noexcept { return (a > b ? a - b : b - a) <= 1e-9 * a; }
+
 Status validate(const void* bytes, std::size_t len, PackScratch* scratch, PackView* out) noexcept {
   if (bytes == nullptr || out == nullptr) return Status::kInvalidArgument;
   if ((reinterpret_cast<std::uintptr_t>(bytes) & 7u) != 0) return Status::kMisaligned;
@@ -345,6 +348,12 @@ Status validate(const void* bytes, std::size_t len, PackScratch* scratch, PackVi
   // double: an hx of 4.5e-307 with the Laplacian of 80 m cells validated and
   // then failed init (found by fuzz_pack_nocrc: tests/fuzz/repro/cell_size_4e-307.sarpack).
   if (m.hx < kMinCellSizeM || m.hy < kMinCellSizeM || m.hx > kMaxCellSizeM || m.hy > kMaxCellSizeM)
+    return Status::kCorruptPack;
+  // The region is the lattice, W = nx hx and H = ny hy (to 1e-9): the EB fit's
+  // box for rho ends at 10 max(W, H); a height of 1.9e79 over two 2 m rows
+  // validated, and Q at such a rho was numerically singular, so init failed
+  // (found by fuzz_pack_nocrc: tests/fuzz/repro/region_not_the_lattice.sarpack).
+  if (!near_rel(m.width_m, static_cast<double>(m.nx) * m.hx) || !near_rel(m.height_m, static_cast<double>(m.ny) * m.hy))
     return Status::kCorruptPack;
   v.n_cells = N;
 

@@ -99,7 +99,7 @@ struct MissionInfo {           // 96 bytes
   std::uint32_t nx, ny;        // lattice
   std::uint32_t n_cov;         // covariates stored per cell
   std::uint32_t start_cell;    // UAV start cell
-  double width_m, height_m;    // region W x H (metres)
+  double width_m, height_m;    // region W x H (metres) = nx hx, ny hy (to 1e-9)
   double hx, hy;               // cell size (metres) = W/nx, H/ny, in [kMinCellSizeM, kMaxCellSizeM]
   double speed_mps;            // flight speed (docs/model.md 6: 10 m/s)
   double origin_x, origin_y;   // map coordinates of the south-west corner (metadata)
