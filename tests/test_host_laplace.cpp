@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <memory>
 #include <random>
 #include <string>
@@ -641,7 +642,9 @@ struct TickClock {
 // bit-for-bit unchanged.
 // sla: with the simplified-Laplace correction (issue 13), whose extra
 // factorization is optional work under the same rules.
-void cap_and_deadline_sweeps(bool sla) {
+// ti: with the theta integration (issue 13) as well, 8 more design points
+// of optional work (one selected inverse each) under the same rules.
+void cap_and_deadline_sweeps(bool sla, bool ti = false) {
   auto w = make_world(16, 12);
   std::mt19937_64 rng(3);
   std::poisson_distribution<int> pois(2.0);
@@ -651,7 +654,7 @@ void cap_and_deadline_sweeps(bool sla) {
                                       sarrt::laplace_update_options(w->model[part]), *w->s, up[part].get(), nullptr),
               Status::kOk);
   auto trial = new_post(*w, 0);
-  int deadline_stops = 0, uncommitted = 0, cap_stops = 0, max_units = 0;
+  int deadline_stops = 0, uncommitted = 0, cap_stops = 0, max_units = 0, mixed = 0;
   for (int k = 0; k < 40; ++k) {
     const int row = k / w->nx, col = k % w->nx;
     const double n = pois(rng);
@@ -660,7 +663,8 @@ void cap_and_deadline_sweeps(bool sla) {
       SCOPED_TRACE("obs " + std::to_string(k + 1) + " part " + std::to_string(part));
       auto opt = sarrt::laplace_update_options(w->model[part]);
       opt.simplified_laplace = sla;
-      const int max_selinv = 3 + opt.max_eb_steps;
+      opt.theta_integration = ti;
+      const int max_selinv = 3 + opt.max_eb_steps + (ti ? sarrt::kCcdPoints - 1 : 0);
       sarrt::LaplaceReport rep{};
       for (std::int64_t cap = 1; cap <= 12; ++cap) {
         *trial = *up[part];
@@ -676,6 +680,7 @@ void cap_and_deadline_sweeps(bool sla) {
         EXPECT_LE(rep.selinvs, max_selinv);
         EXPECT_EQ(trial->n_visited, k + 1);
         if (rep.outcome == sarrt::Outcome::kIterationCap) ++cap_stops;
+        if (ti && rep.design_points > 1) ++mixed;
       }
       // the unhurried run: how many clock readings it makes
       TickClock probe;
@@ -720,15 +725,128 @@ void cap_and_deadline_sweeps(bool sla) {
                 Status::kOk);
     }
   }
-  std::printf("sweeps%s: %d cap stops, %d deadline stops (%d uncommitted), at most %d units per update\n",
-              sla ? " (simplified Laplace)" : "", cap_stops, deadline_stops, uncommitted, max_units);
+  std::printf("sweeps%s%s: %d cap stops, %d deadline stops (%d uncommitted), at most %d units per update, %d capped "
+              "updates mixed design points\n",
+              sla ? " (simplified Laplace)" : "", ti ? " (theta integration)" : "", cap_stops, deadline_stops,
+              uncommitted, max_units, mixed);
   EXPECT_GT(cap_stops, 0);
   EXPECT_GT(deadline_stops, 0);
+  if (ti) EXPECT_GT(mixed, 0);  // the integration ran inside some of the caps
 }
 
 TEST(EmpiricalBayes, CapAndDeadlineSweepsOnWarmPosteriorsAlongAReplay) { cap_and_deadline_sweeps(false); }
 
 TEST(EmpiricalBayes, CapAndDeadlineSweepsWithSimplifiedLaplaceAlongAReplay) { cap_and_deadline_sweeps(true); }
+
+TEST(EmpiricalBayes, CapAndDeadlineSweepsWithThetaIntegrationAlongAReplay) { cap_and_deadline_sweeps(true, true); }
+
+// The theta integration of laplace_update (LaplaceOptions::theta_integration)
+// along a 40-observation replay (both parts, warm posteriors, Budget{200, 0}):
+// after every update the posterior's eta marginals are the mixture over the
+// CCD around its theta, from the definition (a laplace_at_theta fit with the
+// same options at each design point of ccd_design(post.theta, post.hess),
+// weights delta_k exp(F_k - F_0), the centre the same update without the
+// integration); z, theta, log ML and the Hessian are bit for bit those of
+// a run without it; the mixture widens the marginals on average.
+// SARRT_TI_CHECK_OFF=1 runs the on-side with the option off (the check
+// against the definition then fails).
+TEST(EmpiricalBayes, ThetaIntegrationInUpdateIsTheMixtureAlongAReplay) {
+  auto w = make_world(16, 12);
+  std::mt19937_64 rng(11);
+  std::poisson_distribution<int> pois(2.0);
+  std::unique_ptr<sarrt::PartPosterior> on[2] = {new_post(*w, 0), new_post(*w, 1)};
+  std::unique_ptr<sarrt::PartPosterior> off[2] = {new_post(*w, 0), new_post(*w, 1)};
+  for (int part = 0; part < 2; ++part) {
+    ASSERT_EQ(sarrt::laplace_at_theta(w->model[part], *w->data[part], w->model[part].theta_init,
+                                      sarrt::laplace_update_options(w->model[part]), *w->s, on[part].get(), nullptr),
+              Status::kOk);
+    *off[part] = *on[part];
+  }
+  auto at = new_post(*w, 0);
+  const int N = w->N;
+  std::vector<double> em(static_cast<size_t>(N)), e2(static_cast<size_t>(N));
+  int checked = 0, full = 0;
+  double worst = 0.0, widen_sum = 0.0;
+  for (int k = 0; k < 40; ++k) {
+    const int row = k / w->nx, col = k % w->nx;
+    const double n = pois(rng);
+    observe(*w, row * w->nx + (row % 2 == 0 ? col : w->nx - 1 - col), n, 1.0, k % 3 == 0 ? std::min(n, 1.0) : 0.0);
+    for (int part = 0; part < 2; ++part) {
+      SCOPED_TRACE("obs " + std::to_string(k + 1) + " part " + std::to_string(part));
+      for (const bool sla : {false, true}) {
+        if (sla != (k % 2 == 1)) continue;  // the correction on every other observation
+        auto opt = sarrt::laplace_update_options(w->model[part]);
+        opt.simplified_laplace = sla;
+        auto opt_on = opt;
+        opt_on.theta_integration = std::getenv("SARRT_TI_CHECK_OFF") == nullptr;
+        sarrt::LaplaceReport r_on{}, r_off{};
+        {
+          NoAllocGuard g;
+          ASSERT_EQ(sarrt::laplace_update(w->model[part], *w->data[part], opt_on, sarrt::Budget{200, 0}, nullptr, *w->s,
+                                          on[part].get(), &r_on),
+                    Status::kOk);
+        }
+        ASSERT_EQ(sarrt::laplace_update(w->model[part], *w->data[part], opt, sarrt::Budget{200, 0}, nullptr, *w->s,
+                                        off[part].get(), &r_off),
+                  Status::kOk);
+        // the EB path does not see the integration
+        EXPECT_EQ(std::memcmp(on[part]->z, off[part]->z, sizeof(double) * static_cast<size_t>(on[part]->n)), 0);
+        EXPECT_EQ(on[part]->theta[0], off[part]->theta[0]);
+        EXPECT_EQ(on[part]->theta[1], off[part]->theta[1]);
+        EXPECT_EQ(on[part]->log_ml, off[part]->log_ml);
+        EXPECT_EQ(std::memcmp(on[part]->hess, off[part]->hess, sizeof on[part]->hess), 0);
+        EXPECT_EQ(r_on.eb_steps, r_off.eb_steps);
+        if (!off[part]->hess_valid) continue;
+        // the mixture from its definition
+        double pts[2 * sarrt::kCcdPoints], delta[sarrt::kCcdPoints], F[sarrt::kCcdPoints], wk[sarrt::kCcdPoints];
+        ASSERT_EQ(sarrt::ccd_design(off[part]->theta, off[part]->hess, sarrt::kCcdF0, pts, delta), Status::kOk);
+        F[0] = off[part]->log_ml + off[part]->log_prior;
+        std::fill(em.begin(), em.end(), 0.0);
+        std::fill(e2.begin(), e2.end(), 0.0);
+        std::vector<std::vector<double>> pm(sarrt::kCcdPoints), pv(sarrt::kCcdPoints);
+        pm[0].assign(off[part]->eta_mean, off[part]->eta_mean + N);
+        pv[0].assign(off[part]->eta_var, off[part]->eta_var + N);
+        for (int q = 1; q < sarrt::kCcdPoints; ++q) {
+          double th[2] = {pts[2 * q], pts[2 * q + 1]};
+          th[0] = std::min(std::max(th[0], opt.log_rho_min), opt.log_rho_max);
+          th[1] = std::min(std::max(th[1], opt.log_sigma_min), opt.log_sigma_max);
+          *at = *off[part];
+          sarrt::LaplaceReport ra{};
+          ASSERT_EQ(sarrt::laplace_at_theta(w->model[part], *w->data[part], th, opt, *w->s, at.get(), &ra), Status::kOk);
+          F[q] = ra.outcome == sarrt::Outcome::kConverged ? at->log_ml + at->log_prior
+                                                           : -std::numeric_limits<double>::infinity();
+          pm[static_cast<size_t>(q)].assign(at->eta_mean, at->eta_mean + N);
+          pv[static_cast<size_t>(q)].assign(at->eta_var, at->eta_var + N);
+        }
+        (void)sarrt::ccd_weights(sarrt::kCcdPoints, delta, F, wk);
+        for (int q = 0; q < sarrt::kCcdPoints; ++q)
+          sarrt::mix_accumulate(N, wk[q], pm[static_cast<size_t>(q)].data(), pv[static_cast<size_t>(q)].data(),
+                                em.data(), e2.data());
+        double err = 0.0, widen = 0.0;
+        for (int c = 0; c < N; ++c) {
+          const size_t i = static_cast<size_t>(c);
+          const double v = e2[i] - em[i] * em[i];
+          const double sd = std::sqrt(off[part]->eta_var[c]);
+          err = std::max(err, std::fabs(on[part]->eta_mean[c] - em[i]) / sd + std::fabs(on[part]->eta_var[c] - v) /
+                                                                                 off[part]->eta_var[c]);
+          widen += on[part]->eta_var[c] / off[part]->eta_var[c] / N;
+        }
+        worst = std::max(worst, err);
+        widen_sum += widen;
+        ++checked;
+        if (r_on.design_points == sarrt::kCcdPoints) ++full;
+        EXPECT_LT(err, 1e-5) << "design points " << r_on.design_points;
+        EXPECT_LE(r_on.selinvs, r_on.factorizations);
+      }
+    }
+  }
+  std::printf("theta integration in laplace_update: %d updates checked (%d with the whole design), worst |mean "
+              "error|/sd + |var error|/var %.2e, mean variance ratio mixed / plain %.4f\n",
+              checked, full, worst, widen_sum / std::max(checked, 1));
+  EXPECT_GT(checked, 40);
+  EXPECT_GT(full, checked / 2);
+  EXPECT_GT(widen_sum / checked, 1.01);  // theta's uncertainty widens the marginals on average
+}
 
 // update() (rt.hpp) on the demo mission along a 20-observation replay: from
 // a copy of the warm workspace, a deadline hit at every possible step of the

@@ -254,6 +254,87 @@ bool bad_args(const LaplaceModel& m, const PartData& d, const PartPosterior* pos
   return post == nullptr || d.n_cells != m.n_cells || d.likelihood != m.likelihood || m.pack == nullptr;
 }
 
+// The theta integration's design loop (laplace_integrate_theta and
+// laplace_update's theta_integration): the centre's marginals are mode's
+// eta_mean / eta_var, each further point a Laplace fit at its theta
+// (Newton warm-started at mode.z, one selected inverse, the correction if
+// opt.simplified_laplace) whose marginals go to s.dz[0] / s.dz[1] only (free
+// between a selected inverse and the next Newton: no further posterior is
+// needed). acc_m / acc_s2 get the mixed mean and variance and may be
+// mode.eta_mean / mode.eta_var (in place: the centre is read first, the
+// points read only mode.z and mode.theta). Each point asks ctl for its room
+// first and holds its selected inverse (and correction) in reserve during
+// its Newton. Returns kConverged if the whole design was mixed, else why it
+// was cut; rep.design_points counts the points mixed.
+Outcome integrate_design(const LaplaceModel& m, const PartData& d, const LaplaceOptions& opt, LaplaceScratch& s,
+                         Ctl& ctl, LaplaceReport& rep, const PartPosterior& mode, const double* pts,
+                         const double* delta, double* acc_m, double* acc_s2, ThetaIntegration* out) noexcept {
+  const std::int32_t N = m.n_cells;
+  const bool sla = opt.simplified_laplace && d.n_visited > 0;
+  ThetaIntegration ti{};
+  double F[kCcdPoints];
+  ti.theta[0][0] = mode.theta[0];
+  ti.theta[0][1] = mode.theta[1];
+  F[0] = mode.log_ml + mode.log_prior;
+  double total = delta[0];
+  mix_start(N, delta[0], mode.eta_mean, mode.eta_var, acc_m, acc_s2);
+  rep.design_points = 1;
+  std::int32_t np = 1;
+  Outcome result = Outcome::kConverged;
+  const std::int32_t reserve0 = ctl.reserve, reserve_selinv0 = ctl.reserve_selinv;
+  for (std::int32_t k = 1; k < kCcdPoints; ++k) {
+    Outcome why = Outcome::kConverged;
+    if (!detail::ctl_room(ctl, sla ? 3 : 2, 1, &why)) {
+      result = why;
+      break;
+    }
+    double th[2] = {pts[2 * k], pts[2 * k + 1]};
+    detail::clamp_theta(opt, th);
+    ti.theta[np][0] = th[0];
+    ti.theta[np][1] = th[1];
+    F[np] = -std::numeric_limits<double>::infinity();
+    load_z(m, mode, s);
+    ThetaEval ev{};
+    ctl.reserve = reserve0 + (sla ? 1 : 0);  // the correction's factorization
+    ctl.reserve_selinv = reserve_selinv0 + 1;
+    const Status st = detail::eval_theta(m, d, th, opt, s, ctl, rep, &ev);
+    ctl.reserve = reserve0;
+    ctl.reserve_selinv = reserve_selinv0;
+    if (st == Status::kOk && ev.converged && detail::ctl_allow_selinv(ctl)) {
+      double g[2];
+      detail::finish_theta(m, d, ev, s, ctl, rep, g, nullptr);
+      double* pm = s.dz[0];
+      double* pv = s.dz[1];
+      detail::marginals_of_selinv(m, s, pm, pv);
+      s.sens_valid = false;  // s.dz holds marginals now
+      if (!sla || detail::correct_means(m, d, opt, s, ctl, rep, th, s.z, pv, pm)) {
+        F[np] = ev.F;
+        double e = ev.F - F[0];
+        if (e > 50.0) e = 50.0;
+        const double w = delta[k] * std::exp(e);
+        total += w;
+        mix_accumulate(N, w, pm, pv, acc_m, acc_s2);
+        ++rep.design_points;
+      }
+    }
+    ++np;
+    if (ctl.stopped) {
+      result = ctl.stop_reason;
+      break;
+    }
+  }
+  mix_finish(N, total, acc_m, acc_s2);
+  if (out != nullptr) {
+    double dl[kCcdPoints];
+    for (std::int32_t k = 0; k < np; ++k) dl[k] = delta[k == 0 ? 0 : 1];
+    (void)ccd_weights(np, dl, F, ti.weight);
+    for (std::int32_t k = 0; k < np; ++k) ti.F[k] = F[k];
+    ti.points = np;
+    *out = ti;
+  }
+  return result;
+}
+
 }  // namespace
 
 Status laplace_fit(const LaplaceModel& m, const PartData& d, const LaplaceOptions& opt, LaplaceScratch& s,
@@ -477,9 +558,19 @@ Status laplace_update(const LaplaceModel& m, const PartData& d, const LaplaceOpt
       !(post->hess_valid && !worth_trial(opt, post->hess, post->grad, post->theta)))
     r.outcome = Outcome::kIterationCap;
   // Optional work last: the simplified-Laplace means (one factorization).
-  if (opt.simplified_laplace && !detail::correct_marginals(m, d, opt, s, ctl, r, post) && ctl.stopped &&
-      r.outcome == Outcome::kConverged)
+  const bool corrected = opt.simplified_laplace && detail::correct_marginals(m, d, opt, s, ctl, r, post);
+  if (opt.simplified_laplace && !corrected && ctl.stopped && r.outcome == Outcome::kConverged)
     r.outcome = ctl.stop_reason;
+  // Then the theta integration (laplace.hpp theta_integration): the
+  // posterior's eta marginals become the mixture's, in place. Only on a
+  // centre whose means are those of the option (corrected if asked).
+  double pts[2 * kCcdPoints], delta[kCcdPoints];
+  if (opt.theta_integration && post->hess_valid && (corrected || !opt.simplified_laplace || d.n_visited == 0) &&
+      ccd_design(post->theta, post->hess, kCcdF0, pts, delta) == Status::kOk) {
+    const Outcome o =
+        integrate_design(m, d, opt, s, ctl, r, *post, pts, delta, post->eta_mean, post->eta_var, nullptr);
+    if (o != Outcome::kConverged && r.outcome == Outcome::kConverged) r.outcome = o;
+  }
   finish_report(r, rep);
   return Status::kOk;
 }
@@ -490,64 +581,15 @@ Status laplace_integrate_theta(const LaplaceModel& m, const PartData& d, const L
                                LaplaceReport* rep) noexcept {
   LaplaceReport r{};
   double pts[2 * kCcdPoints], delta[kCcdPoints];
-  if (bad_args(m, d, work) || eta_mean == nullptr || eta_var == nullptr || out == nullptr || work == &mode ||
-      eta_mean == mode.eta_mean || eta_var == mode.eta_var || !mode.valid ||
-      !mode.hess_valid || mode.n_visited != d.n_visited || mode.n != m.n || !budget_valid(budget, clock) ||
+  if (bad_args(m, d, &mode) || eta_mean == nullptr || eta_var == nullptr || out == nullptr || work == &mode ||
+      eta_mean == mode.eta_mean || eta_var == mode.eta_var || !mode.valid || !mode.hess_valid ||
+      mode.n_visited != d.n_visited || mode.n != m.n || !budget_valid(budget, clock) ||
       ccd_design(mode.theta, mode.hess, kCcdF0, pts, delta) != Status::kOk) {
     return refuse(rep);
   }
   detail::scratch_begin(m, s);
   Ctl ctl = detail::ctl_make(&budget, clock);
-  const std::int32_t N = m.n_cells;
-  ThetaIntegration ti{};
-  double F[kCcdPoints];
-  for (std::int32_t c = 0; c < N; ++c) eta_mean[c] = eta_var[c] = 0.0;
-  // The centre: the mode's own marginals.
-  ti.theta[0][0] = mode.theta[0];
-  ti.theta[0][1] = mode.theta[1];
-  F[0] = mode.log_ml + mode.log_prior;
-  double total = delta[0];
-  mix_accumulate(N, delta[0], mode.eta_mean, mode.eta_var, eta_mean, eta_var);
-  std::int32_t np = 1;
-  r.outcome = Outcome::kConverged;
-  for (std::int32_t k = 1; k < kCcdPoints; ++k) {
-    Outcome why = Outcome::kConverged;
-    if (!detail::ctl_room(ctl, 2, 1, &why)) {
-      r.outcome = why;
-      break;
-    }
-    double th[2] = {pts[2 * k], pts[2 * k + 1]};
-    detail::clamp_theta(opt, th);
-    ti.theta[np][0] = th[0];
-    ti.theta[np][1] = th[1];
-    load_z(m, mode, s);
-    ThetaEval ev{};
-    const Status st = detail::eval_theta(m, d, th, opt, s, ctl, r, &ev);
-    F[np] = -std::numeric_limits<double>::infinity();
-    if (st == Status::kOk && ev.converged && detail::ctl_allow_selinv(ctl)) {
-      double g[2];
-      detail::finish_theta(m, d, ev, s, ctl, r, g, work);
-      if (opt.simplified_laplace) (void)detail::correct_marginals(m, d, opt, s, ctl, r, work);
-      F[np] = ev.F;
-      double e = ev.F - F[0];
-      if (e > 50.0) e = 50.0;
-      const double w = delta[k] * std::exp(e);
-      total += w;
-      mix_accumulate(N, w, work->eta_mean, work->eta_var, eta_mean, eta_var);
-    }
-    ++np;
-    if (ctl.stopped) {
-      r.outcome = ctl.stop_reason;
-      break;
-    }
-  }
-  mix_finish(N, total, eta_mean, eta_var);
-  double dl[kCcdPoints];
-  for (std::int32_t k = 0; k < np; ++k) dl[k] = delta[k == 0 ? 0 : 1];
-  (void)ccd_weights(np, dl, F, ti.weight);
-  for (std::int32_t k = 0; k < np; ++k) ti.F[k] = F[k];
-  ti.points = np;
-  *out = ti;
+  r.outcome = integrate_design(m, d, opt, s, ctl, r, mode, pts, delta, eta_mean, eta_var, out);
   r.status = Status::kOk;
   finish_report(r, rep);
   return Status::kOk;

@@ -601,15 +601,31 @@ bool correct_marginals(const LaplaceModel& m, const PartData& d, const LaplaceOp
                        Ctl& ctl, LaplaceReport& rep, PartPosterior* post) noexcept {
   // Without data the posterior is Gaussian (h = 0): nothing to correct.
   if (!opt.simplified_laplace || !post->valid || d.n_visited == 0) return false;
+  return correct_means(m, d, opt, s, ctl, rep, post->theta, post->z, post->eta_var, post->eta_mean);
+}
+
+void marginals_of_selinv(const LaplaceModel& m, const LaplaceScratch& s, double* mean, double* var) noexcept {
+  const LdlValues S = laplace_values(m, s);
+  for (std::int32_t c = 0; c < m.n_cells; ++c) {
+    mean[c] = eta_of(m, s.z, c);
+    var[c] = var_eta_cell(m, S, c);
+  }
+}
+
+bool correct_means(const LaplaceModel& m, const PartData& d, const LaplaceOptions& opt, LaplaceScratch& s,
+                   Ctl& ctl, LaplaceReport& rep, const double theta[2], const double* z, const double* var,
+                   double* mean) noexcept {
+  if (d.n_visited == 0) return false;
   if (!ctl_allow_factor(ctl)) return false;
   const std::int32_t N = m.n_cells, n = m.n;
   const std::int32_t* perm = m.part->perm;
-  const QCoef q = gmrf_coef(gmrf_theta(post->theta[0], post->theta[1]), m.gmrf->a, -1);
-  for (std::int32_t i = 0; i < n; ++i) s.z[i] = post->z[i];
+  const QCoef q = gmrf_coef(gmrf_theta(theta[0], theta[1]), m.gmrf->a, -1);
+  if (z != s.z)
+    for (std::int32_t i = 0; i < n; ++i) s.z[i] = z[i];
   (void)objective(m, d, q, s.z, s);  // W, eta at the visited cells of the mode
   if (assemble_factor(m, d, q, opt, s, ctl, rep) != Status::kOk) return false;
   // h_c (marginals.hpp) in s.t2 at the visited cells, then the solve P delta = A'h.
-  sla_mean_weights(d.likelihood, d.n_visited, d.visited, s.w, s.eta, post->eta_var, s.t2);
+  sla_mean_weights(d.likelihood, d.n_visited, d.visited, s.w, s.eta, var, s.t2);
   double* rhs = s.t1;  // original order
   for (std::int32_t i = 0; i < n; ++i) rhs[i] = 0.0;
   for (std::int32_t v = 0; v < d.n_visited; ++v) {
@@ -622,7 +638,7 @@ bool correct_marginals(const LaplaceModel& m, const PartData& d, const LaplaceOp
   ldl_solve(m.pat, values_of(m, s), s.g);
   for (std::int32_t j = 0; j < n; ++j) s.z_try[perm[j]] = s.g[j];  // delta, original order
   for (std::int32_t c = 0; c < N; ++c) s.t1[c] = eta_of(m, s.z_try, c);
-  (void)sla_apply_mean_shift(N, s.t1, post->eta_var, post->eta_mean);
+  (void)sla_apply_mean_shift(N, s.t1, var, mean);
   ++rep.corrections;
   return true;
 }

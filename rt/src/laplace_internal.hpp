@@ -93,6 +93,19 @@ void finish_theta(const LaplaceModel& m, const PartData& d, const ThetaEval& ev,
 bool correct_marginals(const LaplaceModel& m, const PartData& d, const LaplaceOptions& opt, LaplaceScratch& s,
                        Ctl& ctl, LaplaceReport& rep, PartPosterior* post) noexcept;
 
+/// The same correction from explicit arrays (a design point of the theta
+/// integration, whose marginals are not in a posterior): z[n] the mode at
+/// theta (may be s.z), var[N] its plain Laplace Var(eta_c); adds the shift
+/// to mean[N]. One factorization (asked of ctl), one solve; var and mean
+/// must not be scratch arrays other than s.dz. Returns true if applied.
+bool correct_means(const LaplaceModel& m, const PartData& d, const LaplaceOptions& opt, LaplaceScratch& s,
+                   Ctl& ctl, LaplaceReport& rep, const double theta[2], const double* z, const double* var,
+                   double* mean) noexcept;
+
+/// After finish_theta (the selected inverse in the value buffer, s.z the
+/// mode): mean[c] = (A s.z)_c and var[c] = Var(eta_c) for every cell. O(N p²).
+void marginals_of_selinv(const LaplaceModel& m, const LaplaceScratch& s, double* mean, double* var) noexcept;
+
 /// Clamps theta into the option box.
 void clamp_theta(const LaplaceOptions& opt, double theta[2]) noexcept;
 

@@ -78,6 +78,15 @@ double ccd_weights(std::int32_t n, const double* delta, const double* F, double*
   return sum;
 }
 
+void mix_start(std::int32_t n, double w, const double* mean, const double* var, double* acc_m,
+               double* acc_s2) noexcept {
+  for (std::int32_t c = 0; c < n; ++c) {
+    const double m = mean[c], v = var[c];  // read both before writing: the arrays may alias
+    acc_m[c] = w * m;
+    acc_s2[c] = w * (v + m * m);
+  }
+}
+
 void mix_accumulate(std::int32_t n, double w, const double* mean, const double* var, double* acc_m,
                     double* acc_s2) noexcept {
   for (std::int32_t c = 0; c < n; ++c) {

@@ -185,6 +185,7 @@ Options default_options() noexcept {
   o.seed = 1;
   o.max_eb_steps = 6;  // laplace_update_options: trials only while theta still moves (tracking)
   o.simplified_laplace = false;
+  o.theta_integration = false;
   return o;
 }
 
@@ -459,6 +460,7 @@ Status update(Workspace& wsp, const Budget& budget, const Clock* clock, UpdateRe
     LaplaceOptions lo = laplace_update_options(ws.model[k]);
     lo.max_eb_steps = ws.opt.max_eb_steps;
     lo.simplified_laplace = ws.opt.simplified_laplace;
+    lo.theta_integration = ws.opt.theta_integration;
     const Status s = laplace_update(ws.model[k], ws.data[k], lo, budget, clock, *ws.laplace, &ws.post[k],
                                     &rep.part[k]);
     // A numerical failure keeps the last good posterior of the part.

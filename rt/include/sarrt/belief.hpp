@@ -28,7 +28,10 @@ double expected_logistic(double m, double v) noexcept;
 /// Arrays: eta_m, eta_v, zeta_m, zeta_v, explored, mu of length N. The
 /// runtime passes the parts' marginal means and variances: the Gaussian
 /// (Laplace) means, or the simplified-Laplace corrected ones when
-/// Options::simplified_laplace is set (sarrt/marginals.hpp).
+/// Options::simplified_laplace is set (sarrt/marginals.hpp), and with
+/// Options::theta_integration the mean and variance of the mixture over
+/// theta (so mu is E[lambda r q] under the Gaussians with the mixture's
+/// first two moments).
 /// O(N) (O(32 N) with injury). Does not allocate. Cannot fail.
 void belief_map(std::int32_t N, double area_km2, const double* eta_m, const double* eta_v,
                 const double* zeta_m, const double* zeta_v, const std::uint8_t* explored,

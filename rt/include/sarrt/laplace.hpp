@@ -39,8 +39,10 @@
 //   likelihood's skewness (sarrt/marginals.hpp), computed after the commit
 //   (and after the EB trials) from the committed mode and Var(eta_c); z,
 //   sd, eta_var and the EB path are those of plain Laplace, bit for bit.
-// - Theta integration (laplace_integrate_theta): the marginals of eta mixed
-//   over a central composite design around the EB mode (marginals.hpp).
+// - Theta integration (laplace_integrate_theta, and laplace_update with
+//   LaplaceOptions::theta_integration): the marginals of eta mixed over a
+//   central composite design around the EB mode (marginals.hpp), the
+//   design points' marginals held in the scratch only (no further posterior).
 //
 // Empirical Bayes step (2-D trust region, quasi-Newton, projected at the box):
 //   delta = -H^-1 g with H a negative-definite model Hessian of F, clipped to
@@ -267,6 +269,18 @@ struct LaplaceOptions {
   /// asked of the budget as optional work after the EB trials (refused:
   /// plain Laplace means, outcome kIterationCap / kDeadline). Default off.
   bool simplified_laplace;
+  /// Theta integration in laplace_update (marginals.hpp, INLA's "ccd"):
+  /// after the commit and the simplified-Laplace correction, the eta
+  /// marginals of the posterior (eta_mean, eta_var) are replaced by those of
+  /// the mixture over the central composite design around the committed
+  /// theta (its EB Hessian; mean and variance of the mixture, the design
+  /// points' means corrected too if simplified_laplace). z, theta, log_ml,
+  /// grad, hess and the EB path are those without it, bit for bit.
+  /// Optional work, point by point (laplace_integrate_theta's rules); the
+  /// mixture is over the points done, outcome kIterationCap / kDeadline if
+  /// the design was cut. Needs a stored EB Hessian (hess_valid) and
+  /// converged Newton at theta; else nothing is mixed. Default off.
+  bool theta_integration;
 };
 
 /// Defaults for bounded updates (laplace_update): newton_tol 1e-4 (decrement,
@@ -286,7 +300,8 @@ struct LaplaceReport {
   std::int32_t eb_accepted;
   std::int32_t factorizations;
   std::int32_t selinvs;
-  std::int32_t corrections;       ///< 1 if the simplified-Laplace mean correction was applied
+  std::int32_t corrections;       ///< simplified-Laplace mean corrections applied (the commit's, design points')
+  std::int32_t design_points;     ///< theta integration: design points mixed, the centre included (0: none)
 };
 
 /// Posterior at a fixed theta: Newton from post->z if post->valid (else from
@@ -320,7 +335,8 @@ struct LaplaceReport {
 ///   last factored iterate is committed and the outcome is kIterationCap.
 /// - Selected inverses: at most the number of factorizations, and at most
 ///   3 + max_eb_steps (one per commit or accepted trial, two for a
-///   finite-difference Hessian when none is stored).
+///   finite-difference Hessian when none is stored), plus kCcdPoints - 1
+///   with theta_integration (one per design point).
 /// - deadline_ns (with clock): the clock is read before each factorization
 ///   and selected inverse; none starts once it reads >= deadline_ns, so the
 ///   call ends at most one factorization or one selected inverse after the
@@ -348,16 +364,21 @@ struct ThetaIntegration {
 /// EB mode `mode` (valid, with its EB Hessian: hess_valid, and the data of
 /// `d`): the centre is `mode` itself, each other point a Laplace fit at its
 /// theta (Newton warm-started at mode.z, then one selected inverse, and the
-/// simplified-Laplace correction if opt.simplified_laplace) into `work`.
-/// Writes the mixed mean and variance of every eta_c into eta_mean[N],
-/// eta_var[N]; `mode` is not changed. Anytime: each point asks the budget
-/// (laplace_update's rules: cap = factorizations, deadline with clock) for
-/// room for two factorizations and a selected inverse before it starts;
+/// simplified-Laplace correction if opt.simplified_laplace), its marginals
+/// kept in the scratch only (`work` is not used and may be null; the
+/// argument stays for compatibility). The same loop is laplace_update's
+/// theta_integration. Writes the mixed mean and variance of every eta_c
+/// into eta_mean[N], eta_var[N]; `mode` is not changed. Anytime: each point
+/// asks the budget (laplace_update's rules: cap = factorizations, deadline
+/// with clock) for room for two factorizations (three with the
+/// correction) and a selected inverse before it starts, and its Newton
+/// keeps the room for its selected inverse and correction;
 /// the mixture is over the points done (outcome kIterationCap / kDeadline
 /// if the design was cut, kConverged if complete). A point whose Newton
-/// fails or does not converge gets weight 0. kInvalidArgument (nothing
-/// written) on a bad budget, an invalid mode or one without its Hessian,
-/// or `work` / the output arrays aliasing `mode`.
+/// fails or does not converge (or whose correction the budget refused)
+/// gets weight 0. kInvalidArgument (nothing written) on a bad budget, an
+/// invalid mode or one without its Hessian, or `work` / the output arrays
+/// aliasing `mode`.
 /// Cost: up to 8 x (Newton + one selected inverse [+ one factorization]).
 [[nodiscard]] Status laplace_integrate_theta(const LaplaceModel& m, const PartData& d, const LaplaceOptions& opt,
                                              const Budget& budget, const Clock* clock, LaplaceScratch& s,

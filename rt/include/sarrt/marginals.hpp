@@ -73,6 +73,12 @@ inline constexpr double kCcdF0 = 1.1;
 /// 50). Returns the sum before normalization (> 0 when F[0] is finite).
 double ccd_weights(std::int32_t n, const double* delta, const double* F, double* w) noexcept;
 
+/// Starts a mixture over n cells with weight w: acc_m[c] = w mean[c],
+/// acc_s2[c] = w (var[c] + mean[c]^2); acc_m / acc_s2 may be mean / var
+/// (in place). O(n).
+void mix_start(std::int32_t n, double w, const double* mean, const double* var, double* acc_m,
+               double* acc_s2) noexcept;
+
 /// Mixture accumulation over n cells: acc_m[c] += w mean[c],
 /// acc_s2[c] += w (var[c] + mean[c]^2). O(n).
 void mix_accumulate(std::int32_t n, double w, const double* mean, const double* var, double* acc_m,

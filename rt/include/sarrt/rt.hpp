@@ -44,6 +44,16 @@ struct Options {
   /// Laplace, sarrt/marginals.hpp): one more factorization per part and
   /// update, optional work inside the budget (laplace.hpp). Default off.
   bool simplified_laplace;
+  /// Theta integration (laplace.hpp LaplaceOptions::theta_integration):
+  /// each part's eta marginals, and so the belief map, are the mixture over
+  /// a central composite design of 9 theta points around the EB estimate
+  /// (the mixture's mean and variance of every eta_c), so the belief
+  /// carries theta's uncertainty. Up to 8 more Newton runs and selected
+  /// inverses per part and update (README "Speed"), optional work after
+  /// the commit inside the same budget: a cut design mixes the points done
+  /// and the part's outcome says kIterationCap / kDeadline. theta, log_ml
+  /// and the EB path are unchanged. Default off.
+  bool theta_integration;
 };
 
 /// Defaults: MCTSJump with default_mcts_jump_options(), seed 1, 1 EB step.
