@@ -848,23 +848,24 @@ TEST(EmpiricalBayes, ThetaIntegrationInUpdateIsTheMixtureAlongAReplay) {
   EXPECT_GT(widen_sum / checked, 1.01);  // theta's uncertainty widens the marginals on average
 }
 
-// update() (rt.hpp) on the demo mission along a 20-observation replay: from
+// update() (rt.hpp) on the demo mission along a 20-observation replay (6 with
+// the theta integration and the simplified-Laplace means on): from
 // a copy of the warm workspace, a deadline hit at every possible step of the
 // fake clock: no factorization or selected inverse of either part starts
 // after the clock read the deadline; when the population part did not reach
 // its commit point it reports kDeadline, its posterior (theta, log ML, eta)
 // is unchanged, report.observations and diagnostics' n_pending say the data
 // are pending, and the next update with a cap commits them.
-TEST(Runtime, UpdateDeadlineSweepAlongAReplay) {
+void update_deadline_sweep(const sarrt::Options& opt, int steps = 20) {
   const auto pack = sarrt_host::build_pack(
       sarrt_host::parse_mission_file(std::string(SARRT_SOURCE_DIR) + "/data/missions/demo.toml"));
   auto ws = std::make_unique<sarrt::Workspace>();
-  ASSERT_EQ(sarrt::init(*ws, pack.data(), pack.size, sarrt::default_options()), Status::kOk);
+  ASSERT_EQ(sarrt::init(*ws, pack.data(), pack.size, opt), Status::kOk);
   auto copy = std::make_unique<sarrt::Workspace>();
   const int N = sarrt::num_cells(*ws), parts = sarrt::num_parts(*ws);
   std::mt19937_64 rng(5);
   int stops = 0, pending = 0;
-  for (int k = 0; k < 20; ++k) {
+  for (int k = 0; k < steps; ++k) {
     const int cell = (k * 37 + 11) % N;
     const double n = std::poisson_distribution<int>(2.0)(rng);
     ASSERT_EQ(sarrt::observe(*ws, sarrt::Observation{cell, n, std::floor(n / 3), 1.0}), Status::kOk);
@@ -911,9 +912,107 @@ TEST(Runtime, UpdateDeadlineSweepAlongAReplay) {
     }
     ASSERT_EQ(sarrt::update(*ws, sarrt::Budget{40, 0}, nullptr, &rep), Status::kOk);
   }
-  std::printf("update() deadline sweep: %d deadline stops, %d with the population part pending\n", stops, pending);
+  std::printf("update() deadline sweep%s: %d deadline stops, %d with the population part pending\n",
+              opt.theta_integration ? " (theta integration)" : "", stops, pending);
   EXPECT_GT(stops, 0);
   EXPECT_GT(pending, 0);
+}
+
+TEST(Runtime, UpdateDeadlineSweepAlongAReplay) { update_deadline_sweep(sarrt::default_options()); }
+
+TEST(Runtime, UpdateDeadlineSweepWithThetaIntegrationAlongAReplay) {
+  auto opt = sarrt::default_options();
+  opt.theta_integration = true;
+  opt.simplified_laplace = true;
+  update_deadline_sweep(opt, 6);  // 6 observations: about 4 x the clock readings of an update without it
+}
+
+// update() with Options::theta_integration on the demo mission along a
+// 30-observation replay, beside a workspace with the option off (same
+// observations, Budget{60, 0}): theta and log ML are the same bit for bit;
+// the belief map is belief_map of the mixed eta marginals (the accessors)
+// and differs from the plain one (relative L1 distance > 1 % after every
+// update); from a copy of the warm workspace, caps 1..24: at most k
+// factorizations per part, selected inverses <= factorizations, the data
+// committed, and the design cut (kIterationCap) when the cap is short.
+// SARRT_TI_CHECK_OFF=1 runs the on-side with the option off (the belief
+// checks then fail).
+TEST(Runtime, ThetaIntegrationChangesTheBeliefAlongAMission) {
+  const auto pack = sarrt_host::build_pack(
+      sarrt_host::parse_mission_file(std::string(SARRT_SOURCE_DIR) + "/data/missions/demo.toml"));
+  auto opt_on = sarrt::default_options();
+  opt_on.theta_integration = std::getenv("SARRT_TI_CHECK_OFF") == nullptr;
+  auto on = std::make_unique<sarrt::Workspace>(), off = std::make_unique<sarrt::Workspace>();
+  auto copy = std::make_unique<sarrt::Workspace>();
+  ASSERT_EQ(sarrt::init(*on, pack.data(), pack.size, opt_on), Status::kOk);
+  ASSERT_EQ(sarrt::init(*off, pack.data(), pack.size, sarrt::default_options()), Status::kOk);
+  const int N = sarrt::num_cells(*on), parts = sarrt::num_parts(*on);
+  const double area = sarrt::geometry(*on).cell_area_km2;
+  std::vector<double> mu(static_cast<size_t>(N));
+  std::vector<std::uint8_t> expl(static_cast<size_t>(N));
+  std::mt19937_64 rng(8);
+  double min_dist = 1e300;
+  int cut = 0, mixed = 0;
+  for (int k = 0; k < 30; ++k) {
+    SCOPED_TRACE("obs " + std::to_string(k + 1));
+    const int cell = (k * 41 + 7) % N;
+    const double n = std::poisson_distribution<int>(1.5)(rng);
+    const sarrt::Observation ob{cell, n, std::floor(n / 2), 1.0};
+    ASSERT_EQ(sarrt::observe(*on, ob), Status::kOk);
+    ASSERT_EQ(sarrt::observe(*off, ob), Status::kOk);
+    if (k % 6 == 3) {  // cap sweep from a copy of the warm workspace
+      for (std::int64_t cap = 1; cap <= 24; cap += (cap < 4 ? 1 : 5)) {
+        std::memcpy(static_cast<void*>(copy.get()), on.get(), sizeof(sarrt::Workspace));
+        sarrt::UpdateReport rc{};
+        {
+          NoAllocGuard g;
+          ASSERT_EQ(sarrt::update(*copy, sarrt::Budget{cap, 0}, nullptr, &rc), Status::kOk);
+        }
+        EXPECT_EQ(rc.observations, k + 1);
+        for (int part = 0; part < parts; ++part) {
+          EXPECT_LE(rc.part[part].factorizations, cap);
+          EXPECT_LE(rc.part[part].selinvs, rc.part[part].factorizations);
+          if (rc.part[part].design_points > 0 && rc.part[part].design_points < sarrt::kCcdPoints) {
+            ++cut;
+            EXPECT_NE(rc.part[part].outcome, sarrt::Outcome::kConverged);
+          }
+        }
+      }
+    }
+    sarrt::UpdateReport r_on{}, r_off{};
+    {
+      NoAllocGuard g;
+      ASSERT_EQ(sarrt::update(*on, sarrt::Budget{60, 0}, nullptr, &r_on), Status::kOk);
+    }
+    ASSERT_EQ(sarrt::update(*off, sarrt::Budget{60, 0}, nullptr, &r_off), Status::kOk);
+    for (int part = 0; part < parts; ++part) {
+      double t_on[2], t_off[2];
+      ASSERT_EQ(sarrt::theta(*on, part, t_on), Status::kOk);
+      ASSERT_EQ(sarrt::theta(*off, part, t_off), Status::kOk);
+      EXPECT_EQ(t_on[0], t_off[0]);
+      EXPECT_EQ(t_on[1], t_off[1]);
+      EXPECT_EQ(sarrt::log_ml(*on, part), sarrt::log_ml(*off, part));
+      if (r_on.part[part].design_points == sarrt::kCcdPoints) ++mixed;
+    }
+    // the belief is the map of the mixed marginals
+    for (int c = 0; c < N; ++c) expl[static_cast<size_t>(c)] = sarrt::explored(*on, c) ? 1 : 0;
+    sarrt::belief_map(N, area, sarrt::eta_mean(*on, 0), sarrt::eta_var(*on, 0),
+                      parts == 2 ? sarrt::eta_mean(*on, 1) : nullptr, parts == 2 ? sarrt::eta_var(*on, 1) : nullptr,
+                      expl.data(), mu.data());
+    EXPECT_EQ(std::memcmp(mu.data(), sarrt::belief(*on), sizeof(double) * static_cast<size_t>(N)), 0);
+    double dist = 0.0, tot = 0.0;
+    for (int c = 0; c < N; ++c) {
+      dist += std::fabs(sarrt::belief(*on)[c] - sarrt::belief(*off)[c]);
+      tot += sarrt::belief(*off)[c];
+    }
+    min_dist = std::min(min_dist, dist / tot);
+  }
+  std::printf("update() with theta integration: min relative L1 distance of the belief to the plain one %.4f; "
+              "%d part updates mixed the whole design, %d capped ones a part of it\n",
+              min_dist, mixed, cut);
+  EXPECT_GT(min_dist, 0.01);
+  EXPECT_GT(mixed, 30);
+  EXPECT_GT(cut, 0);
 }
 
 TEST(EmpiricalBayes, BudgetZeroZeroIsInvalid) {
