@@ -152,6 +152,65 @@ static void check_regions(const void* pack, size_t len) {
   for (k = 0; k < SARRT_NUM_PIECES; ++k) free(block[k]);
 }
 
+/* The inference options from C (sarrt_options.simplified_laplace,
+ * .theta_integration): three workspaces on the same observations, one with
+ * the defaults, one with each option. Both options keep theta and the log
+ * ML bit for bit; the corrected means move eta_mean (not eta_sd); the theta
+ * integration widens eta_sd on average and changes the belief. Values other
+ * than 0 / 1 are refused. */
+static void check_inference_options(const void* pack, size_t len) {
+  const size_t sz = (sarrt_workspace_size() + sarrt_workspace_align() - 1) / sarrt_workspace_align() *
+                    sarrt_workspace_align();
+  void* w[3];
+  sarrt_options o[3];
+  int k, c, step;
+  double d_mean = 0.0, d_sd_sla = 0.0, sd_ratio = 0.0, d_mu = 0.0;
+  for (k = 0; k < 3; ++k) {
+    w[k] = aligned_alloc(sarrt_workspace_align(), sz);
+    sarrt_default_options(&o[k]);
+    CHECK(o[k].simplified_laplace == 0 && o[k].theta_integration == 0);
+  }
+  o[0].simplified_laplace = 2;
+  CHECK(sarrt_init(w[0], sz, pack, len, &o[0]) == SARRT_INVALID_ARGUMENT);
+  o[0].simplified_laplace = 0;
+  o[0].theta_integration = -1;
+  CHECK(sarrt_init(w[0], sz, pack, len, &o[0]) == SARRT_INVALID_ARGUMENT);
+  CHECK(sarrt_is_initialized(w[0]) == 0);
+  o[0].theta_integration = 0;
+  o[1].simplified_laplace = 1;
+  o[2].theta_integration = 1;
+  for (k = 0; k < 3; ++k) CHECK(sarrt_init(w[k], sz, pack, len, &o[k]) == SARRT_OK);
+  const int32_t n = sarrt_num_cells(w[0]);
+  for (step = 0; step < 12; ++step) {
+    const int32_t cell = (step * 23 + 5) % n;
+    const double det = (double)(step % 3), inj = step % 4 == 0 ? 1.0 : 0.0;
+    for (k = 0; k < 3; ++k) {
+      CHECK(sarrt_observe(w[k], cell, det, det > 0 ? inj : 0.0, 1.0) == SARRT_OK);
+      CHECK(sarrt_update(w[k], 60, 0, NULL, NULL, NULL) == SARRT_OK);
+    }
+    for (k = 1; k < 3; ++k) {
+      double t0[2], tk[2];
+      CHECK(sarrt_theta(w[0], 0, t0) == SARRT_OK && sarrt_theta(w[k], 0, tk) == SARRT_OK);
+      CHECK(t0[0] == tk[0] && t0[1] == tk[1]);
+      CHECK(sarrt_log_ml(w[0], 0) == sarrt_log_ml(w[k], 0));
+    }
+  }
+  for (c = 0; c < n; ++c) {
+    d_mean = fmax(d_mean, fabs(sarrt_eta_mean(w[1], 0, c) - sarrt_eta_mean(w[0], 0, c)));
+    d_sd_sla = fmax(d_sd_sla, fabs(sarrt_eta_sd(w[1], 0, c) - sarrt_eta_sd(w[0], 0, c)));
+    sd_ratio += sarrt_eta_sd(w[2], 0, c) / sarrt_eta_sd(w[0], 0, c) / n;
+    d_mu += fabs(sarrt_belief(w[2], c) - sarrt_belief(w[0], c));
+  }
+  printf("inference options: max |d eta_mean| (simplified Laplace) %.4f, mean sd ratio (theta integration) %.4f, "
+         "belief L1 change %.4f of %.4f\n",
+         d_mean, sd_ratio, d_mu, sarrt_remaining_expected(w[0]));
+  CHECK(d_mean > 1e-3);
+  CHECK(d_sd_sla == 0.0);
+  CHECK(sd_ratio > 1.01);
+  CHECK(d_mu > 0.01 * sarrt_remaining_expected(w[0]));
+  for (k = 0; k < 3; ++k) free(w[k]);
+}
+
 /* A caller compiled with another profile: SARRT_LAYOUT_MISMATCH, not a size error. */
 static void check_profile_mismatch(const void* pack, size_t len) {
   void* ws = aligned_alloc(sarrt_workspace_align(), sarrt_workspace_size());
@@ -209,6 +268,8 @@ int main(int argc, char** argv) {
   sarrt_options opt;
   sarrt_default_options(&opt);
   CHECK(opt.strategy == SARRT_MCTS_JUMP && opt.horizon == 20);
+  CHECK(sizeof(sarrt_options) == 32);
+  check_inference_options(pack, len);
   /* Options plan would refuse are refused by init. */
   opt.horizon = sarrt_max_horizon() + 1;
   CHECK(sarrt_init(ws, sarrt_workspace_size(), pack, len, &opt) == SARRT_INVALID_ARGUMENT);

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // SPDX-FileCopyrightText: 2026 The sarrt authors
 // The C API (sarrt.h) over rt.hpp.
+#include <cstddef>
 #include <cstring>
 #include <limits>
 #include <new>
@@ -44,6 +45,11 @@ static_assert(SARRT_EXPLORE == static_cast<int>(sarrt::ActionKind::kExplore) &&
 static_assert(SARRT_MAX_HORIZON == sarrt::kMaxHorizon, "horizon capacity");
 static_assert(SARRT_WORKSPACE_ALIGN == sarrt::kWorkspaceAlign, "workspace alignment");
 static_assert(sizeof(sarrt::Workspace) == SARRT_WORKSPACE_SIZE, "SARRT_WORKSPACE_SIZE disagrees with this build");
+// sarrt_options: fixed-width fields, new ones appended, the same layout on
+// every target (32- and 64-bit).
+static_assert(sizeof(sarrt_options) == 32 && offsetof(sarrt_options, seed) == 16 &&
+                  offsetof(sarrt_options, simplified_laplace) == 24 && offsetof(sarrt_options, theta_integration) == 28,
+              "sarrt_options layout");
 
 sarrt::Workspace* ws_of(void* p) noexcept { return static_cast<sarrt::Workspace*>(p); }
 const sarrt::Workspace& ws_ref(const void* p) noexcept { return *static_cast<const sarrt::Workspace*>(p); }
@@ -86,6 +92,8 @@ void sarrt_default_options(sarrt_options* opt) {
   opt->horizon = d.planner.horizon;
   opt->exploration = d.planner.exploration;
   opt->seed = d.seed;
+  opt->simplified_laplace = d.simplified_laplace ? 1 : 0;
+  opt->theta_integration = d.theta_integration ? 1 : 0;
 }
 
 const char* sarrt_status_name(int status) { return sarrt::status_name(static_cast<sarrt::Status>(status)); }
@@ -95,10 +103,15 @@ int options_of(const sarrt_options* opt, sarrt::Options* o) noexcept {
   *o = sarrt::default_options();
   if (opt != nullptr) {
     if (opt->strategy < 0 || opt->strategy > 3) return SARRT_INVALID_ARGUMENT;
+    if ((opt->simplified_laplace != 0 && opt->simplified_laplace != 1) ||
+        (opt->theta_integration != 0 && opt->theta_integration != 1))
+      return SARRT_INVALID_ARGUMENT;
     o->strategy = static_cast<sarrt::Strategy>(opt->strategy);
     o->planner.horizon = opt->horizon;
     o->planner.exploration = opt->exploration;
     o->seed = opt->seed;
+    o->simplified_laplace = opt->simplified_laplace == 1;
+    o->theta_integration = opt->theta_integration == 1;
   }
   return SARRT_OK;
 }

@@ -73,11 +73,23 @@ enum { SARRT_CONVERGED = 0, SARRT_ITERATION_CAP = 1, SARRT_DEADLINE = 2, SARRT_F
  * SARRT_WORKSPACE_SIZE_HOST or SARRT_WORKSPACE_SIZE_CORTEX_M7) and
  * SARRT_WORKSPACE_ALIGN, in sarrt/capacity.h. */
 
+/* Fields are fixed-width; new ones are appended (32 bytes on every target:
+ * checked by static_assert in capi.cpp). Fill with sarrt_default_options
+ * first, then set what you need. */
 typedef struct sarrt_options {
   int32_t strategy;   /* SARRT_MCTS_JUMP by default */
   int32_t horizon;    /* actions per plan, 1..SARRT_MAX_HORIZON (= sarrt_max_horizon()) */
   double exploration; /* UCT constant, finite and >= 0 */
   uint64_t seed;
+  /* 0 or 1 (else SARRT_INVALID_ARGUMENT), default 0 (rt.hpp Options):
+   * simplified_laplace: skewness-corrected means of eta for the belief map
+   * (one more factorization per part and update, optional work in the
+   * budget); theta_integration: the eta marginals and the belief mixed
+   * over 9 theta points around the EB estimate (up to 8 more Newton runs
+   * and selected inverses per part and update, optional work in the
+   * budget: a cut design reports SARRT_ITERATION_CAP / SARRT_DEADLINE). */
+  int32_t simplified_laplace;
+  int32_t theta_integration;
 } sarrt_options;
 
 typedef struct sarrt_action {
@@ -130,7 +142,7 @@ typedef uint64_t (*sarrt_clock_fn)(void* ctx);
 size_t sarrt_workspace_size(void);
 size_t sarrt_workspace_align(void);
 int32_t sarrt_max_horizon(void);
-/* Fills *opt with the defaults (MCTSJump, horizon 20, seed 1); NULL: nothing. */
+/* Fills *opt with the defaults (MCTSJump, horizon 20, seed 1, corrections off); NULL: nothing. */
 void sarrt_default_options(sarrt_options* opt);
 /* Static name of a status code; never NULL. */
 const char* sarrt_status_name(int status);
