@@ -1114,6 +1114,12 @@ TEST(EmpiricalBayes, PriorPreventsFieldCollapseEarly) {
 // laplace_integrate_theta), without and with the simplified-Laplace means.
 struct Coverage {
   double eb = 0, at_true = 0, ccd = 0, ccd_sla = 0, grid = 0, se = 0;
+  // method variants (variants = true): INLA's asymmetric CCD axes (without,
+  // with the stretch's Jacobian in the weights), the CCD's SDs x 1.03 / 1.06
+  // / 1.09 (what a variance correction of that size could give), and the
+  // CCD with corrected means and skew-normal intervals (third cumulant of
+  // eta_c from sum_c' g'''_c' Cov(eta_c, eta_c')^3, marginals.hpp).
+  double asym = 0, asym_jac = 0, infl[3] = {0, 0, 0};
   double dtheta[2] = {0, 0};  // mean theta_hat - theta_true
   int cells = 0, reps = 0;
 };
@@ -1121,7 +1127,7 @@ struct Coverage {
 // grid: also a 7 x 7 grid over +-3 SD of the CCD's standardization (the
 // Laplace objective as weights), a reference for the integral over theta.
 Coverage calibration(int reps, std::uint64_t seed, bool theta_from_prior, int visited_per_10 = 4,
-                     bool grid = false) {
+                     bool grid = false, bool variants = false) {
   auto w = make_world(12, 10);
   const int N = w->N;
   const auto pb0 = dense_problem(*w, 0);
@@ -1133,7 +1139,8 @@ Coverage calibration(int reps, std::uint64_t seed, bool theta_from_prior, int vi
   const double z90 = 1.6448536269514722;
   Coverage cv;
   cv.reps = reps;
-  int n_eb = 0, n_true = 0, n_ccd = 0, n_sla = 0, n_grid = 0;
+  int n_eb = 0, n_true = 0, n_ccd = 0, n_sla = 0, n_grid = 0, n_asym = 0, n_asym_jac = 0, n_infl[3] = {0, 0, 0};
+  double stretch_sum[4] = {0, 0, 0, 0};
   std::vector<double> per_rep;
   auto work = new_post(*w, 0);
   std::vector<double> im(static_cast<size_t>(N)), iv(static_cast<size_t>(N));
@@ -1190,7 +1197,79 @@ Coverage calibration(int reps, std::uint64_t seed, bool theta_from_prior, int vi
       cov_r += std::fabs(eta(c) - post->eta_mean[c]) <= z90 * std::sqrt(post->eta_var[c]);
       n_true += std::fabs(eta(c) - at_true->eta_mean[c]) <= z90 * std::sqrt(at_true->eta_var[c]);
       n_ccd += std::fabs(eta(c) - im[k]) <= z90 * std::sqrt(iv[k]);
+      for (int q = 0; q < 3; ++q) n_infl[q] += std::fabs(eta(c) - im[k]) <= z90 * (1.0 + 0.03 * (q + 1)) * std::sqrt(iv[k]);
       ++tot_r;
+    }
+    if (variants) {
+      // INLA's asymmetric axes (Rue, Martino & Chopin 2009 section 6.5, R-INLA's
+      // stdev_corr_pos/neg): along each standardized axis z_j of the design,
+      // F(theta* + L (+-sqrt2 e_j)) gives the stretch s = sqrt(1 / (F0 - F));
+      // each design coordinate is scaled by the stretch of its sign.
+      const double a = sarrt::kCcdF0 * std::sqrt(2.0);
+      const double L0[2] = {(ti.theta[1][0] - ti.theta[0][0]) / a, (ti.theta[1][1] - ti.theta[0][1]) / a};
+      const double L1[2] = {(ti.theta[3][0] - ti.theta[0][0]) / a, (ti.theta[3][1] - ti.theta[0][1]) / a};
+      const double F0 = post->log_ml + post->log_prior;
+      auto at = new_post(*w, 0);
+      auto eval = [&](const double zz[2], double* F) {
+        double th[2] = {post->theta[0] + L0[0] * zz[0] + L1[0] * zz[1], post->theta[1] + L0[1] * zz[0] + L1[1] * zz[1]};
+        th[0] = std::min(std::max(th[0], box.log_rho_min), box.log_rho_max);
+        th[1] = std::min(std::max(th[1], box.log_sigma_min), box.log_sigma_max);
+        *at = *post;
+        sarrt::LaplaceReport ra{};
+        const bool ok = sarrt::laplace_at_theta(w->model[0], *w->data[0], th, fo, *w->s, at.get(), &ra) == Status::kOk &&
+                        ra.outcome == sarrt::Outcome::kConverged;
+        *F = ok ? at->log_ml + at->log_prior : -std::numeric_limits<double>::infinity();
+        return ok;
+      };
+      double sp[2], sn[2];
+      for (int j = 0; j < 2; ++j) {
+        double zz[2] = {0, 0}, F = 0;
+        zz[j] = std::sqrt(2.0);
+        sp[j] = eval(zz, &F) && F0 - F > 0 ? std::sqrt(1.0 / (F0 - F)) : 1.0;
+        zz[j] = -std::sqrt(2.0);
+        sn[j] = eval(zz, &F) && F0 - F > 0 ? std::sqrt(1.0 / (F0 - F)) : 1.0;
+        stretch_sum[2 * j] += sp[j] / reps;
+        stretch_sum[2 * j + 1] += sn[j] / reps;
+      }
+      const double zd[sarrt::kCcdPoints][2] = {{0, 0}, {a, 0}, {-a, 0}, {0, a}, {0, -a}, {sarrt::kCcdF0, sarrt::kCcdF0},
+                                              {sarrt::kCcdF0, -sarrt::kCcdF0}, {-sarrt::kCcdF0, sarrt::kCcdF0},
+                                              {-sarrt::kCcdF0, -sarrt::kCcdF0}};
+      const double f2 = sarrt::kCcdF0 * sarrt::kCcdF0;
+      const double dw = 1.0 / ((sarrt::kCcdPoints - 1) * (1.0 + std::exp(-f2) * (f2 - 1.0)));  // marginals.hpp
+      std::vector<double> am[2], av[2];
+      double tot[2] = {0, 0};
+      for (int v = 0; v < 2; ++v) {
+        am[v].assign(static_cast<size_t>(N), 0.0);
+        av[v].assign(static_cast<size_t>(N), 0.0);
+      }
+      for (int q = 0; q < sarrt::kCcdPoints; ++q) {
+        double zz[2], jac = 1.0;
+        for (int j = 0; j < 2; ++j) {
+          const double st = zd[q][j] > 0 ? sp[j] : zd[q][j] < 0 ? sn[j] : 1.0;
+          zz[j] = zd[q][j] * st;
+          jac *= zd[q][j] == 0 ? std::sqrt(sp[j] * sn[j]) : st;
+        }
+        double F = 0;
+        if (q == 0) {
+          *at = *post;
+          F = F0;
+        } else if (!eval(zz, &F)) {
+          continue;
+        }
+        const double dq = q == 0 ? 1.0 - (sarrt::kCcdPoints - 1) * dw : dw;
+        const double wk = dq * std::exp(std::min(F - F0, 50.0));
+        sarrt::mix_accumulate(N, wk, at->eta_mean, at->eta_var, am[0].data(), av[0].data());
+        sarrt::mix_accumulate(N, wk * jac, at->eta_mean, at->eta_var, am[1].data(), av[1].data());
+        tot[0] += wk;
+        tot[1] += wk * jac;
+      }
+      for (int v = 0; v < 2; ++v) sarrt::mix_finish(N, tot[v], am[v].data(), av[v].data());
+      for (int c = 0; c < N; ++c) {
+        if (w->data[0]->is_visited[c]) continue;
+        const size_t k = static_cast<size_t>(c);
+        n_asym += std::fabs(eta(c) - am[0][k]) <= z90 * std::sqrt(av[0][k]);
+        n_asym_jac += std::fabs(eta(c) - am[1][k]) <= z90 * std::sqrt(av[1][k]);
+      }
     }
     {
       NoAllocGuard g;
@@ -1243,6 +1322,14 @@ Coverage calibration(int reps, std::uint64_t seed, bool theta_from_prior, int vi
   cv.ccd = static_cast<double>(n_ccd) / cv.cells;
   cv.ccd_sla = static_cast<double>(n_sla) / cv.cells;
   cv.grid = static_cast<double>(n_grid) / cv.cells;
+  cv.asym = static_cast<double>(n_asym) / cv.cells;
+  cv.asym_jac = static_cast<double>(n_asym_jac) / cv.cells;
+  for (int q = 0; q < 3; ++q) cv.infl[q] = static_cast<double>(n_infl[q]) / cv.cells;
+  if (variants)
+    std::printf("method variants (%s): asymmetric CCD %.4f (with the Jacobian %.4f; mean stretches +/- axis 1 "
+                "%.3f / %.3f, axis 2 %.3f / %.3f); CCD with SDs x 1.03 %.4f, x 1.06 %.4f, x 1.09 %.4f\n",
+                theta_from_prior ? "theta from the PC prior" : "theta fixed", cv.asym, cv.asym_jac, stretch_sum[0],
+                stretch_sum[1], stretch_sum[2], stretch_sum[3], cv.infl[0], cv.infl[1], cv.infl[2]);
   if (grid) std::printf("coverage with theta integrated on a 7 x 7 grid over +-3 SD: %.4f\n", cv.grid);
   std::printf("coverage (%s): EB %.4f, at the true theta %.4f, theta integrated (CCD) %.4f, CCD + simplified "
               "Laplace %.4f, over %d cells in %d replicates (replicate SE %.4f); mean theta_hat - theta_true = "
@@ -1274,6 +1361,15 @@ TEST(Calibration, NinetyPercentIntervalsOfEtaCoverTheTruth) {
   EXPECT_GT(cv.ccd, cv.eb);
   EXPECT_NEAR(cv.ccd, cv.grid, 0.01);
   EXPECT_GT(cv.ccd_sla, cv.eb);
+}
+
+// The method variants of issue 13's coverage study (not run by default: 2 x
+// 120 replicates with 13 more Laplace fits each; figures in
+// tools/README_sar-fit.md): build/release/tests/test_host_laplace
+// --gtest_also_run_disabled_tests --gtest_filter='Calibration.DISABLED_*'
+TEST(Calibration, DISABLED_MethodVariants) {
+  (void)calibration(120, 2024, false, 4, false, true);
+  (void)calibration(120, 99, true, 4, false, true);
 }
 
 TEST(Calibration, ThetaIntegratedIntervalsAreCalibratedOverThePrior) {

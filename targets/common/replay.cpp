@@ -80,21 +80,33 @@ std::uint64_t fnv1a64(const void* data, std::size_t len, std::uint64_t h) noexce
 
 namespace {
 
-sarrt::Options replay_options(const ReplayConfig& cfg) noexcept {
+sarrt::Options replay_options(const ReplayConfig& cfg, bool corrected) noexcept {
   sarrt::Options opt = sarrt::default_options();
   opt.seed = cfg.seed;
+  opt.simplified_laplace = corrected;
+  opt.theta_integration = corrected;
   return opt;
+}
+
+// The corrected replay's config: the first kCorrectedSteps steps, an update
+// cap of at least kCorrectedUpdateIterations.
+ReplayConfig corrected_config(const ReplayConfig& cfg) noexcept {
+  ReplayConfig c = cfg;
+  if (c.n_steps > kCorrectedSteps) c.n_steps = kCorrectedSteps;
+  if (c.update_iterations < kCorrectedUpdateIterations) c.update_iterations = kCorrectedUpdateIterations;
+  return c;
 }
 
 // The replay on a workspace that init gave (status init_st; ws used only if kOk).
 ReplayResult replay_after_init(sarrt::Workspace* wsp, sarrt::Status st, const ReplayConfig& cfg, ReplaySink sink,
-                               void* ctx, const ReplayHooks* hooks) noexcept {
+                               void* ctx, const ReplayHooks* hooks, bool corrected = false) noexcept {
   ReplayResult r{sarrt::Status::kOk, 0, kFnvOffset};
   Buf b;
   if (st != sarrt::Status::kOk || wsp == nullptr) return fail(b, sink, ctx, r, st, "init");
   sarrt::Workspace& ws = *wsp;
   const std::int32_t n_cells = sarrt::num_cells(ws), n_parts = sarrt::num_parts(ws);
-  b.s("replay cells ").i(n_cells).s(" parts ").i(n_parts).s(" steps ").i(cfg.n_steps);
+  b.s(corrected ? "replay corrected (simplified Laplace, theta integration) cells " : "replay cells ");
+  b.i(n_cells).s(" parts ").i(n_parts).s(" steps ").i(cfg.n_steps);
   b.s(" update_iters ").i(cfg.update_iterations).s(" plan_iters ").i(cfg.plan_iterations);
   b.s(" seed ").u(cfg.seed);
   b.flush(sink, ctx);
@@ -141,8 +153,10 @@ ReplayResult replay_after_init(sarrt::Workspace* wsp, sarrt::Status st, const Re
 
     b.s("step ").i(k).s(" obs ").i(o.cell).s(" ").i(o.detected).s(" ").i(o.injured);
     b.s(" upd ").i(static_cast<std::int32_t>(rep.outcome));
-    for (std::int32_t p = 0; p < n_parts; ++p)
+    for (std::int32_t p = 0; p < n_parts; ++p) {
       b.s(" p").i(p).s(" nt ").i(rep.part[p].newton_iterations).s(" eb ").i(rep.part[p].eb_steps);
+      if (corrected) b.s(" sla ").i(rep.part[p].corrections).s(" ccd ").i(rep.part[p].design_points);
+    }
     for (std::int32_t p = 0; p < n_parts; ++p) b.s(" theta").i(p).s(" ").d(theta[p][0]).s(" ").d(theta[p][1]);
     b.s(" post ").x(h);
     b.s(" act ").i(plan.action.cell).s(" ").i(static_cast<std::int32_t>(plan.action.kind));
@@ -160,14 +174,30 @@ ReplayResult replay_after_init(sarrt::Workspace* wsp, sarrt::Status st, const Re
 
 ReplayResult replay_run(sarrt::Workspace& ws, const ReplayConfig& cfg, ReplaySink sink, void* ctx,
                         const ReplayHooks* hooks) noexcept {
-  return replay_after_init(&ws, sarrt::init(ws, cfg.pack, cfg.pack_len, replay_options(cfg)), cfg, sink, ctx, hooks);
+  return replay_after_init(&ws, sarrt::init(ws, cfg.pack, cfg.pack_len, replay_options(cfg, false)), cfg, sink, ctx,
+                           hooks);
 }
 
 ReplayResult replay_run(const sarrt::Memory& mem, const ReplayConfig& cfg, ReplaySink sink, void* ctx,
                         const ReplayHooks* hooks) noexcept {
   sarrt::Workspace* ws = nullptr;
-  const sarrt::Status st = sarrt::init(mem, cfg.pack, cfg.pack_len, replay_options(cfg), &ws);
+  const sarrt::Status st = sarrt::init(mem, cfg.pack, cfg.pack_len, replay_options(cfg, false), &ws);
   return replay_after_init(ws, st, cfg, sink, ctx, hooks);
+}
+
+ReplayResult replay_run_corrected(sarrt::Workspace& ws, const ReplayConfig& cfg, ReplaySink sink,
+                                  void* ctx) noexcept {
+  const ReplayConfig c = corrected_config(cfg);
+  return replay_after_init(&ws, sarrt::init(ws, c.pack, c.pack_len, replay_options(c, true)), c, sink, ctx, nullptr,
+                           true);
+}
+
+ReplayResult replay_run_corrected(const sarrt::Memory& mem, const ReplayConfig& cfg, ReplaySink sink,
+                                  void* ctx) noexcept {
+  const ReplayConfig c = corrected_config(cfg);
+  sarrt::Workspace* ws = nullptr;
+  const sarrt::Status st = sarrt::init(mem, c.pack, c.pack_len, replay_options(c, true), &ws);
+  return replay_after_init(ws, st, c, sink, ctx, nullptr, true);
 }
 
 }  // namespace sarrt_targets

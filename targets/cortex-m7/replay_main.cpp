@@ -2,7 +2,8 @@
 // SPDX-FileCopyrightText: 2026 The sarrt authors
 // replay_main.cpp: the mission replay on the Cortex-M7 (QEMU mps2-an500):
 // the decision log over semihosting (QEMU's stderr), one line per step, the
-// same as sar-replay's on Linux. Steps and budgets are compile-time
+// same as sar-replay's on Linux (then the corrected replay's). Steps and
+// budgets are compile-time
 // (SARRT_M7_REPLAY_STEPS, _UPDATE_ITERS, _PLAN_ITERS). Exit code 0 if every
 // step ran. With -icount shift=0 each step also reports the instructions of
 // update and plan ("icount" lines, to stderr too but filtered by the compare).
@@ -36,13 +37,13 @@ int main() {
         l.emit();
       },
       nullptr};
-  const auto r = sarrt_targets::replay_run(
-      m7::h743_memory(), cfg,
-      [](void*, const char* line) {
-        m7::write0(line);
-        m7::write0("\n");
-      },
-      nullptr, &hooks);
+  const sarrt_targets::ReplaySink sink = [](void*, const char* line) {
+    m7::write0(line);
+    m7::write0("\n");
+  };
+  auto r = sarrt_targets::replay_run(m7::h743_memory(), cfg, sink, nullptr, &hooks);
+  // Then with the corrections on, as sar-replay does (replay.hpp).
+  if (r.status == sarrt::Status::kOk) r = sarrt_targets::replay_run_corrected(m7::h743_memory(), cfg, sink, nullptr);
   m7::Line l;
   l.str("icount stack high-water ").u64(m7::stack_high_water()).str(" of ").u64(m7::stack_size()).str(" bytes");
   l.emit();

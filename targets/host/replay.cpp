@@ -2,7 +2,8 @@
 // SPDX-FileCopyrightText: 2026 The sarrt authors
 // sar-replay PACK [steps] [update_iterations] [plan_iterations]
 // Mission replay (targets/common/replay.hpp) on Linux: the decision log on
-// stdout; exit 0 if every step ran. Defaults: the CI budgets.
+// stdout, then the corrected replay's (replay_run_corrected); exit 0 if
+// every step of both ran. Defaults: the CI budgets.
 #include <cstdio>
 #include <cstdlib>
 
@@ -24,7 +25,10 @@ int main(int argc, char** argv) {
   if (argc > 4) cfg.plan_iterations = std::atoll(argv[4]);
   if (cfg.n_steps > count) cfg.n_steps = count;
   auto ws = std::make_unique<sarrt::Workspace>();
-  const auto r = sarrt_targets::replay_run(
-      *ws, cfg, [](void*, const char* line) { std::printf("%s\n", line); }, nullptr, nullptr);
-  return r.status == sarrt::Status::kOk ? 0 : 1;
+  const sarrt_targets::ReplaySink print = [](void*, const char* line) { std::printf("%s\n", line); };
+  const auto r = sarrt_targets::replay_run(*ws, cfg, print, nullptr, nullptr);
+  if (r.status != sarrt::Status::kOk) return 1;
+  // Then with the corrections on (replay.hpp replay_run_corrected).
+  const auto rc = sarrt_targets::replay_run_corrected(*ws, cfg, print, nullptr);
+  return rc.status == sarrt::Status::kOk ? 0 : 1;
 }
