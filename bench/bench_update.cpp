@@ -5,6 +5,9 @@
 // the model). Benchmarks:
 //   BM_IncrementalUpdate  one new observation (both parts): laplace_update with
 //                         the default update options (mode + EB step + marginals)
+//   BM_SimplifiedLaplaceUpdate, BM_ThetaIntegrationUpdate, BM_CorrectedUpdate
+//                         the same with the corrections of issue 13 (simplified
+//                         Laplace, theta integration, both)
 //   BM_FitFromScratch     laplace_fit of both parts (to convergence)
 //   BM_Factorization      one assemble-free numeric factorization + one selected
 //                         inverse of part 0's P (for the arithmetic of the budget)
@@ -148,12 +151,18 @@ void set_stats(benchmark::State& state, std::vector<double>& ms) {
 }
 
 // sla: with the simplified-Laplace correction (issue 13), same observations.
-void incremental_update(benchmark::State& state, bool sla) {
+// ti: with the theta integration in laplace_update (issue 13; cap 200 so
+// that the whole design fits: design_points counts the points mixed).
+void incremental_update(benchmark::State& state, bool sla, bool ti = false) {
   Setup& S = setup();
   std::mt19937_64 rng = S.rng;  // the same observations for both variants
   std::vector<double> ms, cpu;
-  double facts = 0, selinvs = 0, newton = 0, eb = 0;
+  double facts = 0, selinvs = 0, newton = 0, eb = 0, points = 0;
   std::size_t k = 0;
+  // ti: the plain update of the same observations beside it (its own
+  // posteriors; the EB path is the same), for the ratio in one run.
+  std::unique_ptr<sarrt::PartPosterior> plain[2] = {std::make_unique<sarrt::PartPosterior>(),
+                                                    std::make_unique<sarrt::PartPosterior>()};
   for (auto _ : state) {
     state.PauseTiming();
     // A search in progress: starting from the fitted state (30 % visited),
@@ -163,6 +172,7 @@ void incremental_update(benchmark::State& state, bool sla) {
       for (int part = 0; part < 2; ++part) {
         sarrt::part_data_copy(*S.data0[part], S.data[part].get());
         std::memcpy(static_cast<void*>(S.post[part].get()), S.post0[part].get(), sizeof(sarrt::PartPosterior));
+        std::memcpy(static_cast<void*>(plain[part].get()), S.post0[part].get(), sizeof(sarrt::PartPosterior));
       }
     }
     const int c = S.unvisited[k++ % S.unvisited.size()];
@@ -170,19 +180,32 @@ void incremental_update(benchmark::State& state, bool sla) {
     const int n = pd(rng);
     (void)sarrt::part_data_add(S.data[0].get(), c, n, 1.0);
     (void)sarrt::part_data_add(S.data[1].get(), c, n / 3, n);
+    if (ti) {
+      const bench_icount::Region region("update (both parts, the same observations)", 1);
+      for (int part = 0; part < 2; ++part)
+        if (sarrt::laplace_update(S.model[part], *S.data[part], sarrt::laplace_update_options(S.model[part]),
+                                  sarrt::Budget{40, 0}, nullptr, *S.s, plain[part].get(), nullptr) != sarrt::Status::kOk)
+          state.SkipWithError("update failed");
+    }
     state.ResumeTiming();
     const auto t0 = std::chrono::steady_clock::now();
     const double c0 = thread_ms();
     {
-      const bench_icount::Region region(sla ? "update with simplified Laplace (both parts)" : "update (both parts)", 1);
+      const bench_icount::Region region(ti ? (sla ? "update with theta integration and simplified Laplace (both parts)"
+                                                  : "update with theta integration (both parts)")
+                                           : sla ? "update with simplified Laplace (both parts)"
+                                                 : "update (both parts)",
+                                        1);
       for (int part = 0; part < 2; ++part) {
         sarrt::LaplaceReport rep{};
         sarrt::LaplaceOptions lo = sarrt::laplace_update_options(S.model[part]);
         lo.simplified_laplace = sla;
+        lo.theta_integration = ti;
         const sarrt::Status st =
-            sarrt::laplace_update(S.model[part], *S.data[part], lo, sarrt::Budget{40, 0}, nullptr, *S.s,
+            sarrt::laplace_update(S.model[part], *S.data[part], lo, sarrt::Budget{ti ? 200 : 40, 0}, nullptr, *S.s,
                                   S.post[part].get(), &rep);
         if (st != sarrt::Status::kOk) state.SkipWithError("update failed");
+        points += rep.design_points;
         facts += rep.factorizations;
         selinvs += rep.selinvs;
         newton += rep.newton_iterations;
@@ -201,12 +224,18 @@ void incremental_update(benchmark::State& state, bool sla) {
   state.counters["selinvs"] = selinvs / it;
   state.counters["newton_steps"] = newton / it;
   state.counters["eb_trials"] = eb / it;
+  if (ti) state.counters["design_points"] = points / it;
   set_stats(state, ms);
 }
 void BM_IncrementalUpdate(benchmark::State& state) { incremental_update(state, false); }
 BENCHMARK(BM_IncrementalUpdate)->Unit(benchmark::kMillisecond)->Iterations(100)->MeasureProcessCPUTime();
 void BM_SimplifiedLaplaceUpdate(benchmark::State& state) { incremental_update(state, true); }
 BENCHMARK(BM_SimplifiedLaplaceUpdate)->Unit(benchmark::kMillisecond)->Iterations(100)->MeasureProcessCPUTime();
+// The first 10 of the same observations (about 6 x a plain update each).
+void BM_ThetaIntegrationUpdate(benchmark::State& state) { incremental_update(state, false, true); }
+BENCHMARK(BM_ThetaIntegrationUpdate)->Unit(benchmark::kMillisecond)->Iterations(10)->MeasureProcessCPUTime();
+void BM_CorrectedUpdate(benchmark::State& state) { incremental_update(state, true, true); }
+BENCHMARK(BM_CorrectedUpdate)->Unit(benchmark::kMillisecond)->Iterations(10)->MeasureProcessCPUTime();
 
 // Theta integration (CCD, 8 design points beyond the EB mode) at the fitted
 // state, both parts: the cost of laplace_integrate_theta per call.
