@@ -642,6 +642,21 @@ struct TickClock {
 // bit-for-bit unchanged.
 // sla: with the simplified-Laplace correction (issue 13), whose extra
 // factorization is optional work under the same rules.
+// Step k of the sweeps' replay: a boustrophedon walk from a corner, counts
+// from `pois`, one injured at every third cell.
+void observe_walk(World& w, int k, std::poisson_distribution<int>& pois, std::mt19937_64& rng) {
+  const int row = k / w.nx, col = k % w.nx;
+  const double n = pois(rng);
+  observe(w, row * w.nx + (row % 2 == 0 ? col : w.nx - 1 - col), n, 1.0, k % 3 == 0 ? std::min(n, 1.0) : 0.0);
+}
+
+// The device's start: the prior posterior at theta_init (as init() does).
+void prior_posterior(World& w, int part, sarrt::PartPosterior* post) {
+  ASSERT_EQ(sarrt::laplace_at_theta(w.model[part], *w.data[part], w.model[part].theta_init,
+                                    sarrt::laplace_update_options(w.model[part]), *w.s, post, nullptr),
+            Status::kOk);
+}
+
 // ti: with the theta integration (issue 13) as well, 8 more design points
 // of optional work (one selected inverse each) under the same rules.
 void cap_and_deadline_sweeps(bool sla, bool ti = false) {
@@ -649,16 +664,11 @@ void cap_and_deadline_sweeps(bool sla, bool ti = false) {
   std::mt19937_64 rng(3);
   std::poisson_distribution<int> pois(2.0);
   std::unique_ptr<sarrt::PartPosterior> up[2] = {new_post(*w, 0), new_post(*w, 1)};
-  for (int part = 0; part < 2; ++part)
-    ASSERT_EQ(sarrt::laplace_at_theta(w->model[part], *w->data[part], w->model[part].theta_init,
-                                      sarrt::laplace_update_options(w->model[part]), *w->s, up[part].get(), nullptr),
-              Status::kOk);
+  for (int part = 0; part < 2; ++part) prior_posterior(*w, part, up[part].get());
   auto trial = new_post(*w, 0);
   int deadline_stops = 0, uncommitted = 0, cap_stops = 0, max_units = 0, mixed = 0;
   for (int k = 0; k < 40; ++k) {
-    const int row = k / w->nx, col = k % w->nx;
-    const double n = pois(rng);
-    observe(*w, row * w->nx + (row % 2 == 0 ? col : w->nx - 1 - col), n, 1.0, k % 3 == 0 ? std::min(n, 1.0) : 0.0);
+    observe_walk(*w, k, pois, rng);
     for (int part = 0; part < 2; ++part) {
       SCOPED_TRACE("obs " + std::to_string(k + 1) + " part " + std::to_string(part));
       auto opt = sarrt::laplace_update_options(w->model[part]);
@@ -757,9 +767,7 @@ TEST(EmpiricalBayes, ThetaIntegrationInUpdateIsTheMixtureAlongAReplay) {
   std::unique_ptr<sarrt::PartPosterior> on[2] = {new_post(*w, 0), new_post(*w, 1)};
   std::unique_ptr<sarrt::PartPosterior> off[2] = {new_post(*w, 0), new_post(*w, 1)};
   for (int part = 0; part < 2; ++part) {
-    ASSERT_EQ(sarrt::laplace_at_theta(w->model[part], *w->data[part], w->model[part].theta_init,
-                                      sarrt::laplace_update_options(w->model[part]), *w->s, on[part].get(), nullptr),
-              Status::kOk);
+    prior_posterior(*w, part, on[part].get());
     *off[part] = *on[part];
   }
   auto at = new_post(*w, 0);
@@ -768,9 +776,7 @@ TEST(EmpiricalBayes, ThetaIntegrationInUpdateIsTheMixtureAlongAReplay) {
   int checked = 0, full = 0;
   double worst = 0.0, widen_sum = 0.0;
   for (int k = 0; k < 40; ++k) {
-    const int row = k / w->nx, col = k % w->nx;
-    const double n = pois(rng);
-    observe(*w, row * w->nx + (row % 2 == 0 ? col : w->nx - 1 - col), n, 1.0, k % 3 == 0 ? std::min(n, 1.0) : 0.0);
+    observe_walk(*w, k, pois, rng);
     for (int part = 0; part < 2; ++part) {
       SCOPED_TRACE("obs " + std::to_string(k + 1) + " part " + std::to_string(part));
       for (const bool sla : {false, true}) {
