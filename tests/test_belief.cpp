@@ -2,6 +2,7 @@
 // SPDX-FileCopyrightText: 2026 The sarrt authors
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "alloc_guard.hpp"
@@ -82,4 +83,25 @@ TEST(Belief, MapFollowsModelSection5) {
   EXPECT_NEAR(mu[2], 0.0064 * std::exp(1.0) * sarrt::logistic(2.0), 1e-15);
   EXPECT_NEAR(mup[0], 0.0064 * std::exp(1.1), 1e-15);
   EXPECT_EQ(mup[1], 0.0);
+}
+
+TEST(Belief, LogisticLocationInvertsExpectedLogistic) {
+  // belief.hpp: |expected_logistic(m, v) - target| < 1e-12 for v <= 25,
+  // from a start up to 6 SD (and 10 logit units) away; refused input gives m0.
+  double worst = 0.0;
+  for (double v : {0.0, 0.01, 0.3, 1.0, 4.0, 9.0, 25.0})
+    for (double m_true : {-8.0, -3.0, -0.5, 0.0, 0.7, 2.5, 6.0}) {
+      const double target = sarrt::expected_logistic(m_true, v);
+      for (double off : {-1.0, 0.0, 1.0}) {
+        const double m0 = m_true + off * (6.0 * std::sqrt(v) + 4.0);
+        sarrt_test::NoAllocGuard g;
+        const double m = sarrt::logistic_location(target, v, m0);
+        worst = std::max(worst, std::fabs(sarrt::expected_logistic(m, v) - target));
+      }
+    }
+  EXPECT_LT(worst, 1e-12);
+  EXPECT_EQ(sarrt::logistic_location(0.0, 1.0, 0.25), 0.25);
+  EXPECT_EQ(sarrt::logistic_location(1.0, 1.0, 0.25), 0.25);
+  EXPECT_EQ(sarrt::logistic_location(0.5, -1.0, 0.25), 0.25);
+  EXPECT_TRUE(std::isnan(sarrt::logistic_location(0.5, 1.0, NAN)));
 }

@@ -756,8 +756,11 @@ TEST(EmpiricalBayes, CapAndDeadlineSweepsWithThetaIntegrationAlongAReplay) { cap
 // CCD around its theta, from the definition (a laplace_at_theta fit with the
 // same options at each design point of ccd_design(post.theta, post.hess),
 // weights delta_k exp(F_k - F_0), the centre the same update without the
-// integration); z, theta, log ML and the Hessian are bit for bit those of
-// a run without it; the mixture widens the marginals on average.
+// integration): eta_var the mixture's variance, and exp(eta_mean + eta_var
+// / 2) (population) / E[logistic] (injury) the mixture's expectation of
+// exp(eta) / logistic(eta), what the belief map reads; z, theta, log ML
+// and the Hessian are bit for bit those of a run without it; the mixture
+// widens the marginals on average.
 // SARRT_TI_CHECK_OFF=1 runs the on-side with the option off (the check
 // against the definition then fails).
 TEST(EmpiricalBayes, ThetaIntegrationInUpdateIsTheMixtureAlongAReplay) {
@@ -775,6 +778,7 @@ TEST(EmpiricalBayes, ThetaIntegrationInUpdateIsTheMixtureAlongAReplay) {
   std::vector<double> em(static_cast<size_t>(N)), e2(static_cast<size_t>(N));
   int checked = 0, full = 0;
   double worst = 0.0, widen_sum = 0.0;
+  std::vector<double> moment_gap[2];
   for (int k = 0; k < 40; ++k) {
     observe_walk(*w, k, pois, rng);
     for (int part = 0; part < 2; ++part) {
@@ -828,27 +832,45 @@ TEST(EmpiricalBayes, ThetaIntegrationInUpdateIsTheMixtureAlongAReplay) {
         for (int q = 0; q < sarrt::kCcdPoints; ++q)
           sarrt::mix_accumulate(N, wk[q], pm[static_cast<size_t>(q)].data(), pv[static_cast<size_t>(q)].data(),
                                 em.data(), e2.data());
+        // The posterior holds the mixture's variance and the location whose
+        // Gaussian has the mixture's E[exp(eta)] / E[logistic(eta)] (what
+        // the belief map reads); beside it, how far the Gaussian of the
+        // mixture's two moments would be from that expectation.
         double err = 0.0, widen = 0.0;
         for (int c = 0; c < N; ++c) {
           const size_t i = static_cast<size_t>(c);
+          double exact = 0.0;
+          for (int q = 0; q < sarrt::kCcdPoints; ++q) {
+            const double mq = pm[static_cast<size_t>(q)][i], vq = pv[static_cast<size_t>(q)][i];
+            exact += wk[q] * (part == 0 ? std::exp(std::min(mq + 0.5 * vq, 100.0)) : sarrt::expected_logistic(mq, vq));
+          }
           const double v = e2[i] - em[i] * em[i];
-          const double sd = std::sqrt(off[part]->eta_var[c]);
-          err = std::max(err, std::fabs(on[part]->eta_mean[c] - em[i]) / sd + std::fabs(on[part]->eta_var[c] - v) /
-                                                                                 off[part]->eta_var[c]);
-          widen += on[part]->eta_var[c] / off[part]->eta_var[c] / N;
+          const double mm = on[part]->eta_mean[c], vv = on[part]->eta_var[c];
+          const double belief = part == 0 ? std::exp(mm + 0.5 * vv) : sarrt::expected_logistic(mm, vv);
+          const double two = part == 0 ? std::exp(em[i] + 0.5 * v) : sarrt::expected_logistic(em[i], v);
+          moment_gap[part].push_back(two / exact - 1.0);
+          err = std::max(err, std::fabs(belief / exact - 1.0) + std::fabs(vv - v) / off[part]->eta_var[c]);
+          widen += vv / off[part]->eta_var[c] / N;
         }
         worst = std::max(worst, err);
         widen_sum += widen;
         ++checked;
         if (r_on.design_points == sarrt::kCcdPoints) ++full;
-        EXPECT_LT(err, 1e-5) << "design points " << r_on.design_points;
+        EXPECT_LT(err, 1e-9) << "design points " << r_on.design_points;
         EXPECT_LE(r_on.selinvs, r_on.factorizations);
       }
     }
   }
-  std::printf("theta integration in laplace_update: %d updates checked (%d with the whole design), worst |mean "
-              "error|/sd + |var error|/var %.2e, mean variance ratio mixed / plain %.4f\n",
+  std::printf("theta integration in laplace_update: %d updates checked (%d with the whole design), worst "
+              "|E[exp or logistic] error| (relative) + |var error|/var %.2e, mean variance ratio mixed / plain %.4f\n",
               checked, full, worst, widen_sum / std::max(checked, 1));
+  for (int part = 0; part < 2; ++part) {
+    auto& g = moment_gap[part];
+    std::sort(g.begin(), g.end());
+    std::printf("  part %d: E[%s] of the Gaussian of the mixture's two moments / the mixture's - 1: min %+.4f, "
+                "median %+.4f, max %+.4f (the belief uses the mixture's)\n",
+                part, part == 0 ? "exp(eta)" : "logistic(eta)", g.front(), g[g.size() / 2], g.back());
+  }
   EXPECT_GT(checked, 40);
   EXPECT_GT(full, checked / 2);
   EXPECT_GT(widen_sum / checked, 1.01);  // theta's uncertainty widens the marginals on average

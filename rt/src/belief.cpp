@@ -32,9 +32,11 @@ double logistic(double x) noexcept {
   return e / (1.0 + e);
 }
 
-double expected_logistic(double m, double v) noexcept {
-  if (!(v > 0.0)) return v == 0.0 ? logistic(m) : std::numeric_limits<double>::quiet_NaN();
-  if (v > kMaxVar) return std::isnan(m) ? m : 0.5;  // so diffuse the mean hardly matters
+namespace {
+
+// E[logistic(Z)] and, if d != nullptr, E[p (1 - p)] (its derivative in m)
+// for Z ~ N(m, v), v > 0, v <= kMaxVar: the trapezoid rule of expected_logistic.
+double trapezoid_logistic(double m, double v, double* d) noexcept {
   const double sd = std::sqrt(v);
   double h = sd * 0.6 < 0.5 ? sd * 0.6 : 0.5;
   const double halfd = std::ceil(8.5 * sd / h);  // <= 8.5 sqrt(kMaxVar) / 0.5: no overflow
@@ -45,12 +47,52 @@ double expected_logistic(double m, double v) noexcept {
   }
   const double w0 = h * kInvSqrt2Pi / sd;
   // Outermost (smallest) terms first: a fixed order, less rounding.
-  double acc = 0.0;
+  double acc = 0.0, dacc = 0.0;
   for (int k = half; k >= 1; --k) {
-    const double d = h * k;
-    acc += w0 * std::exp(-0.5 * d * d / v) * (logistic(m + d) + logistic(m - d));
+    const double x = h * k;
+    const double g = w0 * std::exp(-0.5 * x * x / v);
+    const double pp = logistic(m + x), pm = logistic(m - x);
+    acc += g * (pp + pm);
+    if (d != nullptr) dacc += g * (pp * (1.0 - pp) + pm * (1.0 - pm));
   }
-  return acc + w0 * logistic(m);
+  const double p0 = logistic(m);
+  if (d != nullptr) *d = dacc + w0 * p0 * (1.0 - p0);
+  return acc + w0 * p0;
+}
+
+}  // namespace
+
+double expected_logistic(double m, double v) noexcept {
+  if (!(v > 0.0)) return v == 0.0 ? logistic(m) : std::numeric_limits<double>::quiet_NaN();
+  if (v > kMaxVar) return std::isnan(m) ? m : 0.5;  // so diffuse the mean hardly matters
+  return trapezoid_logistic(m, v, nullptr);
+}
+
+double logistic_location(double target, double v, double m0) noexcept {
+  if (!(target > 0.0 && target < 1.0) || !(v >= 0.0) || !(v <= kMaxVar) || !std::isfinite(m0)) return m0;
+  // Newton on G(m) = E[logistic(m + sd Z)] - target, G' = E[p (1 - p)] > 0;
+  // a step is at most 1 + sd (G is a smoothed logistic: a full Newton step
+  // from far out can overshoot).
+  const double cap = 1.0 + std::sqrt(v);
+  double m = m0;
+  for (int it = 0; it < 12; ++it) {
+    double d = 0.0;
+    double g;
+    if (v > 0.0) {
+      g = trapezoid_logistic(m, v, &d);
+    } else {
+      g = logistic(m);
+      d = g * (1.0 - g);
+    }
+    const double r = g - target;
+    if (std::fabs(r) <= 1e-13 || !(d > 0.0)) break;
+    double step = -r / d;
+    if (step > cap) step = cap;
+    if (step < -cap) step = -cap;
+    m += step;
+    if (std::fabs(step) <= 1e-13 * (1.0 + std::fabs(m))) break;
+  }
+  return m;
 }
 
 void belief_map(std::int32_t N, double area_km2, const double* eta_m, const double* eta_v,

@@ -264,19 +264,26 @@ bool bad_args(const LaplaceModel& m, const PartData& d, const PartPosterior* pos
 // mode.eta_mean / mode.eta_var (in place: the centre is read first, the
 // points read only mode.z and mode.theta). Each point asks ctl for its room
 // first and holds its selected inverse (and correction) in reserve during
-// its Newton. Returns kConverged if the whole design was mixed, else why it
-// was cut; rep.design_points counts the points mixed.
+// its Newton. belief: acc_m ends as the belief map's location instead of
+// the mixture mean (marginals.hpp mix_belief_location; the accumulation of
+// E[exp] / E[logistic] in s.z_keep, free here). Returns kConverged if the
+// whole design was mixed, else why it was cut; rep.design_points counts
+// the points mixed.
 Outcome integrate_design(const LaplaceModel& m, const PartData& d, const LaplaceOptions& opt, LaplaceScratch& s,
                          Ctl& ctl, LaplaceReport& rep, const PartPosterior& mode, const double* pts,
-                         const double* delta, double* acc_m, double* acc_s2, ThetaIntegration* out) noexcept {
+                         const double* delta, double* acc_m, double* acc_s2, bool belief,
+                         ThetaIntegration* out) noexcept {
   const std::int32_t N = m.n_cells;
   const bool sla = opt.simplified_laplace && d.n_visited > 0;
+  double* acc_f = s.z_keep;
   ThetaIntegration ti{};
   double F[kCcdPoints];
   ti.theta[0][0] = mode.theta[0];
   ti.theta[0][1] = mode.theta[1];
   F[0] = mode.log_ml + mode.log_prior;
   double total = delta[0];
+  // The centre (read before mix_start: acc_m / acc_s2 may be mode's arrays).
+  if (belief) mix_accumulate_belief(m.likelihood, N, delta[0], mode.eta_mean, mode.eta_var, acc_f, true);
   mix_start(N, delta[0], mode.eta_mean, mode.eta_var, acc_m, acc_s2);
   rep.design_points = 1;
   std::int32_t np = 1;
@@ -314,6 +321,7 @@ Outcome integrate_design(const LaplaceModel& m, const PartData& d, const Laplace
         const double w = delta[k] * std::exp(e);
         total += w;
         mix_accumulate(N, w, pm, pv, acc_m, acc_s2);
+        if (belief) mix_accumulate_belief(m.likelihood, N, w, pm, pv, acc_f, false);
         ++rep.design_points;
       }
     }
@@ -324,6 +332,7 @@ Outcome integrate_design(const LaplaceModel& m, const PartData& d, const Laplace
     }
   }
   mix_finish(N, total, acc_m, acc_s2);
+  if (belief) mix_belief_location(m.likelihood, N, total, acc_f, acc_m, acc_s2);
   if (out != nullptr) {
     double dl[kCcdPoints];
     for (std::int32_t k = 0; k < np; ++k) dl[k] = delta[k == 0 ? 0 : 1];
@@ -562,13 +571,14 @@ Status laplace_update(const LaplaceModel& m, const PartData& d, const LaplaceOpt
   if (opt.simplified_laplace && !corrected && ctl.stopped && r.outcome == Outcome::kConverged)
     r.outcome = ctl.stop_reason;
   // Then the theta integration (laplace.hpp theta_integration): the
-  // posterior's eta marginals become the mixture's, in place. Only on a
-  // centre whose means are those of the option (corrected if asked).
+  // posterior's eta marginals become the mixture's variance and the belief
+  // map's location, in place. Only on a centre whose means are those of the
+  // option (corrected if asked).
   double pts[2 * kCcdPoints], delta[kCcdPoints];
   if (opt.theta_integration && post->hess_valid && (corrected || !opt.simplified_laplace || d.n_visited == 0) &&
       ccd_design(post->theta, post->hess, kCcdF0, pts, delta) == Status::kOk) {
     const Outcome o =
-        integrate_design(m, d, opt, s, ctl, r, *post, pts, delta, post->eta_mean, post->eta_var, nullptr);
+        integrate_design(m, d, opt, s, ctl, r, *post, pts, delta, post->eta_mean, post->eta_var, true, nullptr);
     if (o != Outcome::kConverged && r.outcome == Outcome::kConverged) r.outcome = o;
   }
   finish_report(r, rep);
@@ -589,7 +599,7 @@ Status laplace_integrate_theta(const LaplaceModel& m, const PartData& d, const L
   }
   detail::scratch_begin(m, s);
   Ctl ctl = detail::ctl_make(&budget, clock);
-  r.outcome = integrate_design(m, d, opt, s, ctl, r, mode, pts, delta, eta_mean, eta_var, out);
+  r.outcome = integrate_design(m, d, opt, s, ctl, r, mode, pts, delta, eta_mean, eta_var, false, out);
   r.status = Status::kOk;
   finish_report(r, rep);
   return Status::kOk;

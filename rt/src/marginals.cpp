@@ -95,6 +95,35 @@ void mix_accumulate(std::int32_t n, double w, const double* mean, const double* 
   }
 }
 
+void mix_accumulate_belief(std::int32_t likelihood, std::int32_t n, double w, const double* mean, const double* var,
+                           double* f_acc, bool set) noexcept {
+  for (std::int32_t c = 0; c < n; ++c) {
+    double f;
+    if (likelihood == 0) {
+      double e = mean[c] + 0.5 * var[c];
+      if (!(e <= 100.0)) e = 100.0;  // belief.cpp kMaxLogMu
+      f = std::exp(e);
+    } else {
+      f = expected_logistic(mean[c], var[c]);
+    }
+    f_acc[c] = set ? w * f : f_acc[c] + w * f;
+  }
+}
+
+void mix_belief_location(std::int32_t likelihood, std::int32_t n, double total, const double* f_acc, double* mean,
+                         const double* var) noexcept {
+  const double inv = 1.0 / total;
+  for (std::int32_t c = 0; c < n; ++c) {
+    const double f = f_acc[c] * inv;
+    if (!(f > 0.0) || !std::isfinite(f)) continue;
+    if (likelihood == 0) {
+      mean[c] = std::log(f) - 0.5 * var[c];
+    } else if (f < 1.0) {
+      mean[c] = logistic_location(f, var[c], mean[c]);
+    }
+  }
+}
+
 void mix_finish(std::int32_t n, double total, double* acc_m, double* acc_s2) noexcept {
   const double inv = 1.0 / total;
   for (std::int32_t c = 0; c < n; ++c) {

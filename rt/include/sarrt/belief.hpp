@@ -20,6 +20,14 @@ double logistic(double x) noexcept;
 /// v > 1e8 (or +inf): 1/2.
 double expected_logistic(double m, double v) noexcept;
 
+/// The location m with expected_logistic(m, v) = target (0 < target < 1,
+/// v >= 0), by safeguarded Newton from m0 (E[logistic(Z)] is increasing in
+/// m, its derivative E[p (1 - p)] comes from the same trapezoid rule): at
+/// most 12 steps, each O(expected_logistic); |expected_logistic(m, v) -
+/// target| below 1e-12 for v <= 25 when it converges (test_belief.cpp).
+/// NaN in or target outside (0, 1): m0 out. Cannot fail.
+double logistic_location(double target, double v, double m0) noexcept;
+
 /// Fills mu[N]: mu_c = area_km2 * exp(eta_m + eta_v / 2) * E[logistic(zeta)]
 /// for unexplored cells and 0 for explored ones (explored[c] != 0). With
 /// zeta_m == nullptr (persons-only mission, scenario A) the injury factor is
@@ -28,10 +36,11 @@ double expected_logistic(double m, double v) noexcept;
 /// Arrays: eta_m, eta_v, zeta_m, zeta_v, explored, mu of length N. The
 /// runtime passes the parts' marginal means and variances: the Gaussian
 /// (Laplace) means, or the simplified-Laplace corrected ones when
-/// Options::simplified_laplace is set (sarrt/marginals.hpp), and with
-/// Options::theta_integration the mean and variance of the mixture over
-/// theta (so mu is E[lambda r q] under the Gaussians with the mixture's
-/// first two moments).
+/// Options::simplified_laplace is set (sarrt/marginals.hpp); with
+/// Options::theta_integration the mixture's variance and the location
+/// that makes exp(eta_m + eta_v / 2) and E[logistic(zeta)] the mixture's
+/// (marginals.hpp mix_belief_location), so mu is E[lambda r q] under the
+/// mixture over theta.
 /// O(N) (O(32 N) with injury). Does not allocate. Cannot fail.
 void belief_map(std::int32_t N, double area_km2, const double* eta_m, const double* eta_v,
                 const double* zeta_m, const double* zeta_v, const std::uint8_t* explored,

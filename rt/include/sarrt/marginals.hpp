@@ -84,6 +84,25 @@ void mix_start(std::int32_t n, double w, const double* mean, const double* var, 
 void mix_accumulate(std::int32_t n, double w, const double* mean, const double* var, double* acc_m,
                     double* acc_s2) noexcept;
 
+/// What the belief map (belief.hpp) needs of a mixture over n cells:
+/// f[c] = E[exp(eta_c)] (likelihood 0; exponent capped at 100 as the
+/// belief map does) or E[logistic(eta_c)] (1) of one component N(mean,
+/// var), accumulated as f_acc[c] += w f[c] (start: set = true writes
+/// f_acc[c] = w f[c]). O(n) (O(32 n) binomial).
+void mix_accumulate_belief(std::int32_t likelihood, std::int32_t n, double w, const double* mean, const double* var,
+                           double* f_acc, bool set) noexcept;
+
+/// Turns a finished mixture (mix_finish: mean[c], var[c]) and its belief
+/// accumulation f_acc (weights summing to `total`) into the Gaussian the
+/// belief map reads: var[c] stays the mixture's variance, mean[c] becomes
+/// the location whose Gaussian with that variance has the mixture's
+/// E[exp(eta_c)] (likelihood 0: log(f) - var / 2) or E[logistic(eta_c)]
+/// (1: belief.hpp logistic_location from the mixture mean). A cell whose
+/// expectation is not positive and finite keeps the mixture mean. O(n)
+/// (binomial: up to 12 trapezoid rules per cell).
+void mix_belief_location(std::int32_t likelihood, std::int32_t n, double total, const double* f_acc, double* mean,
+                         const double* var) noexcept;
+
 /// Normalizes accumulations made with weights summing to `total` (> 0) and
 /// turns the second moments into variances, in place: acc_m[c] /= total,
 /// acc_s2[c] = max(acc_s2[c] / total - acc_m[c]^2, 0). O(n).

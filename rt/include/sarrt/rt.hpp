@@ -45,10 +45,12 @@ struct Options {
   /// update, optional work inside the budget (laplace.hpp). Default off.
   bool simplified_laplace;
   /// Theta integration (laplace.hpp LaplaceOptions::theta_integration):
-  /// each part's eta marginals, and so the belief map, are the mixture over
-  /// a central composite design of 9 theta points around the EB estimate
-  /// (the mixture's mean and variance of every eta_c), so the belief
-  /// carries theta's uncertainty. Up to 8 more Newton runs and selected
+  /// each part's eta marginals, and so the belief map, are those of the
+  /// mixture over a central composite design of 9 theta points around the
+  /// EB estimate, so the belief carries theta's uncertainty: belief() is
+  /// E[lambda r q] under the mixture, eta_sd() the mixture's SD, eta_mean()
+  /// the location that gives the belief map the mixture's expectation (not
+  /// the mixture's mean: laplace.hpp). Up to 8 more Newton runs and selected
   /// inverses per part and update (README "Speed"), optional work after
   /// the commit inside the same budget: a cut design mixes the points done
   /// and the part's outcome says kIterationCap / kDeadline. theta, log_ml

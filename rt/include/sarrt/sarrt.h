@@ -84,8 +84,10 @@ typedef struct sarrt_options {
   /* 0 or 1 (else SARRT_INVALID_ARGUMENT), default 0 (rt.hpp Options):
    * simplified_laplace: skewness-corrected means of eta for the belief map
    * (one more factorization per part and update, optional work in the
-   * budget); theta_integration: the eta marginals and the belief mixed
-   * over 9 theta points around the EB estimate (up to 8 more Newton runs
+   * budget); theta_integration: the belief is E[lambda r q] under the
+   * mixture over 9 theta points around the EB estimate, sarrt_eta_sd the
+   * mixture's SD, sarrt_eta_mean the location the belief map reads (rt.hpp
+   * Options::theta_integration) (up to 8 more Newton runs
    * and selected inverses per part and update, optional work in the
    * budget: a cut design reports SARRT_ITERATION_CAP / SARRT_DEADLINE). */
   int32_t simplified_laplace;
