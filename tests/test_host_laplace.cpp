@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <memory>
 #include <random>
 #include <string>
@@ -641,26 +642,39 @@ struct TickClock {
 // bit-for-bit unchanged.
 // sla: with the simplified-Laplace correction (issue 13), whose extra
 // factorization is optional work under the same rules.
-void cap_and_deadline_sweeps(bool sla) {
+// Step k of the sweeps' replay: a boustrophedon walk from a corner, counts
+// from `pois`, one injured at every third cell.
+void observe_walk(World& w, int k, std::poisson_distribution<int>& pois, std::mt19937_64& rng) {
+  const int row = k / w.nx, col = k % w.nx;
+  const double n = pois(rng);
+  observe(w, row * w.nx + (row % 2 == 0 ? col : w.nx - 1 - col), n, 1.0, k % 3 == 0 ? std::min(n, 1.0) : 0.0);
+}
+
+// The device's start: the prior posterior at theta_init (as init() does).
+void prior_posterior(World& w, int part, sarrt::PartPosterior* post) {
+  ASSERT_EQ(sarrt::laplace_at_theta(w.model[part], *w.data[part], w.model[part].theta_init,
+                                    sarrt::laplace_update_options(w.model[part]), *w.s, post, nullptr),
+            Status::kOk);
+}
+
+// ti: with the theta integration (issue 13) as well, 8 more design points
+// of optional work (one selected inverse each) under the same rules.
+void cap_and_deadline_sweeps(bool sla, bool ti = false) {
   auto w = make_world(16, 12);
   std::mt19937_64 rng(3);
   std::poisson_distribution<int> pois(2.0);
   std::unique_ptr<sarrt::PartPosterior> up[2] = {new_post(*w, 0), new_post(*w, 1)};
-  for (int part = 0; part < 2; ++part)
-    ASSERT_EQ(sarrt::laplace_at_theta(w->model[part], *w->data[part], w->model[part].theta_init,
-                                      sarrt::laplace_update_options(w->model[part]), *w->s, up[part].get(), nullptr),
-              Status::kOk);
+  for (int part = 0; part < 2; ++part) prior_posterior(*w, part, up[part].get());
   auto trial = new_post(*w, 0);
-  int deadline_stops = 0, uncommitted = 0, cap_stops = 0, max_units = 0;
+  int deadline_stops = 0, uncommitted = 0, cap_stops = 0, max_units = 0, mixed = 0;
   for (int k = 0; k < 40; ++k) {
-    const int row = k / w->nx, col = k % w->nx;
-    const double n = pois(rng);
-    observe(*w, row * w->nx + (row % 2 == 0 ? col : w->nx - 1 - col), n, 1.0, k % 3 == 0 ? std::min(n, 1.0) : 0.0);
+    observe_walk(*w, k, pois, rng);
     for (int part = 0; part < 2; ++part) {
       SCOPED_TRACE("obs " + std::to_string(k + 1) + " part " + std::to_string(part));
       auto opt = sarrt::laplace_update_options(w->model[part]);
       opt.simplified_laplace = sla;
-      const int max_selinv = 3 + opt.max_eb_steps;
+      opt.theta_integration = ti;
+      const int max_selinv = 3 + opt.max_eb_steps + (ti ? sarrt::kCcdPoints - 1 : 0);
       sarrt::LaplaceReport rep{};
       for (std::int64_t cap = 1; cap <= 12; ++cap) {
         *trial = *up[part];
@@ -676,6 +690,7 @@ void cap_and_deadline_sweeps(bool sla) {
         EXPECT_LE(rep.selinvs, max_selinv);
         EXPECT_EQ(trial->n_visited, k + 1);
         if (rep.outcome == sarrt::Outcome::kIterationCap) ++cap_stops;
+        if (ti && rep.design_points > 1) ++mixed;
       }
       // the unhurried run: how many clock readings it makes
       TickClock probe;
@@ -720,33 +735,165 @@ void cap_and_deadline_sweeps(bool sla) {
                 Status::kOk);
     }
   }
-  std::printf("sweeps%s: %d cap stops, %d deadline stops (%d uncommitted), at most %d units per update\n",
-              sla ? " (simplified Laplace)" : "", cap_stops, deadline_stops, uncommitted, max_units);
+  std::printf("sweeps%s%s: %d cap stops, %d deadline stops (%d uncommitted), at most %d units per update, %d capped "
+              "updates mixed design points\n",
+              sla ? " (simplified Laplace)" : "", ti ? " (theta integration)" : "", cap_stops, deadline_stops,
+              uncommitted, max_units, mixed);
   EXPECT_GT(cap_stops, 0);
   EXPECT_GT(deadline_stops, 0);
+  if (ti) EXPECT_GT(mixed, 0);  // the integration ran inside some of the caps
 }
 
 TEST(EmpiricalBayes, CapAndDeadlineSweepsOnWarmPosteriorsAlongAReplay) { cap_and_deadline_sweeps(false); }
 
 TEST(EmpiricalBayes, CapAndDeadlineSweepsWithSimplifiedLaplaceAlongAReplay) { cap_and_deadline_sweeps(true); }
 
-// update() (rt.hpp) on the demo mission along a 20-observation replay: from
+TEST(EmpiricalBayes, CapAndDeadlineSweepsWithThetaIntegrationAlongAReplay) { cap_and_deadline_sweeps(true, true); }
+
+// The theta integration of laplace_update (LaplaceOptions::theta_integration)
+// along a 40-observation replay (both parts, warm posteriors, Budget{200, 0}):
+// after every update the posterior's eta marginals are the mixture over the
+// CCD around its theta, from the definition (a laplace_at_theta fit with the
+// same options at each design point of ccd_design(post.theta, post.hess),
+// weights delta_k exp(F_k - F_0), the centre the same update without the
+// integration): eta_var the mixture's variance, and exp(eta_mean + eta_var
+// / 2) (population) / E[logistic] (injury) the mixture's expectation of
+// exp(eta) / logistic(eta), what the belief map reads; z, theta, log ML
+// and the Hessian are bit for bit those of a run without it; the mixture
+// widens the marginals on average.
+// SARRT_TI_CHECK_OFF=1 runs the on-side with the option off (the check
+// against the definition then fails).
+TEST(EmpiricalBayes, ThetaIntegrationInUpdateIsTheMixtureAlongAReplay) {
+  auto w = make_world(16, 12);
+  std::mt19937_64 rng(11);
+  std::poisson_distribution<int> pois(2.0);
+  std::unique_ptr<sarrt::PartPosterior> on[2] = {new_post(*w, 0), new_post(*w, 1)};
+  std::unique_ptr<sarrt::PartPosterior> off[2] = {new_post(*w, 0), new_post(*w, 1)};
+  for (int part = 0; part < 2; ++part) {
+    prior_posterior(*w, part, on[part].get());
+    *off[part] = *on[part];
+  }
+  auto at = new_post(*w, 0);
+  const int N = w->N;
+  std::vector<double> em(static_cast<size_t>(N)), e2(static_cast<size_t>(N));
+  int checked = 0, full = 0;
+  double worst = 0.0, widen_sum = 0.0;
+  std::vector<double> moment_gap[2];
+  for (int k = 0; k < 40; ++k) {
+    observe_walk(*w, k, pois, rng);
+    for (int part = 0; part < 2; ++part) {
+      SCOPED_TRACE("obs " + std::to_string(k + 1) + " part " + std::to_string(part));
+      for (const bool sla : {false, true}) {
+        if (sla != (k % 2 == 1)) continue;  // the correction on every other observation
+        auto opt = sarrt::laplace_update_options(w->model[part]);
+        opt.simplified_laplace = sla;
+        auto opt_on = opt;
+        opt_on.theta_integration = std::getenv("SARRT_TI_CHECK_OFF") == nullptr;
+        sarrt::LaplaceReport r_on{}, r_off{};
+        {
+          NoAllocGuard g;
+          ASSERT_EQ(sarrt::laplace_update(w->model[part], *w->data[part], opt_on, sarrt::Budget{200, 0}, nullptr, *w->s,
+                                          on[part].get(), &r_on),
+                    Status::kOk);
+        }
+        ASSERT_EQ(sarrt::laplace_update(w->model[part], *w->data[part], opt, sarrt::Budget{200, 0}, nullptr, *w->s,
+                                        off[part].get(), &r_off),
+                  Status::kOk);
+        // the EB path does not see the integration
+        EXPECT_EQ(std::memcmp(on[part]->z, off[part]->z, sizeof(double) * static_cast<size_t>(on[part]->n)), 0);
+        EXPECT_EQ(on[part]->theta[0], off[part]->theta[0]);
+        EXPECT_EQ(on[part]->theta[1], off[part]->theta[1]);
+        EXPECT_EQ(on[part]->log_ml, off[part]->log_ml);
+        EXPECT_EQ(std::memcmp(on[part]->hess, off[part]->hess, sizeof on[part]->hess), 0);
+        EXPECT_EQ(r_on.eb_steps, r_off.eb_steps);
+        if (!off[part]->hess_valid) continue;
+        // the mixture from its definition
+        double pts[2 * sarrt::kCcdPoints], delta[sarrt::kCcdPoints], F[sarrt::kCcdPoints], wk[sarrt::kCcdPoints];
+        ASSERT_EQ(sarrt::ccd_design(off[part]->theta, off[part]->hess, sarrt::kCcdF0, pts, delta), Status::kOk);
+        F[0] = off[part]->log_ml + off[part]->log_prior;
+        std::fill(em.begin(), em.end(), 0.0);
+        std::fill(e2.begin(), e2.end(), 0.0);
+        std::vector<std::vector<double>> pm(sarrt::kCcdPoints), pv(sarrt::kCcdPoints);
+        pm[0].assign(off[part]->eta_mean, off[part]->eta_mean + N);
+        pv[0].assign(off[part]->eta_var, off[part]->eta_var + N);
+        for (int q = 1; q < sarrt::kCcdPoints; ++q) {
+          double th[2] = {pts[2 * q], pts[2 * q + 1]};
+          th[0] = std::min(std::max(th[0], opt.log_rho_min), opt.log_rho_max);
+          th[1] = std::min(std::max(th[1], opt.log_sigma_min), opt.log_sigma_max);
+          *at = *off[part];
+          sarrt::LaplaceReport ra{};
+          ASSERT_EQ(sarrt::laplace_at_theta(w->model[part], *w->data[part], th, opt, *w->s, at.get(), &ra), Status::kOk);
+          F[q] = ra.outcome == sarrt::Outcome::kConverged ? at->log_ml + at->log_prior
+                                                           : -std::numeric_limits<double>::infinity();
+          pm[static_cast<size_t>(q)].assign(at->eta_mean, at->eta_mean + N);
+          pv[static_cast<size_t>(q)].assign(at->eta_var, at->eta_var + N);
+        }
+        (void)sarrt::ccd_weights(sarrt::kCcdPoints, delta, F, wk);
+        for (int q = 0; q < sarrt::kCcdPoints; ++q)
+          sarrt::mix_accumulate(N, wk[q], pm[static_cast<size_t>(q)].data(), pv[static_cast<size_t>(q)].data(),
+                                em.data(), e2.data());
+        // The posterior holds the mixture's variance and the location whose
+        // Gaussian has the mixture's E[exp(eta)] / E[logistic(eta)] (what
+        // the belief map reads); beside it, how far the Gaussian of the
+        // mixture's two moments would be from that expectation.
+        double err = 0.0, widen = 0.0;
+        for (int c = 0; c < N; ++c) {
+          const size_t i = static_cast<size_t>(c);
+          double exact = 0.0;
+          for (int q = 0; q < sarrt::kCcdPoints; ++q) {
+            const double mq = pm[static_cast<size_t>(q)][i], vq = pv[static_cast<size_t>(q)][i];
+            exact += wk[q] * (part == 0 ? std::exp(std::min(mq + 0.5 * vq, 100.0)) : sarrt::expected_logistic(mq, vq));
+          }
+          const double v = e2[i] - em[i] * em[i];
+          const double mm = on[part]->eta_mean[c], vv = on[part]->eta_var[c];
+          const double belief = part == 0 ? std::exp(mm + 0.5 * vv) : sarrt::expected_logistic(mm, vv);
+          const double two = part == 0 ? std::exp(em[i] + 0.5 * v) : sarrt::expected_logistic(em[i], v);
+          moment_gap[part].push_back(two / exact - 1.0);
+          err = std::max(err, std::fabs(belief / exact - 1.0) + std::fabs(vv - v) / off[part]->eta_var[c]);
+          widen += vv / off[part]->eta_var[c] / N;
+        }
+        worst = std::max(worst, err);
+        widen_sum += widen;
+        ++checked;
+        if (r_on.design_points == sarrt::kCcdPoints) ++full;
+        EXPECT_LT(err, 1e-9) << "design points " << r_on.design_points;
+        EXPECT_LE(r_on.selinvs, r_on.factorizations);
+      }
+    }
+  }
+  std::printf("theta integration in laplace_update: %d updates checked (%d with the whole design), worst "
+              "|E[exp or logistic] error| (relative) + |var error|/var %.2e, mean variance ratio mixed / plain %.4f\n",
+              checked, full, worst, widen_sum / std::max(checked, 1));
+  for (int part = 0; part < 2; ++part) {
+    auto& g = moment_gap[part];
+    std::sort(g.begin(), g.end());
+    std::printf("  part %d: E[%s] of the Gaussian of the mixture's two moments / the mixture's - 1: min %+.4f, "
+                "median %+.4f, max %+.4f (the belief uses the mixture's)\n",
+                part, part == 0 ? "exp(eta)" : "logistic(eta)", g.front(), g[g.size() / 2], g.back());
+  }
+  EXPECT_GT(checked, 40);
+  EXPECT_GT(full, checked / 2);
+  EXPECT_GT(widen_sum / checked, 1.01);  // theta's uncertainty widens the marginals on average
+}
+
+// update() (rt.hpp) on the demo mission along a 20-observation replay (6 with
+// the theta integration and the simplified-Laplace means on): from
 // a copy of the warm workspace, a deadline hit at every possible step of the
 // fake clock: no factorization or selected inverse of either part starts
 // after the clock read the deadline; when the population part did not reach
 // its commit point it reports kDeadline, its posterior (theta, log ML, eta)
 // is unchanged, report.observations and diagnostics' n_pending say the data
 // are pending, and the next update with a cap commits them.
-TEST(Runtime, UpdateDeadlineSweepAlongAReplay) {
+void update_deadline_sweep(const sarrt::Options& opt, int steps = 20) {
   const auto pack = sarrt_host::build_pack(
       sarrt_host::parse_mission_file(std::string(SARRT_SOURCE_DIR) + "/data/missions/demo.toml"));
   auto ws = std::make_unique<sarrt::Workspace>();
-  ASSERT_EQ(sarrt::init(*ws, pack.data(), pack.size, sarrt::default_options()), Status::kOk);
+  ASSERT_EQ(sarrt::init(*ws, pack.data(), pack.size, opt), Status::kOk);
   auto copy = std::make_unique<sarrt::Workspace>();
   const int N = sarrt::num_cells(*ws), parts = sarrt::num_parts(*ws);
   std::mt19937_64 rng(5);
   int stops = 0, pending = 0;
-  for (int k = 0; k < 20; ++k) {
+  for (int k = 0; k < steps; ++k) {
     const int cell = (k * 37 + 11) % N;
     const double n = std::poisson_distribution<int>(2.0)(rng);
     ASSERT_EQ(sarrt::observe(*ws, sarrt::Observation{cell, n, std::floor(n / 3), 1.0}), Status::kOk);
@@ -793,9 +940,107 @@ TEST(Runtime, UpdateDeadlineSweepAlongAReplay) {
     }
     ASSERT_EQ(sarrt::update(*ws, sarrt::Budget{40, 0}, nullptr, &rep), Status::kOk);
   }
-  std::printf("update() deadline sweep: %d deadline stops, %d with the population part pending\n", stops, pending);
+  std::printf("update() deadline sweep%s: %d deadline stops, %d with the population part pending\n",
+              opt.theta_integration ? " (theta integration)" : "", stops, pending);
   EXPECT_GT(stops, 0);
   EXPECT_GT(pending, 0);
+}
+
+TEST(Runtime, UpdateDeadlineSweepAlongAReplay) { update_deadline_sweep(sarrt::default_options()); }
+
+TEST(Runtime, UpdateDeadlineSweepWithThetaIntegrationAlongAReplay) {
+  auto opt = sarrt::default_options();
+  opt.theta_integration = true;
+  opt.simplified_laplace = true;
+  update_deadline_sweep(opt, 6);  // 6 observations: about 4 x the clock readings of an update without it
+}
+
+// update() with Options::theta_integration on the demo mission along a
+// 30-observation replay, beside a workspace with the option off (same
+// observations, Budget{60, 0}): theta and log ML are the same bit for bit;
+// the belief map is belief_map of the mixed eta marginals (the accessors)
+// and differs from the plain one (relative L1 distance > 1 % after every
+// update); from a copy of the warm workspace, caps 1..24: at most k
+// factorizations per part, selected inverses <= factorizations, the data
+// committed, and the design cut (kIterationCap) when the cap is short.
+// SARRT_TI_CHECK_OFF=1 runs the on-side with the option off (the belief
+// checks then fail).
+TEST(Runtime, ThetaIntegrationChangesTheBeliefAlongAMission) {
+  const auto pack = sarrt_host::build_pack(
+      sarrt_host::parse_mission_file(std::string(SARRT_SOURCE_DIR) + "/data/missions/demo.toml"));
+  auto opt_on = sarrt::default_options();
+  opt_on.theta_integration = std::getenv("SARRT_TI_CHECK_OFF") == nullptr;
+  auto on = std::make_unique<sarrt::Workspace>(), off = std::make_unique<sarrt::Workspace>();
+  auto copy = std::make_unique<sarrt::Workspace>();
+  ASSERT_EQ(sarrt::init(*on, pack.data(), pack.size, opt_on), Status::kOk);
+  ASSERT_EQ(sarrt::init(*off, pack.data(), pack.size, sarrt::default_options()), Status::kOk);
+  const int N = sarrt::num_cells(*on), parts = sarrt::num_parts(*on);
+  const double area = sarrt::geometry(*on).cell_area_km2;
+  std::vector<double> mu(static_cast<size_t>(N));
+  std::vector<std::uint8_t> expl(static_cast<size_t>(N));
+  std::mt19937_64 rng(8);
+  double min_dist = 1e300;
+  int cut = 0, mixed = 0;
+  for (int k = 0; k < 30; ++k) {
+    SCOPED_TRACE("obs " + std::to_string(k + 1));
+    const int cell = (k * 41 + 7) % N;
+    const double n = std::poisson_distribution<int>(1.5)(rng);
+    const sarrt::Observation ob{cell, n, std::floor(n / 2), 1.0};
+    ASSERT_EQ(sarrt::observe(*on, ob), Status::kOk);
+    ASSERT_EQ(sarrt::observe(*off, ob), Status::kOk);
+    if (k % 6 == 3) {  // cap sweep from a copy of the warm workspace
+      for (std::int64_t cap = 1; cap <= 24; cap += (cap < 4 ? 1 : 5)) {
+        std::memcpy(static_cast<void*>(copy.get()), on.get(), sizeof(sarrt::Workspace));
+        sarrt::UpdateReport rc{};
+        {
+          NoAllocGuard g;
+          ASSERT_EQ(sarrt::update(*copy, sarrt::Budget{cap, 0}, nullptr, &rc), Status::kOk);
+        }
+        EXPECT_EQ(rc.observations, k + 1);
+        for (int part = 0; part < parts; ++part) {
+          EXPECT_LE(rc.part[part].factorizations, cap);
+          EXPECT_LE(rc.part[part].selinvs, rc.part[part].factorizations);
+          if (rc.part[part].design_points > 0 && rc.part[part].design_points < sarrt::kCcdPoints) {
+            ++cut;
+            EXPECT_NE(rc.part[part].outcome, sarrt::Outcome::kConverged);
+          }
+        }
+      }
+    }
+    sarrt::UpdateReport r_on{}, r_off{};
+    {
+      NoAllocGuard g;
+      ASSERT_EQ(sarrt::update(*on, sarrt::Budget{60, 0}, nullptr, &r_on), Status::kOk);
+    }
+    ASSERT_EQ(sarrt::update(*off, sarrt::Budget{60, 0}, nullptr, &r_off), Status::kOk);
+    for (int part = 0; part < parts; ++part) {
+      double t_on[2], t_off[2];
+      ASSERT_EQ(sarrt::theta(*on, part, t_on), Status::kOk);
+      ASSERT_EQ(sarrt::theta(*off, part, t_off), Status::kOk);
+      EXPECT_EQ(t_on[0], t_off[0]);
+      EXPECT_EQ(t_on[1], t_off[1]);
+      EXPECT_EQ(sarrt::log_ml(*on, part), sarrt::log_ml(*off, part));
+      if (r_on.part[part].design_points == sarrt::kCcdPoints) ++mixed;
+    }
+    // the belief is the map of the mixed marginals
+    for (int c = 0; c < N; ++c) expl[static_cast<size_t>(c)] = sarrt::explored(*on, c) ? 1 : 0;
+    sarrt::belief_map(N, area, sarrt::eta_mean(*on, 0), sarrt::eta_var(*on, 0),
+                      parts == 2 ? sarrt::eta_mean(*on, 1) : nullptr, parts == 2 ? sarrt::eta_var(*on, 1) : nullptr,
+                      expl.data(), mu.data());
+    EXPECT_EQ(std::memcmp(mu.data(), sarrt::belief(*on), sizeof(double) * static_cast<size_t>(N)), 0);
+    double dist = 0.0, tot = 0.0;
+    for (int c = 0; c < N; ++c) {
+      dist += std::fabs(sarrt::belief(*on)[c] - sarrt::belief(*off)[c]);
+      tot += sarrt::belief(*off)[c];
+    }
+    min_dist = std::min(min_dist, dist / tot);
+  }
+  std::printf("update() with theta integration: min relative L1 distance of the belief to the plain one %.4f; "
+              "%d part updates mixed the whole design, %d capped ones a part of it\n",
+              min_dist, mixed, cut);
+  EXPECT_GT(min_dist, 0.01);
+  EXPECT_GT(mixed, 30);
+  EXPECT_GT(cut, 0);
 }
 
 TEST(EmpiricalBayes, BudgetZeroZeroIsInvalid) {
@@ -897,6 +1142,12 @@ TEST(EmpiricalBayes, PriorPreventsFieldCollapseEarly) {
 // laplace_integrate_theta), without and with the simplified-Laplace means.
 struct Coverage {
   double eb = 0, at_true = 0, ccd = 0, ccd_sla = 0, grid = 0, se = 0;
+  // method variants (variants = true): INLA's asymmetric CCD axes (without,
+  // with the stretch's Jacobian in the weights), the CCD's SDs x 1.03 / 1.06
+  // / 1.09 (what a variance correction of that size could give), and the
+  // CCD with corrected means and skew-normal intervals (third cumulant of
+  // eta_c from sum_c' g'''_c' Cov(eta_c, eta_c')^3, marginals.hpp).
+  double asym = 0, asym_jac = 0, infl[3] = {0, 0, 0};
   double dtheta[2] = {0, 0};  // mean theta_hat - theta_true
   int cells = 0, reps = 0;
 };
@@ -904,7 +1155,7 @@ struct Coverage {
 // grid: also a 7 x 7 grid over +-3 SD of the CCD's standardization (the
 // Laplace objective as weights), a reference for the integral over theta.
 Coverage calibration(int reps, std::uint64_t seed, bool theta_from_prior, int visited_per_10 = 4,
-                     bool grid = false) {
+                     bool grid = false, bool variants = false) {
   auto w = make_world(12, 10);
   const int N = w->N;
   const auto pb0 = dense_problem(*w, 0);
@@ -916,7 +1167,8 @@ Coverage calibration(int reps, std::uint64_t seed, bool theta_from_prior, int vi
   const double z90 = 1.6448536269514722;
   Coverage cv;
   cv.reps = reps;
-  int n_eb = 0, n_true = 0, n_ccd = 0, n_sla = 0, n_grid = 0;
+  int n_eb = 0, n_true = 0, n_ccd = 0, n_sla = 0, n_grid = 0, n_asym = 0, n_asym_jac = 0, n_infl[3] = {0, 0, 0};
+  double stretch_sum[4] = {0, 0, 0, 0};
   std::vector<double> per_rep;
   auto work = new_post(*w, 0);
   std::vector<double> im(static_cast<size_t>(N)), iv(static_cast<size_t>(N));
@@ -973,7 +1225,79 @@ Coverage calibration(int reps, std::uint64_t seed, bool theta_from_prior, int vi
       cov_r += std::fabs(eta(c) - post->eta_mean[c]) <= z90 * std::sqrt(post->eta_var[c]);
       n_true += std::fabs(eta(c) - at_true->eta_mean[c]) <= z90 * std::sqrt(at_true->eta_var[c]);
       n_ccd += std::fabs(eta(c) - im[k]) <= z90 * std::sqrt(iv[k]);
+      for (int q = 0; q < 3; ++q) n_infl[q] += std::fabs(eta(c) - im[k]) <= z90 * (1.0 + 0.03 * (q + 1)) * std::sqrt(iv[k]);
       ++tot_r;
+    }
+    if (variants) {
+      // INLA's asymmetric axes (Rue, Martino & Chopin 2009 section 6.5, R-INLA's
+      // stdev_corr_pos/neg): along each standardized axis z_j of the design,
+      // F(theta* + L (+-sqrt2 e_j)) gives the stretch s = sqrt(1 / (F0 - F));
+      // each design coordinate is scaled by the stretch of its sign.
+      const double a = sarrt::kCcdF0 * std::sqrt(2.0);
+      const double L0[2] = {(ti.theta[1][0] - ti.theta[0][0]) / a, (ti.theta[1][1] - ti.theta[0][1]) / a};
+      const double L1[2] = {(ti.theta[3][0] - ti.theta[0][0]) / a, (ti.theta[3][1] - ti.theta[0][1]) / a};
+      const double F0 = post->log_ml + post->log_prior;
+      auto at = new_post(*w, 0);
+      auto eval = [&](const double zz[2], double* F) {
+        double th[2] = {post->theta[0] + L0[0] * zz[0] + L1[0] * zz[1], post->theta[1] + L0[1] * zz[0] + L1[1] * zz[1]};
+        th[0] = std::min(std::max(th[0], box.log_rho_min), box.log_rho_max);
+        th[1] = std::min(std::max(th[1], box.log_sigma_min), box.log_sigma_max);
+        *at = *post;
+        sarrt::LaplaceReport ra{};
+        const bool ok = sarrt::laplace_at_theta(w->model[0], *w->data[0], th, fo, *w->s, at.get(), &ra) == Status::kOk &&
+                        ra.outcome == sarrt::Outcome::kConverged;
+        *F = ok ? at->log_ml + at->log_prior : -std::numeric_limits<double>::infinity();
+        return ok;
+      };
+      double sp[2], sn[2];
+      for (int j = 0; j < 2; ++j) {
+        double zz[2] = {0, 0}, F = 0;
+        zz[j] = std::sqrt(2.0);
+        sp[j] = eval(zz, &F) && F0 - F > 0 ? std::sqrt(1.0 / (F0 - F)) : 1.0;
+        zz[j] = -std::sqrt(2.0);
+        sn[j] = eval(zz, &F) && F0 - F > 0 ? std::sqrt(1.0 / (F0 - F)) : 1.0;
+        stretch_sum[2 * j] += sp[j] / reps;
+        stretch_sum[2 * j + 1] += sn[j] / reps;
+      }
+      const double zd[sarrt::kCcdPoints][2] = {{0, 0}, {a, 0}, {-a, 0}, {0, a}, {0, -a}, {sarrt::kCcdF0, sarrt::kCcdF0},
+                                              {sarrt::kCcdF0, -sarrt::kCcdF0}, {-sarrt::kCcdF0, sarrt::kCcdF0},
+                                              {-sarrt::kCcdF0, -sarrt::kCcdF0}};
+      const double f2 = sarrt::kCcdF0 * sarrt::kCcdF0;
+      const double dw = 1.0 / ((sarrt::kCcdPoints - 1) * (1.0 + std::exp(-f2) * (f2 - 1.0)));  // marginals.hpp
+      std::vector<double> am[2], av[2];
+      double tot[2] = {0, 0};
+      for (int v = 0; v < 2; ++v) {
+        am[v].assign(static_cast<size_t>(N), 0.0);
+        av[v].assign(static_cast<size_t>(N), 0.0);
+      }
+      for (int q = 0; q < sarrt::kCcdPoints; ++q) {
+        double zz[2], jac = 1.0;
+        for (int j = 0; j < 2; ++j) {
+          const double st = zd[q][j] > 0 ? sp[j] : zd[q][j] < 0 ? sn[j] : 1.0;
+          zz[j] = zd[q][j] * st;
+          jac *= zd[q][j] == 0 ? std::sqrt(sp[j] * sn[j]) : st;
+        }
+        double F = 0;
+        if (q == 0) {
+          *at = *post;
+          F = F0;
+        } else if (!eval(zz, &F)) {
+          continue;
+        }
+        const double dq = q == 0 ? 1.0 - (sarrt::kCcdPoints - 1) * dw : dw;
+        const double wk = dq * std::exp(std::min(F - F0, 50.0));
+        sarrt::mix_accumulate(N, wk, at->eta_mean, at->eta_var, am[0].data(), av[0].data());
+        sarrt::mix_accumulate(N, wk * jac, at->eta_mean, at->eta_var, am[1].data(), av[1].data());
+        tot[0] += wk;
+        tot[1] += wk * jac;
+      }
+      for (int v = 0; v < 2; ++v) sarrt::mix_finish(N, tot[v], am[v].data(), av[v].data());
+      for (int c = 0; c < N; ++c) {
+        if (w->data[0]->is_visited[c]) continue;
+        const size_t k = static_cast<size_t>(c);
+        n_asym += std::fabs(eta(c) - am[0][k]) <= z90 * std::sqrt(av[0][k]);
+        n_asym_jac += std::fabs(eta(c) - am[1][k]) <= z90 * std::sqrt(av[1][k]);
+      }
     }
     {
       NoAllocGuard g;
@@ -1026,6 +1350,14 @@ Coverage calibration(int reps, std::uint64_t seed, bool theta_from_prior, int vi
   cv.ccd = static_cast<double>(n_ccd) / cv.cells;
   cv.ccd_sla = static_cast<double>(n_sla) / cv.cells;
   cv.grid = static_cast<double>(n_grid) / cv.cells;
+  cv.asym = static_cast<double>(n_asym) / cv.cells;
+  cv.asym_jac = static_cast<double>(n_asym_jac) / cv.cells;
+  for (int q = 0; q < 3; ++q) cv.infl[q] = static_cast<double>(n_infl[q]) / cv.cells;
+  if (variants)
+    std::printf("method variants (%s): asymmetric CCD %.4f (with the Jacobian %.4f; mean stretches +/- axis 1 "
+                "%.3f / %.3f, axis 2 %.3f / %.3f); CCD with SDs x 1.03 %.4f, x 1.06 %.4f, x 1.09 %.4f\n",
+                theta_from_prior ? "theta from the PC prior" : "theta fixed", cv.asym, cv.asym_jac, stretch_sum[0],
+                stretch_sum[1], stretch_sum[2], stretch_sum[3], cv.infl[0], cv.infl[1], cv.infl[2]);
   if (grid) std::printf("coverage with theta integrated on a 7 x 7 grid over +-3 SD: %.4f\n", cv.grid);
   std::printf("coverage (%s): EB %.4f, at the true theta %.4f, theta integrated (CCD) %.4f, CCD + simplified "
               "Laplace %.4f, over %d cells in %d replicates (replicate SE %.4f); mean theta_hat - theta_true = "
@@ -1057,6 +1389,15 @@ TEST(Calibration, NinetyPercentIntervalsOfEtaCoverTheTruth) {
   EXPECT_GT(cv.ccd, cv.eb);
   EXPECT_NEAR(cv.ccd, cv.grid, 0.01);
   EXPECT_GT(cv.ccd_sla, cv.eb);
+}
+
+// The method variants of issue 13's coverage study (not run by default: 2 x
+// 120 replicates with 13 more Laplace fits each; figures in
+// tools/README_sar-fit.md): build/release/tests/test_host_laplace
+// --gtest_also_run_disabled_tests --gtest_filter='Calibration.DISABLED_*'
+TEST(Calibration, DISABLED_MethodVariants) {
+  (void)calibration(120, 2024, false, 4, false, true);
+  (void)calibration(120, 99, true, 4, false, true);
 }
 
 TEST(Calibration, ThetaIntegratedIntervalsAreCalibratedOverThePrior) {

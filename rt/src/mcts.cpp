@@ -26,6 +26,8 @@ static_assert(kMaxNodes >= 1 + 9 + kMaxJumps, "node pool must hold the root and 
 constexpr std::uint32_t kExploredMark = 0xFFFFFFFFu;
 constexpr std::int32_t kMaxRoot = 9 + kMaxJumps;
 static_assert(kMaxRoot < 64, "PlannerNode::flags holds the child count in 6 bits");
+constexpr std::int32_t kRootSlots = 32;  ///< leaves of the root's tournament (select_root)
+static_assert(kMaxRoot <= kRootSlots, "the root's tournament holds every root child");
 /// Jump candidates of the nodes below the root (deep_jumps > 0).
 constexpr std::int32_t kMaxCandidates = 32;
 
@@ -59,13 +61,13 @@ inline void keep_best(const double* mu, std::int32_t c, double d, std::int32_t* 
   ds[k] = d;
 }
 
-/// One simulated plan in progress.
-struct Sim {
-  std::int32_t pos;
-  double R, Trest, cost, t;
+/// One simulated plan in progress; its cells go to *cp++ (Search::cells_).
+/// Small and passed by value, so the hot loops keep it in registers.
+struct Walk {
+  std::int32_t* cp;
+  std::intptr_t pos;
   std::int32_t unexplored;
-  std::int32_t depth;
-  std::int32_t cells[kMaxHorizon];
+  double R, Trest, cost, t;
 };
 
 class Search {
@@ -98,6 +100,10 @@ class Search {
         if (ok) dirlists_[m].d[dirlists_[m].n++] = d;
       }
     }
+    for (std::int32_t d = 0; d < 9; ++d) {
+      off1_[d + 1] = lat.doff[d];
+      fl1_[d + 1] = lat.fl[d];
+    }
     build_neighbours();
     build_root(o.num_jumps);
     if (deep_jumps_ > 0) build_candidates();
@@ -108,7 +114,11 @@ class Search {
   /// Costs one plan: forced[0..nforced) first (truncated at the first
   /// illegal move), then the tree policy, then the rollout policy.
   /// Returns the number of forced actions actually taken.
-  std::int32_t iterate(const std::int32_t* forced, std::int32_t nforced, bool greedy_only) noexcept;
+  std::int32_t iterate(const std::int32_t* forced, std::int32_t nforced, bool greedy_only) noexcept {
+    // fewer unexplored cells than actions: a plan can run out of cells to explore
+    return tot_.count < H_ ? iterate_t<true>(forced, nforced, greedy_only)
+                           : iterate_t<false>(forced, nforced, greedy_only);
+  }
 
   std::int32_t greedy_root_cell() const noexcept { return root_cell_[greedy_root_]; }
   bool root_closed() const noexcept { return closed(nodes_[0]); }
@@ -138,17 +148,6 @@ class Search {
     return result;
   }
 
-  /// 16 random bits: four per xoshiro draw.
-  std::uint32_t bits16() noexcept {
-    if (rleft_ == 0) {
-      rbits_ = next();
-      rleft_ = 4;
-    }
-    const std::uint32_t r = static_cast<std::uint32_t>(rbits_ & 0xFFFFu);
-    rbits_ >>= 16;
-    --rleft_;
-    return r;
-  }
   std::int32_t sides(std::int32_t c) const noexcept { return st_.toward[c] >> 4; }
 
   static constexpr std::uint8_t kClosed = 0x80;
@@ -160,36 +159,67 @@ class Search {
   void build_toward() noexcept;
   void build_neighbours() noexcept;
   void build_candidates() noexcept;
-  std::int32_t deep_jump_targets(const Sim& s, std::int32_t* out) const noexcept;
+  std::int32_t deep_jump_targets(std::int32_t pos, std::int32_t* out) const noexcept;
   void greedy_sort(std::int32_t* cells, std::uint8_t* dirs, std::int32_t k, std::int32_t from) const noexcept;
-  bool expand(std::int32_t node, const Sim& s) noexcept;
-  std::int32_t select(std::int32_t node) noexcept;
-  [[gnu::always_inline]] std::int32_t rollout_dir(const Sim& s, bool greedy_only) noexcept;
+  bool expand(std::int32_t node, std::int32_t pos) noexcept;
+  [[gnu::always_inline]] PlannerNode* select(PlannerNode* p) noexcept;
+  PlannerNode* select_root(double k) noexcept;
+  [[gnu::noinline, gnu::cold]] double fill_bonus(std::uint32_t idx, std::uint32_t N) noexcept;
+  template <bool kCountCells, bool kDraws>
+  [[gnu::noinline]] Walk rollout(Walk w, bool greedy_only) noexcept;
+  /// iterate(); kCountCells: stop a plan when no unexplored cell is left (tot_.count < H_).
+  template <bool kCountCells>
+  std::int32_t iterate_t(const std::int32_t* forced, std::int32_t nforced, bool greedy_only) noexcept;
 
-  void apply(Sim& s, std::int32_t c, double flight) noexcept {
-    const std::uint32_t epoch = st_.epoch;
-    double d = flight;
-    double Rn = s.R;
-    if (st_.mark[c] < epoch) {
-      d += T_[c];
-      Rn = s.R - mu_[c];
-      s.Trest -= T_[c];
-      --s.unexplored;
-      st_.mark[c] = epoch;
+  // The step arithmetic (docs/model.md 6), in one place: w moves into cell c,
+  // d minutes (flight, plus T_c if it explores c), leaving Rn expected
+  // targets unfound.
+  static void finish(Walk& w, std::intptr_t c, double d, double Rn) noexcept {
+    w.cost += d * (w.R + Rn) * 0.5;
+    w.t += d;
+    w.R = Rn;
+    w.pos = c;
+    *w.cp++ = static_cast<std::int32_t>(c);
+  }
+  /// Into cell c, `flight` minutes away, which this plan has not explored: explores it.
+  void step_fresh(Walk& w, std::intptr_t c, double flight, std::uint32_t ep) noexcept {
+    const double d = flight + T_[c];
+    const double Rn = w.R - mu_[c];
+    w.Trest -= T_[c];
+    --w.unexplored;
+    st_.mark[c] = ep;
+    finish(w, c, d, Rn);
+  }
+  /// Into cell c, `flight` minutes away: explores it unless this plan (or the search) has.
+  void step_into(Walk& w, std::intptr_t c, double flight, std::uint32_t ep) noexcept {
+    if (st_.mark[c] < ep) {
+      step_fresh(w, c, flight, ep);
+    } else {
+      finish(w, c, flight, w.R);
     }
-    s.cost += d * (s.R + Rn) * 0.5;
-    s.t += d;
-    s.R = Rn;
-    s.pos = c;
-    s.cells[s.depth++] = c;
   }
-  void step_dir(Sim& s, std::int32_t d) noexcept { apply(s, s.pos + lat_.doff[d], lat_.fl[d]); }
-  void step_jump(Sim& s, std::int32_t c) noexcept {
-    apply(s, c, lat_.flight_ij(c % lat_.nx - s.pos % lat_.nx, c / lat_.nx - s.pos / lat_.nx));
+  void step_dir(Walk& w, std::int32_t d, std::uint32_t ep) noexcept {
+    step_into(w, w.pos + lat_.doff[d], lat_.fl[d], ep);
   }
-  /// Direction from s.pos to c if c is one of its 8 neighbours, else -1.
-  std::int32_t dir_to(const Sim& s, std::int32_t c) const noexcept {
-    const std::int32_t di = c % lat_.nx - s.pos % lat_.nx, dj = c / lat_.nx - s.pos / lat_.nx;
+  /// The action of child node c (its cell: a neighbour, the UAV's own cell (fl[4] = 0), or a jump).
+  /// The root's children are nodes 1..nroot_ (the root is expanded first), their jump flights in root_jump_fl_.
+  void take(Walk& w, const PlannerNode& c, std::uint32_t ep) noexcept {
+    const std::int32_t cell = c.cell, pos = static_cast<std::int32_t>(w.pos);
+    double fl;
+    if (c.dir != kDirJump) {
+      fl = lat_.fl[c.dir];
+    } else if (&c - nodes_ <= nroot_) {
+      fl = root_jump_fl_[&c - nodes_ - 1];
+    } else {
+      fl = lat_.flight_ij(cell % lat_.nx - pos % lat_.nx, cell / lat_.nx - pos / lat_.nx);
+    }
+    step_into(w, cell, fl, ep);
+  }
+  std::int32_t depth(const Walk& w) const noexcept { return static_cast<std::int32_t>(w.cp - cells_); }
+  /// Direction from pos to c if c is one of its 8 neighbours, else -1.
+  std::int32_t dir_to(std::intptr_t from, std::int32_t c) const noexcept {
+    const std::int32_t pos = static_cast<std::int32_t>(from);
+    const std::int32_t di = c % lat_.nx - pos % lat_.nx, dj = c / lat_.nx - pos / lat_.nx;
     if (di < -1 || di > 1 || dj < -1 || dj > 1 || (di == 0 && dj == 0)) return -1;
     return (dj + 1) * 3 + (di + 1);
   }
@@ -210,21 +240,32 @@ class Search {
   bool greedy_order_;
   std::int32_t deep_jumps_;
   std::uint32_t rand_thresh_ = 0;
-  std::uint64_t rbits_ = 0;
+  std::uint64_t rbits_ = 0;  ///< rollout draws: 16 random bits at a time, four per xoshiro draw
   std::int32_t rleft_ = 0;
   std::int32_t ncand_ = 0;
   std::int32_t cand_[kMaxCandidates] = {};
   std::int32_t ui_ = 0, uj_ = 0;
 
   DirList dirlists_[16] = {};
+  std::intptr_t off1_[10] = {};  ///< cell offset of direction e - 1 (e = 1..9, as in nbord)
+  double fl1_[10] = {};          ///< flight time of direction e - 1
   std::int32_t nroot_ = 0;
   std::int32_t root_cell_[kMaxRoot] = {};
   std::uint8_t root_dir_[kMaxRoot] = {};
+  double root_jump_fl_[kMaxRoot] = {};  ///< flight from the UAV to root child node q + 1
   std::int32_t greedy_root_ = 0;
 
   double cmin_ = 0.0, cmax_ = 0.0, range_ = 0.0;
+  double krange_ = 1.0;  ///< range_ > 0 ? range_ : 1
+  double root_sc_[kRootSlots + 1] = {};      ///< cached scores of the root's children (select_root)
+  std::uint8_t root_win_[2 * kRootSlots] = {};  ///< tournament: winner per match, leaves at root_leaves_ + q
+  std::int32_t root_leaves_ = 1;
+  double root_k_ = 0.0;  ///< the k the scores were computed with
+  bool root_valid_ = false;
+  const PlannerNode* root_dirty_ = nullptr;  ///< the root child updated since, null: none
   bool have_cost_ = false;
   std::int32_t best_cells_[kMaxHorizon] = {};
+  std::int32_t cells_[kMaxHorizon] = {};  ///< the plan being costed
   std::int32_t best_len_ = 0;
   double best_cost_ = 0.0;
 };
@@ -259,8 +300,8 @@ void Search::build_toward() noexcept {
 // The rollout's greedy step from c: the first neighbour, in the order of
 // greedy_better over c's unexplored neighbours (stable: direction order on
 // ties), that this plan has not explored yet. The order is built once per
-// call (4 bits per direction in nbord), so a step is a few mark tests
-// instead of 8 ratio comparisons.
+// call (nbord: direction + 1 in 4 bits each, best first, 0 ends), so a step
+// is a few mark tests instead of 8 ratio comparisons.
 void Search::build_neighbours() noexcept {
   for (std::int32_t c = 0; c < lat_.n; ++c) {
     const std::int32_t ci = c % lat_.nx, cj = c / lat_.nx;
@@ -279,8 +320,8 @@ void Search::build_neighbours() noexcept {
       }
       ord[q] = d, om[q] = mu_[v], od[q] = dd;
     }
-    std::uint32_t w = 0xFFFFFFFFu;  // the 7 best (the 8th, the worst, is left to the fallback)
-    for (std::int32_t q = (m < 7 ? m : 7) - 1; q >= 0; --q) w = (w << 4) | static_cast<std::uint32_t>(ord[q]);
+    std::uint32_t w = 0;  // the 7 best (the 8th, the worst, is left to the fallback)
+    for (std::int32_t q = (m < 7 ? m : 7) - 1; q >= 0; --q) w = (w << 4) | static_cast<std::uint32_t>(ord[q] + 1);
     st_.nbord[c] = w;
   }
 }
@@ -354,14 +395,14 @@ void Search::build_candidates() noexcept {
   }
 }
 
-std::int32_t Search::deep_jump_targets(const Sim& s, std::int32_t* out) const noexcept {
+std::int32_t Search::deep_jump_targets(std::int32_t pos, std::int32_t* out) const noexcept {
   double od[kMaxJumps];
   std::int32_t n = 0;
   const std::uint32_t ep = st_.epoch;
   for (std::int32_t q = 0; q < ncand_; ++q) {
     const std::int32_t c = cand_[q];
-    if (st_.mark[c] >= ep || lat_.adjacent_or_same(s.pos, c)) continue;
-    keep_best(mu_, c, lat_.flight(s.pos, c) + T_[c], out, od, n, deep_jumps_);
+    if (st_.mark[c] >= ep || lat_.adjacent_or_same(pos, c)) continue;
+    keep_best(mu_, c, lat_.flight(pos, c) + T_[c], out, od, n, deep_jumps_);
   }
   return n;
 }
@@ -394,7 +435,7 @@ void Search::greedy_sort(std::int32_t* cells, std::uint8_t* dirs, std::int32_t k
   }
 }
 
-bool Search::expand(std::int32_t node, const Sim& s) noexcept {
+bool Search::expand(std::int32_t node, std::int32_t pos) noexcept {
   std::int32_t cells[kMaxRoot];
   std::uint8_t dirs[kMaxRoot];
   std::int32_t k = 0;
@@ -404,14 +445,14 @@ bool Search::expand(std::int32_t node, const Sim& s) noexcept {
       dirs[k] = root_dir_[k];
     }
   } else {
-    const DirList& L = dirlists_[sides(s.pos)];
+    const DirList& L = dirlists_[sides(pos)];
     for (; k < L.n; ++k) {
-      cells[k] = s.pos + lat_.doff[L.d[k]];
+      cells[k] = pos + lat_.doff[L.d[k]];
       dirs[k] = static_cast<std::uint8_t>(L.d[k]);
     }
     if (deep_jumps_ > 0) {
       std::int32_t jt[kMaxJumps];
-      const std::int32_t nj = deep_jump_targets(s, jt);
+      const std::int32_t nj = deep_jump_targets(pos, jt);
       for (std::int32_t q = 0; q < nj; ++q) {
         cells[k] = jt[q];
         dirs[k++] = kDirJump;
@@ -419,11 +460,13 @@ bool Search::expand(std::int32_t node, const Sim& s) noexcept {
     }
   }
   if (k == 0 || used_ + k > kMaxNodes) return false;
-  if (greedy_order_) greedy_sort(cells, dirs, k, s.pos);
+  if (greedy_order_) greedy_sort(cells, dirs, k, pos);
   const std::int32_t first = used_;
   used_ += k;
   for (std::int32_t q = 0; q < k; ++q)
     nodes_[first + q] = PlannerNode{0.0, 0u, -1, 0.0f, static_cast<std::uint16_t>(cells[q]), dirs[q], 0};
+  if (node == 0)  // what take() would compute from the UAV's cell
+    for (std::int32_t q = 0; q < k; ++q) root_jump_fl_[q] = lat_.flight(pos, cells[q]);
   nodes_[node].first_child = first;
   nodes_[node].flags = static_cast<std::uint8_t>(k);  // k <= 9 + kMaxJumps < 64
   return true;
@@ -436,114 +479,226 @@ bool Search::expand(std::int32_t node, const Sim& s) noexcept {
 constexpr std::int32_t kBonusExact = 512;
 static_assert(kBonusExact + 16 * 23 <= kBonusTable, "bonus table holds the exact part and the buckets");
 
-std::int32_t Search::select(std::int32_t node) noexcept {
-  const PlannerNode& p = nodes_[node];
+inline PlannerNode* Search::select(PlannerNode* node) noexcept {
+  const PlannerNode& p = *node;
   const std::int32_t first = p.first_child, end = first + num_children(p);
   const std::uint32_t N = p.visits > 0 ? p.visits : 1u;
-  std::uint32_t idx = N, base = N;
+  std::uint32_t idx = N;
   if (N >= static_cast<std::uint32_t>(kBonusExact)) {
-    const std::int32_t e = 31 - __builtin_clz(N);  // N >= 2^9: e in 9..31
-    const std::uint32_t m = N >> (e - 4);          // 16..31
-    idx = static_cast<std::uint32_t>(kBonusExact) + static_cast<std::uint32_t>(e - 9) * 16u + (m - 16u);
-    base = m << (e - 4);
+    // kBonusExact + (e - 9) * 16 + (m - 16) with e = floor(log2 N) in 9..31, m = N >> (e - 4) in 16..31
+    const std::uint32_t e = static_cast<std::uint32_t>(31 - __builtin_clz(N));
+    idx = 16u * e + (N >> (e - 4u)) + static_cast<std::uint32_t>(kBonusExact - 9 * 16 - 16);
   }
-  double& sl = st_.bonus[idx];
-  if (sl < 0.0) sl = std::sqrt(std::log(static_cast<double>(base)));
+  double csl = st_.bonus[idx];  // c * sqrt(ln N)
+  if (csl < 0.0) csl = fill_bonus(idx, N);
   // score q = (c_max - mean) / (c_max - c_min) + c sqrt(ln N) / sqrt(n), ranked as
   // q * (c_max - c_min) - c_max = k / sqrt(n) - mean; closed children have mean +inf.
-  const double k = c_ * sl * (range_ > 0.0 ? range_ : 1.0);
-  std::int32_t best = -1;
-  double best_score = -HUGE_VAL;
-  const PlannerNode* ch = nodes_ + first;
-  const PlannerNode* const stop = nodes_ + end;
+  const double k = csl * krange_;
+  PlannerNode* ch = nodes_ + first;
+  PlannerNode* const stop = nodes_ + end;
   if ((p.flags & kAllVisited) == 0) {
     for (; ch != stop; ++ch)
-      if (ch->visits == 0) return static_cast<std::int32_t>(ch - nodes_);  // unvisited first, in child order
-    nodes_[node].flags = static_cast<std::uint8_t>(p.flags | kAllVisited);
+      if (ch->visits == 0) return ch;  // unvisited first, in child order
+    node->flags = static_cast<std::uint8_t>(p.flags | kAllVisited);
     ch = nodes_ + first;
   }
-  for (; ch != stop; ++ch) {
-    const double score = k * static_cast<double>(ch->inv_sqrt_visits) - ch->mean_cost;
-    if (score > best_score) {
-      best = static_cast<std::int32_t>(ch - nodes_);
-      best_score = score;
+  if (node == nodes_) return select_root(k);
+  // The first child of the largest score (strictly larger wins), two per pass.
+  PlannerNode* best = nullptr;
+  double best_score = -HUGE_VAL;
+  if ((stop - ch) & 1) {
+    const double s0 = k * static_cast<double>(ch->inv_sqrt_visits) - ch->mean_cost;
+    if (s0 > best_score) {
+      best = ch;
+      best_score = s0;
+    }
+    ++ch;
+  }
+  for (; ch != stop; ch += 2) {
+    const double s0 = k * static_cast<double>(ch[0].inv_sqrt_visits) - ch[0].mean_cost;
+    const double s1 = k * static_cast<double>(ch[1].inv_sqrt_visits) - ch[1].mean_cost;
+    if (s0 > best_score) {
+      best = ch;
+      best_score = s0;
+    }
+    if (s1 > best_score) {
+      best = ch + 1;
+      best_score = s1;
     }
   }
   return best;
 }
 
-inline std::int32_t Search::rollout_dir(const Sim& s, bool greedy_only) noexcept {
-  const std::uint32_t r = rand_thresh_ > 0 ? bits16() : 0xFFFFFFFFu;
-  if (greedy_only || r >= rand_thresh_) {
-    const std::uint32_t ep = st_.epoch;
-    std::uint32_t w = st_.nbord[s.pos];
-    for (; (w & 0xFu) != 0xFu; w >>= 4) {  // at most 7 entries, then 0xF
-      const std::int32_t d = static_cast<std::int32_t>(w & 0xFu);
-      if (st_.mark[s.pos + lat_.doff[d]] < ep) return d;
-    }
-    const std::uint32_t t = st_.toward[s.pos] & 0x0Fu;
-    if (t < 9 && t != 4) return static_cast<std::int32_t>(t);
+double Search::fill_bonus(std::uint32_t idx, std::uint32_t N) noexcept {
+  std::uint32_t base = N;  // N below kBonusExact, else the bucket's lowest count m << (e - 4)
+  if (N >= static_cast<std::uint32_t>(kBonusExact)) {
+    const std::int32_t e = 31 - __builtin_clz(N);
+    base = (N >> (e - 4)) << (e - 4);
   }
-  const DirList& L = dirlists_[sides(s.pos)];
-  // uniform neighbour: r is uniform below rand_thresh_ here; else a fresh draw
-  const std::uint32_t u = r < rand_thresh_ ? (r * 65536u) / rand_thresh_ : bits16();
-  return L.d[(u * static_cast<std::uint32_t>(L.n)) >> 16];
+  st_.bonus[idx] = c_ * std::sqrt(std::log(static_cast<double>(base)));
+  return st_.bonus[idx];
 }
 
-std::int32_t Search::iterate(const std::int32_t* forced, std::int32_t nforced,
-                             bool greedy_only) noexcept {
+// The root's children's scores, cached: k changes only when the root's visit
+// count enters a new bonus bucket (every visit below kBonusExact) or the cost
+// range changes, and between two root selections only the root child on the
+// last path changed; so most selections rescore that one child (the same
+// expression as in select: the same bits) and replay its matches in a
+// tournament over the children. A match between the winners a (earlier
+// children) and b (later ones) goes to b only if its score is strictly
+// larger, which is what the scan in select does, so the winner is the same
+// child. Slot kRootSlots holds -inf: "no child" (and children of score -inf
+// or NaN, which the scan never takes).
+PlannerNode* Search::select_root(double k) noexcept {
+  const std::int32_t first = nodes_[0].first_child, n = num_children(nodes_[0]);
+  const PlannerNode* const ch = nodes_ + first;
+  const auto leaf = [&](std::int32_t q) noexcept {
+    const double v = k * static_cast<double>(ch[q].inv_sqrt_visits) - ch[q].mean_cost;
+    root_sc_[q] = v;
+    root_win_[root_leaves_ + q] = static_cast<std::uint8_t>(v > -HUGE_VAL ? q : kRootSlots);
+  };
+  const auto match = [&](std::int32_t i) noexcept {
+    const std::uint8_t a = root_win_[2 * i], b = root_win_[2 * i + 1];
+    root_win_[i] = root_sc_[b] > root_sc_[a] ? b : a;
+  };
+  if (!(k == root_k_) || !root_valid_) {
+    root_leaves_ = 1;
+    while (root_leaves_ < n) root_leaves_ *= 2;
+    root_sc_[kRootSlots] = -HUGE_VAL;
+    for (std::int32_t q = 0; q < root_leaves_; ++q) root_win_[root_leaves_ + q] = kRootSlots;
+    for (std::int32_t q = 0; q < n; ++q) leaf(q);
+    for (std::int32_t i = root_leaves_ - 1; i >= 1; --i) match(i);
+    root_k_ = k;
+    root_valid_ = true;
+  } else if (root_dirty_ != nullptr) {
+    const std::int32_t q = static_cast<std::int32_t>(root_dirty_ - ch);
+    leaf(q);
+    for (std::int32_t i = (root_leaves_ + q) >> 1; i >= 1; i >>= 1) match(i);
+  }
+  root_dirty_ = nullptr;
+  const std::int32_t w = root_win_[1];  // the final (the only leaf if one child)
+  return w < kRootSlots ? nodes_ + first + w : nullptr;
+}
+
+// The rollout policy from s to the horizon: per step one 16-bit draw (when
+// rollout_random > 0); below rand_thresh_ a uniform neighbour, else the first
+// neighbour in nbord order that the plan has not explored, else the step
+// toward the nearest unexplored cell, else a uniform neighbour (a fresh draw).
+// Its state lives in locals for the whole rollout. kCountCells: stop when no
+// unexplored cell is left (only possible when fewer than H_ are unexplored).
+// kDraws: rand_thresh_ > 0.
+template <bool kCountCells, bool kDraws>
+Walk Search::rollout(Walk w, bool greedy_only) noexcept {
+  std::int32_t* const cend = cells_ + H_;
+  if (w.cp >= cend || (kCountCells && w.unexplored <= 0)) return w;
+  const std::uint32_t ep = st_.epoch, thresh = rand_thresh_;
+  const std::uint32_t gthresh = greedy_only ? 0u : thresh;  // r >= gthresh: try the greedy step
+  std::uint64_t rbits = rbits_;
+  std::int32_t rleft = rleft_;
+  const auto draw = [&]() noexcept {  // 16 random bits, four per xoshiro draw
+    if (--rleft < 0) {
+      rbits = next();
+      rleft = 3;
+    }
+    const std::uint32_t r = static_cast<std::uint32_t>(rbits & 0xFFFFu);
+    rbits >>= 16;
+    return r;
+  };
+  do {
+    const std::uint32_t r = kDraws ? draw() : 0xFFFFFFFFu;
+    std::int32_t d = -1;
+    if (r >= gthresh) {
+      std::uint32_t nb = st_.nbord[w.pos];
+      if (nb != 0) {
+        std::uint32_t e;
+        std::intptr_t c;
+        for (;;) {  // at most 7 entries (direction + 1), then 0
+          e = nb & 0xFu;
+          c = w.pos + off1_[e];
+          if (st_.mark[c] < ep) break;
+          nb >>= 4;
+          if (nb == 0) break;
+        }
+        if (nb != 0) {  // the greedy step: c unexplored in this plan
+          step_fresh(w, c, fl1_[e], ep);
+          continue;
+        }
+      }
+      const std::uint32_t tw = st_.toward[w.pos] & 0x0Fu;
+      if (tw < 9 && tw != 4) d = static_cast<std::int32_t>(tw);
+    }
+    if (d < 0) {
+      const DirList& L = dirlists_[st_.toward[w.pos] >> 4];
+      // uniform neighbour: r is uniform below thresh here; else a fresh draw
+      const std::uint32_t u = r < thresh ? (r * 65536u) / thresh : draw();
+      d = L.d[(u * static_cast<std::uint32_t>(L.n)) >> 16];
+    }
+    step_into(w, w.pos + off1_[d + 1], fl1_[d + 1], ep);
+  } while (w.cp < cend && (!kCountCells || w.unexplored > 0));
+  rbits_ = rbits;
+  rleft_ = rleft;
+  return w;
+}
+
+template <bool kCountCells>
+std::int32_t Search::iterate_t(const std::int32_t* forced, std::int32_t nforced,
+                               bool greedy_only) noexcept {
   if (st_.epoch >= kExploredMark - 1u) {  // wrap: restamp the marks
     for (std::int32_t c = 0; c < lat_.n; ++c)
       st_.mark[c] = in_.explored[c] ? kExploredMark : 0u;
     st_.epoch = 0;
   }
-  ++st_.epoch;
-  Sim s;
-  s.pos = in_.uav_cell;
-  s.R = tot_.R;
-  s.Trest = tot_.T;
-  s.cost = 0.0;
-  s.t = 0.0;
-  s.unexplored = tot_.count;
-  s.depth = 0;
-  std::int32_t path[kMaxHorizon + 1];
+  const std::uint32_t ep = ++st_.epoch;
+  Walk w{cells_, in_.uav_cell, tot_.count, tot_.R, tot_.T, 0.0, 0.0};
+  std::int32_t* const cend = cells_ + H_;
+  PlannerNode* path[kMaxHorizon + 1];
   std::int32_t plen = 0;
-  path[plen++] = 0;
-  std::int32_t node = 0;
+  path[plen++] = nodes_;
+  PlannerNode* node = nodes_;
+  // Tree policy, with the forced actions first (seed iterations) or without
+  // (every other iteration: the same steps, fewer tests); then the rollout.
+  while (nforced == 0 && w.cp < cend && (!kCountCells || w.unexplored > 0)) {
+    const PlannerNode& nd = *node;
+    if (nd.first_child < 0 &&
+        ((node != nodes_ && nd.visits < expand_visits_) ||
+         !expand(static_cast<std::int32_t>(node - nodes_), static_cast<std::int32_t>(w.pos))))
+      break;
+    PlannerNode* const ch = select(node);
+    if (ch == nullptr) break;
+    const bool fresh = ch->visits == 0;
+    take(w, *ch, ep);
+    path[plen++] = ch;
+    node = ch;
+    if (fresh) break;
+  }
   bool in_tree = true;
-  // Tree policy and forced actions; then the rollout (second loop).
-  while (s.depth < H_ && s.unexplored > 0 && (in_tree || s.depth < nforced)) {
-    bool is_forced = s.depth < nforced;
+  while (nforced > 0 && w.cp < cend && (!kCountCells || w.unexplored > 0) && (in_tree || depth(w) < nforced)) {
+    const std::int32_t dep = depth(w);
+    bool is_forced = dep < nforced;
     if (in_tree) {
       // Leaves get children once visited expand_visits times (forced paths at once): the
       // pool then lasts expand_visits times more iterations before the tree stops growing.
-      if (nodes_[node].first_child < 0 &&
-          ((node != 0 && !is_forced && nodes_[node].visits < expand_visits_) || !expand(node, s)))
+      if (node->first_child < 0 &&
+          ((node != nodes_ && !is_forced && node->visits < expand_visits_) ||
+           !expand(static_cast<std::int32_t>(node - nodes_), static_cast<std::int32_t>(w.pos))))
         in_tree = false;
     }
     if (in_tree) {
-      std::int32_t ch = -1;
+      PlannerNode* ch = nullptr;
       if (is_forced) {
-        const PlannerNode& p = nodes_[node];
+        const PlannerNode& p = *node;
         for (std::int32_t q = p.first_child; q < p.first_child + num_children(p); ++q)
-          if (nodes_[q].cell == forced[s.depth]) ch = q;
-        if (ch < 0 || closed(nodes_[ch])) {
-          nforced = s.depth;
+          if (nodes_[q].cell == forced[dep]) ch = nodes_ + q;
+        if (ch == nullptr || closed(*ch)) {
+          nforced = dep;
           is_forced = false;
-          ch = -1;
+          ch = nullptr;
         }
       }
-      if (ch < 0) ch = select(node);
-      if (ch >= 0) {
-        const PlannerNode& c = nodes_[ch];
-        const bool fresh = c.visits == 0;
-        if (c.dir == kDirJump) {
-          step_jump(s, c.cell);
-        } else if (c.dir == 4) {
-          apply(s, s.pos, 0.0);
-        } else {
-          step_dir(s, c.dir);
-        }
+      if (ch == nullptr) ch = select(node);
+      if (ch != nullptr) {
+        const bool fresh = ch->visits == 0;
+        take(w, *ch, ep);
         path[plen++] = ch;
         node = ch;
         if (fresh && !is_forced) in_tree = false;
@@ -552,27 +707,28 @@ std::int32_t Search::iterate(const std::int32_t* forced, std::int32_t nforced,
       in_tree = false;
     }
     if (is_forced) {
-      const std::int32_t d = dir_to(s, forced[s.depth]);
+      const std::int32_t d = dir_to(w.pos, forced[dep]);
       if (d >= 0) {
-        step_dir(s, d);
+        step_dir(w, d, ep);
         continue;
       }
-      nforced = s.depth;
+      nforced = dep;
     }
-    if (s.depth < H_ && s.unexplored > 0) step_dir(s, rollout_dir(s, greedy_only));
+    break;  // out of the tree, nothing forced left: the rollout takes over
   }
-  while (s.depth < H_ && s.unexplored > 0) step_dir(s, rollout_dir(s, greedy_only));
+  w = rand_thresh_ > 0 ? rollout<kCountCells, true>(w, greedy_only) : rollout<kCountCells, false>(w, greedy_only);
+  const std::int32_t len = depth(w);
   double total;
   if (objective_ == PlanObjective::kHorizonMean) {
-    total = s.cost / s.t;
+    total = w.cost / w.t;
   } else if (objective_ == PlanObjective::kRate) {
-    total = (s.R - tot_.R) / s.t;  // minus the expected targets found per minute
+    total = (w.R - tot_.R) / w.t;  // minus the expected targets found per minute
   } else {
-    total = s.cost + s.R * s.Trest * 0.5;
+    total = w.cost + w.R * w.Trest * 0.5;
   }
-  bool closing = plen - 1 == s.depth;  // the last node ends the plan: nothing below it
+  bool closing = plen - 1 == len;  // the last node ends the plan: nothing below it
   for (std::int32_t k = plen - 1; k >= 0; --k) {
-    PlannerNode& nd = nodes_[path[k]];
+    PlannerNode& nd = *path[k];
     const std::uint32_t v = ++nd.visits;
     const double dv = static_cast<double>(v);
     nd.mean_cost += (total - nd.mean_cost) / dv;
@@ -586,16 +742,21 @@ std::int32_t Search::iterate(const std::int32_t* forced, std::int32_t nforced,
       nd.mean_cost = HUGE_VAL;  // never selected again (select ranks k / sqrt(n) - mean)
     }
   }
+  if (plen > 1) {  // the root child on this path changed: one dirty score, two invalidate the cache
+    if (root_dirty_ != nullptr && root_dirty_ != path[1]) root_valid_ = false;
+    root_dirty_ = path[1];
+  }
   if (!have_cost_ || total < best_cost_) {
     best_cost_ = total;
-    best_len_ = s.depth;
-    for (std::int32_t k = 0; k < s.depth; ++k) best_cells_[k] = s.cells[k];
+    best_len_ = len;
+    for (std::int32_t k = 0; k < len; ++k) best_cells_[k] = cells_[k];
   }
   if (!have_cost_ || total < cmin_ || total > cmax_) {
     if (!have_cost_ || total < cmin_) cmin_ = total;
     if (!have_cost_ || total > cmax_) cmax_ = total;
     have_cost_ = true;
     range_ = cmax_ - cmin_;
+    krange_ = range_ > 0.0 ? range_ : 1.0;
   }
   return nforced;
 }
