@@ -292,6 +292,11 @@ Outcome integrate_design(const LaplaceModel& m, const PartData& d, const Laplace
   std::int32_t np = 1;
   Outcome result = Outcome::kConverged;
   const std::int32_t reserve0 = ctl.reserve, reserve_selinv0 = ctl.reserve_selinv;
+  // Each point is a Laplace fit at its theta, as laplace_at_theta makes it:
+  // Newton to its full stop (laplace_update's predicted stop is for the
+  // tracking of the mode, not for the design's points).
+  const bool predict_stop = ctl.predict_stop;
+  ctl.predict_stop = false;
   for (std::int32_t k = 1; k < kCcdPoints; ++k) {
     Outcome why = Outcome::kConverged;
     if (!detail::ctl_room(ctl, sla ? 3 : 2, 1, &why)) {
@@ -334,6 +339,7 @@ Outcome integrate_design(const LaplaceModel& m, const PartData& d, const Laplace
       break;
     }
   }
+  ctl.predict_stop = predict_stop;
   mix_finish(N, total, acc_m, acc_s2);
   if (belief) mix_belief_location(m.likelihood, N, total, acc_f, acc_m, acc_s2);
   if (out != nullptr) {
