@@ -587,7 +587,6 @@ Status laplace_update(const LaplaceModel& m, const PartData& d, const LaplaceOpt
   double pts[2 * kCcdPoints], delta[kCcdPoints];
   if (opt.theta_integration && post->hess_valid && (corrected || !opt.simplified_laplace || d.n_visited == 0) &&
       ccd_design(post->theta, post->hess, kCcdF0, pts, delta) == Status::kOk) {
-    ctl.predict_stop = false;  // the design points as laplace_integrate_theta's (the old Newton stop)
     const Outcome o =
         integrate_design(m, d, opt, s, ctl, r, *post, pts, delta, post->eta_mean, post->eta_var, true, nullptr);
     if (o != Outcome::kConverged && r.outcome == Outcome::kConverged) r.outcome = o;
