@@ -856,12 +856,7 @@ TEST(EmpiricalBayes, ThetaIntegrationInUpdateIsTheMixtureAlongAReplay) {
         widen_sum += widen;
         ++checked;
         if (r_on.design_points == sarrt::kCcdPoints) ++full;
-        // laplace_update's design points stop Newton on its predicted
-        // decrement (laplace.hpp: marginals within about 10 newton_tol SD of
-        // the mode's), laplace_at_theta on the decrement itself: measured
-        // 9.4e-4 at worst (9.9e-13 before the predicted stop, with the same
-        // stop on both sides); with the integration off the error is 2.0.
-        EXPECT_LT(err, 5e-3) << "design points " << r_on.design_points;
+        EXPECT_LT(err, 1e-9) << "design points " << r_on.design_points;
         EXPECT_LE(r_on.selinvs, r_on.factorizations);
       }
     }
