@@ -935,6 +935,8 @@ TEST(Mcts, PinnedSearchResultsOnSeedsAndStates) {
        200000, 8, 0xd520c4b18fa11d47ull},
       {"small, horizon 12, mostly explored", 9, 7, 12, 0.6, 2,
        with(default_mcts_options(), [](PlannerOptions& o) { o.horizon = 12; }), 20000, 5, 0xcc3983222b85c0f3ull},
+      {"mctsjump 50x33, exploration 3 (the bonus table's buckets matter)", 50, 33, 14, 0.1, 4,
+       with(default_mcts_jump_options(), [](PlannerOptions& o) { o.exploration = 3.0; }), 40000, 2, 0x264728970293b97cull},
       {"mctsjump 50x33, expand 1 (pool fills)", 50, 33, 13, 0.1, 4,
        with(default_mcts_jump_options(), [](PlannerOptions& o) { o.expand_visits = 1; }), 30000, 2, 0x25e7bf7abfa3164aull},
   };

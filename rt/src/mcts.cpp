@@ -11,6 +11,7 @@
 // A subtree in which every plan has been costed is closed and skipped; when
 // the root closes the returned plan is the exact optimum (kConverged).
 #include <cmath>
+#include <cstring>
 
 #include "planner_internal.hpp"
 #include "sarrt/planner.hpp"
@@ -28,6 +29,14 @@ constexpr std::int32_t kMaxRoot = 9 + kMaxJumps;
 static_assert(kMaxRoot < 64, "PlannerNode::flags holds the child count in 6 bits");
 constexpr std::int32_t kRootSlots = 32;  ///< leaves of the root's tournament (select_root)
 static_assert(kMaxRoot <= kRootSlots, "the root's tournament holds every root child");
+// c sqrt(ln N) for the UCT bonus, from a per-call table filled in index order
+// as far as the largest index used: exact for N < kBonusExact; above, N is
+// rounded down to 5 significant bits (N's bucket [m, m + 2^(e-4)) with
+// m = (16..31) << (e-4)), so the bonus is off by at most 0.5 % and no log
+// runs per visit.
+constexpr std::int32_t kBonusExact = 512;
+static_assert(kBonusExact + 16 * 23 <= kBonusTable, "bonus table holds the exact part and the buckets");
+
 /// Jump candidates of the nodes below the root (deep_jumps > 0).
 constexpr std::int32_t kMaxCandidates = 32;
 
@@ -87,7 +96,6 @@ class Search {
     for (std::int32_t c = 0; c < lat.n; ++c) st.mark[c] = in.explored[c] ? kExploredMark : 0u;
     st.epoch = 0;
     build_toward();
-    for (std::int32_t k = 0; k < kBonusTable; ++k) st.bonus[k] = -1.0;
     for (std::int32_t c = 0; c < lat.n; ++c) {
       const std::int32_t m = side_mask(c % lat.nx, c / lat.nx, lat.nx, lat.ny);
       st.toward[c] = static_cast<std::uint8_t>((st.toward[c] & 0x0Fu) | static_cast<std::uint32_t>(m << 4));
@@ -164,7 +172,22 @@ class Search {
   bool expand(std::int32_t node, std::int32_t pos) noexcept;
   [[gnu::always_inline]] PlannerNode* select(PlannerNode* p) noexcept;
   PlannerNode* select_root(double k) noexcept;
-  [[gnu::noinline, gnu::cold]] double fill_bonus(std::uint32_t idx, std::uint32_t N) noexcept;
+  [[gnu::noinline, gnu::cold]] void fill_bonus(std::uint32_t idx) noexcept;
+  /// The bonus-table entry of visit count N >= 1: N below kBonusExact, else
+  /// kBonusExact + (e - 9) 16 + (m - 16), e = floor(log2 N) (9..31), m = N >> (e - 4) (16..31).
+  /// For N < 2^24 that is the top 9 bits of float(N) after the sign (exponent and 4 mantissa
+  /// bits: exact, the conversion does not round), less a constant.
+  static std::uint32_t bonus_index(std::uint32_t N) noexcept {
+    if (N < static_cast<std::uint32_t>(kBonusExact)) return N;
+    if (N < (1u << 24)) {
+      const float f = static_cast<float>(N);
+      std::uint32_t bits;
+      std::memcpy(&bits, &f, sizeof bits);
+      return (bits >> 19) - (127u * 16u - 16u - static_cast<std::uint32_t>(kBonusExact - 9 * 16 - 16));
+    }
+    const std::uint32_t e = static_cast<std::uint32_t>(31 - __builtin_clz(N));
+    return 16u * e + (N >> (e - 4u)) + static_cast<std::uint32_t>(kBonusExact - 9 * 16 - 16);
+  }
   template <bool kCountCells, bool kDraws>
   [[gnu::noinline]] Walk rollout(Walk w, bool greedy_only) noexcept;
   /// iterate(); kCountCells: stop a plan when no unexplored cell is left (tot_.count < H_).
@@ -257,6 +280,7 @@ class Search {
 
   double cmin_ = 0.0, cmax_ = 0.0, range_ = 0.0;
   double krange_ = 1.0;  ///< range_ > 0 ? range_ : 1
+  std::uint32_t bonus_filled_ = 0;  ///< st_.bonus[1..bonus_filled_] hold this call's values
   double root_sc_[kRootSlots + 1] = {};      ///< cached scores of the root's children (select_root)
   std::uint8_t root_win_[2 * kRootSlots] = {};  ///< tournament: winner per match, leaves at root_leaves_ + q
   std::int32_t root_leaves_ = 1;
@@ -472,28 +496,16 @@ bool Search::expand(std::int32_t node, std::int32_t pos) noexcept {
   return true;
 }
 
-// sqrt(ln N) for the UCT bonus, from a per-call table filled on first use:
-// exact for N < kBonusExact; above, N is rounded down to 5 significant bits
-// (N's bucket [m, m + 2^(e-4)) with m = (16..31) << (e-4)), so the bonus is
-// off by at most 0.5 % and no log runs per visit.
-constexpr std::int32_t kBonusExact = 512;
-static_assert(kBonusExact + 16 * 23 <= kBonusTable, "bonus table holds the exact part and the buckets");
 
 inline PlannerNode* Search::select(PlannerNode* node) noexcept {
   const PlannerNode& p = *node;
   const std::int32_t first = p.first_child, end = first + num_children(p);
   const std::uint32_t N = p.visits > 0 ? p.visits : 1u;
-  std::uint32_t idx = N;
-  if (N >= static_cast<std::uint32_t>(kBonusExact)) {
-    // kBonusExact + (e - 9) * 16 + (m - 16) with e = floor(log2 N) in 9..31, m = N >> (e - 4) in 16..31
-    const std::uint32_t e = static_cast<std::uint32_t>(31 - __builtin_clz(N));
-    idx = 16u * e + (N >> (e - 4u)) + static_cast<std::uint32_t>(kBonusExact - 9 * 16 - 16);
-  }
-  double csl = st_.bonus[idx];  // c * sqrt(ln N)
-  if (csl < 0.0) csl = fill_bonus(idx, N);
+  const std::uint32_t idx = bonus_index(N);
+  if (idx > bonus_filled_) fill_bonus(idx);
   // score q = (c_max - mean) / (c_max - c_min) + c sqrt(ln N) / sqrt(n), ranked as
   // q * (c_max - c_min) - c_max = k / sqrt(n) - mean; closed children have mean +inf.
-  const double k = csl * krange_;
+  const double k = st_.bonus[idx] * krange_;  // bonus: c sqrt(ln N)
   PlannerNode* ch = nodes_ + first;
   PlannerNode* const stop = nodes_ + end;
   if ((p.flags & kAllVisited) == 0) {
@@ -529,14 +541,18 @@ inline PlannerNode* Search::select(PlannerNode* node) noexcept {
   return best;
 }
 
-double Search::fill_bonus(std::uint32_t idx, std::uint32_t N) noexcept {
-  std::uint32_t base = N;  // N below kBonusExact, else the bucket's lowest count m << (e - 4)
-  if (N >= static_cast<std::uint32_t>(kBonusExact)) {
-    const std::int32_t e = 31 - __builtin_clz(N);
-    base = (N >> (e - 4)) << (e - 4);
+void Search::fill_bonus(std::uint32_t idx) noexcept {
+  for (std::uint32_t q = bonus_filled_ + 1; q <= idx; ++q) {
+    // the count entry q stands for: q itself, or bucket q's lowest count m << (e - 4)
+    std::uint32_t base = q;
+    if (q >= static_cast<std::uint32_t>(kBonusExact)) {
+      const std::uint32_t r = q - static_cast<std::uint32_t>(kBonusExact - 9 * 16 - 16);  // 16 e + m
+      const std::uint32_t e = r / 16u - 1u, m = r % 16u + 16u;
+      base = m << (e - 4u);
+    }
+    st_.bonus[q] = c_ * std::sqrt(std::log(static_cast<double>(base)));
   }
-  st_.bonus[idx] = c_ * std::sqrt(std::log(static_cast<double>(base)));
-  return st_.bonus[idx];
+  bonus_filled_ = idx;
 }
 
 // The root's children's scores, cached: k changes only when the root's visit
