@@ -51,12 +51,23 @@ inline Group group_at(const LdlPattern& pat, const LdlValues& V, const double* D
   return g;
 }
 
-// The sum of one group at row u, in the fixed order of its width.
-inline double head_value(const Group& g, int32_t width, int32_t u) noexcept {
-  switch (width) {
-    case 1: return g.t[0] * g.e[0][u];
-    case 2: return g.t[0] * g.e[0][u] + g.t[1] * g.e[1][u];
-    default: return (g.t[0] * g.e[0][u] + g.t[1] * g.e[1][u]) + g.t[2] * g.e[2][u];
+// The sum of one group at row u, in the fixed order of its width (HW
+// head columns, or four: group_value).
+template <int HW>
+inline double head_value_t(const Group& g, int32_t u) noexcept {
+  if (HW == 1) return g.t[0] * g.e[0][u];
+  if (HW == 2) return g.t[0] * g.e[0][u] + g.t[1] * g.e[1][u];
+  return (g.t[0] * g.e[0][u] + g.t[1] * g.e[1][u]) + g.t[2] * g.e[2][u];
+}
+// The head rows of one pass: scattered into x (no groups follow) or
+// written to acc.
+template <int HW>
+inline void head_rows(const Group& h, const std::uint16_t* r, int32_t len, bool scatter, double* x,
+                      double* acc) noexcept {
+  if (scatter) {
+    for (int32_t u = 0; u < len; ++u) x[r[u]] -= head_value_t<HW>(h, u);
+  } else {
+    for (int32_t u = 0; u < len; ++u) acc[u] = head_value_t<HW>(h, u);
   }
 }
 inline double group_value(const Group& g, int32_t u) noexcept {
@@ -97,11 +108,12 @@ inline double panel_update(const LdlPattern& pat, const LdlValues& V, const doub
     int32_t g = 0;  // groups done
     if (hw > 0) {
       const Group h = group_at(pat, V, D, k0, hw, kl, base, u0, d);
-      if (ng == 0) {
-        for (int32_t u = 0; u < len; ++u) x[r[u]] -= head_value(h, hw, u);
-        continue;
+      switch (hw) {
+        case 1: head_rows<1>(h, r, len, ng == 0, x, acc); break;
+        case 2: head_rows<2>(h, r, len, ng == 0, x, acc); break;
+        default: head_rows<3>(h, r, len, ng == 0, x, acc); break;
       }
-      for (int32_t u = 0; u < len; ++u) acc[u] = head_value(h, hw, u);
+      if (ng == 0) continue;
     } else {
       const Group f = group_at(pat, V, D, k0, 4, kl, base, u0, d);
       if (ng == 1) {
@@ -275,6 +287,28 @@ struct Indirect {
   const int32_t* off;
   int32_t operator()(int32_t v) const noexcept { return off[v]; }
 };
+
+// ldl_detail::record_offsets unrolled by four (the same offsets; one loop
+// test per four entries of column k).
+inline void record_offsets4(const std::uint16_t* Li, int32_t q0, int32_t len, const int32_t* mark,
+                            int32_t* off) noexcept {
+  const std::uint16_t* const rows = Li + q0;
+  int32_t cnt = 0, q = 0;
+  for (; q + 4 <= len; q += 4) {
+    off[cnt] = q;
+    cnt += mark[rows[q]];
+    off[cnt] = q + 1;
+    cnt += mark[rows[q + 1]];
+    off[cnt] = q + 2;
+    cnt += mark[rows[q + 2]];
+    off[cnt] = q + 3;
+    cnt += mark[rows[q + 3]];
+  }
+  for (; q < len; ++q) {
+    off[cnt] = q;
+    cnt += mark[rows[q]];
+  }
+}
 
 // Z += S(R,R) Lt for one chain column kt at position v of R (S(kt,kt) = skk,
 // S(R_u, kt) = sk[at(u - s - 1) - t] for u > v): with lv = Lt row v,
@@ -450,7 +484,7 @@ void block_update(const LdlPattern& pat, const LdlValues& V, const double* D, co
     if (len == m - s - 1) {
       block_chain<W>(pat, V, D, Direct{}, k, chain, s, m, Lt, Z);
     } else {
-      ldl_detail::record_offsets(Li, q0, len, mark, off);
+      record_offsets4(Li, q0, len, mark, off);
       block_chain<W>(pat, V, D, Indirect{off}, k, chain, s, m, Lt, Z);
     }
     s += chain;

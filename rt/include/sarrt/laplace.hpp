@@ -23,7 +23,13 @@
 //   near the mode, so rounding cannot make Newton run to max_newton at a
 //   mode it has reached. The last (tiny) step is taken without refactoring:
 //   the factor at the returned mode is the one of the last factored
-//   iterate, O(lambda) SD away.
+//   iterate, O(lambda) SD away. laplace_update (not laplace_fit,
+//   laplace_at_theta or the finite-difference Hessians) also stops when the
+//   quadratic convergence seen in its own Newton run predicts the next
+//   decrement below newton_tol: lambda <= 10 newton_tol and
+//   4 C lambda^2 <= newton_tol, C the largest lambda_{k+1} / lambda_k^2
+//   after a full step in this run; that saves the confirming factorization
+//   (tested: tests/test_newton_stop.cpp).
 // - Laplace log marginal likelihood with every constant:
 //     log p(y|z*) - 1/2 (z*-mu)'Qz(z*-mu) + 1/2 log|Qz| - 1/2 log|P| ,
 //   (the 2 pi terms cancel), log|Q| in closed form (gmrf.hpp), log|P| from D.
@@ -39,8 +45,10 @@
 //   likelihood's skewness (sarrt/marginals.hpp), computed after the commit
 //   (and after the EB trials) from the committed mode and Var(eta_c); z,
 //   sd, eta_var and the EB path are those of plain Laplace, bit for bit.
-// - Theta integration (laplace_integrate_theta): the marginals of eta mixed
-//   over a central composite design around the EB mode (marginals.hpp).
+// - Theta integration (laplace_integrate_theta, and laplace_update with
+//   LaplaceOptions::theta_integration): the marginals of eta mixed over a
+//   central composite design around the EB mode (marginals.hpp), the
+//   design points' marginals held in the scratch only (no further posterior).
 //
 // Empirical Bayes step (2-D trust region, quasi-Newton, projected at the box):
 //   delta = -H^-1 g with H a negative-definite model Hessian of F, clipped to
@@ -267,11 +275,24 @@ struct LaplaceOptions {
   /// asked of the budget as optional work after the EB trials (refused:
   /// plain Laplace means, outcome kIterationCap / kDeadline). Default off.
   bool simplified_laplace;
+  /// Theta integration in laplace_update (marginals.hpp, INLA's "ccd"):
+  /// after the commit and the simplified-Laplace correction, the eta
+  /// marginals of the posterior (eta_mean, eta_var) are replaced by those of
+  /// the mixture over the central composite design around the committed
+  /// theta (its EB Hessian; mean and variance of the mixture, the design
+  /// points' means corrected too if simplified_laplace). z, theta, log_ml,
+  /// grad, hess and the EB path are those without it, bit for bit.
+  /// Optional work, point by point (laplace_integrate_theta's rules); the
+  /// mixture is over the points done, outcome kIterationCap / kDeadline if
+  /// the design was cut. Needs a stored EB Hessian (hess_valid) and
+  /// converged Newton at theta; else nothing is mixed. Default off.
+  bool theta_integration;
 };
 
 /// Defaults for bounded updates (laplace_update): newton_tol 1e-4 (decrement,
 /// SD units; the last step is still taken, so the mode is accurate to
-/// O(1e-8) SD, the factor and marginals to O(1e-4) SD), 20 Newton steps, up to 6 EB trial points (eb_gain_tol 1e-3,
+/// newton_tol / 4 SD, the factor and marginals to 10 newton_tol = 1e-3 SD:
+/// the predicted stop above), 20 Newton steps, up to 6 EB trial points (eb_gain_tol 1e-3,
 /// eb_track_step 0.002), step cap 0.5. Box from the model.
 LaplaceOptions laplace_update_options(const LaplaceModel& m) noexcept;
 /// Defaults for fits to convergence (laplace_fit): newton_tol 1e-8,
@@ -286,7 +307,8 @@ struct LaplaceReport {
   std::int32_t eb_accepted;
   std::int32_t factorizations;
   std::int32_t selinvs;
-  std::int32_t corrections;       ///< 1 if the simplified-Laplace mean correction was applied
+  std::int32_t corrections;       ///< simplified-Laplace mean corrections applied (the commit's, design points')
+  std::int32_t design_points;     ///< theta integration: design points mixed, the centre included (0: none)
 };
 
 /// Posterior at a fixed theta: Newton from post->z if post->valid (else from
@@ -320,7 +342,8 @@ struct LaplaceReport {
 ///   last factored iterate is committed and the outcome is kIterationCap.
 /// - Selected inverses: at most the number of factorizations, and at most
 ///   3 + max_eb_steps (one per commit or accepted trial, two for a
-///   finite-difference Hessian when none is stored).
+///   finite-difference Hessian when none is stored), plus kCcdPoints - 1
+///   with theta_integration (one per design point).
 /// - deadline_ns (with clock): the clock is read before each factorization
 ///   and selected inverse; none starts once it reads >= deadline_ns, so the
 ///   call ends at most one factorization or one selected inverse after the
@@ -348,16 +371,21 @@ struct ThetaIntegration {
 /// EB mode `mode` (valid, with its EB Hessian: hess_valid, and the data of
 /// `d`): the centre is `mode` itself, each other point a Laplace fit at its
 /// theta (Newton warm-started at mode.z, then one selected inverse, and the
-/// simplified-Laplace correction if opt.simplified_laplace) into `work`.
-/// Writes the mixed mean and variance of every eta_c into eta_mean[N],
-/// eta_var[N]; `mode` is not changed. Anytime: each point asks the budget
-/// (laplace_update's rules: cap = factorizations, deadline with clock) for
-/// room for two factorizations and a selected inverse before it starts;
+/// simplified-Laplace correction if opt.simplified_laplace), its marginals
+/// kept in the scratch only (`work` is not used and may be null; the
+/// argument stays for compatibility). The same loop is laplace_update's
+/// theta_integration. Writes the mixed mean and variance of every eta_c
+/// into eta_mean[N], eta_var[N]; `mode` is not changed. Anytime: each point
+/// asks the budget (laplace_update's rules: cap = factorizations, deadline
+/// with clock) for room for two factorizations (three with the
+/// correction) and a selected inverse before it starts, and its Newton
+/// keeps the room for its selected inverse and correction;
 /// the mixture is over the points done (outcome kIterationCap / kDeadline
 /// if the design was cut, kConverged if complete). A point whose Newton
-/// fails or does not converge gets weight 0. kInvalidArgument (nothing
-/// written) on a bad budget, an invalid mode or one without its Hessian,
-/// or `work` / the output arrays aliasing `mode`.
+/// fails or does not converge (or whose correction the budget refused)
+/// gets weight 0. kInvalidArgument (nothing written) on a bad budget, an
+/// invalid mode or one without its Hessian, or `work` / the output arrays
+/// aliasing `mode`.
 /// Cost: up to 8 x (Newton + one selected inverse [+ one factorization]).
 [[nodiscard]] Status laplace_integrate_theta(const LaplaceModel& m, const PartData& d, const LaplaceOptions& opt,
                                              const Budget& budget, const Clock* clock, LaplaceScratch& s,
