@@ -189,7 +189,7 @@ class Search {
     return 16u * e + (N >> (e - 4u)) + static_cast<std::uint32_t>(kBonusExact - 9 * 16 - 16);
   }
   template <bool kCountCells, bool kDraws>
-  [[gnu::noinline]] Walk rollout(Walk w, bool greedy_only) noexcept;
+  [[gnu::always_inline]] Walk rollout(Walk w, bool greedy_only) noexcept;
   /// iterate(); kCountCells: stop a plan when no unexplored cell is left (tot_.count < H_).
   template <bool kCountCells>
   std::int32_t iterate_t(const std::int32_t* forced, std::int32_t nforced, bool greedy_only) noexcept;
@@ -604,7 +604,7 @@ PlannerNode* Search::select_root(double k) noexcept {
 // unexplored cell is left (only possible when fewer than H_ are unexplored).
 // kDraws: rand_thresh_ > 0.
 template <bool kCountCells, bool kDraws>
-Walk Search::rollout(Walk w, bool greedy_only) noexcept {
+inline Walk Search::rollout(Walk w, bool greedy_only) noexcept {
   std::int32_t* const cend = cells_ + H_;
   if (w.cp >= cend || (kCountCells && w.unexplored <= 0)) return w;
   const std::uint32_t ep = st_.epoch, thresh = rand_thresh_;
