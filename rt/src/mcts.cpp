@@ -161,6 +161,10 @@ class Search {
   static constexpr std::uint8_t kClosed = 0x80;
   static constexpr std::uint8_t kAllVisited = 0x40;  // every child visited at least once
   static bool closed(const PlannerNode& nd) noexcept { return (nd.flags & kClosed) != 0; }
+  /// A child's UCT score, ranked as k / sqrt(n) - mean (select).
+  static double uct_score(double k, const PlannerNode& c) noexcept {
+    return k * static_cast<double>(c.inv_sqrt_visits) - c.mean_cost;
+  }
   static std::int32_t num_children(const PlannerNode& nd) noexcept { return nd.flags & 0x3F; }
 
   void build_root(std::int32_t num_jumps) noexcept;
@@ -515,28 +519,23 @@ inline PlannerNode* Search::select(PlannerNode* node) noexcept {
     ch = nodes_ + first;
   }
   if (node == nodes_) return select_root(k);
-  // The first child of the largest score (strictly larger wins), two per pass.
+  // The first child of the largest score (strictly larger wins), four per pass.
   PlannerNode* best = nullptr;
   double best_score = -HUGE_VAL;
-  if ((stop - ch) & 1) {
-    const double s0 = k * static_cast<double>(ch->inv_sqrt_visits) - ch->mean_cost;
-    if (s0 > best_score) {
-      best = ch;
-      best_score = s0;
+  const auto offer = [&](PlannerNode* c, double v) noexcept {
+    if (v > best_score) {
+      best = c;
+      best_score = v;
     }
-    ++ch;
-  }
-  for (; ch != stop; ch += 2) {
-    const double s0 = k * static_cast<double>(ch[0].inv_sqrt_visits) - ch[0].mean_cost;
-    const double s1 = k * static_cast<double>(ch[1].inv_sqrt_visits) - ch[1].mean_cost;
-    if (s0 > best_score) {
-      best = ch;
-      best_score = s0;
-    }
-    if (s1 > best_score) {
-      best = ch + 1;
-      best_score = s1;
-    }
+  };
+  const auto score = [k](const PlannerNode& c) noexcept { return uct_score(k, c); };
+  for (std::ptrdiff_t r = (stop - ch) & 3; r > 0; --r, ++ch) offer(ch, score(*ch));
+  for (; ch != stop; ch += 4) {
+    const double s0 = score(ch[0]), s1 = score(ch[1]), s2 = score(ch[2]), s3 = score(ch[3]);
+    offer(ch, s0);
+    offer(ch + 1, s1);
+    offer(ch + 2, s2);
+    offer(ch + 3, s3);
   }
   return best;
 }
@@ -569,7 +568,7 @@ PlannerNode* Search::select_root(double k) noexcept {
   const std::int32_t first = nodes_[0].first_child, n = num_children(nodes_[0]);
   const PlannerNode* const ch = nodes_ + first;
   const auto leaf = [&](std::int32_t q) noexcept {
-    const double v = k * static_cast<double>(ch[q].inv_sqrt_visits) - ch[q].mean_cost;
+    const double v = uct_score(k, ch[q]);
     root_sc_[q] = v;
     root_win_[root_leaves_ + q] = static_cast<std::uint8_t>(v > -HUGE_VAL ? q : kRootSlots);
   };
