@@ -175,7 +175,7 @@ class Search {
   void greedy_sort(std::int32_t* cells, std::uint8_t* dirs, std::int32_t k, std::int32_t from) const noexcept;
   bool expand(std::int32_t node, std::int32_t pos) noexcept;
   [[gnu::always_inline]] PlannerNode* select(PlannerNode* p) noexcept;
-  PlannerNode* select_root(double k) noexcept;
+  [[gnu::always_inline]] PlannerNode* select_root(double k) noexcept;
   [[gnu::noinline, gnu::cold]] void fill_bonus(std::uint32_t idx) noexcept;
   /// The bonus-table entry of visit count N >= 1: N below kBonusExact, else
   /// kBonusExact + (e - 9) 16 + (m - 16), e = floor(log2 N) (9..31), m = N >> (e - 4) (16..31).
@@ -564,7 +564,7 @@ void Search::fill_bonus(std::uint32_t idx) noexcept {
 // larger, which is what the scan in select does, so the winner is the same
 // child. Slot kRootSlots holds -inf: "no child" (and children of score -inf
 // or NaN, which the scan never takes).
-PlannerNode* Search::select_root(double k) noexcept {
+inline PlannerNode* Search::select_root(double k) noexcept {
   const std::int32_t first = nodes_[0].first_child, n = num_children(nodes_[0]);
   const PlannerNode* const ch = nodes_ + first;
   const auto leaf = [&](std::int32_t q) noexcept {
