@@ -742,13 +742,19 @@ std::int32_t Search::iterate_t(const std::int32_t* forced, std::int32_t nforced,
     total = w.cost + w.R * w.Trest * 0.5;
   }
   bool closing = plen - 1 == len;  // the last node ends the plan: nothing below it
-  for (std::int32_t k = plen - 1; k >= 0; --k) {
-    PlannerNode& nd = *path[k];
+  const auto backup = [total](PlannerNode& nd) noexcept {
     const std::uint32_t v = ++nd.visits;
     const double dv = static_cast<double>(v);
     nd.mean_cost += (total - nd.mean_cost) / dv;
     nd.inv_sqrt_visits = static_cast<float>(1.0 / std::sqrt(dv));
-    if (closing && k < plen - 1) {
+  };
+  // Closing goes from the last node up while every child of the node is
+  // closed; once false it stays false (usually it is false from the start).
+  std::int32_t k = plen - 1;
+  for (; closing && k >= 0; --k) {
+    PlannerNode& nd = *path[k];
+    backup(nd);
+    if (k < plen - 1) {
       const std::int32_t end = nd.first_child + num_children(nd);
       for (std::int32_t q = nd.first_child; q < end && closing; ++q) closing = closed(nodes_[q]);
     }
@@ -757,6 +763,7 @@ std::int32_t Search::iterate_t(const std::int32_t* forced, std::int32_t nforced,
       nd.mean_cost = HUGE_VAL;  // never selected again (select ranks k / sqrt(n) - mean)
     }
   }
+  for (PlannerNode* const* q = path + k + 1; q != path;) backup(**--q);  // the rest: path[k..0]
   if (plen > 1) {  // the root child on this path changed: one dirty score, two invalidate the cache
     if (root_dirty_ != nullptr && root_dirty_ != path[1]) root_valid_ = false;
     root_dirty_ = path[1];
@@ -764,7 +771,7 @@ std::int32_t Search::iterate_t(const std::int32_t* forced, std::int32_t nforced,
   if (!have_cost_ || total < best_cost_) {
     best_cost_ = total;
     best_len_ = len;
-    for (std::int32_t k = 0; k < len; ++k) best_cells_[k] = cells_[k];
+    for (std::int32_t q = 0; q < len; ++q) best_cells_[q] = cells_[q];
   }
   if (!have_cost_ || total < cmin_ || total > cmax_) {
     if (!have_cost_ || total < cmin_) cmin_ = total;
