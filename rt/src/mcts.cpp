@@ -11,6 +11,7 @@
 // A subtree in which every plan has been costed is closed and skipped; when
 // the root closes the returned plan is the exact optimum (kConverged).
 #include <cmath>
+#include <cstddef>
 #include <cstring>
 
 #include "planner_internal.hpp"
@@ -572,7 +573,7 @@ inline PlannerNode* Search::select_root(double k) noexcept {
     root_sc_[q] = v;
     root_win_[root_leaves_ + q] = static_cast<std::uint8_t>(v > -HUGE_VAL ? q : kRootSlots);
   };
-  const auto match = [&](std::int32_t i) noexcept {
+  const auto match = [&](std::size_t i) noexcept {
     const std::uint8_t a = root_win_[2 * i], b = root_win_[2 * i + 1];
     root_win_[i] = root_sc_[b] > root_sc_[a] ? b : a;
   };
@@ -582,13 +583,13 @@ inline PlannerNode* Search::select_root(double k) noexcept {
     root_sc_[kRootSlots] = -HUGE_VAL;
     for (std::int32_t q = 0; q < root_leaves_; ++q) root_win_[root_leaves_ + q] = kRootSlots;
     for (std::int32_t q = 0; q < n; ++q) leaf(q);
-    for (std::int32_t i = root_leaves_ - 1; i >= 1; --i) match(i);
+    for (std::size_t i = static_cast<std::size_t>(root_leaves_) - 1; i >= 1; --i) match(i);
     root_k_ = k;
     root_valid_ = true;
   } else if (root_dirty_ != nullptr) {
     const std::int32_t q = static_cast<std::int32_t>(root_dirty_ - ch);
     leaf(q);
-    for (std::int32_t i = (root_leaves_ + q) >> 1; i >= 1; i >>= 1) match(i);
+    for (std::size_t i = static_cast<std::size_t>(root_leaves_ + q) >> 1; i >= 1; i >>= 1) match(i);
   }
   root_dirty_ = nullptr;
   const std::int32_t w = root_win_[1];  // the final (the only leaf if one child)
