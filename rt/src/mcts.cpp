@@ -504,7 +504,7 @@ bool Search::expand(std::int32_t node, std::int32_t pos) noexcept {
 
 inline PlannerNode* Search::select(PlannerNode* node) noexcept {
   const PlannerNode& p = *node;
-  const std::int32_t first = p.first_child, end = first + num_children(p);
+  const std::int32_t first = p.first_child;
   const std::uint32_t N = p.visits > 0 ? p.visits : 1u;
   const std::uint32_t idx = bonus_index(N);
   if (idx > bonus_filled_) fill_bonus(idx);
@@ -512,7 +512,7 @@ inline PlannerNode* Search::select(PlannerNode* node) noexcept {
   // q * (c_max - c_min) - c_max = k / sqrt(n) - mean; closed children have mean +inf.
   const double k = st_.bonus[idx] * krange_;  // bonus: c sqrt(ln N)
   PlannerNode* ch = nodes_ + first;
-  PlannerNode* const stop = nodes_ + end;
+  PlannerNode* const stop = ch + num_children(p);
   if ((p.flags & kAllVisited) == 0) {
     for (; ch != stop; ++ch)
       if (ch->visits == 0) return ch;  // unvisited first, in child order
