@@ -178,7 +178,7 @@ class Search {
   [[gnu::always_inline]] PlannerNode* select(PlannerNode* p) noexcept;
   [[gnu::always_inline]] PlannerNode* select_root(double k) noexcept;
   [[gnu::noinline, gnu::cold]] void fill_bonus(std::uint32_t idx) noexcept;
-  /// The bonus-table entry of visit count N >= 1: N below kBonusExact, else
+  /// The bonus-table entry of visit count N (0 stands for 1): N below kBonusExact, else
   /// kBonusExact + (e - 9) 16 + (m - 16), e = floor(log2 N) (9..31), m = N >> (e - 4) (16..31).
   /// For N < 2^24 that is the top 9 bits of float(N) after the sign (exponent and 4 mantissa
   /// bits: exact, the conversion does not round), less a constant.
@@ -285,7 +285,7 @@ class Search {
 
   double cmin_ = 0.0, cmax_ = 0.0, range_ = 0.0;
   double krange_ = 1.0;  ///< range_ > 0 ? range_ : 1
-  std::uint32_t bonus_filled_ = 0;  ///< st_.bonus[1..bonus_filled_] hold this call's values
+  std::uint32_t bonus_filled_ = 0;  ///< st_.bonus[0, bonus_filled_) hold this call's values
   double root_sc_[kRootSlots + 1] = {};      ///< cached scores of the root's children (select_root)
   std::uint8_t root_win_[2 * kRootSlots] = {};  ///< tournament: winner per match, leaves at root_leaves_ + q
   std::int32_t root_leaves_ = 1;
@@ -505,9 +505,8 @@ bool Search::expand(std::int32_t node, std::int32_t pos) noexcept {
 inline PlannerNode* Search::select(PlannerNode* node) noexcept {
   const PlannerNode& p = *node;
   const std::int32_t first = p.first_child;
-  const std::uint32_t N = p.visits > 0 ? p.visits : 1u;
-  const std::uint32_t idx = bonus_index(N);
-  if (idx > bonus_filled_) fill_bonus(idx);
+  const std::uint32_t idx = bonus_index(p.visits);  // 0 visits (a fresh forced node, the first root) count as 1
+  if (idx >= bonus_filled_) fill_bonus(idx);
   // score q = (c_max - mean) / (c_max - c_min) + c sqrt(ln N) / sqrt(n), ranked as
   // q * (c_max - c_min) - c_max = k / sqrt(n) - mean; closed children have mean +inf.
   const double k = st_.bonus[idx] * krange_;  // bonus: c sqrt(ln N)
@@ -542,9 +541,9 @@ inline PlannerNode* Search::select(PlannerNode* node) noexcept {
 }
 
 void Search::fill_bonus(std::uint32_t idx) noexcept {
-  for (std::uint32_t q = bonus_filled_ + 1; q <= idx; ++q) {
-    // the count entry q stands for: q itself, or bucket q's lowest count m << (e - 4)
-    std::uint32_t base = q;
+  for (std::uint32_t q = bonus_filled_; q <= idx; ++q) {
+    // the count entry q stands for: q itself (entry 0: 1), or bucket q's lowest count m << (e - 4)
+    std::uint32_t base = q > 0 ? q : 1u;
     if (q >= static_cast<std::uint32_t>(kBonusExact)) {
       const std::uint32_t r = q - static_cast<std::uint32_t>(kBonusExact - 9 * 16 - 16);  // 16 e + m
       const std::uint32_t e = r / 16u - 1u, m = r % 16u + 16u;
@@ -552,7 +551,7 @@ void Search::fill_bonus(std::uint32_t idx) noexcept {
     }
     st_.bonus[q] = c_ * std::sqrt(std::log(static_cast<double>(base)));
   }
-  bonus_filled_ = idx;
+  bonus_filled_ = idx + 1;
 }
 
 // The root's children's scores, cached: k changes only when the root's visit

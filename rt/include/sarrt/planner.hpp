@@ -185,7 +185,7 @@ struct PlannerState {
   std::int32_t queue[kMaxCells];   ///< breadth-first search scratch
   std::uint8_t toward[kMaxCells];  ///< per cell: low 4 bits the direction of a step toward the nearest unexplored cell, high 4 bits which neighbours exist
   std::uint32_t nbord[kMaxCells];  ///< per cell: its unexplored neighbours' directions + 1, 4 bits each, best greedy ratio first, 0 ends
-  double bonus[kBonusTable];       ///< c sqrt(ln N) (c: the exploration constant) per visit count or bucket, filled on demand (< 0: not yet)
+  double bonus[kBonusTable];       ///< c sqrt(ln N) (c: the exploration constant) per visit count or bucket (entry 0: N = 1), filled in index order as far as a call needs (the rest: stale)
   std::uint32_t epoch;
   std::uint64_t rng[4];            ///< xoshiro256** state
   Action prev[kMaxHorizon];        ///< previous best plan
