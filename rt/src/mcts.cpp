@@ -11,6 +11,8 @@
 // A subtree in which every plan has been costed is closed and skipped; when
 // the root closes the returned plan is the exact optimum (kConverged).
 #include <cmath>
+#include <cstddef>
+#include <cstring>
 
 #include "planner_internal.hpp"
 #include "sarrt/planner.hpp"
@@ -28,6 +30,14 @@ constexpr std::int32_t kMaxRoot = 9 + kMaxJumps;
 static_assert(kMaxRoot < 64, "PlannerNode::flags holds the child count in 6 bits");
 constexpr std::int32_t kRootSlots = 32;  ///< leaves of the root's tournament (select_root)
 static_assert(kMaxRoot <= kRootSlots, "the root's tournament holds every root child");
+// c sqrt(ln N) for the UCT bonus, from a per-call table filled in index order
+// as far as the largest index used: exact for N < kBonusExact; above, N is
+// rounded down to 5 significant bits (N's bucket [m, m + 2^(e-4)) with
+// m = (16..31) << (e-4)), so the bonus is off by at most 0.5 % and no log
+// runs per visit.
+constexpr std::int32_t kBonusExact = 512;
+static_assert(kBonusExact + 16 * 23 <= kBonusTable, "bonus table holds the exact part and the buckets");
+
 /// Jump candidates of the nodes below the root (deep_jumps > 0).
 constexpr std::int32_t kMaxCandidates = 32;
 
@@ -87,7 +97,6 @@ class Search {
     for (std::int32_t c = 0; c < lat.n; ++c) st.mark[c] = in.explored[c] ? kExploredMark : 0u;
     st.epoch = 0;
     build_toward();
-    for (std::int32_t k = 0; k < kBonusTable; ++k) st.bonus[k] = -1.0;
     for (std::int32_t c = 0; c < lat.n; ++c) {
       const std::int32_t m = side_mask(c % lat.nx, c / lat.nx, lat.nx, lat.ny);
       st.toward[c] = static_cast<std::uint8_t>((st.toward[c] & 0x0Fu) | static_cast<std::uint32_t>(m << 4));
@@ -153,6 +162,10 @@ class Search {
   static constexpr std::uint8_t kClosed = 0x80;
   static constexpr std::uint8_t kAllVisited = 0x40;  // every child visited at least once
   static bool closed(const PlannerNode& nd) noexcept { return (nd.flags & kClosed) != 0; }
+  /// A child's UCT score, ranked as k / sqrt(n) - mean (select).
+  static double uct_score(double k, const PlannerNode& c) noexcept {
+    return k * static_cast<double>(c.inv_sqrt_visits) - c.mean_cost;
+  }
   static std::int32_t num_children(const PlannerNode& nd) noexcept { return nd.flags & 0x3F; }
 
   void build_root(std::int32_t num_jumps) noexcept;
@@ -163,10 +176,25 @@ class Search {
   void greedy_sort(std::int32_t* cells, std::uint8_t* dirs, std::int32_t k, std::int32_t from) const noexcept;
   bool expand(std::int32_t node, std::int32_t pos) noexcept;
   [[gnu::always_inline]] PlannerNode* select(PlannerNode* p) noexcept;
-  PlannerNode* select_root(double k) noexcept;
-  [[gnu::noinline, gnu::cold]] double fill_bonus(std::uint32_t idx, std::uint32_t N) noexcept;
+  [[gnu::always_inline]] PlannerNode* select_root(double k) noexcept;
+  [[gnu::noinline, gnu::cold]] void fill_bonus(std::uint32_t idx) noexcept;
+  /// The bonus-table entry of visit count N (0 stands for 1): N below kBonusExact, else
+  /// kBonusExact + (e - 9) 16 + (m - 16), e = floor(log2 N) (9..31), m = N >> (e - 4) (16..31).
+  /// For N < 2^24 that is the top 9 bits of float(N) after the sign (exponent and 4 mantissa
+  /// bits: exact, the conversion does not round), less a constant.
+  static std::uint32_t bonus_index(std::uint32_t N) noexcept {
+    if (N < static_cast<std::uint32_t>(kBonusExact)) return N;
+    if (N < (1u << 24)) {
+      const float f = static_cast<float>(N);
+      std::uint32_t bits;
+      std::memcpy(&bits, &f, sizeof bits);
+      return (bits >> 19) - (127u * 16u - 16u - static_cast<std::uint32_t>(kBonusExact - 9 * 16 - 16));
+    }
+    const std::uint32_t e = static_cast<std::uint32_t>(31 - __builtin_clz(N));
+    return 16u * e + (N >> (e - 4u)) + static_cast<std::uint32_t>(kBonusExact - 9 * 16 - 16);
+  }
   template <bool kCountCells, bool kDraws>
-  [[gnu::noinline]] Walk rollout(Walk w, bool greedy_only) noexcept;
+  [[gnu::always_inline]] Walk rollout(Walk w, bool greedy_only) noexcept;
   /// iterate(); kCountCells: stop a plan when no unexplored cell is left (tot_.count < H_).
   template <bool kCountCells>
   std::int32_t iterate_t(const std::int32_t* forced, std::int32_t nforced, bool greedy_only) noexcept;
@@ -257,6 +285,7 @@ class Search {
 
   double cmin_ = 0.0, cmax_ = 0.0, range_ = 0.0;
   double krange_ = 1.0;  ///< range_ > 0 ? range_ : 1
+  std::uint32_t bonus_filled_ = 0;  ///< st_.bonus[0, bonus_filled_) hold this call's values
   double root_sc_[kRootSlots + 1] = {};      ///< cached scores of the root's children (select_root)
   std::uint8_t root_win_[2 * kRootSlots] = {};  ///< tournament: winner per match, leaves at root_leaves_ + q
   std::int32_t root_leaves_ = 1;
@@ -472,30 +501,17 @@ bool Search::expand(std::int32_t node, std::int32_t pos) noexcept {
   return true;
 }
 
-// sqrt(ln N) for the UCT bonus, from a per-call table filled on first use:
-// exact for N < kBonusExact; above, N is rounded down to 5 significant bits
-// (N's bucket [m, m + 2^(e-4)) with m = (16..31) << (e-4)), so the bonus is
-// off by at most 0.5 % and no log runs per visit.
-constexpr std::int32_t kBonusExact = 512;
-static_assert(kBonusExact + 16 * 23 <= kBonusTable, "bonus table holds the exact part and the buckets");
 
 inline PlannerNode* Search::select(PlannerNode* node) noexcept {
   const PlannerNode& p = *node;
-  const std::int32_t first = p.first_child, end = first + num_children(p);
-  const std::uint32_t N = p.visits > 0 ? p.visits : 1u;
-  std::uint32_t idx = N;
-  if (N >= static_cast<std::uint32_t>(kBonusExact)) {
-    // kBonusExact + (e - 9) * 16 + (m - 16) with e = floor(log2 N) in 9..31, m = N >> (e - 4) in 16..31
-    const std::uint32_t e = static_cast<std::uint32_t>(31 - __builtin_clz(N));
-    idx = 16u * e + (N >> (e - 4u)) + static_cast<std::uint32_t>(kBonusExact - 9 * 16 - 16);
-  }
-  double csl = st_.bonus[idx];  // c * sqrt(ln N)
-  if (csl < 0.0) csl = fill_bonus(idx, N);
+  const std::int32_t first = p.first_child;
+  const std::uint32_t idx = bonus_index(p.visits);  // 0 visits (a fresh forced node, the first root) count as 1
+  if (idx >= bonus_filled_) fill_bonus(idx);
   // score q = (c_max - mean) / (c_max - c_min) + c sqrt(ln N) / sqrt(n), ranked as
   // q * (c_max - c_min) - c_max = k / sqrt(n) - mean; closed children have mean +inf.
-  const double k = csl * krange_;
+  const double k = st_.bonus[idx] * krange_;  // bonus: c sqrt(ln N)
   PlannerNode* ch = nodes_ + first;
-  PlannerNode* const stop = nodes_ + end;
+  PlannerNode* const stop = ch + num_children(p);
   if ((p.flags & kAllVisited) == 0) {
     for (; ch != stop; ++ch)
       if (ch->visits == 0) return ch;  // unvisited first, in child order
@@ -503,40 +519,39 @@ inline PlannerNode* Search::select(PlannerNode* node) noexcept {
     ch = nodes_ + first;
   }
   if (node == nodes_) return select_root(k);
-  // The first child of the largest score (strictly larger wins), two per pass.
+  // The first child of the largest score (strictly larger wins), four per pass.
   PlannerNode* best = nullptr;
   double best_score = -HUGE_VAL;
-  if ((stop - ch) & 1) {
-    const double s0 = k * static_cast<double>(ch->inv_sqrt_visits) - ch->mean_cost;
-    if (s0 > best_score) {
-      best = ch;
-      best_score = s0;
+  const auto offer = [&](PlannerNode* c, double v) noexcept {
+    if (v > best_score) {
+      best = c;
+      best_score = v;
     }
-    ++ch;
-  }
-  for (; ch != stop; ch += 2) {
-    const double s0 = k * static_cast<double>(ch[0].inv_sqrt_visits) - ch[0].mean_cost;
-    const double s1 = k * static_cast<double>(ch[1].inv_sqrt_visits) - ch[1].mean_cost;
-    if (s0 > best_score) {
-      best = ch;
-      best_score = s0;
-    }
-    if (s1 > best_score) {
-      best = ch + 1;
-      best_score = s1;
-    }
+  };
+  const auto score = [k](const PlannerNode& c) noexcept { return uct_score(k, c); };
+  for (std::ptrdiff_t r = (stop - ch) & 3; r > 0; --r, ++ch) offer(ch, score(*ch));
+  for (; ch != stop; ch += 4) {
+    const double s0 = score(ch[0]), s1 = score(ch[1]), s2 = score(ch[2]), s3 = score(ch[3]);
+    offer(ch, s0);
+    offer(ch + 1, s1);
+    offer(ch + 2, s2);
+    offer(ch + 3, s3);
   }
   return best;
 }
 
-double Search::fill_bonus(std::uint32_t idx, std::uint32_t N) noexcept {
-  std::uint32_t base = N;  // N below kBonusExact, else the bucket's lowest count m << (e - 4)
-  if (N >= static_cast<std::uint32_t>(kBonusExact)) {
-    const std::int32_t e = 31 - __builtin_clz(N);
-    base = (N >> (e - 4)) << (e - 4);
+void Search::fill_bonus(std::uint32_t idx) noexcept {
+  for (std::uint32_t q = bonus_filled_; q <= idx; ++q) {
+    // the count entry q stands for: q itself (entry 0: 1), or bucket q's lowest count m << (e - 4)
+    std::uint32_t base = q > 0 ? q : 1u;
+    if (q >= static_cast<std::uint32_t>(kBonusExact)) {
+      const std::uint32_t r = q - static_cast<std::uint32_t>(kBonusExact - 9 * 16 - 16);  // 16 e + m
+      const std::uint32_t e = r / 16u - 1u, m = r % 16u + 16u;
+      base = m << (e - 4u);
+    }
+    st_.bonus[q] = c_ * std::sqrt(std::log(static_cast<double>(base)));
   }
-  st_.bonus[idx] = c_ * std::sqrt(std::log(static_cast<double>(base)));
-  return st_.bonus[idx];
+  bonus_filled_ = idx + 1;
 }
 
 // The root's children's scores, cached: k changes only when the root's visit
@@ -549,15 +564,15 @@ double Search::fill_bonus(std::uint32_t idx, std::uint32_t N) noexcept {
 // larger, which is what the scan in select does, so the winner is the same
 // child. Slot kRootSlots holds -inf: "no child" (and children of score -inf
 // or NaN, which the scan never takes).
-PlannerNode* Search::select_root(double k) noexcept {
+inline PlannerNode* Search::select_root(double k) noexcept {
   const std::int32_t first = nodes_[0].first_child, n = num_children(nodes_[0]);
   const PlannerNode* const ch = nodes_ + first;
   const auto leaf = [&](std::int32_t q) noexcept {
-    const double v = k * static_cast<double>(ch[q].inv_sqrt_visits) - ch[q].mean_cost;
+    const double v = uct_score(k, ch[q]);
     root_sc_[q] = v;
     root_win_[root_leaves_ + q] = static_cast<std::uint8_t>(v > -HUGE_VAL ? q : kRootSlots);
   };
-  const auto match = [&](std::int32_t i) noexcept {
+  const auto match = [&](std::size_t i) noexcept {
     const std::uint8_t a = root_win_[2 * i], b = root_win_[2 * i + 1];
     root_win_[i] = root_sc_[b] > root_sc_[a] ? b : a;
   };
@@ -567,13 +582,13 @@ PlannerNode* Search::select_root(double k) noexcept {
     root_sc_[kRootSlots] = -HUGE_VAL;
     for (std::int32_t q = 0; q < root_leaves_; ++q) root_win_[root_leaves_ + q] = kRootSlots;
     for (std::int32_t q = 0; q < n; ++q) leaf(q);
-    for (std::int32_t i = root_leaves_ - 1; i >= 1; --i) match(i);
+    for (std::size_t i = static_cast<std::size_t>(root_leaves_) - 1; i >= 1; --i) match(i);
     root_k_ = k;
     root_valid_ = true;
   } else if (root_dirty_ != nullptr) {
     const std::int32_t q = static_cast<std::int32_t>(root_dirty_ - ch);
     leaf(q);
-    for (std::int32_t i = (root_leaves_ + q) >> 1; i >= 1; i >>= 1) match(i);
+    for (std::size_t i = static_cast<std::size_t>(root_leaves_ + q) >> 1; i >= 1; i >>= 1) match(i);
   }
   root_dirty_ = nullptr;
   const std::int32_t w = root_win_[1];  // the final (the only leaf if one child)
@@ -588,7 +603,7 @@ PlannerNode* Search::select_root(double k) noexcept {
 // unexplored cell is left (only possible when fewer than H_ are unexplored).
 // kDraws: rand_thresh_ > 0.
 template <bool kCountCells, bool kDraws>
-Walk Search::rollout(Walk w, bool greedy_only) noexcept {
+inline Walk Search::rollout(Walk w, bool greedy_only) noexcept {
   std::int32_t* const cend = cells_ + H_;
   if (w.cp >= cend || (kCountCells && w.unexplored <= 0)) return w;
   const std::uint32_t ep = st_.epoch, thresh = rand_thresh_;
@@ -727,13 +742,19 @@ std::int32_t Search::iterate_t(const std::int32_t* forced, std::int32_t nforced,
     total = w.cost + w.R * w.Trest * 0.5;
   }
   bool closing = plen - 1 == len;  // the last node ends the plan: nothing below it
-  for (std::int32_t k = plen - 1; k >= 0; --k) {
-    PlannerNode& nd = *path[k];
+  const auto backup = [total](PlannerNode& nd) noexcept {
     const std::uint32_t v = ++nd.visits;
     const double dv = static_cast<double>(v);
     nd.mean_cost += (total - nd.mean_cost) / dv;
     nd.inv_sqrt_visits = static_cast<float>(1.0 / std::sqrt(dv));
-    if (closing && k < plen - 1) {
+  };
+  // Closing goes from the last node up while every child of the node is
+  // closed; once false it stays false (usually it is false from the start).
+  std::int32_t k = plen - 1;
+  for (; closing && k >= 0; --k) {
+    PlannerNode& nd = *path[k];
+    backup(nd);
+    if (k < plen - 1) {
       const std::int32_t end = nd.first_child + num_children(nd);
       for (std::int32_t q = nd.first_child; q < end && closing; ++q) closing = closed(nodes_[q]);
     }
@@ -742,6 +763,7 @@ std::int32_t Search::iterate_t(const std::int32_t* forced, std::int32_t nforced,
       nd.mean_cost = HUGE_VAL;  // never selected again (select ranks k / sqrt(n) - mean)
     }
   }
+  for (PlannerNode* const* q = path + k + 1; q != path;) backup(**--q);  // the rest: path[k..0]
   if (plen > 1) {  // the root child on this path changed: one dirty score, two invalidate the cache
     if (root_dirty_ != nullptr && root_dirty_ != path[1]) root_valid_ = false;
     root_dirty_ = path[1];
@@ -749,7 +771,7 @@ std::int32_t Search::iterate_t(const std::int32_t* forced, std::int32_t nforced,
   if (!have_cost_ || total < best_cost_) {
     best_cost_ = total;
     best_len_ = len;
-    for (std::int32_t k = 0; k < len; ++k) best_cells_[k] = cells_[k];
+    for (std::int32_t q = 0; q < len; ++q) best_cells_[q] = cells_[q];
   }
   if (!have_cost_ || total < cmin_ || total > cmax_) {
     if (!have_cost_ || total < cmin_) cmin_ = total;
