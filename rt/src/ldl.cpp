@@ -574,6 +574,7 @@ void selinv_group(const LdlPattern& pat, const LdlValues& V, double* D, int32_t 
   for (int32_t u = 0; u < m; ++u) mark[R[u]] = 1;
   if (W == 1) {  // one column: L(R,j) read in place, Z = x[0 .. m)
     double* const lj = ldl_column(V, pat, g1);
+    for (int32_t u = 0; u < m; ++u) x[u] = 0.0;  // an earlier group's Lt may be there
     block_update<1>(pat, V, D, R, m, mark, off, lj, x);
     for (int32_t u = 0; u < m; ++u) mark[R[u]] = 0;
     double sjj = 1.0 / D[g1];
@@ -586,8 +587,9 @@ void selinv_group(const LdlPattern& pat, const LdlValues& V, double* D, int32_t 
     D[g1] = sjj;
     return;
   }
-  double* const Lt = x;
+  double* const Lt = x;  // every entry written below
   double* const Z = x + m * W;
+  for (int32_t i = 0; i < m * W; ++i) Z[i] = 0.0;
   const int32_t g0 = g1 - W + 1;
   for (int32_t c = 0; c < W; ++c) {
     const double* const rc = ldl_column(V, pat, g0 + c) + (W - 1 - c);
@@ -596,7 +598,6 @@ void selinv_group(const LdlPattern& pat, const LdlValues& V, double* D, int32_t 
   block_update<W>(pat, V, D, R, m, mark, off, Lt, Z);
   for (int32_t u = 0; u < m; ++u) mark[R[u]] = 0;
   block_finish<W>(pat, V, D, g1, m, Lt, Z);
-  for (int32_t i = 0; i < 2 * m * W; ++i) x[i] = 0.0;
 }
 
 }  // namespace
@@ -625,6 +626,7 @@ void ldl_selinv(const LdlPattern& pat, const LdlValues& V, const LdlWork& work) 
   int32_t* const mark = work.iw;      // [n] 1 at the rows of R
   int32_t* const off = work.iw + n;   // [n] their offsets inside a column k
   for (int32_t i = 0; i < n; ++i) mark[i] = 0;
+  int32_t used = 0;  // x[0 .. used) written by the groups (left zero at the end)
   int32_t j = n - 1;
   while (j >= 0) {
     const int32_t m = Lp[j + 1] - Lp[j];
@@ -632,6 +634,7 @@ void ldl_selinv(const LdlPattern& pat, const LdlValues& V, const LdlWork& work) 
     while (w < 8 && j - w >= 0 && joins_next(Lp, Li, n, j - w)) ++w;
     int32_t W = w >= 8 ? 8 : (w >= 4 ? 4 : (w >= 2 ? 2 : 1));
     while (W > 1 && 2 * static_cast<std::int64_t>(m) * W > n) W /= 2;
+    if (W > 1 && 2 * m * W > used) used = 2 * m * W;
     switch (W) {
       case 8: selinv_group<8>(pat, V, D, j, mark, off, work.x); break;
       case 4: selinv_group<4>(pat, V, D, j, mark, off, work.x); break;
@@ -640,6 +643,7 @@ void ldl_selinv(const LdlPattern& pat, const LdlValues& V, const LdlWork& work) 
     }
     j -= W;
   }
+  for (int32_t i = 0; i < used; ++i) work.x[i] = 0.0;
 }
 
 }  // namespace sarrt
