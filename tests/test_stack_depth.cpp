@@ -36,9 +36,9 @@ using sarrt::Status;
 // The M7 images' stack (h743.ld: STACK_SIZE = 0x3000).
 constexpr std::size_t kM7StackBytes = 12u * 1024u;
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-constexpr std::size_t kBudget = 2u * kM7StackBytes;  // redzones around every local (asan preset: 8,392 bytes)
+constexpr std::size_t kBudget = 2u * kM7StackBytes;  // redzones around every local (asan preset: 8,280 bytes)
 #else
-constexpr std::size_t kBudget = kM7StackBytes;  // x86-64: release 6,183 bytes, debug (-O0) 5,103 before the planner speed pass
+constexpr std::size_t kBudget = kM7StackBytes;  // x86-64 release 6,183 bytes, debug (-O0) 5,167; aarch64 4,799
 #endif
 constexpr std::size_t kRegionBytes = 1024u * 1024u;  // the thread's stack: room to measure a large frame
 constexpr std::size_t kGuardBytes = 64u * 1024u;     // PROT_NONE below it
