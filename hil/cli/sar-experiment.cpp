@@ -85,6 +85,7 @@ sarrt::PlannerOptions parse_planner(const std::string& spec) {
     if (k == "horizon") o.horizon = static_cast<std::int32_t>(num(1, sarrt::kMaxHorizon));
     else if (k == "num_jumps") o.num_jumps = static_cast<std::int32_t>(num(0, sarrt::kMaxJumps));
     else if (k == "deep_jumps") o.deep_jumps = static_cast<std::int32_t>(num(0, sarrt::kMaxJumps));
+    else if (k == "root_rollout") o.root_rollout = static_cast<std::int32_t>(num(0, sarrt::kMaxHorizon));
     else if (k == "exploration") o.exploration = num(0, 1e6);
     else if (k == "rollout_random") o.rollout_random = num(0, 1);
     else if (k == "expand_visits") o.expand_visits = static_cast<std::int32_t>(num(1, 1000000));
@@ -98,12 +99,65 @@ sarrt::PlannerOptions parse_planner(const std::string& spec) {
       o.child_order = v == "direction" ? sarrt::ChildOrder::kDirection : sarrt::ChildOrder::kGreedy;
     else
       throw sarrt_host::Error("--planner: unknown key or value '" + kv +
-                              "' (horizon, num_jumps, deep_jumps, exploration, rollout_random, expand_visits, "
+                              "' (horizon, num_jumps, deep_jumps, root_rollout, exploration, rollout_random, expand_visits, "
                               "objective=paper|mean|rate, jumps=mu|rate, child_order=direction|greedy)");
   }
   return o;
 }
 LinkOptions g_link_ids;                 // --sysid, --compid (the harness's MAVLink identity)
+bool g_diagnose = false;                // --diagnose
+std::string g_oracle_planner;           // --oracle-planner
+
+// --diagnose: an in-process run that, at every decision, also asks plan_greedy
+// on the very belief the strategy planned on, and writes one row per decision
+// to decisions/job_N.csv beside the summary (docs/planner.md section 7):
+//   scenario,replicate,strategy,step,uav,cell,kind,J,g_cell,g_J,rate,g_rate,true_rate,g_true_rate
+// J: the chosen plan's expected cost (the planner's own objective, as sent in
+// the decision), g_J: greedy's 20-step plan's; rate / true_rate: the first
+// action's expected targets per minute, mu_c / (flight + T_c) on the belief and
+// on the truth's expected targets (0 for a fly-through).
+class DiagBrain final : public Brain {
+ public:
+  DiagBrain(InProcessBrain& inner, const ScenarioSetup& s, const World& w, std::ostream& out, const std::string& tag)
+      : inner_(inner), s_(s), w_(w), out_(out), tag_(tag) {}
+  SarDecision exchange(const SarObservation& obs) override {
+    const SarDecision d = inner_.exchange(obs);
+    if (d.status != 0) return d;
+    const sarrt_host::MissionSpec& m = s_.model;
+    const int n = m.nx * m.ny;
+    std::vector<std::uint8_t> ex(static_cast<size_t>(n));
+    for (int c = 0; c < n; ++c) ex[static_cast<size_t>(c)] = sarrt::explored(inner_.workspace(), c) ? 1 : 0;
+    sarrt::PlannerInput in{};
+    in.nx = m.nx, in.ny = m.ny;
+    in.hx = m.width_m / m.nx, in.hy = m.height_m / m.ny;
+    in.mu = sarrt::belief(inner_.workspace());
+    in.explore_time = s_.explore_time.data();
+    in.explored = ex.data();
+    in.uav_cell = obs.cell;
+    in.origin_cell = m.start_cell;
+    in.speed_mps = m.speed_mps;
+    sarrt::Plan g;
+    if (sarrt::plan_greedy(in, sarrt::default_mcts_jump_options(), &g) != sarrt::Status::kOk) return d;
+    auto rate = [&](int c, int kind, const double* mu) {
+      if (kind == static_cast<int>(sarrt::ActionKind::kFlyThrough) || ex[static_cast<size_t>(c)]) return 0.0;
+      const double dx = (c % m.nx - obs.cell % m.nx) * in.hx, dy = (c / m.nx - obs.cell / m.nx) * in.hy;
+      return mu[c] / (std::sqrt(dx * dx + dy * dy) / m.speed_mps / 60.0 + s_.explore_time[static_cast<size_t>(c)]);
+    };
+    const int gk = static_cast<int>(g.action.kind);
+    out_ << tag_ << ',' << obs.obs_id << ',' << obs.cell << ',' << d.cell << ',' << int(d.kind) << ','
+         << d.expected_cost << ',' << g.action.cell << ',' << g.expected_cost << ',' << rate(d.cell, d.kind, in.mu)
+         << ',' << rate(g.action.cell, gk, in.mu) << ',' << rate(d.cell, d.kind, w_.expected_target.data()) << ','
+         << rate(g.action.cell, gk, w_.expected_target.data()) << '\n';
+    return d;
+  }
+
+ private:
+  InProcessBrain& inner_;
+  const ScenarioSetup& s_;
+  const World& w_;
+  std::ostream& out_;
+  std::string tag_;
+};
 
 void run_job(const Job& job, const std::vector<ScenarioSetup>& setups, const RunConfig& base,
              std::uint64_t world_seed, bool link, const std::string& node, const std::string& dir, int idx) {
@@ -114,7 +168,17 @@ void run_job(const Job& job, const std::vector<ScenarioSetup>& setups, const Run
   rc.seed = replicate_planner_seed(job.replicate);
   const auto t0 = std::chrono::steady_clock::now();
   RunResult r;
-  if (job.strategy == HilStrategy::kOracle) {
+  if (job.strategy == HilStrategy::kOracle && !g_oracle_planner.empty()) {
+    // --oracle-planner: one planner on the truth at the strategies' budget (diagnosis, docs/planner.md 7)
+    OraclePlanner p = OraclePlanner::kGreedy;
+    bool ok = false;
+    for (OraclePlanner q : {OraclePlanner::kGreedy, OraclePlanner::kMctsJump, OraclePlanner::kMctsJumpRate,
+                            OraclePlanner::kMcts})
+      if (g_oracle_planner == oracle_planner_name(q)) p = q, ok = true;
+    if (!ok) throw sarrt_host::Error("--oracle-planner: unknown planner '" + g_oracle_planner + "'");
+    OracleBrain b(s, w, rc.seed, rc.plan_iters, p, g_planner_spec.empty() ? nullptr : &g_planner);
+    r = run_search(s, w, b, rc);
+  } else if (job.strategy == HilStrategy::kOracle) {
     r = run_oracle(s, w, rc);
   } else if (link) {
     std::vector<std::string> argv{node};
@@ -125,7 +189,17 @@ void run_job(const Job& job, const std::vector<ScenarioSetup>& setups, const Run
   } else {
     const bool mine = !g_planner_spec.empty() && (job.strategy == HilStrategy::kMcts || job.strategy == HilStrategy::kMctsJump);
     InProcessBrain b(s.pack, node_config(rc), mine ? &g_planner : strategy_planner(job.strategy));
-    r = run_search(s, w, b, rc);
+    if (g_diagnose) {
+      std::ostringstream rows;
+      const std::string tag = s.sc.name + "," + std::to_string(job.replicate) + "," + strategy_name(job.strategy);
+      DiagBrain db(b, s, w, rows, tag);
+      r = run_search(s, w, db, rc);
+      const std::filesystem::path dd = std::filesystem::path(dir).parent_path() / "decisions";
+      std::filesystem::create_directories(dd);
+      sarrt_host::write_file_atomic((dd / ("job_" + std::to_string(idx) + ".csv")).string(), rows.str());
+    } else {
+      r = run_search(s, w, b, rc);
+    }
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const std::string tag = s.sc.name + "," + std::to_string(job.replicate) + "," + strategy_name(job.strategy);
@@ -307,6 +381,12 @@ int main(int argc, char** argv) {
   int sysid = 1, compid = 1;
   add_identity_options(app, sysid, compid);
   app.add_flag("-q,--quiet", quiet, "no progress output (a bar on a terminal, else a line per 10 % of the runs)");
+  app.add_flag("--diagnose", g_diagnose,
+               "in-process runs also write decisions/job_N.csv: per decision the chosen and greedy's first cell "
+               "and plan cost on the same belief (docs/planner.md 7)");
+  app.add_option("--oracle-planner", g_oracle_planner,
+                 "the oracle runs only this planner on the truth, at --plan-iters (greedy, mctsjump, mctsjump-rate, "
+                 "mcts; mctsjump with --planner's options; diagnosis: docs/planner.md 7)");
   app.add_option("--out", out, "output directory");
   sarrt_host::apply_cli_conventions(app, "sar-experiment");
   CLI11_PARSE(app, argc, argv);

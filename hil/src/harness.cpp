@@ -77,8 +77,8 @@ SarDecision InProcessBrain::exchange(const SarObservation& obs) {
 }
 
 OracleBrain::OracleBrain(const ScenarioSetup& s, const World& w, std::uint64_t seed, std::int64_t plan_iters,
-                         OraclePlanner planner)
-    : s_(s), planner_(planner), mu_(w.expected_target), explored_(mu_.size(), 0), st_(std::make_unique<sarrt::PlannerState>()),
+                         OraclePlanner planner, const sarrt::PlannerOptions* options)
+    : s_(s), planner_(planner), jump_options_(options != nullptr ? *options : sarrt::default_mcts_jump_options()), mu_(w.expected_target), explored_(mu_.size(), 0), st_(std::make_unique<sarrt::PlannerState>()),
       iters_(plan_iters), uav_(s.model.start_cell) {
   sarrt::planner_reset(*st_, seed);
 }
@@ -106,7 +106,7 @@ SarDecision OracleBrain::exchange(const SarObservation& obs) {
   sarrt::Plan plan;
   SarDecision d{};
   d.obs_id = obs.obs_id;
-  sarrt::PlannerOptions po = sarrt::default_mcts_jump_options();
+  sarrt::PlannerOptions po = jump_options_;
   if (planner_ == OraclePlanner::kMctsJumpRate) po = sarrt::rate_mcts_options(), po.num_jumps = 10;
   if (planner_ == OraclePlanner::kMcts) po = sarrt::default_mcts_options();
   const sarrt::Status st = planner_ == OraclePlanner::kGreedy

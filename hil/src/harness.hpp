@@ -61,13 +61,15 @@ enum class OraclePlanner { kGreedy, kMctsJump, kMctsJumpRate, kMcts };
 /// One planner on the truth's expected targets (explored cells set to 0).
 class OracleBrain final : public Brain {
  public:
+  /// options: the planner options of kMctsJump (null: default_mcts_jump_options).
   OracleBrain(const ScenarioSetup& s, const World& w, std::uint64_t seed, std::int64_t plan_iters,
-              OraclePlanner planner = OraclePlanner::kMctsJump);
+              OraclePlanner planner = OraclePlanner::kMctsJump, const sarrt::PlannerOptions* options = nullptr);
   SarDecision exchange(const SarObservation& obs) override;
 
  private:
   const ScenarioSetup& s_;
   OraclePlanner planner_;
+  sarrt::PlannerOptions jump_options_;
   std::vector<double> mu_;
   std::vector<std::uint8_t> explored_;
   std::unique_ptr<sarrt::PlannerState> st_;

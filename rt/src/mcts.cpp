@@ -12,6 +12,7 @@
 // the root closes the returned plan is the exact optimum (kConverged).
 #include <cmath>
 
+#include "cost_to_go_internal.hpp"
 #include "planner_internal.hpp"
 #include "sarrt/planner.hpp"
 
@@ -123,6 +124,13 @@ class Search {
     for (std::int32_t k = 0; k < n; ++k) best_cells_[k] = cells[k];
   }
   PlanObjective objective() const noexcept { return objective_; }
+  const std::int32_t* root_cells() const noexcept { return root_cell_; }
+  std::int32_t num_root() const noexcept { return nroot_; }
+  /// Replaces the best plan (the root rollout's choice, cost_to_go.cpp).
+  void force(const std::int32_t* cells, std::int32_t n) noexcept {
+    best_len_ = n;
+    for (std::int32_t k = 0; k < n; ++k) best_cells_[k] = cells[k];
+  }
 
  private:
   std::uint64_t next() noexcept {  // xoshiro256**
@@ -686,6 +694,14 @@ Status plan_mcts(const PlannerInput& in, const PlannerOptions& options, PlannerS
     ++plans;
   }
 
+  if (options.root_rollout > 0) {  // cost_to_go.cpp: the plan that finds greedy's L-step amount soonest
+    std::int32_t cells[kMaxHorizon], nc = 0;
+    const std::int32_t n = root_rollout(lat, in, options.root_rollout, options.horizon, search.best_cells(),
+                                        search.best_length(), search.root_cells(), search.num_root(), state.mark,
+                                        cells, &nc);
+    if (n > 0) search.force(cells, n);
+    plans += nc;
+  }
   finish(lat, in, tot, search, outcome, iterations, plans, warm, state, out);
   return Status::kOk;
 }

@@ -23,7 +23,8 @@ bool options_ok(const PlannerOptions& o) noexcept {
           o.objective == PlanObjective::kRate) &&
          (o.jumps == JumpChoice::kLargestMu || o.jumps == JumpChoice::kBestRate) &&
          (o.child_order == ChildOrder::kDirection || o.child_order == ChildOrder::kGreedy) &&
-         o.deep_jumps >= 0 && o.deep_jumps <= kMaxJumps;
+         o.deep_jumps >= 0 && o.deep_jumps <= kMaxJumps && o.root_rollout >= 0 &&
+         o.root_rollout <= kMaxHorizon;
 }
 
 Status validate(const PlannerInput& in, std::int32_t horizon, Lattice* lat, Totals* tot) noexcept {
@@ -133,11 +134,11 @@ void replay(const Lattice& lat, const PlannerInput& in, const Totals& tot,
 using namespace planner_detail;
 
 PlannerOptions default_mcts_options() noexcept {
-  return PlannerOptions{20, 0, 0.3, 0.3, 8, PlanObjective::kPaper, JumpChoice::kLargestMu, ChildOrder::kDirection, 0};
+  return PlannerOptions{20, 0, 0.3, 0.3, 8, PlanObjective::kPaper, JumpChoice::kLargestMu, ChildOrder::kDirection, 0, 0};
 }
 
 PlannerOptions rate_mcts_options() noexcept {
-  return PlannerOptions{20, 0, 0.3, 0.1, 8, PlanObjective::kHorizonMean, JumpChoice::kBestRate, ChildOrder::kDirection, 0};
+  return PlannerOptions{20, 0, 0.3, 0.1, 8, PlanObjective::kHorizonMean, JumpChoice::kBestRate, ChildOrder::kDirection, 0, 0};
 }
 
 PlannerOptions default_mcts_jump_options() noexcept {

@@ -145,6 +145,14 @@ struct PlannerOptions {
                                ///< the root), 0..kMaxJumps: the cells of best mu_c / (flight + T_c) from the
                                ///< node's cell among the 32 best such cells from the UAV, not yet explored in
                                ///< the plan and not adjacent; ignored when num_jumps == 0
+  std::int32_t root_rollout;   ///< 0: off (the paper). L in 1..kMaxHorizon: after the search, the plan is
+                               ///< chosen among the greedy plan, the search's best plan and every root action
+                               ///< by a rollout: each followed by the baseline greedy from its end, the one
+                               ///< that finds X soonest wins, X = what greedy finds in its first L actions
+                               ///< (the half-time's kind of measure: time to find a fixed amount; ties:
+                               ///< greedy). Then Plan::search_cost is the returned plan's cost in `objective`,
+                               ///< not necessarily the least found. O(candidates * (2L + horizon) * nx*ny)
+                               ///< extra per call (docs/planner.md section 7)
 };
 
 /// MCTS defaults (the paper's planner): horizon 20, no jumps, exploration 0.3, rollout_random

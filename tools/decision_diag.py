@@ -1,0 +1,43 @@
+#!/usr/bin/python3
+# SPDX-License-Identifier: BSD-3-Clause
+# SPDX-FileCopyrightText: 2026 The sarrt authors
+"""Decision-by-decision diagnosis of a planner against greedy (docs/planner.md 7).
+
+  tools/decision_diag.py DIR [STRATEGY]
+
+Reads DIR/decisions/job_*.csv written by `sar-experiment --diagnose` (one
+row per decision: the strategy's first action and plan cost J on its belief,
+greedy's on the same belief) and prints per scenario: decisions, how often
+the first cell is greedy's, how often the strategy's plan is cheaper in J
+than greedy's plan (the planner's own objective), the median J gap, and the
+first action's expected targets per minute on the belief and on the truth,
+as a ratio of the strategy's to greedy's (mean over decisions where they
+differ)."""
+import glob, statistics, sys
+
+d = sys.argv[1]
+want = sys.argv[2] if len(sys.argv) > 2 else "mctsjump"
+rows = []
+for f in sorted(glob.glob(d + "/decisions/job_*.csv")):
+    for line in open(f):
+        c = line.strip().split(",")
+        if len(c) != 14 or c[2] != want:
+            continue
+        rows.append(dict(sc=c[0], rep=int(c[1]), cell=int(c[5]), J=float(c[7]), gcell=int(c[8]), gJ=float(c[9]),
+                         rate=float(c[10]), grate=float(c[11]), tr=float(c[12]), gtr=float(c[13])))
+print("%s: %d decisions of %s" % (d, len(rows), want))
+print("  %-4s %6s %10s %12s %14s %13s %13s %13s" % ("scen", "n", "same cell", "J < greedy's", "median J gap",
+                                                   "belief rate", "true rate", "true rate sum"))
+for sc in sorted(set(r["sc"] for r in rows)) + ["all"]:
+    rs = [r for r in rows if sc == "all" or r["sc"] == sc]
+    diff = [r for r in rs if r["cell"] != r["gcell"]]
+    same = len(rs) - len(diff)
+    cheaper = sum(1 for r in rs if r["J"] < r["gJ"] * (1 - 1e-6))
+    gap = statistics.median([(r["gJ"] - r["J"]) / r["gJ"] * 100 for r in rs if r["gJ"] > 0])
+    br = sum(r["rate"] for r in diff) / max(1e-300, sum(r["grate"] for r in diff))
+    tr = sum(r["tr"] for r in diff) / max(1e-300, sum(r["gtr"] for r in diff))
+    print("  %-4s %6d %9.0f%% %11.0f%% %+13.3f%% %13.3f %13.3f %13s" % (
+        sc, len(rs), 100.0 * same / len(rs), 100.0 * cheaper / len(rs), gap, br, tr,
+        "%.2f/%.2f" % (sum(r["tr"] for r in diff), sum(r["gtr"] for r in diff))))
+print("  J gap = (greedy's J - chosen J) / greedy's J (> 0: the chosen plan is cheaper in J);")
+print("  rates: the chosen first action's mu/(flight+T) over greedy's, summed over the decisions where they differ")
