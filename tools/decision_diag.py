@@ -41,3 +41,28 @@ for sc in sorted(set(r["sc"] for r in rows)) + ["all"]:
         "%.2f/%.2f" % (sum(r["tr"] for r in diff), sum(r["gtr"] for r in diff))))
 print("  J gap = (greedy's J - chosen J) / greedy's J (> 0: the chosen plan is cheaper in J);")
 print("  rates: the chosen first action's mu/(flight+T) over greedy's, summed over the decisions where they differ")
+
+# The lower bound of sar-experiment --diagnose (decisions/bound_N.csv: realised
+# targets per explore minute, no flight, fractional last cell) against the
+# minutes to half of the runs in DIR/summary.csv (and of extra DIR:STRATEGY).
+import csv, math
+bound = {}
+for f in glob.glob(d + "/decisions/bound_*.csv"):
+    for line in open(f):
+        c = line.strip().split(",")
+        bound[(c[0], int(c[1]))] = float(c[3])
+if bound:
+    runs = {}
+    specs = [(d, s) for s in ("greedy", want)] + [tuple(a.rsplit(":", 1)) for a in sys.argv[3:]]
+    for dd, st in specs:
+        for r in csv.DictReader(open(dd + "/summary.csv")):
+            if r["strategy"] == st and float(r["t_half"]) >= 0:
+                runs.setdefault((dd, st), {})[(r["scenario"], int(r["replicate"]))] = float(r["t_half"])
+    print("lower bound (no flight, realised targets per minute, fractional): geometric-mean ratio run / bound")
+    for key, rs in runs.items():
+        ks = [k for k in rs if k in bound and bound[k] > 0]
+        for sc in sorted(set(k[0] for k in ks)) + ["all"]:
+            kk = [k for k in ks if sc == "all" or k[0] == sc]
+            g = math.exp(sum(math.log(rs[k] / bound[k]) for k in kk) / len(kk))
+            print("  %-28s %-4s n=%2d  mean run %7.1f  mean bound %7.1f  ratio %.3f" % (
+                "%s:%s" % key, sc, len(kk), sum(rs[k] for k in kk) / len(kk), sum(bound[k] for k in kk) / len(kk), g))

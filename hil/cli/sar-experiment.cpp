@@ -24,6 +24,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -85,7 +86,8 @@ sarrt::PlannerOptions parse_planner(const std::string& spec) {
     if (k == "horizon") o.horizon = static_cast<std::int32_t>(num(1, sarrt::kMaxHorizon));
     else if (k == "num_jumps") o.num_jumps = static_cast<std::int32_t>(num(0, sarrt::kMaxJumps));
     else if (k == "deep_jumps") o.deep_jumps = static_cast<std::int32_t>(num(0, sarrt::kMaxJumps));
-    else if (k == "root_rollout") o.root_rollout = static_cast<std::int32_t>(num(0, sarrt::kMaxHorizon));
+    else if (k == "root_amount") o.root_amount = num(0, 1);
+    else if (k == "root_rollout") o.root_rollout = static_cast<std::int32_t>(num(0, sarrt::kMaxRootRollout));
     else if (k == "exploration") o.exploration = num(0, 1e6);
     else if (k == "rollout_random") o.rollout_random = num(0, 1);
     else if (k == "expand_visits") o.expand_visits = static_cast<std::int32_t>(num(1, 1000000));
@@ -99,7 +101,7 @@ sarrt::PlannerOptions parse_planner(const std::string& spec) {
       o.child_order = v == "direction" ? sarrt::ChildOrder::kDirection : sarrt::ChildOrder::kGreedy;
     else
       throw sarrt_host::Error("--planner: unknown key or value '" + kv +
-                              "' (horizon, num_jumps, deep_jumps, root_rollout, exploration, rollout_random, expand_visits, "
+                              "' (horizon, num_jumps, deep_jumps, root_rollout, root_amount, exploration, rollout_random, expand_visits, "
                               "objective=paper|mean|rate, jumps=mu|rate, child_order=direction|greedy)");
   }
   return o;
@@ -107,6 +109,8 @@ sarrt::PlannerOptions parse_planner(const std::string& spec) {
 LinkOptions g_link_ids;                 // --sysid, --compid (the harness's MAVLink identity)
 bool g_diagnose = false;                // --diagnose
 std::string g_oracle_planner;           // --oracle-planner
+bool g_oracle_half = false;             // --oracle-half-target
+bool g_half = false;                    // --half-target
 
 // --diagnose: an in-process run that, at every decision, also asks plan_greedy
 // on the very belief the strategy planned on, and writes one row per decision
@@ -116,6 +120,65 @@ std::string g_oracle_planner;           // --oracle-planner
 // the decision), g_J: greedy's 20-step plan's; rate / true_rate: the first
 // action's expected targets per minute, mu_c / (flight + T_c) on the belief and
 // on the truth's expected targets (0 for a fly-through).
+// --half-target (prototype, docs/planner.md 7): MCTSJump with --planner's options
+// (root_rollout = L > 0) planned here on the runtime's belief after its update,
+// with the root rollout's amount set at every decision to what is left to find
+// until half of the expected total, X = (found + R) / 2 - found (found: the
+// targets observed so far, R: the belief's sum over unexplored cells), so that
+// every decision ranks plans by the same goal as the half-time. The runtime's
+// own plan is discarded; needs the count of found targets, which PlannerInput
+// does not carry.
+class HalfBrain final : public Brain {
+ public:
+  HalfBrain(InProcessBrain& inner, const ScenarioSetup& s, const World& w, std::uint64_t seed, std::int64_t iters,
+            const sarrt::PlannerOptions& po)
+      : inner_(inner), s_(s), w_(w), po_(po), st_(std::make_unique<sarrt::PlannerState>()), iters_(iters) {
+    sarrt::planner_reset(*st_, seed);
+  }
+  SarDecision exchange(const SarObservation& obs) override {
+    SarDecision d = inner_.exchange(obs);
+    if (d.status != 0) return d;
+    if (obs.obs_id > 0 && obs.kind == 0) found_ += w_.persons_only ? obs.detected : obs.injured;
+    const sarrt_host::MissionSpec& m = s_.model;
+    const int n = m.nx * m.ny;
+    std::vector<std::uint8_t> ex(static_cast<size_t>(n));
+    const double* mu = sarrt::belief(inner_.workspace());
+    double R = 0.0;
+    for (int c = 0; c < n; ++c) {
+      ex[static_cast<size_t>(c)] = sarrt::explored(inner_.workspace(), c) ? 1 : 0;
+      if (!ex[static_cast<size_t>(c)]) R += mu[c];
+    }
+    sarrt::PlannerInput in{};
+    in.nx = m.nx, in.ny = m.ny;
+    in.hx = m.width_m / m.nx, in.hy = m.height_m / m.ny;
+    in.mu = mu;
+    in.explore_time = s_.explore_time.data();
+    in.explored = ex.data();
+    in.uav_cell = obs.cell;
+    in.origin_cell = m.start_cell;
+    in.speed_mps = m.speed_mps;
+    sarrt::PlannerOptions po = po_;
+    const double x = 0.5 * (found_ + R) - found_;
+    po.root_amount = R > 0.0 && x > 0.0 ? std::min(1.0, x / R) : 0.0;
+    sarrt::Plan plan;
+    const sarrt::Status st = sarrt::plan_mcts(in, po, *st_, sarrt::Budget{iters_, 0}, nullptr, &plan);
+    if (st != sarrt::Status::kOk) return d;
+    d.cell = plan.action.cell;
+    d.kind = static_cast<std::uint8_t>(plan.action.kind);
+    d.expected_cost = static_cast<float>(plan.expected_cost);
+    return d;
+  }
+
+ private:
+  InProcessBrain& inner_;
+  const ScenarioSetup& s_;
+  const World& w_;
+  sarrt::PlannerOptions po_;
+  std::unique_ptr<sarrt::PlannerState> st_;
+  std::int64_t iters_;
+  double found_ = 0.0;
+};
+
 class DiagBrain final : public Brain {
  public:
   DiagBrain(InProcessBrain& inner, const ScenarioSetup& s, const World& w, std::ostream& out, const std::string& tag)
@@ -176,7 +239,7 @@ void run_job(const Job& job, const std::vector<ScenarioSetup>& setups, const Run
                             OraclePlanner::kMcts})
       if (g_oracle_planner == oracle_planner_name(q)) p = q, ok = true;
     if (!ok) throw sarrt_host::Error("--oracle-planner: unknown planner '" + g_oracle_planner + "'");
-    OracleBrain b(s, w, rc.seed, rc.plan_iters, p, g_planner_spec.empty() ? nullptr : &g_planner);
+    OracleBrain b(s, w, rc.seed, rc.plan_iters, p, g_planner_spec.empty() ? nullptr : &g_planner, g_oracle_half);
     r = run_search(s, w, b, rc);
   } else if (job.strategy == HilStrategy::kOracle) {
     r = run_oracle(s, w, rc);
@@ -189,7 +252,10 @@ void run_job(const Job& job, const std::vector<ScenarioSetup>& setups, const Run
   } else {
     const bool mine = !g_planner_spec.empty() && (job.strategy == HilStrategy::kMcts || job.strategy == HilStrategy::kMctsJump);
     InProcessBrain b(s.pack, node_config(rc), mine ? &g_planner : strategy_planner(job.strategy));
-    if (g_diagnose) {
+    if (g_half && job.strategy == HilStrategy::kMctsJump) {
+      HalfBrain hb(b, s, w, rc.seed, rc.plan_iters, g_planner);
+      r = run_search(s, w, hb, rc);
+    } else if (g_diagnose) {
       std::ostringstream rows;
       const std::string tag = s.sc.name + "," + std::to_string(job.replicate) + "," + strategy_name(job.strategy);
       DiagBrain db(b, s, w, rows, tag);
@@ -197,6 +263,29 @@ void run_job(const Job& job, const std::vector<ScenarioSetup>& setups, const Run
       const std::filesystem::path dd = std::filesystem::path(dir).parent_path() / "decisions";
       std::filesystem::create_directories(dd);
       sarrt_host::write_file_atomic((dd / ("job_" + std::to_string(idx) + ".csv")).string(), rows.str());
+      // A lower bound on any strategy's minutes to half in this world: the
+      // cells in descending order of realised targets per explore minute, no
+      // flight, the last cell counted fractionally (fractional knapsack).
+      std::vector<int> order;
+      for (int c = 0; c < w.nx * w.ny; ++c)
+        if (w.target(c) > 0) order.push_back(c);
+      std::sort(order.begin(), order.end(), [&](int a, int b2) {
+        const double ra = w.target(a) / s.explore_time[static_cast<size_t>(a)];
+        const double rb = w.target(b2) / s.explore_time[static_cast<size_t>(b2)];
+        return ra != rb ? ra > rb : a < b2;
+      });
+      double need = 0.5 * w.total_target, t_lb = 0.0;
+      for (int c : order) {
+        const double g = w.target(c), tc = s.explore_time[static_cast<size_t>(c)];
+        if (g >= need) {
+          t_lb += tc * need / g;
+          break;
+        }
+        need -= g;
+        t_lb += tc;
+      }
+      sarrt_host::write_file_atomic((dd / ("bound_" + std::to_string(idx) + ".csv")).string(),
+                                    tag + "," + std::to_string(t_lb) + "\n");
     } else {
       r = run_search(s, w, b, rc);
     }
@@ -387,6 +476,12 @@ int main(int argc, char** argv) {
   app.add_option("--oracle-planner", g_oracle_planner,
                  "the oracle runs only this planner on the truth, at --plan-iters (greedy, mctsjump, mctsjump-rate, "
                  "mcts; mctsjump with --planner's options; diagnosis: docs/planner.md 7)");
+  app.add_flag("--oracle-half-target", g_oracle_half,
+               "with --oracle-planner mctsjump and --planner root_rollout=L: the rollout's amount is what is left "
+               "until half of the truth's expected targets (docs/planner.md 7)");
+  app.add_flag("--half-target", g_half,
+               "prototype: mctsjump plans in the harness on the runtime's belief with --planner's root_rollout and "
+               "the amount left until half of the expected total (docs/planner.md 7)");
   app.add_option("--out", out, "output directory");
   sarrt_host::apply_cli_conventions(app, "sar-experiment");
   CLI11_PARSE(app, argc, argv);

@@ -77,9 +77,11 @@ SarDecision InProcessBrain::exchange(const SarObservation& obs) {
 }
 
 OracleBrain::OracleBrain(const ScenarioSetup& s, const World& w, std::uint64_t seed, std::int64_t plan_iters,
-                         OraclePlanner planner, const sarrt::PlannerOptions* options)
-    : s_(s), planner_(planner), jump_options_(options != nullptr ? *options : sarrt::default_mcts_jump_options()), mu_(w.expected_target), explored_(mu_.size(), 0), st_(std::make_unique<sarrt::PlannerState>()),
-      iters_(plan_iters), uav_(s.model.start_cell) {
+                         OraclePlanner planner, const sarrt::PlannerOptions* options, bool half_target)
+    : s_(s), planner_(planner), jump_options_(options != nullptr ? *options : sarrt::default_mcts_jump_options()),
+      half_target_(half_target), mu_(w.expected_target), explored_(mu_.size(), 0),
+      st_(std::make_unique<sarrt::PlannerState>()), iters_(plan_iters), uav_(s.model.start_cell) {
+  for (double m : mu_) half_ += 0.5 * m;
   sarrt::planner_reset(*st_, seed);
 }
 
@@ -107,6 +109,11 @@ SarDecision OracleBrain::exchange(const SarObservation& obs) {
   SarDecision d{};
   d.obs_id = obs.obs_id;
   sarrt::PlannerOptions po = jump_options_;
+  if (half_target_ && po.root_rollout > 0) {
+    double R = 0.0;
+    for (double m : mu_) R += m;
+    po.root_amount = R > half_ ? (R - half_) / R : 0.0;
+  }
   if (planner_ == OraclePlanner::kMctsJumpRate) po = sarrt::rate_mcts_options(), po.num_jumps = 10;
   if (planner_ == OraclePlanner::kMcts) po = sarrt::default_mcts_options();
   const sarrt::Status st = planner_ == OraclePlanner::kGreedy

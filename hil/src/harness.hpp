@@ -62,14 +62,20 @@ enum class OraclePlanner { kGreedy, kMctsJump, kMctsJumpRate, kMcts };
 class OracleBrain final : public Brain {
  public:
   /// options: the planner options of kMctsJump (null: default_mcts_jump_options).
+  /// half_target (with options->root_rollout > 0): the root rollout's amount X is, at every decision,
+  /// what is left to find until half of the truth's expected targets (root_amount = (R - R_0 / 2) / R),
+  /// so that every decision ranks plans by the same time-consistent goal (docs/planner.md 7).
   OracleBrain(const ScenarioSetup& s, const World& w, std::uint64_t seed, std::int64_t plan_iters,
-              OraclePlanner planner = OraclePlanner::kMctsJump, const sarrt::PlannerOptions* options = nullptr);
+              OraclePlanner planner = OraclePlanner::kMctsJump, const sarrt::PlannerOptions* options = nullptr,
+              bool half_target = false);
   SarDecision exchange(const SarObservation& obs) override;
 
  private:
   const ScenarioSetup& s_;
   OraclePlanner planner_;
   sarrt::PlannerOptions jump_options_;
+  bool half_target_;
+  double half_ = 0.0;
   std::vector<double> mu_;
   std::vector<std::uint8_t> explored_;
   std::unique_ptr<sarrt::PlannerState> st_;

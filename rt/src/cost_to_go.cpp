@@ -73,7 +73,8 @@ struct Walk {
 
 }  // namespace
 
-std::int32_t root_rollout(const Lattice& lat, const PlannerInput& in, std::int32_t L, std::int32_t horizon,
+std::int32_t root_rollout(const Lattice& lat, const PlannerInput& in, std::int32_t L, double amount, double R,
+                          std::int32_t horizon,
                           const std::int32_t* best, std::int32_t nbest, const std::int32_t* roots,
                           std::int32_t nroots, std::uint32_t* mark, std::int32_t* out_cells,
                           std::int32_t* candidates) noexcept {
@@ -84,7 +85,9 @@ std::int32_t root_rollout(const Lattice& lat, const PlannerInput& in, std::int32
   (void)w.run(nullptr, 0, HUGE_VAL, L, 0, nullptr, nullptr, &x, &tx);
   *candidates = 1;
   if (!(x > 0.0) || !(tx > 0.0)) return 0;
-  const double rate = x / tx;
+  const double rate = x / tx;  // greedy's rate over its first L actions: extrapolates a short candidate
+  if (amount > 0.0) x = amount * R;
+  if (!(x > 0.0)) return 0;
   const std::int32_t max_steps = 2 * L + horizon;
   auto score = [&](const std::int32_t* prefix, std::int32_t np, std::int32_t* cells, std::int32_t* ncells) {
     ++w.stamp;

@@ -12,7 +12,7 @@ namespace planner_detail {
 
 /// The root rollout (PlannerOptions::root_rollout = L > 0). X is the
 /// expected targets the baseline greedy finds in its first L actions from
-/// in.uav_cell, T_X their duration. Candidates, in this order: the greedy
+/// in.uav_cell, T_X their duration (amount > 0: X = amount * R instead). Candidates, in this order: the greedy
 /// plan itself, the search's best plan best[0..nbest), and every root action
 /// roots[0..nroots) as a one-action prefix, each only if its first action
 /// explores (no fly-through first). Each candidate is followed by the
@@ -26,7 +26,8 @@ namespace planner_detail {
 /// out_cells and returns their number (0: nothing to find, X == 0: keep the
 /// search's plan). *candidates: how many were scored. mark[0..lat.n) is
 /// scratch (overwritten). Time O(candidates * (2L + horizon) * nx*ny).
-std::int32_t root_rollout(const Lattice& lat, const PlannerInput& in, std::int32_t L, std::int32_t horizon,
+std::int32_t root_rollout(const Lattice& lat, const PlannerInput& in, std::int32_t L, double amount, double R,
+                          std::int32_t horizon,
                           const std::int32_t* best, std::int32_t nbest, const std::int32_t* roots,
                           std::int32_t nroots, std::uint32_t* mark, std::int32_t* out_cells,
                           std::int32_t* candidates) noexcept;

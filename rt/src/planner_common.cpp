@@ -24,7 +24,8 @@ bool options_ok(const PlannerOptions& o) noexcept {
          (o.jumps == JumpChoice::kLargestMu || o.jumps == JumpChoice::kBestRate) &&
          (o.child_order == ChildOrder::kDirection || o.child_order == ChildOrder::kGreedy) &&
          o.deep_jumps >= 0 && o.deep_jumps <= kMaxJumps && o.root_rollout >= 0 &&
-         o.root_rollout <= kMaxHorizon;
+         o.root_rollout <= kMaxRootRollout && std::isfinite(o.root_amount) &&
+         o.root_amount >= 0.0 && o.root_amount <= 1.0;
 }
 
 Status validate(const PlannerInput& in, std::int32_t horizon, Lattice* lat, Totals* tot) noexcept {
@@ -134,11 +135,11 @@ void replay(const Lattice& lat, const PlannerInput& in, const Totals& tot,
 using namespace planner_detail;
 
 PlannerOptions default_mcts_options() noexcept {
-  return PlannerOptions{20, 0, 0.3, 0.3, 8, PlanObjective::kPaper, JumpChoice::kLargestMu, ChildOrder::kDirection, 0, 0};
+  return PlannerOptions{20, 0, 0.3, 0.3, 8, PlanObjective::kPaper, JumpChoice::kLargestMu, ChildOrder::kDirection, 0, 0, 0.0};
 }
 
 PlannerOptions rate_mcts_options() noexcept {
-  return PlannerOptions{20, 0, 0.3, 0.1, 8, PlanObjective::kHorizonMean, JumpChoice::kBestRate, ChildOrder::kDirection, 0, 0};
+  return PlannerOptions{20, 0, 0.3, 0.1, 8, PlanObjective::kHorizonMean, JumpChoice::kBestRate, ChildOrder::kDirection, 0, 0, 0.0};
 }
 
 PlannerOptions default_mcts_jump_options() noexcept {

@@ -42,6 +42,8 @@
 
 namespace sarrt {
 
+/// Largest PlannerOptions::root_rollout (actions of greedy that define the amount X).
+inline constexpr std::int32_t kMaxRootRollout = 1024;
 /// Maximum number of jump targets of MCTSJump (the paper uses 10).
 inline constexpr std::int32_t kMaxJumps = 16;
 /// Entries of the UCT exploration-bonus table: sqrt(ln N), exact below 512 visits, on
@@ -145,7 +147,7 @@ struct PlannerOptions {
                                ///< the root), 0..kMaxJumps: the cells of best mu_c / (flight + T_c) from the
                                ///< node's cell among the 32 best such cells from the UAV, not yet explored in
                                ///< the plan and not adjacent; ignored when num_jumps == 0
-  std::int32_t root_rollout;   ///< 0: off (the paper). L in 1..kMaxHorizon: after the search, the plan is
+  std::int32_t root_rollout;   ///< 0: off (the paper). L in 1..kMaxRootRollout: after the search, the plan is
                                ///< chosen among the greedy plan, the search's best plan and every root action
                                ///< by a rollout: each followed by the baseline greedy from its end, the one
                                ///< that finds X soonest wins, X = what greedy finds in its first L actions
@@ -153,6 +155,8 @@ struct PlannerOptions {
                                ///< greedy). Then Plan::search_cost is the returned plan's cost in `objective`,
                                ///< not necessarily the least found. O(candidates * (2L + horizon) * nx*ny)
                                ///< extra per call (docs/planner.md section 7)
+  double root_amount;          ///< with root_rollout: 0 (X as above), or X = root_amount * R (the summed mu
+                               ///< of the unexplored cells), in [0, 1]
 };
 
 /// MCTS defaults (the paper's planner): horizon 20, no jumps, exploration 0.3, rollout_random
