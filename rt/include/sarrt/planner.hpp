@@ -30,9 +30,10 @@
 // the plan. A Smith-rule cost-to-go was tried and removed (it made the
 // search hover beside the good cells: docs/planner.md). The defaults stay
 // the paper's planner (kPaper, root jumps only, direction child order)
-// because no variant (these objectives, deep jumps, greedy child order)
-// beat it on the half-time, paired by replicate on the default map and the
-// Kotka window (docs/planner.md sections 2 and 6).
+// because no variant (these objectives, deep jumps, greedy child order, the
+// root rollout of root_rollout) beat it on the half-time, paired by
+// replicate on the default map and the Kotka window (docs/planner.md
+// sections 2, 6 and 7).
 #pragma once
 #include <cstdint>
 
