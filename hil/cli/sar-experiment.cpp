@@ -120,6 +120,25 @@ bool g_half = false;                    // --half-target
 // the decision), g_J: greedy's 20-step plan's; rate / true_rate: the first
 // action's expected targets per minute, mu_c / (flight + T_c) on the belief and
 // on the truth's expected targets (0 for a fly-through).
+// The planner's view of an in-process run: the runtime's belief and explored
+// flags (copied into ex) with the UAV at uav.
+sarrt::PlannerInput belief_input(const InProcessBrain& b, const ScenarioSetup& s, int uav, std::vector<std::uint8_t>& ex) {
+  const sarrt_host::MissionSpec& m = s.model;
+  const int n = m.nx * m.ny;
+  ex.assign(static_cast<size_t>(n), 0);
+  for (int c = 0; c < n; ++c) ex[static_cast<size_t>(c)] = sarrt::explored(b.workspace(), c) ? 1 : 0;
+  sarrt::PlannerInput in{};
+  in.nx = m.nx, in.ny = m.ny;
+  in.hx = m.width_m / m.nx, in.hy = m.height_m / m.ny;
+  in.mu = sarrt::belief(b.workspace());
+  in.explore_time = s.explore_time.data();
+  in.explored = ex.data();
+  in.uav_cell = uav;
+  in.origin_cell = m.start_cell;
+  in.speed_mps = m.speed_mps;
+  return in;
+}
+
 // --half-target (prototype, docs/planner.md 7): MCTSJump with --planner's options
 // (root_rollout = L > 0) planned here on the runtime's belief after its update,
 // with the root rollout's amount set at every decision to what is left to find
@@ -139,24 +158,10 @@ class HalfBrain final : public Brain {
     SarDecision d = inner_.exchange(obs);
     if (d.status != 0) return d;
     if (obs.obs_id > 0 && obs.kind == 0) found_ += w_.persons_only ? obs.detected : obs.injured;
-    const sarrt_host::MissionSpec& m = s_.model;
-    const int n = m.nx * m.ny;
-    std::vector<std::uint8_t> ex(static_cast<size_t>(n));
-    const double* mu = sarrt::belief(inner_.workspace());
+    std::vector<std::uint8_t> ex;
+    const sarrt::PlannerInput in = belief_input(inner_, s_, obs.cell, ex);
     double R = 0.0;
-    for (int c = 0; c < n; ++c) {
-      ex[static_cast<size_t>(c)] = sarrt::explored(inner_.workspace(), c) ? 1 : 0;
-      if (!ex[static_cast<size_t>(c)]) R += mu[c];
-    }
-    sarrt::PlannerInput in{};
-    in.nx = m.nx, in.ny = m.ny;
-    in.hx = m.width_m / m.nx, in.hy = m.height_m / m.ny;
-    in.mu = mu;
-    in.explore_time = s_.explore_time.data();
-    in.explored = ex.data();
-    in.uav_cell = obs.cell;
-    in.origin_cell = m.start_cell;
-    in.speed_mps = m.speed_mps;
+    for (size_t c = 0; c < ex.size(); ++c) R += ex[c] ? 0.0 : in.mu[c];
     sarrt::PlannerOptions po = po_;
     const double x = 0.5 * (found_ + R) - found_;
     po.root_amount = R > 0.0 && x > 0.0 ? std::min(1.0, x / R) : 0.0;
@@ -187,18 +192,8 @@ class DiagBrain final : public Brain {
     const SarDecision d = inner_.exchange(obs);
     if (d.status != 0) return d;
     const sarrt_host::MissionSpec& m = s_.model;
-    const int n = m.nx * m.ny;
-    std::vector<std::uint8_t> ex(static_cast<size_t>(n));
-    for (int c = 0; c < n; ++c) ex[static_cast<size_t>(c)] = sarrt::explored(inner_.workspace(), c) ? 1 : 0;
-    sarrt::PlannerInput in{};
-    in.nx = m.nx, in.ny = m.ny;
-    in.hx = m.width_m / m.nx, in.hy = m.height_m / m.ny;
-    in.mu = sarrt::belief(inner_.workspace());
-    in.explore_time = s_.explore_time.data();
-    in.explored = ex.data();
-    in.uav_cell = obs.cell;
-    in.origin_cell = m.start_cell;
-    in.speed_mps = m.speed_mps;
+    std::vector<std::uint8_t> ex;
+    const sarrt::PlannerInput in = belief_input(inner_, s_, obs.cell, ex);
     sarrt::Plan g;
     if (sarrt::plan_greedy(in, sarrt::default_mcts_jump_options(), &g) != sarrt::Status::kOk) return d;
     auto rate = [&](int c, int kind, const double* mu) {
