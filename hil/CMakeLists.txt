@@ -67,6 +67,11 @@ if(SARRT_TESTS)
       COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_ordering_fails.sh $<TARGET_FILE:sar-experiment>
               ${CMAKE_BINARY_DIR}/hil_experiment_reduced ${CMAKE_BINARY_DIR}/hil_experiment_check_fails)
     set_tests_properties(hil_experiment_check_fails PROPERTIES TIMEOUT 120 LABELS hil DEPENDS hil_experiment_reduced)
+    # --diagnose reads the state the planner planned on; the lower bound holds (docs/planner.md 7).
+    add_test(NAME hil_experiment_diagnose
+      COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_diagnose.sh $<TARGET_FILE:sar-experiment>
+              ${PROJECT_SOURCE_DIR}/tools/decision_diag.py ${CMAKE_BINARY_DIR}/hil_experiment_diagnose)
+    set_tests_properties(hil_experiment_diagnose PROPERTIES TIMEOUT 180 LABELS hil)
     # Sharding by replicate + --merge equals one invocation byte for byte.
     add_test(NAME hil_experiment_merge
       COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_experiment_merge.sh $<TARGET_FILE:sar-experiment>

@@ -3,7 +3,14 @@
 # SPDX-FileCopyrightText: 2026 The sarrt authors
 """Decision-by-decision diagnosis of a planner against greedy (docs/planner.md 7).
 
-  tools/decision_diag.py DIR [STRATEGY]
+  tools/decision_diag.py DIR [STRATEGY [DIR2:STRATEGY2 ...]]
+  tools/decision_diag.py --check DIR
+
+--check (CTest hil_experiment_diagnose): fails unless, for the greedy
+strategy's runs, the first cell and plan cost greedy gets on the belief
+--diagnose read equal the decision the runtime made (so the diagnosis sees
+the very state the planner planned on), and unless no run in DIR/summary.csv
+reached half sooner than its world's lower bound.
 
 Reads DIR/decisions/job_*.csv written by `sar-experiment --diagnose` (one
 row per decision: the strategy's first action and plan cost J on its belief,
@@ -15,8 +22,40 @@ as a ratio of the strategy's to greedy's (mean over decisions where they
 differ)."""
 import glob, statistics, sys
 
+check = sys.argv[1] == "--check"
+if check:
+    sys.argv.pop(1)
 d = sys.argv[1]
 want = sys.argv[2] if len(sys.argv) > 2 else "mctsjump"
+if check:
+    import csv
+    bad = n = 0
+    for f in sorted(glob.glob(d + "/decisions/job_*.csv")):
+        for line in open(f):
+            c = line.strip().split(",")
+            if c[2] != "greedy":
+                continue
+            n += 1
+            if int(c[5]) != int(c[8]) or abs(float(c[7]) - float(c[9])) > 1e-6 * abs(float(c[9])):
+                print("check: greedy decision %s differs from greedy on the diagnosed belief" % line.strip())
+                bad += 1
+    bounds = {}
+    for f in glob.glob(d + "/decisions/bound_*.csv"):
+        for line in open(f):
+            c = line.strip().split(",")
+            bounds[(c[0], c[1])] = float(c[3])
+    nb = 0
+    for r in csv.DictReader(open(d + "/summary.csv")):
+        b = bounds.get((r["scenario"], r["replicate"]))
+        if b is None or float(r["t_half"]) < 0:
+            continue
+        nb += 1
+        if float(r["t_half"]) < b * (1 - 1e-9):
+            print("check: %s %s %s reached half at %s, below the lower bound %g" % (
+                r["scenario"], r["replicate"], r["strategy"], r["t_half"], b))
+            bad += 1
+    print("check: %d greedy decisions, %d runs against the bound: %s" % (n, nb, "FAILED" if bad or not n or not nb else "ok"))
+    sys.exit(1 if bad or not n or not nb else 0)
 rows = []
 for f in sorted(glob.glob(d + "/decisions/job_*.csv")):
     for line in open(f):

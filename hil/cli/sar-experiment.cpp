@@ -33,6 +33,7 @@
 #include <tuple>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <sstream>
 
 #include "harness.hpp"
@@ -202,7 +203,7 @@ class DiagBrain final : public Brain {
       return mu[c] / (std::sqrt(dx * dx + dy * dy) / m.speed_mps / 60.0 + s_.explore_time[static_cast<size_t>(c)]);
     };
     const int gk = static_cast<int>(g.action.kind);
-    out_ << tag_ << ',' << obs.obs_id << ',' << obs.cell << ',' << d.cell << ',' << int(d.kind) << ','
+    out_ << std::setprecision(10) << tag_ << ',' << obs.obs_id << ',' << obs.cell << ',' << d.cell << ',' << int(d.kind) << ','
          << d.expected_cost << ',' << g.action.cell << ',' << g.expected_cost << ',' << rate(d.cell, d.kind, in.mu)
          << ',' << rate(g.action.cell, gk, in.mu) << ',' << rate(d.cell, d.kind, w_.expected_target.data()) << ','
          << rate(g.action.cell, gk, w_.expected_target.data()) << '\n';
