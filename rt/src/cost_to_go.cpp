@@ -16,29 +16,21 @@ namespace planner_detail {
 namespace {
 
 /// One candidate's walk: prefix[0..nprefix), then greedy from its end.
+/// flags (scratch, [n]) start as in.explored; a cell the walk explores is set,
+/// and greedy_target runs on a copy of the input that sees flags as explored.
 struct Walk {
   const Lattice& lat;
   const PlannerInput& in;
-  std::uint32_t* mark;  ///< mark[c] == stamp: explored by this walk
-  std::uint32_t stamp;
+  std::uint8_t* flags;
 
-  bool open(std::int32_t c) const noexcept { return in.explored[c] == 0 && mark[c] != stamp; }
-
-  /// greedy_target over the cells this walk has not explored; -1 if none.
+  void restart() noexcept {
+    for (std::int32_t c = 0; c < lat.n; ++c) flags[c] = in.explored[c];
+  }
+  bool open(std::int32_t c) const noexcept { return flags[c] == 0; }
   std::int32_t next(std::int32_t from) const noexcept {
-    std::int32_t best = -1;
-    double best_mu = 0.0, best_d = 1.0;
-    const std::int32_t fi = from % lat.nx, fj = from / lat.nx;
-    for (std::int32_t c = 0; c < lat.n; ++c) {
-      if (!open(c)) continue;
-      const double d = lat.flight_ij(c % lat.nx - fi, c / lat.nx - fj) + in.explore_time[c];
-      if (best < 0 || greedy_better(in.mu[c], d, best_mu, best_d)) {
-        best = c;
-        best_mu = in.mu[c];
-        best_d = d;
-      }
-    }
-    return best;
+    PlannerInput view = in;
+    view.explored = flags;
+    return greedy_target(lat, view, from, nullptr, 0);
   }
 
   /// Walks at most max_steps actions; returns the time X is reached (x > 0),
@@ -55,7 +47,7 @@ struct Walk {
       if (open(c)) {
         d += in.explore_time[c];
         gain = in.mu[c];
-        mark[c] = stamp;
+        flags[c] = 1;
       }
       if (crossed < 0.0 && gain > 0.0 && found + gain >= x) crossed = t + d * ((x - found) / gain);
       found += gain;
@@ -76,10 +68,10 @@ struct Walk {
 std::int32_t root_rollout(const Lattice& lat, const PlannerInput& in, std::int32_t L, double amount, double R,
                           std::int32_t horizon,
                           const std::int32_t* best, std::int32_t nbest, const std::int32_t* roots,
-                          std::int32_t nroots, std::uint32_t* mark, std::int32_t* out_cells,
+                          std::int32_t nroots, std::uint8_t* flags, std::int32_t* out_cells,
                           std::int32_t* candidates) noexcept {
-  for (std::int32_t c = 0; c < lat.n; ++c) mark[c] = 0u;
-  Walk w{lat, in, mark, 1u};
+  Walk w{lat, in, flags};
+  w.restart();
   // The reference: greedy's first L actions find X in T_X.
   double x = 0.0, tx = 0.0;
   (void)w.run(nullptr, 0, HUGE_VAL, L, 0, nullptr, nullptr, &x, &tx);
@@ -90,7 +82,7 @@ std::int32_t root_rollout(const Lattice& lat, const PlannerInput& in, std::int32
   if (!(x > 0.0)) return 0;
   const std::int32_t max_steps = 2 * L + horizon;
   auto score = [&](const std::int32_t* prefix, std::int32_t np, std::int32_t* cells, std::int32_t* ncells) {
-    ++w.stamp;
+    w.restart();
     double f = 0.0, te = 0.0;
     const double t = w.run(prefix, np, x, max_steps, horizon, cells, ncells, &f, &te);
     return t >= 0.0 ? t : te + (x - f) / rate;

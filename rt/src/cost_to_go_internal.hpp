@@ -24,12 +24,12 @@ namespace planner_detail {
 /// rate X / T_X. The candidate of least score wins (ties: the earlier one).
 /// Writes the winner's first `horizon` actions (prefix, then completion) to
 /// out_cells and returns their number (0: nothing to find, X == 0: keep the
-/// search's plan). *candidates: how many were scored. mark[0..lat.n) is
+/// search's plan). *candidates: how many were scored. flags[0..lat.n) is
 /// scratch (overwritten). Time O(candidates * (2L + horizon) * nx*ny).
 std::int32_t root_rollout(const Lattice& lat, const PlannerInput& in, std::int32_t L, double amount, double R,
                           std::int32_t horizon,
                           const std::int32_t* best, std::int32_t nbest, const std::int32_t* roots,
-                          std::int32_t nroots, std::uint32_t* mark, std::int32_t* out_cells,
+                          std::int32_t nroots, std::uint8_t* flags, std::int32_t* out_cells,
                           std::int32_t* candidates) noexcept;
 
 }  // namespace planner_detail

@@ -696,9 +696,10 @@ Status plan_mcts(const PlannerInput& in, const PlannerOptions& options, PlannerS
 
   if (options.root_rollout > 0) {  // cost_to_go.cpp: the plan that finds greedy's L-step amount soonest
     std::int32_t cells[kMaxHorizon], nc = 0;
-    const std::int32_t n = root_rollout(lat, in, options.root_rollout, options.root_amount, tot.R, options.horizon, search.best_cells(),
-                                        search.best_length(), search.root_cells(), search.num_root(), state.mark,
-                                        cells, &nc);
+    // state.toward is scratch here: the search is done and the next call rebuilds it
+    const std::int32_t n = root_rollout(lat, in, options.root_rollout, options.root_amount, tot.R, options.horizon,
+                                        search.best_cells(), search.best_length(), search.root_cells(),
+                                        search.num_root(), state.toward, cells, &nc);
     if (n > 0) search.force(cells, n);
     plans += nc;
   }
