@@ -112,6 +112,7 @@ bool g_diagnose = false;                // --diagnose
 std::string g_oracle_planner;           // --oracle-planner
 bool g_oracle_half = false;             // --oracle-half-target
 bool g_half = false;                    // --half-target
+double g_optimism = 0.0;                // --optimism
 
 // --diagnose: an in-process run that, at every decision, also asks plan_greedy
 // on the very belief the strategy planned on, and writes one row per decision
@@ -185,6 +186,53 @@ class HalfBrain final : public Brain {
   double found_ = 0.0;
 };
 
+// --optimism K (prototype, docs/planner.md 7): greedy or MCTSJump (--planner's
+// options) planned here on an optimistic belief, mu_c * exp(K * sd_c) with sd_c
+// the posterior sd of the cell's log intensity summed over the parts (a
+// value-of-information proxy: uncertain cells look better); the runtime's
+// own plan is discarded.
+class OptimistBrain final : public Brain {
+ public:
+  OptimistBrain(InProcessBrain& inner, const ScenarioSetup& s, bool greedy, std::uint64_t seed, std::int64_t iters,
+                const sarrt::PlannerOptions& po, double k)
+      : inner_(inner), s_(s), greedy_(greedy), po_(po), st_(std::make_unique<sarrt::PlannerState>()), iters_(iters),
+        k_(k) {
+    sarrt::planner_reset(*st_, seed);
+  }
+  SarDecision exchange(const SarObservation& obs) override {
+    SarDecision d = inner_.exchange(obs);
+    if (d.status != 0) return d;
+    std::vector<std::uint8_t> ex;
+    sarrt::PlannerInput in = belief_input(inner_, s_, obs.cell, ex);
+    const sarrt::Workspace& ws = inner_.workspace();
+    opt_.assign(ex.size(), 0.0);
+    for (size_t c = 0; c < ex.size(); ++c) {
+      double v = 0.0;
+      for (std::int32_t p = 0; p < sarrt::num_parts(ws); ++p) v += sarrt::eta_var(ws, p)[c];
+      opt_[c] = in.mu[c] * std::exp(k_ * std::sqrt(v));
+    }
+    in.mu = opt_.data();
+    sarrt::Plan plan;
+    const sarrt::Status st = greedy_ ? sarrt::plan_greedy(in, po_, &plan)
+                                     : sarrt::plan_mcts(in, po_, *st_, sarrt::Budget{iters_, 0}, nullptr, &plan);
+    if (st != sarrt::Status::kOk) return d;
+    d.cell = plan.action.cell;
+    d.kind = static_cast<std::uint8_t>(plan.action.kind);
+    d.expected_cost = static_cast<float>(plan.expected_cost);
+    return d;
+  }
+
+ private:
+  InProcessBrain& inner_;
+  const ScenarioSetup& s_;
+  bool greedy_;
+  sarrt::PlannerOptions po_;
+  std::unique_ptr<sarrt::PlannerState> st_;
+  std::int64_t iters_;
+  double k_;
+  std::vector<double> opt_;
+};
+
 class DiagBrain final : public Brain {
  public:
   DiagBrain(InProcessBrain& inner, const ScenarioSetup& s, const World& w, std::ostream& out, const std::string& tag)
@@ -248,7 +296,11 @@ void run_job(const Job& job, const std::vector<ScenarioSetup>& setups, const Run
   } else {
     const bool mine = !g_planner_spec.empty() && (job.strategy == HilStrategy::kMcts || job.strategy == HilStrategy::kMctsJump);
     InProcessBrain b(s.pack, node_config(rc), mine ? &g_planner : strategy_planner(job.strategy));
-    if (g_half && job.strategy == HilStrategy::kMctsJump) {
+    if (g_optimism != 0.0 && (job.strategy == HilStrategy::kMctsJump || job.strategy == HilStrategy::kGreedy)) {
+      OptimistBrain ob(b, s, job.strategy == HilStrategy::kGreedy, rc.seed, rc.plan_iters,
+                       g_planner_spec.empty() ? sarrt::default_mcts_jump_options() : g_planner, g_optimism);
+      r = run_search(s, w, ob, rc);
+    } else if (g_half && job.strategy == HilStrategy::kMctsJump) {
       HalfBrain hb(b, s, w, rc.seed, rc.plan_iters, g_planner);
       r = run_search(s, w, hb, rc);
     } else if (g_diagnose) {
@@ -478,6 +530,8 @@ int main(int argc, char** argv) {
   app.add_flag("--half-target", g_half,
                "prototype: mctsjump plans in the harness on the runtime's belief with --planner's root_rollout and "
                "the amount left until half of the expected total (docs/planner.md 7)");
+  app.add_option("--optimism", g_optimism,
+                 "prototype: greedy and mctsjump plan in the harness on mu * exp(K * posterior sd) (docs/planner.md 7)");
   app.add_option("--out", out, "output directory");
   sarrt_host::apply_cli_conventions(app, "sar-experiment");
   CLI11_PARSE(app, argc, argv);
