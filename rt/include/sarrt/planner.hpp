@@ -150,7 +150,8 @@ struct PlannerOptions {
                                ///< the plan and not adjacent; ignored when num_jumps == 0
   std::int32_t root_rollout;   ///< 0: off (the paper). L in 1..kMaxRootRollout: after the search, the plan is
                                ///< chosen among the greedy plan, the search's best plan and every root action
-                               ///< by a rollout: each followed by the baseline greedy from its end, the one
+                               ///< (those whose first action explores: never a fly-through first) by a
+                               ///< rollout: each followed by the baseline greedy from its end, the one
                                ///< that finds X soonest wins, X = what greedy finds in its first L actions
                                ///< (the half-time's kind of measure: time to find a fixed amount; ties:
                                ///< greedy). Then Plan::search_cost is the returned plan's cost in `objective`,
