@@ -31,6 +31,7 @@ struct Ctl {
   std::uint64_t t_start;  // clock reading at the start of the last unit
   std::int32_t last_kind; // 0 none, 1 factorization, 2 selected inverse
   std::uint64_t est[2];   // largest measured duration: factorization, selected inverse (0: unknown)
+  bool predict_stop;      // Newton may stop on its predicted next decrement (laplace_update)
 };
 /// A controller for one call (budget may be null: unlimited).
 Ctl ctl_make(const Budget* budget, const Clock* clock) noexcept;
@@ -92,6 +93,19 @@ void finish_theta(const LaplaceModel& m, const PartData& d, const ThetaEval& ev,
 /// (rep.corrections counts it).
 bool correct_marginals(const LaplaceModel& m, const PartData& d, const LaplaceOptions& opt, LaplaceScratch& s,
                        Ctl& ctl, LaplaceReport& rep, PartPosterior* post) noexcept;
+
+/// The same correction from explicit arrays (a design point of the theta
+/// integration, whose marginals are not in a posterior): z[n] the mode at
+/// theta (may be s.z), var[N] its plain Laplace Var(eta_c); adds the shift
+/// to mean[N]. One factorization (asked of ctl), one solve; var and mean
+/// must not be scratch arrays other than s.dz. Returns true if applied.
+bool correct_means(const LaplaceModel& m, const PartData& d, const LaplaceOptions& opt, LaplaceScratch& s,
+                   Ctl& ctl, LaplaceReport& rep, const double theta[2], const double* z, const double* var,
+                   double* mean) noexcept;
+
+/// After finish_theta (the selected inverse in the value buffer, s.z the
+/// mode): mean[c] = (A s.z)_c and var[c] = Var(eta_c) for every cell. O(N p²).
+void marginals_of_selinv(const LaplaceModel& m, const LaplaceScratch& s, double* mean, double* var) noexcept;
 
 /// Clamps theta into the option box.
 void clamp_theta(const LaplaceOptions& opt, double theta[2]) noexcept;
