@@ -280,7 +280,7 @@ void run_job(const Job& job, const std::vector<ScenarioSetup>& setups, const Run
     OraclePlanner p = OraclePlanner::kGreedy;
     bool ok = false;
     for (OraclePlanner q : {OraclePlanner::kGreedy, OraclePlanner::kMctsJump, OraclePlanner::kMctsJumpRate,
-                            OraclePlanner::kMcts})
+                            OraclePlanner::kMcts, OraclePlanner::kMctsJumpHalf})
       if (g_oracle_planner == oracle_planner_name(q)) p = q, ok = true;
     if (!ok) throw sarrt_host::Error("--oracle-planner: unknown planner '" + g_oracle_planner + "'");
     OracleBrain b(s, w, rc.seed, rc.plan_iters, p, g_planner_spec.empty() ? nullptr : &g_planner, g_oracle_half);
@@ -523,7 +523,7 @@ int main(int argc, char** argv) {
                "and plan cost on the same belief (docs/planner.md 7)");
   app.add_option("--oracle-planner", g_oracle_planner,
                  "the oracle runs only this planner on the truth, at --plan-iters (greedy, mctsjump, mctsjump-rate, "
-                 "mcts; mctsjump with --planner's options; diagnosis: docs/planner.md 7)");
+                 "mcts, mctsjump-half; mctsjump with --planner's options; diagnosis: docs/planner.md 7)");
   app.add_flag("--oracle-half-target", g_oracle_half,
                "with --oracle-planner mctsjump and --planner root_rollout=L: the rollout's amount is what is left "
                "until half of the truth's expected targets (docs/planner.md 7)");

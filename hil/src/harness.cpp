@@ -79,9 +79,11 @@ SarDecision InProcessBrain::exchange(const SarObservation& obs) {
 OracleBrain::OracleBrain(const ScenarioSetup& s, const World& w, std::uint64_t seed, std::int64_t plan_iters,
                          OraclePlanner planner, const sarrt::PlannerOptions* options, bool half_target)
     : s_(s), planner_(planner), jump_options_(options != nullptr ? *options : sarrt::default_mcts_jump_options()),
-      half_target_(half_target), mu_(w.expected_target), explored_(mu_.size(), 0),
+      half_target_(half_target || planner == OraclePlanner::kMctsJumpHalf), mu_(w.expected_target),
+      explored_(mu_.size(), 0),
       st_(std::make_unique<sarrt::PlannerState>()), iters_(plan_iters), uav_(s.model.start_cell) {
   for (double m : mu_) half_ += 0.5 * m;
+  if (planner == OraclePlanner::kMctsJumpHalf && options == nullptr) jump_options_.root_rollout = kOracleHalfRollout;
   sarrt::planner_reset(*st_, seed);
 }
 
@@ -205,6 +207,7 @@ const char* oracle_planner_name(OraclePlanner p) {
     case OraclePlanner::kMctsJump: return "mctsjump";
     case OraclePlanner::kMctsJumpRate: return "mctsjump-rate";
     case OraclePlanner::kMcts: return "mcts";
+    case OraclePlanner::kMctsJumpHalf: return "mctsjump-half";
   }
   return "?";
 }
@@ -213,7 +216,7 @@ RunResult run_oracle(const ScenarioSetup& s, const World& w, const RunConfig& rc
   RunResult best;
   bool have = false;
   for (OraclePlanner p : {OraclePlanner::kGreedy, OraclePlanner::kMctsJump, OraclePlanner::kMctsJumpRate,
-                          OraclePlanner::kMcts}) {
+                          OraclePlanner::kMcts, OraclePlanner::kMctsJumpHalf}) {
     OracleBrain b(s, w, rc.seed, rc.plan_iters * kOracleBudgetFactor, p);
     RunResult r = run_search(s, w, b, rc);
     if (!have || better_outcome(r, best)) {

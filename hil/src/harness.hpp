@@ -14,8 +14,9 @@
 // Brains: InProcessBrain (NodeCore in this process), LinkBrain (a node over
 // a byte stream, see link.hpp) and OracleBrain (a planner on the truth's
 // expected targets per cell instead of the posterior; run_oracle keeps the
-// best of greedy, MCTSJump, the rate MCTSJump and MCTS on the truth, at
-// twice the budget: the bound no belief should beat).
+// best of greedy, MCTSJump, the rate MCTSJump, MCTS and MCTSJump with the
+// half-time root rollout on the truth, at twice the budget: the bound no
+// belief should beat).
 #pragma once
 #include <cstdint>
 #include <memory>
@@ -56,7 +57,11 @@ class InProcessBrain final : public Brain {
 };
 
 /// The planners the oracle runs on the truth (run_oracle keeps the best).
-enum class OraclePlanner { kGreedy, kMctsJump, kMctsJumpRate, kMcts };
+/// kMctsJumpHalf: MCTSJump with the root rollout (root_rollout = kOracleHalfRollout) scored by the
+/// time to find what is left until half of the truth's expected targets (docs/planner.md 7: on the
+/// truth it is sooner than greedy in the long scenario A).
+enum class OraclePlanner { kGreedy, kMctsJump, kMctsJumpRate, kMcts, kMctsJumpHalf };
+inline constexpr std::int32_t kOracleHalfRollout = 200;
 
 /// One planner on the truth's expected targets (explored cells set to 0).
 class OracleBrain final : public Brain {
