@@ -114,14 +114,6 @@ bool g_oracle_half = false;             // --oracle-half-target
 bool g_half = false;                    // --half-target
 double g_optimism = 0.0;                // --optimism
 
-// --diagnose: an in-process run that, at every decision, also asks plan_greedy
-// on the very belief the strategy planned on, and writes one row per decision
-// to decisions/job_N.csv beside the summary (docs/planner.md section 7):
-//   scenario,replicate,strategy,step,uav,cell,kind,J,g_cell,g_J,rate,g_rate,true_rate,g_true_rate
-// J: the chosen plan's expected cost (the planner's own objective, as sent in
-// the decision), g_J: greedy's 20-step plan's; rate / true_rate: the first
-// action's expected targets per minute, mu_c / (flight + T_c) on the belief and
-// on the truth's expected targets (0 for a fly-through).
 // The planner's view of an in-process run: the runtime's belief and explored
 // flags (copied into ex) with the UAV at uav.
 sarrt::PlannerInput belief_input(const InProcessBrain& b, const ScenarioSetup& s, int uav, std::vector<std::uint8_t>& ex) {
@@ -141,19 +133,23 @@ sarrt::PlannerInput belief_input(const InProcessBrain& b, const ScenarioSetup& s
   return in;
 }
 
-// --half-target (prototype, docs/planner.md 7): MCTSJump with --planner's options
-// (root_rollout = L > 0) planned here on the runtime's belief after its update,
-// with the root rollout's amount set at every decision to what is left to find
-// until half of the expected total, X = (found + R) / 2 - found (found: the
-// targets observed so far, R: the belief's sum over unexplored cells), so that
-// every decision ranks plans by the same goal as the half-time. The runtime's
-// own plan is discarded; needs the count of found targets, which PlannerInput
-// does not carry.
-class HalfBrain final : public Brain {
+// The harness's own planner on the runtime's belief (prototypes of
+// docs/planner.md 7; the runtime's own plan is discarded):
+// --half-target: MCTSJump with --planner's options (root_rollout = L > 0) and
+//   the root rollout's amount set at every decision to what is left to find
+//   until half of the expected total, X = (found + R) / 2 - found (found: the
+//   targets observed so far, R: the belief's sum over unexplored cells), so
+//   that every decision ranks plans by the same goal as the half-time (needs
+//   the count of found targets, which PlannerInput does not carry).
+// --optimism K: greedy or MCTSJump on an optimistic belief mu_c * exp(K sd_c),
+//   sd_c the posterior sd of the cell's log intensity summed over the parts
+//   (a value-of-information proxy: uncertain cells look better).
+class HarnessPlanBrain final : public Brain {
  public:
-  HalfBrain(InProcessBrain& inner, const ScenarioSetup& s, const World& w, std::uint64_t seed, std::int64_t iters,
-            const sarrt::PlannerOptions& po)
-      : inner_(inner), s_(s), w_(w), po_(po), st_(std::make_unique<sarrt::PlannerState>()), iters_(iters) {
+  HarnessPlanBrain(InProcessBrain& inner, const ScenarioSetup& s, const World& w, bool greedy, std::uint64_t seed,
+                   std::int64_t iters, const sarrt::PlannerOptions& po, bool half_target, double optimism)
+      : inner_(inner), s_(s), w_(w), greedy_(greedy), po_(po), st_(std::make_unique<sarrt::PlannerState>()),
+        iters_(iters), half_(half_target), k_(optimism) {
     sarrt::planner_reset(*st_, seed);
   }
   SarDecision exchange(const SarObservation& obs) override {
@@ -161,14 +157,27 @@ class HalfBrain final : public Brain {
     if (d.status != 0) return d;
     if (obs.obs_id > 0 && obs.kind == 0) found_ += w_.persons_only ? obs.detected : obs.injured;
     std::vector<std::uint8_t> ex;
-    const sarrt::PlannerInput in = belief_input(inner_, s_, obs.cell, ex);
-    double R = 0.0;
-    for (size_t c = 0; c < ex.size(); ++c) R += ex[c] ? 0.0 : in.mu[c];
+    sarrt::PlannerInput in = belief_input(inner_, s_, obs.cell, ex);
     sarrt::PlannerOptions po = po_;
-    const double x = 0.5 * (found_ + R) - found_;
-    po.root_amount = R > 0.0 && x > 0.0 ? std::min(1.0, x / R) : 0.0;
+    if (half_) {
+      double R = 0.0;
+      for (size_t c = 0; c < ex.size(); ++c) R += ex[c] ? 0.0 : in.mu[c];
+      const double x = 0.5 * (found_ + R) - found_;
+      po.root_amount = R > 0.0 && x > 0.0 ? std::min(1.0, x / R) : 0.0;
+    }
+    if (k_ != 0.0) {
+      const sarrt::Workspace& ws = inner_.workspace();
+      opt_.assign(ex.size(), 0.0);
+      for (size_t c = 0; c < ex.size(); ++c) {
+        double v = 0.0;
+        for (std::int32_t p = 0; p < sarrt::num_parts(ws); ++p) v += sarrt::eta_var(ws, p)[c];
+        opt_[c] = in.mu[c] * std::exp(k_ * std::sqrt(v));
+      }
+      in.mu = opt_.data();
+    }
     sarrt::Plan plan;
-    const sarrt::Status st = sarrt::plan_mcts(in, po, *st_, sarrt::Budget{iters_, 0}, nullptr, &plan);
+    const sarrt::Status st = greedy_ ? sarrt::plan_greedy(in, po, &plan)
+                                     : sarrt::plan_mcts(in, po, *st_, sarrt::Budget{iters_, 0}, nullptr, &plan);
     if (st != sarrt::Status::kOk) return d;
     d.cell = plan.action.cell;
     d.kind = static_cast<std::uint8_t>(plan.action.kind);
@@ -180,59 +189,24 @@ class HalfBrain final : public Brain {
   InProcessBrain& inner_;
   const ScenarioSetup& s_;
   const World& w_;
-  sarrt::PlannerOptions po_;
-  std::unique_ptr<sarrt::PlannerState> st_;
-  std::int64_t iters_;
-  double found_ = 0.0;
-};
-
-// --optimism K (prototype, docs/planner.md 7): greedy or MCTSJump (--planner's
-// options) planned here on an optimistic belief, mu_c * exp(K * sd_c) with sd_c
-// the posterior sd of the cell's log intensity summed over the parts (a
-// value-of-information proxy: uncertain cells look better); the runtime's
-// own plan is discarded.
-class OptimistBrain final : public Brain {
- public:
-  OptimistBrain(InProcessBrain& inner, const ScenarioSetup& s, bool greedy, std::uint64_t seed, std::int64_t iters,
-                const sarrt::PlannerOptions& po, double k)
-      : inner_(inner), s_(s), greedy_(greedy), po_(po), st_(std::make_unique<sarrt::PlannerState>()), iters_(iters),
-        k_(k) {
-    sarrt::planner_reset(*st_, seed);
-  }
-  SarDecision exchange(const SarObservation& obs) override {
-    SarDecision d = inner_.exchange(obs);
-    if (d.status != 0) return d;
-    std::vector<std::uint8_t> ex;
-    sarrt::PlannerInput in = belief_input(inner_, s_, obs.cell, ex);
-    const sarrt::Workspace& ws = inner_.workspace();
-    opt_.assign(ex.size(), 0.0);
-    for (size_t c = 0; c < ex.size(); ++c) {
-      double v = 0.0;
-      for (std::int32_t p = 0; p < sarrt::num_parts(ws); ++p) v += sarrt::eta_var(ws, p)[c];
-      opt_[c] = in.mu[c] * std::exp(k_ * std::sqrt(v));
-    }
-    in.mu = opt_.data();
-    sarrt::Plan plan;
-    const sarrt::Status st = greedy_ ? sarrt::plan_greedy(in, po_, &plan)
-                                     : sarrt::plan_mcts(in, po_, *st_, sarrt::Budget{iters_, 0}, nullptr, &plan);
-    if (st != sarrt::Status::kOk) return d;
-    d.cell = plan.action.cell;
-    d.kind = static_cast<std::uint8_t>(plan.action.kind);
-    d.expected_cost = static_cast<float>(plan.expected_cost);
-    return d;
-  }
-
- private:
-  InProcessBrain& inner_;
-  const ScenarioSetup& s_;
   bool greedy_;
   sarrt::PlannerOptions po_;
   std::unique_ptr<sarrt::PlannerState> st_;
   std::int64_t iters_;
+  bool half_;
   double k_;
+  double found_ = 0.0;
   std::vector<double> opt_;
 };
 
+// --diagnose: an in-process run that, at every decision, also asks plan_greedy
+// on the very belief the strategy planned on, and writes one row per decision
+// to decisions/job_N.csv beside the summary (docs/planner.md section 7):
+//   scenario,replicate,strategy,step,uav,cell,kind,J,g_cell,g_J,rate,g_rate,true_rate,g_true_rate
+// J: the chosen plan's expected cost (the planner's own objective, as sent in
+// the decision), g_J: greedy's 20-step plan's; rate / true_rate: the first
+// action's expected targets per minute, mu_c / (flight + T_c) on the belief and
+// on the truth's expected targets (0 for a fly-through).
 class DiagBrain final : public Brain {
  public:
   DiagBrain(InProcessBrain& inner, const ScenarioSetup& s, const World& w, std::ostream& out, const std::string& tag)
@@ -296,12 +270,12 @@ void run_job(const Job& job, const std::vector<ScenarioSetup>& setups, const Run
   } else {
     const bool mine = !g_planner_spec.empty() && (job.strategy == HilStrategy::kMcts || job.strategy == HilStrategy::kMctsJump);
     InProcessBrain b(s.pack, node_config(rc), mine ? &g_planner : strategy_planner(job.strategy));
-    if (g_optimism != 0.0 && (job.strategy == HilStrategy::kMctsJump || job.strategy == HilStrategy::kGreedy)) {
-      OptimistBrain ob(b, s, job.strategy == HilStrategy::kGreedy, rc.seed, rc.plan_iters,
-                       g_planner_spec.empty() ? sarrt::default_mcts_jump_options() : g_planner, g_optimism);
-      r = run_search(s, w, ob, rc);
-    } else if (g_half && job.strategy == HilStrategy::kMctsJump) {
-      HalfBrain hb(b, s, w, rc.seed, rc.plan_iters, g_planner);
+    const bool harness_plans = (g_optimism != 0.0 && (job.strategy == HilStrategy::kMctsJump ||
+                                                      job.strategy == HilStrategy::kGreedy)) ||
+                               (g_half && job.strategy == HilStrategy::kMctsJump);
+    if (harness_plans) {
+      HarnessPlanBrain hb(b, s, w, job.strategy == HilStrategy::kGreedy, rc.seed, rc.plan_iters,
+                          g_planner_spec.empty() ? sarrt::default_mcts_jump_options() : g_planner, g_half, g_optimism);
       r = run_search(s, w, hb, rc);
     } else if (g_diagnose) {
       std::ostringstream rows;
