@@ -30,6 +30,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <random>
 #include <tuple>
 #include <filesystem>
 #include <fstream>
@@ -113,6 +114,7 @@ std::string g_oracle_planner;           // --oracle-planner
 bool g_oracle_half = false;             // --oracle-half-target
 bool g_half = false;                    // --half-target
 double g_optimism = 0.0;                // --optimism
+bool g_thompson = false;                // --thompson
 
 // The planner's view of an in-process run: the runtime's belief and explored
 // flags (copied into ex) with the UAV at uav.
@@ -144,12 +146,16 @@ sarrt::PlannerInput belief_input(const InProcessBrain& b, const ScenarioSetup& s
 // --optimism K: greedy or MCTSJump on an optimistic belief mu_c * exp(K sd_c),
 //   sd_c the posterior sd of the cell's log intensity summed over the parts
 //   (a value-of-information proxy: uncertain cells look better).
+// --thompson: greedy or MCTSJump on one draw per decision of the belief,
+//   mu_c * exp(sd_c z_c - sd_c^2 / 2), z_c independent N(0, 1) (posterior
+//   sampling from the marginals; seeded by the run's planner seed).
 class HarnessPlanBrain final : public Brain {
  public:
   HarnessPlanBrain(InProcessBrain& inner, const ScenarioSetup& s, const World& w, bool greedy, std::uint64_t seed,
-                   std::int64_t iters, const sarrt::PlannerOptions& po, bool half_target, double optimism)
+                   std::int64_t iters, const sarrt::PlannerOptions& po, bool half_target, double optimism,
+                   bool thompson)
       : inner_(inner), s_(s), w_(w), greedy_(greedy), po_(po), st_(std::make_unique<sarrt::PlannerState>()),
-        iters_(iters), half_(half_target), k_(optimism) {
+        iters_(iters), half_(half_target), k_(optimism), thompson_(thompson), gen_(seed) {
     sarrt::planner_reset(*st_, seed);
   }
   SarDecision exchange(const SarObservation& obs) override {
@@ -165,13 +171,15 @@ class HarnessPlanBrain final : public Brain {
       const double x = 0.5 * (found_ + R) - found_;
       po.root_amount = R > 0.0 && x > 0.0 ? std::min(1.0, x / R) : 0.0;
     }
-    if (k_ != 0.0) {
+    if (k_ != 0.0 || thompson_) {
       const sarrt::Workspace& ws = inner_.workspace();
+      std::normal_distribution<double> z;
       opt_.assign(ex.size(), 0.0);
       for (size_t c = 0; c < ex.size(); ++c) {
         double v = 0.0;
         for (std::int32_t p = 0; p < sarrt::num_parts(ws); ++p) v += sarrt::eta_var(ws, p)[c];
-        opt_[c] = in.mu[c] * std::exp(k_ * std::sqrt(v));
+        const double e = thompson_ ? std::sqrt(v) * z(gen_) - 0.5 * v : k_ * std::sqrt(v);
+        opt_[c] = in.mu[c] * std::exp(e);
       }
       in.mu = opt_.data();
     }
@@ -195,6 +203,8 @@ class HarnessPlanBrain final : public Brain {
   std::int64_t iters_;
   bool half_;
   double k_;
+  bool thompson_;
+  std::mt19937_64 gen_;
   double found_ = 0.0;
   std::vector<double> opt_;
 };
@@ -270,12 +280,13 @@ void run_job(const Job& job, const std::vector<ScenarioSetup>& setups, const Run
   } else {
     const bool mine = !g_planner_spec.empty() && (job.strategy == HilStrategy::kMcts || job.strategy == HilStrategy::kMctsJump);
     InProcessBrain b(s.pack, node_config(rc), mine ? &g_planner : strategy_planner(job.strategy));
-    const bool harness_plans = (g_optimism != 0.0 && (job.strategy == HilStrategy::kMctsJump ||
+    const bool harness_plans = ((g_optimism != 0.0 || g_thompson) && (job.strategy == HilStrategy::kMctsJump ||
                                                       job.strategy == HilStrategy::kGreedy)) ||
                                (g_half && job.strategy == HilStrategy::kMctsJump);
     if (harness_plans) {
       HarnessPlanBrain hb(b, s, w, job.strategy == HilStrategy::kGreedy, rc.seed, rc.plan_iters,
-                          g_planner_spec.empty() ? sarrt::default_mcts_jump_options() : g_planner, g_half, g_optimism);
+                          g_planner_spec.empty() ? sarrt::default_mcts_jump_options() : g_planner, g_half, g_optimism,
+                          g_thompson);
       r = run_search(s, w, hb, rc);
     } else if (g_diagnose) {
       std::ostringstream rows;
@@ -506,6 +517,9 @@ int main(int argc, char** argv) {
                "the amount left until half of the expected total (docs/planner.md 7)");
   app.add_option("--optimism", g_optimism,
                  "prototype: greedy and mctsjump plan in the harness on mu * exp(K * posterior sd) (docs/planner.md 7)");
+  app.add_flag("--thompson", g_thompson,
+               "prototype: greedy and mctsjump plan in the harness on a posterior draw of the belief per decision "
+               "(docs/planner.md 7)");
   app.add_option("--out", out, "output directory");
   sarrt_host::apply_cli_conventions(app, "sar-experiment");
   CLI11_PARSE(app, argc, argv);
