@@ -24,14 +24,17 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <random>
 #include <tuple>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <sstream>
 
 #include "harness.hpp"
@@ -85,6 +88,8 @@ sarrt::PlannerOptions parse_planner(const std::string& spec) {
     if (k == "horizon") o.horizon = static_cast<std::int32_t>(num(1, sarrt::kMaxHorizon));
     else if (k == "num_jumps") o.num_jumps = static_cast<std::int32_t>(num(0, sarrt::kMaxJumps));
     else if (k == "deep_jumps") o.deep_jumps = static_cast<std::int32_t>(num(0, sarrt::kMaxJumps));
+    else if (k == "root_amount") o.root_amount = num(0, 1);
+    else if (k == "root_rollout") o.root_rollout = static_cast<std::int32_t>(num(0, sarrt::kMaxRootRollout));
     else if (k == "exploration") o.exploration = num(0, 1e6);
     else if (k == "rollout_random") o.rollout_random = num(0, 1);
     else if (k == "expand_visits") o.expand_visits = static_cast<std::int32_t>(num(1, 1000000));
@@ -98,12 +103,152 @@ sarrt::PlannerOptions parse_planner(const std::string& spec) {
       o.child_order = v == "direction" ? sarrt::ChildOrder::kDirection : sarrt::ChildOrder::kGreedy;
     else
       throw sarrt_host::Error("--planner: unknown key or value '" + kv +
-                              "' (horizon, num_jumps, deep_jumps, exploration, rollout_random, expand_visits, "
+                              "' (horizon, num_jumps, deep_jumps, root_rollout, root_amount, exploration, rollout_random, expand_visits, "
                               "objective=paper|mean|rate, jumps=mu|rate, child_order=direction|greedy)");
   }
   return o;
 }
 LinkOptions g_link_ids;                 // --sysid, --compid (the harness's MAVLink identity)
+bool g_diagnose = false;                // --diagnose
+std::string g_oracle_planner;           // --oracle-planner
+bool g_oracle_half = false;             // --oracle-half-target
+bool g_half = false;                    // --half-target
+double g_optimism = 0.0;                // --optimism
+bool g_thompson = false;                // --thompson
+
+// The planner's view of an in-process run: the runtime's belief and explored
+// flags (copied into ex) with the UAV at uav.
+sarrt::PlannerInput belief_input(const InProcessBrain& b, const ScenarioSetup& s, int uav, std::vector<std::uint8_t>& ex) {
+  const sarrt_host::MissionSpec& m = s.model;
+  const int n = m.nx * m.ny;
+  ex.assign(static_cast<size_t>(n), 0);
+  for (int c = 0; c < n; ++c) ex[static_cast<size_t>(c)] = sarrt::explored(b.workspace(), c) ? 1 : 0;
+  sarrt::PlannerInput in{};
+  in.nx = m.nx, in.ny = m.ny;
+  in.hx = m.width_m / m.nx, in.hy = m.height_m / m.ny;
+  in.mu = sarrt::belief(b.workspace());
+  in.explore_time = s.explore_time.data();
+  in.explored = ex.data();
+  in.uav_cell = uav;
+  in.origin_cell = m.start_cell;
+  in.speed_mps = m.speed_mps;
+  return in;
+}
+
+// The harness's own planner on the runtime's belief (prototypes of
+// docs/planner.md 7; the runtime's own plan is discarded):
+// --half-target: MCTSJump with --planner's options (root_rollout = L > 0) and
+//   the root rollout's amount set at every decision to what is left to find
+//   until half of the expected total, X = (found + R) / 2 - found (found: the
+//   targets observed so far, R: the belief's sum over unexplored cells), so
+//   that every decision ranks plans by the same goal as the half-time (needs
+//   the count of found targets, which PlannerInput does not carry).
+// --optimism K: greedy or MCTSJump on an optimistic belief mu_c * exp(K sd_c),
+//   sd_c the posterior sd of the cell's log intensity summed over the parts
+//   (a value-of-information proxy: uncertain cells look better).
+// --thompson: greedy or MCTSJump on one draw per decision of the belief,
+//   mu_c * exp(sd_c z_c - sd_c^2 / 2), z_c independent N(0, 1) (posterior
+//   sampling from the marginals; seeded by the run's planner seed).
+class HarnessPlanBrain final : public Brain {
+ public:
+  HarnessPlanBrain(InProcessBrain& inner, const ScenarioSetup& s, const World& w, bool greedy, std::uint64_t seed,
+                   std::int64_t iters, const sarrt::PlannerOptions& po, bool half_target, double optimism,
+                   bool thompson)
+      : inner_(inner), s_(s), w_(w), greedy_(greedy), po_(po), st_(std::make_unique<sarrt::PlannerState>()),
+        iters_(iters), half_(half_target), k_(optimism), thompson_(thompson), gen_(seed) {
+    sarrt::planner_reset(*st_, seed);
+  }
+  SarDecision exchange(const SarObservation& obs) override {
+    SarDecision d = inner_.exchange(obs);
+    if (d.status != 0) return d;
+    if (obs.obs_id > 0 && obs.kind == 0) found_ += w_.persons_only ? obs.detected : obs.injured;
+    std::vector<std::uint8_t> ex;
+    sarrt::PlannerInput in = belief_input(inner_, s_, obs.cell, ex);
+    sarrt::PlannerOptions po = po_;
+    if (half_) {
+      double R = 0.0;
+      for (size_t c = 0; c < ex.size(); ++c) R += ex[c] ? 0.0 : in.mu[c];
+      const double x = 0.5 * (found_ + R) - found_;
+      po.root_amount = R > 0.0 && x > 0.0 ? std::min(1.0, x / R) : 0.0;
+    }
+    if (k_ != 0.0 || thompson_) {
+      const sarrt::Workspace& ws = inner_.workspace();
+      std::normal_distribution<double> z;
+      opt_.assign(ex.size(), 0.0);
+      for (size_t c = 0; c < ex.size(); ++c) {
+        double v = 0.0;
+        for (std::int32_t p = 0; p < sarrt::num_parts(ws); ++p) v += sarrt::eta_var(ws, p)[c];
+        const double e = thompson_ ? std::sqrt(v) * z(gen_) - 0.5 * v : k_ * std::sqrt(v);
+        opt_[c] = in.mu[c] * std::exp(e);
+      }
+      in.mu = opt_.data();
+    }
+    sarrt::Plan plan;
+    const sarrt::Status st = greedy_ ? sarrt::plan_greedy(in, po, &plan)
+                                     : sarrt::plan_mcts(in, po, *st_, sarrt::Budget{iters_, 0}, nullptr, &plan);
+    if (st != sarrt::Status::kOk) return d;
+    d.cell = plan.action.cell;
+    d.kind = static_cast<std::uint8_t>(plan.action.kind);
+    d.expected_cost = static_cast<float>(plan.expected_cost);
+    return d;
+  }
+
+ private:
+  InProcessBrain& inner_;
+  const ScenarioSetup& s_;
+  const World& w_;
+  bool greedy_;
+  sarrt::PlannerOptions po_;
+  std::unique_ptr<sarrt::PlannerState> st_;
+  std::int64_t iters_;
+  bool half_;
+  double k_;
+  bool thompson_;
+  std::mt19937_64 gen_;
+  double found_ = 0.0;
+  std::vector<double> opt_;
+};
+
+// --diagnose: an in-process run that, at every decision, also asks plan_greedy
+// on the very belief the strategy planned on, and writes one row per decision
+// to decisions/job_N.csv beside the summary (docs/planner.md section 7):
+//   scenario,replicate,strategy,step,uav,cell,kind,J,g_cell,g_J,rate,g_rate,true_rate,g_true_rate
+// J: the chosen plan's expected cost (the planner's own objective, as sent in
+// the decision), g_J: greedy's 20-step plan's; rate / true_rate: the first
+// action's expected targets per minute, mu_c / (flight + T_c) on the belief and
+// on the truth's expected targets (0 for a fly-through).
+class DiagBrain final : public Brain {
+ public:
+  DiagBrain(InProcessBrain& inner, const ScenarioSetup& s, const World& w, std::ostream& out, const std::string& tag)
+      : inner_(inner), s_(s), w_(w), out_(out), tag_(tag) {}
+  SarDecision exchange(const SarObservation& obs) override {
+    const SarDecision d = inner_.exchange(obs);
+    if (d.status != 0) return d;
+    const sarrt_host::MissionSpec& m = s_.model;
+    std::vector<std::uint8_t> ex;
+    const sarrt::PlannerInput in = belief_input(inner_, s_, obs.cell, ex);
+    sarrt::Plan g;
+    if (sarrt::plan_greedy(in, sarrt::default_mcts_jump_options(), &g) != sarrt::Status::kOk) return d;
+    auto rate = [&](int c, int kind, const double* mu) {
+      if (kind == static_cast<int>(sarrt::ActionKind::kFlyThrough) || ex[static_cast<size_t>(c)]) return 0.0;
+      const double dx = (c % m.nx - obs.cell % m.nx) * in.hx, dy = (c / m.nx - obs.cell / m.nx) * in.hy;
+      return mu[c] / (std::sqrt(dx * dx + dy * dy) / m.speed_mps / 60.0 + s_.explore_time[static_cast<size_t>(c)]);
+    };
+    const int gk = static_cast<int>(g.action.kind);
+    out_ << std::setprecision(10) << tag_ << ',' << obs.obs_id << ',' << obs.cell << ',' << d.cell << ',' << int(d.kind) << ','
+         << d.expected_cost << ',' << g.action.cell << ',' << g.expected_cost << ',' << rate(d.cell, d.kind, in.mu)
+         << ',' << rate(g.action.cell, gk, in.mu) << ',' << rate(d.cell, d.kind, w_.expected_target.data()) << ','
+         << rate(g.action.cell, gk, w_.expected_target.data()) << '\n';
+    return d;
+  }
+
+ private:
+  InProcessBrain& inner_;
+  const ScenarioSetup& s_;
+  const World& w_;
+  std::ostream& out_;
+  std::string tag_;
+};
 
 void run_job(const Job& job, const std::vector<ScenarioSetup>& setups, const RunConfig& base,
              std::uint64_t world_seed, bool link, const std::string& node, const std::string& dir, int idx) {
@@ -114,7 +259,17 @@ void run_job(const Job& job, const std::vector<ScenarioSetup>& setups, const Run
   rc.seed = replicate_planner_seed(job.replicate);
   const auto t0 = std::chrono::steady_clock::now();
   RunResult r;
-  if (job.strategy == HilStrategy::kOracle) {
+  if (job.strategy == HilStrategy::kOracle && !g_oracle_planner.empty()) {
+    // --oracle-planner: one planner on the truth at the strategies' budget (diagnosis, docs/planner.md 7)
+    OraclePlanner p = OraclePlanner::kGreedy;
+    bool ok = false;
+    for (OraclePlanner q : {OraclePlanner::kGreedy, OraclePlanner::kMctsJump, OraclePlanner::kMctsJumpRate,
+                            OraclePlanner::kMcts, OraclePlanner::kMctsJumpHalf})
+      if (g_oracle_planner == oracle_planner_name(q)) p = q, ok = true;
+    if (!ok) throw sarrt_host::Error("--oracle-planner: unknown planner '" + g_oracle_planner + "'");
+    OracleBrain b(s, w, rc.seed, rc.plan_iters, p, g_planner_spec.empty() ? nullptr : &g_planner, g_oracle_half);
+    r = run_search(s, w, b, rc);
+  } else if (job.strategy == HilStrategy::kOracle) {
     r = run_oracle(s, w, rc);
   } else if (link) {
     std::vector<std::string> argv{node};
@@ -125,7 +280,48 @@ void run_job(const Job& job, const std::vector<ScenarioSetup>& setups, const Run
   } else {
     const bool mine = !g_planner_spec.empty() && (job.strategy == HilStrategy::kMcts || job.strategy == HilStrategy::kMctsJump);
     InProcessBrain b(s.pack, node_config(rc), mine ? &g_planner : strategy_planner(job.strategy));
-    r = run_search(s, w, b, rc);
+    const bool harness_plans = ((g_optimism != 0.0 || g_thompson) && (job.strategy == HilStrategy::kMctsJump ||
+                                                      job.strategy == HilStrategy::kGreedy)) ||
+                               (g_half && job.strategy == HilStrategy::kMctsJump);
+    if (harness_plans) {
+      HarnessPlanBrain hb(b, s, w, job.strategy == HilStrategy::kGreedy, rc.seed, rc.plan_iters,
+                          g_planner_spec.empty() ? sarrt::default_mcts_jump_options() : g_planner, g_half, g_optimism,
+                          g_thompson);
+      r = run_search(s, w, hb, rc);
+    } else if (g_diagnose) {
+      std::ostringstream rows;
+      const std::string tag = s.sc.name + "," + std::to_string(job.replicate) + "," + strategy_name(job.strategy);
+      DiagBrain db(b, s, w, rows, tag);
+      r = run_search(s, w, db, rc);
+      const std::filesystem::path dd = std::filesystem::path(dir).parent_path() / "decisions";
+      std::filesystem::create_directories(dd);
+      sarrt_host::write_file_atomic((dd / ("job_" + std::to_string(idx) + ".csv")).string(), rows.str());
+      // A lower bound on any strategy's minutes to half in this world: the
+      // cells in descending order of realised targets per explore minute, no
+      // flight, the last cell counted fractionally (fractional knapsack).
+      std::vector<int> order;
+      for (int c = 0; c < w.nx * w.ny; ++c)
+        if (w.target(c) > 0) order.push_back(c);
+      std::sort(order.begin(), order.end(), [&](int a, int b2) {
+        const double ra = w.target(a) / s.explore_time[static_cast<size_t>(a)];
+        const double rb = w.target(b2) / s.explore_time[static_cast<size_t>(b2)];
+        return ra != rb ? ra > rb : a < b2;
+      });
+      double need = 0.5 * w.total_target, t_lb = 0.0;
+      for (int c : order) {
+        const double g = w.target(c), tc = s.explore_time[static_cast<size_t>(c)];
+        if (g >= need) {
+          t_lb += tc * need / g;
+          break;
+        }
+        need -= g;
+        t_lb += tc;
+      }
+      sarrt_host::write_file_atomic((dd / ("bound_" + std::to_string(idx) + ".csv")).string(),
+                                    tag + "," + std::to_string(t_lb) + "\n");
+    } else {
+      r = run_search(s, w, b, rc);
+    }
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const std::string tag = s.sc.name + "," + std::to_string(job.replicate) + "," + strategy_name(job.strategy);
@@ -307,6 +503,23 @@ int main(int argc, char** argv) {
   int sysid = 1, compid = 1;
   add_identity_options(app, sysid, compid);
   app.add_flag("-q,--quiet", quiet, "no progress output (a bar on a terminal, else a line per 10 % of the runs)");
+  app.add_flag("--diagnose", g_diagnose,
+               "in-process runs also write decisions/job_N.csv: per decision the chosen and greedy's first cell "
+               "and plan cost on the same belief (docs/planner.md 7)");
+  app.add_option("--oracle-planner", g_oracle_planner,
+                 "the oracle runs only this planner on the truth, at --plan-iters (greedy, mctsjump, mctsjump-rate, "
+                 "mcts, mctsjump-half; mctsjump with --planner's options; diagnosis: docs/planner.md 7)");
+  app.add_flag("--oracle-half-target", g_oracle_half,
+               "with --oracle-planner mctsjump and --planner root_rollout=L: the rollout's amount is what is left "
+               "until half of the truth's expected targets (docs/planner.md 7)");
+  app.add_flag("--half-target", g_half,
+               "prototype: mctsjump plans in the harness on the runtime's belief with --planner's root_rollout and "
+               "the amount left until half of the expected total (docs/planner.md 7)");
+  app.add_option("--optimism", g_optimism,
+                 "prototype: greedy and mctsjump plan in the harness on mu * exp(K * posterior sd) (docs/planner.md 7)");
+  app.add_flag("--thompson", g_thompson,
+               "prototype: greedy and mctsjump plan in the harness on a posterior draw of the belief per decision "
+               "(docs/planner.md 7)");
   app.add_option("--out", out, "output directory");
   sarrt_host::apply_cli_conventions(app, "sar-experiment");
   CLI11_PARSE(app, argc, argv);

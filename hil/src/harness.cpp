@@ -77,9 +77,13 @@ SarDecision InProcessBrain::exchange(const SarObservation& obs) {
 }
 
 OracleBrain::OracleBrain(const ScenarioSetup& s, const World& w, std::uint64_t seed, std::int64_t plan_iters,
-                         OraclePlanner planner)
-    : s_(s), planner_(planner), mu_(w.expected_target), explored_(mu_.size(), 0), st_(std::make_unique<sarrt::PlannerState>()),
-      iters_(plan_iters), uav_(s.model.start_cell) {
+                         OraclePlanner planner, const sarrt::PlannerOptions* options, bool half_target)
+    : s_(s), planner_(planner), jump_options_(options != nullptr ? *options : sarrt::default_mcts_jump_options()),
+      half_target_(half_target || planner == OraclePlanner::kMctsJumpHalf), mu_(w.expected_target),
+      explored_(mu_.size(), 0),
+      st_(std::make_unique<sarrt::PlannerState>()), iters_(plan_iters), uav_(s.model.start_cell) {
+  for (double m : mu_) half_ += 0.5 * m;
+  if (planner == OraclePlanner::kMctsJumpHalf && options == nullptr) jump_options_.root_rollout = kOracleHalfRollout;
   sarrt::planner_reset(*st_, seed);
 }
 
@@ -106,7 +110,12 @@ SarDecision OracleBrain::exchange(const SarObservation& obs) {
   sarrt::Plan plan;
   SarDecision d{};
   d.obs_id = obs.obs_id;
-  sarrt::PlannerOptions po = sarrt::default_mcts_jump_options();
+  sarrt::PlannerOptions po = jump_options_;
+  if (half_target_ && po.root_rollout > 0) {
+    double R = 0.0;
+    for (double m : mu_) R += m;
+    po.root_amount = R > half_ ? (R - half_) / R : 0.0;
+  }
   if (planner_ == OraclePlanner::kMctsJumpRate) po = sarrt::rate_mcts_options(), po.num_jumps = 10;
   if (planner_ == OraclePlanner::kMcts) po = sarrt::default_mcts_options();
   const sarrt::Status st = planner_ == OraclePlanner::kGreedy
@@ -198,6 +207,7 @@ const char* oracle_planner_name(OraclePlanner p) {
     case OraclePlanner::kMctsJump: return "mctsjump";
     case OraclePlanner::kMctsJumpRate: return "mctsjump-rate";
     case OraclePlanner::kMcts: return "mcts";
+    case OraclePlanner::kMctsJumpHalf: return "mctsjump-half";
   }
   return "?";
 }
@@ -206,7 +216,7 @@ RunResult run_oracle(const ScenarioSetup& s, const World& w, const RunConfig& rc
   RunResult best;
   bool have = false;
   for (OraclePlanner p : {OraclePlanner::kGreedy, OraclePlanner::kMctsJump, OraclePlanner::kMctsJumpRate,
-                          OraclePlanner::kMcts}) {
+                          OraclePlanner::kMcts, OraclePlanner::kMctsJumpHalf}) {
     OracleBrain b(s, w, rc.seed, rc.plan_iters * kOracleBudgetFactor, p);
     RunResult r = run_search(s, w, b, rc);
     if (!have || better_outcome(r, best)) {

@@ -14,8 +14,9 @@
 // Brains: InProcessBrain (NodeCore in this process), LinkBrain (a node over
 // a byte stream, see link.hpp) and OracleBrain (a planner on the truth's
 // expected targets per cell instead of the posterior; run_oracle keeps the
-// best of greedy, MCTSJump, the rate MCTSJump and MCTS on the truth, at
-// twice the budget: the bound no belief should beat).
+// best of greedy, MCTSJump, the rate MCTSJump, MCTS and MCTSJump with the
+// half-time root rollout on the truth, at twice the budget: the bound no
+// belief should beat).
 #pragma once
 #include <cstdint>
 #include <memory>
@@ -56,18 +57,30 @@ class InProcessBrain final : public Brain {
 };
 
 /// The planners the oracle runs on the truth (run_oracle keeps the best).
-enum class OraclePlanner { kGreedy, kMctsJump, kMctsJumpRate, kMcts };
+/// kMctsJumpHalf: MCTSJump with the root rollout (root_rollout = kOracleHalfRollout) scored by the
+/// time to find what is left until half of the truth's expected targets (docs/planner.md 7: on the
+/// truth it is sooner than greedy in the long scenario A).
+enum class OraclePlanner { kGreedy, kMctsJump, kMctsJumpRate, kMcts, kMctsJumpHalf };
+inline constexpr std::int32_t kOracleHalfRollout = 200;
 
 /// One planner on the truth's expected targets (explored cells set to 0).
 class OracleBrain final : public Brain {
  public:
+  /// options: the planner options of kMctsJump (null: default_mcts_jump_options).
+  /// half_target (with options->root_rollout > 0): the root rollout's amount X is, at every decision,
+  /// what is left to find until half of the truth's expected targets (root_amount = (R - R_0 / 2) / R),
+  /// so that every decision ranks plans by the same time-consistent goal (docs/planner.md 7).
   OracleBrain(const ScenarioSetup& s, const World& w, std::uint64_t seed, std::int64_t plan_iters,
-              OraclePlanner planner = OraclePlanner::kMctsJump);
+              OraclePlanner planner = OraclePlanner::kMctsJump, const sarrt::PlannerOptions* options = nullptr,
+              bool half_target = false);
   SarDecision exchange(const SarObservation& obs) override;
 
  private:
   const ScenarioSetup& s_;
   OraclePlanner planner_;
+  sarrt::PlannerOptions jump_options_;
+  bool half_target_;
+  double half_ = 0.0;
   std::vector<double> mu_;
   std::vector<std::uint8_t> explored_;
   std::unique_ptr<sarrt::PlannerState> st_;
