@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "alloc_guard.hpp"
+#include "pack_part.hpp"
 #include "pack_problem.hpp"
 #include "sarrt/belief.hpp"
 #include "sarrt/gmrf.hpp"
@@ -27,30 +28,8 @@ namespace {
 using sarrt::Status;
 using sarrt_test::NoAllocGuard;
 
-struct Part {
-  std::unique_ptr<sarrt::PackScratch> pscratch = std::make_unique<sarrt::PackScratch>();
-  sarrt::PackView view{};
-  std::unique_ptr<sarrt::GmrfTableBuffer> gmrf = std::make_unique<sarrt::GmrfTableBuffer>();
-  sarrt::LaplaceModel model{};
-  std::unique_ptr<sarrt::LaplaceScratchBuffer> s = std::make_unique<sarrt::LaplaceScratchBuffer>();
-  std::unique_ptr<sarrt::PartDataBuffer> d = std::make_unique<sarrt::PartDataBuffer>();
-  std::unique_ptr<sarrt::PartPosterior> fresh() const {
-    auto p = std::make_unique<sarrt::PartPosterior>();
-    std::memset(static_cast<void*>(p.get()), 0, sizeof(sarrt::PartPosterior));
-    sarrt::laplace_posterior_clear(model, p.get());
-    return p;
-  }
-};
-
-std::unique_ptr<Part> part_of(const char* pack, int part) {
-  auto b = std::make_unique<Part>();
-  const auto& f = sarrt_test::committed_pack(pack);
-  EXPECT_EQ(sarrt::validate_pack(f.data(), f.size, *b->pscratch, &b->view), Status::kOk);
-  EXPECT_EQ(sarrt::gmrf_init(b->view, b->gmrf.get()), Status::kOk);
-  EXPECT_EQ(sarrt::laplace_model_init(b->view, part, *b->gmrf, &b->model), Status::kOk);
-  EXPECT_EQ(sarrt::part_data_clear(b->d.get(), part, b->view.n_cells), Status::kOk);
-  return b;
-}
+using Part = sarrt_test::PackPart;
+using sarrt_test::part_of;
 
 // Visit k of a fixed mission: cell, persons, injured (small counts, many zeros).
 struct Visit {

@@ -14,6 +14,7 @@
 #include <cstring>
 #include <memory>
 
+#include "pack_part.hpp"
 #include "pack_problem.hpp"
 #include "sarrt/gmrf.hpp"
 #include "sarrt/laplace.hpp"
@@ -22,31 +23,15 @@ namespace {
 
 using sarrt::Status;
 
-struct Part {
-  std::unique_ptr<sarrt::PackScratch> pscratch = std::make_unique<sarrt::PackScratch>();
-  sarrt::PackView view{};
-  std::unique_ptr<sarrt::GmrfTableBuffer> gmrf = std::make_unique<sarrt::GmrfTableBuffer>();
-  sarrt::LaplaceModel model{};
-  std::unique_ptr<sarrt::LaplaceScratchBuffer> s = std::make_unique<sarrt::LaplaceScratchBuffer>();
-  std::unique_ptr<sarrt::PartDataBuffer> d = std::make_unique<sarrt::PartDataBuffer>();
-  std::unique_ptr<sarrt::PartPosterior> fresh() const {
-    auto p = std::make_unique<sarrt::PartPosterior>();
-    std::memset(static_cast<void*>(p.get()), 0, sizeof(sarrt::PartPosterior));
-    sarrt::laplace_posterior_clear(model, p.get());
-    return p;
-  }
-};
+using Part = sarrt_test::PackPart;
 
 TEST(NewtonStop, UpdateModeAndMarginalsMatchATightFitAlongAMission) {
   double worst_mean = 0.0, worst_var = 0.0;
   int updates = 0;
   for (int part = 0; part < 2; ++part) {
-    Part b;
-    const auto& f = sarrt_test::committed_pack("lap10x8");
-    ASSERT_EQ(sarrt::validate_pack(f.data(), f.size, *b.pscratch, &b.view), Status::kOk);
-    ASSERT_EQ(sarrt::gmrf_init(b.view, b.gmrf.get()), Status::kOk);
-    ASSERT_EQ(sarrt::laplace_model_init(b.view, part, *b.gmrf, &b.model), Status::kOk);
-    ASSERT_EQ(sarrt::part_data_clear(b.d.get(), part, b.view.n_cells), Status::kOk);
+    const auto bp = sarrt_test::part_of("lap10x8", part);
+    ASSERT_FALSE(::testing::Test::HasFailure());
+    Part& b = *bp;
     const int N = b.view.n_cells;
     auto up = b.fresh();
     const auto opt = sarrt::laplace_update_options(b.model);
