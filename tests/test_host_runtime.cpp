@@ -376,6 +376,19 @@ TEST(Runtime, PackThatPassesValidationAlwaysInitializes) {
       try_pack(p, "prior_sd", v);
     }
   }
+  // p_rho <= 0 switches the PC prior off, so sigma0 and p_sigma are not
+  // checked and must not be used: an l2 = -log(p_sigma) / sigma0 that
+  // overflows made init fail (fuzz_pack_nocrc, repro/pc_prior_off_tiny_sigma0.sarpack).
+  for (std::uint32_t part = 0; part < 2; ++part)
+    for (double p_rho : {0.0, -4.5e-187, -1.0})
+      for (double sigma0 : {7.6e-322, 1e-308, -1.0, 1e300})
+        for (double p_sigma : {0.05, 1e-300, 0.5}) {
+          sarrt_host::PackBytes p = good;
+          part_info(p, part)->p_rho = p_rho;
+          part_info(p, part)->sigma0 = sigma0;
+          part_info(p, part)->p_sigma = p_sigma;
+          try_pack(p, "sigma0 (p_rho <= 0)", sigma0);
+        }
   EXPECT_GT(validated, tried / 3);
   // The case of issue 9: log_rho_init = 700 made init fail with kNoProgress.
   sarrt_host::PackBytes p = good;

@@ -143,8 +143,14 @@ double gmrf_logdet(const GmrfTable& tab, const GmrfTheta& t, double grad[2]) noe
 
 PcPriorParams pc_prior_params(const PartInfo& info) noexcept {
   PcPriorParams pc{};
-  pc.rho_on = info.p_rho > 0.0 && info.p_rho < 1.0 && info.rho0 > 0.0;
-  pc.sigma_on = info.p_sigma > 0.0 && info.p_sigma < 1.0 && info.sigma0 > 0.0;
+  // p_rho <= 0 switches the whole prior off (sarrt/pack.hpp, docs/pack-format.md),
+  // its sigma term too: validate_pack checks sigma0 and p_sigma only when
+  // p_rho > 0, so an unchecked sigma0 of 7.6e-322 behind p_rho = -4.5e-187
+  // made l2 = -log(p_sigma) / sigma0 infinite and init fail with kNoProgress
+  // (found by fuzz_pack_nocrc: tests/fuzz/repro/pc_prior_off_tiny_sigma0.sarpack).
+  const bool on = info.p_rho > 0.0;
+  pc.rho_on = on && info.p_rho < 1.0 && info.rho0 > 0.0;
+  pc.sigma_on = on && info.p_sigma > 0.0 && info.p_sigma < 1.0 && info.sigma0 > 0.0;
   pc.l1 = pc.rho_on ? -std::log(info.p_rho) * info.rho0 : 0.0;
   pc.l2 = pc.sigma_on ? -std::log(info.p_sigma) / info.sigma0 : 0.0;
   return pc;

@@ -72,7 +72,7 @@ struct QCoef {
 /// PC prior of docs/model.md 3 on the theta scale (Jacobian included).
 struct PcPriorParams {
   bool rho_on;    ///< false: no rho term (p_rho <= 0 in the pack)
-  bool sigma_on;  ///< false: no sigma term (p_sigma <= 0)
+  bool sigma_on;  ///< false: no sigma term (p_rho <= 0 or p_sigma <= 0 in the pack)
   double l1;      ///< -log(p_rho) * rho0
   double l2;      ///< -log(p_sigma) / sigma0
 };

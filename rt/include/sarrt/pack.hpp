@@ -115,7 +115,7 @@ struct PartInfo {              // 64 bytes
   std::uint32_t nnz_l;         // strictly-lower entries of L
   std::uint32_t likelihood;    // 0 Poisson, 1 binomial
   double rho0, p_rho;          // PC prior: P(rho < rho0) = p_rho (docs/model.md 3); p_rho <= 0: no prior
-  double sigma0, p_sigma;      // PC prior: P(sigma > sigma0) = p_sigma
+  double sigma0, p_sigma;      // PC prior: P(sigma > sigma0) = p_sigma (not read when p_rho <= 0)
   double log_rho_init;         // initial theta
   double log_sigma_init;
 };
