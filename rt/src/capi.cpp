@@ -45,7 +45,7 @@ static_assert(SARRT_EXPLORE == static_cast<int>(sarrt::ActionKind::kExplore) &&
 static_assert(SARRT_MAX_HORIZON == sarrt::kMaxHorizon, "horizon capacity");
 static_assert(SARRT_WORKSPACE_ALIGN == sarrt::kWorkspaceAlign, "workspace alignment");
 static_assert(sizeof(sarrt::Workspace) == SARRT_WORKSPACE_SIZE, "SARRT_WORKSPACE_SIZE disagrees with this build");
-// sarrt_options: fixed-width fields, new ones appended, the same layout on
+// sarrt_options: fixed-width fields, later ones appended, the same layout on
 // every target (32- and 64-bit).
 static_assert(sizeof(sarrt_options) == 32 && offsetof(sarrt_options, seed) == 16 &&
                   offsetof(sarrt_options, simplified_laplace) == 24 && offsetof(sarrt_options, theta_integration) == 28,

@@ -563,7 +563,7 @@ void Search::fill_bonus(std::uint32_t idx) noexcept {
 }
 
 // The root's children's scores, cached: k changes only when the root's visit
-// count enters a new bonus bucket (every visit below kBonusExact) or the cost
+// count enters the next bonus bucket (every visit below kBonusExact) or the cost
 // range changes, and between two root selections only the root child on the
 // last path changed; so most selections rescore that one child (the same
 // expression as in select: the same bits) and replay its matches in a

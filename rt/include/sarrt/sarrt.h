@@ -73,7 +73,7 @@ enum { SARRT_CONVERGED = 0, SARRT_ITERATION_CAP = 1, SARRT_DEADLINE = 2, SARRT_F
  * SARRT_WORKSPACE_SIZE_HOST or SARRT_WORKSPACE_SIZE_CORTEX_M7) and
  * SARRT_WORKSPACE_ALIGN, in sarrt/capacity.h. */
 
-/* Fields are fixed-width; new ones are appended (32 bytes on every target:
+/* Fields are fixed-width; later ones are appended (32 bytes on every target:
  * checked by static_assert in capi.cpp). Fill with sarrt_default_options
  * first, then set what you need. */
 typedef struct sarrt_options {
