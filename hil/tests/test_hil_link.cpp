@@ -559,20 +559,29 @@ RefState restarted_node(const ScenarioSetup& s, std::vector<std::uint64_t>& pre,
 }
 }  // namespace
 
+// Scenario D, world 31, through run_node with a journal in memory (the
+// journal tests' common start).
+struct JournaledD {
+  const ScenarioSetup& s = setup_d();
+  const World w = draw_world(s, 31);
+  const RunConfig rc = power_cut_run();
+  const NodeRunConfig cfg = node_config(rc);
+  std::vector<std::uint8_t> jbuf = std::vector<std::uint8_t>(1 << 16);
+  MemJournalStorage store{jbuf.data(), jbuf.size()};
+  Journal journal{store};
+  const std::vector<SarObservation> sent = journaled_mission(s, w, rc, journal, nullptr);
+};
+
 // NodeCore on caller-provided memory regions (NodeBuffers::mem, as the
 // Cortex-M7 node runs on the H743 blocks): the decisions, belief and
 // posterior means of a whole scenario-D mission equal those of one Workspace
 // bit for bit, with the factor split between two segments; a start with a
 // region too small is refused and the running mission goes on.
 TEST(Journal, NodeCoreOnMemoryRegionsDecidesAsOnOneWorkspace) {
-  const ScenarioSetup& s = setup_d();
-  const World w = draw_world(s, 31);
-  const RunConfig rc = power_cut_run();
-  const NodeRunConfig cfg = node_config(rc);
-  std::vector<std::uint8_t> jbuf(1 << 16);
-  MemJournalStorage store(jbuf.data(), jbuf.size());
-  Journal journal(store);
-  const std::vector<SarObservation> sent = journaled_mission(s, w, rc, journal, nullptr);
+  const JournaledD m;
+  const ScenarioSetup& s = m.s;
+  const NodeRunConfig& cfg = m.cfg;
+  const std::vector<SarObservation>& sent = m.sent;
   ASSERT_GT(sent.size(), 3u);
   sarrt::PieceSize need[sarrt::kNumPieces];
   // Segment 0 of half the factor: both segments are used.
@@ -617,21 +626,17 @@ TEST(Journal, NodeCoreOnMemoryRegionsDecidesAsOnOneWorkspace) {
 // exactly the observations before it, with the posterior and the belief bit
 // for bit those of an uninterrupted run; the intact journal replays all.
 TEST(Journal, PowerCutAtEveryByteOfTheLastRecord) {
-  const ScenarioSetup& s = setup_d();
-  const World w = draw_world(s, 31);
-  const RunConfig rc = power_cut_run();
-  const NodeRunConfig cfg = node_config(rc);
-  // The mission through run_node with a journal in memory.
-  std::vector<std::uint8_t> jbuf(1 << 16);
-  MemJournalStorage store(jbuf.data(), jbuf.size());
-  Journal journal(store);
-  const std::vector<SarObservation> sent = journaled_mission(s, w, rc, journal, nullptr);
+  const JournaledD m;
+  const ScenarioSetup& s = m.s;
+  const NodeRunConfig& cfg = m.cfg;
+  const MemJournalStorage& store = m.store;
+  const std::vector<SarObservation>& sent = m.sent;
   const std::uint32_t held = static_cast<std::uint32_t>(sent.size());
   ASSERT_EQ(store.size(), (held + 1) * kJournalRecord);
   // References after held - 1 and held observations.
   RefState ref_prev, ref_all;
   reference_states(s, cfg, sent, &ref_prev, &ref_all);
-  const std::vector<std::uint8_t> full(jbuf.begin(), jbuf.begin() + static_cast<std::ptrdiff_t>(store.size()));
+  const std::vector<std::uint8_t> full(m.jbuf.begin(), m.jbuf.begin() + static_cast<std::ptrdiff_t>(store.size()));
   std::vector<std::uint64_t> pre(1 << 18);
   std::memcpy(pre.data(), s.pack.data(), s.pack.size);
   int cuts = 0;
