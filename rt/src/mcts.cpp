@@ -771,7 +771,7 @@ std::int32_t Search::iterate_t(const std::int32_t* forced, std::int32_t nforced,
       nd.mean_cost = HUGE_VAL;  // never selected again (select ranks k / sqrt(n) - mean)
     }
   }
-  for (PlannerNode* const* q = path + k + 1; q != path;) backup(**--q);  // the rest: path[k..0]
+  for (PlannerNode* const* q = path + (k + 1); q != path;) backup(**--q);  // the rest: path[k..0] (k = -1 when the root closed)
   if (plen > 1) {  // the root child on this path changed: one dirty score, two invalidate the cache
     if (root_dirty_ != nullptr && root_dirty_ != path[1]) root_valid_ = false;
     root_dirty_ = path[1];
