@@ -184,6 +184,7 @@ class Search {
   void greedy_sort(std::int32_t* cells, std::uint8_t* dirs, std::int32_t k, std::int32_t from) const noexcept;
   bool expand(std::int32_t node, std::int32_t pos) noexcept;
   [[gnu::always_inline]] PlannerNode* select(PlannerNode* p) noexcept;
+  [[gnu::always_inline]] PlannerNode* select_inner(PlannerNode* p) noexcept;
   [[gnu::always_inline]] PlannerNode* select_root(double k) noexcept;
   [[gnu::noinline, gnu::cold]] void fill_bonus(std::uint32_t idx) noexcept;
   /// The bonus-table entry of visit count N (0 stands for 1): N below kBonusExact, else
@@ -247,6 +248,18 @@ class Search {
     } else if (&c - nodes_ <= nroot_) {
       fl = root_jump_fl_[&c - nodes_ - 1];
     } else {
+      fl = lat_.flight_ij(cell % lat_.nx - pos % lat_.nx, cell / lat_.nx - pos / lat_.nx);
+    }
+    step_into(w, cell, fl, ep);
+  }
+  /// take() for a child of a node below the root.
+  void take_inner(Walk& w, const PlannerNode& c, std::uint32_t ep) noexcept {
+    const std::int32_t cell = c.cell;
+    double fl;
+    if (c.dir != kDirJump) {
+      fl = fl1_[c.dir + 1];
+    } else {
+      const std::int32_t pos = static_cast<std::int32_t>(w.pos);
       fl = lat_.flight_ij(cell % lat_.nx - pos % lat_.nx, cell / lat_.nx - pos / lat_.nx);
     }
     step_into(w, cell, fl, ep);
@@ -548,6 +561,44 @@ inline PlannerNode* Search::select(PlannerNode* node) noexcept {
   return best;
 }
 
+// select() for a node below the root (the same choice, fewer steps): the
+// first unvisited child in child order, else the first child of the largest
+// score (strictly larger wins), four per pass; null if every child scores
+// -inf (closed) or NaN. The bonus entry is read only once every child has a
+// visit (the table's values do not depend on when they are filled).
+inline PlannerNode* Search::select_inner(PlannerNode* node) noexcept {
+  const PlannerNode& p = *node;
+  PlannerNode* ch = nodes_ + p.first_child;
+  const std::uint32_t n = static_cast<std::uint32_t>(num_children(p));
+  if ((p.flags & kAllVisited) == 0) {
+    for (std::uint32_t q = 0; q < n; ++q)
+      if (ch[q].visits == 0) return ch + q;
+    node->flags = static_cast<std::uint8_t>(p.flags | kAllVisited);
+  }
+  const std::uint32_t idx = bonus_index(p.visits);
+  if (idx >= bonus_filled_) fill_bonus(idx);
+  const double k = st_.bonus[idx] * krange_;
+  PlannerNode* best = nullptr;
+  double best_score = -HUGE_VAL;
+  const auto offer = [&](PlannerNode* c, double v) noexcept {
+    if (v > best_score) {
+      best = c;
+      best_score = v;
+    }
+  };
+  const auto score = [k](const PlannerNode& c) noexcept { return uct_score(k, c); };
+  PlannerNode* const stop = ch + n;
+  for (std::uint32_t r = n & 3u; r > 0; --r, ++ch) offer(ch, score(*ch));
+  for (; ch != stop; ch += 4) {
+    const double s0 = score(ch[0]), s1 = score(ch[1]), s2 = score(ch[2]), s3 = score(ch[3]);
+    offer(ch, s0);
+    offer(ch + 1, s1);
+    offer(ch + 2, s2);
+    offer(ch + 3, s3);
+  }
+  return best;
+}
+
 void Search::fill_bonus(std::uint32_t idx) noexcept {
   for (std::uint32_t q = bonus_filled_; q <= idx; ++q) {
     // the count entry q stands for: q itself (entry 0: 1), or bucket q's lowest count m << (e - 4)
@@ -680,19 +731,29 @@ std::int32_t Search::iterate_t(const std::int32_t* forced, std::int32_t nforced,
   PlannerNode* node = nodes_;
   // Tree policy, with the forced actions first (seed iterations) or without
   // (every other iteration: the same steps, fewer tests); then the rollout.
-  while (nforced == 0 && w.cp < cend && (!kCountCells || w.unexplored > 0)) {
-    const PlannerNode& nd = *node;
-    if (nd.first_child < 0 &&
-        ((node != nodes_ && nd.visits < expand_visits_) ||
-         !expand(static_cast<std::int32_t>(node - nodes_), static_cast<std::int32_t>(w.pos))))
-      break;
-    PlannerNode* const ch = select(node);
-    if (ch == nullptr) break;
-    const bool fresh = ch->visits == 0;
-    take(w, *ch, ep);
-    path[plen++] = ch;
-    node = ch;
-    if (fresh) break;
+  // The root (expanded whatever its visits), then the nodes below it.
+  if (nforced == 0 && w.cp < cend && (!kCountCells || w.unexplored > 0) &&
+      (nodes_[0].first_child >= 0 || expand(0, static_cast<std::int32_t>(w.pos)))) {
+    PlannerNode* ch = select(nodes_);
+    if (ch != nullptr) {
+      bool fresh = ch->visits == 0;
+      take(w, *ch, ep);
+      path[plen++] = ch;
+      node = ch;
+      while (!fresh && w.cp < cend && (!kCountCells || w.unexplored > 0)) {
+        const PlannerNode& nd = *node;
+        if (nd.first_child < 0 &&
+            (nd.visits < expand_visits_ ||
+             !expand(static_cast<std::int32_t>(node - nodes_), static_cast<std::int32_t>(w.pos))))
+          break;
+        ch = select_inner(node);
+        if (ch == nullptr) break;
+        fresh = ch->visits == 0;
+        take_inner(w, *ch, ep);
+        path[plen++] = ch;
+        node = ch;
+      }
+    }
   }
   bool in_tree = true;
   while (nforced > 0 && w.cp < cend && (!kCountCells || w.unexplored > 0) && (in_tree || depth(w) < nforced)) {
