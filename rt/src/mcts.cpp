@@ -184,7 +184,7 @@ class Search {
   void greedy_sort(std::int32_t* cells, std::uint8_t* dirs, std::int32_t k, std::int32_t from) const noexcept;
   bool expand(std::int32_t node, std::int32_t pos) noexcept;
   [[gnu::always_inline]] PlannerNode* select(PlannerNode* p) noexcept;
-  [[gnu::always_inline]] PlannerNode* select_inner(PlannerNode* p) noexcept;
+  [[gnu::always_inline]] PlannerNode* select_inner(PlannerNode* p, bool& fresh) noexcept;
   [[gnu::always_inline]] PlannerNode* select_root(double k) noexcept;
   [[gnu::noinline, gnu::cold]] void fill_bonus(std::uint32_t idx) noexcept;
   /// The bonus-table entry of visit count N (0 stands for 1): N below kBonusExact, else
@@ -564,15 +564,20 @@ inline PlannerNode* Search::select(PlannerNode* node) noexcept {
 // select() for a node below the root (the same choice, fewer steps): the
 // first unvisited child in child order, else the first child of the largest
 // score (strictly larger wins), four per pass; null if every child scores
-// -inf (closed) or NaN. The bonus entry is read only once every child has a
-// visit (the table's values do not depend on when they are filled).
-inline PlannerNode* Search::select_inner(PlannerNode* node) noexcept {
+// -inf (closed) or NaN. fresh: the child returned has no visit yet. The bonus
+// entry is read only once every child has a visit (the table's values do not
+// depend on when they are filled). Eight children (a cell off the lattice's
+// edges) go in one pass.
+inline PlannerNode* Search::select_inner(PlannerNode* node, bool& fresh) noexcept {
   const PlannerNode& p = *node;
   PlannerNode* ch = nodes_ + p.first_child;
   const std::uint32_t n = static_cast<std::uint32_t>(num_children(p));
   if ((p.flags & kAllVisited) == 0) {
     for (std::uint32_t q = 0; q < n; ++q)
-      if (ch[q].visits == 0) return ch + q;
+      if (ch[q].visits == 0) {
+        fresh = true;
+        return ch + q;
+      }
     node->flags = static_cast<std::uint8_t>(p.flags | kAllVisited);
   }
   const std::uint32_t idx = bonus_index(p.visits);
@@ -587,6 +592,19 @@ inline PlannerNode* Search::select_inner(PlannerNode* node) noexcept {
     }
   };
   const auto score = [k](const PlannerNode& c) noexcept { return uct_score(k, c); };
+  if (n == 8) {
+    const double s0 = score(ch[0]), s1 = score(ch[1]), s2 = score(ch[2]), s3 = score(ch[3]);
+    const double s4 = score(ch[4]), s5 = score(ch[5]), s6 = score(ch[6]), s7 = score(ch[7]);
+    offer(ch, s0);
+    offer(ch + 1, s1);
+    offer(ch + 2, s2);
+    offer(ch + 3, s3);
+    offer(ch + 4, s4);
+    offer(ch + 5, s5);
+    offer(ch + 6, s6);
+    offer(ch + 7, s7);
+    return best;
+  }
   PlannerNode* const stop = ch + n;
   for (std::uint32_t r = n & 3u; r > 0; --r, ++ch) offer(ch, score(*ch));
   for (; ch != stop; ch += 4) {
@@ -746,9 +764,8 @@ std::int32_t Search::iterate_t(const std::int32_t* forced, std::int32_t nforced,
             (nd.visits < expand_visits_ ||
              !expand(static_cast<std::int32_t>(node - nodes_), static_cast<std::int32_t>(w.pos))))
           break;
-        ch = select_inner(node);
+        ch = select_inner(node, fresh);
         if (ch == nullptr) break;
-        fresh = ch->visits == 0;
         take_inner(w, *ch, ep);
         path[plen++] = ch;
         node = ch;
