@@ -42,6 +42,22 @@ static_assert(kBonusExact + 16 * 23 <= kBonusTable, "bonus table holds the exact
 /// Jump candidates of the nodes below the root (deep_jumps > 0).
 constexpr std::int32_t kMaxCandidates = 32;
 
+/// Children scores a depth's cache holds (select_inner): a cell's 8 neighbours.
+constexpr std::uint32_t kCachedChildren = 8;
+
+/// select_inner's cache for the node last selected from at one depth: its
+/// children's scores at bonus k, valid while the node's visit count stays
+/// below `hi` (the same bonus bucket) and the cost range is that of `gen`.
+/// Only child `dirty` (the one chosen last) changed since.
+struct DepthCache {
+  const PlannerNode* node;  ///< null: empty
+  std::uint32_t hi;
+  std::uint32_t gen;
+  double k;
+  std::uint32_t dirty;
+  double sc[kCachedChildren];
+};
+
 inline std::uint64_t rotl(std::uint64_t x, int k) noexcept { return (x << k) | (x >> (64 - k)); }
 
 /// The legal neighbour directions of a cell, by which sides it touches.
@@ -184,7 +200,7 @@ class Search {
   void greedy_sort(std::int32_t* cells, std::uint8_t* dirs, std::int32_t k, std::int32_t from) const noexcept;
   bool expand(std::int32_t node, std::int32_t pos) noexcept;
   [[gnu::always_inline]] PlannerNode* select(PlannerNode* p) noexcept;
-  [[gnu::always_inline]] PlannerNode* select_inner(PlannerNode* p, bool& fresh) noexcept;
+  [[gnu::always_inline]] PlannerNode* select_inner(PlannerNode* p, std::int32_t depth, bool& fresh) noexcept;
   [[gnu::always_inline]] PlannerNode* select_root(double k) noexcept;
   [[gnu::noinline, gnu::cold]] void fill_bonus(std::uint32_t idx) noexcept;
   /// The bonus-table entry of visit count N (0 stands for 1): N below kBonusExact, else
@@ -306,6 +322,8 @@ class Search {
 
   double cmin_ = 0.0, cmax_ = 0.0, range_ = 0.0;
   double krange_ = 1.0;  ///< range_ > 0 ? range_ : 1
+  std::uint32_t range_gen_ = 1;  ///< changes with krange_ (DepthCache::gen)
+  DepthCache dcache_[kMaxHorizon] = {};  ///< per depth below the root (select_inner)
   std::uint32_t bonus_filled_ = 0;  ///< st_.bonus[0, bonus_filled_) hold this call's values
   double root_sc_[kRootSlots + 1] = {};      ///< cached scores of the root's children (select_root)
   std::uint8_t root_win_[2 * kRootSlots] = {};  ///< tournament: winner per match, leaves at root_leaves_ + q
@@ -568,7 +586,7 @@ inline PlannerNode* Search::select(PlannerNode* node) noexcept {
 // entry is read only once every child has a visit (the table's values do not
 // depend on when they are filled). Eight children (a cell off the lattice's
 // edges) go in one pass.
-inline PlannerNode* Search::select_inner(PlannerNode* node, bool& fresh) noexcept {
+inline PlannerNode* Search::select_inner(PlannerNode* node, std::int32_t depth, bool& fresh) noexcept {
   const PlannerNode& p = *node;
   PlannerNode* ch = nodes_ + p.first_child;
   const std::uint32_t n = static_cast<std::uint32_t>(num_children(p));
@@ -580,9 +598,6 @@ inline PlannerNode* Search::select_inner(PlannerNode* node, bool& fresh) noexcep
       }
     node->flags = static_cast<std::uint8_t>(p.flags | kAllVisited);
   }
-  const std::uint32_t idx = bonus_index(p.visits);
-  if (idx >= bonus_filled_) fill_bonus(idx);
-  const double k = st_.bonus[idx] * krange_;
   PlannerNode* best = nullptr;
   double best_score = -HUGE_VAL;
   const auto offer = [&](PlannerNode* c, double v) noexcept {
@@ -591,7 +606,47 @@ inline PlannerNode* Search::select_inner(PlannerNode* node, bool& fresh) noexcep
       best_score = v;
     }
   };
+  DepthCache& dc = dcache_[depth];
+  if (dc.node == node && p.visits < dc.hi && dc.gen == range_gen_) {
+    // the same k as when dc was filled: only the child chosen then has another score
+    dc.sc[dc.dirty] = uct_score(dc.k, ch[dc.dirty]);
+    if (n == kCachedChildren) {
+      const double* const sc = dc.sc;
+      offer(ch, sc[0]);
+      offer(ch + 1, sc[1]);
+      offer(ch + 2, sc[2]);
+      offer(ch + 3, sc[3]);
+      offer(ch + 4, sc[4]);
+      offer(ch + 5, sc[5]);
+      offer(ch + 6, sc[6]);
+      offer(ch + 7, sc[7]);
+    } else {
+      for (std::uint32_t q = 0; q < n; ++q) offer(ch + q, dc.sc[q]);
+    }
+    if (best != nullptr) dc.dirty = static_cast<std::uint32_t>(best - ch);
+    return best;
+  }
+  const std::uint32_t N = p.visits;
+  const std::uint32_t idx = bonus_index(N);
+  if (idx >= bonus_filled_) fill_bonus(idx);
+  const double k = st_.bonus[idx] * krange_;
   const auto score = [k](const PlannerNode& c) noexcept { return uct_score(k, c); };
+  if (n <= kCachedChildren && N >= static_cast<std::uint32_t>(kBonusExact)) {
+    // a bonus bucket: k stays for the counts up to the bucket's end (bonus_index)
+    const std::uint32_t sh = static_cast<std::uint32_t>(31 - __builtin_clz(N)) - 4u;
+    dc.node = node;
+    dc.hi = N >= (31u << 27) ? 0xFFFFFFFFu : ((N >> sh) + 1u) << sh;
+    dc.gen = range_gen_;
+    dc.k = k;
+    for (std::uint32_t q = 0; q < n; ++q) {
+      const double v = score(ch[q]);
+      dc.sc[q] = v;
+      offer(ch + q, v);
+    }
+    if (best != nullptr) dc.dirty = static_cast<std::uint32_t>(best - ch);
+    else dc.node = nullptr;
+    return best;
+  }
   if (n == 8) {
     const double s0 = score(ch[0]), s1 = score(ch[1]), s2 = score(ch[2]), s3 = score(ch[3]);
     const double s4 = score(ch[4]), s5 = score(ch[5]), s6 = score(ch[6]), s7 = score(ch[7]);
@@ -764,7 +819,7 @@ std::int32_t Search::iterate_t(const std::int32_t* forced, std::int32_t nforced,
             (nd.visits < expand_visits_ ||
              !expand(static_cast<std::int32_t>(node - nodes_), static_cast<std::int32_t>(w.pos))))
           break;
-        ch = select_inner(node, fresh);
+        ch = select_inner(node, plen - 1, fresh);
         if (ch == nullptr) break;
         take_inner(w, *ch, ep);
         path[plen++] = ch;
@@ -773,6 +828,8 @@ std::int32_t Search::iterate_t(const std::int32_t* forced, std::int32_t nforced,
     }
   }
   bool in_tree = true;
+  if (nforced > 0)  // forced steps change children behind select_inner's caches
+    for (DepthCache& dc : dcache_) dc.node = nullptr;
   while (nforced > 0 && w.cp < cend && (!kCountCells || w.unexplored > 0) && (in_tree || depth(w) < nforced)) {
     const std::int32_t dep = depth(w);
     bool is_forced = dep < nforced;
@@ -865,6 +922,7 @@ std::int32_t Search::iterate_t(const std::int32_t* forced, std::int32_t nforced,
     have_cost_ = true;
     range_ = cmax_ - cmin_;
     krange_ = range_ > 0.0 ? range_ : 1.0;
+    ++range_gen_;
   }
   return nforced;
 }
