@@ -47,14 +47,13 @@ constexpr std::uint32_t kCachedChildren = 8;
 
 /// select_inner's cache for the node last selected from at one depth: its
 /// children's scores at bonus k, valid while the node's visit count stays
-/// below `hi` (the same bonus bucket) and the cost range is that of `gen`.
-/// Only child `dirty` (the one chosen last) changed since.
+/// below `hi` (the same bonus bucket; a change of the cost range empties
+/// every depth's cache). Only child `dirty` (the one chosen last) changed since.
 struct DepthCache {
   const PlannerNode* node;  ///< null: empty
   std::uint32_t hi;
-  std::uint32_t gen;
-  double k;
   std::uint32_t dirty;
+  double k;
   double sc[kCachedChildren];
 };
 
@@ -322,7 +321,6 @@ class Search {
 
   double cmin_ = 0.0, cmax_ = 0.0, range_ = 0.0;
   double krange_ = 1.0;  ///< range_ > 0 ? range_ : 1
-  std::uint32_t range_gen_ = 1;  ///< changes with krange_ (DepthCache::gen)
   DepthCache dcache_[kMaxHorizon] = {};  ///< per depth below the root (select_inner)
   std::uint32_t bonus_filled_ = 0;  ///< st_.bonus[0, bonus_filled_) hold this call's values
   double root_sc_[kRootSlots + 1] = {};      ///< cached scores of the root's children (select_root)
@@ -607,7 +605,7 @@ inline PlannerNode* Search::select_inner(PlannerNode* node, std::int32_t depth, 
     }
   };
   DepthCache& dc = dcache_[depth];
-  if (dc.node == node && p.visits < dc.hi && dc.gen == range_gen_) {
+  if (dc.node == node && p.visits < dc.hi) {
     // the same k as when dc was filled: only the child chosen then has another score
     dc.sc[dc.dirty] = uct_score(dc.k, ch[dc.dirty]);
     if (n == kCachedChildren) {
@@ -636,7 +634,6 @@ inline PlannerNode* Search::select_inner(PlannerNode* node, std::int32_t depth, 
     const std::uint32_t sh = static_cast<std::uint32_t>(31 - __builtin_clz(N)) - 4u;
     dc.node = node;
     dc.hi = N >= (31u << 27) ? 0xFFFFFFFFu : ((N >> sh) + 1u) << sh;
-    dc.gen = range_gen_;
     dc.k = k;
     for (std::uint32_t q = 0; q < n; ++q) {
       const double v = score(ch[q]);
@@ -922,7 +919,7 @@ std::int32_t Search::iterate_t(const std::int32_t* forced, std::int32_t nforced,
     have_cost_ = true;
     range_ = cmax_ - cmin_;
     krange_ = range_ > 0.0 ? range_ : 1.0;
-    ++range_gen_;
+    for (DepthCache& dc : dcache_) dc.node = nullptr;  // k changes with krange_
   }
   return nforced;
 }
