@@ -45,17 +45,34 @@ constexpr std::int32_t kMaxCandidates = 32;
 /// Children scores a depth's cache holds (select_inner): a cell's 8 neighbours.
 constexpr std::uint32_t kCachedChildren = 8;
 
+constexpr std::uint32_t kNoChild = 0xFFFFFFFFu;
+
 /// select_inner's cache for the node last selected from at one depth: its
 /// children's scores at bonus k, valid while the node's visit count stays
 /// below `hi` (the same bonus bucket; a change of the cost range empties
-/// every depth's cache). Only child `dirty` (the one chosen last) changed since.
+/// every depth's cache). Only child `dirty` (the one chosen last) changed
+/// since; `ru` is the choice among the others (kNoChild: none).
 struct DepthCache {
   const PlannerNode* node;  ///< null: empty
   std::uint32_t hi;
   std::uint32_t dirty;
+  std::uint32_t ru;
   double k;
   double sc[kCachedChildren];
 };
+
+/// The first q != skip in [0, n) of the largest sc[q] (strictly larger wins), as
+/// select's scan picks; kNoChild if every other scores -inf or NaN.
+inline std::uint32_t best_except(const double* sc, std::uint32_t n, std::uint32_t skip) noexcept {
+  std::uint32_t best = kNoChild;
+  double best_score = -HUGE_VAL;
+  for (std::uint32_t q = 0; q < n; ++q)
+    if (q != skip && sc[q] > best_score) {
+      best = q;
+      best_score = sc[q];
+    }
+  return best;
+}
 
 inline std::uint64_t rotl(std::uint64_t x, int k) noexcept { return (x << k) | (x >> (64 - k)); }
 
@@ -606,23 +623,18 @@ inline PlannerNode* Search::select_inner(PlannerNode* node, std::int32_t depth, 
   };
   DepthCache& dc = dcache_[depth];
   if (dc.node == node && p.visits < dc.hi) {
-    // the same k as when dc was filled: only the child chosen then has another score
-    dc.sc[dc.dirty] = uct_score(dc.k, ch[dc.dirty]);
-    if (n == kCachedChildren) {
-      const double* const sc = dc.sc;
-      offer(ch, sc[0]);
-      offer(ch + 1, sc[1]);
-      offer(ch + 2, sc[2]);
-      offer(ch + 3, sc[3]);
-      offer(ch + 4, sc[4]);
-      offer(ch + 5, sc[5]);
-      offer(ch + 6, sc[6]);
-      offer(ch + 7, sc[7]);
-    } else {
-      for (std::uint32_t q = 0; q < n; ++q) offer(ch + q, dc.sc[q]);
-    }
-    if (best != nullptr) dc.dirty = static_cast<std::uint32_t>(best - ch);
-    return best;
+    // The same k as when dc was filled: only child j (chosen then) has another
+    // score. The scan's choice is the first child of the largest score over j
+    // and r, the choice among the others, whose scores did not change.
+    const std::uint32_t j = dc.dirty, r = dc.ru;
+    const double sj = uct_score(dc.k, ch[j]);
+    dc.sc[j] = sj;
+    if (r == kNoChild) return sj > -HUGE_VAL ? ch + j : nullptr;
+    const double sr = dc.sc[r];
+    if (sj > sr || (sj == sr && j < r)) return ch + j;
+    dc.dirty = r;
+    dc.ru = best_except(dc.sc, n, r);
+    return ch + r;
   }
   const std::uint32_t N = p.visits;
   const std::uint32_t idx = bonus_index(N);
@@ -640,8 +652,12 @@ inline PlannerNode* Search::select_inner(PlannerNode* node, std::int32_t depth, 
       dc.sc[q] = v;
       offer(ch + q, v);
     }
-    if (best != nullptr) dc.dirty = static_cast<std::uint32_t>(best - ch);
-    else dc.node = nullptr;
+    if (best != nullptr) {
+      dc.dirty = static_cast<std::uint32_t>(best - ch);
+      dc.ru = best_except(dc.sc, n, dc.dirty);
+    } else {
+      dc.node = nullptr;
+    }
     return best;
   }
   if (n == 8) {
