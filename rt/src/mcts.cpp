@@ -54,7 +54,9 @@ constexpr std::uint32_t kNoChild = 0xFFFFFFFFu;
 /// since; `ru` is the choice among the others (kNoChild: none).
 struct DepthCache {
   const PlannerNode* node;  ///< null: empty
+  PlannerNode* first;       ///< its first child
   std::uint32_t hi;
+  std::uint32_t n;          ///< its number of children
   std::uint32_t dirty;
   std::uint32_t ru;
   double k;
@@ -603,6 +605,22 @@ inline PlannerNode* Search::select(PlannerNode* node) noexcept {
 // edges) go in one pass.
 inline PlannerNode* Search::select_inner(PlannerNode* node, std::int32_t depth, bool& fresh) noexcept {
   const PlannerNode& p = *node;
+  DepthCache& dc = dcache_[depth];
+  if (dc.node == node && p.visits < dc.hi) {  // (filled only once every child has a visit)
+    // The same k as when dc was filled: only child j (chosen then) has another
+    // score. The scan's choice is the first child of the largest score over j
+    // and r, the choice among the others, whose scores did not change.
+    PlannerNode* const first = dc.first;
+    const std::uint32_t j = dc.dirty, r = dc.ru;
+    const double sj = uct_score(dc.k, first[j]);
+    dc.sc[j] = sj;
+    if (r == kNoChild) return sj > -HUGE_VAL ? first + j : nullptr;
+    const double sr = dc.sc[r];
+    if (sj > sr || (sj == sr && j < r)) return first + j;
+    dc.dirty = r;
+    dc.ru = best_except(dc.sc, dc.n, r);
+    return first + r;
+  }
   PlannerNode* ch = nodes_ + p.first_child;
   const std::uint32_t n = static_cast<std::uint32_t>(num_children(p));
   if ((p.flags & kAllVisited) == 0) {
@@ -621,21 +639,6 @@ inline PlannerNode* Search::select_inner(PlannerNode* node, std::int32_t depth, 
       best_score = v;
     }
   };
-  DepthCache& dc = dcache_[depth];
-  if (dc.node == node && p.visits < dc.hi) {
-    // The same k as when dc was filled: only child j (chosen then) has another
-    // score. The scan's choice is the first child of the largest score over j
-    // and r, the choice among the others, whose scores did not change.
-    const std::uint32_t j = dc.dirty, r = dc.ru;
-    const double sj = uct_score(dc.k, ch[j]);
-    dc.sc[j] = sj;
-    if (r == kNoChild) return sj > -HUGE_VAL ? ch + j : nullptr;
-    const double sr = dc.sc[r];
-    if (sj > sr || (sj == sr && j < r)) return ch + j;
-    dc.dirty = r;
-    dc.ru = best_except(dc.sc, n, r);
-    return ch + r;
-  }
   const std::uint32_t N = p.visits;
   const std::uint32_t idx = bonus_index(N);
   if (idx >= bonus_filled_) fill_bonus(idx);
@@ -645,6 +648,8 @@ inline PlannerNode* Search::select_inner(PlannerNode* node, std::int32_t depth, 
     // a bonus bucket: k stays for the counts up to the bucket's end (bonus_index)
     const std::uint32_t sh = static_cast<std::uint32_t>(31 - __builtin_clz(N)) - 4u;
     dc.node = node;
+    dc.first = ch;
+    dc.n = n;
     dc.hi = N >= (31u << 27) ? 0xFFFFFFFFu : ((N >> sh) + 1u) << sh;
     dc.k = k;
     for (std::uint32_t q = 0; q < n; ++q) {
