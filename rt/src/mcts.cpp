@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstring>
+#include <type_traits>
 
 #include "cost_to_go_internal.hpp"
 #include "planner_internal.hpp"
@@ -286,11 +287,12 @@ class Search {
     }
     step_into(w, cell, fl, ep);
   }
-  /// take() for a child of a node below the root.
+  /// take() for a child of a node below the root; kJumps: it may be a jump (deep_jumps > 0).
+  template <bool kJumps>
   void take_inner(Walk& w, const PlannerNode& c, std::uint32_t ep) noexcept {
     const std::int32_t cell = c.cell;
     double fl;
-    if (c.dir != kDirJump) {
+    if (!kJumps || c.dir != kDirJump) {
       fl = fl1_[c.dir + 1];
     } else {
       const std::int32_t pos = static_cast<std::int32_t>(w.pos);
@@ -831,17 +833,25 @@ std::int32_t Search::iterate_t(const std::int32_t* forced, std::int32_t nforced,
       take(w, *ch, ep);
       path[plen++] = ch;
       node = ch;
-      while (!fresh && w.cp < cend && (!kCountCells || w.unexplored > 0)) {
-        const PlannerNode& nd = *node;
-        if (nd.first_child < 0 &&
-            (nd.visits < expand_visits_ ||
-             !expand(static_cast<std::int32_t>(node - nodes_), static_cast<std::int32_t>(w.pos))))
-          break;
-        ch = select_inner(node, plen - 1, fresh);
-        if (ch == nullptr) break;
-        take_inner(w, *ch, ep);
-        path[plen++] = ch;
-        node = ch;
+      // kJumps: deep_jumps > 0 (jump children below the root)
+      const auto descend = [&](auto jumps) noexcept {
+        while (!fresh && w.cp < cend && (!kCountCells || w.unexplored > 0)) {
+          const PlannerNode& nd = *node;
+          if (nd.first_child < 0 &&
+              (nd.visits < expand_visits_ ||
+               !expand(static_cast<std::int32_t>(node - nodes_), static_cast<std::int32_t>(w.pos))))
+            break;
+          ch = select_inner(node, plen - 1, fresh);
+          if (ch == nullptr) break;
+          take_inner<decltype(jumps)::value>(w, *ch, ep);
+          path[plen++] = ch;
+          node = ch;
+        }
+      };
+      if (deep_jumps_ > 0) {
+        descend(std::true_type{});
+      } else {
+        descend(std::false_type{});
       }
     }
   }
