@@ -950,3 +950,34 @@ TEST(Mcts, PinnedSearchResultsOnSeedsAndStates) {
     if (c.o.expand_visits == 1) EXPECT_GT(st.max_nodes, kMaxNodes - 30) << c.name;  // and a full pool
   }
 }
+
+// The same pinning on maps where every cell is alike (mu, T and the cell's
+// sides equal): many plans cost the same, so children of equal mean and
+// visits tie on the UCT score and the first of them must win, in the scan and
+// in select_inner's depth caches alike (tie rule, cache hits and refills).
+// The hashes are those of the planner before the depth caches (549fd22).
+TEST(Mcts, PinnedSearchResultsOnUniformMaps) {
+  struct Case {
+    const char* name;
+    std::int32_t nx, ny, uav;
+    PlannerOptions o;
+    std::int64_t its;
+    std::uint64_t expect;
+  };
+  const Case cases[] = {
+      {"mcts 21x21 from the centre", 21, 21, 220, default_mcts_options(), 20000, 0xca802680a2c59d87ull},
+      {"mcts 21x21, no random rollout steps", 21, 21, 220,
+       with(default_mcts_options(), [](PlannerOptions& o) { o.rollout_random = 0.0; }), 20000, 0x6585efad275b6baaull},
+      {"mctsjump 15x15, exploration 1", 15, 15, 112,
+       with(default_mcts_jump_options(), [](PlannerOptions& o) { o.exploration = 1.0; }), 20000, 0x24f0e82d1847d05full},
+  };
+  for (const Case& c : cases) {
+    Instance I{c.nx, c.ny, 80.0, 80.0, 10.0, {}, {}, {}, c.uav};
+    I.mu.assign(static_cast<std::size_t>(c.nx * c.ny), 0.05);
+    I.T.assign(static_cast<std::size_t>(c.nx * c.ny), 1.0);
+    I.explored.assign(static_cast<std::size_t>(c.nx * c.ny), 0);
+    MissionStats st;
+    const std::uint64_t h = mission_hash(I, c.o, c.its, 3, 17u, &st);
+    EXPECT_EQ(h, c.expect) << c.name << ": 0x" << std::hex << h << "ull";
+  }
+}
