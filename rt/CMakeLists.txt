@@ -26,7 +26,8 @@ else()
 endif()
 # No rt function's frame may take half of the Cortex-M7 images' 12 KiB stack
 # (GCC, optimized builds; -Werror makes it a compile error; the largest now:
-# plan_mcts, 2,736 bytes on x86-64, 2,552 on the M7). The whole depth of
+# plan_mcts, 4,944 bytes on x86-64, 4,520 on the M7 by -fstack-usage, of
+# which 2,080 / 1,920 are the search's per-depth score caches). The whole depth of
 # every call is checked at run time by tests/test_stack_depth.cpp.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND NOT SARRT_SANITIZE)
   target_compile_options(sarrt PRIVATE $<$<CONFIG:Release>:-Wstack-usage=6144>)

@@ -8,8 +8,9 @@
 // region of kRegionBytes with an inaccessible guard below it; the deepest
 // byte the call wrote, measured from the thread function's own frame, must
 // stay within the budget: the M7 images' 12 KiB stack (targets/cortex-m7/
-// h743.ld STACK_SIZE; the deepest call takes about as much on x86-64,
-// 6,247 bytes, as on the M7, 6,360 measured), more in sanitizer builds
+// h743.ld STACK_SIZE; the deepest call, plan, takes 8,359 bytes on x86-64
+// and 6,831 on aarch64 with the planner's depth caches; 6,360 were measured
+// on the M7 before them, about 1.9 KB less), more in sanitizer builds
 // (redzones around the locals). The
 // region is much larger than the budget, so a large local is measured and
 // reported, not a crash. On the committed pack rt16x12 (both parts), warm
@@ -38,7 +39,7 @@ constexpr std::size_t kM7StackBytes = 12u * 1024u;
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
 constexpr std::size_t kBudget = 2u * kM7StackBytes;  // redzones around every local (asan preset: 8,280 bytes)
 #else
-constexpr std::size_t kBudget = kM7StackBytes;  // x86-64 release 6,247 bytes, debug (-O0) 5,167; aarch64 4,799
+constexpr std::size_t kBudget = kM7StackBytes;  // x86-64 release 8,359 bytes, aarch64 6,831 (plan)
 #endif
 constexpr std::size_t kRegionBytes = 1024u * 1024u;  // the thread's stack: room to measure a large frame
 constexpr std::size_t kGuardBytes = 64u * 1024u;     // PROT_NONE below it
