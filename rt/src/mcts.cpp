@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstring>
+#include <type_traits>
 
 #include "cost_to_go_internal.hpp"
 #include "planner_internal.hpp"
@@ -41,6 +42,40 @@ static_assert(kBonusExact + 16 * 23 <= kBonusTable, "bonus table holds the exact
 
 /// Jump candidates of the nodes below the root (deep_jumps > 0).
 constexpr std::int32_t kMaxCandidates = 32;
+
+/// Children scores a depth's cache holds (select_inner): a cell's 8 neighbours.
+constexpr std::uint32_t kCachedChildren = 8;
+
+constexpr std::uint32_t kNoChild = 0xFFFFFFFFu;
+
+/// select_inner's cache for the node last selected from at one depth: its
+/// children's scores at bonus k, valid while the node's visit count stays
+/// below `hi` (the same bonus bucket; a change of the cost range empties
+/// every depth's cache). Only child `dirty` (the one chosen last) changed
+/// since; `ru` is the choice among the others (kNoChild: none).
+struct DepthCache {
+  const PlannerNode* node;  ///< null: empty
+  PlannerNode* first;       ///< its first child
+  std::uint32_t hi;
+  std::uint32_t n;          ///< its number of children
+  std::uint32_t dirty;
+  std::uint32_t ru;
+  double k;
+  double sc[kCachedChildren];
+};
+
+/// The first q != skip in [0, n) of the largest sc[q] (strictly larger wins), as
+/// select's scan picks; kNoChild if every other scores -inf or NaN.
+inline std::uint32_t best_except(const double* sc, std::uint32_t n, std::uint32_t skip) noexcept {
+  std::uint32_t best = kNoChild;
+  double best_score = -HUGE_VAL;
+  for (std::uint32_t q = 0; q < n; ++q)
+    if (q != skip && sc[q] > best_score) {
+      best = q;
+      best_score = sc[q];
+    }
+  return best;
+}
 
 inline std::uint64_t rotl(std::uint64_t x, int k) noexcept { return (x << k) | (x >> (64 - k)); }
 
@@ -184,6 +219,7 @@ class Search {
   void greedy_sort(std::int32_t* cells, std::uint8_t* dirs, std::int32_t k, std::int32_t from) const noexcept;
   bool expand(std::int32_t node, std::int32_t pos) noexcept;
   [[gnu::always_inline]] PlannerNode* select(PlannerNode* p) noexcept;
+  [[gnu::always_inline]] PlannerNode* select_inner(PlannerNode* p, std::int32_t depth, bool& fresh) noexcept;
   [[gnu::always_inline]] PlannerNode* select_root(double k) noexcept;
   [[gnu::noinline, gnu::cold]] void fill_bonus(std::uint32_t idx) noexcept;
   /// The bonus-table entry of visit count N (0 stands for 1): N below kBonusExact, else
@@ -251,6 +287,19 @@ class Search {
     }
     step_into(w, cell, fl, ep);
   }
+  /// take() for a child of a node below the root; kJumps: it may be a jump (deep_jumps > 0).
+  template <bool kJumps>
+  void take_inner(Walk& w, const PlannerNode& c, std::uint32_t ep) noexcept {
+    const std::int32_t cell = c.cell;
+    double fl;
+    if (!kJumps || c.dir != kDirJump) {
+      fl = fl1_[c.dir + 1];
+    } else {
+      const std::int32_t pos = static_cast<std::int32_t>(w.pos);
+      fl = lat_.flight_ij(cell % lat_.nx - pos % lat_.nx, cell / lat_.nx - pos / lat_.nx);
+    }
+    step_into(w, cell, fl, ep);
+  }
   std::int32_t depth(const Walk& w) const noexcept { return static_cast<std::int32_t>(w.cp - cells_); }
   /// Direction from pos to c if c is one of its 8 neighbours, else -1.
   std::int32_t dir_to(std::intptr_t from, std::int32_t c) const noexcept {
@@ -293,6 +342,7 @@ class Search {
 
   double cmin_ = 0.0, cmax_ = 0.0, range_ = 0.0;
   double krange_ = 1.0;  ///< range_ > 0 ? range_ : 1
+  DepthCache dcache_[kMaxHorizon] = {};  ///< per depth below the root (select_inner)
   std::uint32_t bonus_filled_ = 0;  ///< st_.bonus[0, bonus_filled_) hold this call's values
   double root_sc_[kRootSlots + 1] = {};      ///< cached scores of the root's children (select_root)
   std::uint8_t root_win_[2 * kRootSlots] = {};  ///< tournament: winner per match, leaves at root_leaves_ + q
@@ -548,6 +598,100 @@ inline PlannerNode* Search::select(PlannerNode* node) noexcept {
   return best;
 }
 
+// select() for a node below the root (the same choice, fewer steps): the
+// first unvisited child in child order, else the first child of the largest
+// score (strictly larger wins), four per pass; null if every child scores
+// -inf (closed) or NaN. fresh: the child returned has no visit yet. The bonus
+// entry is read only once every child has a visit (the table's values do not
+// depend on when they are filled). Eight children (a cell off the lattice's
+// edges) go in one pass.
+inline PlannerNode* Search::select_inner(PlannerNode* node, std::int32_t depth, bool& fresh) noexcept {
+  const PlannerNode& p = *node;
+  DepthCache& dc = dcache_[depth];
+  if (dc.node == node && p.visits < dc.hi) {  // (filled only once every child has a visit)
+    // The same k as when dc was filled: only child j (chosen then) has another
+    // score. The scan's choice is the first child of the largest score over j
+    // and r, the choice among the others, whose scores did not change.
+    PlannerNode* const first = dc.first;
+    const std::uint32_t j = dc.dirty, r = dc.ru;
+    const double sj = uct_score(dc.k, first[j]);
+    dc.sc[j] = sj;
+    if (r == kNoChild) return sj > -HUGE_VAL ? first + j : nullptr;
+    const double sr = dc.sc[r];
+    if (sj > sr || (sj == sr && j < r)) return first + j;
+    dc.dirty = r;
+    dc.ru = best_except(dc.sc, dc.n, r);
+    return first + r;
+  }
+  PlannerNode* ch = nodes_ + p.first_child;
+  const std::uint32_t n = static_cast<std::uint32_t>(num_children(p));
+  if ((p.flags & kAllVisited) == 0) {
+    for (std::uint32_t q = 0; q < n; ++q)
+      if (ch[q].visits == 0) {
+        fresh = true;
+        return ch + q;
+      }
+    node->flags = static_cast<std::uint8_t>(p.flags | kAllVisited);
+  }
+  PlannerNode* best = nullptr;
+  double best_score = -HUGE_VAL;
+  const auto offer = [&](PlannerNode* c, double v) noexcept {
+    if (v > best_score) {
+      best = c;
+      best_score = v;
+    }
+  };
+  const std::uint32_t N = p.visits;
+  const std::uint32_t idx = bonus_index(N);
+  if (idx >= bonus_filled_) fill_bonus(idx);
+  const double k = st_.bonus[idx] * krange_;
+  const auto score = [k](const PlannerNode& c) noexcept { return uct_score(k, c); };
+  if (n <= kCachedChildren && N >= static_cast<std::uint32_t>(kBonusExact)) {
+    // a bonus bucket: k stays for the counts up to the bucket's end (bonus_index)
+    const std::uint32_t sh = static_cast<std::uint32_t>(31 - __builtin_clz(N)) - 4u;
+    dc.node = node;
+    dc.first = ch;
+    dc.n = n;
+    dc.hi = N >= (31u << 27) ? 0xFFFFFFFFu : ((N >> sh) + 1u) << sh;
+    dc.k = k;
+    for (std::uint32_t q = 0; q < n; ++q) {
+      const double v = score(ch[q]);
+      dc.sc[q] = v;
+      offer(ch + q, v);
+    }
+    if (best != nullptr) {
+      dc.dirty = static_cast<std::uint32_t>(best - ch);
+      dc.ru = best_except(dc.sc, n, dc.dirty);
+    } else {
+      dc.node = nullptr;
+    }
+    return best;
+  }
+  if (n == 8) {
+    const double s0 = score(ch[0]), s1 = score(ch[1]), s2 = score(ch[2]), s3 = score(ch[3]);
+    const double s4 = score(ch[4]), s5 = score(ch[5]), s6 = score(ch[6]), s7 = score(ch[7]);
+    offer(ch, s0);
+    offer(ch + 1, s1);
+    offer(ch + 2, s2);
+    offer(ch + 3, s3);
+    offer(ch + 4, s4);
+    offer(ch + 5, s5);
+    offer(ch + 6, s6);
+    offer(ch + 7, s7);
+    return best;
+  }
+  PlannerNode* const stop = ch + n;
+  for (std::uint32_t r = n & 3u; r > 0; --r, ++ch) offer(ch, score(*ch));
+  for (; ch != stop; ch += 4) {
+    const double s0 = score(ch[0]), s1 = score(ch[1]), s2 = score(ch[2]), s3 = score(ch[3]);
+    offer(ch, s0);
+    offer(ch + 1, s1);
+    offer(ch + 2, s2);
+    offer(ch + 3, s3);
+  }
+  return best;
+}
+
 void Search::fill_bonus(std::uint32_t idx) noexcept {
   for (std::uint32_t q = bonus_filled_; q <= idx; ++q) {
     // the count entry q stands for: q itself (entry 0: 1), or bucket q's lowest count m << (e - 4)
@@ -680,21 +824,40 @@ std::int32_t Search::iterate_t(const std::int32_t* forced, std::int32_t nforced,
   PlannerNode* node = nodes_;
   // Tree policy, with the forced actions first (seed iterations) or without
   // (every other iteration: the same steps, fewer tests); then the rollout.
-  while (nforced == 0 && w.cp < cend && (!kCountCells || w.unexplored > 0)) {
-    const PlannerNode& nd = *node;
-    if (nd.first_child < 0 &&
-        ((node != nodes_ && nd.visits < expand_visits_) ||
-         !expand(static_cast<std::int32_t>(node - nodes_), static_cast<std::int32_t>(w.pos))))
-      break;
-    PlannerNode* const ch = select(node);
-    if (ch == nullptr) break;
-    const bool fresh = ch->visits == 0;
-    take(w, *ch, ep);
-    path[plen++] = ch;
-    node = ch;
-    if (fresh) break;
+  // The root (expanded whatever its visits), then the nodes below it.
+  if (nforced == 0 && w.cp < cend && (!kCountCells || w.unexplored > 0) &&
+      (nodes_[0].first_child >= 0 || expand(0, static_cast<std::int32_t>(w.pos)))) {
+    PlannerNode* ch = select(nodes_);
+    if (ch != nullptr) {
+      bool fresh = ch->visits == 0;
+      take(w, *ch, ep);
+      path[plen++] = ch;
+      node = ch;
+      // kJumps: deep_jumps > 0 (jump children below the root)
+      const auto descend = [&](auto jumps) noexcept {
+        while (!fresh && w.cp < cend && (!kCountCells || w.unexplored > 0)) {
+          const PlannerNode& nd = *node;
+          if (nd.first_child < 0 &&
+              (nd.visits < expand_visits_ ||
+               !expand(static_cast<std::int32_t>(node - nodes_), static_cast<std::int32_t>(w.pos))))
+            break;
+          ch = select_inner(node, plen - 1, fresh);
+          if (ch == nullptr) break;
+          take_inner<decltype(jumps)::value>(w, *ch, ep);
+          path[plen++] = ch;
+          node = ch;
+        }
+      };
+      if (deep_jumps_ > 0) {
+        descend(std::true_type{});
+      } else {
+        descend(std::false_type{});
+      }
+    }
   }
   bool in_tree = true;
+  if (nforced > 0)  // forced steps change children behind select_inner's caches
+    for (DepthCache& dc : dcache_) dc.node = nullptr;
   while (nforced > 0 && w.cp < cend && (!kCountCells || w.unexplored > 0) && (in_tree || depth(w) < nforced)) {
     const std::int32_t dep = depth(w);
     bool is_forced = dep < nforced;
@@ -787,6 +950,7 @@ std::int32_t Search::iterate_t(const std::int32_t* forced, std::int32_t nforced,
     have_cost_ = true;
     range_ = cmax_ - cmin_;
     krange_ = range_ > 0.0 ? range_ : 1.0;
+    for (DepthCache& dc : dcache_) dc.node = nullptr;  // k changes with krange_
   }
   return nforced;
 }
