@@ -16,7 +16,9 @@
 //
 // Run: build/<dir>/bench/bench_ldl [--small] [--benchmark_filter=...]
 // Prints the medians of 15 repetitions and, at the end, the ratios
-// ours/CHOLMOD and selinv/factor.
+// ours/CHOLMOD, selinv/factor and ours/frozen (bench_ldl_frozen.hpp: the
+// kernels at the start of the third kernel pass; the setup checks that
+// ours give the same bits).
 #include <benchmark/benchmark.h>
 #include <cholmod.h>
 
@@ -31,6 +33,7 @@
 #include <string>
 #include <vector>
 
+#include "bench_ldl_frozen.hpp"
 #include "icount.hpp"
 #include "sarrt/ldl.hpp"
 
@@ -258,6 +261,20 @@ std::unique_ptr<Setup> make_setup(int nx, int ny, bool nested_dissection) {
       max_l = std::max(max_l, std::abs(Lcx[Lcp[j] + t]));
     }
   }
+  // Check: ldl_factor and ldl_selinv give the same bits as their frozen
+  // copies (bench_ldl_frozen.hpp): the same operations in the same order.
+  {
+    std::vector<double> Fa = S->V0;
+    if (ldl_frozen::ldl_factor(S->pat(), Setup::one(Fa), S->work(), 0.0, &failed) != sarrt::Status::kOk)
+      die("frozen ldl_factor failed");
+    if (std::memcmp(Fa.data(), S->Vf.data(), sizeof(double) * Fa.size()) != 0)
+      die("ldl_factor differs from its frozen copy (bench_ldl_frozen.hpp) in some bit");
+    std::vector<double> Sa = S->Vf, Sb = S->Vf;
+    sarrt::ldl_selinv(S->pat(), Setup::one(Sa), S->work());
+    ldl_frozen::ldl_selinv(S->pat(), Setup::one(Sb), S->work());
+    if (std::memcmp(Sa.data(), Sb.data(), sizeof(double) * Sa.size()) != 0)
+      die("ldl_selinv differs from its frozen copy (bench_ldl_frozen.hpp) in some bit");
+  }
   // Check: the selected inverse agrees with the reference kernel's (they sum
   // in different orders) to 1e-10 of the largest entry.
   {
@@ -372,6 +389,17 @@ void register_all(Setup* S) {
       benchmark::DoNotOptimize(V.data());
     }
   });
+  reg("frozen_factor", [S](benchmark::State& st) {
+    std::vector<double> V = S->V0;
+    for (auto _ : st) {
+      st.PauseTiming();
+      std::memcpy(V.data(), S->V0.data(), sizeof(double) * V.size());
+      st.ResumeTiming();
+      if (ldl_frozen::ldl_factor(S->pat(), Setup::one(V), S->work(), 0.0, nullptr) != sarrt::Status::kOk)
+        die("factor");
+      benchmark::DoNotOptimize(V.data());
+    }
+  });
   reg("ours_fill+factor", [S](benchmark::State& st) {
     std::vector<double> V = S->V0;
     for (auto _ : st) {
@@ -412,6 +440,16 @@ void register_all(Setup* S) {
       benchmark::DoNotOptimize(V.data());
     }
   });
+  reg("frozen_selinv", [S](benchmark::State& st) {
+    std::vector<double> V = S->Vf;
+    for (auto _ : st) {
+      st.PauseTiming();
+      std::memcpy(V.data(), S->Vf.data(), sizeof(double) * V.size());
+      st.ResumeTiming();
+      ldl_frozen::ldl_selinv(S->pat(), Setup::one(V), S->work());
+      benchmark::DoNotOptimize(V.data());
+    }
+  });
   reg("ours_solve", [S](benchmark::State& st) {
     std::vector<double> b(static_cast<std::size_t>(S->P.n), 1.0);
     for (auto _ : st) {
@@ -441,6 +479,10 @@ void icount_all(Setup* S) {
     if (sarrt::ldl_factor_reference(S->pat(), Setup::one(V), S->work(), 0.0, nullptr) != sarrt::Status::kOk)
       die("factor");
   });
+  region("frozen_factor", &S->V0, [&] {
+    if (ldl_frozen::ldl_factor(S->pat(), Setup::one(V), S->work(), 0.0, nullptr) != sarrt::Status::kOk)
+      die("factor");
+  });
   region("cholmod_simplicial", nullptr, [&] {
     if (!cholmod_factorize(S->A, S->Ls, &S->c)) die("cholmod_factorize");
   });
@@ -448,6 +490,7 @@ void icount_all(Setup* S) {
     if (!cholmod_factorize(S->A, S->Lsn, &S->c)) die("cholmod_factorize");
   });
   region("ours_selinv", &S->Vf, [&] { sarrt::ldl_selinv(S->pat(), Setup::one(V), S->work()); });
+  region("frozen_selinv", &S->Vf, [&] { ldl_frozen::ldl_selinv(S->pat(), Setup::one(V), S->work()); });
   region("ref_selinv", &S->Vf, [&] { sarrt::ldl_selinv_reference(S->pat(), Setup::one(V), S->work()); });
   std::vector<double> b(static_cast<std::size_t>(S->P.n), 1.0);
   region("ours_solve", nullptr, [&] { sarrt::ldl_solve(S->pat(), Setup::one(S->Vf), b.data()); });
@@ -499,9 +542,9 @@ int main(int argc, char** argv) {
   for (int v = 0; v < 3; ++v) {
     const auto& med = v == 0 ? rep.median_ms : v == 1 ? rep.median_cpu_ms : rep.min_ms;
     std::printf("\n%s time (ms) over the repetitions, and ratios\n", what[v]);
-    std::printf("%-12s %9s %9s %9s %9s %9s %9s %9s  %13s %13s %13s %13s %13s\n", "matrix", "ours", "ref",
+    std::printf("%-12s %9s %9s %9s %9s %9s %9s %9s  %13s %13s %13s %13s %13s %13s %13s\n", "matrix", "ours", "ref",
                 "fill+ours", "ch.simpl", "ch.super", "selinv", "ref.sel", "ours/ch.simpl", "ref/ch.simpl",
-                "ours/ch.best", "selinv/ours", "ref.sel/ref");
+                "ours/ch.best", "selinv/ours", "ref.sel/ref", "ours/frozen", "sel/frozen");
     for (auto& s : setups()) {
       auto get = [&](const char* what) {
         const auto it = med.find(std::string(what) + "/" + s->name);
@@ -509,9 +552,10 @@ int main(int argc, char** argv) {
       };
       const double f = get("ours_factor"), fr = get("ref_factor"), ff = get("ours_fill+factor"),
                    cs = get("cholmod_simplicial"), cn = get("cholmod_supernodal"), si = get("ours_selinv"),
-                   sr = get("ref_selinv");
-      std::printf("%-12s %9.3f %9.3f %9.3f %9.3f %9.3f %9.3f %9.3f  %13.2f %13.2f %13.2f %13.2f %13.2f\n",
-                  s->name.c_str(), f, fr, ff, cs, cn, si, sr, f / cs, fr / cs, f / std::min(cs, cn), si / f, sr / fr);
+                   sr = get("ref_selinv"), fz = get("frozen_factor"), sz = get("frozen_selinv");
+      std::printf("%-12s %9.3f %9.3f %9.3f %9.3f %9.3f %9.3f %9.3f  %13.2f %13.2f %13.2f %13.2f %13.2f %13.2f %13.2f\n",
+                  s->name.c_str(), f, fr, ff, cs, cn, si, sr, f / cs, fr / cs, f / std::min(cs, cn), si / f, sr / fr,
+                  f / fz, si / sz);
     }
   }
   benchmark::Shutdown();

@@ -86,12 +86,35 @@ inline double group_value(const Group& g, int32_t u) noexcept {
 // one per row and column. The order depends on the pattern alone; the
 // per-row loops have no dependence between rows (the compiler may vectorize
 // them: with -ffp-contract=off and no reassociation that changes no bit).
+// panel_update for a panel of HW < 4 columns (no groups of four): the same
+// operations as panel_wide's head path, without its setup (most panels of a
+// sparse factor are one column wide).
+template <int HW>
+inline double panel_narrow(const LdlPattern& pat, const LdlValues& V, const double* D, int32_t k0, int32_t base,
+                           const std::uint16_t* rows, int32_t m, double* x, double d) noexcept {
+  Group h{};
+  for (int32_t c = 0; c < HW; ++c) {
+    const double* const col = ldl_column(V, pat, k0 + c) + (base + (HW - 1 - c));
+    const double a = col[0];
+    h.t[c] = a * D[k0 + c];
+    h.e[c] = col + 1;
+    d -= h.t[c] * a;
+  }
+  const std::uint16_t* const r = rows + 1;
+  const int32_t len = m - 1;
+#pragma GCC unroll 4  // sequential semantics: the same operations, in order
+  for (int32_t u = 0; u < len; ++u) x[r[u]] -= head_value_t<HW>(h, u);
+  return d;
+}
+
+__attribute__((noinline)) double panel_wide(const LdlPattern& pat, const LdlValues& V, const double* D, int32_t k0,
+                                            int32_t kl, int32_t s, double* x, double d) noexcept;
+
 inline double panel_update(const LdlPattern& pat, const LdlValues& V, const double* D, int32_t k0, int32_t kl,
                            int32_t s, double* x, double d) noexcept {
   const int32_t* const Lp = pat.Lp;
   const int32_t m = Lp[kl + 1] - s;  // rows from j on
   const int32_t base = s - Lp[kl];
-  const std::uint16_t* const rows = pat.Li + s;
   const int32_t w = kl - k0 + 1;
   if (m == 1) {  // row j only
     for (int32_t k = k0; k <= kl; ++k) {
@@ -101,6 +124,22 @@ inline double panel_update(const LdlPattern& pat, const LdlValues& V, const doub
     }
     return d;
   }
+  switch (w) {
+    case 1: return panel_narrow<1>(pat, V, D, k0, base, pat.Li + s, m, x, d);
+    case 2: return panel_narrow<2>(pat, V, D, k0, base, pat.Li + s, m, x, d);
+    case 3: return panel_narrow<3>(pat, V, D, k0, base, pat.Li + s, m, x, d);
+    default: return panel_wide(pat, V, D, k0, kl, s, x, d);
+  }
+}
+
+// panel_update for panels of four or more columns (m > 1).
+double panel_wide(const LdlPattern& pat, const LdlValues& V, const double* D, int32_t k0, int32_t kl, int32_t s,
+                  double* x, double d) noexcept {
+  const int32_t* const Lp = pat.Lp;
+  const int32_t m = Lp[kl + 1] - s;  // rows from j on
+  const int32_t base = s - Lp[kl];
+  const std::uint16_t* const rows = pat.Li + s;
+  const int32_t w = kl - k0 + 1;
   const int32_t hw = w & 3;       // head columns k0 .. k0 + hw - 1
   const int32_t ng = w >> 2;      // then ng groups of four
   double acc[kChunk];
