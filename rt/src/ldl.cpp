@@ -337,26 +337,39 @@ struct Indirect {
   int32_t operator()(int32_t v) const noexcept { return off[v]; }
 };
 
-// ldl_detail::record_offsets unrolled by four (the same offsets; one loop
-// test per four entries of column k).
-inline void record_offsets4(const std::uint16_t* Li, int32_t q0, int32_t len, const int32_t* mark,
-                            int32_t* off) noexcept {
-  const std::uint16_t* const rows = Li + q0;
-  int32_t cnt = 0, q = 0;
-  for (; q + 4 <= len; q += 4) {
-    off[cnt] = q;
-    cnt += mark[rows[q]];
-    off[cnt] = q + 1;
-    cnt += mark[rows[q + 1]];
-    off[cnt] = q + 2;
-    cnt += mark[rows[q + 2]];
-    off[cnt] = q + 3;
-    cnt += mark[rows[q + 3]];
+// The offsets of rows inside column k by a row -> offset map of one column
+// c0 whose rows are c0 + 1 .. k, then exactly the rows of column k (c0 is
+// the first column of k's supernode): pos[r] = offset of r in column c0 for
+// the rows r of column c0 (other entries of pos are not read), so the
+// offset of r in column k is pos[r] - (k - c0). The map of one column is
+// kept between groups (PosCache); refilling it costs one pass over column c0.
+struct PosCache {
+  int32_t* pos;    // [n]
+  int32_t col;     // the column c0 whose map pos holds, -1 if none
+};
+
+// off[v] = offset in column k (first column of its supernode: c0) of the
+// row rows[v], v < count; the rows are rows of column k.
+inline void pos_offsets(const LdlPattern& pat, PosCache& pc, int32_t c0, int32_t k, const std::uint16_t* rows,
+                        int32_t count, int32_t* off) noexcept {
+  if (pc.col != c0) {
+    const std::uint16_t* const r0 = pat.Li + pat.Lp[c0];
+    const int32_t len0 = pat.Lp[c0 + 1] - pat.Lp[c0];
+    int32_t* const pos = pc.pos;
+    int32_t q = 0;
+    for (; q + 4 <= len0; q += 4) {
+      pos[r0[q]] = q;
+      pos[r0[q + 1]] = q + 1;
+      pos[r0[q + 2]] = q + 2;
+      pos[r0[q + 3]] = q + 3;
+    }
+    for (; q < len0; ++q) pos[r0[q]] = q;
+    pc.col = c0;
   }
-  for (; q < len; ++q) {
-    off[cnt] = q;
-    cnt += mark[rows[q]];
-  }
+  const int32_t* const pos = pc.pos;
+  const int32_t d = k - c0;
+#pragma GCC unroll 4  // sequential semantics: the same operations, in order
+  for (int32_t v = 0; v < count; ++v) off[v] = pos[rows[v]] - d;
 }
 
 // Z += S(R,R) Lt for one chain column kt at position v of R (S(kt,kt) = skk,
@@ -520,10 +533,10 @@ inline void block_chain(const LdlPattern& pat, const LdlValues& V, const double*
 
 // Z = S(R,R) Lt over the m rows R of the group (positions ascending; the
 // columns of R in chains of consecutive supernode columns, which share one
-// index map). mark[] flags the rows of R.
+// index map). first[k] is the first column of k's supernode.
 template <int W>
 void block_update(const LdlPattern& pat, const LdlValues& V, const double* D, const std::uint16_t* R, int32_t m,
-                  const int32_t* mark, int32_t* off, const double* Lt, double* Z) noexcept {
+                  const int32_t* first, PosCache& pc, int32_t* off, const double* Lt, double* Z) noexcept {
   const int32_t* const Lp = pat.Lp;
   const std::uint16_t* const Li = pat.Li;
   const int32_t n = pat.n;
@@ -537,7 +550,7 @@ void block_update(const LdlPattern& pat, const LdlValues& V, const double* D, co
     if (len == m - s - 1) {
       block_chain<W>(pat, V, D, Direct{}, k, chain, s, m, Lt, Z);
     } else {
-      record_offsets4(Li, q0, len, mark, off);
+      pos_offsets(pat, pc, first[k], k, R + s + 1, m - s - 1, off);
       block_chain<W>(pat, V, D, Indirect{off}, k, chain, s, m, Lt, Z);
     }
     s += chain;
@@ -605,17 +618,15 @@ void block_finish(const LdlPattern& pat, const LdlValues& V, double* D, int32_t 
 }
 
 template <int W>
-void selinv_group(const LdlPattern& pat, const LdlValues& V, double* D, int32_t g1, int32_t* mark, int32_t* off,
-                  double* x) noexcept {
+void selinv_group(const LdlPattern& pat, const LdlValues& V, double* D, int32_t g1, const int32_t* first,
+                  PosCache& pc, int32_t* off, double* x) noexcept {
   const int32_t p0 = pat.Lp[g1];
   const int32_t m = pat.Lp[g1 + 1] - p0;
   const std::uint16_t* const R = pat.Li + p0;
-  for (int32_t u = 0; u < m; ++u) mark[R[u]] = 1;
   if (W == 1) {  // one column: L(R,j) read in place, Z = x[0 .. m)
     double* const lj = ldl_column(V, pat, g1);
     for (int32_t u = 0; u < m; ++u) x[u] = 0.0;  // an earlier group's Lt may be there
-    block_update<1>(pat, V, D, R, m, mark, off, lj, x);
-    for (int32_t u = 0; u < m; ++u) mark[R[u]] = 0;
+    block_update<1>(pat, V, D, R, m, first, pc, off, lj, x);
     double sjj = 1.0 / D[g1];
     for (int32_t u = 0; u < m; ++u) {
       const double sij = -x[u];
@@ -634,8 +645,7 @@ void selinv_group(const LdlPattern& pat, const LdlValues& V, double* D, int32_t 
     const double* const rc = ldl_column(V, pat, g0 + c) + (W - 1 - c);
     for (int32_t u = 0; u < m; ++u) Lt[u * W + c] = rc[u];
   }
-  block_update<W>(pat, V, D, R, m, mark, off, Lt, Z);
-  for (int32_t u = 0; u < m; ++u) mark[R[u]] = 0;
+  block_update<W>(pat, V, D, R, m, first, pc, off, Lt, Z);
   block_finish<W>(pat, V, D, g1, m, Lt, Z);
 }
 
@@ -662,9 +672,13 @@ void ldl_selinv(const LdlPattern& pat, const LdlValues& V, const LdlWork& work) 
   const int32_t* const Lp = pat.Lp;
   const std::uint16_t* const Li = pat.Li;
   double* const D = V.seg[0];
-  int32_t* const mark = work.iw;      // [n] 1 at the rows of R
-  int32_t* const off = work.iw + n;   // [n] their offsets inside a column k
-  for (int32_t i = 0; i < n; ++i) mark[i] = 0;
+  PosCache pc{work.iw, -1};               // [n] row -> offset map of one column
+  int32_t* const off = work.iw + n;       // [n] offsets of rows of R inside a column k
+  int32_t* const first = work.iw + 2 * static_cast<std::int64_t>(n);  // [n] first column of each supernode
+  for (int32_t k = 0, k0 = 0; k < n; ++k) {
+    first[k] = k0;
+    if (!joins_next(Lp, Li, n, k)) k0 = k + 1;
+  }
   int32_t used = 0;  // x[0 .. used) written by the groups (left zero at the end)
   int32_t j = n - 1;
   while (j >= 0) {
@@ -675,10 +689,10 @@ void ldl_selinv(const LdlPattern& pat, const LdlValues& V, const LdlWork& work) 
     while (W > 1 && 2 * static_cast<std::int64_t>(m) * W > n) W /= 2;
     if (W > 1 && 2 * m * W > used) used = 2 * m * W;
     switch (W) {
-      case 8: selinv_group<8>(pat, V, D, j, mark, off, work.x); break;
-      case 4: selinv_group<4>(pat, V, D, j, mark, off, work.x); break;
-      case 2: selinv_group<2>(pat, V, D, j, mark, off, work.x); break;
-      default: selinv_group<1>(pat, V, D, j, mark, off, work.x); break;  // m <= n always fits
+      case 8: selinv_group<8>(pat, V, D, j, first, pc, off, work.x); break;
+      case 4: selinv_group<4>(pat, V, D, j, first, pc, off, work.x); break;
+      case 2: selinv_group<2>(pat, V, D, j, first, pc, off, work.x); break;
+      default: selinv_group<1>(pat, V, D, j, first, pc, off, work.x); break;  // m <= n always fits
     }
     j -= W;
   }
