@@ -158,8 +158,9 @@ double panel_wide(const LdlPattern& pat, const LdlValues& V, const double* D, in
     } else {
       const Group f = group_at(pat, V, D, k0, 4, kl, base, u0, d);
       if (ng == 1) {
+        for (int32_t u = 0; u < len; ++u) acc[u] = group_value(f, u);  // vectorizable: no scatter
 #pragma GCC unroll 4  // sequential semantics: the same operations, in order
-        for (int32_t u = 0; u < len; ++u) x[r[u]] -= group_value(f, u);
+        for (int32_t u = 0; u < len; ++u) x[r[u]] -= acc[u];
         continue;
       }
 #pragma GCC unroll 4  // sequential semantics: the same operations, in order
@@ -178,8 +179,11 @@ double panel_wide(const LdlPattern& pat, const LdlValues& V, const double* D, in
       for (int32_t u = 0; u < len; ++u) acc[u] += group_value(q, u);
     }
     const Group q = group_at(pat, V, D, k0 + hw + 4 * g, 4, kl, base, u0, d);
+    // x_i -= acc + last group, as two loops (the sum first, vectorizable;
+    // then the scatter): the same two operations per row.
+    for (int32_t u = 0; u < len; ++u) acc[u] += group_value(q, u);
 #pragma GCC unroll 4  // sequential semantics: the same operations, in order
-    for (int32_t u = 0; u < len; ++u) x[r[u]] -= acc[u] + group_value(q, u);
+    for (int32_t u = 0; u < len; ++u) x[r[u]] -= acc[u];
   }
   return d;
 }
@@ -263,6 +267,7 @@ Status ldl_factor(const LdlPattern& pat, const LdlValues& V, const LdlWork& work
     }
     D[j] = d;
     const double inv_d = 1.0 / d;
+#pragma GCC unroll 4  // sequential semantics: the same operations, in order
     for (int32_t s = p0; s < p1; ++s) {
       const int32_t i = Li[s];
       lj[s - p0] = x[i] * inv_d;
