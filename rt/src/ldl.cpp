@@ -341,6 +341,14 @@ struct Indirect {
   const int32_t* off;
   int32_t operator()(int32_t v) const noexcept { return off[v]; }
 };
+// Through the row -> offset map of column k - d (PosCache) directly: rows
+// are the rows of R past s.
+struct ViaPos {
+  const int32_t* pos;
+  const std::uint16_t* rows;
+  int32_t d;
+  int32_t operator()(int32_t v) const noexcept { return pos[rows[v]] - d; }
+};
 
 // The offsets of rows inside column k by a row -> offset map of one column
 // c0 whose rows are c0 + 1 .. k, then exactly the rows of column k (c0 is
@@ -353,10 +361,8 @@ struct PosCache {
   int32_t col;     // the column c0 whose map pos holds, -1 if none
 };
 
-// off[v] = offset in column k (first column of its supernode: c0) of the
-// row rows[v], v < count; the rows are rows of column k.
-inline void pos_offsets(const LdlPattern& pat, PosCache& pc, int32_t c0, int32_t k, const std::uint16_t* rows,
-                        int32_t count, int32_t* off) noexcept {
+// Makes pc hold the map of column c0.
+inline void pos_fill(const LdlPattern& pat, PosCache& pc, int32_t c0) noexcept {
   if (pc.col != c0) {
     const std::uint16_t* const r0 = pat.Li + pat.Lp[c0];
     const int32_t len0 = pat.Lp[c0 + 1] - pat.Lp[c0];
@@ -371,8 +377,12 @@ inline void pos_offsets(const LdlPattern& pat, PosCache& pc, int32_t c0, int32_t
     for (; q < len0; ++q) pos[r0[q]] = q;
     pc.col = c0;
   }
-  const int32_t* const pos = pc.pos;
-  const int32_t d = k - c0;
+}
+
+// off[v] = offset in column k of the row rows[v], v < count (rows of column
+// k; pos holds the map of column c0 = k - d).
+inline void pos_offsets(const int32_t* pos, int32_t d, const std::uint16_t* rows, int32_t count,
+                        int32_t* off) noexcept {
 #pragma GCC unroll 4  // sequential semantics: the same operations, in order
   for (int32_t v = 0; v < count; ++v) off[v] = pos[rows[v]] - d;
 }
@@ -555,8 +565,14 @@ void block_update(const LdlPattern& pat, const LdlValues& V, const double* D, co
     if (len == m - s - 1) {
       block_chain<W>(pat, V, D, Direct{}, k, chain, s, m, Lt, Z);
     } else {
-      pos_offsets(pat, pc, first[k], k, R + s + 1, m - s - 1, off);
-      block_chain<W>(pat, V, D, Indirect{off}, k, chain, s, m, Lt, Z);
+      const int32_t c0 = first[k];
+      pos_fill(pat, pc, c0);
+      if (chain <= 2) {  // one pass over the rows: the map directly
+        block_chain<W>(pat, V, D, ViaPos{pc.pos, R + s + 1, k - c0}, k, chain, s, m, Lt, Z);
+      } else {
+        pos_offsets(pc.pos, k - c0, R + s + 1, m - s - 1, off);
+        block_chain<W>(pat, V, D, Indirect{off}, k, chain, s, m, Lt, Z);
+      }
     }
     s += chain;
   }
