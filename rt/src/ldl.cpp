@@ -30,6 +30,19 @@ inline bool joins_next(const int32_t* Lp, const std::uint16_t* Li, int32_t n, in
 
 constexpr int32_t kChunk = 64;  // rows per pass of the panel update (the accumulator lives on the stack)
 
+// The first slot of column k of L (ldl_column) with the segment split
+// precomputed once per factorization.
+struct ColMap {
+  const double* b0;    // seg[0] + n
+  const double* b1;    // seg[1]
+  int32_t cut_l;       // cut - n: columns with Lp[k] < cut_l are in seg[0]
+  const int32_t* Lp;
+  const double* operator()(int32_t k) const noexcept {
+    const int32_t p = Lp[k];
+    return p < cut_l ? b0 + p : b1 + (p - cut_l);
+  }
+};
+
 // Up to four columns of a panel from row u0 on: e[c][u] = L(row u0 + u, k_c)
 // and t[c] = L(j, k_c) d_k.
 struct Group {
@@ -38,11 +51,11 @@ struct Group {
 };
 
 // On the first pass (u0 == 1) also d -= t_c a_c, c ascending.
-inline Group group_at(const LdlPattern& pat, const LdlValues& V, const double* D, int32_t k, int32_t count,
-                      int32_t kl, int32_t base, int32_t u0, double& d) noexcept {
+inline Group group_at(const ColMap& cm, const double* D, int32_t k, int32_t count, int32_t kl, int32_t base,
+                      int32_t u0, double& d) noexcept {
   Group g{};
   for (int32_t c = 0; c < count; ++c) {
-    const double* const col = ldl_column(V, pat, k + c) + (base + (kl - k - c));
+    const double* const col = cm(k + c) + (base + (kl - k - c));
     const double a = col[0];
     g.t[c] = a * D[k + c];
     g.e[c] = col + u0;
@@ -90,11 +103,11 @@ inline double group_value(const Group& g, int32_t u) noexcept {
 // operations as panel_wide's head path, without its setup (most panels of a
 // sparse factor are one column wide).
 template <int HW>
-inline double panel_narrow(const LdlPattern& pat, const LdlValues& V, const double* D, int32_t k0, int32_t base,
-                           const std::uint16_t* rows, int32_t m, double* x, double d) noexcept {
+inline double panel_narrow(const ColMap& cm, const double* D, int32_t k0, int32_t base, const std::uint16_t* rows,
+                           int32_t m, double* x, double d) noexcept {
   Group h{};
   for (int32_t c = 0; c < HW; ++c) {
-    const double* const col = ldl_column(V, pat, k0 + c) + (base + (HW - 1 - c));
+    const double* const col = cm(k0 + c) + (base + (HW - 1 - c));
     const double a = col[0];
     h.t[c] = a * D[k0 + c];
     h.e[c] = col + 1;
@@ -107,10 +120,10 @@ inline double panel_narrow(const LdlPattern& pat, const LdlValues& V, const doub
   return d;
 }
 
-__attribute__((noinline)) double panel_wide(const LdlPattern& pat, const LdlValues& V, const double* D, int32_t k0,
+__attribute__((noinline)) double panel_wide(const LdlPattern& pat, const ColMap& cm, const double* D, int32_t k0,
                                             int32_t kl, int32_t s, double* x, double d) noexcept;
 
-inline double panel_update(const LdlPattern& pat, const LdlValues& V, const double* D, int32_t k0, int32_t kl,
+inline double panel_update(const LdlPattern& pat, const ColMap& cm, const double* D, int32_t k0, int32_t kl,
                            int32_t s, double* x, double d) noexcept {
   const int32_t* const Lp = pat.Lp;
   const int32_t m = Lp[kl + 1] - s;  // rows from j on
@@ -118,22 +131,22 @@ inline double panel_update(const LdlPattern& pat, const LdlValues& V, const doub
   const int32_t w = kl - k0 + 1;
   if (m == 1) {  // row j only
     for (int32_t k = k0; k <= kl; ++k) {
-      const double a = ldl_column(V, pat, k)[base + (kl - k)];
+      const double a = cm(k)[base + (kl - k)];
       const double t = a * D[k];
       d -= t * a;
     }
     return d;
   }
   switch (w) {
-    case 1: return panel_narrow<1>(pat, V, D, k0, base, pat.Li + s, m, x, d);
-    case 2: return panel_narrow<2>(pat, V, D, k0, base, pat.Li + s, m, x, d);
-    case 3: return panel_narrow<3>(pat, V, D, k0, base, pat.Li + s, m, x, d);
-    default: return panel_wide(pat, V, D, k0, kl, s, x, d);
+    case 1: return panel_narrow<1>(cm, D, k0, base, pat.Li + s, m, x, d);
+    case 2: return panel_narrow<2>(cm, D, k0, base, pat.Li + s, m, x, d);
+    case 3: return panel_narrow<3>(cm, D, k0, base, pat.Li + s, m, x, d);
+    default: return panel_wide(pat, cm, D, k0, kl, s, x, d);
   }
 }
 
 // panel_update for panels of four or more columns (m > 1).
-double panel_wide(const LdlPattern& pat, const LdlValues& V, const double* D, int32_t k0, int32_t kl, int32_t s,
+double panel_wide(const LdlPattern& pat, const ColMap& cm, const double* D, int32_t k0, int32_t kl, int32_t s,
                   double* x, double d) noexcept {
   const int32_t* const Lp = pat.Lp;
   const int32_t m = Lp[kl + 1] - s;  // rows from j on
@@ -148,7 +161,7 @@ double panel_wide(const LdlPattern& pat, const LdlValues& V, const double* D, in
     const std::uint16_t* const r = rows + u0;
     int32_t g = 0;  // groups done
     if (hw > 0) {
-      const Group h = group_at(pat, V, D, k0, hw, kl, base, u0, d);
+      const Group h = group_at(cm, D, k0, hw, kl, base, u0, d);
       switch (hw) {
         case 1: head_rows<1>(h, r, len, ng == 0, x, acc); break;
         case 2: head_rows<2>(h, r, len, ng == 0, x, acc); break;
@@ -156,7 +169,7 @@ double panel_wide(const LdlPattern& pat, const LdlValues& V, const double* D, in
       }
       if (ng == 0) continue;
     } else {
-      const Group f = group_at(pat, V, D, k0, 4, kl, base, u0, d);
+      const Group f = group_at(cm, D, k0, 4, kl, base, u0, d);
       if (ng == 1) {
         for (int32_t u = 0; u < len; ++u) acc[u] = group_value(f, u);  // vectorizable: no scatter
 #pragma GCC unroll 4  // sequential semantics: the same operations, in order
@@ -168,17 +181,17 @@ double panel_wide(const LdlPattern& pat, const LdlValues& V, const double* D, in
       g = 1;
     }
     for (; g + 2 < ng; g += 2) {  // two groups per pass over acc
-      const Group q = group_at(pat, V, D, k0 + hw + 4 * g, 4, kl, base, u0, d);
-      const Group q2 = group_at(pat, V, D, k0 + hw + 4 * g + 4, 4, kl, base, u0, d);
+      const Group q = group_at(cm, D, k0 + hw + 4 * g, 4, kl, base, u0, d);
+      const Group q2 = group_at(cm, D, k0 + hw + 4 * g + 4, 4, kl, base, u0, d);
 #pragma GCC unroll 4  // sequential semantics: the same operations, in order
       for (int32_t u = 0; u < len; ++u) acc[u] += group_value(q, u) + group_value(q2, u);
     }
     for (; g + 1 < ng; ++g) {
-      const Group q = group_at(pat, V, D, k0 + hw + 4 * g, 4, kl, base, u0, d);
+      const Group q = group_at(cm, D, k0 + hw + 4 * g, 4, kl, base, u0, d);
 #pragma GCC unroll 4  // sequential semantics: the same operations, in order
       for (int32_t u = 0; u < len; ++u) acc[u] += group_value(q, u);
     }
-    const Group q = group_at(pat, V, D, k0 + hw + 4 * g, 4, kl, base, u0, d);
+    const Group q = group_at(cm, D, k0 + hw + 4 * g, 4, kl, base, u0, d);
     // x_i -= acc + last group, as two loops (the sum first, vectorizable;
     // then the scatter): the same two operations per row.
     for (int32_t u = 0; u < len; ++u) acc[u] += group_value(q, u);
@@ -236,6 +249,7 @@ Status ldl_factor(const LdlPattern& pat, const LdlValues& V, const LdlWork& work
   int32_t* const head = work.iw + n;
   int32_t* const link = work.iw + 2 * static_cast<std::int64_t>(n);
   for (int32_t i = 0; i < n; ++i) head[i] = -1;
+  const ColMap cm{V.seg[0] + n, V.seg[1], V.cut - n, Lp};
 
   int32_t j0 = 0;  // first column of the current supernode
   for (int32_t j = 0; j < n; ++j) {
@@ -245,12 +259,12 @@ Status ldl_factor(const LdlPattern& pat, const LdlValues& V, const LdlWork& work
 #pragma GCC unroll 4  // sequential semantics: the same operations, in order
     for (int32_t s = p0; s < p1; ++s) x[Li[s]] = lj[s - p0];
     double d = D[j];
-    if (j > j0) d = panel_update(pat, V, D, j0, j - 1, Lp[j - 1], x, d);
+    if (j > j0) d = panel_update(pat, cm, D, j0, j - 1, Lp[j - 1], x, d);
     int32_t k1 = head[j];
     while (k1 >= 0) {
       const int32_t k_next = link[k1];
       const int32_t s = next_slot[k1];  // Li[s] == j
-      d = panel_update(pat, V, D, head[k1], k1, s, x, d);
+      d = panel_update(pat, cm, D, head[k1], k1, s, x, d);
       if (s + 1 < Lp[k1 + 1]) {
         const int32_t r = Li[s + 1];
         next_slot[k1] = s + 1;
