@@ -33,11 +33,13 @@ constexpr int32_t kChunk = 64;  // rows per pass of the panel update (the accumu
 // The first slot of column k of L (ldl_column) with the segment split
 // precomputed once per factorization.
 struct ColMap {
-  const double* b0;    // seg[0] + n
-  const double* b1;    // seg[1]
+  double* b0;          // seg[0] + n
+  double* b1;          // seg[1]
   int32_t cut_l;       // cut - n: columns with Lp[k] < cut_l are in seg[0]
   const int32_t* Lp;
-  const double* operator()(int32_t k) const noexcept {
+  ColMap(const LdlPattern& pat, const LdlValues& V) noexcept
+      : b0(V.seg[0] + pat.n), b1(V.seg[1]), cut_l(V.cut - pat.n), Lp(pat.Lp) {}
+  double* operator()(int32_t k) const noexcept {
     const int32_t p = Lp[k];
     return p < cut_l ? b0 + p : b1 + (p - cut_l);
   }
@@ -249,7 +251,7 @@ Status ldl_factor(const LdlPattern& pat, const LdlValues& V, const LdlWork& work
   int32_t* const head = work.iw + n;
   int32_t* const link = work.iw + 2 * static_cast<std::int64_t>(n);
   for (int32_t i = 0; i < n; ++i) head[i] = -1;
-  const ColMap cm{V.seg[0] + n, V.seg[1], V.cut - n, Lp};
+  const ColMap cm(pat, V);
 
   int32_t j0 = 0;  // first column of the current supernode
   for (int32_t j = 0; j < n; ++j) {
@@ -553,11 +555,12 @@ inline void block_column2(const double* s0, const double* s1, double skk0, doubl
 template <int W, class Map>
 inline void block_chain(const LdlPattern& pat, const LdlValues& V, const double* D, Map at, int32_t k, int32_t chain,
                         int32_t s, int32_t m, const double* Lt, double* Z) noexcept {
+  const ColMap cm(pat, V);
   int32_t t = 0;
   for (; t + 1 < chain; t += 2)
-    block_column2<W>(ldl_column(V, pat, k + t), ldl_column(V, pat, k + t + 1), D[k + t], D[k + t + 1], at, s, t,
+    block_column2<W>(cm(k + t), cm(k + t + 1), D[k + t], D[k + t + 1], at, s, t,
                      s + t, m, Lt, Z);
-  for (; t < chain; ++t) block_column<W>(ldl_column(V, pat, k + t), D[k + t], at, s, t, s + t, m, Lt, Z);
+  for (; t < chain; ++t) block_column<W>(cm(k + t), D[k + t], at, s, t, s + t, m, Lt, Z);
 }
 
 // Z = S(R,R) Lt over the m rows R of the group (positions ascending; the
@@ -605,10 +608,11 @@ template <int W>
 void block_finish(const LdlPattern& pat, const LdlValues& V, double* D, int32_t g1, int32_t m, const double* Lt,
                   const double* Z) noexcept {
   const int32_t g0 = g1 - W + 1;
+  const ColMap cm(pat, V);
   for (int32_t c = W - 1; c >= 0; --c) {
     const int32_t j = g0 + c;
     const int32_t na = W - 1 - c;  // columns of A
-    double* const lj = ldl_column(V, pat, j);
+    double* const lj = cm(j);
     double* const zr = lj + na;  // the R part of column j
     double la[W] = {};
     double za[W] = {};
@@ -616,7 +620,7 @@ void block_finish(const LdlPattern& pat, const LdlValues& V, double* D, int32_t 
     for (int32_t u = 0; u < m; ++u) zr[u] = Z[u * W + c];
     for (int32_t b = 0; b < na; ++b) {
       const int32_t a = j + 1 + b;
-      const double* const sra = ldl_column(V, pat, a) + (g1 - a);
+      const double* const sra = cm(a) + (g1 - a);
       const double lb = la[b];
       double d0 = 0.0, d1 = 0.0;
       int32_t u = 0;
@@ -637,7 +641,7 @@ void block_finish(const LdlPattern& pat, const LdlValues& V, double* D, int32_t 
       double z = za[b];
       for (int32_t e = 0; e < na; ++e) {
         const int32_t bb = j + 1 + e;
-        const double sab = a == bb ? D[a] : (a > bb ? ldl_column(V, pat, bb)[a - bb - 1] : ldl_column(V, pat, a)[bb - a - 1]);
+        const double sab = a == bb ? D[a] : (a > bb ? cm(bb)[a - bb - 1] : cm(a)[bb - a - 1]);
         z += sab * la[e];
       }
       lj[b] = -z;
@@ -655,11 +659,12 @@ void block_finish(const LdlPattern& pat, const LdlValues& V, double* D, int32_t 
 template <int W>
 void selinv_group(const LdlPattern& pat, const LdlValues& V, double* D, int32_t g1, const int32_t* first,
                   PosCache& pc, int32_t* off, double* x) noexcept {
+  const ColMap cm(pat, V);
   const int32_t p0 = pat.Lp[g1];
   const int32_t m = pat.Lp[g1 + 1] - p0;
   const std::uint16_t* const R = pat.Li + p0;
   if (W == 1) {  // one column: L(R,j) read in place, Z = x[0 .. m)
-    double* const lj = ldl_column(V, pat, g1);
+    double* const lj = cm(g1);
     for (int32_t u = 0; u < m; ++u) x[u] = 0.0;  // an earlier group's Lt may be there
     block_update<1>(pat, V, D, R, m, first, pc, off, lj, x);
     double sjj = 1.0 / D[g1];
@@ -677,7 +682,7 @@ void selinv_group(const LdlPattern& pat, const LdlValues& V, double* D, int32_t 
   for (int32_t i = 0; i < m * W; ++i) Z[i] = 0.0;
   const int32_t g0 = g1 - W + 1;
   for (int32_t c = 0; c < W; ++c) {
-    const double* const rc = ldl_column(V, pat, g0 + c) + (W - 1 - c);
+    const double* const rc = cm(g0 + c) + (W - 1 - c);
     for (int32_t u = 0; u < m; ++u) Lt[u * W + c] = rc[u];
   }
   block_update<W>(pat, V, D, R, m, first, pc, off, Lt, Z);
