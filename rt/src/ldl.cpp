@@ -125,7 +125,7 @@ inline double panel_narrow(const ColMap& cm, const double* D, int32_t k0, int32_
 __attribute__((noinline)) double panel_wide(const LdlPattern& pat, const ColMap& cm, const double* D, int32_t k0,
                                             int32_t kl, int32_t s, double* x, double d) noexcept;
 
-inline double panel_update(const LdlPattern& pat, const ColMap& cm, const double* D, int32_t k0, int32_t kl,
+__attribute__((always_inline)) inline double panel_update(const LdlPattern& pat, const ColMap& cm, const double* D, int32_t k0, int32_t kl,
                            int32_t s, double* x, double d) noexcept {
   const int32_t* const Lp = pat.Lp;
   const int32_t m = Lp[kl + 1] - s;  // rows from j on
@@ -570,13 +570,11 @@ template <int W>
 void block_update(const LdlPattern& pat, const LdlValues& V, const double* D, const std::uint16_t* R, int32_t m,
                   const int32_t* first, PosCache& pc, int32_t* off, const double* Lt, double* Z) noexcept {
   const int32_t* const Lp = pat.Lp;
-  const std::uint16_t* const Li = pat.Li;
-  const int32_t n = pat.n;
   int32_t s = 0;  // Z is zero on entry (x is cleared after each group)
   while (s < m) {
     const int32_t k = R[s];
     int32_t chain = 1;  // columns k .. k + chain - 1 at positions s .. s + chain - 1
-    while (s + chain < m && R[s + chain] == k + chain && joins_next(Lp, Li, n, k + chain - 1)) ++chain;
+    while (s + chain < m && R[s + chain] == k + chain && first[k + chain] == first[k]) ++chain;
     const int32_t q0 = Lp[k];
     const int32_t len = Lp[k + 1] - q0;
     if (len == m - s - 1) {
@@ -724,7 +722,7 @@ void ldl_selinv(const LdlPattern& pat, const LdlValues& V, const LdlWork& work) 
   while (j >= 0) {
     const int32_t m = Lp[j + 1] - Lp[j];
     int32_t w = 1;  // columns j - w + 1 .. j of one supernode
-    while (w < 8 && j - w >= 0 && joins_next(Lp, Li, n, j - w)) ++w;
+    while (w < 8 && j - w >= 0 && first[j - w] == first[j]) ++w;
     int32_t W = w >= 8 ? 8 : (w >= 4 ? 4 : (w >= 2 ? 2 : 1));
     while (W > 1 && 2 * static_cast<std::int64_t>(m) * W > n) W /= 2;
     if (W > 1 && 2 * m * W > used) used = 2 * m * W;
