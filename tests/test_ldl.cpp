@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <random>
 #include <string>
@@ -14,6 +15,7 @@
 
 #include <Eigen/Dense>
 
+#include "../bench/bench_ldl_frozen.hpp"
 #include "alloc_guard.hpp"
 #include "sparse_oracle.hpp"
 
@@ -211,6 +213,34 @@ TEST(Ldl, SelectedInverseMatchesReferenceKernelEntryByEntry) {
       for (std::size_t t = 0; t < V.size(); ++t)
         worst = std::max(worst, std::abs(V[t] - R[t]) / std::max(std::abs(R[t]), 1e-300));
       EXPECT_LE(worst, 1e-9);
+    }
+  }
+}
+
+// ldl_factor and ldl_selinv against their frozen copies (bench/
+// bench_ldl_frozen.hpp, the kernels before the third speed pass): the same
+// floating-point operations in the same order, so the same bits, on every
+// random case, the dense superset pattern and the mid-size lattices (long
+// columns reached through the row -> offset map, chains of every length).
+TEST(Ldl, FactorAndSelectedInverseAreTheFrozenKernelsBitForBit) {
+  std::vector<Case> cs = all_cases();
+  cs.push_back({20, 15, 6, Order::kAmd, 77});
+  cs.push_back({20, 15, 6, Order::kRandom, 78});
+  cs.push_back({30, 20, 6, Order::kAmd, 79});
+  for (const Case& c : cs) {
+    for (bool dense : {false, true}) {
+      SCOPED_TRACE(c.name() + (dense ? " dense" : ""));
+      Problem pr = make_problem(c, dense);
+      std::vector<double> V = pr.V0, F = pr.V0;
+      LdlScratch ws(pr.S.n);
+      ASSERT_EQ(sarrt::ldl_factor(pr.S.pattern(), one(V), ws.work(), 0.0, nullptr), Status::kOk);
+      ASSERT_EQ(ldl_frozen::ldl_factor(pr.S.pattern(), one(F), ws.work(), 0.0, nullptr), Status::kOk);
+      EXPECT_TRUE(V == F);  // operator== on doubles: bit for bit here (no NaN, no signed zeros differ)
+      EXPECT_EQ(std::memcmp(V.data(), F.data(), sizeof(double) * V.size()), 0);
+      sarrt::ldl_selinv(pr.S.pattern(), one(V), ws.work());
+      EXPECT_TRUE(ws.x_is_zero());
+      ldl_frozen::ldl_selinv(pr.S.pattern(), one(F), ws.work());
+      EXPECT_EQ(std::memcmp(V.data(), F.data(), sizeof(double) * V.size()), 0);
     }
   }
 }
