@@ -699,11 +699,12 @@ void selinv_group(const LdlPattern& pat, const LdlValues& V, double* D, int32_t 
 // is inside the group (block_finish). S(R,R) lies in the columns k in R
 // (> g1, already done): R is a clique of the filled graph, so for k in R the
 // rows of R past k are rows of column k, found directly (column k holds
-// exactly them) or by one branch-free pass over column k that records their
-// offsets (mark[] flags R), shared along a chain of consecutive supernode
-// columns k, k+1, .. of R (offsets in column k+c are those in column k
-// minus c). x holds L(R,group) and Z (2 m W doubles <= n: W is halved until
-// it fits).
+// exactly them) or through a row -> offset map of the first column c0 of
+// k's supernode (PosCache: offset in column k = pos[r] - (k - c0); the map
+// of one supernode is kept from group to group and refilled, one pass over
+// column c0, only when a chain of another supernode needs it), shared along
+// a chain of consecutive supernode columns k, k+1, .. of R. x holds
+// L(R,group) and Z (2 m W doubles <= n: W is halved until it fits).
 void ldl_selinv(const LdlPattern& pat, const LdlValues& V, const LdlWork& work) noexcept {
   const int32_t n = pat.n;
   if (n <= 0) return;

@@ -123,14 +123,16 @@ double ldl_logdet(const LdlPattern& pat, const LdlValues& V) noexcept;
 /// with L(R, group) and the group's sums held in work.x (2 |R| x width
 /// doubles; the width is halved until that fits in n). Time O(sum_j |L_j|^2)
 /// (the same inner trips as ldl_factor, two multiply-adds each) plus one
-/// pass over column k per group and chain of consecutive supernode columns
-/// k of R whose rows differ from R past k. The order of the operations
+/// pass over column c0 (the first of k's supernode) each time a chain of
+/// consecutive supernode columns k of R whose rows differ from R past k
+/// needs another supernode's row -> offset map than the one kept (one map
+/// is kept from group to group). The order of the operations
 /// depends on the pattern only (bit-identical across targets and splits of
 /// V, as ldl_factor; on SSE2 / NEON two columns of a group are computed per
 /// vector operation, lane by lane the same IEEE operations as the scalar
 /// loop). bench_ldl prints its time as a ratio to ldl_factor's.
 /// Does not allocate; work.x must be zero on entry and is left zero;
-/// work.iw[0..2n) is used (contents not kept). Cannot fail.
+/// work.iw[0..3n) is used (contents not kept). Cannot fail.
 void ldl_selinv(const LdlPattern& pat, const LdlValues& V, const LdlWork& work) noexcept;
 
 /// The first kernel of ldl_selinv (column by column, one chain column per
