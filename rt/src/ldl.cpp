@@ -30,6 +30,21 @@ inline bool joins_next(const int32_t* Lp, const std::uint16_t* Li, int32_t n, in
 
 constexpr int32_t kChunk = 64;  // rows per pass of the panel update (the accumulator lives on the stack)
 
+// The first slot of column k of L (ldl_column) with the segment split
+// precomputed once per factorization.
+struct ColMap {
+  double* b0;          // seg[0] + n
+  double* b1;          // seg[1]
+  int32_t cut_l;       // cut - n: columns with Lp[k] < cut_l are in seg[0]
+  const int32_t* Lp;
+  ColMap(const LdlPattern& pat, const LdlValues& V) noexcept
+      : b0(V.seg[0] + pat.n), b1(V.seg[1]), cut_l(V.cut - pat.n), Lp(pat.Lp) {}
+  double* operator()(int32_t k) const noexcept {
+    const int32_t p = Lp[k];
+    return p < cut_l ? b0 + p : b1 + (p - cut_l);
+  }
+};
+
 // Up to four columns of a panel from row u0 on: e[c][u] = L(row u0 + u, k_c)
 // and t[c] = L(j, k_c) d_k.
 struct Group {
@@ -38,11 +53,11 @@ struct Group {
 };
 
 // On the first pass (u0 == 1) also d -= t_c a_c, c ascending.
-inline Group group_at(const LdlPattern& pat, const LdlValues& V, const double* D, int32_t k, int32_t count,
-                      int32_t kl, int32_t base, int32_t u0, double& d) noexcept {
+inline Group group_at(const ColMap& cm, const double* D, int32_t k, int32_t count, int32_t kl, int32_t base,
+                      int32_t u0, double& d) noexcept {
   Group g{};
   for (int32_t c = 0; c < count; ++c) {
-    const double* const col = ldl_column(V, pat, k + c) + (base + (kl - k - c));
+    const double* const col = cm(k + c) + (base + (kl - k - c));
     const double a = col[0];
     g.t[c] = a * D[k + c];
     g.e[c] = col + u0;
@@ -86,21 +101,60 @@ inline double group_value(const Group& g, int32_t u) noexcept {
 // one per row and column. The order depends on the pattern alone; the
 // per-row loops have no dependence between rows (the compiler may vectorize
 // them: with -ffp-contract=off and no reassociation that changes no bit).
-inline double panel_update(const LdlPattern& pat, const LdlValues& V, const double* D, int32_t k0, int32_t kl,
+// panel_update for a panel of HW < 4 columns (no groups of four): the same
+// operations as panel_wide's head path, without its setup (most panels of a
+// sparse factor are one column wide).
+template <int HW>
+inline double panel_narrow(const ColMap& cm, const double* D, int32_t k0, int32_t base, const std::uint16_t* rows,
+                           int32_t m, double* x, double d) noexcept {
+  Group h{};
+  for (int32_t c = 0; c < HW; ++c) {
+    const double* const col = cm(k0 + c) + (base + (HW - 1 - c));
+    const double a = col[0];
+    h.t[c] = a * D[k0 + c];
+    h.e[c] = col + 1;
+    d -= h.t[c] * a;
+  }
+  const std::uint16_t* const r = rows + 1;
+  const int32_t len = m - 1;
+#pragma GCC unroll 4  // sequential semantics: the same operations, in order
+  for (int32_t u = 0; u < len; ++u) x[r[u]] -= head_value_t<HW>(h, u);
+  return d;
+}
+
+__attribute__((noinline)) double panel_wide(const LdlPattern& pat, const ColMap& cm, const double* D, int32_t k0,
+                                            int32_t kl, int32_t s, double* x, double d) noexcept;
+
+__attribute__((always_inline)) inline double panel_update(const LdlPattern& pat, const ColMap& cm, const double* D, int32_t k0, int32_t kl,
                            int32_t s, double* x, double d) noexcept {
   const int32_t* const Lp = pat.Lp;
   const int32_t m = Lp[kl + 1] - s;  // rows from j on
   const int32_t base = s - Lp[kl];
-  const std::uint16_t* const rows = pat.Li + s;
   const int32_t w = kl - k0 + 1;
   if (m == 1) {  // row j only
     for (int32_t k = k0; k <= kl; ++k) {
-      const double a = ldl_column(V, pat, k)[base + (kl - k)];
+      const double a = cm(k)[base + (kl - k)];
       const double t = a * D[k];
       d -= t * a;
     }
     return d;
   }
+  switch (w) {
+    case 1: return panel_narrow<1>(cm, D, k0, base, pat.Li + s, m, x, d);
+    case 2: return panel_narrow<2>(cm, D, k0, base, pat.Li + s, m, x, d);
+    case 3: return panel_narrow<3>(cm, D, k0, base, pat.Li + s, m, x, d);
+    default: return panel_wide(pat, cm, D, k0, kl, s, x, d);
+  }
+}
+
+// panel_update for panels of four or more columns (m > 1).
+double panel_wide(const LdlPattern& pat, const ColMap& cm, const double* D, int32_t k0, int32_t kl, int32_t s,
+                  double* x, double d) noexcept {
+  const int32_t* const Lp = pat.Lp;
+  const int32_t m = Lp[kl + 1] - s;  // rows from j on
+  const int32_t base = s - Lp[kl];
+  const std::uint16_t* const rows = pat.Li + s;
+  const int32_t w = kl - k0 + 1;
   const int32_t hw = w & 3;       // head columns k0 .. k0 + hw - 1
   const int32_t ng = w >> 2;      // then ng groups of four
   double acc[kChunk];
@@ -109,7 +163,7 @@ inline double panel_update(const LdlPattern& pat, const LdlValues& V, const doub
     const std::uint16_t* const r = rows + u0;
     int32_t g = 0;  // groups done
     if (hw > 0) {
-      const Group h = group_at(pat, V, D, k0, hw, kl, base, u0, d);
+      const Group h = group_at(cm, D, k0, hw, kl, base, u0, d);
       switch (hw) {
         case 1: head_rows<1>(h, r, len, ng == 0, x, acc); break;
         case 2: head_rows<2>(h, r, len, ng == 0, x, acc); break;
@@ -117,10 +171,11 @@ inline double panel_update(const LdlPattern& pat, const LdlValues& V, const doub
       }
       if (ng == 0) continue;
     } else {
-      const Group f = group_at(pat, V, D, k0, 4, kl, base, u0, d);
+      const Group f = group_at(cm, D, k0, 4, kl, base, u0, d);
       if (ng == 1) {
+        for (int32_t u = 0; u < len; ++u) acc[u] = group_value(f, u);  // vectorizable: no scatter
 #pragma GCC unroll 4  // sequential semantics: the same operations, in order
-        for (int32_t u = 0; u < len; ++u) x[r[u]] -= group_value(f, u);
+        for (int32_t u = 0; u < len; ++u) x[r[u]] -= acc[u];
         continue;
       }
 #pragma GCC unroll 4  // sequential semantics: the same operations, in order
@@ -128,19 +183,22 @@ inline double panel_update(const LdlPattern& pat, const LdlValues& V, const doub
       g = 1;
     }
     for (; g + 2 < ng; g += 2) {  // two groups per pass over acc
-      const Group q = group_at(pat, V, D, k0 + hw + 4 * g, 4, kl, base, u0, d);
-      const Group q2 = group_at(pat, V, D, k0 + hw + 4 * g + 4, 4, kl, base, u0, d);
+      const Group q = group_at(cm, D, k0 + hw + 4 * g, 4, kl, base, u0, d);
+      const Group q2 = group_at(cm, D, k0 + hw + 4 * g + 4, 4, kl, base, u0, d);
 #pragma GCC unroll 4  // sequential semantics: the same operations, in order
       for (int32_t u = 0; u < len; ++u) acc[u] += group_value(q, u) + group_value(q2, u);
     }
     for (; g + 1 < ng; ++g) {
-      const Group q = group_at(pat, V, D, k0 + hw + 4 * g, 4, kl, base, u0, d);
+      const Group q = group_at(cm, D, k0 + hw + 4 * g, 4, kl, base, u0, d);
 #pragma GCC unroll 4  // sequential semantics: the same operations, in order
       for (int32_t u = 0; u < len; ++u) acc[u] += group_value(q, u);
     }
-    const Group q = group_at(pat, V, D, k0 + hw + 4 * g, 4, kl, base, u0, d);
+    const Group q = group_at(cm, D, k0 + hw + 4 * g, 4, kl, base, u0, d);
+    // x_i -= acc + last group, as two loops (the sum first, vectorizable;
+    // then the scatter): the same two operations per row.
+    for (int32_t u = 0; u < len; ++u) acc[u] += group_value(q, u);
 #pragma GCC unroll 4  // sequential semantics: the same operations, in order
-    for (int32_t u = 0; u < len; ++u) x[r[u]] -= acc[u] + group_value(q, u);
+    for (int32_t u = 0; u < len; ++u) x[r[u]] -= acc[u];
   }
   return d;
 }
@@ -193,6 +251,7 @@ Status ldl_factor(const LdlPattern& pat, const LdlValues& V, const LdlWork& work
   int32_t* const head = work.iw + n;
   int32_t* const link = work.iw + 2 * static_cast<std::int64_t>(n);
   for (int32_t i = 0; i < n; ++i) head[i] = -1;
+  const ColMap cm(pat, V);
 
   int32_t j0 = 0;  // first column of the current supernode
   for (int32_t j = 0; j < n; ++j) {
@@ -202,12 +261,12 @@ Status ldl_factor(const LdlPattern& pat, const LdlValues& V, const LdlWork& work
 #pragma GCC unroll 4  // sequential semantics: the same operations, in order
     for (int32_t s = p0; s < p1; ++s) x[Li[s]] = lj[s - p0];
     double d = D[j];
-    if (j > j0) d = panel_update(pat, V, D, j0, j - 1, Lp[j - 1], x, d);
+    if (j > j0) d = panel_update(pat, cm, D, j0, j - 1, Lp[j - 1], x, d);
     int32_t k1 = head[j];
     while (k1 >= 0) {
       const int32_t k_next = link[k1];
       const int32_t s = next_slot[k1];  // Li[s] == j
-      d = panel_update(pat, V, D, head[k1], k1, s, x, d);
+      d = panel_update(pat, cm, D, head[k1], k1, s, x, d);
       if (s + 1 < Lp[k1 + 1]) {
         const int32_t r = Li[s + 1];
         next_slot[k1] = s + 1;
@@ -224,6 +283,7 @@ Status ldl_factor(const LdlPattern& pat, const LdlValues& V, const LdlWork& work
     }
     D[j] = d;
     const double inv_d = 1.0 / d;
+#pragma GCC unroll 4  // sequential semantics: the same operations, in order
     for (int32_t s = p0; s < p1; ++s) {
       const int32_t i = Li[s];
       lj[s - p0] = x[i] * inv_d;
@@ -297,27 +357,50 @@ struct Indirect {
   const int32_t* off;
   int32_t operator()(int32_t v) const noexcept { return off[v]; }
 };
+// Through the row -> offset map of column k - d (PosCache) directly: rows
+// are the rows of R past s.
+struct ViaPos {
+  const int32_t* pos;
+  const std::uint16_t* rows;
+  int32_t d;
+  int32_t operator()(int32_t v) const noexcept { return pos[rows[v]] - d; }
+};
 
-// ldl_detail::record_offsets unrolled by four (the same offsets; one loop
-// test per four entries of column k).
-inline void record_offsets4(const std::uint16_t* Li, int32_t q0, int32_t len, const int32_t* mark,
-                            int32_t* off) noexcept {
-  const std::uint16_t* const rows = Li + q0;
-  int32_t cnt = 0, q = 0;
-  for (; q + 4 <= len; q += 4) {
-    off[cnt] = q;
-    cnt += mark[rows[q]];
-    off[cnt] = q + 1;
-    cnt += mark[rows[q + 1]];
-    off[cnt] = q + 2;
-    cnt += mark[rows[q + 2]];
-    off[cnt] = q + 3;
-    cnt += mark[rows[q + 3]];
+// The offsets of rows inside column k by a row -> offset map of one column
+// c0 whose rows are c0 + 1 .. k, then exactly the rows of column k (c0 is
+// the first column of k's supernode): pos[r] = offset of r in column c0 for
+// the rows r of column c0 (other entries of pos are not read), so the
+// offset of r in column k is pos[r] - (k - c0). The map of one column is
+// kept between groups (PosCache); refilling it costs one pass over column c0.
+struct PosCache {
+  int32_t* pos;    // [n]
+  int32_t col;     // the column c0 whose map pos holds, -1 if none
+};
+
+// Makes pc hold the map of column c0.
+inline void pos_fill(const LdlPattern& pat, PosCache& pc, int32_t c0) noexcept {
+  if (pc.col != c0) {
+    const std::uint16_t* const r0 = pat.Li + pat.Lp[c0];
+    const int32_t len0 = pat.Lp[c0 + 1] - pat.Lp[c0];
+    int32_t* const pos = pc.pos;
+    int32_t q = 0;
+    for (; q + 4 <= len0; q += 4) {
+      pos[r0[q]] = q;
+      pos[r0[q + 1]] = q + 1;
+      pos[r0[q + 2]] = q + 2;
+      pos[r0[q + 3]] = q + 3;
+    }
+    for (; q < len0; ++q) pos[r0[q]] = q;
+    pc.col = c0;
   }
-  for (; q < len; ++q) {
-    off[cnt] = q;
-    cnt += mark[rows[q]];
-  }
+}
+
+// off[v] = offset in column k of the row rows[v], v < count (rows of column
+// k; pos holds the map of column c0 = k - d).
+inline void pos_offsets(const int32_t* pos, int32_t d, const std::uint16_t* rows, int32_t count,
+                        int32_t* off) noexcept {
+#pragma GCC unroll 4  // sequential semantics: the same operations, in order
+  for (int32_t v = 0; v < count; ++v) off[v] = pos[rows[v]] - d;
 }
 
 // Z += S(R,R) Lt for one chain column kt at position v of R (S(kt,kt) = skk,
@@ -472,34 +555,39 @@ inline void block_column2(const double* s0, const double* s1, double skk0, doubl
 template <int W, class Map>
 inline void block_chain(const LdlPattern& pat, const LdlValues& V, const double* D, Map at, int32_t k, int32_t chain,
                         int32_t s, int32_t m, const double* Lt, double* Z) noexcept {
+  const ColMap cm(pat, V);
   int32_t t = 0;
   for (; t + 1 < chain; t += 2)
-    block_column2<W>(ldl_column(V, pat, k + t), ldl_column(V, pat, k + t + 1), D[k + t], D[k + t + 1], at, s, t,
+    block_column2<W>(cm(k + t), cm(k + t + 1), D[k + t], D[k + t + 1], at, s, t,
                      s + t, m, Lt, Z);
-  for (; t < chain; ++t) block_column<W>(ldl_column(V, pat, k + t), D[k + t], at, s, t, s + t, m, Lt, Z);
+  for (; t < chain; ++t) block_column<W>(cm(k + t), D[k + t], at, s, t, s + t, m, Lt, Z);
 }
 
 // Z = S(R,R) Lt over the m rows R of the group (positions ascending; the
 // columns of R in chains of consecutive supernode columns, which share one
-// index map). mark[] flags the rows of R.
+// index map). first[k] is the first column of k's supernode.
 template <int W>
 void block_update(const LdlPattern& pat, const LdlValues& V, const double* D, const std::uint16_t* R, int32_t m,
-                  const int32_t* mark, int32_t* off, const double* Lt, double* Z) noexcept {
+                  const int32_t* first, PosCache& pc, int32_t* off, const double* Lt, double* Z) noexcept {
   const int32_t* const Lp = pat.Lp;
-  const std::uint16_t* const Li = pat.Li;
-  const int32_t n = pat.n;
   int32_t s = 0;  // Z is zero on entry (x is cleared after each group)
   while (s < m) {
     const int32_t k = R[s];
     int32_t chain = 1;  // columns k .. k + chain - 1 at positions s .. s + chain - 1
-    while (s + chain < m && R[s + chain] == k + chain && joins_next(Lp, Li, n, k + chain - 1)) ++chain;
+    while (s + chain < m && R[s + chain] == k + chain && first[k + chain] == first[k]) ++chain;
     const int32_t q0 = Lp[k];
     const int32_t len = Lp[k + 1] - q0;
     if (len == m - s - 1) {
       block_chain<W>(pat, V, D, Direct{}, k, chain, s, m, Lt, Z);
     } else {
-      record_offsets4(Li, q0, len, mark, off);
-      block_chain<W>(pat, V, D, Indirect{off}, k, chain, s, m, Lt, Z);
+      const int32_t c0 = first[k];
+      pos_fill(pat, pc, c0);
+      if (chain <= 2) {  // one pass over the rows: the map directly
+        block_chain<W>(pat, V, D, ViaPos{pc.pos, R + s + 1, k - c0}, k, chain, s, m, Lt, Z);
+      } else {
+        pos_offsets(pc.pos, k - c0, R + s + 1, m - s - 1, off);
+        block_chain<W>(pat, V, D, Indirect{off}, k, chain, s, m, Lt, Z);
+      }
     }
     s += chain;
   }
@@ -518,10 +606,11 @@ template <int W>
 void block_finish(const LdlPattern& pat, const LdlValues& V, double* D, int32_t g1, int32_t m, const double* Lt,
                   const double* Z) noexcept {
   const int32_t g0 = g1 - W + 1;
+  const ColMap cm(pat, V);
   for (int32_t c = W - 1; c >= 0; --c) {
     const int32_t j = g0 + c;
     const int32_t na = W - 1 - c;  // columns of A
-    double* const lj = ldl_column(V, pat, j);
+    double* const lj = cm(j);
     double* const zr = lj + na;  // the R part of column j
     double la[W] = {};
     double za[W] = {};
@@ -529,7 +618,7 @@ void block_finish(const LdlPattern& pat, const LdlValues& V, double* D, int32_t 
     for (int32_t u = 0; u < m; ++u) zr[u] = Z[u * W + c];
     for (int32_t b = 0; b < na; ++b) {
       const int32_t a = j + 1 + b;
-      const double* const sra = ldl_column(V, pat, a) + (g1 - a);
+      const double* const sra = cm(a) + (g1 - a);
       const double lb = la[b];
       double d0 = 0.0, d1 = 0.0;
       int32_t u = 0;
@@ -550,7 +639,7 @@ void block_finish(const LdlPattern& pat, const LdlValues& V, double* D, int32_t 
       double z = za[b];
       for (int32_t e = 0; e < na; ++e) {
         const int32_t bb = j + 1 + e;
-        const double sab = a == bb ? D[a] : (a > bb ? ldl_column(V, pat, bb)[a - bb - 1] : ldl_column(V, pat, a)[bb - a - 1]);
+        const double sab = a == bb ? D[a] : (a > bb ? cm(bb)[a - bb - 1] : cm(a)[bb - a - 1]);
         z += sab * la[e];
       }
       lj[b] = -z;
@@ -566,17 +655,16 @@ void block_finish(const LdlPattern& pat, const LdlValues& V, double* D, int32_t 
 }
 
 template <int W>
-void selinv_group(const LdlPattern& pat, const LdlValues& V, double* D, int32_t g1, int32_t* mark, int32_t* off,
-                  double* x) noexcept {
+void selinv_group(const LdlPattern& pat, const LdlValues& V, double* D, int32_t g1, const int32_t* first,
+                  PosCache& pc, int32_t* off, double* x) noexcept {
+  const ColMap cm(pat, V);
   const int32_t p0 = pat.Lp[g1];
   const int32_t m = pat.Lp[g1 + 1] - p0;
   const std::uint16_t* const R = pat.Li + p0;
-  for (int32_t u = 0; u < m; ++u) mark[R[u]] = 1;
   if (W == 1) {  // one column: L(R,j) read in place, Z = x[0 .. m)
-    double* const lj = ldl_column(V, pat, g1);
+    double* const lj = cm(g1);
     for (int32_t u = 0; u < m; ++u) x[u] = 0.0;  // an earlier group's Lt may be there
-    block_update<1>(pat, V, D, R, m, mark, off, lj, x);
-    for (int32_t u = 0; u < m; ++u) mark[R[u]] = 0;
+    block_update<1>(pat, V, D, R, m, first, pc, off, lj, x);
     double sjj = 1.0 / D[g1];
     for (int32_t u = 0; u < m; ++u) {
       const double sij = -x[u];
@@ -592,11 +680,10 @@ void selinv_group(const LdlPattern& pat, const LdlValues& V, double* D, int32_t 
   for (int32_t i = 0; i < m * W; ++i) Z[i] = 0.0;
   const int32_t g0 = g1 - W + 1;
   for (int32_t c = 0; c < W; ++c) {
-    const double* const rc = ldl_column(V, pat, g0 + c) + (W - 1 - c);
+    const double* const rc = cm(g0 + c) + (W - 1 - c);
     for (int32_t u = 0; u < m; ++u) Lt[u * W + c] = rc[u];
   }
-  block_update<W>(pat, V, D, R, m, mark, off, Lt, Z);
-  for (int32_t u = 0; u < m; ++u) mark[R[u]] = 0;
+  block_update<W>(pat, V, D, R, m, first, pc, off, Lt, Z);
   block_finish<W>(pat, V, D, g1, m, Lt, Z);
 }
 
@@ -612,34 +699,39 @@ void selinv_group(const LdlPattern& pat, const LdlValues& V, double* D, int32_t 
 // is inside the group (block_finish). S(R,R) lies in the columns k in R
 // (> g1, already done): R is a clique of the filled graph, so for k in R the
 // rows of R past k are rows of column k, found directly (column k holds
-// exactly them) or by one branch-free pass over column k that records their
-// offsets (mark[] flags R), shared along a chain of consecutive supernode
-// columns k, k+1, .. of R (offsets in column k+c are those in column k
-// minus c). x holds L(R,group) and Z (2 m W doubles <= n: W is halved until
-// it fits).
+// exactly them) or through a row -> offset map of the first column c0 of
+// k's supernode (PosCache: offset in column k = pos[r] - (k - c0); the map
+// of one supernode is kept from group to group and refilled, one pass over
+// column c0, only when a chain of another supernode needs it), shared along
+// a chain of consecutive supernode columns k, k+1, .. of R. x holds
+// L(R,group) and Z (2 m W doubles <= n: W is halved until it fits).
 void ldl_selinv(const LdlPattern& pat, const LdlValues& V, const LdlWork& work) noexcept {
   const int32_t n = pat.n;
   if (n <= 0) return;
   const int32_t* const Lp = pat.Lp;
   const std::uint16_t* const Li = pat.Li;
   double* const D = V.seg[0];
-  int32_t* const mark = work.iw;      // [n] 1 at the rows of R
-  int32_t* const off = work.iw + n;   // [n] their offsets inside a column k
-  for (int32_t i = 0; i < n; ++i) mark[i] = 0;
+  PosCache pc{work.iw, -1};               // [n] row -> offset map of one column
+  int32_t* const off = work.iw + n;       // [n] offsets of rows of R inside a column k
+  int32_t* const first = work.iw + 2 * static_cast<std::int64_t>(n);  // [n] first column of each supernode
+  for (int32_t k = 0, k0 = 0; k < n; ++k) {
+    first[k] = k0;
+    if (!joins_next(Lp, Li, n, k)) k0 = k + 1;
+  }
   int32_t used = 0;  // x[0 .. used) written by the groups (left zero at the end)
   int32_t j = n - 1;
   while (j >= 0) {
     const int32_t m = Lp[j + 1] - Lp[j];
     int32_t w = 1;  // columns j - w + 1 .. j of one supernode
-    while (w < 8 && j - w >= 0 && joins_next(Lp, Li, n, j - w)) ++w;
+    while (w < 8 && j - w >= 0 && first[j - w] == first[j]) ++w;
     int32_t W = w >= 8 ? 8 : (w >= 4 ? 4 : (w >= 2 ? 2 : 1));
     while (W > 1 && 2 * static_cast<std::int64_t>(m) * W > n) W /= 2;
     if (W > 1 && 2 * m * W > used) used = 2 * m * W;
     switch (W) {
-      case 8: selinv_group<8>(pat, V, D, j, mark, off, work.x); break;
-      case 4: selinv_group<4>(pat, V, D, j, mark, off, work.x); break;
-      case 2: selinv_group<2>(pat, V, D, j, mark, off, work.x); break;
-      default: selinv_group<1>(pat, V, D, j, mark, off, work.x); break;  // m <= n always fits
+      case 8: selinv_group<8>(pat, V, D, j, first, pc, off, work.x); break;
+      case 4: selinv_group<4>(pat, V, D, j, first, pc, off, work.x); break;
+      case 2: selinv_group<2>(pat, V, D, j, first, pc, off, work.x); break;
+      default: selinv_group<1>(pat, V, D, j, first, pc, off, work.x); break;  // m <= n always fits
     }
     j -= W;
   }
