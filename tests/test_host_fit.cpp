@@ -432,6 +432,22 @@ TEST(FitEndToEnd, SimplifiedLaplaceAndCcdAreWrittenBesideThePlainMarginals) {
     EXPECT_GT(wider, 15);
     const auto& jp = j.at("parts").at(r.name);
     EXPECT_EQ(jp.at("eta_simplified_laplace").at("mean").size(), 30u);
+    EXPECT_EQ(jp.at("eta_simplified_laplace").at("q05").size(), 30u);
+    EXPECT_EQ(jp.at("eta_simplified_laplace").at("kappa3").size(), 30u);
+    // Skew-normal endpoints: around the corrected mean, the longer side the
+    // side of the cumulant's sign (visited cells: negative, left).
+    int left = 0;
+    for (int c = 0; c < 30; ++c) {
+      const auto k = static_cast<std::size_t>(c);
+      const double m = r.eta_mean_sla[k], lo = r.eta_q05_sla[k], hi = r.eta_q95_sla[k];
+      EXPECT_LT(lo, m);
+      EXPECT_GT(hi, m);
+      if (r.eta_kappa3_sla[k] < -1e-6) {
+        EXPECT_GT(m - lo, hi - m);
+        ++left;
+      }
+    }
+    EXPECT_GT(left, 0);
     EXPECT_EQ(jp.at("eta_ccd").at("design").size(), 9u);
     EXPECT_EQ(jp.at("eta_ccd").at("simplified_laplace"), true);
     EXPECT_GT(jp.at("eta_ccd").at("factorizations").get<int>(), 8);

@@ -1400,6 +1400,184 @@ TEST(Calibration, DISABLED_MethodVariants) {
   (void)calibration(120, 99, true, 4, false, true);
 }
 
+// Where the fixed-theta shortfall comes from (issue 13; not run by default,
+// about 3 min each; figures in tools/README_sar-fit.md):
+// build/release/tests/test_host_laplace --gtest_also_run_disabled_tests
+//   --gtest_filter='Calibration.DISABLED_ShortfallDiagnosis*'
+// The same replicates as calibration() (same seed, same draws), and per
+// replicate a wide grid over theta in its own coordinates (log rho_hat +-3,
+// log sigma_hat +-2.4, step 0.4, 16 x 13 points inside the EB box, i.e. the
+// support of the truncated prior): the posterior of theta there (prior x
+// Laplace marginal likelihood) and the mixture of the grid's marginals, a
+// reference for any integration design; beside it the same grid with a flat
+// prior on (log rho, log sigma) over the box. Per replicate: coverage of the
+// EB plug-in, at the true theta and of the wide-grid mixture, EB's error in
+// log rho, the grid posterior's mean and SD of log rho against the CCD's SD.
+void shortfall_diagnosis(int reps, std::uint64_t seed, bool theta_from_prior) {
+  auto w = make_world(12, 10);
+  const int N = w->N;
+  const auto pb0 = dense_problem(*w, 0);
+  const auto box = sarrt::laplace_fit_options(w->model[0]);
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> nd;
+  std::uniform_real_distribution<double> ud(0.0, 1.0);
+  const double beta[4] = {0.8, 0.5, -0.3, -0.4};
+  const double z90 = 1.6448536269514722;
+  const double l1 = -std::log(pb0.p_rho) * pb0.rho0;
+  long n_eb = 0, n_true = 0, n_grid = 0, n_flat = 0, n_ccd = 0, n_sla = 0, n_sn = 0, cells = 0;
+  // bins: by EB's error in log rho (< -0.25, [-0.25, 0.25], > 0.25), or, with
+  // theta from the prior, by the prior quantile of rho_true (quintiles).
+  long bin_cells[5] = {0, 0, 0, 0, 0}, bin_grid[5] = {0, 0, 0, 0, 0}, bin_eb[5] = {0, 0, 0, 0, 0};
+  int bin_reps[5] = {0, 0, 0, 0, 0};
+  double sum_dlr = 0, sum_post_dlr = 0, sum_sd_ratio = 0, sum_cov_x_dlr = 0, sum_cov = 0, sum_dlr2 = 0, sum_cov2 = 0;
+  auto work = new_post(*w, 0);
+  std::vector<double> im(static_cast<size_t>(N)), iv(static_cast<size_t>(N));
+  std::vector<double> gm(static_cast<size_t>(N)), gv(static_cast<size_t>(N)), fm(static_cast<size_t>(N)),
+      fv(static_cast<size_t>(N));
+  for (int r = 0; r < reps; ++r) {
+    double lr = std::log(4.0 * w->hx), ls = std::log(0.8);
+    if (theta_from_prior) {
+      const double l2 = -std::log(pb0.p_sigma) / pb0.sigma0;
+      do {
+        lr = std::log(-l1 / std::log(ud(rng)));
+        ls = std::log(-std::log(ud(rng)) / l2);
+      } while (lr < box.log_rho_min || lr > std::log(4.0 * w->hx * w->nx) || ls < box.log_sigma_min ||
+               ls > box.log_sigma_max);
+    }
+    const Eigen::MatrixXd Q = sarrt_test::dense_q(pb0, lr, ls);
+    const Eigen::LLT<Eigen::MatrixXd> llt(Q);
+    const Eigen::MatrixXd Lc = llt.matrixL();
+    Eigen::VectorXd u(N);
+    for (int c = 0; c < N; ++c) u(c) = nd(rng);
+    const Eigen::VectorXd xi = Lc.transpose().triangularView<Eigen::Upper>().solve(u);
+    Eigen::VectorXd eta = xi + pb0.X * Eigen::Map<const Eigen::Vector4d>(beta);
+    EXPECT_EQ(sarrt::part_data_clear(w->data[0].get(), 0, N), Status::kOk);
+    std::vector<int> cl(static_cast<size_t>(N));
+    for (int c = 0; c < N; ++c) cl[static_cast<size_t>(c)] = c;
+    std::shuffle(cl.begin(), cl.end(), rng);
+    for (int v = 0; v < (N * 4) / 10; ++v) {
+      const int c = cl[static_cast<size_t>(v)];
+      std::poisson_distribution<int> pd(std::exp(std::min(eta(c), 12.0)));
+      EXPECT_EQ(sarrt::part_data_add(w->data[0].get(), c, pd(rng), 1.0), Status::kOk);
+    }
+    auto post = new_post(*w, 0), at_true = new_post(*w, 0), at = new_post(*w, 0);
+    const auto fo = sarrt::laplace_fit_options(w->model[0]);
+    const double th_true[2] = {lr, ls};
+    sarrt::ThetaIntegration ti{};
+    EXPECT_EQ(sarrt::laplace_fit(w->model[0], *w->data[0], fo, *w->s, post.get(), nullptr), Status::kOk);
+    EXPECT_EQ(sarrt::laplace_at_theta(w->model[0], *w->data[0], th_true, fo, *w->s, at_true.get(), nullptr),
+              Status::kOk);
+    EXPECT_EQ(sarrt::laplace_integrate_theta(w->model[0], *w->data[0], fo, sarrt::Budget{1000, 0}, nullptr, *w->s,
+                                             *post, work.get(), im.data(), iv.data(), &ti, nullptr),
+              Status::kOk);
+    // Skew-normal intervals at the EB theta (corrected means, third cumulants).
+    auto sla = new_post(*w, 0);
+    auto fs = fo;
+    fs.simplified_laplace = true;
+    std::vector<double> k3(static_cast<size_t>(N));
+    EXPECT_EQ(sarrt::laplace_at_theta(w->model[0], *w->data[0], post->theta, fs, *w->s, sla.get(), nullptr),
+              Status::kOk);
+    EXPECT_EQ(sarrt::laplace_third_cumulants(w->model[0], *w->data[0], fs, *w->s, *sla,
+                                             sarrt::CumulantMethod::kSelectedInverse, k3.data()),
+              Status::kOk);
+    for (int c = 0; c < N; ++c) {
+      if (w->data[0]->is_visited[c]) continue;
+      n_sla += std::fabs(eta(c) - sla->eta_mean[c]) <= z90 * std::sqrt(sla->eta_var[c]);
+      sarrt::SkewNormal sn{};
+      EXPECT_EQ(sarrt::skewnormal_fit(sla->eta_mean[c], sla->eta_var[c], k3[static_cast<size_t>(c)], &sn),
+                Status::kOk);
+      n_sn += eta(c) >= sarrt::skewnormal_quantile(sn, 0.05) && eta(c) <= sarrt::skewnormal_quantile(sn, 0.95);
+    }
+    // The CCD's SD of log rho: (-H)^-1 from the design's axis 1 (marginals.hpp).
+    const double a = sarrt::kCcdF0 * std::sqrt(2.0);
+    const double L00 = (ti.theta[1][0] - ti.theta[0][0]) / a;
+    const double F0 = post->log_ml + post->log_prior;
+    double tot = 0, tot_f = 0, m_lr = 0, m2_lr = 0;
+    bool first = true, first_f = true;
+    for (int i = 0; i < 16; ++i)
+      for (int j = 0; j < 13; ++j) {
+        const double th[2] = {post->theta[0] - 3.0 + 0.4 * i, post->theta[1] - 2.4 + 0.4 * j};
+        if (th[0] < box.log_rho_min || th[0] > box.log_rho_max || th[1] < box.log_sigma_min ||
+            th[1] > box.log_sigma_max)
+          continue;
+        *at = *post;
+        sarrt::LaplaceReport ra{};
+        if (sarrt::laplace_at_theta(w->model[0], *w->data[0], th, fo, *w->s, at.get(), &ra) != Status::kOk ||
+            ra.outcome != sarrt::Outcome::kConverged)
+          continue;
+        const double wk = std::exp(std::min(at->log_ml + at->log_prior - F0, 50.0));
+        const double wf = std::exp(std::min(at->log_ml - post->log_ml, 50.0));
+        if (first) sarrt::mix_start(N, wk, at->eta_mean, at->eta_var, gm.data(), gv.data());
+        else sarrt::mix_accumulate(N, wk, at->eta_mean, at->eta_var, gm.data(), gv.data());
+        if (first_f) sarrt::mix_start(N, wf, at->eta_mean, at->eta_var, fm.data(), fv.data());
+        else sarrt::mix_accumulate(N, wf, at->eta_mean, at->eta_var, fm.data(), fv.data());
+        first = first_f = false;
+        tot += wk;
+        tot_f += wf;
+        m_lr += wk * th[0];
+        m2_lr += wk * th[0] * th[0];
+      }
+    sarrt::mix_finish(N, tot, gm.data(), gv.data());
+    sarrt::mix_finish(N, tot_f, fm.data(), fv.data());
+    m_lr /= tot;
+    const double sd_lr = std::sqrt(std::max(m2_lr / tot - m_lr * m_lr, 0.0));
+    long c_eb = 0, c_grid = 0, c_tot = 0;
+    for (int c = 0; c < N; ++c) {
+      if (w->data[0]->is_visited[c]) continue;
+      const size_t k = static_cast<size_t>(c);
+      c_eb += std::fabs(eta(c) - post->eta_mean[c]) <= z90 * std::sqrt(post->eta_var[c]);
+      n_true += std::fabs(eta(c) - at_true->eta_mean[c]) <= z90 * std::sqrt(at_true->eta_var[c]);
+      c_grid += std::fabs(eta(c) - gm[k]) <= z90 * std::sqrt(gv[k]);
+      n_flat += std::fabs(eta(c) - fm[k]) <= z90 * std::sqrt(fv[k]);
+      n_ccd += std::fabs(eta(c) - im[k]) <= z90 * std::sqrt(iv[k]);
+      ++c_tot;
+    }
+    n_eb += c_eb;
+    n_grid += c_grid;
+    cells += c_tot;
+    const double dlr = post->theta[0] - lr, cov = static_cast<double>(c_grid) / c_tot;
+    sum_dlr += dlr;
+    sum_dlr2 += dlr * dlr;
+    sum_cov += cov;
+    sum_cov2 += cov * cov;
+    sum_cov_x_dlr += cov * dlr;
+    sum_post_dlr += m_lr - lr;
+    sum_sd_ratio += sd_lr / L00;
+    int b;
+    if (theta_from_prior) {
+      b = std::min(4, static_cast<int>(5.0 * std::exp(-l1 / std::exp(lr))));
+    } else {
+      b = dlr < -0.25 ? 0 : dlr <= 0.25 ? 1 : 2;
+    }
+    bin_cells[b] += c_tot;
+    bin_grid[b] += c_grid;
+    bin_eb[b] += c_eb;
+    ++bin_reps[b];
+  }
+  const double corr = (sum_cov_x_dlr / reps - sum_cov / reps * sum_dlr / reps) /
+                      std::sqrt((sum_cov2 / reps - std::pow(sum_cov / reps, 2)) *
+                                (sum_dlr2 / reps - std::pow(sum_dlr / reps, 2)));
+  std::printf("shortfall (%s, %d replicates, %ld cells): EB %.4f, at the true theta %.4f, CCD %.4f, wide grid "
+              "(prior) %.4f, wide grid (flat prior on log theta) %.4f, EB + simplified Laplace %.4f, + skew-normal "
+              "%.4f | mean EB error in log rho %+.3f, mean "
+              "posterior-mean error %+.3f, mean SD(log rho) grid / CCD %.3f | corr(grid coverage, EB log-rho "
+              "error) %+.3f\n",
+              theta_from_prior ? "theta from the PC prior" : "theta fixed", reps, cells,
+              static_cast<double>(n_eb) / cells, static_cast<double>(n_true) / cells,
+              static_cast<double>(n_ccd) / cells, static_cast<double>(n_grid) / cells,
+              static_cast<double>(n_flat) / cells, static_cast<double>(n_sla) / cells,
+              static_cast<double>(n_sn) / cells, sum_dlr / reps, sum_post_dlr / reps, sum_sd_ratio / reps, corr);
+  for (int b = 0; b < (theta_from_prior ? 5 : 3); ++b)
+    if (bin_reps[b] > 0)
+      std::printf("  %s %d: %d replicates, coverage EB %.4f, wide grid %.4f\n",
+                  theta_from_prior ? "prior quintile of rho_true" : "EB log-rho error bin (<-0.25, mid, >0.25)", b,
+                  bin_reps[b], static_cast<double>(bin_eb[b]) / bin_cells[b],
+                  static_cast<double>(bin_grid[b]) / bin_cells[b]);
+}
+
+TEST(Calibration, DISABLED_ShortfallDiagnosisThetaFixed) { shortfall_diagnosis(120, 2024, false); }
+TEST(Calibration, DISABLED_ShortfallDiagnosisThetaFromPrior) { shortfall_diagnosis(300, 99, true); }
+
 TEST(Calibration, ThetaIntegratedIntervalsAreCalibratedOverThePrior) {
   // Bayesian calibration: with theta drawn from the PC prior the fully
   // Bayesian intervals cover 90 % on average over the draws; the EB plug-in
@@ -1570,4 +1748,195 @@ TEST(Marginals, SimplifiedLaplaceMatchesMcmcAlongAMission30x20) {
   GTEST_SKIP() << "30 x 20 MCMC comparison skipped under ASan (the release build runs it)";
 #endif
   check_marg("30x20", marg_mission(30, 20, 78, -2.5, 30000));
+}
+
+// ------------------------------------------------------------------ skew-normal marginals vs MCMC (issue 13)
+
+namespace {
+
+struct SkewFigures {
+  double q_err_gauss = 0, q_err_sn = 0;      // median over visited cells of |q - q_MC| / SD_MC, both 5 % and 95 %
+  double q_err_gauss_all = 0, q_err_sn_all = 0;  // the same over all cells
+  double k3_ratio_med = 0;                   // median kappa3 / MCMC third central moment, visited cells
+  double k3_trunc_max = 0;                   // max |kappa3 - exact sum| / |exact| over cells with |exact| > 1e-3
+  double lo_gauss = 0, lo_sn = 0;            // median (q05_LA - q05_MC) / SD_MC at visited cells (signed)
+  double hi_gauss = 0, hi_sn = 0;            // the same at 95 %
+  double exp_bias_gauss = 0, exp_bias_sn = 0;  // Poisson: median E[exp(eta)] / MCMC - 1 at visited cells
+};
+
+// The 15 x 10 lattice of the MCMC comparison above at 10 % visited (same
+// truth and visiting order, seed 77, injury intercept -2.5): each part fitted
+// to convergence with the simplified-Laplace means, the 5 % and 95 %
+// quantiles of eta_c from the Gaussian N(mean, var) and from the
+// skew-normal with the third cumulants of laplace_third_cumulants, against
+// the MCMC oracle's quantiles at the same theta. SARRT_SKEW_OFF=1 sets the
+// cumulants to 0 (the skew-normal is then the Gaussian).
+SkewFigures skew_check(int part, int samples, sarrt::CumulantMethod method, std::uint64_t seed = 77, double frac = 0.1,
+                       int nx = 15, int ny = 10) {
+  auto w = make_world(nx, ny);
+  const int N = w->N;
+  const double th_true[2] = {std::log(4.0 * w->hx), std::log(0.8)};
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> nd;
+  const double beta0[4] = {0.3, 0.5, -0.3, -0.4}, beta1[2] = {-2.5, 0.8};
+  Eigen::VectorXd eta[2];
+  for (int pt = 0; pt < 2; ++pt) {
+    const auto pb = dense_problem(*w, pt);
+    const Eigen::MatrixXd Q = sarrt_test::dense_q(pb, th_true[0], th_true[1]);
+    const Eigen::MatrixXd Lc = Eigen::LLT<Eigen::MatrixXd>(Q).matrixL();
+    Eigen::VectorXd u(N);
+    for (int c = 0; c < N; ++c) u(c) = nd(rng);
+    const Eigen::VectorXd xi = Lc.transpose().triangularView<Eigen::Upper>().solve(u);
+    const Eigen::VectorXd beta = pt == 0 ? Eigen::VectorXd(Eigen::Map<const Eigen::Vector4d>(beta0))
+                                         : Eigen::VectorXd(Eigen::Map<const Eigen::Vector2d>(beta1));
+    eta[pt] = xi + pb.X * beta;
+  }
+  std::vector<int> cells(static_cast<size_t>(N));
+  for (int c = 0; c < N; ++c) cells[static_cast<size_t>(c)] = c;
+  std::shuffle(cells.begin(), cells.end(), rng);
+  const int n10 = static_cast<int>(std::lround(frac * N));
+  for (int v = 0; v < n10; ++v) {
+    const int c = cells[static_cast<size_t>(v)];
+    std::poisson_distribution<int> pd(std::exp(eta[0](c)));
+    const int n = pd(rng);
+    std::binomial_distribution<int> bd(n, 1.0 / (1.0 + std::exp(-eta[1](c))));
+    observe(*w, c, n, 1.0, n > 0 ? bd(rng) : 0);
+  }
+  auto post = new_post(*w, part);
+  auto opt = sarrt::laplace_fit_options(w->model[part]);
+  opt.simplified_laplace = true;
+  EXPECT_EQ(sarrt::laplace_fit(w->model[part], *w->data[part], opt, *w->s, post.get(), nullptr), Status::kOk);
+  std::vector<double> k3(static_cast<size_t>(N));
+  {
+    NoAllocGuard g;
+    EXPECT_EQ(sarrt::laplace_third_cumulants(w->model[part], *w->data[part], opt, *w->s, *post, method, k3.data()),
+              Status::kOk);
+  }
+  if (std::getenv("SARRT_SKEW_OFF") != nullptr) std::fill(k3.begin(), k3.end(), 0.0);
+  const auto pb = dense_problem(*w, part);
+  sarrt_test::McmcOptions mo;
+  mo.samples = samples;
+  mo.seed = seed + 5u;
+  mo.quantiles = true;
+  const auto mc = sarrt_test::mcmc_latent(pb, post->theta[0], post->theta[1], mo);
+  EXPECT_TRUE(mc.ok);
+  // The exact (untruncated) first-order sum, from the dense covariance at the mode.
+  const auto dl = sarrt_test::dense_laplace(pb, post->theta[0], post->theta[1]);
+  const int p = static_cast<int>(pb.X.cols());
+  Eigen::MatrixXd A(N, N + p);
+  A << Eigen::MatrixXd::Identity(N, N), pb.X;
+  const Eigen::MatrixXd C = A * dl.cov * A.transpose();
+  Eigen::VectorXd exact = Eigen::VectorXd::Zero(N);
+  for (size_t v = 0; v < pb.cells.size(); ++v) {
+    const int cv = pb.cells[v];
+    const double e = dl.eta_mean(cv);
+    double g3;
+    if (part == 0) {
+      g3 = -pb.e[v] * std::exp(e);
+    } else {
+      const double q = 1.0 / (1.0 + std::exp(-e));
+      g3 = -pb.e[v] * q * (1.0 - q) * (1.0 - 2.0 * q);
+    }
+    for (int c = 0; c < N; ++c) exact(c) += g3 * std::pow(C(c, cv), 3);
+  }
+  SkewFigures f;
+  std::vector<double> eg, es, ega, esa, kr, lg, ls, kx, sr, hg, hs, xg, xs;
+  const double exact_max = exact.cwiseAbs().maxCoeff();
+  const double z90 = 1.6448536269514722;
+  for (int c = 0; c < N; ++c) {
+    const double m = post->eta_mean[c], sd = std::sqrt(post->eta_var[c]), sdm = mc.eta_sd(c);
+    sarrt::SkewNormal sn{};
+    EXPECT_EQ(sarrt::skewnormal_fit(m, post->eta_var[c], k3[static_cast<size_t>(c)], &sn), Status::kOk);
+    const double g05 = m - z90 * sd, g95 = m + z90 * sd;
+    const double s05 = sarrt::skewnormal_quantile(sn, 0.05), s95 = sarrt::skewnormal_quantile(sn, 0.95);
+    const double e_g = 0.5 * (std::fabs(g05 - mc.eta_q05(c)) + std::fabs(g95 - mc.eta_q95(c))) / sdm;
+    const double e_s = 0.5 * (std::fabs(s05 - mc.eta_q05(c)) + std::fabs(s95 - mc.eta_q95(c))) / sdm;
+    ega.push_back(e_g);
+    esa.push_back(e_s);
+    f.k3_trunc_max = std::max(f.k3_trunc_max, std::fabs(k3[static_cast<size_t>(c)] - exact(c)) / exact_max);
+    if (!w->data[part]->is_visited[c]) continue;
+    eg.push_back(e_g);
+    es.push_back(e_s);
+    lg.push_back((g05 - mc.eta_q05(c)) / sdm);
+    ls.push_back((s05 - mc.eta_q05(c)) / sdm);
+    kr.push_back(k3[static_cast<size_t>(c)] / mc.eta_skew(c));
+    kx.push_back(exact(c) / mc.eta_skew(c));
+    sr.push_back(sd / sdm);
+    hg.push_back((g95 - mc.eta_q95(c)) / sdm);
+    hs.push_back((s95 - mc.eta_q95(c)) / sdm);
+    if (part == 0) {
+      xg.push_back(std::exp(m + 0.5 * post->eta_var[c]) / mc.exp_mean(c) - 1.0);
+      xs.push_back(std::exp(sarrt::skewnormal_log_mgf(sn, 1.0)) / mc.exp_mean(c) - 1.0);
+    }
+  }
+  if (part == 0) {
+    f.exp_bias_gauss = median(xg);
+    f.exp_bias_sn = median(xs);
+  }
+  f.q_err_gauss = median(eg);
+  f.q_err_sn = median(es);
+  f.q_err_gauss_all = median(ega);
+  f.q_err_sn_all = median(esa);
+  f.k3_ratio_med = median(kr);
+  f.lo_gauss = median(lg);
+  f.lo_sn = median(ls);
+  f.hi_gauss = median(hg);
+  f.hi_sn = median(hs);
+  std::printf("skew-normal [%s] %dx%d %.0f%% visited (seed %d), part %d (%zu visited cells): median |quantile error|/SD at "
+              "visited cells Gaussian %.3f, skew-normal %.3f (all cells %.3f / %.3f); median signed 5%% / 95%% error "
+              "Gaussian %+.3f / %+.3f, skew-normal %+.3f / %+.3f; median kappa3 / MCMC third moment %.3f (untruncated "
+              "%.3f); truncation max error / max |kappa3| %.3f; median SD ratio LA/MCMC %.3f; MCMC max SE/SD %.4f; E[exp] bias Gaussian %+.4f, skew-normal %+.4f\n",
+              method == sarrt::CumulantMethod::kExactSolves ? "solves" : "selinv", nx, ny, 100 * frac,
+              static_cast<int>(seed), part, eg.size(), f.q_err_gauss, f.q_err_sn,
+              f.q_err_gauss_all, f.q_err_sn_all, f.lo_gauss, f.hi_gauss, f.lo_sn, f.hi_sn, f.k3_ratio_med,
+              median(kx), f.k3_trunc_max, median(sr), mc.max_se_over_sd, f.exp_bias_gauss, f.exp_bias_sn);
+  return f;
+}
+
+}  // namespace
+
+TEST(Marginals, SkewNormalIntervalsMatchMcmcQuantiles15x10) {
+  // Four missions (seeds 77-80) at 10 % and 50 % visited, third cumulants
+  // from the selected inverse. Population part (Poisson): the Gaussian's 5 %
+  // quantile sits too high at visited cells (the marginal's long left tail;
+  // measured median +0.07 to +0.12 MCMC SD, mean 0.097), the skew-normal's
+  // measured +0.02 to +0.05 (mean 0.032), and its median |error| of both
+  // endpoints is smaller in every case. Injury part (binomial): the 5 %
+  // endpoint moves the right way (measured mean |median error| 0.092 against
+  // 0.147), but the 95 % one overshoots (-0.05 to -0.20) because the Gaussian
+  // SD is also too small there (SD ratio 0.90-0.99), which the skew-normal
+  // with the Gaussian variance does not correct: no endpoint check there.
+  // SARRT_SKEW_OFF=1 (cumulants 0: the Gaussian) fails the population
+  // checks and the injury 5 % check.
+  double lo[2][2] = {{0, 0}, {0, 0}};  // [part][gauss, sn] mean |median signed 5 % error|
+  int n = 0;
+  for (std::uint64_t seed : {77u, 78u, 79u, 80u})
+    for (double frac : {0.1, 0.5}) {
+      ++n;
+      for (int part = 0; part < 2; ++part) {
+        SCOPED_TRACE("part " + std::to_string(part) + " seed " + std::to_string(seed) + " at " + std::to_string(frac));
+        const SkewFigures f = skew_check(part, 20000, sarrt::CumulantMethod::kSelectedInverse, seed, frac);
+        lo[part][0] += std::fabs(f.lo_gauss);
+        lo[part][1] += std::fabs(f.lo_sn);
+        if (part == 0) EXPECT_LT(f.q_err_sn, f.q_err_gauss);
+      }
+    }
+  for (int part = 0; part < 2; ++part)
+    std::printf("part %d: mean over %d missions of |median signed 5%% endpoint error| / SD: Gaussian %.3f, "
+                "skew-normal %.3f\n",
+                part, n, lo[part][0] / n, lo[part][1] / n);
+  EXPECT_LE(lo[0][1] / n, 0.05);
+  EXPECT_GT(lo[0][0] / n, 0.05);  // power: the Gaussian misses it
+  EXPECT_LT(lo[1][1], 0.75 * lo[1][0]);
+}
+
+// The same comparison with the whole first-order sum (one solve per visited
+// cell) and more missions (not run by default; figures in
+// tools/README_sar-fit.md): build/release/tests/test_host_laplace
+// --gtest_also_run_disabled_tests --gtest_filter='Marginals.DISABLED_SkewNormalSweep'
+TEST(Marginals, DISABLED_SkewNormalSweep) {
+  for (auto method : {sarrt::CumulantMethod::kSelectedInverse, sarrt::CumulantMethod::kExactSolves})
+    for (int part = 0; part < 2; ++part)
+      for (std::uint64_t seed : {77u, 78u, 79u, 80u, 81u, 82u})
+        for (double frac : {0.1, 0.5}) (void)skew_check(part, 20000, method, seed, frac);
 }

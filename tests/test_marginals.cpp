@@ -357,3 +357,141 @@ TEST(Marginals, CorrectedMeansAreTheSameBitsOnEveryTarget) {
 }
 
 }  // namespace
+
+// ------------------------------------------------------------------ third cumulants and skew-normal
+
+namespace {
+
+// kappa3_c = sum_{c' visited} g'''_c' Cov(eta_c, eta_c')^3 from the dense oracle.
+Eigen::VectorXd dense_kappa3(const sarrt_test::DenseProblem& pb, const sarrt_test::DenseResult& dr) {
+  const int N = pb.nx * pb.ny, p = static_cast<int>(pb.X.cols()), n = N + p;
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(N, n);
+  A.leftCols(N).setIdentity();
+  A.rightCols(p) = pb.X;
+  const Eigen::MatrixXd C = A * dr.cov * A.transpose();
+  Eigen::VectorXd k3 = Eigen::VectorXd::Zero(N);
+  for (size_t v = 0; v < pb.cells.size(); ++v) {
+    const int c2 = pb.cells[v];
+    const double eta = dr.eta_mean(c2), e = pb.e[v];
+    double g3;
+    if (pb.likelihood == 0) {
+      g3 = -e * std::exp(eta);
+    } else {
+      const double q = 1.0 / (1.0 + std::exp(-eta));
+      g3 = -e * q * (1.0 - q) * (1.0 - 2.0 * q);
+    }
+    for (int c = 0; c < N; ++c) k3(c) += g3 * C(c, c2) * C(c, c2) * C(c, c2);
+  }
+  return k3;
+}
+
+}  // namespace
+
+TEST(Marginals, ThirdCumulantsMatchTheirDenseFormula) {
+  for (int part = 0; part < 2; ++part) {
+    SCOPED_TRACE(part);
+    auto b = observed(part, 20, 0.8);
+    const int N = b->view.n_cells;
+    const double th[2] = {b->model.theta_init[0], b->model.theta_init[1] - 0.2};
+    const auto opt = sarrt::laplace_fit_options(b->model);
+    auto post = b->fresh();
+    ASSERT_EQ(sarrt::laplace_at_theta(b->model, *b->d, th, opt, *b->s, post.get(), nullptr), Status::kOk);
+    const auto pb = sarrt_test::dense_problem_from_pack(b->view, part, *b->d);
+    const auto dr = sarrt_test::dense_laplace(pb, th[0], th[1]);
+    ASSERT_TRUE(dr.ok);
+    const Eigen::VectorXd ref = dense_kappa3(pb, dr);
+    std::vector<double> ex(static_cast<size_t>(N)), si(static_cast<size_t>(N));
+    const std::vector<unsigned char> before(reinterpret_cast<const unsigned char*>(post.get()),
+                                            reinterpret_cast<const unsigned char*>(post.get()) +
+                                                sizeof(sarrt::PartPosterior));
+    {
+      NoAllocGuard g;
+      ASSERT_EQ(sarrt::laplace_third_cumulants(b->model, *b->d, opt, *b->s, *post,
+                                               sarrt::CumulantMethod::kExactSolves, ex.data()),
+                Status::kOk);
+      ASSERT_EQ(sarrt::laplace_third_cumulants(b->model, *b->d, opt, *b->s, *post,
+                                               sarrt::CumulantMethod::kSelectedInverse, si.data()),
+                Status::kOk);
+    }
+    EXPECT_EQ(std::memcmp(before.data(), post.get(), before.size()), 0);  // the posterior is not changed
+    const double big = ref.cwiseAbs().maxCoeff();
+    double err_ex = 0.0, err_si = 0.0, err_si_visited = 0.0;
+    for (int c = 0; c < N; ++c) {
+      err_ex = std::max(err_ex, std::fabs(ex[static_cast<size_t>(c)] - ref(c)));
+      err_si = std::max(err_si, std::fabs(si[static_cast<size_t>(c)] - ref(c)));
+      if (b->d->is_visited[c]) err_si_visited = std::max(err_si_visited, std::fabs(si[static_cast<size_t>(c)] - ref(c)));
+    }
+    std::printf("part %d: max |kappa3| %.3e; exact solves vs dense %.2e; selected inverse (stencil) vs dense %.3f "
+                "of the max (visited cells %.3f)\n",
+                part, big, err_ex, err_si / big, err_si_visited / big);
+    EXPECT_GT(big, 1e-3);
+    EXPECT_LT(err_ex, 1e-9 * std::max(1.0, big));
+    // The stencil truncation leaves the far pairs' conditional part out.
+    EXPECT_LT(err_si, 0.5 * big);
+  }
+  // Bad input changes nothing and says why.
+  auto b = observed(0, 3, 1.0);
+  auto post = b->fresh();
+  std::vector<double> k3(static_cast<size_t>(b->view.n_cells), 7.0);
+  const auto opt = sarrt::laplace_fit_options(b->model);
+  EXPECT_EQ(sarrt::laplace_third_cumulants(b->model, *b->d, opt, *b->s, *post, sarrt::CumulantMethod::kExactSolves,
+                                           k3.data()),
+            Status::kInvalidArgument);  // never fitted
+  EXPECT_EQ(k3[0], 7.0);
+  EXPECT_EQ(sarrt::laplace_third_cumulants(b->model, *b->d, opt, *b->s, *post, sarrt::CumulantMethod::kExactSolves,
+                                           nullptr),
+            Status::kInvalidArgument);
+}
+
+TEST(Marginals, SkewNormalMomentsQuantilesAndMgf) {
+  // Moments by quadrature of the fitted density, the CDF against the
+  // integral, the quantile against the CDF, the MGF against the integral.
+  for (double k3 : {0.0, 0.3, -0.3, -0.9, 5.0}) {
+    SCOPED_TRACE(k3);
+    const double mean = 0.4, var = 0.7;
+    sarrt::SkewNormal sn{};
+    ASSERT_EQ(sarrt::skewnormal_fit(mean, var, k3, &sn), Status::kOk);
+    double m0 = 0, m1 = 0, m2 = 0, m3 = 0, ex = 0, cdf_at = 0;
+    const double lo = mean - 15.0, hi = mean + 15.0;
+    const int M = 200000;
+    const double h = (hi - lo) / M;
+    const double x_cdf = lo + 97000 * h;  // a cell boundary near mean - 0.45
+    for (int i = 0; i < M; ++i) {
+      const double x = lo + (i + 0.5) * h, z = (x - sn.xi) / sn.omega;
+      const double f = 2.0 / sn.omega * std::exp(-0.5 * z * z) / std::sqrt(2.0 * M_PI) *
+                       0.5 * std::erfc(-sn.alpha * z / std::sqrt(2.0)) * h;
+      m0 += f;
+      m1 += f * x;
+      ex += f * std::exp(x);
+      if (x < x_cdf) cdf_at += f;
+    }
+    for (int i = 0; i < M; ++i) {
+      const double x = lo + (i + 0.5) * h, z = (x - sn.xi) / sn.omega;
+      const double f = 2.0 / sn.omega * std::exp(-0.5 * z * z) / std::sqrt(2.0 * M_PI) *
+                       0.5 * std::erfc(-sn.alpha * z / std::sqrt(2.0)) * h;
+      m2 += f * (x - m1) * (x - m1);
+      m3 += f * (x - m1) * (x - m1) * (x - m1);
+    }
+    EXPECT_NEAR(m0, 1.0, 1e-8);
+    EXPECT_NEAR(m1, mean, 1e-8);
+    EXPECT_NEAR(m2, var, 1e-8);
+    const double k3_clamped = std::max(-sarrt::kMaxSkewness, std::min(sarrt::kMaxSkewness, k3 / std::pow(var, 1.5))) *
+                              std::pow(var, 1.5);
+    EXPECT_NEAR(m3, k3_clamped, 1e-7);
+    EXPECT_NEAR(sarrt::skewnormal_cdf(sn, x_cdf), cdf_at, 1e-8);
+    EXPECT_NEAR(std::exp(sarrt::skewnormal_log_mgf(sn, 1.0)), ex, 1e-8 * ex);
+    for (double p : {0.025, 0.05, 0.5, 0.95, 0.975}) {
+      const double q = sarrt::skewnormal_quantile(sn, p);
+      EXPECT_NEAR(sarrt::skewnormal_cdf(sn, q), p, 1e-12);
+    }
+    if (k3 == 0.0) {
+      EXPECT_NEAR(sarrt::skewnormal_quantile(sn, 0.95), mean + 1.6448536269514722 * std::sqrt(var), 1e-10);
+    }
+  }
+  sarrt::SkewNormal sn{1, 2, 3, 0.5};
+  EXPECT_EQ(sarrt::skewnormal_fit(0.0, 0.0, 0.1, &sn), Status::kInvalidArgument);
+  EXPECT_EQ(sarrt::skewnormal_fit(0.0, -1.0, 0.1, &sn), Status::kInvalidArgument);
+  EXPECT_EQ(sarrt::skewnormal_fit(std::nan(""), 1.0, 0.1, &sn), Status::kInvalidArgument);
+  EXPECT_EQ(sn.xi, 1.0);  // not written
+  EXPECT_TRUE(std::isnan(sarrt::skewnormal_quantile(sn, 0.0)));
+}

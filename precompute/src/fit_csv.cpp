@@ -16,6 +16,7 @@
 
 #include "sarrt/gmrf.hpp"
 #include "sarrt/laplace.hpp"
+#include "sarrt/marginals.hpp"
 #include "sarrt/pack.hpp"
 #include "sarrt_host/limits.hpp"
 #include "sarrt_host/pack_writer.hpp"
@@ -505,6 +506,20 @@ FitPartResult fit_part(const FitTable& t, const MissionSpec& spec, const sarrt::
       st = sarrt::laplace_at_theta(model, *data, post->theta, lc, *scratch, mode.get(), nullptr);
       if (st != sarrt::Status::kOk) fail("laplace_at_theta (simplified Laplace) failed", st);
       r.eta_mean_sla.assign(mode->eta_mean, mode->eta_mean + N);
+      r.eta_kappa3_sla.resize(static_cast<std::size_t>(N));
+      st = sarrt::laplace_third_cumulants(model, *data, lc, *scratch, *mode, sarrt::CumulantMethod::kSelectedInverse,
+                                          r.eta_kappa3_sla.data());
+      if (st != sarrt::Status::kOk) fail("laplace_third_cumulants failed", st);
+      r.eta_q05_sla.resize(static_cast<std::size_t>(N));
+      r.eta_q95_sla.resize(static_cast<std::size_t>(N));
+      for (int c = 0; c < N; ++c) {
+        const auto k = static_cast<std::size_t>(c);
+        sarrt::SkewNormal sn{};
+        st = sarrt::skewnormal_fit(mode->eta_mean[c], mode->eta_var[c], r.eta_kappa3_sla[k], &sn);
+        if (st != sarrt::Status::kOk) fail("skewnormal_fit failed", st);
+        r.eta_q05_sla[k] = sarrt::skewnormal_quantile(sn, 0.05);
+        r.eta_q95_sla[k] = sarrt::skewnormal_quantile(sn, 0.95);
+      }
     }
     if (opt.int_ccd) {
       if (!mode->hess_valid)
@@ -601,7 +616,12 @@ nlohmann::ordered_json fit_result_json(const FitResult& r) {
     jp["fixed"] = fx;
     jp["field"] = {{"mode", p.field_mode}, {"sd", p.field_sd}};
     jp["eta"] = {{"mean", p.eta_mean}, {"sd", p.eta_sd}};
-    if (!p.eta_mean_sla.empty()) jp["eta_simplified_laplace"] = {{"mean", p.eta_mean_sla}, {"sd", p.eta_sd}};
+    if (!p.eta_mean_sla.empty())
+      jp["eta_simplified_laplace"] = {{"mean", p.eta_mean_sla},
+                                      {"sd", p.eta_sd},
+                                      {"kappa3", p.eta_kappa3_sla},
+                                      {"q05", p.eta_q05_sla},
+                                      {"q95", p.eta_q95_sla}};
     if (!p.eta_mean_ccd.empty()) {
       json design = json::array();
       for (const auto& d : p.ccd)

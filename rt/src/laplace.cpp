@@ -693,4 +693,148 @@ Status laplace_at_theta(const LaplaceModel& m, const PartData& d, const double t
   return r.status;
 }
 
+// ---------------------------------------------------------------- third cumulants (marginals.hpp)
+
+namespace {
+
+// Cov(eta_i, eta_j) from the selected inverse S, e the entry of Q at (i, j).
+double cov_eta_cells(const LaplaceModel& m, const LdlValues& S, std::int32_t i, std::int32_t j,
+                     std::int32_t e) noexcept {
+  const std::int32_t p = m.p;
+  double xi[kMaxFixed], xj[kMaxFixed];
+  for (std::int32_t k = 0; k < p; ++k) {
+    xi[k] = xval(m, i, k);
+    xj[k] = xval(m, j, k);
+  }
+  double v = ldl_slot(S, m.part->q2l[e]);
+  for (std::int32_t k = 0; k < p; ++k)
+    v += xj[k] * ldl_slot(S, m.part->b2l[i * p + k]) + xi[k] * ldl_slot(S, m.part->b2l[j * p + k]);
+  for (std::int32_t l = 0; l < p; ++l) {
+    v += xi[l] * xj[l] * ldl_slot(S, m.part->f2l[fidx(p, l, l)]);
+    for (std::int32_t k = l + 1; k < p; ++k)
+      v += (xi[k] * xj[l] + xi[l] * xj[k]) * ldl_slot(S, m.part->f2l[fidx(p, k, l)]);
+  }
+  return v;
+}
+
+double sigma_bb(const LaplaceModel& m, const LdlValues& S, std::int32_t k, std::int32_t l) noexcept {
+  return k >= l ? ldl_slot(S, m.part->f2l[fidx(m.p, k, l)]) : ldl_slot(S, m.part->f2l[fidx(m.p, l, k)]);
+}
+
+// u = L^-1 Cov(beta, eta_c), Sigma_bb = L L' (lower L in lb, row-major p x p):
+// u_i . u_j = Cov(eta_i, beta) Sigma_bb^-1 Cov(beta, eta_j). O(p^2).
+void beta_coord(const LaplaceModel& m, const LdlValues& S, const double* lb, std::int32_t c, double* u) noexcept {
+  const std::int32_t p = m.p;
+  double x[kMaxFixed];
+  for (std::int32_t k = 0; k < p; ++k) x[k] = xval(m, c, k);
+  for (std::int32_t k = 0; k < p; ++k) {
+    double h = ldl_slot(S, m.part->b2l[c * p + k]);
+    for (std::int32_t l = 0; l < p; ++l) h += x[l] * sigma_bb(m, S, l, k);
+    for (std::int32_t l = 0; l < k; ++l) h -= lb[k * p + l] * u[l];
+    u[k] = h / lb[k * p + k];
+  }
+}
+
+}  // namespace
+
+Status laplace_third_cumulants(const LaplaceModel& m, const PartData& d, const LaplaceOptions& opt,
+                               LaplaceScratch& s, const PartPosterior& post, CumulantMethod method,
+                               double* kappa3) noexcept {
+  if (kappa3 == nullptr || !post.valid || post.n != m.n || post.n_cells != m.n_cells || d.n_cells != m.n_cells ||
+      d.likelihood != m.likelihood ||
+      (method != CumulantMethod::kSelectedInverse && method != CumulantMethod::kExactSolves))
+    return Status::kInvalidArgument;
+  const std::int32_t N = m.n_cells, p = m.p;
+  for (std::int32_t c = 0; c < N; ++c) kappa3[c] = 0.0;
+  if (d.n_visited == 0) return Status::kOk;
+  detail::scratch_begin(m, s);
+  for (std::int32_t i = 0; i < m.n; ++i) s.z[i] = post.z[i];
+  detail::Ctl ctl = detail::ctl_make(nullptr, nullptr);
+  LaplaceReport rep{};
+  const QCoef q = gmrf_coef(gmrf_theta(post.theta[0], post.theta[1]), m.gmrf->a, -1);
+  (void)objective(m, d, q, s.z, s);  // W, eta at the visited cells of the mode
+  const Status st = assemble_factor(m, d, q, opt, s, ctl, rep);
+  if (st != Status::kOk) return st;
+  const LdlValues S = values_of(m, s);
+  double* g3 = s.t2;  // third derivatives by cell, 0 where not visited
+  for (std::int32_t c = 0; c < N; ++c) g3[c] = 0.0;
+  for (std::int32_t v = 0; v < d.n_visited; ++v) {
+    const std::int32_t c = d.visited[v];
+    g3[c] = loglik_third_derivative(d.likelihood, s.w[c], s.eta[c]);
+  }
+  if (method == CumulantMethod::kExactSolves) {
+    // Column c' of Cov(eta) = A P^-1 A' e_c' by one solve with the factor.
+    const std::int32_t n = m.n;
+    const std::int32_t* perm = m.part->perm;
+    for (std::int32_t v = 0; v < d.n_visited; ++v) {
+      const std::int32_t c2 = d.visited[v];
+      double* rhs = s.t1;  // original order
+      for (std::int32_t i = 0; i < n; ++i) rhs[i] = 0.0;
+      rhs[c2] = 1.0;
+      for (std::int32_t k = 0; k < p; ++k) rhs[N + k] = xval(m, c2, k);
+      for (std::int32_t j = 0; j < n; ++j) s.g[j] = rhs[perm[j]];
+      ldl_solve(m.pat, S, s.g);
+      for (std::int32_t j = 0; j < n; ++j) s.z_try[perm[j]] = s.g[j];
+      for (std::int32_t c = 0; c < N; ++c) {
+        const double cv = eta_of(m, s.z_try, c);
+        kappa3[c] += g3[c2] * cv * cv * cv;
+      }
+    }
+    return Status::kOk;
+  }
+  ldl_selinv(m.pat, S, LdlWork{s.ldl_x, s.ldl_iw});
+  // Cov(eta_i, eta_j) = Cov(eta_i, eta_j | beta) + u_i . u_j: the second
+  // term (through the fixed effects, reaching every pair) summed over all
+  // visited cells, the first only over the stencil pairs.
+  double lb[kMaxFixed * kMaxFixed];
+  for (std::int32_t k = 0; k < p; ++k)
+    for (std::int32_t l = 0; l <= k; ++l) {
+      double v = sigma_bb(m, S, k, l);
+      for (std::int32_t r = 0; r < l; ++r) v -= lb[k * p + r] * lb[l * p + r];
+      if (k == l) {
+        if (!(v > 0.0)) return Status::kNotPositiveDefinite;
+        lb[k * p + k] = std::sqrt(v);
+      } else {
+        lb[k * p + l] = v / lb[l * p + l];
+      }
+    }
+  double ui[kMaxFixed], uj[kMaxFixed];
+  if (p > 0) {
+    for (std::int32_t c = 0; c < N; ++c) {
+      beta_coord(m, S, lb, c, ui);
+      double k3 = 0.0;
+      for (std::int32_t v = 0; v < d.n_visited; ++v) {
+        const std::int32_t c2 = d.visited[v];
+        beta_coord(m, S, lb, c2, uj);
+        double b = 0.0;
+        for (std::int32_t k = 0; k < p; ++k) b += ui[k] * uj[k];
+        k3 += g3[c2] * b * b * b;
+      }
+      kappa3[c] = k3;
+    }
+  }
+  const PackView& pk = *m.pack;
+  for (std::int32_t j = 0; j < N; ++j) {
+    for (std::int32_t e = pk.Qp[j]; e < pk.Qp[j + 1]; ++e) {
+      const std::int32_t i = pk.Qi[e];
+      if (g3[i] == 0.0 && g3[j] == 0.0) continue;
+      const double cv = cov_eta_cells(m, S, i, j, e);
+      double b = 0.0;
+      if (p > 0) {
+        beta_coord(m, S, lb, i, ui);
+        beta_coord(m, S, lb, j, uj);
+        for (std::int32_t k = 0; k < p; ++k) b += ui[k] * uj[k];
+      }
+      const double c3 = cv * cv * cv - b * b * b;
+      if (i == j) {
+        kappa3[j] += g3[j] * c3;
+      } else {
+        kappa3[j] += g3[i] * c3;
+        kappa3[i] += g3[j] * c3;
+      }
+    }
+  }
+  return Status::kOk;
+}
+
 }  // namespace sarrt

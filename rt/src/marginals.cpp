@@ -133,4 +133,91 @@ void mix_finish(std::int32_t n, double total, double* acc_m, double* acc_s2) noe
   }
 }
 
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kInvSqrt2 = 0.70710678118654752440;
+
+double norm_cdf(double z) noexcept { return 0.5 * std::erfc(-z * kInvSqrt2); }
+
+// Owen's T(h, a) for 0 <= a <= 1: (1/2pi) int_0^a exp(-h^2 (1 + x^2) / 2) / (1 + x^2) dx,
+// 20-point Gauss-Legendre on [0, a].
+double owen_t_small(double h, double a) noexcept {
+  static constexpr double kX[10] = {0.0765265211334973, 0.2277858511416451, 0.3737060887154195,
+                                    0.5108670019508271, 0.6360536807265150, 0.7463319064601508,
+                                    0.8391169718222188, 0.9122344282513259, 0.9639719272779138,
+                                    0.9931285991850949};
+  static constexpr double kW[10] = {0.1527533871307258, 0.1491729864726037, 0.1420961093183820,
+                                    0.1316886384491766, 0.1181945319615184, 0.1019301198172404,
+                                    0.0832767415767048, 0.0626720483341091, 0.0406014298003869,
+                                    0.0176140071391521};
+  const double half = 0.5 * a, hh = -0.5 * h * h;
+  double sum = 0.0;
+  for (int i = 0; i < 10; ++i) {
+    for (int sgn = -1; sgn <= 1; sgn += 2) {
+      const double x = half * (1.0 + sgn * kX[i]);
+      const double q = 1.0 + x * x;
+      sum += kW[i] * std::exp(hh * q) / q;
+    }
+  }
+  return sum * half / (2.0 * kPi);
+}
+
+// T(h, a) for any a: T(-h, a) = T(h, a), T(h, -a) = -T(h, a); for h >= 0, a > 1,
+// T(h, a) = (Phi(h) + Phi(a h)) / 2 - Phi(h) Phi(a h) - T(a h, 1/a).
+double owen_t(double h, double a) noexcept {
+  h = std::fabs(h);
+  const double sign = a < 0.0 ? -1.0 : 1.0;
+  a = std::fabs(a);
+  if (a <= 1.0) return sign * owen_t_small(h, a);
+  const double ah = a * h, ph = norm_cdf(h), pah = norm_cdf(ah);
+  return sign * (0.5 * (ph + pah) - ph * pah - owen_t_small(ah, 1.0 / a));
+}
+
+}  // namespace
+
+Status skewnormal_fit(double mean, double var, double kappa3, SkewNormal* out) noexcept {
+  if (out == nullptr || !(var > 0.0) || !std::isfinite(var) || !std::isfinite(mean) || !std::isfinite(kappa3))
+    return Status::kInvalidArgument;
+  const double sd = std::sqrt(var);
+  double g = kappa3 / (var * sd);
+  if (g > kMaxSkewness) g = kMaxSkewness;
+  if (g < -kMaxSkewness) g = -kMaxSkewness;
+  // skewness = (4 - pi)/2 m^3 / (1 - m^2)^1.5 with m = delta sqrt(2/pi).
+  const double r = std::cbrt(2.0 * std::fabs(g) / (4.0 - kPi));
+  double m = r / std::sqrt(1.0 + r * r);
+  if (g < 0.0) m = -m;
+  const double delta = m / std::sqrt(2.0 / kPi);
+  out->omega = sd / std::sqrt(1.0 - m * m);
+  out->xi = mean - out->omega * m;
+  out->delta = delta;
+  out->alpha = delta / std::sqrt(1.0 - delta * delta);
+  return Status::kOk;
+}
+
+double skewnormal_cdf(const SkewNormal& sn, double x) noexcept {
+  const double z = (x - sn.xi) / sn.omega;
+  const double f = norm_cdf(z) - 2.0 * owen_t(z, sn.alpha);
+  return f < 0.0 ? 0.0 : (f > 1.0 ? 1.0 : f);
+}
+
+double skewnormal_quantile(const SkewNormal& sn, double p) noexcept {
+  if (!(p > 0.0) || !(p < 1.0)) return std::nan("");
+  double lo = sn.xi - 40.0 * sn.omega, hi = sn.xi + 40.0 * sn.omega;
+  for (int i = 0; i < 80; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    if (skewnormal_cdf(sn, mid) < p) {
+      lo = mid;
+    } else {
+      hi = mid;
+    }
+  }
+  return 0.5 * (lo + hi);
+}
+
+double skewnormal_log_mgf(const SkewNormal& sn, double t) noexcept {
+  return 0.69314718055994530942 + sn.xi * t + 0.5 * sn.omega * sn.omega * t * t +
+         std::log(norm_cdf(sn.delta * sn.omega * t));
+}
+
 }  // namespace sarrt

@@ -5,6 +5,7 @@
 
 #include <Eigen/Sparse>
 #include <Eigen/SparseCholesky>
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -94,6 +95,8 @@ McmcResult mcmc_latent(const DenseProblem& pb, double log_rho, double log_sigma,
   Eigen::ArrayXXd bm_eta = Eigen::ArrayXXd::Zero(N, B), bm_exp = bm_eta, bm_log = bm_eta;
   // Third moments about the Laplace mean (shifted later).
   const Eigen::VectorXd eta_ref = la.eta_mean;
+  Eigen::MatrixXd keep;
+  if (opt.quantiles) keep.resize(S, N);
   for (int it = -opt.burn_in; it < S; ++it) {
     for (int i = 0; i < n; ++i) u(i) = nd(rng);
     nu = llt.permutationPinv() * Eigen::VectorXd(llt.matrixU().solve(u));
@@ -130,6 +133,7 @@ McmcResult mcmc_latent(const DenseProblem& pb, double log_rho, double log_sigma,
       bm_eta(c, b) += e;
       bm_exp(c, b) += ex;
       bm_log(c, b) += lg;
+      if (opt.quantiles) keep(it, c) = e;
     }
   }
   const double Sd = S;
@@ -151,6 +155,17 @@ McmcResult mcmc_latent(const DenseProblem& pb, double log_rho, double log_sigma,
     }
     return se;
   };
+  if (opt.quantiles) {
+    r.eta_q05.resize(N);
+    r.eta_q95.resize(N);
+    std::vector<double> col(static_cast<size_t>(S));
+    for (int c = 0; c < N; ++c) {
+      for (int i = 0; i < S; ++i) col[static_cast<size_t>(i)] = keep(i, c);
+      std::sort(col.begin(), col.end());
+      r.eta_q05(c) = col[static_cast<size_t>(0.05 * (S - 1))];
+      r.eta_q95(c) = col[static_cast<size_t>(0.95 * (S - 1))];
+    }
+  }
   r.eta_mean_se = batch_se(bm_eta);
   r.exp_mean_se = batch_se(bm_exp);
   r.logistic_mean_se = batch_se(bm_log);

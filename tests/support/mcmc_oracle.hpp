@@ -30,6 +30,7 @@ struct McmcOptions {
   int burn_in = 500;     ///< started at the mode, so a short burn-in
   int batches = 40;      ///< batch means for the MC error
   std::uint64_t seed = 1;
+  bool quantiles = false;  ///< keep the eta samples for eta_q05 / eta_q95 (N x samples doubles)
 };
 
 struct McmcResult {
@@ -42,6 +43,7 @@ struct McmcResult {
   Eigen::VectorXd eta_mean_se;         ///< [N] MC SE of eta_mean (batch means)
   Eigen::VectorXd exp_mean_se;         ///< [N] MC SE of exp_mean
   Eigen::VectorXd logistic_mean_se;    ///< [N] MC SE of logistic_mean
+  Eigen::VectorXd eta_q05, eta_q95;    ///< [N] 5 % / 95 % quantiles of eta_c (if McmcOptions::quantiles)
   double max_se_over_sd = 0.0;         ///< max_c eta_mean_se / eta_sd
   double min_ess = 0.0;                ///< min_c ESS of eta_c
   double max_rel_se_exp = 0.0;         ///< max_c exp_mean_se / exp_mean

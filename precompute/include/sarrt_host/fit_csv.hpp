@@ -120,6 +120,10 @@ struct FitPartResult {
   std::vector<double> field_mode, field_sd;  ///< [N]
   std::vector<double> eta_mean, eta_sd;      ///< [N] Gaussian (plain Laplace) at the EB theta
   std::vector<double> eta_mean_sla;          ///< [N] simplified-Laplace means at the EB theta (if asked)
+  /// [N] with eta_mean_sla: third cumulants of eta_c (laplace_third_cumulants,
+  /// selected inverse) and the 5 % / 95 % quantiles of the skew-normal with
+  /// the corrected mean, the Gaussian variance and that cumulant.
+  std::vector<double> eta_kappa3_sla, eta_q05_sla, eta_q95_sla;
   std::vector<double> eta_mean_ccd, eta_sd_ccd;  ///< [N] theta integrated (if asked)
   struct DesignPoint {
     double theta[2];

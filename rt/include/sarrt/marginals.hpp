@@ -31,12 +31,27 @@
 // weights w_k proportional to Delta_k exp(F(theta_k) - F(theta*)). The mixed
 // marginal of eta_c has mean sum w_k m_k and variance
 // sum w_k (v_k + m_k^2) - mean^2.
+//
+// Skew-normal marginals (INLA's simplified Laplace fits a skew-normal to
+// mean, variance and the third cumulant of each marginal): the third
+// cumulant of eta_c is kappa3_c = sum_{c'} g'''_{c'} Cov(eta_c, eta_c')^3
+// over visited cells c' (first order in the cubic term, as for the mean);
+// laplace_third_cumulants computes it at a posterior's mode (CumulantMethod),
+// skewnormal_fit matches a skew-normal SN(xi, omega, alpha) to (mean,
+// variance, kappa3), and skewnormal_quantile / skewnormal_log_mgf give its
+// interval endpoints and log E[exp(eta)].
 #pragma once
 #include <cstdint>
 
 #include "sarrt/status.hpp"
 
 namespace sarrt {
+
+struct LaplaceModel;
+struct PartData;
+struct LaplaceOptions;
+struct LaplaceScratch;
+struct PartPosterior;
 
 /// Third derivative g'''(eta) of one visited cell's log-likelihood, given
 /// W = -g''(eta) at the same eta (likelihood 0 Poisson: -W; 1 binomial:
@@ -107,5 +122,58 @@ void mix_belief_location(std::int32_t likelihood, std::int32_t n, double total, 
 /// turns the second moments into variances, in place: acc_m[c] /= total,
 /// acc_s2[c] = max(acc_s2[c] / total - acc_m[c]^2, 0). O(n).
 void mix_finish(std::int32_t n, double total, double* acc_m, double* acc_s2) noexcept;
+
+/// How laplace_third_cumulants gets Cov(eta_c, eta_c').
+enum class CumulantMethod : std::int32_t {
+  /// From one selected inverse: Cov(eta_c, eta_c') = Cov(eta_c, eta_c' | beta)
+  /// + Cov(eta_c, beta) Sigma_bb^-1 Cov(beta, eta_c'); the second term (the
+  /// fixed effects', reaching every pair) summed over all visited cells, the
+  /// first over the precision's stencil pairs only. O(nnz(Q) p^2 + N n_visited p^2).
+  kSelectedInverse = 0,
+  /// The whole first-order sum: one solve with the factor per visited cell
+  /// (a column of Cov(eta)). O(n_visited (nnz(L) + N p)).
+  kExactSolves = 1,
+};
+
+/// Third cumulants kappa3[c] (c < N) of eta_c at the mode of `post` (valid,
+/// fitted on `d` with model m: post.n == m.n): one factorization of P at
+/// (post.theta, post.z), then by `method` (unbudgeted: host tools and tests
+/// call it after a fit; the posterior and the stored data are not changed,
+/// the scratch is). Failure causes: null kappa3, an invalid posterior or one
+/// of another model, data of another model, an unknown method
+/// (kInvalidArgument), a factorization that fails (its status). Without
+/// visited cells every kappa3 is 0.
+[[nodiscard]] Status laplace_third_cumulants(const LaplaceModel& m, const PartData& d, const LaplaceOptions& opt,
+                                             LaplaceScratch& s, const PartPosterior& post, CumulantMethod method,
+                                             double* kappa3) noexcept;
+
+/// A skew-normal SN(xi, omega, alpha): density 2/omega phi(z) Phi(alpha z),
+/// z = (x - xi) / omega; delta = alpha / sqrt(1 + alpha^2).
+struct SkewNormal {
+  double xi, omega, alpha, delta;
+};
+
+/// Largest |skewness| skewnormal_fit matches (the family's supremum is
+/// 0.9953); larger ones are clamped to it.
+inline constexpr double kMaxSkewness = 0.95;
+
+/// The skew-normal with mean `mean`, variance `var` (> 0) and third cumulant
+/// `kappa3` (skewness kappa3 / var^1.5 clamped to +-kMaxSkewness); kappa3 = 0
+/// gives the Gaussian (alpha = 0). var not positive and finite, a
+/// non-finite mean or kappa3, or a null out: kInvalidArgument, *out not
+/// written. O(1).
+[[nodiscard]] Status skewnormal_fit(double mean, double var, double kappa3, SkewNormal* out) noexcept;
+
+/// P(X <= x) of the skew-normal: Phi(z) - 2 T(z, alpha) (Owen's T by a
+/// 20-point Gauss-Legendre rule on |a| <= 1 and its reflection beyond). O(1).
+double skewnormal_cdf(const SkewNormal& sn, double x) noexcept;
+
+/// The p-quantile (0 < p < 1; else NaN) of the skew-normal: bisection on
+/// skewnormal_cdf over xi +- 40 omega, 80 halvings. O(1).
+double skewnormal_quantile(const SkewNormal& sn, double p) noexcept;
+
+/// log E[exp(t X)] = log 2 + xi t + omega^2 t^2 / 2 + log Phi(delta omega t).
+/// O(1).
+double skewnormal_log_mgf(const SkewNormal& sn, double t) noexcept;
 
 }  // namespace sarrt
