@@ -136,9 +136,31 @@ void mix_finish(std::int32_t n, double total, double* acc_m, double* acc_s2) noe
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr double kInvSqrt2 = 0.70710678118654752440;
+constexpr double kInvSqrt2Pi = 0.39894228040143267794;
 
-double norm_cdf(double z) noexcept { return 0.5 * std::erfc(-z * kInvSqrt2); }
+// Phi(z) with exp only (libm's erfc is not on rt's symbol list): for |z| < 3
+// Marsaglia's series 1/2 + phi(z) sum z^(2k+1) / (2k+1)!!, 60 terms; beyond,
+// the tail phi(|z|) / (|z| + 1/(|z| + 2/(|z| + ...))) by 60 levels of the
+// continued fraction, evaluated backwards. Absolute error about 1e-16.
+double norm_cdf(double z) noexcept {
+  if (!(z == z)) return z;
+  const double a = std::fabs(z);
+  if (a > 38.0) return z < 0.0 ? 0.0 : 1.0;
+  const double phi = kInvSqrt2Pi * std::exp(-0.5 * z * z);
+  if (a < 3.0) {
+    double term = z, sum = z;
+    const double z2 = z * z;
+    for (int k = 1; k < 60; ++k) {
+      term *= z2 / (2 * k + 1);
+      sum += term;
+    }
+    return 0.5 + phi * sum;
+  }
+  double cf = a;
+  for (int k = 60; k >= 1; --k) cf = a + k / cf;
+  const double tail = phi / cf;
+  return z < 0.0 ? tail : 1.0 - tail;
+}
 
 // Owen's T(h, a) for 0 <= a <= 1: (1/2pi) int_0^a exp(-h^2 (1 + x^2) / 2) / (1 + x^2) dx,
 // 20-point Gauss-Legendre on [0, a].
@@ -184,7 +206,8 @@ Status skewnormal_fit(double mean, double var, double kappa3, SkewNormal* out) n
   if (g > kMaxSkewness) g = kMaxSkewness;
   if (g < -kMaxSkewness) g = -kMaxSkewness;
   // skewness = (4 - pi)/2 m^3 / (1 - m^2)^1.5 with m = delta sqrt(2/pi).
-  const double r = std::cbrt(2.0 * std::fabs(g) / (4.0 - kPi));
+  const double r3 = 2.0 * std::fabs(g) / (4.0 - kPi);
+  const double r = r3 > 0.0 ? std::exp(std::log(r3) / 3.0) : 0.0;  // cube root (cbrt is not on rt's list)
   double m = r / std::sqrt(1.0 + r * r);
   if (g < 0.0) m = -m;
   const double delta = m / std::sqrt(2.0 / kPi);
