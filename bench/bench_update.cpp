@@ -8,6 +8,9 @@
 //   BM_SimplifiedLaplaceUpdate, BM_ThetaIntegrationUpdate, BM_CorrectedUpdate
 //                         the same with the corrections of issue 13 (simplified
 //                         Laplace, theta integration, both)
+//   BM_ThirdCumulants     laplace_third_cumulants of both parts at the fitted
+//                         state (skew-normal marginals, issue 13): from the
+//                         selected inverse, and by one solve per visited cell
 //   BM_FitFromScratch     laplace_fit of both parts (to convergence)
 //   BM_Factorization      one assemble-free numeric factorization + one selected
 //                         inverse of part 0's P (for the arithmetic of the budget)
@@ -28,6 +31,7 @@
 #include "sarrt/gmrf.hpp"
 #include "sarrt/laplace.hpp"
 #include "sarrt/ldl.hpp"
+#include "sarrt/marginals.hpp"
 #include "sarrt/pack.hpp"
 #include "sarrt_host/mission.hpp"
 #include "sarrt_host/pack_writer.hpp"
@@ -261,6 +265,24 @@ void BM_ThetaIntegration(benchmark::State& state) {
   state.counters["selinvs"] = selinvs / static_cast<double>(state.iterations());
 }
 BENCHMARK(BM_ThetaIntegration)->Unit(benchmark::kMillisecond)->Iterations(5);
+
+void BM_ThirdCumulants(benchmark::State& state) {
+  Setup& S = setup();
+  std::vector<double> k3(static_cast<size_t>(S.N));
+  for (auto _ : state) {
+    for (auto method : {sarrt::CumulantMethod::kSelectedInverse, sarrt::CumulantMethod::kExactSolves}) {
+      const bench_icount::Region region(method == sarrt::CumulantMethod::kSelectedInverse
+                                            ? "third cumulants, selected inverse (both parts)"
+                                            : "third cumulants, exact solves (both parts)",
+                                        1);
+      for (int part = 0; part < 2; ++part)
+        if (sarrt::laplace_third_cumulants(S.model[part], *S.data0[part], sarrt::laplace_update_options(S.model[part]),
+                                           *S.s, *S.post0[part], method, k3.data()) != sarrt::Status::kOk)
+          state.SkipWithError("third cumulants failed");
+    }
+  }
+}
+BENCHMARK(BM_ThirdCumulants)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 void BM_FitFromScratch(benchmark::State& state) {
   Setup& S = setup();

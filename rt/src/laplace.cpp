@@ -798,18 +798,38 @@ Status laplace_third_cumulants(const LaplaceModel& m, const PartData& d, const L
         lb[k * p + l] = v / lb[l * p + l];
       }
     }
+  // sum_{c'} g'''_c' (u_c . u_c')^3 = sum_{a<=b<=d} mult T_abd u_ca u_cb u_cd with
+  // T_abd = sum_{c'} g'''_c' u_c'a u_c'b u_c'd (packed a <= b <= d, mult 1 / 3 / 6).
+  constexpr std::int32_t kTensor = kMaxFixed * (kMaxFixed + 1) * (kMaxFixed + 2) / 6;
+  double tensor[kTensor];
   double ui[kMaxFixed], uj[kMaxFixed];
   if (p > 0) {
+    std::int32_t nt = 0;
+    for (std::int32_t a = 0; a < p; ++a)
+      for (std::int32_t b = a; b < p; ++b)
+        for (std::int32_t e = b; e < p; ++e) tensor[nt++] = 0.0;
+    for (std::int32_t v = 0; v < d.n_visited; ++v) {
+      const std::int32_t c2 = d.visited[v];
+      beta_coord(m, S, lb, c2, uj);
+      std::int32_t t = 0;
+      for (std::int32_t a = 0; a < p; ++a)
+        for (std::int32_t b = a; b < p; ++b) {
+          const double gab = g3[c2] * uj[a] * uj[b];
+          for (std::int32_t e = b; e < p; ++e) tensor[t++] += gab * uj[e];
+        }
+    }
     for (std::int32_t c = 0; c < N; ++c) {
       beta_coord(m, S, lb, c, ui);
       double k3 = 0.0;
-      for (std::int32_t v = 0; v < d.n_visited; ++v) {
-        const std::int32_t c2 = d.visited[v];
-        beta_coord(m, S, lb, c2, uj);
-        double b = 0.0;
-        for (std::int32_t k = 0; k < p; ++k) b += ui[k] * uj[k];
-        k3 += g3[c2] * b * b * b;
-      }
+      std::int32_t t = 0;
+      for (std::int32_t a = 0; a < p; ++a)
+        for (std::int32_t b = a; b < p; ++b) {
+          const double uab = ui[a] * ui[b];
+          for (std::int32_t e = b; e < p; ++e) {
+            const double mult = a == e ? 1.0 : (a == b || b == e ? 3.0 : 6.0);
+            k3 += mult * tensor[t++] * uab * ui[e];
+          }
+        }
       kappa3[c] = k3;
     }
   }

@@ -128,7 +128,8 @@ enum class CumulantMethod : std::int32_t {
   /// From one selected inverse: Cov(eta_c, eta_c') = Cov(eta_c, eta_c' | beta)
   /// + Cov(eta_c, beta) Sigma_bb^-1 Cov(beta, eta_c'); the second term (the
   /// fixed effects', reaching every pair) summed over all visited cells, the
-  /// first over the precision's stencil pairs only. O(nnz(Q) p^2 + N n_visited p^2).
+  /// first over the precision's stencil pairs only (a packed p^3 / 6 tensor
+  /// on the stack). O(nnz(Q) p^2 + (N + n_visited) p^3).
   kSelectedInverse = 0,
   /// The whole first-order sum: one solve with the factor per visited cell
   /// (a column of Cov(eta)). O(n_visited (nnz(L) + N p)).
