@@ -427,7 +427,11 @@ TEST(Marginals, ThirdCumulantsMatchTheirDenseFormula) {
     EXPECT_GT(big, 1e-3);
     EXPECT_LT(err_ex, 1e-9 * std::max(1.0, big));
     // The stencil truncation leaves the far pairs' conditional part out.
-    EXPECT_LT(err_si, 0.5 * big);
+    // Measured: population 0.217 of the max (visited cells 0.015), injury
+    // 0.315 (0.148); without the fixed effects' term over all pairs
+    // (stencil only) 0.439 (0.156) / 0.329 (0.168), which fails part 0.
+    EXPECT_LT(err_si, (part == 0 ? 0.3 : 0.4) * big);
+    EXPECT_LT(err_si_visited, (part == 0 ? 0.05 : 0.2) * big);
   }
   // Bad input changes nothing and says why.
   auto b = observed(0, 3, 1.0);
