@@ -65,8 +65,8 @@ int run(int argc, char** argv) {
       ->capture_default_str();
   std::string strategy = "gaussian", int_strategy = "eb";
   app.add_option("--strategy", strategy,
-                 "marginals beside the Gaussian ones: simplified.laplace adds skewness-corrected means "
-                 "(R-INLA control.inla strategy)")
+                 "marginals beside the Gaussian ones: simplified.laplace adds skewness-corrected means, "
+                 "third cumulants and skew-normal 5 %/95 % quantiles (R-INLA control.inla strategy)")
       ->check(CLI::IsMember({"gaussian", "simplified.laplace"}))
       ->capture_default_str();
   app.add_option("--int-strategy", int_strategy,
