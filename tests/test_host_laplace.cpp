@@ -1931,7 +1931,7 @@ TEST(Marginals, SkewNormalIntervalsMatchMcmcQuantiles15x10) {
 }
 
 // The same comparison with the whole first-order sum (one solve per visited
-// cell) and more missions (not run by default; figures in
+// cell), more missions and the 30 x 20 lattice (not run by default; figures in
 // tools/README_sar-fit.md): build/release/tests/test_host_laplace
 // --gtest_also_run_disabled_tests --gtest_filter='Marginals.DISABLED_SkewNormalSweep'
 TEST(Marginals, DISABLED_SkewNormalSweep) {
@@ -1939,4 +1939,7 @@ TEST(Marginals, DISABLED_SkewNormalSweep) {
     for (int part = 0; part < 2; ++part)
       for (std::uint64_t seed : {77u, 78u, 79u, 80u, 81u, 82u})
         for (double frac : {0.1, 0.5}) (void)skew_check(part, 20000, method, seed, frac);
+  for (int part = 0; part < 2; ++part)
+    for (double frac : {0.1, 0.5})
+      (void)skew_check(part, 30000, sarrt::CumulantMethod::kSelectedInverse, 78, frac, 30, 20);
 }
