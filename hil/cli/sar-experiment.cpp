@@ -115,6 +115,7 @@ bool g_oracle_half = false;             // --oracle-half-target
 bool g_half = false;                    // --half-target
 double g_optimism = 0.0;                // --optimism
 bool g_thompson = false;                // --thompson
+std::int32_t g_draw_hold = 0;           // --posterior-draw
 
 // The planner's view of an in-process run: the runtime's belief and explored
 // flags (copied into ex) with the UAV at uav.
@@ -279,7 +280,10 @@ void run_job(const Job& job, const std::vector<ScenarioSetup>& setups, const Run
     r = run_search(s, w, b, rc);
   } else {
     const bool mine = !g_planner_spec.empty() && (job.strategy == HilStrategy::kMcts || job.strategy == HilStrategy::kMctsJump);
-    InProcessBrain b(s.pack, node_config(rc), mine ? &g_planner : strategy_planner(job.strategy));
+    NodeRunConfig nc = node_config(rc);
+    // --posterior-draw H: the runtime plans on a joint posterior draw kept for H decisions (greedy, mctsjump).
+    if (job.strategy == HilStrategy::kGreedy || job.strategy == HilStrategy::kMctsJump) nc.posterior_draw_hold = g_draw_hold;
+    InProcessBrain b(s.pack, nc, mine ? &g_planner : strategy_planner(job.strategy));
     const bool harness_plans = ((g_optimism != 0.0 || g_thompson) && (job.strategy == HilStrategy::kMctsJump ||
                                                       job.strategy == HilStrategy::kGreedy)) ||
                                (g_half && job.strategy == HilStrategy::kMctsJump);
@@ -520,6 +524,10 @@ int main(int argc, char** argv) {
   app.add_flag("--thompson", g_thompson,
                "prototype: greedy and mctsjump plan in the harness on a posterior draw of the belief per decision "
                "(docs/planner.md 7)");
+  app.add_option("--posterior-draw", g_draw_hold,
+                 "greedy and mctsjump plan in the runtime on the belief map of a joint posterior draw whose "
+                 "standard normals are kept for H decisions (Options::posterior_draw_hold; 0: off; docs/planner.md 8)")
+      ->check(CLI::Range(0, 1000000));
   app.add_option("--out", out, "output directory");
   sarrt_host::apply_cli_conventions(app, "sar-experiment");
   CLI11_PARSE(app, argc, argv);
@@ -540,6 +548,7 @@ int main(int argc, char** argv) {
       if (link) throw sarrt_host::Error("--planner works on in-process runs only (not with --link)");
       g_planner = parse_planner(g_planner_spec);
     }
+    if (g_draw_hold > 0 && link) throw sarrt_host::Error("--posterior-draw works on in-process runs only (not with --link)");
     if (!merge_dirs.empty()) {
       std::filesystem::create_directories(out);
       const std::vector<std::string> sc = split(scen), st = split(strat);
@@ -589,6 +598,7 @@ int main(int argc, char** argv) {
           << "plan_iters " << rc.plan_iters << "\nupdate_iters " << rc.update_iters << "\nstop_fraction "
           << rc.stop_fraction << "\nt_max_min " << rc.t_max_min << "\njobs " << jobs << "\nlink " << link
           << "\nplanner " << (g_planner_spec.empty() ? "default" : g_planner_spec)
+          << (g_draw_hold > 0 ? "\nposterior_draw " + std::to_string(g_draw_hold) : std::string())
           << "\nruns " << list.size() << "\n";
       sarrt_host::write_file_atomic(out + "/config.txt", cfg.str());
     }

@@ -115,6 +115,8 @@ struct NodeRunConfig {
   /// Planner options instead of the strategy's defaults (in-process only,
   /// e.g. the paper's MCTSJump); null: default_mcts[_jump]_options().
   const sarrt::PlannerOptions* planner = nullptr;
+  /// sarrt::Options::posterior_draw_hold (0: plan on the belief map).
+  std::int32_t posterior_draw_hold = 0;
 };
 
 /// Observation -> decision, exactly once per id. Shared by the in-process

@@ -8,6 +8,7 @@
 
 #include "laplace_internal.hpp"
 #include "sarrt/marginals.hpp"
+#include "sarrt/posterior_draw.hpp"
 
 namespace sarrt {
 namespace {
@@ -660,7 +661,25 @@ bool correct_means(const LaplaceModel& m, const PartData& d, const LaplaceOption
   return true;
 }
 
+Status factor_at(const LaplaceModel& m, const PartData& d, const double theta[2], const double* z,
+                 double min_pivot, LaplaceScratch& s) noexcept {
+  scratch_begin(m, s);
+  const QCoef q = gmrf_coef(gmrf_theta(theta[0], theta[1]), m.gmrf->a, -1);
+  if (z != s.z)
+    for (std::int32_t i = 0; i < m.n; ++i) s.z[i] = z[i];
+  (void)objective(m, d, q, s.z, s);  // W at the visited cells of z
+  LaplaceOptions opt{};
+  opt.min_pivot = min_pivot;
+  Ctl ctl = ctl_make(nullptr, nullptr);
+  LaplaceReport rep{};
+  return assemble_factor(m, d, q, opt, s, ctl, rep);
+}
+
 }  // namespace detail
+
+void laplace_eta_of(const LaplaceModel& m, const double* z, double* eta) noexcept {
+  for (std::int32_t c = 0; c < m.n_cells; ++c) eta[c] = eta_of(m, z, c);
+}
 
 Status laplace_at_theta(const LaplaceModel& m, const PartData& d, const double theta[2], const LaplaceOptions& opt,
                         LaplaceScratch& s, PartPosterior* post, LaplaceReport* rep) noexcept {

@@ -107,6 +107,14 @@ bool correct_means(const LaplaceModel& m, const PartData& d, const LaplaceOption
 /// mode): mean[c] = (A s.z)_c and var[c] = Var(eta_c) for every cell. O(N p²).
 void marginals_of_selinv(const LaplaceModel& m, const LaplaceScratch& s, double* mean, double* var) noexcept;
 
+/// P = Qz + A'WA at theta with W at z[n] (the first d.n_visited
+/// observations of d), assembled and factored into s's value buffer (s.z = z
+/// afterwards; s.t1, s.t2, s.eta, s.w written; ldl_x zeroed first). One
+/// factorization, not charged to any budget. ldl_factor's status.
+/// (posterior_draw.cpp: the factor of a committed posterior's mode.)
+Status factor_at(const LaplaceModel& m, const PartData& d, const double theta[2], const double* z,
+                 double min_pivot, LaplaceScratch& s) noexcept;
+
 /// Clamps theta into the option box.
 void clamp_theta(const LaplaceOptions& opt, double theta[2]) noexcept;
 

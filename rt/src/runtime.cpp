@@ -8,6 +8,7 @@
 
 #include "laplace_internal.hpp"
 #include "planner_internal.hpp"
+#include "posterior_draw_internal.hpp"
 #include "sarrt/rt.hpp"
 #include "workspace_internal.hpp"
 
@@ -130,14 +131,17 @@ void refresh_belief(WorkspaceImpl& ws) noexcept {
              injury ? ws.post[1].eta_var : nullptr, ws.explored, ws.mu);
 }
 
-// The factor segments into the scratch's value buffer address (the scratch
-// piece carries nothing between calls, so this is set before every use).
-void bind_values(WorkspaceImpl& ws) noexcept {
+}  // namespace
+
+void detail::bind_values(WorkspaceImpl& ws) noexcept {
   ws.laplace->vseg[0] = ws.seg[0];
   ws.laplace->vseg[1] = ws.seg[1];
   ws.laplace->vseg_slots[0] = ws.seg_slots[0];
   ws.laplace->vseg_slots[1] = ws.seg_slots[1];
 }
+
+namespace {
+using detail::bind_values;
 
 PlannerInput planner_input(const WorkspaceImpl& ws) noexcept {
   const MissionInfo& m = *ws.pack.mission;
@@ -186,6 +190,7 @@ Options default_options() noexcept {
   o.max_eb_steps = 6;  // laplace_update_options: trials only while theta still moves (tracking)
   o.simplified_laplace = false;
   o.theta_integration = false;
+  o.posterior_draw_hold = 0;
   return o;
 }
 
@@ -203,6 +208,7 @@ PlannerOptions effective_planner(const Options& o) noexcept {
 bool options_valid(const Options& opt) noexcept {
   const std::int32_t st = static_cast<std::int32_t>(opt.strategy);
   if (st < 0 || st > 3 || opt.max_eb_steps < 0) return false;
+  if (opt.posterior_draw_hold < 0 || opt.posterior_draw_hold > 1000000) return false;
   // The rules plan_mcts applies (options_ok), for every strategy: greedy and
   // lawnmower use the horizon too, and one rule for all is simpler to state.
   return planner_detail::options_ok(effective_planner(opt));
@@ -298,6 +304,7 @@ Status init_core(unsigned char* state, const Binding& b, const Region* regions, 
   ws.n_in_posterior = 0;
   ws.uav_cell = static_cast<std::int32_t>(view.mission->start_cell);
   ws.last_plan = PlanDiagnostics{};
+  ws.draw_calls = 0;
   for (std::int32_t k = 0; k < ws.n_parts; ++k) {
     s = laplace_model_init(ws.pack, k, ws.gmrf, &ws.model[k]);
     if (s != Status::kOk) return s;
@@ -491,8 +498,14 @@ Status plan(Workspace& wsp, const Budget& budget, const Clock* clock, Plan* out)
   // budget and refused; an expired deadline is a zero budget (a valid action).
   if (out == nullptr || !budget_ok(budget, clock)) return Status::kInvalidArgument;
   if (scrub_guard_plan(ws.scrub) != Status::kOk) return Status::kCorruptPack;  // before the planner reads the pack
-  const PlannerInput in = planner_input(ws);
+  PlannerInput in = planner_input(ws);
   const PlannerOptions po = effective_planner(ws.opt);
+  if (ws.opt.posterior_draw_hold > 0) {  // posterior sampling: plan on one joint draw (posterior_draw.hpp)
+    const std::int64_t k = ws.draw_calls++ / ws.opt.posterior_draw_hold;
+    if (detail::draw_belief(ws, nullptr, detail::draw_seed(ws.opt.seed, k), &budget, clock, ws.laplace->z_keep) ==
+        Status::kOk)
+      in.mu = ws.laplace->z_keep;
+  }
   Status s = Status::kOk;
   switch (ws.opt.strategy) {
     case Strategy::kMcts:

@@ -77,6 +77,7 @@ struct WorkspaceImpl {
   /// live in segment 0 of the factor values, so they cost no RAM beyond the
   /// inference's.
   PlannerKeep planner_keep;
+  std::int64_t draw_calls;          ///< plan() calls with Options::posterior_draw_hold > 0
   ScrubState scrub;                 ///< pack scrub and guard (scrub.hpp), armed by init
   /// Where the pointers into the state (models, and for a self-contained
   /// Workspace the pieces) were last bound: checked() rebinds them only
@@ -159,6 +160,9 @@ void bind_part_data(PartData* hdr, std::int32_t n_cells, std::int32_t n_parts) n
 std::size_t part_data_bytes(std::int32_t n_cells, std::int32_t n_parts) noexcept;
 /// Points a self-contained Workspace's piece pointers into itself.
 void bind_self(WorkspaceImpl& w) noexcept;
+/// The factor segments into the scratch's value buffer address (the scratch
+/// piece carries nothing between calls, so this is set before every use).
+void bind_values(WorkspaceImpl& ws) noexcept;
 /// The sizes of the pieces for a pack (its shape: pack_shape or validate_pack).
 void requirements_of(const PackView& view, PieceSize out[kNumPieces]) noexcept;
 const WorkspaceImpl* checked(const Workspace& ws) noexcept;

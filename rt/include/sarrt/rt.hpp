@@ -56,6 +56,19 @@ struct Options {
   /// and the part's outcome says kIterationCap / kDeadline. theta, log_ml
   /// and the EB path are unchanged. Default off.
   bool theta_integration;
+  /// Posterior sampling (sarrt/posterior_draw.hpp, docs/planner.md 8):
+  /// 0 (default): plan() plans on the belief map. H > 0: plan() plans on
+  /// the belief map of one joint draw of the posterior (posterior_draw),
+  /// whose standard normals are kept for H consecutive plan() calls and
+  /// then renewed (draw k = calls / H, seed a fixed function of seed and k),
+  /// so that a kept draw moves with the posterior instead of jumping at
+  /// every decision; H = 1 is a fresh draw per call. Costs one
+  /// factorization and one solve per part per plan() call before the
+  /// search, outside budget.max_iterations; with a deadline the clock is
+  /// read before each part and a deadline already passed (or a failed
+  /// factorization) plans on the belief map instead. belief() stays the
+  /// posterior's belief map. 0..1000000.
+  std::int32_t posterior_draw_hold;
 };
 
 /// Defaults: MCTSJump with default_mcts_jump_options(), seed 1, 1 EB step.
