@@ -205,50 +205,56 @@ TEST(PosteriorDraw, RuntimeDrawsMatchTheMarginalsAndTheBeliefMap) {
   EXPECT_EQ(sarrt::posterior_draw_size(*ws, 2), -1);
   const std::vector<double> belief0(sarrt::belief(*ws), sarrt::belief(*ws) + N);
   std::vector<double> mu(static_cast<size_t>(N)), eta(static_cast<size_t>(P * N));
-  std::vector<double> sm(static_cast<size_t>(N)), sm2(static_cast<size_t>(N)), se(static_cast<size_t>(P * N)),
-      se2(static_cast<size_t>(P * N));
-  for (int r = 0; r < kDraws; ++r) {
-    {
-      NoAllocGuard g;
-      ASSERT_EQ(sarrt::posterior_draw(*ws, nullptr, 500u + static_cast<std::uint64_t>(r), mu.data(), eta.data()),
-                Status::kOk);
+  for (double shrink : {0.0, 0.75}) {
+    SCOPED_TRACE(shrink);
+    std::vector<double> sm(static_cast<size_t>(N)), sm2(static_cast<size_t>(N)), se(static_cast<size_t>(P * N)),
+        se2(static_cast<size_t>(P * N));
+    for (int r = 0; r < kDraws; ++r) {
+      {
+        NoAllocGuard g;
+        ASSERT_EQ(sarrt::posterior_draw(*ws, nullptr, 500u + static_cast<std::uint64_t>(r), shrink, mu.data(),
+                                        eta.data()),
+                  Status::kOk);
+      }
+      for (int c = 0; c < N; ++c) {
+        sm[static_cast<size_t>(c)] += mu[static_cast<size_t>(c)];
+        sm2[static_cast<size_t>(c)] += mu[static_cast<size_t>(c)] * mu[static_cast<size_t>(c)];
+      }
+      for (size_t i = 0; i < eta.size(); ++i) se[i] += eta[i], se2[i] += eta[i] * eta[i];
     }
+    double worst_m = 0, worst_v = 0, worst_mu = 0;
+    for (int k = 0; k < P; ++k)
+      for (int c = 0; c < N; ++c) {
+        const size_t i = static_cast<size_t>(k * N + c);
+        const double m = se[i] / kDraws, v = se2[i] / kDraws - m * m;
+        // The drawn part has the fraction 1 - shrink of the variance.
+        const double pm = sarrt::eta_mean(*ws, k)[c], pv = (1.0 - shrink) * sarrt::eta_var(*ws, k)[c];
+        worst_m = std::max(worst_m, std::fabs(m - pm) / std::sqrt(pv / kDraws));
+        worst_v = std::max(worst_v, std::fabs(v / pv - 1.0) / std::sqrt(2.0 / kDraws));
+      }
     for (int c = 0; c < N; ++c) {
-      sm[static_cast<size_t>(c)] += mu[static_cast<size_t>(c)];
-      sm2[static_cast<size_t>(c)] += mu[static_cast<size_t>(c)] * mu[static_cast<size_t>(c)];
+      const double m = sm[static_cast<size_t>(c)] / kDraws;
+      const double sd = std::sqrt(std::max(sm2[static_cast<size_t>(c)] / kDraws - m * m, 0.0));
+      if (belief0[static_cast<size_t>(c)] == 0.0) {
+        EXPECT_EQ(m, 0.0);  // explored
+        continue;
+      }
+      worst_mu = std::max(worst_mu, std::fabs(m - belief0[static_cast<size_t>(c)]) / (sd / std::sqrt(1.0 * kDraws)));
     }
-    for (size_t i = 0; i < eta.size(); ++i) se[i] += eta[i], se2[i] += eta[i] * eta[i];
+    std::printf("%d runtime draws, shrink %.2f: worst eta mean %.2f SE, eta var %.2f SE, belief %.2f SE\n", kDraws,
+                shrink, worst_m, worst_v, worst_mu);
+    EXPECT_LT(worst_m, 5.0);
+    EXPECT_LT(worst_v, 5.0);
+    // E[mu] of a draw is the belief map for every shrink; the sample mean of
+    // a lognormal times a logistic is skewed, so its error is looser than
+    // Gaussian: 6 SE.
+    EXPECT_LT(worst_mu, 6.0);
   }
-  double worst_m = 0, worst_v = 0, worst_mu = 0;
-  for (int k = 0; k < P; ++k)
-    for (int c = 0; c < N; ++c) {
-      const size_t i = static_cast<size_t>(k * N + c);
-      const double m = se[i] / kDraws, v = se2[i] / kDraws - m * m;
-      const double pm = sarrt::eta_mean(*ws, k)[c], pv = sarrt::eta_var(*ws, k)[c];
-      worst_m = std::max(worst_m, std::fabs(m - pm) / std::sqrt(pv / kDraws));
-      worst_v = std::max(worst_v, std::fabs(v / pv - 1.0) / std::sqrt(2.0 / kDraws));
-    }
-  for (int c = 0; c < N; ++c) {
-    const double m = sm[static_cast<size_t>(c)] / kDraws;
-    const double sd = std::sqrt(std::max(sm2[static_cast<size_t>(c)] / kDraws - m * m, 0.0));
-    if (belief0[static_cast<size_t>(c)] == 0.0) {
-      EXPECT_EQ(m, 0.0);  // explored
-      continue;
-    }
-    worst_mu = std::max(worst_mu, std::fabs(m - belief0[static_cast<size_t>(c)]) / (sd / std::sqrt(1.0 * kDraws)));
-  }
-  std::printf("%d runtime draws: worst eta mean %.2f SE, eta var %.2f SE, belief %.2f SE\n", kDraws, worst_m,
-              worst_v, worst_mu);
-  EXPECT_LT(worst_m, 5.0);
-  EXPECT_LT(worst_v, 5.0);
-  // E[mu] of a draw is the belief map; the sample mean of a lognormal times
-  // a logistic is skewed, so its error is looser than Gaussian: 6 SE.
-  EXPECT_LT(worst_mu, 6.0);
   // Nothing stored changed; the same seed gives the same map; the caller's
   // normals equal to the seed's give the same map too.
   for (int c = 0; c < N; ++c) EXPECT_EQ(sarrt::belief(*ws)[c], belief0[static_cast<size_t>(c)]);
   std::vector<double> a(static_cast<size_t>(N)), b(static_cast<size_t>(N));
-  ASSERT_EQ(sarrt::posterior_draw(*ws, nullptr, 99, a.data(), nullptr), Status::kOk);
+  ASSERT_EQ(sarrt::posterior_draw(*ws, nullptr, 99, 0.0, a.data(), nullptr), Status::kOk);
   std::vector<std::vector<double>> w(2);
   for (int k = 0; k < P; ++k) {
     w[static_cast<size_t>(k)].resize(static_cast<size_t>(sarrt::posterior_draw_size(*ws, k)));
@@ -256,7 +262,7 @@ TEST(PosteriorDraw, RuntimeDrawsMatchTheMarginalsAndTheBeliefMap) {
                             w[static_cast<size_t>(k)].data());
   }
   const double* normals[2] = {w[0].data(), w[1].data()};
-  ASSERT_EQ(sarrt::posterior_draw(*ws, normals, 12345, b.data(), nullptr), Status::kOk);
+  ASSERT_EQ(sarrt::posterior_draw(*ws, normals, 12345, 0.0, b.data(), nullptr), Status::kOk);
   EXPECT_EQ(a, b);
 }
 
@@ -264,23 +270,28 @@ TEST(PosteriorDraw, RuntimeRefusesBadArguments) {
   auto ws = mission(sarrt::default_options(), 3);
   const int N = sarrt::num_cells(*ws);
   std::vector<double> mu(static_cast<size_t>(N), -1.0);
-  EXPECT_EQ(sarrt::posterior_draw(*ws, nullptr, 1, nullptr, nullptr), Status::kInvalidArgument);
+  EXPECT_EQ(sarrt::posterior_draw(*ws, nullptr, 1, 0.0, nullptr, nullptr), Status::kInvalidArgument);
   // An output inside the workspace (here: the belief map itself) is refused.
   double* inside = const_cast<double*>(sarrt::belief(*ws));
   const std::vector<double> before(inside, inside + N);
-  EXPECT_EQ(sarrt::posterior_draw(*ws, nullptr, 1, inside, nullptr), Status::kInvalidArgument);
-  EXPECT_EQ(sarrt::posterior_draw(*ws, nullptr, 1, mu.data(), inside), Status::kInvalidArgument);
+  EXPECT_EQ(sarrt::posterior_draw(*ws, nullptr, 1, 0.0, inside, nullptr), Status::kInvalidArgument);
+  EXPECT_EQ(sarrt::posterior_draw(*ws, nullptr, 1, 0.0, mu.data(), inside), Status::kInvalidArgument);
+  EXPECT_EQ(sarrt::posterior_draw(*ws, nullptr, 1, 1.0, mu.data(), nullptr), Status::kInvalidArgument);
+  EXPECT_EQ(sarrt::posterior_draw(*ws, nullptr, 1, std::nan(""), mu.data(), nullptr), Status::kInvalidArgument);
   for (int c = 0; c < N; ++c) EXPECT_EQ(inside[c], before[static_cast<size_t>(c)]);
   for (double v : mu) EXPECT_EQ(v, -1.0);
   auto garbage = std::make_unique<sarrt::Workspace>();
   std::memset(static_cast<void*>(garbage.get()), 0x5a, sizeof(sarrt::Workspace));
-  EXPECT_EQ(sarrt::posterior_draw(*garbage, nullptr, 1, mu.data(), nullptr), Status::kNotInitialized);
+  EXPECT_EQ(sarrt::posterior_draw(*garbage, nullptr, 1, 0.0, mu.data(), nullptr), Status::kNotInitialized);
   EXPECT_EQ(sarrt::posterior_draw_size(*garbage, 0), -1);
   // The option's range is checked by init.
   sarrt::Options bad = sarrt::default_options();
   bad.posterior_draw_hold = -1;
   auto ws2 = std::make_unique<sarrt::Workspace>();
   const auto& pk = sarrt_test::committed_pack("rt16x12");
+  EXPECT_EQ(sarrt::init(*ws2, pk.data(), pk.size, bad), Status::kInvalidArgument);
+  bad = sarrt::default_options();
+  bad.posterior_draw_shrink = 1.0;
   EXPECT_EQ(sarrt::init(*ws2, pk.data(), pk.size, bad), Status::kInvalidArgument);
 }
 

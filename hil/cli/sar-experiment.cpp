@@ -116,6 +116,7 @@ bool g_half = false;                    // --half-target
 double g_optimism = 0.0;                // --optimism
 bool g_thompson = false;                // --thompson
 std::int32_t g_draw_hold = 0;           // --posterior-draw
+double g_draw_shrink = 0.0;             // --posterior-draw-shrink
 
 // The planner's view of an in-process run: the runtime's belief and explored
 // flags (copied into ex) with the UAV at uav.
@@ -282,7 +283,10 @@ void run_job(const Job& job, const std::vector<ScenarioSetup>& setups, const Run
     const bool mine = !g_planner_spec.empty() && (job.strategy == HilStrategy::kMcts || job.strategy == HilStrategy::kMctsJump);
     NodeRunConfig nc = node_config(rc);
     // --posterior-draw H: the runtime plans on a joint posterior draw kept for H decisions (greedy, mctsjump).
-    if (job.strategy == HilStrategy::kGreedy || job.strategy == HilStrategy::kMctsJump) nc.posterior_draw_hold = g_draw_hold;
+    if (job.strategy == HilStrategy::kGreedy || job.strategy == HilStrategy::kMctsJump) {
+      nc.posterior_draw_hold = g_draw_hold;
+      nc.posterior_draw_shrink = g_draw_shrink;
+    }
     InProcessBrain b(s.pack, nc, mine ? &g_planner : strategy_planner(job.strategy));
     const bool harness_plans = ((g_optimism != 0.0 || g_thompson) && (job.strategy == HilStrategy::kMctsJump ||
                                                       job.strategy == HilStrategy::kGreedy)) ||
@@ -528,6 +532,10 @@ int main(int argc, char** argv) {
                  "greedy and mctsjump plan in the runtime on the belief map of a joint posterior draw whose "
                  "standard normals are kept for H decisions (Options::posterior_draw_hold; 0: off; docs/planner.md 8)")
       ->check(CLI::Range(0, 1000000));
+  app.add_option("--posterior-draw-shrink", g_draw_shrink,
+                 "with --posterior-draw: the fraction s in [0, 1) of the posterior variance left to the belief "
+                 "map's expectation (the draw has 1 - s of it; Options::posterior_draw_shrink)")
+      ->check(CLI::Range(0.0, 0.999999));
   app.add_option("--out", out, "output directory");
   sarrt_host::apply_cli_conventions(app, "sar-experiment");
   CLI11_PARSE(app, argc, argv);
@@ -598,7 +606,8 @@ int main(int argc, char** argv) {
           << "plan_iters " << rc.plan_iters << "\nupdate_iters " << rc.update_iters << "\nstop_fraction "
           << rc.stop_fraction << "\nt_max_min " << rc.t_max_min << "\njobs " << jobs << "\nlink " << link
           << "\nplanner " << (g_planner_spec.empty() ? "default" : g_planner_spec)
-          << (g_draw_hold > 0 ? "\nposterior_draw " + std::to_string(g_draw_hold) : std::string())
+          << (g_draw_hold > 0 ? "\nposterior_draw " + std::to_string(g_draw_hold) + " shrink " + std::to_string(g_draw_shrink)
+                              : std::string())
           << "\nruns " << list.size() << "\n";
       sarrt_host::write_file_atomic(out + "/config.txt", cfg.str());
     }

@@ -117,6 +117,7 @@ struct NodeRunConfig {
   const sarrt::PlannerOptions* planner = nullptr;
   /// sarrt::Options::posterior_draw_hold (0: plan on the belief map).
   std::int32_t posterior_draw_hold = 0;
+  double posterior_draw_shrink = 0.0;  ///< sarrt::Options::posterior_draw_shrink
 };
 
 /// Observation -> decision, exactly once per id. Shared by the in-process

@@ -78,9 +78,11 @@ std::uint64_t draw_seed(std::uint64_t seed, std::int64_t k) noexcept {
   return splitmix64(s);
 }
 
-Status draw_belief(WorkspaceImpl& ws, const double* const* normals, std::uint64_t seed, const Budget* budget,
-                   const Clock* clock, double* mu) noexcept {
+Status draw_belief(WorkspaceImpl& ws, const double* const* normals, std::uint64_t seed, double shrink,
+                   const Budget* budget, const Clock* clock, double* mu) noexcept {
+  if (!(shrink >= 0.0 && shrink < 1.0)) return Status::kInvalidArgument;
   bind_values(ws);
+  const double kappa = std::sqrt(1.0 - shrink);
   LaplaceScratch& s = *ws.laplace;
   const std::int32_t N = ws.pack.n_cells;
   const bool timed = budget != nullptr && budget->deadline_ns != 0 && clock != nullptr && clock->now_ns != nullptr;
@@ -90,17 +92,22 @@ Status draw_belief(WorkspaceImpl& ws, const double* const* normals, std::uint64_
     // The normals in s.dz[k] (unless the caller's), the draw in s.z_try,
     // its eta in s.dz[k] (z_try and dz are not touched by laplace_draw).
     const double* w = normals != nullptr ? normals[k] : nullptr;
-    if (w == nullptr) {
-      standard_normals(seed, static_cast<std::uint32_t>(k), m.n, s.dz[k]);
-      w = s.dz[k];
-    }
-    const Status st = laplace_draw(m, ws.data[k], ws.post[k], w, s, s.z_try);
+    if (w == nullptr) standard_normals(seed, static_cast<std::uint32_t>(k), m.n, s.dz[k]);
+    else
+      for (std::int32_t j = 0; j < m.n; ++j) s.dz[k][j] = w[j];
+    if (shrink != 0.0)
+      for (std::int32_t j = 0; j < m.n; ++j) s.dz[k][j] *= kappa;
+    const Status st = laplace_draw(m, ws.data[k], ws.post[k], s.dz[k], s, s.z_try);
     if (st != Status::kOk) return st;
     laplace_eta_of(m, s.z_try, s.dz[k]);
   }
-  for (std::int32_t c = 0; c < N; ++c) s.t1[c] = 0.0;  // zero variances: the map of the draw itself
+  // The variance not drawn, shrink * Var(eta_c), integrated by the belief
+  // map (0 for a full draw: the map of the draw itself).
   const bool injury = ws.n_parts == 2;
-  belief_map(N, ws.area_km2, s.dz[0], s.t1, injury ? s.dz[1] : nullptr, injury ? s.t1 : nullptr, ws.explored, mu);
+  for (std::int32_t c = 0; c < N; ++c) s.t1[c] = shrink * ws.post[0].eta_var[c];
+  if (injury)
+    for (std::int32_t c = 0; c < N; ++c) s.t2[c] = shrink * ws.post[1].eta_var[c];
+  belief_map(N, ws.area_km2, s.dz[0], s.t1, injury ? s.dz[1] : nullptr, injury ? s.t2 : nullptr, ws.explored, mu);
   return Status::kOk;
 }
 
@@ -118,11 +125,11 @@ bool overlaps(const Span& a, const Span& b) noexcept {
 }
 }  // namespace
 
-Status posterior_draw(Workspace& wsp, const double* const* normals, std::uint64_t seed, double* mu,
+Status posterior_draw(Workspace& wsp, const double* const* normals, std::uint64_t seed, double shrink, double* mu,
                       double* eta) noexcept {
   detail::WorkspaceImpl* w = detail::checked(wsp);
   if (w == nullptr) return Status::kNotInitialized;
-  if (mu == nullptr) return Status::kInvalidArgument;
+  if (mu == nullptr || !(shrink >= 0.0 && shrink < 1.0)) return Status::kInvalidArgument;
   detail::WorkspaceImpl& ws = *w;
   const std::size_t N8 = sizeof(double) * static_cast<std::size_t>(ws.pack.n_cells);
   const Span out[2] = {{mu, N8}, {eta, eta != nullptr ? N8 * static_cast<std::size_t>(ws.n_parts) : 0u}};
@@ -141,7 +148,7 @@ Status posterior_draw(Workspace& wsp, const double* const* normals, std::uint64_
   if (eta != nullptr && overlaps(out[0], out[1])) return Status::kInvalidArgument;
   if (scrub_guard_plan(ws.scrub) != Status::kOk) return Status::kCorruptPack;
   // The map goes to the scratch first: mu is written only on success.
-  const Status st = detail::draw_belief(ws, normals, seed, nullptr, nullptr, ws.laplace->z_keep);
+  const Status st = detail::draw_belief(ws, normals, seed, shrink, nullptr, nullptr, ws.laplace->z_keep);
   if (st != Status::kOk) return st;
   const std::int32_t N = ws.pack.n_cells;
   if (eta != nullptr)

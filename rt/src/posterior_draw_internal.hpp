@@ -24,8 +24,9 @@ std::uint64_t draw_seed(std::uint64_t seed, std::int64_t k) noexcept;
 /// whose deadline is set (and a clock), the clock is read before each
 /// part's factorization and kDeadline returned (mu, eta untouched) once it
 /// reads >= the deadline: kNoProgress (mu untouched); budget may be null.
-Status draw_belief(WorkspaceImpl& ws, const double* const* normals, std::uint64_t seed, const Budget* budget,
-                   const Clock* clock, double* mu) noexcept;
+/// shrink in [0, 1) as posterior_draw's (else kInvalidArgument).
+Status draw_belief(WorkspaceImpl& ws, const double* const* normals, std::uint64_t seed, double shrink,
+                   const Budget* budget, const Clock* clock, double* mu) noexcept;
 
 }  // namespace detail
 }  // namespace sarrt

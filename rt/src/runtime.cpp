@@ -191,6 +191,7 @@ Options default_options() noexcept {
   o.simplified_laplace = false;
   o.theta_integration = false;
   o.posterior_draw_hold = 0;
+  o.posterior_draw_shrink = 0.0;
   return o;
 }
 
@@ -209,6 +210,7 @@ bool options_valid(const Options& opt) noexcept {
   const std::int32_t st = static_cast<std::int32_t>(opt.strategy);
   if (st < 0 || st > 3 || opt.max_eb_steps < 0) return false;
   if (opt.posterior_draw_hold < 0 || opt.posterior_draw_hold > 1000000) return false;
+  if (!(opt.posterior_draw_shrink >= 0.0 && opt.posterior_draw_shrink < 1.0)) return false;
   // The rules plan_mcts applies (options_ok), for every strategy: greedy and
   // lawnmower use the horizon too, and one rule for all is simpler to state.
   return planner_detail::options_ok(effective_planner(opt));
@@ -502,7 +504,8 @@ Status plan(Workspace& wsp, const Budget& budget, const Clock* clock, Plan* out)
   const PlannerOptions po = effective_planner(ws.opt);
   if (ws.opt.posterior_draw_hold > 0) {  // posterior sampling: plan on one joint draw (posterior_draw.hpp)
     const std::int64_t k = ws.draw_calls++ / ws.opt.posterior_draw_hold;
-    if (detail::draw_belief(ws, nullptr, detail::draw_seed(ws.opt.seed, k), &budget, clock, ws.laplace->z_keep) ==
+    if (detail::draw_belief(ws, nullptr, detail::draw_seed(ws.opt.seed, k), ws.opt.posterior_draw_shrink, &budget,
+                            clock, ws.laplace->z_keep) ==
         Status::kOk)
       in.mu = ws.laplace->z_keep;
   }

@@ -76,22 +76,28 @@ void laplace_eta_of(const LaplaceModel& m, const double* z, double* eta) noexcep
 ///   mu[c] = A_c exp(eta0_c) logistic(eta1_c)   (unexplored cells; 0 explored),
 /// eta_k = A z_k of a draw z_k of part k (laplace_draw), logistic dropped in
 /// a persons-only mission: belief.hpp belief_map with zero variances, so
-/// E[mu] over draws is the belief map of the plain Laplace posterior. The
+/// E[mu] over draws is the belief map of the plain Laplace posterior.
+/// shrink = s in [0, 1) draws only a fraction 1 - s of the posterior
+/// variance (z = z* + sqrt(1 - s) Pi L^-T D^-1/2 w) and leaves the rest to
+/// the belief map's expectation: belief_map with variances s Var(eta_c), so
+/// E[mu] is still the belief map for every s (s = 0: the map above; s -> 1:
+/// the belief map). The
 /// standard normals of part k are normals[k][0 .. posterior_draw_size(ws, k))
 /// if normals is non-null and normals[k] non-null, else
 /// standard_normals(seed, k, ...). If eta is non-null, eta[k * N + c] gets
-/// eta_k (num_parts * N doubles). Cost: per part one factorization, one
+/// eta_k (num_parts * N doubles; the drawn part, mean A z*). Cost: per part one factorization, one
 /// solve and O(N p); plus belief_map's O(N) (O(32 N) exp with injury
 /// part). Writes only the runtime's scratch and factor pieces (which carry
 /// nothing between calls: the posterior, the belief map and the planner's
 /// warm start are unchanged) and, on success, mu[N] and eta. Fails, with mu
 /// and eta untouched, with kNotInitialized, kInvalidArgument (null mu, or
-/// mu / eta overlapping the workspace's pieces), kCorruptPack (the pack
+/// mu / eta overlapping the workspace's pieces, shrink outside [0, 1) or
+/// NaN), kCorruptPack (the pack
 /// changed since init, as plan), kNotPositiveDefinite (the factorization
 /// failed: not seen with a posterior the runtime committed, since its own
 /// factorization at that mode succeeded).
-[[nodiscard]] Status posterior_draw(Workspace& ws, const double* const* normals, std::uint64_t seed, double* mu,
-                                    double* eta) noexcept;
+[[nodiscard]] Status posterior_draw(Workspace& ws, const double* const* normals, std::uint64_t seed, double shrink,
+                                    double* mu, double* eta) noexcept;
 
 /// n = N + p of part `part` (the length of its standard normals), or -1 for
 /// a workspace that is not initialized or a bad part. O(1).

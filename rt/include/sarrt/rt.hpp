@@ -69,6 +69,11 @@ struct Options {
   /// factorization) plans on the belief map instead. belief() stays the
   /// posterior's belief map. 0..1000000.
   std::int32_t posterior_draw_hold;
+  /// With posterior_draw_hold > 0: the fraction s in [0, 1) of the
+  /// posterior variance that the draw leaves to the belief map's
+  /// expectation (posterior_draw's shrink): 0 (default) a full draw, s -> 1
+  /// the belief map itself.
+  double posterior_draw_shrink;
 };
 
 /// Defaults: MCTSJump with default_mcts_jump_options(), seed 1, 1 EB step.
