@@ -343,3 +343,33 @@ TEST(PosteriorDraw, PlannerOptionKeepsTheDrawForHoldCalls) {
 }
 
 }  // namespace
+
+namespace {
+
+std::uint64_t fnv(const std::vector<double>& v) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (double x : v) {
+    unsigned char b[8];
+    std::memcpy(b, &x, 8);
+    for (unsigned char c : b) h = (h ^ c) * 1099511628211ull;
+  }
+  return h;
+}
+
+TEST(PosteriorDraw, BitsArePinnedAcrossTargets) {
+  // The same bits on x86-64 and aarch64 (this test runs under the aarch64
+  // preset too): a draw's map along a short mission, full and shrunk.
+  auto ws = mission(sarrt::default_options(), 6);
+  const int N = sarrt::num_cells(*ws);
+  std::vector<double> a(static_cast<size_t>(N)), b(static_cast<size_t>(N)), w(64);
+  ASSERT_EQ(sarrt::posterior_draw(*ws, nullptr, 2026, 0.0, a.data(), nullptr), Status::kOk);
+  ASSERT_EQ(sarrt::posterior_draw(*ws, nullptr, 2026, 0.9, b.data(), nullptr), Status::kOk);
+  sarrt::standard_normals(2026, 1, 64, w.data());
+  std::printf("hashes %016llx %016llx %016llx\n", static_cast<unsigned long long>(fnv(a)),
+              static_cast<unsigned long long>(fnv(b)), static_cast<unsigned long long>(fnv(w)));
+  EXPECT_EQ(fnv(a), 0x78289b2303620baaull);
+  EXPECT_EQ(fnv(b), 0x52c1040f015ca3a2ull);
+  EXPECT_EQ(fnv(w), 0xda3b7af7f9a8dcc4ull);
+}
+
+}  // namespace
