@@ -329,7 +329,9 @@ struct Workspace {
                             UpdateReport* report) noexcept;
 
 /// Plans the next move with the configured strategy on the current belief
-/// (plan_mcts / plan_greedy / plan_lawnmower). Always returns a valid action
+/// (plan_mcts / plan_greedy / plan_lawnmower), or, with
+/// Options::posterior_draw_hold > 0, on the belief map of a joint posterior
+/// draw (posterior_draw.hpp; one factorization and solve per part first). Always returns a valid action
 /// when it returns kOk, even at a zero budget (a deadline already passed).
 /// Fails with kNotInitialized, kNoUnexplored, kInvalidArgument (null out;
 /// Budget{0, 0} or a deadline without a clock, for every strategy:
