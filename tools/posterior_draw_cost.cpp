@@ -20,6 +20,10 @@ extern "C" void __attribute__((noinline)) region_update(sarrt::Workspace& ws) {
   if (sarrt::update(ws, sarrt::Budget{5, 0}, nullptr, &r) != sarrt::Status::kOk) std::puts("update failed");
 }
 int main(int argc, char** argv) {
+  if (argc != 4) {
+    std::fprintf(stderr, "usage: posterior_draw_cost PACK g|m H\n");
+    return 2;
+  }
   std::ifstream f(argv[1], std::ios::binary);
   std::vector<char> raw((std::istreambuf_iterator<char>(f)), {});
   std::vector<std::uint64_t> pk((raw.size() + 7) / 8);
