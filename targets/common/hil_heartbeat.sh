@@ -4,7 +4,8 @@
 # hil_heartbeat.sh OUT SAR_HIL SCENARIO NODE_CMD
 # The node heartbeats at 1 Hz while it computes: sar-hil drives the node
 # (on the Cortex-M7: from the SysTick interrupt, not the main loop) through
-# decisions of several seconds (400,000 plans) and reports the node's
+# decisions of several seconds (800,000 plans; 400,000 took 2.1 s once the
+# fourth session's planner pass landed, short of the 2.5 s asked) and reports the node's
 # heartbeats heard while it waited for a decision. Passes when the longest
 # wait lasted >= 3 s, the node's own clock says that decision took >= 2.5 s
 # (decide_us: it was computing, not waiting for the link), at least
@@ -12,7 +13,7 @@
 # within one wait were more than 2 s apart (1 Hz, with slack for a loaded host).
 set -eu
 out=$1 hil=$2 scenario=$3 node=$4
-args=${HIL_ARGS:-"--strategies mctsjump --plan-iters 400000 --update-iters 3 --max-decisions 2 --maps-after 0"}
+args=${HIL_ARGS:-"--strategies mctsjump --plan-iters 800000 --update-iters 3 --max-decisions 2 --maps-after 0"}
 rm -rf "$out"
 mkdir -p "$out"
 # shellcheck disable=SC2086
