@@ -1643,25 +1643,32 @@ struct MargCheck {
   sarrt_test::McmcResult mc;
 };
 
-std::vector<MargCheck> marg_mission(int nx, int ny, std::uint64_t seed, double q0, int samples) {
-  auto w = make_world(nx, ny);
-  const int N = w->N;
-  const double th_true[2] = {std::log(4.0 * w->hx), std::log(0.8)};
-  std::mt19937_64 rng(seed);
+// The true fields of a simulated mission at theta = (4 cells, 0.8):
+// eta[part] = xi + X beta with xi ~ N(0, Q(theta)^-1) from rng (population
+// beta {0.3, 0.5, -0.3, -0.4}, injury {q0, 0.8}).
+void draw_true_eta(const World& w, std::mt19937_64& rng, double q0, Eigen::VectorXd eta[2]) {
+  const double th_true[2] = {std::log(4.0 * w.hx), std::log(0.8)};
   std::normal_distribution<double> nd;
   const double beta0[4] = {0.3, 0.5, -0.3, -0.4}, beta1[2] = {q0, 0.8};
-  Eigen::VectorXd eta[2];
   for (int part = 0; part < 2; ++part) {
-    const auto pb = dense_problem(*w, part);
+    const auto pb = dense_problem(w, part);
     const Eigen::MatrixXd Q = sarrt_test::dense_q(pb, th_true[0], th_true[1]);
     const Eigen::MatrixXd Lc = Eigen::LLT<Eigen::MatrixXd>(Q).matrixL();
-    Eigen::VectorXd u(N);
-    for (int c = 0; c < N; ++c) u(c) = nd(rng);
+    Eigen::VectorXd u(w.N);
+    for (int c = 0; c < w.N; ++c) u(c) = nd(rng);
     const Eigen::VectorXd xi = Lc.transpose().triangularView<Eigen::Upper>().solve(u);
     const Eigen::VectorXd beta = part == 0 ? Eigen::VectorXd(Eigen::Map<const Eigen::Vector4d>(beta0))
                                            : Eigen::VectorXd(Eigen::Map<const Eigen::Vector2d>(beta1));
     eta[part] = xi + pb.X * beta;
   }
+}
+
+std::vector<MargCheck> marg_mission(int nx, int ny, std::uint64_t seed, double q0, int samples) {
+  auto w = make_world(nx, ny);
+  const int N = w->N;
+  std::mt19937_64 rng(seed);
+  Eigen::VectorXd eta[2];
+  draw_true_eta(*w, rng, q0, eta);
   std::vector<int> cells(static_cast<size_t>(N));
   for (int c = 0; c < N; ++c) cells[static_cast<size_t>(c)] = c;
   std::shuffle(cells.begin(), cells.end(), rng);
@@ -1775,22 +1782,9 @@ SkewFigures skew_check(int part, int samples, sarrt::CumulantMethod method, std:
                        int nx = 15, int ny = 10) {
   auto w = make_world(nx, ny);
   const int N = w->N;
-  const double th_true[2] = {std::log(4.0 * w->hx), std::log(0.8)};
   std::mt19937_64 rng(seed);
-  std::normal_distribution<double> nd;
-  const double beta0[4] = {0.3, 0.5, -0.3, -0.4}, beta1[2] = {-2.5, 0.8};
   Eigen::VectorXd eta[2];
-  for (int pt = 0; pt < 2; ++pt) {
-    const auto pb = dense_problem(*w, pt);
-    const Eigen::MatrixXd Q = sarrt_test::dense_q(pb, th_true[0], th_true[1]);
-    const Eigen::MatrixXd Lc = Eigen::LLT<Eigen::MatrixXd>(Q).matrixL();
-    Eigen::VectorXd u(N);
-    for (int c = 0; c < N; ++c) u(c) = nd(rng);
-    const Eigen::VectorXd xi = Lc.transpose().triangularView<Eigen::Upper>().solve(u);
-    const Eigen::VectorXd beta = pt == 0 ? Eigen::VectorXd(Eigen::Map<const Eigen::Vector4d>(beta0))
-                                         : Eigen::VectorXd(Eigen::Map<const Eigen::Vector2d>(beta1));
-    eta[pt] = xi + pb.X * beta;
-  }
+  draw_true_eta(*w, rng, -2.5, eta);
   std::vector<int> cells(static_cast<size_t>(N));
   for (int c = 0; c < N; ++c) cells[static_cast<size_t>(c)] = c;
   std::shuffle(cells.begin(), cells.end(), rng);
