@@ -52,24 +52,34 @@ std::unique_ptr<Part> observed(int part, int visits, double area) {
   return b;
 }
 
+// A = [I X]: eta = A z for the dense oracle's latent vector z = (x, beta).
+Eigen::MatrixXd dense_a(const sarrt_test::DenseProblem& pb) {
+  const int N = pb.nx * pb.ny, p = static_cast<int>(pb.X.cols());
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(N, N + p);
+  A.leftCols(N).setIdentity();
+  A.rightCols(p) = pb.X;
+  return A;
+}
+
+// The third derivative in eta of one visited cell's log likelihood with
+// exposure e, by its definition (Poisson: -e exp(eta); Bernoulli:
+// -e q (1 - q) (1 - 2 q), q = logistic(eta)).
+double dense_g3(const sarrt_test::DenseProblem& pb, double eta, double e) {
+  if (pb.likelihood == 0) return -e * std::exp(eta);
+  const double q = 1.0 / (1.0 + std::exp(-eta));
+  return -e * q * (1.0 - q) * (1.0 - 2.0 * q);
+}
+
 // The mean shift (A delta)_c of sarrt/marginals.hpp from the dense oracle:
 // delta = Sigma A' h, h_c = 1/2 g'''_c Var(eta_c), g''' by its definition.
 Eigen::VectorXd dense_shift(const sarrt_test::DenseProblem& pb, const sarrt_test::DenseResult& dr) {
-  const int N = pb.nx * pb.ny, p = static_cast<int>(pb.X.cols()), n = N + p;
-  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(N, n);
-  A.leftCols(N).setIdentity();
-  A.rightCols(p) = pb.X;
+  const int N = pb.nx * pb.ny, n = static_cast<int>(pb.X.cols()) + N;
+  const Eigen::MatrixXd A = dense_a(pb);
   Eigen::VectorXd rhs = Eigen::VectorXd::Zero(n);
   for (size_t v = 0; v < pb.cells.size(); ++v) {
     const int c = pb.cells[v];
     const double eta = dr.eta_mean(c), e = pb.e[v];
-    double g3;
-    if (pb.likelihood == 0) {
-      g3 = -e * std::exp(eta);
-    } else {
-      const double q = 1.0 / (1.0 + std::exp(-eta));
-      g3 = -e * q * (1.0 - q) * (1.0 - 2.0 * q);
-    }
+    const double g3 = dense_g3(pb, eta, e);
     rhs += A.row(c).transpose() * (0.5 * g3 * dr.eta_var(c));
   }
   return A * (dr.cov * rhs);
@@ -364,22 +374,14 @@ namespace {
 
 // kappa3_c = sum_{c' visited} g'''_c' Cov(eta_c, eta_c')^3 from the dense oracle.
 Eigen::VectorXd dense_kappa3(const sarrt_test::DenseProblem& pb, const sarrt_test::DenseResult& dr) {
-  const int N = pb.nx * pb.ny, p = static_cast<int>(pb.X.cols()), n = N + p;
-  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(N, n);
-  A.leftCols(N).setIdentity();
-  A.rightCols(p) = pb.X;
+  const int N = pb.nx * pb.ny;
+  const Eigen::MatrixXd A = dense_a(pb);
   const Eigen::MatrixXd C = A * dr.cov * A.transpose();
   Eigen::VectorXd k3 = Eigen::VectorXd::Zero(N);
   for (size_t v = 0; v < pb.cells.size(); ++v) {
     const int c2 = pb.cells[v];
     const double eta = dr.eta_mean(c2), e = pb.e[v];
-    double g3;
-    if (pb.likelihood == 0) {
-      g3 = -e * std::exp(eta);
-    } else {
-      const double q = 1.0 / (1.0 + std::exp(-eta));
-      g3 = -e * q * (1.0 - q) * (1.0 - 2.0 * q);
-    }
+    const double g3 = dense_g3(pb, eta, e);
     for (int c = 0; c < N; ++c) k3(c) += g3 * C(c, c2) * C(c, c2) * C(c, c2);
   }
   return k3;
