@@ -1152,6 +1152,48 @@ struct Coverage {
   int cells = 0, reps = 0;
 };
 
+// One replicate of the calibration study (part 0 of a 12 x 10 world): theta
+// (the truth (4 cells, 0.8), or drawn from the PC prior, docs/model.md 3:
+// P(rho < x) = exp(-l1 / x), sigma ~ Exp(l2), inside the EB box), the field
+// eta = xi + X beta with xi ~ N(0, Q(theta)^-1), and Poisson counts at
+// visited_per_10 tenths of the cells in a random order, written into
+// w.data[0]. Returns eta; lr, ls are the replicate's log rho, log sigma.
+Eigen::VectorXd calibration_replicate(World& w, const sarrt_test::DenseProblem& pb0, const sarrt::LaplaceOptions& box,
+                                      bool theta_from_prior, int visited_per_10, std::mt19937_64& rng,
+                                      std::normal_distribution<double>& nd,
+                                      std::uniform_real_distribution<double>& ud, double* lr, double* ls) {
+  const double beta[4] = {0.8, 0.5, -0.3, -0.4};
+  const int N = w.N;
+  *lr = std::log(4.0 * w.hx);
+  *ls = std::log(0.8);
+  if (theta_from_prior) {
+    const double l1 = -std::log(pb0.p_rho) * pb0.rho0, l2 = -std::log(pb0.p_sigma) / pb0.sigma0;
+    do {
+      *lr = std::log(-l1 / std::log(ud(rng)));
+      *ls = std::log(-std::log(ud(rng)) / l2);
+    } while (*lr < box.log_rho_min || *lr > std::log(4.0 * w.hx * w.nx) || *ls < box.log_sigma_min ||
+             *ls > box.log_sigma_max);
+  }
+  const Eigen::MatrixXd Q = sarrt_test::dense_q(pb0, *lr, *ls);
+  const Eigen::LLT<Eigen::MatrixXd> llt(Q);
+  EXPECT_EQ(llt.info(), Eigen::Success);
+  const Eigen::MatrixXd Lc = llt.matrixL();
+  Eigen::VectorXd u(N);
+  for (int c = 0; c < N; ++c) u(c) = nd(rng);
+  const Eigen::VectorXd xi = Lc.transpose().triangularView<Eigen::Upper>().solve(u);  // Cov = Q^-1
+  Eigen::VectorXd eta = xi + pb0.X * Eigen::Map<const Eigen::Vector4d>(beta);
+  EXPECT_EQ(sarrt::part_data_clear(w.data[0].get(), 0, N), Status::kOk);
+  std::vector<int> cells(static_cast<size_t>(N));
+  for (int c = 0; c < N; ++c) cells[static_cast<size_t>(c)] = c;
+  std::shuffle(cells.begin(), cells.end(), rng);
+  for (int v = 0; v < (N * visited_per_10) / 10; ++v) {
+    const int c = cells[static_cast<size_t>(v)];
+    std::poisson_distribution<int> pd(std::exp(std::min(eta(c), 12.0)));
+    EXPECT_EQ(sarrt::part_data_add(w.data[0].get(), c, pd(rng), 1.0), Status::kOk);
+  }
+  return eta;
+}
+
 // grid: also a 7 x 7 grid over +-3 SD of the CCD's standardization (the
 // Laplace objective as weights), a reference for the integral over theta.
 Coverage calibration(int reps, std::uint64_t seed, bool theta_from_prior, int visited_per_10 = 4,
@@ -1163,7 +1205,6 @@ Coverage calibration(int reps, std::uint64_t seed, bool theta_from_prior, int vi
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> nd;
   std::uniform_real_distribution<double> ud(0.0, 1.0);
-  const double beta[4] = {0.8, 0.5, -0.3, -0.4};
   const double z90 = 1.6448536269514722;
   Coverage cv;
   cv.reps = reps;
@@ -1173,33 +1214,8 @@ Coverage calibration(int reps, std::uint64_t seed, bool theta_from_prior, int vi
   auto work = new_post(*w, 0);
   std::vector<double> im(static_cast<size_t>(N)), iv(static_cast<size_t>(N));
   for (int r = 0; r < reps; ++r) {
-    double lr = std::log(4.0 * w->hx), ls = std::log(0.8);
-    if (theta_from_prior) {
-      // PC prior (docs/model.md 3): P(rho < x) = exp(-l1 / x), sigma ~ Exp(l2).
-      const double l1 = -std::log(pb0.p_rho) * pb0.rho0, l2 = -std::log(pb0.p_sigma) / pb0.sigma0;
-      do {
-        lr = std::log(-l1 / std::log(ud(rng)));
-        ls = std::log(-std::log(ud(rng)) / l2);
-      } while (lr < box.log_rho_min || lr > std::log(4.0 * w->hx * w->nx) || ls < box.log_sigma_min ||
-               ls > box.log_sigma_max);
-    }
-    const Eigen::MatrixXd Q = sarrt_test::dense_q(pb0, lr, ls);
-    const Eigen::LLT<Eigen::MatrixXd> llt(Q);
-    EXPECT_EQ(llt.info(), Eigen::Success);
-    const Eigen::MatrixXd Lc = llt.matrixL();
-    Eigen::VectorXd u(N);
-    for (int c = 0; c < N; ++c) u(c) = nd(rng);
-    const Eigen::VectorXd xi = Lc.transpose().triangularView<Eigen::Upper>().solve(u);  // Cov = Q^-1
-    Eigen::VectorXd eta = xi + pb0.X * Eigen::Map<const Eigen::Vector4d>(beta);
-    EXPECT_EQ(sarrt::part_data_clear(w->data[0].get(), 0, N), Status::kOk);
-    std::vector<int> cells(static_cast<size_t>(N));
-    for (int c = 0; c < N; ++c) cells[static_cast<size_t>(c)] = c;
-    std::shuffle(cells.begin(), cells.end(), rng);
-    for (int v = 0; v < (N * visited_per_10) / 10; ++v) {
-      const int c = cells[static_cast<size_t>(v)];
-      std::poisson_distribution<int> pd(std::exp(std::min(eta(c), 12.0)));
-      EXPECT_EQ(sarrt::part_data_add(w->data[0].get(), c, pd(rng), 1.0), Status::kOk);
-    }
+    double lr = 0, ls = 0;
+    const Eigen::VectorXd eta = calibration_replicate(*w, pb0, box, theta_from_prior, visited_per_10, rng, nd, ud, &lr, &ls);
     auto post = new_post(*w, 0), at_true = new_post(*w, 0), post_sla = new_post(*w, 0);
     auto fo = sarrt::laplace_fit_options(w->model[0]);
     const double th_true[2] = {lr, ls};
@@ -1421,7 +1437,6 @@ void shortfall_diagnosis(int reps, std::uint64_t seed, bool theta_from_prior) {
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> nd;
   std::uniform_real_distribution<double> ud(0.0, 1.0);
-  const double beta[4] = {0.8, 0.5, -0.3, -0.4};
   const double z90 = 1.6448536269514722;
   const double l1 = -std::log(pb0.p_rho) * pb0.rho0;
   long n_eb = 0, n_true = 0, n_grid = 0, n_flat = 0, n_ccd = 0, n_sla = 0, n_sn = 0, cells = 0;
@@ -1435,31 +1450,8 @@ void shortfall_diagnosis(int reps, std::uint64_t seed, bool theta_from_prior) {
   std::vector<double> gm(static_cast<size_t>(N)), gv(static_cast<size_t>(N)), fm(static_cast<size_t>(N)),
       fv(static_cast<size_t>(N));
   for (int r = 0; r < reps; ++r) {
-    double lr = std::log(4.0 * w->hx), ls = std::log(0.8);
-    if (theta_from_prior) {
-      const double l2 = -std::log(pb0.p_sigma) / pb0.sigma0;
-      do {
-        lr = std::log(-l1 / std::log(ud(rng)));
-        ls = std::log(-std::log(ud(rng)) / l2);
-      } while (lr < box.log_rho_min || lr > std::log(4.0 * w->hx * w->nx) || ls < box.log_sigma_min ||
-               ls > box.log_sigma_max);
-    }
-    const Eigen::MatrixXd Q = sarrt_test::dense_q(pb0, lr, ls);
-    const Eigen::LLT<Eigen::MatrixXd> llt(Q);
-    const Eigen::MatrixXd Lc = llt.matrixL();
-    Eigen::VectorXd u(N);
-    for (int c = 0; c < N; ++c) u(c) = nd(rng);
-    const Eigen::VectorXd xi = Lc.transpose().triangularView<Eigen::Upper>().solve(u);
-    Eigen::VectorXd eta = xi + pb0.X * Eigen::Map<const Eigen::Vector4d>(beta);
-    EXPECT_EQ(sarrt::part_data_clear(w->data[0].get(), 0, N), Status::kOk);
-    std::vector<int> cl(static_cast<size_t>(N));
-    for (int c = 0; c < N; ++c) cl[static_cast<size_t>(c)] = c;
-    std::shuffle(cl.begin(), cl.end(), rng);
-    for (int v = 0; v < (N * 4) / 10; ++v) {
-      const int c = cl[static_cast<size_t>(v)];
-      std::poisson_distribution<int> pd(std::exp(std::min(eta(c), 12.0)));
-      EXPECT_EQ(sarrt::part_data_add(w->data[0].get(), c, pd(rng), 1.0), Status::kOk);
-    }
+    double lr = 0, ls = 0;
+    const Eigen::VectorXd eta = calibration_replicate(*w, pb0, box, theta_from_prior, 4, rng, nd, ud, &lr, &ls);
     auto post = new_post(*w, 0), at_true = new_post(*w, 0), at = new_post(*w, 0);
     const auto fo = sarrt::laplace_fit_options(w->model[0]);
     const double th_true[2] = {lr, ls};
