@@ -117,6 +117,7 @@ double g_optimism = 0.0;                // --optimism
 bool g_thompson = false;                // --thompson
 std::int32_t g_draw_hold = 0;           // --posterior-draw
 double g_draw_shrink = 0.0;             // --posterior-draw-shrink
+std::int32_t g_kg = 0;                  // --knowledge-gradient
 
 // The planner's view of an in-process run: the runtime's belief and explored
 // flags (copied into ex) with the UAV at uav.
@@ -287,6 +288,8 @@ void run_job(const Job& job, const std::vector<ScenarioSetup>& setups, const Run
       nc.posterior_draw_hold = g_draw_hold;
       nc.posterior_draw_shrink = g_draw_shrink;
     }
+    // --knowledge-gradient K: greedy chooses its next cell by V(c) / V_CE(c) (Options::knowledge_gradient).
+    if (job.strategy == HilStrategy::kGreedy) nc.knowledge_gradient = g_kg;
     InProcessBrain b(s.pack, nc, mine ? &g_planner : strategy_planner(job.strategy));
     const bool harness_plans = ((g_optimism != 0.0 || g_thompson) && (job.strategy == HilStrategy::kMctsJump ||
                                                       job.strategy == HilStrategy::kGreedy)) ||
@@ -536,6 +539,11 @@ int main(int argc, char** argv) {
                  "with --posterior-draw: the fraction s in [0, 1) of the posterior variance left to the belief "
                  "map's expectation (the draw has 1 - s of it; Options::posterior_draw_shrink)")
       ->check(CLI::Range(0.0, 0.999999));
+  app.add_option("--knowledge-gradient", g_kg,
+                 "greedy chooses its next cell in the runtime by the knowledge gradient: 1 the expected two-step "
+                 "rate after the observation, 2 its certainty-equivalent twin (Options::knowledge_gradient; 0: off; "
+                 "docs/planner.md 9)")
+      ->check(CLI::Range(0, 2));
   app.add_option("--out", out, "output directory");
   sarrt_host::apply_cli_conventions(app, "sar-experiment");
   CLI11_PARSE(app, argc, argv);
@@ -556,6 +564,8 @@ int main(int argc, char** argv) {
       if (link) throw sarrt_host::Error("--planner works on in-process runs only (not with --link)");
       g_planner = parse_planner(g_planner_spec);
     }
+    if (g_kg > 0 && link) throw sarrt_host::Error("--knowledge-gradient works on in-process runs only (not with --link)");
+    if (g_kg > 0 && g_draw_hold > 0) throw sarrt_host::Error("--knowledge-gradient and --posterior-draw exclude each other");
     if (g_draw_hold > 0 && link) throw sarrt_host::Error("--posterior-draw works on in-process runs only (not with --link)");
     if (!merge_dirs.empty()) {
       std::filesystem::create_directories(out);
@@ -608,6 +618,7 @@ int main(int argc, char** argv) {
           << "\nplanner " << (g_planner_spec.empty() ? "default" : g_planner_spec)
           << (g_draw_hold > 0 ? "\nposterior_draw " + std::to_string(g_draw_hold) + " shrink " + std::to_string(g_draw_shrink)
                               : std::string())
+          << (g_kg > 0 ? "\nknowledge_gradient " + std::to_string(g_kg) : std::string())
           << "\nruns " << list.size() << "\n";
       sarrt_host::write_file_atomic(out + "/config.txt", cfg.str());
     }

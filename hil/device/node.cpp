@@ -62,6 +62,7 @@ sarrt::Status NodeCore::start_on(sarrt::Workspace* ws, const sarrt::Memory* mem,
   opt.seed = cfg.seed;
   opt.posterior_draw_hold = cfg.posterior_draw_hold;
   opt.posterior_draw_shrink = cfg.posterior_draw_shrink;
+  opt.knowledge_gradient = cfg.knowledge_gradient;
   // init validates the pack; on failure ws keeps its previous state, and so
   // does this core (the previous mission goes on).
   const Status s = mem != nullptr ? sarrt::init(*mem, pack, len, opt, &ws) : sarrt::init(*ws, pack, len, opt);

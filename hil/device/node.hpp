@@ -118,6 +118,7 @@ struct NodeRunConfig {
   /// sarrt::Options::posterior_draw_hold (0: plan on the belief map).
   std::int32_t posterior_draw_hold = 0;
   double posterior_draw_shrink = 0.0;  ///< sarrt::Options::posterior_draw_shrink
+  std::int32_t knowledge_gradient = 0;  ///< sarrt::Options::knowledge_gradient (0: greedy's own rate)
 };
 
 /// Observation -> decision, exactly once per id. Shared by the in-process

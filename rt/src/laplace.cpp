@@ -675,6 +675,10 @@ Status factor_at(const LaplaceModel& m, const PartData& d, const double theta[2]
   return assemble_factor(m, d, q, opt, s, ctl, rep);
 }
 
+void design_row(const LaplaceModel& m, std::int32_t c, double* x) noexcept {
+  for (std::int32_t k = 0; k < m.p; ++k) x[k] = xval(m, c, k);
+}
+
 }  // namespace detail
 
 void laplace_eta_of(const LaplaceModel& m, const double* z, double* eta) noexcept {

@@ -115,6 +115,10 @@ void marginals_of_selinv(const LaplaceModel& m, const LaplaceScratch& s, double*
 Status factor_at(const LaplaceModel& m, const PartData& d, const double theta[2], const double* z,
                  double min_pivot, LaplaceScratch& s) noexcept;
 
+/// x[k] = X_ck for k < m.p: the fixed-effect part of row c of A = [I X]
+/// (the covariate of fixed effect k at cell c, 1 for the intercept). O(p).
+void design_row(const LaplaceModel& m, std::int32_t c, double* x) noexcept;
+
 /// Clamps theta into the option box.
 void clamp_theta(const LaplaceOptions& opt, double theta[2]) noexcept;
 

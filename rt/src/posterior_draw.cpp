@@ -54,12 +54,7 @@ void standard_normals(std::uint64_t seed, std::uint32_t stream, std::int32_t n, 
 Status laplace_draw(const LaplaceModel& m, const PartData& d, const PartPosterior& post, const double* w,
                     LaplaceScratch& s, double* z) noexcept {
   if (w == nullptr || z == nullptr || z == s.z || z == s.t1 || z == s.t2 || z == s.g) return Status::kInvalidArgument;
-  if (!post.valid || post.n != m.n || post.n_cells != m.n_cells || d.n_cells != m.n_cells ||
-      d.likelihood != m.likelihood || post.n_visited < 0 || post.n_visited > d.n_visited)
-    return Status::kInvalidArgument;
-  PartData seen = d;  // the observations the posterior includes (visit order)
-  seen.n_visited = post.n_visited;
-  const Status st = detail::factor_at(m, seen, post.theta, post.z, 0.0, s);
+  const Status st = detail::factor_posterior(m, d, post, s);
   if (st != Status::kOk) return st;
   const LdlValues V = laplace_values(m, s);
   const std::int32_t n = m.n;
@@ -72,6 +67,16 @@ Status laplace_draw(const LaplaceModel& m, const PartData& d, const PartPosterio
 }
 
 namespace detail {
+
+Status factor_posterior(const LaplaceModel& m, const PartData& d, const PartPosterior& post,
+                        LaplaceScratch& s) noexcept {
+  if (!post.valid || post.n != m.n || post.n_cells != m.n_cells || d.n_cells != m.n_cells ||
+      d.likelihood != m.likelihood || post.n_visited < 0 || post.n_visited > d.n_visited)
+    return Status::kInvalidArgument;
+  PartData seen = d;  // the observations the posterior includes (visit order)
+  seen.n_visited = post.n_visited;
+  return factor_at(m, seen, post.theta, post.z, 0.0, s);
+}
 
 std::uint64_t draw_seed(std::uint64_t seed, std::int64_t k) noexcept {
   std::uint64_t s = seed ^ (static_cast<std::uint64_t>(k) * 0xC2B2AE3D27D4EB4Full + 0x165667B19E3779F9ull);

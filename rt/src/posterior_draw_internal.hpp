@@ -7,10 +7,21 @@
 #include <cstdint>
 
 #include "sarrt/budget.hpp"
+#include "sarrt/laplace.hpp"
 #include "workspace_internal.hpp"
 
 namespace sarrt {
 namespace detail {
+
+/// The factor of part m's Laplace precision P at post's mode and theta,
+/// with the first post.n_visited observations of d (the data the posterior
+/// includes), into s's value buffer (detail::factor_at: s.z, s.t1, s.t2,
+/// s.eta, s.w written; z_try, z_keep and dz untouched). laplace_draw's and
+/// knowledge_gradient.hpp's factor. kInvalidArgument (post not valid, post
+/// or d not of m's size or likelihood, fewer observations in d than in
+/// post; nothing written), else ldl_factor's status.
+Status factor_posterior(const LaplaceModel& m, const PartData& d, const PartPosterior& post,
+                        LaplaceScratch& s) noexcept;
 
 /// The seed of draw k of a mission whose Options::seed is `seed`
 /// (splitmix64 of a mix of both). O(1).

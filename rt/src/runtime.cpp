@@ -8,6 +8,7 @@
 
 #include "laplace_internal.hpp"
 #include "planner_internal.hpp"
+#include "knowledge_gradient_internal.hpp"
 #include "posterior_draw_internal.hpp"
 #include "sarrt/rt.hpp"
 #include "workspace_internal.hpp"
@@ -140,10 +141,7 @@ void detail::bind_values(WorkspaceImpl& ws) noexcept {
   ws.laplace->vseg_slots[1] = ws.seg_slots[1];
 }
 
-namespace {
-using detail::bind_values;
-
-PlannerInput planner_input(const WorkspaceImpl& ws) noexcept {
+PlannerInput detail::planner_input(const WorkspaceImpl& ws) noexcept {
   const MissionInfo& m = *ws.pack.mission;
   PlannerInput in{};
   in.nx = static_cast<std::int32_t>(m.nx);
@@ -158,6 +156,10 @@ PlannerInput planner_input(const WorkspaceImpl& ws) noexcept {
   in.speed_mps = m.speed_mps;
   return in;
 }
+
+namespace {
+using detail::bind_values;
+using detail::planner_input;
 
 void planner_save(const PlannerState& st, detail::PlannerKeep& k) noexcept {
   for (int i = 0; i < 4; ++i) k.rng[i] = st.rng[i];
@@ -192,6 +194,7 @@ Options default_options() noexcept {
   o.theta_integration = false;
   o.posterior_draw_hold = 0;
   o.posterior_draw_shrink = 0.0;
+  o.knowledge_gradient = 0;
   return o;
 }
 
@@ -211,6 +214,8 @@ bool options_valid(const Options& opt) noexcept {
   if (st < 0 || st > 3 || opt.max_eb_steps < 0) return false;
   if (opt.posterior_draw_hold < 0 || opt.posterior_draw_hold > 1000000) return false;
   if (!(opt.posterior_draw_shrink >= 0.0 && opt.posterior_draw_shrink < 1.0)) return false;
+  if (opt.knowledge_gradient < 0 || opt.knowledge_gradient > 2) return false;
+  if (opt.knowledge_gradient != 0 && opt.posterior_draw_hold != 0) return false;  // both plan on the scratch
   // The rules plan_mcts applies (options_ok), for every strategy: greedy and
   // lawnmower use the horizon too, and one rule for all is simpler to state.
   return planner_detail::options_ok(effective_planner(opt));
@@ -516,7 +521,17 @@ Status plan(Workspace& wsp, const Budget& budget, const Clock* clock, Plan* out)
       planner_restore(ws.planner_keep, *ws.planner);
       s = plan_mcts(in, po, *ws.planner, budget, clock, out);
       break;
-    case Strategy::kGreedy: s = plan_greedy(in, po, out); break;
+    case Strategy::kGreedy: {
+      // The knowledge-gradient choice of the first cell (knowledge_gradient.hpp);
+      // a passed deadline or a failed factorization plans as greedy.
+      KgScores sc{};
+      if (ws.opt.knowledge_gradient != 0 &&
+          detail::kg_scores(ws, in, ws.opt.knowledge_gradient, &budget, clock, &sc) == Status::kOk)
+        s = detail::kg_plan(in, po, sc.cell[sc.best], out);
+      else
+        s = plan_greedy(in, po, out);
+      break;
+    }
     case Strategy::kLawnmower: s = plan_lawnmower(in, po, out); break;
   }
   // The guard again, after the planner: a plan made on a pack changed during

@@ -74,6 +74,18 @@ struct Options {
   /// expectation (posterior_draw's shrink): 0 (default) a full draw, s -> 1
   /// the belief map itself.
   double posterior_draw_shrink;
+  /// Knowledge-gradient choice of greedy's next cell
+  /// (sarrt/knowledge_gradient.hpp, docs/planner.md 9), used by
+  /// Strategy::kGreedy only (the other strategies ignore it): 0 (default)
+  /// off, greedy's mu_c / t_uc; 1 the candidate of largest expected
+  /// two-step rate V(c) after the observation at c (two factorizations and
+  /// kKgCandidates solves per part per plan() call, outside
+  /// budget.max_iterations; with a deadline the clock is read before each
+  /// part and a passed deadline or a failed factorization plans as greedy);
+  /// 2 the certainty-equivalent twin V_CE(c) (b = 0: the two-step rate on
+  /// the belief map, no factorization). The plan continues as greedy from
+  /// the chosen cell. 0..2; not with posterior_draw_hold > 0.
+  std::int32_t knowledge_gradient;
 };
 
 /// Defaults: MCTSJump with default_mcts_jump_options(), seed 1, 1 EB step.

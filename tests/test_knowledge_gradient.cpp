@@ -1,0 +1,412 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SPDX-FileCopyrightText: 2026 The sarrt authors
+// The knowledge-gradient choice (sarrt/knowledge_gradient.hpp) against
+// independent oracles, on the committed packs (every target runs it):
+// - Cov(eta_j, eta_c) of laplace_eta_cov against A P^-1 A' of the dense
+//   Laplace of support/dense_laplace (Eigen, P from the model's definition);
+// - the shift b_j = Cov(j, c) kg_shift_scale(v_c, W): b_j^2 must be the drop
+//   of Var(eta_j) after the rank-one update P + W a_c a_c' (dense inverse);
+// - at the runtime, b_c against eta_var and the expected Fisher information
+//   recomputed from the belief map (nbar_c = mu_c / q_c);
+// - the Gauss-Hermite value against a brute-force Monte Carlo of (Z, Z2);
+// - the martingale property: with one follow-up the max is linear, so V must
+//   be (mu_c + mu_j) / (t_uc + t_j) however large the shifts;
+// - V_CE of knowledge_gradient_scores against an independent brute-force
+//   two-step rate over every unexplored cell, and V >= V_CE (Jensen);
+// - the planner option, bad input (nothing written).
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <cstring>
+#include <memory>
+#include <random>
+#include <vector>
+
+#include "alloc_guard.hpp"
+#include "pack_part.hpp"
+#include "pack_problem.hpp"
+#include "sarrt/belief.hpp"
+#include "sarrt/knowledge_gradient.hpp"
+#include "sarrt/laplace.hpp"
+#include "sarrt/rt.hpp"
+
+namespace {
+
+using sarrt::Status;
+using sarrt_test::NoAllocGuard;
+using Part = sarrt_test::PackPart;
+
+void add_visits(Part& b, int part, int visits) {
+  const int N = b.view.n_cells;
+  for (int k = 0; k < visits; ++k) {
+    const int cell = (k * 7 + 3) % N;
+    const double n = static_cast<double>((k * 5 + 1) % 4);
+    const double m = n > 0 && k % 3 == 0 ? 1.0 : 0.0;
+    if (part == 0) ASSERT_EQ(sarrt::part_data_add(b.d.get(), cell, n, 0.8), Status::kOk);
+    else ASSERT_EQ(sarrt::part_data_add(b.d.get(), cell, m, n), Status::kOk);
+  }
+}
+
+struct Fitted {
+  std::unique_ptr<Part> b;
+  std::unique_ptr<sarrt::PartPosterior> post;
+  sarrt_test::DenseProblem pb;
+  sarrt_test::DenseResult dense;
+  Eigen::MatrixXd A;  // [I X]
+};
+
+// Part `part` of lap6x5 with 12 visits, fitted at a fixed theta, and the
+// dense oracle at the same theta.
+Fitted fitted(int part) {
+  Fitted f;
+  f.b = sarrt_test::part_of("lap6x5", part);
+  add_visits(*f.b, part, 12);
+  f.post = f.b->fresh();
+  const double th[2] = {f.b->model.theta_init[0] + 0.1, f.b->model.theta_init[1] - 0.2};
+  sarrt::LaplaceReport rep{};
+  EXPECT_EQ(sarrt::laplace_at_theta(f.b->model, *f.b->d, th, sarrt::laplace_fit_options(f.b->model), *f.b->s,
+                                    f.post.get(), &rep),
+            Status::kOk);
+  f.pb = sarrt_test::dense_problem_from_pack(f.b->view, part, *f.b->d);
+  f.dense = sarrt_test::dense_laplace(f.pb, th[0], th[1]);
+  EXPECT_TRUE(f.dense.ok);
+  const int N = f.b->model.n_cells, p = f.b->model.p;
+  f.A = Eigen::MatrixXd::Zero(N, N + p);
+  f.A.leftCols(N).setIdentity();
+  f.A.rightCols(p) = f.pb.X;
+  return f;
+}
+
+TEST(KnowledgeGradient, CovColumnsMatchTheDenseInverse) {
+  for (int part = 0; part < 2; ++part) {
+    SCOPED_TRACE(part);
+    Fitted f = fitted(part);
+    const int N = f.b->model.n_cells;
+    const Eigen::MatrixXd C = f.A * f.dense.cov * f.A.transpose();  // Cov(eta)
+    std::vector<double> cov(static_cast<size_t>(N));
+    double err = 0.0;
+    for (int c = 0; c < N; ++c) {
+      {
+        NoAllocGuard g;
+        ASSERT_EQ(sarrt::laplace_eta_cov(f.b->model, *f.b->d, *f.post, c, *f.b->s, cov.data()), Status::kOk);
+      }
+      for (int j = 0; j < N; ++j)
+        err = std::max(err, std::fabs(cov[static_cast<size_t>(j)] - C(j, c)) / std::sqrt(C(j, j) * C(c, c)));
+    }
+    std::printf("part %d: max |Cov(eta_j, eta_c) - A P^-1 A'| / sd sd = %.2e\n", part, err);
+    EXPECT_LT(err, 1e-7);
+  }
+}
+
+TEST(KnowledgeGradient, ShiftSquaredIsTheRankOneVarianceDrop) {
+  for (int part = 0; part < 2; ++part) {
+    SCOPED_TRACE(part);
+    Fitted f = fitted(part);
+    const int N = f.b->model.n_cells;
+    const Eigen::MatrixXd P = f.dense.cov.inverse();
+    const Eigen::MatrixXd C = f.A * f.dense.cov * f.A.transpose();
+    std::vector<double> cov(static_cast<size_t>(N));
+    double err = 0.0;
+    for (int c : {0, 7, 17, 29})
+      for (double W : {0.05, 1.3, 40.0}) {
+        ASSERT_EQ(sarrt::laplace_eta_cov(f.b->model, *f.b->d, *f.post, c, *f.b->s, cov.data()), Status::kOk);
+        const double scale = sarrt::kg_shift_scale(cov[static_cast<size_t>(c)], W);
+        const Eigen::VectorXd a = f.A.row(c).transpose();
+        const Eigen::MatrixXd P2 = P + W * a * a.transpose();
+        const Eigen::MatrixXd C2 = f.A * P2.inverse() * f.A.transpose();
+        for (int j = 0; j < N; ++j) {
+          const double b = cov[static_cast<size_t>(j)] * scale;
+          err = std::max(err, std::fabs(b * b - (C(j, j) - C2(j, j))) / C(j, j));
+        }
+      }
+    std::printf("part %d: max |b_j^2 - (Var - Var after P + W a a')| / Var = %.2e\n", part, err);
+    EXPECT_LT(err, 1e-8);
+  }
+}
+
+// ---- the value
+
+// mu_j(Z, Z2) of the header, written out from the definitions.
+double belief_after(const sarrt::KgTarget& g, bool injury, double z, double z2) {
+  double m = g.mu * std::exp(g.b0 * z - 0.5 * g.b0 * g.b0);
+  if (injury) {
+    const double q0 = sarrt::expected_logistic(g.m1, g.v1);
+    m *= sarrt::expected_logistic(g.m1 + g.b1 * z2, std::max(g.v1 - g.b1 * g.b1, 0.0)) / q0;
+  }
+  return m;
+}
+
+std::vector<sarrt::KgTarget> some_targets(int n, double shift) {
+  std::vector<sarrt::KgTarget> t(static_cast<size_t>(n));
+  for (int j = 0; j < n; ++j) {
+    sarrt::KgTarget& g = t[static_cast<size_t>(j)];
+    g.mu = 0.2 + 0.9 * std::fabs(std::sin(1.7 * j + 0.3));
+    g.t = 1.0 + 0.6 * j + 0.5 * std::cos(0.9 * j);
+    g.b0 = shift * (0.3 + 0.8 * std::fabs(std::cos(2.3 * j))) * (j % 3 == 0 ? -1.0 : 1.0);
+    g.m1 = -1.0 + 0.3 * j;
+    g.v1 = 0.4 + 0.1 * (j % 5);
+    g.b1 = std::min(shift, 1.0) * 0.9 * std::sqrt(g.v1) * (j % 2 == 0 ? 1.0 : -0.6);  // b1^2 <= v1
+  }
+  return t;
+}
+
+TEST(KnowledgeGradient, QuadratureMatchesMonteCarlo) {
+  constexpr int kDraws = 400000;
+  for (bool injury : {false, true})
+    for (int n : {3, 12}) {
+      SCOPED_TRACE(injury ? "injury" : "persons");
+      SCOPED_TRACE(n);
+      const std::vector<sarrt::KgTarget> t = some_targets(n, 1.0);
+      const double mu_c = 0.4, t_uc = 2.0;
+      double v = 0.0;
+      ASSERT_EQ(sarrt::kg_two_step_value(mu_c, t_uc, t.data(), n, injury, &v), Status::kOk);
+      std::mt19937_64 rng(12345);
+      std::normal_distribution<double> nd;
+      double s = 0.0, s2 = 0.0;
+      for (int r = 0; r < kDraws; ++r) {
+        const double z = nd(rng), z2 = nd(rng);
+        double best = -1.0;
+        for (const sarrt::KgTarget& g : t) best = std::max(best, (mu_c + belief_after(g, injury, z, z2)) / (t_uc + g.t));
+        s += best;
+        s2 += best * best;
+      }
+      const double m = s / kDraws, se = std::sqrt((s2 / kDraws - m * m) / kDraws);
+      std::printf("%s, %2d targets: GH %.6f, Monte Carlo %.6f +- %.6f (%.2f SE)\n", injury ? "injury " : "persons", n, v,
+                  m, se, (v - m) / se);
+      // The integrand is a max (kinks): the rule is not exact, 0.3 % of V
+      // on top of the Monte Carlo error.
+      EXPECT_LT(std::fabs(v - m), 4.0 * se + 3e-3 * m);
+    }
+}
+
+TEST(KnowledgeGradient, OneFollowUpKeepsTheExpectation) {
+  // One follow-up: the max is linear in mu_j(Z, Z2), so V = (mu_c + E
+  // mu_j(Z, Z2)) / (t_uc + t_j) and E mu_j(Z, Z2) = mu_j (martingale).
+  const std::vector<sarrt::KgTarget> all = some_targets(8, 1.5);
+  double worst = 0.0;
+  for (bool injury : {false, true})
+    for (const sarrt::KgTarget& g : all) {
+      double v = 0.0;
+      ASSERT_EQ(sarrt::kg_two_step_value(0.3, 1.5, &g, 1, injury, &v), Status::kOk);
+      const double want = (0.3 + g.mu) / (1.5 + g.t);
+      worst = std::max(worst, std::fabs(v / want - 1.0));
+    }
+  std::printf("one follow-up, shifts up to %.2f: max |V / ((mu_c + mu_j) / t) - 1| = %.2e\n", 1.5 * 1.1, worst);
+  EXPECT_LT(worst, 1e-5);
+}
+
+TEST(KnowledgeGradient, ValueRefusesBadInputAndWritesNothing) {
+  std::vector<sarrt::KgTarget> t = some_targets(4, 1.0);
+  double v = -7.0;
+  EXPECT_EQ(sarrt::kg_two_step_value(0.3, 1.0, t.data(), 4, true, nullptr), Status::kInvalidArgument);
+  EXPECT_EQ(sarrt::kg_two_step_value(0.3, 1.0, nullptr, 4, true, &v), Status::kInvalidArgument);
+  EXPECT_EQ(sarrt::kg_two_step_value(0.3, 1.0, t.data(), sarrt::kKgTargets + 1, true, &v), Status::kInvalidArgument);
+  EXPECT_EQ(sarrt::kg_two_step_value(0.3, 1.0, t.data(), -1, true, &v), Status::kInvalidArgument);
+  EXPECT_EQ(sarrt::kg_two_step_value(-0.3, 1.0, t.data(), 4, true, &v), Status::kInvalidArgument);
+  EXPECT_EQ(sarrt::kg_two_step_value(0.3, 0.0, t.data(), 4, true, &v), Status::kInvalidArgument);
+  EXPECT_EQ(sarrt::kg_two_step_value(std::nan(""), 1.0, t.data(), 4, true, &v), Status::kInvalidArgument);
+  t[2].t = -1.0;
+  EXPECT_EQ(sarrt::kg_two_step_value(0.3, 1.0, t.data(), 4, true, &v), Status::kInvalidArgument);
+  t = some_targets(4, 1.0);
+  t[1].v1 = -0.1;
+  EXPECT_EQ(sarrt::kg_two_step_value(0.3, 1.0, t.data(), 4, true, &v), Status::kInvalidArgument);
+  EXPECT_EQ(v, -7.0);
+  EXPECT_EQ(sarrt::kg_two_step_value(0.3, 1.0, t.data(), 4, false, &v), Status::kOk);  // v1 unused
+  EXPECT_TRUE(std::isnan(sarrt::kg_shift_scale(-1.0, 1.0)));
+  EXPECT_TRUE(std::isnan(sarrt::kg_shift_scale(1.0, std::nan(""))));
+  Fitted f = fitted(0);
+  std::vector<double> cov(static_cast<size_t>(f.b->model.n_cells), -7.0);
+  EXPECT_EQ(sarrt::laplace_eta_cov(f.b->model, *f.b->d, *f.post, -1, *f.b->s, cov.data()), Status::kInvalidArgument);
+  EXPECT_EQ(sarrt::laplace_eta_cov(f.b->model, *f.b->d, *f.post, f.b->model.n_cells, *f.b->s, cov.data()),
+            Status::kInvalidArgument);
+  EXPECT_EQ(sarrt::laplace_eta_cov(f.b->model, *f.b->d, *f.post, 0, *f.b->s, f.b->s->g), Status::kInvalidArgument);
+  auto invalid = f.b->fresh();
+  EXPECT_EQ(sarrt::laplace_eta_cov(f.b->model, *f.b->d, *invalid, 0, *f.b->s, cov.data()), Status::kInvalidArgument);
+  for (double x : cov) EXPECT_EQ(x, -7.0);
+}
+
+// ---- runtime level
+
+std::unique_ptr<sarrt::Workspace> mission(const sarrt::Options& opt, int visits) {
+  auto ws = std::make_unique<sarrt::Workspace>();
+  std::memset(static_cast<void*>(ws.get()), 0, sizeof(sarrt::Workspace));
+  const auto& pk = sarrt_test::committed_pack("rt16x12");
+  EXPECT_EQ(sarrt::init(*ws, pk.data(), pk.size, opt), Status::kOk);
+  const int N = sarrt::num_cells(*ws);
+  for (int k = 0; k < visits; ++k) {
+    const int cell = (k * 37 + 5) % N;
+    const double n = static_cast<double>((k * 5 + 2) % 4);
+    EXPECT_EQ(sarrt::observe(*ws, sarrt::Observation{cell, n, n > 1 ? 1.0 : 0.0, 1.0}), Status::kOk);
+    sarrt::UpdateReport rep{};
+    EXPECT_EQ(sarrt::update(*ws, sarrt::Budget{40, 0}, nullptr, &rep), Status::kOk);
+  }
+  return ws;
+}
+
+// The pack's geometry, read from the pack itself.
+struct Geometry {
+  int nx = 0, ny = 0;
+  double hx = 0, hy = 0, speed = 0;
+  std::vector<double> T;
+  double flight(int a, int b) const {
+    const double dx = (b % nx - a % nx) * hx, dy = (b / nx - a / nx) * hy;
+    return std::sqrt(dx * dx + dy * dy) / speed / 60.0;
+  }
+};
+Geometry geometry() {
+  auto part = sarrt_test::part_of("rt16x12", 0);
+  Geometry g;
+  const sarrt::MissionInfo& m = *part->view.mission;
+  g.nx = static_cast<int>(m.nx), g.ny = static_cast<int>(m.ny), g.hx = m.hx, g.hy = m.hy, g.speed = m.speed_mps;
+  g.T.assign(part->view.explore_time, part->view.explore_time + g.nx * g.ny);
+  return g;
+}
+
+TEST(KnowledgeGradient, RuntimeShiftOfTheObservedCellMatchesItsVariance) {
+  auto ws = mission(sarrt::default_options(), 12);
+  const int N = sarrt::num_cells(*ws);
+  ASSERT_EQ(sarrt::num_parts(*ws), 2);
+  const double* mu = sarrt::belief(*ws);
+  std::vector<double> b(static_cast<size_t>(N));
+  double worst = 0.0;
+  int checked = 0;
+  for (int c = 0; c < N; c += 13) {
+    if (sarrt::explored(*ws, c)) continue;
+    // nbar_c = A_c E[exp(eta_c)] = mu_c / q_c; W0 = nbar, W1 = nbar q (1 - q).
+    const double q = sarrt::expected_logistic(sarrt::eta_mean(*ws, 1)[c], sarrt::eta_var(*ws, 1)[c]);
+    const double nbar = mu[c] / q;
+    for (int part = 0; part < 2; ++part) {
+      {
+        NoAllocGuard g;
+        ASSERT_EQ(sarrt::knowledge_gradient_shift(*ws, part, c, b.data()), Status::kOk);
+      }
+      const double v = sarrt::eta_var(*ws, part)[c];
+      const double W = part == 0 ? nbar : nbar * q * (1.0 - q);
+      const double want = v * std::sqrt(W / (1.0 + v * W));
+      worst = std::max(worst, std::fabs(b[static_cast<size_t>(c)] / want - 1.0));
+      ++checked;
+    }
+  }
+  std::printf("%d cells x parts: max |b_c / (v_c sqrt(W / (1 + v_c W))) - 1| = %.2e\n", checked, worst);
+  EXPECT_GT(checked, 10);
+  // eta_var is the selected inverse at the update's last Newton point, the
+  // shift uses the factor at the stored mode: they agree to the Newton
+  // tolerance (1.2e-6 seen), not to rounding.
+  EXPECT_LT(worst, 1e-5);
+}
+
+TEST(KnowledgeGradient, CertaintyEquivalentValueIsTheBruteForceTwoStepRate) {
+  auto ws = mission(sarrt::default_options(), 12);
+  ASSERT_EQ(sarrt::move_to(*ws, 77), Status::kOk);
+  const Geometry G = geometry();
+  const int N = sarrt::num_cells(*ws), u = sarrt::diagnostics(*ws).uav_cell;
+  const double* mu = sarrt::belief(*ws);
+  sarrt::KgScores ce{}, kg{};
+  {
+    NoAllocGuard g;
+    ASSERT_EQ(sarrt::knowledge_gradient_scores(*ws, 2, &ce), Status::kOk);
+    ASSERT_EQ(sarrt::knowledge_gradient_scores(*ws, 1, &kg), Status::kOk);
+  }
+  ASSERT_EQ(ce.n, sarrt::kKgCandidates);
+  // The candidates: the best greedy rates from the UAV, best first.
+  std::vector<double> rate;
+  for (int c = 0; c < N; ++c)
+    if (!sarrt::explored(*ws, c)) rate.push_back(mu[c] / (G.flight(u, c) + G.T[static_cast<size_t>(c)]));
+  std::sort(rate.rbegin(), rate.rend());
+  double worst = 0.0;
+  for (int i = 0; i < ce.n; ++i) {
+    const int c = ce.cell[i];
+    EXPECT_EQ(kg.cell[i], c);
+    const double t_uc = G.flight(u, c) + G.T[static_cast<size_t>(c)];
+    EXPECT_NEAR(mu[c] / t_uc, rate[static_cast<size_t>(i)], 1e-15 * rate[0]);
+    double best = 0.0;
+    for (int j = 0; j < N; ++j)
+      if (j != c && !sarrt::explored(*ws, j))
+        best = std::max(best, (mu[c] + mu[j]) / (t_uc + G.flight(c, j) + G.T[static_cast<size_t>(j)]));
+    worst = std::max(worst, std::fabs(ce.value[i] / best - 1.0));
+    // Jensen: E max >= max E.
+    EXPECT_GE(kg.value[i], ce.value[i] * (1.0 - 1e-12));
+  }
+  std::printf("V_CE against the brute-force two-step rate over every cell: max relative error %.2e; KG best %d "
+              "(V %.4g), CE best %d (V %.4g), greedy %d\n",
+              worst, kg.cell[kg.best], kg.value[kg.best], ce.cell[ce.best], ce.value[ce.best], ce.cell[0]);
+  EXPECT_LT(worst, 1e-12);
+  for (int i = 0; i < ce.n; ++i) EXPECT_LE(ce.value[i], ce.value[ce.best]);
+}
+
+TEST(KnowledgeGradient, PlannerOptionExploresTheBestCandidateThenGreedy) {
+  for (int mode : {1, 2}) {
+    SCOPED_TRACE(mode);
+    sarrt::Options opt = sarrt::default_options();
+    opt.strategy = sarrt::Strategy::kGreedy;
+    auto ws0 = mission(opt, 10);
+    opt.knowledge_gradient = mode;
+    auto ws = mission(opt, 10);
+    const int N = sarrt::num_cells(*ws);
+    const std::vector<double> belief0(sarrt::belief(*ws), sarrt::belief(*ws) + N);
+    sarrt::KgScores sc{};
+    ASSERT_EQ(sarrt::knowledge_gradient_scores(*ws, mode, &sc), Status::kOk);
+    sarrt::Plan p{}, g{}, again{};
+    {
+      NoAllocGuard guard;
+      ASSERT_EQ(sarrt::plan(*ws, sarrt::Budget{100, 0}, nullptr, &p), Status::kOk);
+    }
+    ASSERT_EQ(sarrt::plan(*ws0, sarrt::Budget{100, 0}, nullptr, &g), Status::kOk);
+    EXPECT_EQ(p.action.cell, sc.cell[sc.best]);
+    EXPECT_EQ(g.action.cell, sc.cell[0]);  // plain greedy: the best rate
+    ASSERT_EQ(sarrt::plan(*ws, sarrt::Budget{100, 0}, nullptr, &again), Status::kOk);
+    EXPECT_EQ(std::memcmp(&p.steps, &again.steps, sizeof p.steps), 0);
+    // After the first cell the plan is greedy's: each step has the best
+    // mu / (flight + T) among the cells not yet taken.
+    const Geometry G = geometry();
+    const double* mu = sarrt::belief(*ws);
+    std::vector<char> taken(static_cast<size_t>(N), 0);
+    taken[static_cast<size_t>(p.steps[0].cell)] = 1;
+    for (int k = 1; k < p.length; ++k) {
+      const int from = p.steps[k - 1].cell, c = p.steps[k].cell;
+      double best = 0.0;
+      for (int j = 0; j < N; ++j)
+        if (!taken[static_cast<size_t>(j)] && !sarrt::explored(*ws, j))
+          best = std::max(best, mu[j] / (G.flight(from, j) + G.T[static_cast<size_t>(j)]));
+      EXPECT_NEAR(mu[c] / (G.flight(from, c) + G.T[static_cast<size_t>(c)]), best, 1e-12 * best);
+      taken[static_cast<size_t>(c)] = 1;
+    }
+    for (int c = 0; c < N; ++c) EXPECT_EQ(sarrt::belief(*ws)[c], belief0[static_cast<size_t>(c)]);
+  }
+}
+
+TEST(KnowledgeGradient, RuntimeRefusesBadArgumentsAndWritesNothing) {
+  auto ws = mission(sarrt::default_options(), 3);
+  const int N = sarrt::num_cells(*ws);
+  std::vector<double> b(static_cast<size_t>(N), -7.0);
+  EXPECT_EQ(sarrt::knowledge_gradient_shift(*ws, 0, 0, nullptr), Status::kInvalidArgument);
+  EXPECT_EQ(sarrt::knowledge_gradient_shift(*ws, 2, 0, b.data()), Status::kInvalidArgument);
+  EXPECT_EQ(sarrt::knowledge_gradient_shift(*ws, 0, N, b.data()), Status::kInvalidArgument);
+  EXPECT_EQ(sarrt::knowledge_gradient_shift(*ws, 0, -1, b.data()), Status::kInvalidArgument);
+  for (double v : b) EXPECT_EQ(v, -7.0);
+  sarrt::KgScores sc{};
+  sc.n = -5;
+  EXPECT_EQ(sarrt::knowledge_gradient_scores(*ws, 0, &sc), Status::kInvalidArgument);
+  EXPECT_EQ(sarrt::knowledge_gradient_scores(*ws, 3, &sc), Status::kInvalidArgument);
+  EXPECT_EQ(sarrt::knowledge_gradient_scores(*ws, 1, nullptr), Status::kInvalidArgument);
+  EXPECT_EQ(sc.n, -5);
+  auto garbage = std::make_unique<sarrt::Workspace>();
+  std::memset(static_cast<void*>(garbage.get()), 0x5a, sizeof(sarrt::Workspace));
+  EXPECT_EQ(sarrt::knowledge_gradient_shift(*garbage, 0, 0, b.data()), Status::kNotInitialized);
+  EXPECT_EQ(sarrt::knowledge_gradient_scores(*garbage, 1, &sc), Status::kNotInitialized);
+  EXPECT_EQ(sc.n, -5);
+  // The option's range, and its exclusion of posterior_draw_hold, are checked by init.
+  const auto& pk = sarrt_test::committed_pack("rt16x12");
+  auto ws2 = std::make_unique<sarrt::Workspace>();
+  sarrt::Options bad = sarrt::default_options();
+  for (int k : {-1, 3}) {
+    bad.knowledge_gradient = k;
+    EXPECT_EQ(sarrt::init(*ws2, pk.data(), pk.size, bad), Status::kInvalidArgument);
+  }
+  bad.knowledge_gradient = 1;
+  bad.posterior_draw_hold = 1;
+  EXPECT_EQ(sarrt::init(*ws2, pk.data(), pk.size, bad), Status::kInvalidArgument);
+}
+
+}  // namespace
