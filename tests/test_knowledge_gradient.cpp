@@ -409,4 +409,34 @@ TEST(KnowledgeGradient, RuntimeRefusesBadArgumentsAndWritesNothing) {
   EXPECT_EQ(sarrt::init(*ws2, pk.data(), pk.size, bad), Status::kInvalidArgument);
 }
 
+std::uint64_t fnv(const std::vector<double>& v) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (double x : v) {
+    unsigned char b[8];
+    std::memcpy(b, &x, 8);
+    for (unsigned char c : b) h = (h ^ c) * 1099511628211ull;
+  }
+  return h;
+}
+
+TEST(KnowledgeGradient, BitsArePinnedAcrossTargets) {
+  // The same bits on x86-64 and aarch64 (this test runs under the aarch64
+  // preset too): the candidates' cells and values, V and V_CE, along a short
+  // mission, and one map of shifts.
+  auto ws = mission(sarrt::default_options(), 8);
+  const int N = sarrt::num_cells(*ws);
+  std::vector<double> v, b(static_cast<size_t>(N));
+  for (int mode : {1, 2}) {
+    sarrt::KgScores sc{};
+    ASSERT_EQ(sarrt::knowledge_gradient_scores(*ws, mode, &sc), Status::kOk);
+    for (int i = 0; i < sc.n; ++i) v.push_back(sc.cell[i]), v.push_back(sc.value[i]);
+    v.push_back(sc.best);
+  }
+  ASSERT_EQ(sarrt::knowledge_gradient_shift(*ws, 1, 40, b.data()), Status::kOk);
+  std::printf("hashes %016llx %016llx\n", static_cast<unsigned long long>(fnv(v)),
+              static_cast<unsigned long long>(fnv(b)));
+  EXPECT_EQ(fnv(v), 0xcb8944143baaec4dull);
+  EXPECT_EQ(fnv(b), 0x250fb69ba3a23751ull);
+}
+
 }  // namespace
