@@ -59,7 +59,7 @@ TEST_P(BundledMission, PassesItsPriorChecksAndTheInitBeliefMatchesTheMedian) {
   EXPECT_GE(r, 0.1 * pp.targets.median);
 }
 
-INSTANTIATE_TEST_SUITE_P(Missions, BundledMission, ::testing::Values("demo", "bayreuth", "kotka"));
+INSTANTIATE_TEST_SUITE_P(Missions, BundledMission, ::testing::Values("demo", "bayreuth", "kotka", "bayreuth_north"));
 
 // The old default prior of a covariate, N(0, 10²), blows the prior belief
 // up (E[exp(eta)] = exp(m + v/2), v = 100 x²): refused,
