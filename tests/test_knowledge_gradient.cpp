@@ -24,6 +24,8 @@
 #include <vector>
 
 #include "alloc_guard.hpp"
+#include "bits_hash.hpp"
+#include "fitted_part.hpp"
 #include "pack_part.hpp"
 #include "pack_problem.hpp"
 #include "sarrt/belief.hpp"
@@ -35,48 +37,9 @@ namespace {
 
 using sarrt::Status;
 using sarrt_test::NoAllocGuard;
-using Part = sarrt_test::PackPart;
 
-void add_visits(Part& b, int part, int visits) {
-  const int N = b.view.n_cells;
-  for (int k = 0; k < visits; ++k) {
-    const int cell = (k * 7 + 3) % N;
-    const double n = static_cast<double>((k * 5 + 1) % 4);
-    const double m = n > 0 && k % 3 == 0 ? 1.0 : 0.0;
-    if (part == 0) ASSERT_EQ(sarrt::part_data_add(b.d.get(), cell, n, 0.8), Status::kOk);
-    else ASSERT_EQ(sarrt::part_data_add(b.d.get(), cell, m, n), Status::kOk);
-  }
-}
-
-struct Fitted {
-  std::unique_ptr<Part> b;
-  std::unique_ptr<sarrt::PartPosterior> post;
-  sarrt_test::DenseProblem pb;
-  sarrt_test::DenseResult dense;
-  Eigen::MatrixXd A;  // [I X]
-};
-
-// Part `part` of lap6x5 with 12 visits, fitted at a fixed theta, and the
-// dense oracle at the same theta.
-Fitted fitted(int part) {
-  Fitted f;
-  f.b = sarrt_test::part_of("lap6x5", part);
-  add_visits(*f.b, part, 12);
-  f.post = f.b->fresh();
-  const double th[2] = {f.b->model.theta_init[0] + 0.1, f.b->model.theta_init[1] - 0.2};
-  sarrt::LaplaceReport rep{};
-  EXPECT_EQ(sarrt::laplace_at_theta(f.b->model, *f.b->d, th, sarrt::laplace_fit_options(f.b->model), *f.b->s,
-                                    f.post.get(), &rep),
-            Status::kOk);
-  f.pb = sarrt_test::dense_problem_from_pack(f.b->view, part, *f.b->d);
-  f.dense = sarrt_test::dense_laplace(f.pb, th[0], th[1]);
-  EXPECT_TRUE(f.dense.ok);
-  const int N = f.b->model.n_cells, p = f.b->model.p;
-  f.A = Eigen::MatrixXd::Zero(N, N + p);
-  f.A.leftCols(N).setIdentity();
-  f.A.rightCols(p) = f.pb.X;
-  return f;
-}
+using Fitted = sarrt_test::FittedPart;
+Fitted fitted(int part) { return sarrt_test::fitted_lap6x5(part); }
 
 TEST(KnowledgeGradient, CovColumnsMatchTheDenseInverse) {
   for (int part = 0; part < 2; ++part) {
@@ -229,19 +192,7 @@ TEST(KnowledgeGradient, ValueRefusesBadInputAndWritesNothing) {
 // ---- runtime level
 
 std::unique_ptr<sarrt::Workspace> mission(const sarrt::Options& opt, int visits) {
-  auto ws = std::make_unique<sarrt::Workspace>();
-  std::memset(static_cast<void*>(ws.get()), 0, sizeof(sarrt::Workspace));
-  const auto& pk = sarrt_test::committed_pack("rt16x12");
-  EXPECT_EQ(sarrt::init(*ws, pk.data(), pk.size, opt), Status::kOk);
-  const int N = sarrt::num_cells(*ws);
-  for (int k = 0; k < visits; ++k) {
-    const int cell = (k * 37 + 5) % N;
-    const double n = static_cast<double>((k * 5 + 2) % 4);
-    EXPECT_EQ(sarrt::observe(*ws, sarrt::Observation{cell, n, n > 1 ? 1.0 : 0.0, 1.0}), Status::kOk);
-    sarrt::UpdateReport rep{};
-    EXPECT_EQ(sarrt::update(*ws, sarrt::Budget{40, 0}, nullptr, &rep), Status::kOk);
-  }
-  return ws;
+  return sarrt_test::rt16x12_mission(opt, visits);
 }
 
 // The pack's geometry, read from the pack itself.
@@ -409,15 +360,8 @@ TEST(KnowledgeGradient, RuntimeRefusesBadArgumentsAndWritesNothing) {
   EXPECT_EQ(sarrt::init(*ws2, pk.data(), pk.size, bad), Status::kInvalidArgument);
 }
 
-std::uint64_t fnv(const std::vector<double>& v) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (double x : v) {
-    unsigned char b[8];
-    std::memcpy(b, &x, 8);
-    for (unsigned char c : b) h = (h ^ c) * 1099511628211ull;
-  }
-  return h;
-}
+using sarrt_test::fnv_doubles;
+std::uint64_t fnv(const std::vector<double>& v) { return fnv_doubles(v); }
 
 TEST(KnowledgeGradient, BitsArePinnedAcrossTargets) {
   // The same bits on x86-64 and aarch64 (this test runs under the aarch64

@@ -52,15 +52,6 @@ std::unique_ptr<Part> observed(int part, int visits, double area) {
   return b;
 }
 
-// A = [I X]: eta = A z for the dense oracle's latent vector z = (x, beta).
-Eigen::MatrixXd dense_a(const sarrt_test::DenseProblem& pb) {
-  const int N = pb.nx * pb.ny, p = static_cast<int>(pb.X.cols());
-  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(N, N + p);
-  A.leftCols(N).setIdentity();
-  A.rightCols(p) = pb.X;
-  return A;
-}
-
 // The third derivative in eta of one visited cell's log likelihood with
 // exposure e, by its definition (Poisson: -e exp(eta); Bernoulli:
 // -e q (1 - q) (1 - 2 q), q = logistic(eta)).
@@ -74,7 +65,7 @@ double dense_g3(const sarrt_test::DenseProblem& pb, double eta, double e) {
 // delta = Sigma A' h, h_c = 1/2 g'''_c Var(eta_c), g''' by its definition.
 Eigen::VectorXd dense_shift(const sarrt_test::DenseProblem& pb, const sarrt_test::DenseResult& dr) {
   const int N = pb.nx * pb.ny, n = static_cast<int>(pb.X.cols()) + N;
-  const Eigen::MatrixXd A = dense_a(pb);
+  const Eigen::MatrixXd A = sarrt_test::dense_design(pb);
   Eigen::VectorXd rhs = Eigen::VectorXd::Zero(n);
   for (size_t v = 0; v < pb.cells.size(); ++v) {
     const int c = pb.cells[v];
@@ -375,7 +366,7 @@ namespace {
 // kappa3_c = sum_{c' visited} g'''_c' Cov(eta_c, eta_c')^3 from the dense oracle.
 Eigen::VectorXd dense_kappa3(const sarrt_test::DenseProblem& pb, const sarrt_test::DenseResult& dr) {
   const int N = pb.nx * pb.ny;
-  const Eigen::MatrixXd A = dense_a(pb);
+  const Eigen::MatrixXd A = sarrt_test::dense_design(pb);
   const Eigen::MatrixXd C = A * dr.cov * A.transpose();
   Eigen::VectorXd k3 = Eigen::VectorXd::Zero(N);
   for (size_t v = 0; v < pb.cells.size(); ++v) {

@@ -1,8 +1,10 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // SPDX-FileCopyrightText: 2026 The sarrt authors
-// tools/posterior_draw_cost's driver: 40 rounds of observe / update / plan on a
-// pack, with Options::posterior_draw_hold = H (docs/planner.md section 8).
-//   posterior_draw_cost PACK g|m H   (g: greedy, m: MCTSJump at 2,000 plans)
+// The driver of tools/posterior_draw_cost and tools/knowledge_gradient_cost:
+// 40 rounds of observe / update / plan on a pack, with
+// Options::posterior_draw_hold = H (docs/planner.md section 8) and
+// Options::knowledge_gradient = K (section 9; default 0).
+//   posterior_draw_cost PACK g|m H [K]   (g: greedy, m: MCTSJump at 2,000 plans)
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -20,8 +22,8 @@ extern "C" void __attribute__((noinline)) region_update(sarrt::Workspace& ws) {
   if (sarrt::update(ws, sarrt::Budget{5, 0}, nullptr, &r) != sarrt::Status::kOk) std::puts("update failed");
 }
 int main(int argc, char** argv) {
-  if (argc != 4) {
-    std::fprintf(stderr, "usage: posterior_draw_cost PACK g|m H\n");
+  if (argc != 4 && argc != 5) {
+    std::fprintf(stderr, "usage: posterior_draw_cost PACK g|m H [K]\n");
     return 2;
   }
   std::ifstream f(argv[1], std::ios::binary);
@@ -31,6 +33,7 @@ int main(int argc, char** argv) {
   sarrt::Options o = sarrt::default_options();
   o.strategy = argv[2][0] == 'g' ? sarrt::Strategy::kGreedy : sarrt::Strategy::kMctsJump;
   o.posterior_draw_hold = std::atoi(argv[3]);
+  o.knowledge_gradient = argc == 5 ? std::atoi(argv[4]) : 0;
   auto ws = std::make_unique<sarrt::Workspace>();
   if (sarrt::init(*ws, pk.data(), raw.size(), o) != sarrt::Status::kOk) return 1;
   const int N = sarrt::num_cells(*ws);

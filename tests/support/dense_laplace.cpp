@@ -156,4 +156,12 @@ double dense_objective(const DenseProblem& pb, double log_rho, double log_sigma)
   return r.log_ml + r.log_prior;
 }
 
+Eigen::MatrixXd dense_design(const DenseProblem& pb) {
+  const int N = pb.nx * pb.ny, p = static_cast<int>(pb.X.cols());
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(N, N + p);
+  A.leftCols(N).setIdentity();
+  A.rightCols(p) = pb.X;
+  return A;
+}
+
 }  // namespace sarrt_test

@@ -49,5 +49,7 @@ double dense_log_prior(const DenseProblem& pb, double log_rho, double log_sigma)
 DenseResult dense_laplace(const DenseProblem& pb, double log_rho, double log_sigma);
 /// F(theta) = log_ml + log_prior.
 double dense_objective(const DenseProblem& pb, double log_rho, double log_sigma);
+/// A = [I X] (N x (N + p)): eta = A z for the latent vector z = (x, beta).
+Eigen::MatrixXd dense_design(const DenseProblem& pb);
 
 }  // namespace sarrt_test
