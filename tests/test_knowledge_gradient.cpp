@@ -327,6 +327,32 @@ TEST(KnowledgeGradient, PlannerOptionExploresTheBestCandidateThenGreedy) {
   }
 }
 
+std::uint64_t late_clock(void*) { return 1000; }
+
+TEST(KnowledgeGradient, PassedDeadlinePlansAsGreedy) {
+  // rt.hpp: with a deadline the clock is read before each part's
+  // factorization, and a passed deadline plans as greedy. In this state the
+  // knowledge gradient leaves greedy's cell (checked first, so the test can
+  // fail), and a deadline already passed gives greedy's plan step for step.
+  sarrt::Options opt = sarrt::default_options();
+  opt.strategy = sarrt::Strategy::kGreedy;
+  auto ws0 = mission(opt, 10);
+  opt.knowledge_gradient = 1;
+  auto ws = mission(opt, 10);
+  sarrt::KgScores sc{};
+  ASSERT_EQ(sarrt::knowledge_gradient_scores(*ws, 1, &sc), Status::kOk);
+  ASSERT_NE(sc.best, 0) << "the knowledge gradient keeps greedy's cell here: the test could not fail";
+  const sarrt::Clock late{late_clock, nullptr};
+  sarrt::Plan p{}, g{}, free_run{};
+  ASSERT_EQ(sarrt::plan(*ws, sarrt::Budget{0, 10}, &late, &p), Status::kOk);
+  ASSERT_EQ(sarrt::plan(*ws0, sarrt::Budget{0, 10}, &late, &g), Status::kOk);
+  EXPECT_EQ(p.action.cell, sc.cell[0]);
+  ASSERT_EQ(p.length, g.length);
+  EXPECT_EQ(std::memcmp(&p.steps, &g.steps, sizeof p.steps), 0);
+  ASSERT_EQ(sarrt::plan(*ws, sarrt::Budget{100, 0}, nullptr, &free_run), Status::kOk);  // no deadline: KG's cell
+  EXPECT_EQ(free_run.action.cell, sc.cell[sc.best]);
+}
+
 TEST(KnowledgeGradient, RuntimeRefusesBadArgumentsAndWritesNothing) {
   auto ws = mission(sarrt::default_options(), 3);
   const int N = sarrt::num_cells(*ws);
