@@ -260,13 +260,7 @@ Status kg_plan(const PlannerInput& in, const PlannerOptions& options, std::int32
   if (s != Status::kOk) return s;
   if (first < 0 || first >= lat.n || in.explored[first]) return Status::kInvalidArgument;
   std::int32_t cells[kMaxHorizon];
-  std::int32_t n = 0;
-  cells[n++] = first;
-  while (n < options.horizon) {
-    const std::int32_t c = planner_detail::greedy_target(lat, in, cells[n - 1], cells, n);
-    if (c < 0) break;
-    cells[n++] = c;
-  }
+  const std::int32_t n = planner_detail::greedy_plan(lat, in, options.horizon, cells, first);
   planner_detail::replay(lat, in, tot, cells, n, PlanObjective::kPaper, out);
   out->diag = PlanDiagnostics{0, 1, 0, 0, Outcome::kConverged};
   return Status::kOk;

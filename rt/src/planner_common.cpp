@@ -88,8 +88,9 @@ std::int32_t greedy_target(const Lattice& lat, const PlannerInput& in, std::int3
 }
 
 std::int32_t greedy_plan(const Lattice& lat, const PlannerInput& in, std::int32_t horizon,
-                         std::int32_t* cells) noexcept {
+                         std::int32_t* cells, std::int32_t first) noexcept {
   std::int32_t n = 0, pos = in.uav_cell;
+  if (first >= 0 && horizon > 0) cells[n++] = pos = first;
   while (n < horizon) {
     // Cells chosen earlier in the plan count as explored (certainty equivalence).
     const std::int32_t c = greedy_target(lat, in, pos, cells, n);

@@ -69,9 +69,11 @@ std::int32_t greedy_target(const Lattice& lat, const PlannerInput& in, std::int3
 
 /// The baseline greedy plan from in.uav_cell: up to horizon cells, each the
 /// greedy_target from the previous one (cells chosen earlier count as
-/// explored). Returns its length. O(horizon^2 + horizon * nx*ny).
+/// explored); with first >= 0 (a valid cell) the plan's first cell is
+/// `first` and greedy continues from it. Returns its length.
+/// O(horizon^2 + horizon * nx*ny).
 std::int32_t greedy_plan(const Lattice& lat, const PlannerInput& in, std::int32_t horizon,
-                         std::int32_t* cells) noexcept;
+                         std::int32_t* cells, std::int32_t first = -1) noexcept;
 
 /// Costs cells[0..n) from in.uav_cell into *out (docs/model.md 6), deriving the
 /// kinds; search_cost as plan_mcts ranks plans under `objective`
