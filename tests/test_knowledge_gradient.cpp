@@ -18,6 +18,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <memory>
 #include <random>
@@ -286,6 +287,72 @@ TEST(KnowledgeGradient, CertaintyEquivalentValueIsTheBruteForceTwoStepRate) {
   for (int i = 0; i < ce.n; ++i) EXPECT_LE(ce.value[i], ce.value[ce.best]);
 }
 
+// After the first cell the plan is greedy's: each step has the best
+// mu / (flight + T) among the cells not yet taken.
+void expect_greedy_after_first(const sarrt::Workspace& ws, const sarrt::Plan& p) {
+  const Geometry G = geometry();
+  const int N = sarrt::num_cells(ws);
+  const double* mu = sarrt::belief(ws);
+  std::vector<char> taken(static_cast<size_t>(N), 0);
+  taken[static_cast<size_t>(p.steps[0].cell)] = 1;
+  for (int k = 1; k < p.length; ++k) {
+    const int from = p.steps[k - 1].cell, c = p.steps[k].cell;
+    double best = 0.0;
+    for (int j = 0; j < N; ++j)
+      if (!taken[static_cast<size_t>(j)] && !sarrt::explored(ws, j))
+        best = std::max(best, mu[j] / (G.flight(from, j) + G.T[static_cast<size_t>(j)]));
+    EXPECT_NEAR(mu[c] / (G.flight(from, c) + G.T[static_cast<size_t>(c)]), best, 1e-12 * best);
+    taken[static_cast<size_t>(c)] = 1;
+  }
+}
+
+// knowledge_gradient_scores' `must` (MCTSJump's own cell): a cell outside
+// the best greedy rates takes the last place, scored as every candidate (its
+// V_CE against the brute-force two-step rate); the others keep their places
+// and values; a cell already ranked changes nothing.
+TEST(KnowledgeGradient, MustCellTakesTheLastPlace) {
+  auto ws = mission(sarrt::default_options(), 12);
+  ASSERT_EQ(sarrt::move_to(*ws, 77), Status::kOk);
+  const Geometry G = geometry();
+  const int N = sarrt::num_cells(*ws), u = sarrt::diagnostics(*ws).uav_cell;
+  const double* mu = sarrt::belief(*ws);
+  int must = -1;  // the unexplored cell of lowest greedy rate
+  for (int c = 0; c < N; ++c) {
+    if (sarrt::explored(*ws, c)) continue;
+    const double r = mu[c] / (G.flight(u, c) + G.T[static_cast<size_t>(c)]);
+    if (must < 0 || r < mu[must] / (G.flight(u, must) + G.T[static_cast<size_t>(must)])) must = c;
+  }
+  for (int mode : {1, 2}) {
+    SCOPED_TRACE(mode);
+    sarrt::KgScores plain{}, with{}, ranked{};
+    ASSERT_EQ(sarrt::knowledge_gradient_scores(*ws, mode, &plain), Status::kOk);
+    ASSERT_EQ(sarrt::knowledge_gradient_scores(*ws, mode, &with, must), Status::kOk);
+    ASSERT_EQ(plain.n, sarrt::kKgCandidates);
+    ASSERT_EQ(with.n, plain.n);
+    const int last = with.n - 1;
+    for (int i = 0; i < last; ++i) {
+      EXPECT_EQ(with.cell[i], plain.cell[i]);
+      EXPECT_EQ(with.value[i], plain.value[i]);
+    }
+    EXPECT_EQ(with.cell[last], must);
+    const double t_uc = G.flight(u, must) + G.T[static_cast<size_t>(must)];
+    EXPECT_NEAR(with.rate[last], mu[must] / t_uc, 1e-15 * with.rate[0]);
+    double best = 0.0;
+    for (int j = 0; j < N; ++j)
+      if (j != must && !sarrt::explored(*ws, j))
+        best = std::max(best, (mu[must] + mu[j]) / (t_uc + G.flight(must, j) + G.T[static_cast<size_t>(j)]));
+    if (mode == 2) EXPECT_NEAR(with.value[last], best, 1e-12 * best);
+    if (mode == 1) EXPECT_GE(with.value[last], best * (1.0 - 1e-12));  // Jensen
+    ASSERT_EQ(sarrt::knowledge_gradient_scores(*ws, mode, &ranked, plain.cell[3]), Status::kOk);
+    ASSERT_EQ(ranked.n, plain.n);
+    EXPECT_EQ(ranked.best, plain.best);
+    for (int i = 0; i < plain.n; ++i) {
+      EXPECT_EQ(ranked.cell[i], plain.cell[i]);
+      EXPECT_EQ(ranked.value[i], plain.value[i]);
+    }
+  }
+}
+
 TEST(KnowledgeGradient, PlannerOptionExploresTheBestCandidateThenGreedy) {
   for (int mode : {1, 2}) {
     SCOPED_TRACE(mode);
@@ -308,21 +375,7 @@ TEST(KnowledgeGradient, PlannerOptionExploresTheBestCandidateThenGreedy) {
     EXPECT_EQ(g.action.cell, sc.cell[0]);  // plain greedy: the best rate
     ASSERT_EQ(sarrt::plan(*ws, sarrt::Budget{100, 0}, nullptr, &again), Status::kOk);
     EXPECT_EQ(std::memcmp(&p.steps, &again.steps, sizeof p.steps), 0);
-    // After the first cell the plan is greedy's: each step has the best
-    // mu / (flight + T) among the cells not yet taken.
-    const Geometry G = geometry();
-    const double* mu = sarrt::belief(*ws);
-    std::vector<char> taken(static_cast<size_t>(N), 0);
-    taken[static_cast<size_t>(p.steps[0].cell)] = 1;
-    for (int k = 1; k < p.length; ++k) {
-      const int from = p.steps[k - 1].cell, c = p.steps[k].cell;
-      double best = 0.0;
-      for (int j = 0; j < N; ++j)
-        if (!taken[static_cast<size_t>(j)] && !sarrt::explored(*ws, j))
-          best = std::max(best, mu[j] / (G.flight(from, j) + G.T[static_cast<size_t>(j)]));
-      EXPECT_NEAR(mu[c] / (G.flight(from, c) + G.T[static_cast<size_t>(c)]), best, 1e-12 * best);
-      taken[static_cast<size_t>(c)] = 1;
-    }
+    expect_greedy_after_first(*ws, p);
     for (int c = 0; c < N; ++c) EXPECT_EQ(sarrt::belief(*ws)[c], belief0[static_cast<size_t>(c)]);
   }
 }
@@ -353,6 +406,70 @@ TEST(KnowledgeGradient, PassedDeadlinePlansAsGreedy) {
   EXPECT_EQ(free_run.action.cell, sc.cell[sc.best]);
 }
 
+// rt.hpp (Options::knowledge_gradient with MCTSJump): after the search, its
+// own first cell is scored with the candidates; when it has the largest
+// value the search's plan is returned unchanged, otherwise the plan explores
+// the candidate of largest value and continues as greedy, with the search's
+// diagnostics; a passed deadline keeps the search's plan. Along one mission
+// (warm state) both cases must occur, so each branch is checked.
+TEST(KnowledgeGradient, MctsJumpKeepsItsPlanOnlyWhenItsOwnCellHasTheLargestValue) {
+  for (int mode : {1, 2}) {
+    SCOPED_TRACE(mode);
+    int kept = 0, replaced = 0, own_added = 0, deadline_checked = 0;
+    for (int visits = 0; visits <= 24; visits += 3) {
+      SCOPED_TRACE(visits);
+      sarrt::Options opt = sarrt::default_options();
+      ASSERT_EQ(opt.strategy, sarrt::Strategy::kMctsJump);
+      auto ws0 = mission(opt, visits);
+      opt.knowledge_gradient = mode;
+      auto ws = mission(opt, visits);
+      sarrt::Plan j{}, p{};
+      ASSERT_EQ(sarrt::plan(*ws0, sarrt::Budget{300, 0}, nullptr, &j), Status::kOk);
+      const int own = j.action.kind != sarrt::ActionKind::kFlyThrough ? j.action.cell : -1;
+      sarrt::KgScores sc{}, plain{};
+      ASSERT_EQ(sarrt::knowledge_gradient_scores(*ws, mode, &sc, own), Status::kOk);
+      ASSERT_EQ(sarrt::knowledge_gradient_scores(*ws, mode, &plain), Status::kOk);
+      bool ranked = false;
+      for (int i = 0; i < plain.n; ++i) ranked = ranked || plain.cell[i] == own;
+      if (own >= 0 && !ranked) {  // its own cell took the last place
+        ++own_added;
+        EXPECT_EQ(sc.cell[sc.n - 1], own);
+      }
+      {
+        NoAllocGuard guard;
+        ASSERT_EQ(sarrt::plan(*ws, sarrt::Budget{300, 0}, nullptr, &p), Status::kOk);
+      }
+      EXPECT_EQ(p.diag.iterations, j.diag.iterations);
+      EXPECT_EQ(p.diag.nodes_used, j.diag.nodes_used);
+      if (sc.cell[sc.best] == own) {
+        ++kept;
+        ASSERT_EQ(p.length, j.length);
+        EXPECT_EQ(std::memcmp(&p.steps, &j.steps, sizeof p.steps), 0);
+        EXPECT_EQ(p.expected_cost, j.expected_cost);
+        continue;
+      }
+      ++replaced;
+      EXPECT_EQ(p.action.cell, sc.cell[sc.best]);
+      EXPECT_NE(p.action.kind, sarrt::ActionKind::kFlyThrough);
+      expect_greedy_after_first(*ws, p);
+      // The same state with a deadline already passed: the search's plan.
+      auto ws0_late = mission(sarrt::default_options(), visits);
+      auto ws_late = mission(opt, visits);
+      const sarrt::Clock late{late_clock, nullptr};
+      sarrt::Plan a{}, b{};
+      ASSERT_EQ(sarrt::plan(*ws0_late, sarrt::Budget{0, 10}, &late, &a), Status::kOk);
+      ASSERT_EQ(sarrt::plan(*ws_late, sarrt::Budget{0, 10}, &late, &b), Status::kOk);
+      ASSERT_EQ(a.length, b.length);
+      EXPECT_EQ(std::memcmp(&a.steps, &b.steps, sizeof a.steps), 0);
+      ++deadline_checked;
+    }
+    EXPECT_GT(kept, 0) << "MCTSJump's own cell never won: the kept branch is not checked";
+    EXPECT_GT(replaced, 0) << "the knowledge gradient never left MCTSJump's cell: the test could not fail";
+    EXPECT_GT(deadline_checked, 0);
+    std::printf("mode %d: kept %d, replaced %d, own cell added %d\n", mode, kept, replaced, own_added);
+  }
+}
+
 TEST(KnowledgeGradient, RuntimeRefusesBadArgumentsAndWritesNothing) {
   auto ws = mission(sarrt::default_options(), 3);
   const int N = sarrt::num_cells(*ws);
@@ -367,6 +484,9 @@ TEST(KnowledgeGradient, RuntimeRefusesBadArgumentsAndWritesNothing) {
   EXPECT_EQ(sarrt::knowledge_gradient_scores(*ws, 0, &sc), Status::kInvalidArgument);
   EXPECT_EQ(sarrt::knowledge_gradient_scores(*ws, 3, &sc), Status::kInvalidArgument);
   EXPECT_EQ(sarrt::knowledge_gradient_scores(*ws, 1, nullptr), Status::kInvalidArgument);
+  // must: -1 or an unexplored cell (the mission explored cell 5 first).
+  ASSERT_TRUE(sarrt::explored(*ws, 5));
+  for (int must : {-2, N, 5}) EXPECT_EQ(sarrt::knowledge_gradient_scores(*ws, 1, &sc, must), Status::kInvalidArgument);
   EXPECT_EQ(sc.n, -5);
   auto garbage = std::make_unique<sarrt::Workspace>();
   std::memset(static_cast<void*>(garbage.get()), 0x5a, sizeof(sarrt::Workspace));

@@ -288,8 +288,9 @@ void run_job(const Job& job, const std::vector<ScenarioSetup>& setups, const Run
       nc.posterior_draw_hold = g_draw_hold;
       nc.posterior_draw_shrink = g_draw_shrink;
     }
-    // --knowledge-gradient K: greedy chooses its next cell by V(c) / V_CE(c) (Options::knowledge_gradient).
-    if (job.strategy == HilStrategy::kGreedy) nc.knowledge_gradient = g_kg;
+    // --knowledge-gradient K: greedy chooses its next cell by V(c) / V_CE(c), MCTSJump its first cell among the
+    // candidates and its own (Options::knowledge_gradient).
+    if (job.strategy == HilStrategy::kGreedy || job.strategy == HilStrategy::kMctsJump) nc.knowledge_gradient = g_kg;
     InProcessBrain b(s.pack, nc, mine ? &g_planner : strategy_planner(job.strategy));
     const bool harness_plans = ((g_optimism != 0.0 || g_thompson) && (job.strategy == HilStrategy::kMctsJump ||
                                                       job.strategy == HilStrategy::kGreedy)) ||
@@ -540,9 +541,9 @@ int main(int argc, char** argv) {
                  "map's expectation (the draw has 1 - s of it; Options::posterior_draw_shrink)")
       ->check(CLI::Range(0.0, 0.999999));
   app.add_option("--knowledge-gradient", g_kg,
-                 "greedy chooses its next cell in the runtime by the knowledge gradient: 1 the expected two-step "
-                 "rate after the observation, 2 its certainty-equivalent twin (Options::knowledge_gradient; 0: off; "
-                 "docs/planner.md 9)")
+                 "greedy and mctsjump choose their next cell in the runtime by the knowledge gradient (mctsjump: "
+                 "among the candidates and its own first cell): 1 the expected two-step rate after the observation, "
+                 "2 its certainty-equivalent twin (Options::knowledge_gradient; 0: off; docs/planner.md 9, 11)")
       ->check(CLI::Range(0, 2));
   app.add_option("--out", out, "output directory");
   sarrt_host::apply_cli_conventions(app, "sar-experiment");

@@ -161,13 +161,17 @@ Status kg_two_step_value(double mu_c, double t_uc, const KgTarget* targets, std:
 namespace detail {
 
 Status kg_scores(WorkspaceImpl& ws, const PlannerInput& in, std::int32_t mode, const Budget* budget,
-                 const Clock* clock, KgScores* out) noexcept {
+                 const Clock* clock, KgScores* out, std::int32_t must) noexcept {
   if (out == nullptr || (mode != 1 && mode != 2)) return Status::kInvalidArgument;
   planner_detail::Lattice lat;
   planner_detail::Totals tot;
   const Status sv = planner_detail::validate(in, 1, &lat, &tot);
   if (sv != Status::kOk) return sv;
   const std::int32_t N = lat.n, u = in.uav_cell;
+  // A passed deadline: no scores (every mode; mode 1 reads the clock again
+  // before each part's factorization).
+  const bool timed = budget != nullptr && budget->deadline_ns != 0 && clock != nullptr && clock->now_ns != nullptr;
+  if (timed && clock->now_ns(clock->ctx) >= budget->deadline_ns) return Status::kNoProgress;
   // Candidates: the best greedy rates from the UAV.
   KgScores sc{};
   double cden[kKgCandidates], cnum[kKgCandidates];
@@ -176,6 +180,16 @@ Status kg_scores(WorkspaceImpl& ws, const PlannerInput& in, std::int32_t mode, c
     insert_ranked(c, in.mu[c], lat.flight(u, c) + in.explore_time[c], sc.cell, cnum, cden, &sc.n, kKgCandidates);
   }
   if (sc.n == 0) return Status::kNoUnexplored;
+  if (must >= 0 && must < N && !in.explored[must]) {  // scored in any case: the last place if not ranked
+    bool listed = false;
+    for (std::int32_t i = 0; i < sc.n && !listed; ++i) listed = sc.cell[i] == must;
+    if (!listed) {
+      const std::int32_t i = sc.n < kKgCandidates ? sc.n++ : kKgCandidates - 1;
+      sc.cell[i] = must;
+      cnum[i] = in.mu[must];
+      cden[i] = lat.flight(u, must) + in.explore_time[must];
+    }
+  }
   // Follow-ups of each candidate by the two-step rate (mu_c + mu_j) /
   // (t_uc + t_cj) (the first kKgByRate of its row of tidx, so the
   // certainty-equivalent maximum is always among them; the shift-ranked
@@ -196,7 +210,6 @@ Status kg_scores(WorkspaceImpl& ws, const PlannerInput& in, std::int32_t mode, c
   const bool injury = ws.n_parts == 2;
   if (mode == 1) {
     bind_values(ws);
-    const bool timed = budget != nullptr && budget->deadline_ns != 0 && clock != nullptr && clock->now_ns != nullptr;
     for (std::int32_t k = 0; k < ws.n_parts; ++k) {
       if (timed && clock->now_ns(clock->ctx) >= budget->deadline_ns) return Status::kNoProgress;
       const LaplaceModel& m = ws.model[k];
@@ -286,12 +299,14 @@ Status knowledge_gradient_shift(Workspace& wsp, std::int32_t part, std::int32_t 
   return Status::kOk;
 }
 
-Status knowledge_gradient_scores(Workspace& wsp, std::int32_t mode, KgScores* out) noexcept {
+Status knowledge_gradient_scores(Workspace& wsp, std::int32_t mode, KgScores* out, std::int32_t must) noexcept {
   detail::WorkspaceImpl* w = detail::checked(wsp);
   if (w == nullptr) return Status::kNotInitialized;
   if (out == nullptr || (mode != 1 && mode != 2)) return Status::kInvalidArgument;
+  if (must != -1 && !(must >= 0 && must < w->pack.n_cells && detail::explored_of(*w)[must] == 0))
+    return Status::kInvalidArgument;
   if (scrub_guard_plan(w->scrub) != Status::kOk) return Status::kCorruptPack;
-  return detail::kg_scores(*w, detail::planner_input(*w), mode, nullptr, nullptr, out);
+  return detail::kg_scores(*w, detail::planner_input(*w), mode, nullptr, nullptr, out, must);
 }
 
 }  // namespace sarrt

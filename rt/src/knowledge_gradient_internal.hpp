@@ -22,11 +22,15 @@ PlannerInput planner_input(const WorkspaceImpl& ws) noexcept;
 /// knowledge_gradient_scores' work (knowledge_gradient.hpp) on a checked
 /// workspace for the planner input `in` (planner_input(ws)). mode 1: V,
 /// mode 2: V_CE. With a budget whose deadline is set (and a clock), the
-/// clock is read before each part's factorization and kNoProgress returned
-/// once it reads >= the deadline; budget may be null. Writes the scratch
-/// (z_try, z_keep, dz, and the factor's) and, on success, *out.
+/// clock is read first and (mode 1) before each part's factorization, and
+/// kNoProgress returned once it reads >= the deadline; budget may be null. `must` (-1: none) is
+/// a cell that is scored in any case: an unexplored cell not among the
+/// kKgCandidates best greedy rates takes the last candidate's place (so
+/// the order stays greedy's); MCTSJump's own first cell with
+/// Options::knowledge_gradient (rt.hpp). Writes the scratch (z_try,
+/// z_keep, dz, and the factor's) and, on success, *out.
 Status kg_scores(WorkspaceImpl& ws, const PlannerInput& in, std::int32_t mode, const Budget* budget,
-                 const Clock* clock, KgScores* out) noexcept;
+                 const Clock* clock, KgScores* out, std::int32_t must = -1) noexcept;
 
 /// The plan that explores `first` (an unexplored cell) and then continues
 /// as greedy from there (greedy_plan's rule), options.horizon actions at

@@ -520,6 +520,21 @@ Status plan(Workspace& wsp, const Budget& budget, const Clock* clock, Plan* out)
     case Strategy::kMctsJump:
       planner_restore(ws.planner_keep, *ws.planner);
       s = plan_mcts(in, po, *ws.planner, budget, clock, out);
+      // MCTSJump's first cell against the knowledge-gradient candidates
+      // (rt.hpp, Options::knowledge_gradient): the cell of largest V is
+      // explored first, then greedy; the search's plan stays when its own
+      // first cell wins. A passed deadline or a failed factorization keeps
+      // the search's plan.
+      if (s == Status::kOk && ws.opt.knowledge_gradient != 0 && ws.opt.strategy == Strategy::kMctsJump) {
+        const std::int32_t own = out->action.kind != ActionKind::kFlyThrough ? out->action.cell : -1;
+        KgScores sc{};
+        if (detail::kg_scores(ws, in, ws.opt.knowledge_gradient, &budget, clock, &sc, own) == Status::kOk &&
+            sc.cell[sc.best] != own) {
+          const PlanDiagnostics searched = out->diag;
+          s = detail::kg_plan(in, po, sc.cell[sc.best], out);
+          out->diag = searched;
+        }
+      }
       break;
     case Strategy::kGreedy: {
       // The knowledge-gradient choice of the first cell (knowledge_gradient.hpp);

@@ -128,10 +128,15 @@ struct KgScores {
 
 /// Scores the candidates from the UAV's cell on the runtime's belief:
 /// mode 1 V(c) (knowledge gradient: two factorizations and kKgCandidates
-/// solves per part), mode 2 V_CE(c) (b = 0, no factorization). Writes only
-/// the runtime's scratch and factor pieces and, on success, *out. Fails,
-/// *out untouched, with kNotInitialized, kInvalidArgument (null out, mode
-/// not 1 or 2), kCorruptPack, kNoUnexplored, kNotPositiveDefinite.
-[[nodiscard]] Status knowledge_gradient_scores(Workspace& ws, std::int32_t mode, KgScores* out) noexcept;
+/// solves per part), mode 2 V_CE(c) (b = 0, no factorization). `must`
+/// (-1: none) is an unexplored cell scored in any case: when it is not
+/// among the kKgCandidates best greedy rates it takes the last candidate's
+/// place (MCTSJump's own first cell with Options::knowledge_gradient,
+/// rt.hpp). Writes only the runtime's scratch and factor pieces and, on
+/// success, *out. Fails, *out untouched, with kNotInitialized,
+/// kInvalidArgument (null out, mode not 1 or 2, must not -1 and not an
+/// unexplored cell), kCorruptPack, kNoUnexplored, kNotPositiveDefinite.
+[[nodiscard]] Status knowledge_gradient_scores(Workspace& ws, std::int32_t mode, KgScores* out,
+                                               std::int32_t must = -1) noexcept;
 
 }  // namespace sarrt

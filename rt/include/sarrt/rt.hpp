@@ -74,17 +74,23 @@ struct Options {
   /// expectation (posterior_draw's shrink): 0 (default) a full draw, s -> 1
   /// the belief map itself.
   double posterior_draw_shrink;
-  /// Knowledge-gradient choice of greedy's next cell
-  /// (sarrt/knowledge_gradient.hpp, docs/planner.md 9), used by
-  /// Strategy::kGreedy only (the other strategies ignore it): 0 (default)
-  /// off, greedy's mu_c / t_uc; 1 the candidate of largest expected
+  /// Knowledge-gradient choice of the next cell
+  /// (sarrt/knowledge_gradient.hpp, docs/planner.md 9 and 11), used by
+  /// Strategy::kGreedy and Strategy::kMctsJump (kMcts and the lawnmower
+  /// ignore it): 0 (default) off; 1 the candidate of largest expected
   /// two-step rate V(c) after the observation at c (two factorizations and
   /// kKgCandidates solves per part per plan() call, outside
   /// budget.max_iterations; with a deadline the clock is read before each
-  /// part and a passed deadline or a failed factorization plans as greedy);
-  /// 2 the certainty-equivalent twin V_CE(c) (b = 0: the two-step rate on
-  /// the belief map, no factorization). The plan continues as greedy from
-  /// the chosen cell. 0..2; not with posterior_draw_hold > 0.
+  /// part, and a passed deadline or a failed factorization plans as
+  /// without the option); 2 the certainty-equivalent twin V_CE(c) (b = 0:
+  /// the two-step rate on the belief map, no factorization). Greedy: the
+  /// candidates are its kKgCandidates best rates, and the plan continues
+  /// as greedy from the chosen cell. MCTSJump: after its search, its own
+  /// first cell (unless the plan starts with a fly-through) is scored with
+  /// the candidates (knowledge_gradient_scores' `must`); when it has the
+  /// largest value the search's plan is returned unchanged, otherwise the
+  /// plan explores the chosen cell and continues as greedy, with the
+  /// search's diagnostics. 0..2; not with posterior_draw_hold > 0.
   std::int32_t knowledge_gradient;
 };
 
