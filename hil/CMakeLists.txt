@@ -72,6 +72,11 @@ if(SARRT_TESTS)
       COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_diagnose.sh $<TARGET_FILE:sar-experiment>
               ${PROJECT_SOURCE_DIR}/tools/decision_diag.py ${CMAKE_BINARY_DIR}/hil_experiment_diagnose)
     set_tests_properties(hil_experiment_diagnose PROPERTIES TIMEOUT 180 LABELS hil)
+    # The oracle's give-up changes nothing it writes (harness.hpp, run_oracle).
+    add_test(NAME hil_oracle_give_up
+      COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_oracle_give_up.sh $<TARGET_FILE:sar-experiment>
+              ${CMAKE_BINARY_DIR}/hil_oracle_give_up)
+    set_tests_properties(hil_oracle_give_up PROPERTIES TIMEOUT 300 LABELS hil)
     # Sharding by replicate + --merge equals one invocation byte for byte.
     add_test(NAME hil_experiment_merge
       COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_experiment_merge.sh $<TARGET_FILE:sar-experiment>

@@ -111,6 +111,7 @@ sarrt::PlannerOptions parse_planner(const std::string& spec) {
 LinkOptions g_link_ids;                 // --sysid, --compid (the harness's MAVLink identity)
 bool g_diagnose = false;                // --diagnose
 std::string g_oracle_planner;           // --oracle-planner
+bool g_oracle_full_runs = false;        // --oracle-full-runs
 bool g_oracle_half = false;             // --oracle-half-target
 bool g_half = false;                    // --half-target
 double g_optimism = 0.0;                // --optimism
@@ -273,7 +274,9 @@ void run_job(const Job& job, const std::vector<ScenarioSetup>& setups, const Run
     OracleBrain b(s, w, rc.seed, rc.plan_iters, p, g_planner_spec.empty() ? nullptr : &g_planner, g_oracle_half);
     r = run_search(s, w, b, rc);
   } else if (job.strategy == HilStrategy::kOracle) {
-    r = run_oracle(s, w, rc);
+    RunConfig ro = rc;
+    if (g_oracle_full_runs) ro.give_up_min = -1.0;  // every planner to its end (the same result, slower)
+    r = run_oracle(s, w, ro);
   } else if (link) {
     std::vector<std::string> argv{node};
     for (const std::string& a : node_identity_args(g_link_ids)) argv.push_back(a);
@@ -518,6 +521,9 @@ int main(int argc, char** argv) {
   app.add_flag("--diagnose", g_diagnose,
                "in-process runs also write decisions/job_N.csv: per decision the chosen and greedy's first cell "
                "and plan cost on the same belief (docs/planner.md 7)");
+  app.add_flag("--oracle-full-runs", g_oracle_full_runs,
+               "the oracle runs every planner to its end instead of giving up a run once it cannot beat the best "
+               "so far (the same files, slower; CTest hil_oracle_give_up)");
   app.add_option("--oracle-planner", g_oracle_planner,
                  "the oracle runs only this planner on the truth, at --plan-iters (greedy, mctsjump, mctsjump-rate, "
                  "mcts, mctsjump-half; mctsjump with --planner's options; diagnosis: docs/planner.md 7)");
@@ -567,6 +573,9 @@ int main(int argc, char** argv) {
     }
     if (g_kg > 0 && link) throw sarrt_host::Error("--knowledge-gradient works on in-process runs only (not with --link)");
     if (g_kg > 0 && g_draw_hold > 0) throw sarrt_host::Error("--knowledge-gradient and --posterior-draw exclude each other");
+    if (g_kg > 0 && (g_half || g_optimism != 0.0 || g_thompson))
+      throw sarrt_host::Error("--knowledge-gradient is the runtime's choice: not with the harness-planned prototypes "
+                              "(--half-target, --optimism, --thompson)");
     if (g_draw_hold > 0 && link) throw sarrt_host::Error("--posterior-draw works on in-process runs only (not with --link)");
     if (!merge_dirs.empty()) {
       std::filesystem::create_directories(out);

@@ -187,6 +187,7 @@ RunResult run_search(const ScenarioSetup& s, const World& w, Brain& brain, const
     res.observations.push_back(o);
     res.t_end = t;
     if (cum >= rc.stop_fraction * w.total_target || t >= rc.t_max_min || n_explored == N) break;
+    if (rc.give_up_min > 0.0 && res.t_half < 0 && t >= rc.give_up_min) break;
     d = timed(o);
   }
   return res;
@@ -215,10 +216,15 @@ const char* oracle_planner_name(OraclePlanner p) {
 RunResult run_oracle(const ScenarioSetup& s, const World& w, const RunConfig& rc, OraclePlanner* chosen) {
   RunResult best;
   bool have = false;
+  RunConfig rp = rc;
   for (OraclePlanner p : {OraclePlanner::kGreedy, OraclePlanner::kMctsJump, OraclePlanner::kMctsJumpRate,
                           OraclePlanner::kMcts, OraclePlanner::kMctsJumpHalf}) {
     OracleBrain b(s, w, rc.seed, rc.plan_iters * kOracleBudgetFactor, p);
-    RunResult r = run_search(s, w, b, rc);
+    // A run that has not found half by the best run's half-time cannot be
+    // strictly better (better_outcome): it gives up there.
+    if (have && best.t_half >= 0 && rc.give_up_min >= 0.0 && !(rc.give_up_min > 0.0 && rc.give_up_min < best.t_half))
+      rp.give_up_min = best.t_half;
+    RunResult r = run_search(s, w, b, rp);
     if (!have || better_outcome(r, best)) {
       best = std::move(r);
       have = true;

@@ -98,6 +98,12 @@ struct RunConfig {
   double t_max_min = 1e9;            ///< ... or at this mission time
   double realtime = 0.0;             ///< 0: lockstep; > 0: pacing factor (1 = real time)
   int max_decisions = 1 << 30;
+  /// > 0: the run also ends once the mission time reaches this many minutes
+  /// with half of the targets not yet found (run_oracle: a run that can no
+  /// longer beat the best run so far). 0: never (run_oracle sets it per
+  /// planner); < 0: never, and run_oracle does not set it either
+  /// (`sar-experiment --oracle-full-runs`, the test that it changes nothing).
+  double give_up_min = 0.0;
 };
 
 /// The node configuration of a strategy (lawnmower: no posterior update).
@@ -138,6 +144,11 @@ bool better_outcome(const RunResult& a, const RunResult& b);
 /// The oracle bound: every OraclePlanner on the truth, the MCTS ones at
 /// oracle_budget_factor x rc.plan_iters plans per decision; returns the best
 /// run by better_outcome (ties: the earlier in the enum order) and its planner.
+/// Once a run has reached half at T minutes, the later planners' runs give
+/// up at T (RunConfig::give_up_min): a run without half by T cannot be
+/// strictly better, so the result, and every file written from it, is the
+/// same as running each planner to its end (a circling MCTS on the truth
+/// no longer runs to rc.t_max).
 inline constexpr int kOracleBudgetFactor = 2;
 RunResult run_oracle(const ScenarioSetup& s, const World& w, const RunConfig& rc, OraclePlanner* chosen = nullptr);
 const char* oracle_planner_name(OraclePlanner p);

@@ -90,7 +90,10 @@ struct Options {
   /// the candidates (knowledge_gradient_scores' `must`); when it has the
   /// largest value the search's plan is returned unchanged, otherwise the
   /// plan explores the chosen cell and continues as greedy, with the
-  /// search's diagnostics. 0..2; not with posterior_draw_hold > 0.
+  /// search's diagnostics. The scores come after the search, so a deadline
+  /// the search uses up skips them (the search's plan): give MCTSJump an
+  /// iteration budget, or a deadline earlier by the scores' time.
+  /// 0..2; not with posterior_draw_hold > 0.
   std::int32_t knowledge_gradient;
 };
 
