@@ -406,6 +406,17 @@ TEST(KnowledgeGradient, PassedDeadlinePlansAsGreedy) {
   EXPECT_EQ(free_run.action.cell, sc.cell[sc.best]);
 }
 
+// The same plan, step for step (fields, not bytes: PlanStep has padding).
+void expect_same_steps(const sarrt::Plan& a, const sarrt::Plan& b) {
+  ASSERT_EQ(a.length, b.length);
+  for (int k = 0; k < a.length; ++k) {
+    EXPECT_EQ(a.steps[k].cell, b.steps[k].cell) << k;
+    EXPECT_EQ(a.steps[k].kind, b.steps[k].kind) << k;
+    EXPECT_EQ(a.steps[k].t_start, b.steps[k].t_start) << k;
+    EXPECT_EQ(a.steps[k].t_end, b.steps[k].t_end) << k;
+  }
+}
+
 // rt.hpp (Options::knowledge_gradient with MCTSJump): after the search, its
 // own first cell is scored with the candidates; when it has the largest
 // value the search's plan is returned unchanged, otherwise the plan explores
@@ -443,8 +454,7 @@ TEST(KnowledgeGradient, MctsJumpKeepsItsPlanOnlyWhenItsOwnCellHasTheLargestValue
       EXPECT_EQ(p.diag.nodes_used, j.diag.nodes_used);
       if (sc.cell[sc.best] == own) {
         ++kept;
-        ASSERT_EQ(p.length, j.length);
-        EXPECT_EQ(std::memcmp(&p.steps, &j.steps, sizeof p.steps), 0);
+        expect_same_steps(p, j);
         EXPECT_EQ(p.expected_cost, j.expected_cost);
         continue;
       }
@@ -459,8 +469,7 @@ TEST(KnowledgeGradient, MctsJumpKeepsItsPlanOnlyWhenItsOwnCellHasTheLargestValue
       sarrt::Plan a{}, b{};
       ASSERT_EQ(sarrt::plan(*ws0_late, sarrt::Budget{0, 10}, &late, &a), Status::kOk);
       ASSERT_EQ(sarrt::plan(*ws_late, sarrt::Budget{0, 10}, &late, &b), Status::kOk);
-      ASSERT_EQ(a.length, b.length);
-      EXPECT_EQ(std::memcmp(&a.steps, &b.steps, sizeof a.steps), 0);
+      expect_same_steps(a, b);
       ++deadline_checked;
     }
     EXPECT_GT(kept, 0) << "MCTSJump's own cell never won: the kept branch is not checked";
