@@ -222,8 +222,7 @@ RunResult run_oracle(const ScenarioSetup& s, const World& w, const RunConfig& rc
     OracleBrain b(s, w, rc.seed, rc.plan_iters * kOracleBudgetFactor, p);
     // A run that has not found half by the best run's half-time cannot be
     // strictly better (better_outcome): it gives up there.
-    if (have && best.t_half >= 0 && rc.give_up_min >= 0.0 && !(rc.give_up_min > 0.0 && rc.give_up_min < best.t_half))
-      rp.give_up_min = best.t_half;
+    if (have && best.t_half >= 0 && rc.give_up_min == 0.0) rp.give_up_min = best.t_half;
     RunResult r = run_search(s, w, b, rp);
     if (!have || better_outcome(r, best)) {
       best = std::move(r);

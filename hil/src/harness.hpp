@@ -102,7 +102,8 @@ struct RunConfig {
   /// with half of the targets not yet found (run_oracle: a run that can no
   /// longer beat the best run so far). 0: never (run_oracle sets it per
   /// planner); < 0: never, and run_oracle does not set it either
-  /// (`sar-experiment --oracle-full-runs`, the test that it changes nothing).
+  /// (`sar-experiment --oracle-full-runs`, the test that it changes nothing);
+  /// run_oracle keeps a caller's value > 0 for every planner.
   double give_up_min = 0.0;
 };
 

@@ -80,9 +80,9 @@ struct Options {
   /// ignore it): 0 (default) off; 1 the candidate of largest expected
   /// two-step rate V(c) after the observation at c (two factorizations and
   /// kKgCandidates solves per part per plan() call, outside
-  /// budget.max_iterations; with a deadline the clock is read before each
-  /// part, and a passed deadline or a failed factorization plans as
-  /// without the option); 2 the certainty-equivalent twin V_CE(c) (b = 0:
+  /// budget.max_iterations; with a deadline the clock is read first and
+  /// before each part's factorization, and a passed deadline or a failed
+  /// factorization plans as without the option); 2 the certainty-equivalent twin V_CE(c) (b = 0:
   /// the two-step rate on the belief map, no factorization). Greedy: the
   /// candidates are its kKgCandidates best rates, and the plan continues
   /// as greedy from the chosen cell. MCTSJump: after its search, its own
