@@ -248,6 +248,30 @@ TEST(KnowledgeGradient, RuntimeShiftOfTheObservedCellMatchesItsVariance) {
   EXPECT_LT(worst, 1e-5);
 }
 
+// The certainty-equivalent two-step rate of candidate c from the UAV's cell
+// u, by brute force over every unexplored j != c:
+// max_j (mu_c + mu_j) / (t_uc + t_cj).
+double brute_two_step_rate(const sarrt::Workspace& ws, const Geometry& G, int u, int c) {
+  const double* mu = sarrt::belief(ws);
+  const double t_uc = G.flight(u, c) + G.T[static_cast<size_t>(c)];
+  double best = 0.0;
+  for (int j = 0; j < sarrt::num_cells(ws); ++j)
+    if (j != c && !sarrt::explored(ws, j))
+      best = std::max(best, (mu[c] + mu[j]) / (t_uc + G.flight(c, j) + G.T[static_cast<size_t>(j)]));
+  return best;
+}
+
+// The same plan, step for step (fields, not bytes: PlanStep has padding).
+void expect_same_steps(const sarrt::Plan& a, const sarrt::Plan& b) {
+  ASSERT_EQ(a.length, b.length);
+  for (int k = 0; k < a.length; ++k) {
+    EXPECT_EQ(a.steps[k].cell, b.steps[k].cell) << k;
+    EXPECT_EQ(a.steps[k].kind, b.steps[k].kind) << k;
+    EXPECT_EQ(a.steps[k].t_start, b.steps[k].t_start) << k;
+    EXPECT_EQ(a.steps[k].t_end, b.steps[k].t_end) << k;
+  }
+}
+
 TEST(KnowledgeGradient, CertaintyEquivalentValueIsTheBruteForceTwoStepRate) {
   auto ws = mission(sarrt::default_options(), 12);
   ASSERT_EQ(sarrt::move_to(*ws, 77), Status::kOk);
@@ -272,10 +296,7 @@ TEST(KnowledgeGradient, CertaintyEquivalentValueIsTheBruteForceTwoStepRate) {
     EXPECT_EQ(kg.cell[i], c);
     const double t_uc = G.flight(u, c) + G.T[static_cast<size_t>(c)];
     EXPECT_NEAR(mu[c] / t_uc, rate[static_cast<size_t>(i)], 1e-15 * rate[0]);
-    double best = 0.0;
-    for (int j = 0; j < N; ++j)
-      if (j != c && !sarrt::explored(*ws, j))
-        best = std::max(best, (mu[c] + mu[j]) / (t_uc + G.flight(c, j) + G.T[static_cast<size_t>(j)]));
+    const double best = brute_two_step_rate(*ws, G, u, c);
     worst = std::max(worst, std::fabs(ce.value[i] / best - 1.0));
     // Jensen: E max >= max E.
     EXPECT_GE(kg.value[i], ce.value[i] * (1.0 - 1e-12));
@@ -337,10 +358,7 @@ TEST(KnowledgeGradient, MustCellTakesTheLastPlace) {
     EXPECT_EQ(with.cell[last], must);
     const double t_uc = G.flight(u, must) + G.T[static_cast<size_t>(must)];
     EXPECT_NEAR(with.rate[last], mu[must] / t_uc, 1e-15 * with.rate[0]);
-    double best = 0.0;
-    for (int j = 0; j < N; ++j)
-      if (j != must && !sarrt::explored(*ws, j))
-        best = std::max(best, (mu[must] + mu[j]) / (t_uc + G.flight(must, j) + G.T[static_cast<size_t>(j)]));
+    const double best = brute_two_step_rate(*ws, G, u, must);
     if (mode == 2) EXPECT_NEAR(with.value[last], best, 1e-12 * best);
     if (mode == 1) EXPECT_GE(with.value[last], best * (1.0 - 1e-12));  // Jensen
     ASSERT_EQ(sarrt::knowledge_gradient_scores(*ws, mode, &ranked, plain.cell[3]), Status::kOk);
@@ -374,7 +392,7 @@ TEST(KnowledgeGradient, PlannerOptionExploresTheBestCandidateThenGreedy) {
     EXPECT_EQ(p.action.cell, sc.cell[sc.best]);
     EXPECT_EQ(g.action.cell, sc.cell[0]);  // plain greedy: the best rate
     ASSERT_EQ(sarrt::plan(*ws, sarrt::Budget{100, 0}, nullptr, &again), Status::kOk);
-    EXPECT_EQ(std::memcmp(&p.steps, &again.steps, sizeof p.steps), 0);
+    expect_same_steps(p, again);
     expect_greedy_after_first(*ws, p);
     for (int c = 0; c < N; ++c) EXPECT_EQ(sarrt::belief(*ws)[c], belief0[static_cast<size_t>(c)]);
   }
@@ -400,21 +418,9 @@ TEST(KnowledgeGradient, PassedDeadlinePlansAsGreedy) {
   ASSERT_EQ(sarrt::plan(*ws, sarrt::Budget{0, 10}, &late, &p), Status::kOk);
   ASSERT_EQ(sarrt::plan(*ws0, sarrt::Budget{0, 10}, &late, &g), Status::kOk);
   EXPECT_EQ(p.action.cell, sc.cell[0]);
-  ASSERT_EQ(p.length, g.length);
-  EXPECT_EQ(std::memcmp(&p.steps, &g.steps, sizeof p.steps), 0);
+  expect_same_steps(p, g);
   ASSERT_EQ(sarrt::plan(*ws, sarrt::Budget{100, 0}, nullptr, &free_run), Status::kOk);  // no deadline: KG's cell
   EXPECT_EQ(free_run.action.cell, sc.cell[sc.best]);
-}
-
-// The same plan, step for step (fields, not bytes: PlanStep has padding).
-void expect_same_steps(const sarrt::Plan& a, const sarrt::Plan& b) {
-  ASSERT_EQ(a.length, b.length);
-  for (int k = 0; k < a.length; ++k) {
-    EXPECT_EQ(a.steps[k].cell, b.steps[k].cell) << k;
-    EXPECT_EQ(a.steps[k].kind, b.steps[k].kind) << k;
-    EXPECT_EQ(a.steps[k].t_start, b.steps[k].t_start) << k;
-    EXPECT_EQ(a.steps[k].t_end, b.steps[k].t_end) << k;
-  }
 }
 
 // rt.hpp (Options::knowledge_gradient with MCTSJump): after the search, its
