@@ -428,15 +428,34 @@ TEST(KnowledgeGradient, PassedDeadlinePlansAsGreedy) {
 // value the search's plan is returned unchanged, otherwise the plan explores
 // the candidate of largest value and continues as greedy, with the search's
 // diagnostics; a passed deadline keeps the search's plan. Along one mission
-// (warm state) both cases must occur, so each branch is checked.
+// (warm state) both cases must occur, so each branch is checked. A second
+// search (one-action plans ranked by their mean R, which ignores the flight
+// there) picks first cells outside the 12 best greedy rates in some of these
+// states, so the runtime's path that passes its own cell as `must` runs too
+// (2 of these 9 states; no heap). In none of them does the added cell win
+// (nor in 61 states x horizons 1, 2, 3, 20 probed once), so the plan would
+// be the same if the runtime did not pass it: that mutation is not caught
+// here, only by MustCellTakesTheLastPlace at the scores' level.
 TEST(KnowledgeGradient, MctsJumpKeepsItsPlanOnlyWhenItsOwnCellHasTheLargestValue) {
-  for (int mode : {1, 2}) {
+  struct Search {
+    const char* name;
+    std::int32_t horizon;
+    sarrt::PlanObjective objective;
+  };
+  const sarrt::Options defaults = sarrt::default_options();
+  const Search searches[] = {{"defaults", defaults.planner.horizon, defaults.planner.objective},
+                             {"one-action mean", 1, sarrt::PlanObjective::kHorizonMean}};
+  int own_added = 0, own_added_replaced = 0;
+  for (const Search& search : searches) for (int mode : {1, 2}) {
+    SCOPED_TRACE(search.name);
     SCOPED_TRACE(mode);
-    int kept = 0, replaced = 0, own_added = 0, deadline_checked = 0;
+    int kept = 0, replaced = 0, deadline_checked = 0, added_here = 0;
     for (int visits = 0; visits <= 24; visits += 3) {
       SCOPED_TRACE(visits);
       sarrt::Options opt = sarrt::default_options();
       ASSERT_EQ(opt.strategy, sarrt::Strategy::kMctsJump);
+      opt.planner.horizon = search.horizon;
+      opt.planner.objective = search.objective;
       auto ws0 = mission(opt, visits);
       opt.knowledge_gradient = mode;
       auto ws = mission(opt, visits);
@@ -448,8 +467,10 @@ TEST(KnowledgeGradient, MctsJumpKeepsItsPlanOnlyWhenItsOwnCellHasTheLargestValue
       ASSERT_EQ(sarrt::knowledge_gradient_scores(*ws, mode, &plain), Status::kOk);
       bool ranked = false;
       for (int i = 0; i < plain.n; ++i) ranked = ranked || plain.cell[i] == own;
-      if (own >= 0 && !ranked) {  // its own cell took the last place
+      const bool added = own >= 0 && !ranked;
+      if (added) {  // its own cell took the last place
         ++own_added;
+        ++added_here;
         EXPECT_EQ(sc.cell[sc.n - 1], own);
       }
       {
@@ -465,11 +486,14 @@ TEST(KnowledgeGradient, MctsJumpKeepsItsPlanOnlyWhenItsOwnCellHasTheLargestValue
         continue;
       }
       ++replaced;
+      own_added_replaced += added ? 1 : 0;
       EXPECT_EQ(p.action.cell, sc.cell[sc.best]);
       EXPECT_NE(p.action.kind, sarrt::ActionKind::kFlyThrough);
       expect_greedy_after_first(*ws, p);
       // The same state with a deadline already passed: the search's plan.
-      auto ws0_late = mission(sarrt::default_options(), visits);
+      sarrt::Options opt0 = opt;
+      opt0.knowledge_gradient = 0;
+      auto ws0_late = mission(opt0, visits);
       auto ws_late = mission(opt, visits);
       const sarrt::Clock late{late_clock, nullptr};
       sarrt::Plan a{}, b{};
@@ -481,8 +505,11 @@ TEST(KnowledgeGradient, MctsJumpKeepsItsPlanOnlyWhenItsOwnCellHasTheLargestValue
     EXPECT_GT(kept, 0) << "MCTSJump's own cell never won: the kept branch is not checked";
     EXPECT_GT(replaced, 0) << "the knowledge gradient never left MCTSJump's cell: the test could not fail";
     EXPECT_GT(deadline_checked, 0);
-    std::printf("mode %d: kept %d, replaced %d, own cell added %d\n", mode, kept, replaced, own_added);
+    std::printf("%s, mode %d: kept %d, replaced %d, own cell added %d\n", search.name, mode, kept, replaced,
+                added_here);
   }
+  EXPECT_GT(own_added, 0) << "MCTSJump's own cell was always among the candidates: `must` is not exercised";
+  EXPECT_GT(own_added_replaced, 0);
 }
 
 TEST(KnowledgeGradient, RuntimeRefusesBadArgumentsAndWritesNothing) {
