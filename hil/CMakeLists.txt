@@ -77,6 +77,11 @@ if(SARRT_TESTS)
       COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_oracle_give_up.sh $<TARGET_FILE:sar-experiment>
               ${CMAKE_BINARY_DIR}/hil_oracle_give_up)
     set_tests_properties(hil_oracle_give_up PROPERTIES TIMEOUT 300 LABELS hil)
+    # tools/issue12_targets.py judges each target by its rule (a synthetic summary with known answers).
+    add_test(NAME tools_issue12_targets
+      COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_issue12_targets.sh ${PROJECT_SOURCE_DIR}/tools
+              ${CMAKE_BINARY_DIR}/tools_issue12_targets)
+    set_tests_properties(tools_issue12_targets PROPERTIES TIMEOUT 60 LABELS hil)
     # Sharding by replicate + --merge equals one invocation byte for byte.
     add_test(NAME hil_experiment_merge
       COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_experiment_merge.sh $<TARGET_FILE:sar-experiment>

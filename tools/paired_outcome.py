@@ -65,8 +65,9 @@ def report(a_spec, b_spec):
     print("  geometric-mean ratio A / B = %.3f (95%% CI %.3f-%.3f)" % (math.exp(m), math.exp(m - h), math.exp(m + h)))
 
 
-args = sys.argv[1:]
-if len(args) < 2 or len(args) % 2:
-    sys.exit(__doc__)
-for i in range(0, len(args), 2):
-    report(args[i], args[i + 1])
+if __name__ == "__main__":  # tools/issue12_targets.py imports score, load and ci
+    args = sys.argv[1:]
+    if len(args) < 2 or len(args) % 2:
+        sys.exit(__doc__)
+    for i in range(0, len(args), 2):
+        report(args[i], args[i + 1])

@@ -1,0 +1,125 @@
+#!/usr/bin/python3
+# SPDX-License-Identifier: BSD-3-Clause
+# SPDX-FileCopyrightText: 2026 The sarrt authors
+"""Issue 12's targets, scenario by scenario, from sar-experiment summaries.
+
+  tools/issue12_targets.py [--md] MAP=DIR[,DIR...] [MAP=DIR[,DIR...] ...]
+
+For each map, the rows of every DIR/summary.csv are joined (a strategy's
+(scenario, replicate) read from the first DIR that holds it), the runs are
+paired by (scenario, replicate) as in tools/paired_outcome.py (same score
+for a run that ended before half, same 95 % t interval), and each target
+is judged per scenario:
+
+  mctsjump < greedy     MCTSJump - greedy, paired: met when the whole CI is
+                        below 0 ("mean" when only the mean is)
+  greedy < lawnmower    greedy - lawnmower, the same rule
+  mctsjump <= mcts      MCTSJump - MCTS: met when the CI is not above 0
+  mctsjump / oracle     ratio of the means over the replicates both ran,
+                        B-D: met at <= 1.2
+  lawnmower / mctsjump  ratio of the means: met at >= the paper's
+                        (3.5 / 11.4 / 2.4 / 2.7); "impossible" when even
+                        lawnmower / oracle is below the paper's ratio
+
+A strategy missing from the DIRs gives "not run". --md prints a markdown
+table per map; otherwise plain text. Exit status 0 (a report, not a check)."""
+import os, sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from paired_outcome import ci, score  # noqa: E402
+import csv  # noqa: E402
+
+PAPER = {"A": 3.5, "B": 11.4, "C": 2.4, "D": 2.7}
+SCEN = ["A", "B", "C", "D"]
+
+
+def read(dirs):
+    runs = {}
+    for d in dirs:
+        with open(os.path.join(d, "summary.csv")) as f:
+            for r in csv.DictReader(f):
+                runs.setdefault(r["strategy"], {}).setdefault((r["scenario"], int(r["replicate"])), score(r))
+    return runs
+
+
+def paired(runs, a, b, sc):
+    if a not in runs or b not in runs:
+        return None
+    ks = sorted(k for k in set(runs[a]) & set(runs[b]) if k[0] == sc)
+    if not ks:
+        return None
+    m, h = ci([runs[a][k] - runs[b][k] for k in ks])
+    ma = sum(runs[a][k] for k in ks) / len(ks)
+    mb = sum(runs[b][k] for k in ks) / len(ks)
+    return m, h, ma, mb, len(ks)
+
+
+def sooner(p):  # a sooner than b
+    if p is None:
+        return "not run"
+    m, h, _, _, n = p
+    verdict = "met" if m + h < 0 else ("mean" if m < 0 else "not met")
+    return "%s (%+.1f +- %.1f, n %d)" % (verdict, m, h, n)
+
+
+def not_later(p):
+    if p is None:
+        return "not run"
+    m, h, _, _, n = p
+    return "%s (%+.1f +- %.1f, n %d)" % ("met" if m - h <= 0 else "not met", m, h, n)
+
+
+def judge(runs, sc):
+    row = {}
+    row["mctsjump < greedy"] = sooner(paired(runs, "mctsjump", "greedy", sc))
+    row["greedy < lawnmower"] = sooner(paired(runs, "greedy", "lawnmower", sc))
+    row["mctsjump <= mcts"] = not_later(paired(runs, "mctsjump", "mcts", sc))
+    po = paired(runs, "mctsjump", "oracle", sc)
+    if po is None:
+        row["mctsjump / oracle <= 1.2"] = "not run"
+    else:
+        r = po[2] / po[3]
+        verdict = "-" if sc == "A" else ("met" if r <= 1.2 else "not met")
+        row["mctsjump / oracle <= 1.2"] = "%s (%.2f, n %d)" % (verdict, r, po[4])
+    pl = paired(runs, "lawnmower", "mctsjump", sc)
+    if pl is None:
+        row["lawnmower / mctsjump >= paper"] = "not run"
+    else:
+        r = pl[2] / pl[3]
+        lo = paired(runs, "lawnmower", "oracle", sc)
+        if r >= PAPER[sc]:
+            verdict = "met"
+        elif lo is not None and lo[2] / lo[3] < PAPER[sc]:
+            verdict = "impossible: lawnmower / oracle %.2f" % (lo[2] / lo[3])
+        else:
+            verdict = "not met"
+        row["lawnmower / mctsjump >= paper"] = "%s (%.2f vs %.1f)" % (verdict, r, PAPER[sc])
+    return row
+
+
+def main(argv):
+    md = "--md" in argv
+    maps = [a for a in argv if a != "--md"]
+    if not maps or any("=" not in m for m in maps):
+        sys.exit(__doc__)
+    for spec in maps:
+        name, dirs = spec.split("=", 1)
+        runs = read(dirs.split(","))
+        rows = {sc: judge(runs, sc) for sc in SCEN}
+        targets = list(rows["A"].keys())
+        if md:
+            print("**%s**\n" % name)
+            print("| target | " + " | ".join(SCEN) + " |")
+            print("|---|" + "---|" * len(SCEN))
+            for t in targets:
+                print("| %s | %s |" % (t, " | ".join(rows[sc][t] for sc in SCEN)))
+            print()
+        else:
+            print("== %s" % name)
+            for t in targets:
+                for sc in SCEN:
+                    print("  %-30s %s  %s" % (t, sc, rows[sc][t]))
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
