@@ -112,6 +112,7 @@ LinkOptions g_link_ids;                 // --sysid, --compid (the harness's MAVL
 bool g_diagnose = false;                // --diagnose
 std::string g_oracle_planner;           // --oracle-planner
 bool g_oracle_full_runs = false;        // --oracle-full-runs
+bool g_oracle_expectation = false;      // --oracle-expectation
 bool g_oracle_half = false;             // --oracle-half-target
 bool g_half = false;                    // --half-target
 double g_optimism = 0.0;                // --optimism
@@ -267,8 +268,7 @@ void run_job(const Job& job, const std::vector<ScenarioSetup>& setups, const Run
     // --oracle-planner: one planner on the truth at the strategies' budget (diagnosis, docs/planner.md 7)
     OraclePlanner p = OraclePlanner::kGreedy;
     bool ok = false;
-    for (OraclePlanner q : {OraclePlanner::kGreedy, OraclePlanner::kMctsJump, OraclePlanner::kMctsJumpRate,
-                            OraclePlanner::kMcts, OraclePlanner::kMctsJumpHalf})
+    for (OraclePlanner q : kOraclePlanners)
       if (g_oracle_planner == oracle_planner_name(q)) p = q, ok = true;
     if (!ok) throw sarrt_host::Error("--oracle-planner: unknown planner '" + g_oracle_planner + "'");
     OracleBrain b(s, w, rc.seed, rc.plan_iters, p, g_planner_spec.empty() ? nullptr : &g_planner, g_oracle_half);
@@ -276,6 +276,7 @@ void run_job(const Job& job, const std::vector<ScenarioSetup>& setups, const Run
   } else if (job.strategy == HilStrategy::kOracle) {
     RunConfig ro = rc;
     if (g_oracle_full_runs) ro.give_up_min = -1.0;  // every planner to its end (the same result, slower)
+    ro.oracle_expectation_only = g_oracle_expectation;
     r = run_oracle(s, w, ro);
   } else if (link) {
     std::vector<std::string> argv{node};
@@ -524,9 +525,12 @@ int main(int argc, char** argv) {
   app.add_flag("--oracle-full-runs", g_oracle_full_runs,
                "the oracle runs every planner to its end instead of giving up a run once it cannot beat the best "
                "so far (the same files, slower; CTest hil_oracle_give_up)");
+  app.add_flag("--oracle-expectation", g_oracle_expectation,
+               "the oracle is the best of its planners on the truth's expected targets only, without greedy on the "
+               "realised targets (the oracle before the seventh session; not a bound in every world: docs/results)");
   app.add_option("--oracle-planner", g_oracle_planner,
                  "the oracle runs only this planner on the truth, at --plan-iters (greedy, mctsjump, mctsjump-rate, "
-                 "mcts, mctsjump-half; mctsjump with --planner's options; diagnosis: docs/planner.md 7)");
+                 "mcts, mctsjump-half, greedy-realised; mctsjump with --planner's options; diagnosis: docs/planner.md 7)");
   app.add_flag("--oracle-half-target", g_oracle_half,
                "with --oracle-planner mctsjump and --planner root_rollout=L: the rollout's amount is what is left "
                "until half of the truth's expected targets (docs/planner.md 7)");

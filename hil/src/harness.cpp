@@ -82,6 +82,8 @@ OracleBrain::OracleBrain(const ScenarioSetup& s, const World& w, std::uint64_t s
       half_target_(half_target || planner == OraclePlanner::kMctsJumpHalf), mu_(w.expected_target),
       explored_(mu_.size(), 0),
       st_(std::make_unique<sarrt::PlannerState>()), iters_(plan_iters), uav_(s.model.start_cell) {
+  if (planner == OraclePlanner::kGreedyRealised)
+    for (size_t c = 0; c < mu_.size(); ++c) mu_[c] = static_cast<double>(w.target(static_cast<int>(c)));
   for (double m : mu_) half_ += 0.5 * m;
   if (planner == OraclePlanner::kMctsJumpHalf && options == nullptr) jump_options_.root_rollout = kOracleHalfRollout;
   sarrt::planner_reset(*st_, seed);
@@ -118,7 +120,7 @@ SarDecision OracleBrain::exchange(const SarObservation& obs) {
   }
   if (planner_ == OraclePlanner::kMctsJumpRate) po = sarrt::rate_mcts_options(), po.num_jumps = 10;
   if (planner_ == OraclePlanner::kMcts) po = sarrt::default_mcts_options();
-  const sarrt::Status st = planner_ == OraclePlanner::kGreedy
+  const sarrt::Status st = planner_ == OraclePlanner::kGreedy || planner_ == OraclePlanner::kGreedyRealised
                                ? sarrt::plan_greedy(in, po, &plan)
                                : sarrt::plan_mcts(in, po, *st_, sarrt::Budget{iters_, 0}, nullptr, &plan);
   d.status = static_cast<std::uint8_t>(st);
@@ -209,6 +211,7 @@ const char* oracle_planner_name(OraclePlanner p) {
     case OraclePlanner::kMctsJumpRate: return "mctsjump-rate";
     case OraclePlanner::kMcts: return "mcts";
     case OraclePlanner::kMctsJumpHalf: return "mctsjump-half";
+    case OraclePlanner::kGreedyRealised: return "greedy-realised";
   }
   return "?";
 }
@@ -217,8 +220,8 @@ RunResult run_oracle(const ScenarioSetup& s, const World& w, const RunConfig& rc
   RunResult best;
   bool have = false;
   RunConfig rp = rc;
-  for (OraclePlanner p : {OraclePlanner::kGreedy, OraclePlanner::kMctsJump, OraclePlanner::kMctsJumpRate,
-                          OraclePlanner::kMcts, OraclePlanner::kMctsJumpHalf}) {
+  for (OraclePlanner p : kOraclePlanners) {
+    if (rc.oracle_expectation_only && p == OraclePlanner::kGreedyRealised) continue;
     OracleBrain b(s, w, rc.seed, rc.plan_iters * kOracleBudgetFactor, p);
     // A run that has not found half by the best run's half-time cannot be
     // strictly better (better_outcome): it gives up there.

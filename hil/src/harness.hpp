@@ -60,10 +60,21 @@ class InProcessBrain final : public Brain {
 /// kMctsJumpHalf: MCTSJump with the root rollout (root_rollout = kOracleHalfRollout) scored by the
 /// time to find what is left until half of the truth's expected targets (docs/planner.md 7: on the
 /// truth it is sooner than greedy in the long scenario A).
-enum class OraclePlanner { kGreedy, kMctsJump, kMctsJumpRate, kMcts, kMctsJumpHalf };
+/// kGreedyRealised: greedy on the world's realised targets per cell (World::target: the detectable
+/// injured, persons in A) instead of their expectation. The others plan on the expectation, and a
+/// strategy on the belief can be luckier than that with the realised counts (docs/results: greedy
+/// was sooner than the five in 5 of 75 worlds at 10,000 plans); with the realised counts the oracle
+/// knows where every target is.
+enum class OraclePlanner { kGreedy, kMctsJump, kMctsJumpRate, kMcts, kMctsJumpHalf, kGreedyRealised };
+/// Every OraclePlanner in run_oracle's order; on a tie the earlier wins. kGreedyRealised runs first:
+/// it is the soonest in nearly every world (74 of 75 of docs/results), so the others give up early.
+inline constexpr OraclePlanner kOraclePlanners[] = {OraclePlanner::kGreedyRealised, OraclePlanner::kGreedy,
+                                                    OraclePlanner::kMctsJump,       OraclePlanner::kMctsJumpRate,
+                                                    OraclePlanner::kMcts,           OraclePlanner::kMctsJumpHalf};
 inline constexpr std::int32_t kOracleHalfRollout = 200;
 
-/// One planner on the truth's expected targets (explored cells set to 0).
+/// One planner on the truth's expected targets, or on its realised targets for kGreedyRealised
+/// (explored cells set to 0).
 class OracleBrain final : public Brain {
  public:
   /// options: the planner options of kMctsJump (null: default_mcts_jump_options).
@@ -105,6 +116,11 @@ struct RunConfig {
   /// (`sar-experiment --oracle-full-runs`, the test that it changes nothing);
   /// run_oracle keeps a caller's value > 0 for every planner.
   double give_up_min = 0.0;
+  /// run_oracle: true leaves out kGreedyRealised, so the oracle is the best of
+  /// the planners on the truth's expected targets only (the oracle before the
+  /// seventh session, `sar-experiment --oracle-expectation`): not a bound in
+  /// every world, since the realised counts can favour a belief.
+  bool oracle_expectation_only = false;
 };
 
 /// The node configuration of a strategy (lawnmower: no posterior update).
@@ -142,9 +158,9 @@ int found_at_end(const RunResult& r);
 /// a is strictly better than b.
 bool better_outcome(const RunResult& a, const RunResult& b);
 
-/// The oracle bound: every OraclePlanner on the truth, the MCTS ones at
-/// oracle_budget_factor x rc.plan_iters plans per decision; returns the best
-/// run by better_outcome (ties: the earlier in the enum order) and its planner.
+/// The oracle bound: every OraclePlanner on the truth (kOraclePlanners), the
+/// MCTS ones at kOracleBudgetFactor x rc.plan_iters plans per decision; returns
+/// the best run by better_outcome (ties: the earlier in that order) and its planner.
 /// Once a run has reached half at T minutes, the later planners' runs give
 /// up at T (RunConfig::give_up_min): a run without half by T cannot be
 /// strictly better, so the result, and every file written from it, is the
