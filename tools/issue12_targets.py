@@ -5,7 +5,9 @@
 
   tools/issue12_targets.py [--md] MAP=DIR[,DIR...] [MAP=DIR[,DIR...] ...]
 
-For each map, the rows of every DIR/summary.csv are joined (a strategy's
+DIR is a sar-experiment output directory (its summary.csv) or a summary
+file itself (a name ending in .csv, e.g. docs/results/summary_100k.csv).
+For each map, the rows of every DIR's summary are joined (a strategy's
 (scenario, replicate) read from the first DIR that holds it), the runs are
 paired by (scenario, replicate) as in tools/paired_outcome.py (same score
 for a run that ended before half, same 95 % t interval), and each target
@@ -36,7 +38,10 @@ SCEN = ["A", "B", "C", "D"]
 def read(dirs):
     runs = {}
     for d in dirs:
-        with open(os.path.join(d, "summary.csv")) as f:
+        path = d if d.endswith(".csv") else os.path.join(d, "summary.csv")
+        if not os.path.isfile(path):
+            sys.exit("issue12_targets.py: %s: no such file" % path)
+        with open(path) as f:
             for r in csv.DictReader(f):
                 runs.setdefault(r["strategy"], {}).setdefault((r["scenario"], int(r["replicate"])), score(r))
     return runs
