@@ -19,6 +19,8 @@ is judged per scenario:
   mctsjump <= mcts      MCTSJump - MCTS: met when the CI is not above 0
   mctsjump / oracle     ratio of the means over the replicates both ran,
                         B-D: met at <= 1.2
+  oracle bound          no strategy sooner than the oracle in any world
+                        (the score above): met, or the worlds where one is
   lawnmower / mctsjump  ratio of the means: met at >= the paper's
                         (3.5 / 11.4 / 2.4 / 2.7); "impossible" when even
                         lawnmower / oracle is below the paper's ratio
@@ -86,6 +88,14 @@ def judge(runs, sc):
         r = po[2] / po[3]
         verdict = "-" if sc == "A" else ("met" if r <= 1.2 else "not met")
         row["mctsjump / oracle <= 1.2"] = "%s (%.2f, n %d)" % (verdict, r, po[4])
+    worlds = sorted(k for k in runs.get("oracle", {}) if k[0] == sc)
+    if not worlds:
+        row["oracle bound"] = "not run"
+    else:
+        beaten = [(k[1], s) for k in worlds for s in sorted(runs) if s != "oracle" and k in runs[s]
+                  and runs[s][k] < runs["oracle"][k]]
+        row["oracle bound"] = ("met (%d worlds)" % len(worlds) if not beaten else
+                               "not met (%s)" % ", ".join("%s in %d" % (s, r) for r, s in beaten))
     pl = paired(runs, "lawnmower", "mctsjump", sc)
     if pl is None:
         row["lawnmower / mctsjump >= paper"] = "not run"

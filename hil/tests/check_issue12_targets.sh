@@ -7,7 +7,8 @@
 # (met), not later than MCTS by a wide CI (met), lawnmower / oracle 3.33
 # < 3.5 (impossible); scenario B: MCTSJump later than greedy (not met),
 # later than MCTS (not met), 1.30x the oracle (not met), lawnmower / MCTSJump 11.5 >= 11.4 (met);
-# D: MCTSJump sooner than greedy on the mean only (mean), MCTS not run;
+# D: MCTSJump sooner than greedy on the mean only (mean), and sooner than
+# the oracle in replicates 0 and 2 (the bound not met), MCTS not run;
 # C and D not run otherwise. The second file (a DIR list) adds scenario C, which the
 # first file does not hold, and must not change A's rows.
 # Usage: check_issue12_targets.sh TOOLS_DIR OUTDIR
@@ -29,6 +30,7 @@ rm -rf "$out"; mkdir -p "$out/a" "$out/b"
     echo "B,$r,oracle,100,40$r,40$r,10,50"
     set -- 70 110 90; eval mj=\${$((r + 1))}
     echo "D,$r,greedy,100,100,100,10,50"; echo "D,$r,mctsjump,100,$mj,$mj,10,50"
+    echo "D,$r,oracle,100,95,95,10,50"
   done
 } > "$out/a/summary.csv"
 {
@@ -53,4 +55,7 @@ expect "mctsjump / oracle <= 1.2       A  - ("
 expect "mctsjump / oracle <= 1.2       B  not met (1.30, n 3)"
 expect "lawnmower / mctsjump >= paper  A  impossible: lawnmower / oracle 3.33 (2.49 vs 3.5)"
 expect "lawnmower / mctsjump >= paper  B  met (11.52 vs 11.4)"
+expect "oracle bound                   A  met (3 worlds)"
+expect "oracle bound                   C  not run"
+expect "oracle bound                   D  not met (mctsjump in 0, mctsjump in 2)"
 echo "issue12_targets: every verdict as expected"
