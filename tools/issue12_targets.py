@@ -3,7 +3,7 @@
 # SPDX-FileCopyrightText: 2026 The sarrt authors
 """Issue 12's targets, scenario by scenario, from sar-experiment summaries.
 
-  tools/issue12_targets.py [--md] MAP=DIR[,DIR...] [MAP=DIR[,DIR...] ...]
+  tools/issue12_targets.py [--md] [--expectation MAP=DIR[,DIR...]] MAP=DIR[,DIR...] [...]
 
 DIR is a sar-experiment output directory (its summary.csv) or a summary
 file itself (a name ending in .csv, e.g. docs/results/summary_100k.csv).
@@ -25,6 +25,14 @@ is judged per scenario:
                         (3.5 / 11.4 / 2.4 / 2.7); "impossible" when even
                         lawnmower / oracle is below the paper's ratio
 
+--expectation names DIRs whose oracle rows are the oracle on the truth's
+expected targets only (sar-experiment --oracle-expectation; before the
+seventh session the only oracle). The oracle itself also plans on the
+realised targets, which no planner can know before exploring, so the
+"impossible" verdict uses the expectation oracle when it is given: it is
+what a planner that knew the true intensity could reach. Its ratio is
+printed as a row of its own.
+
 A strategy missing from the DIRs gives "not run". --md prints a markdown
 table per map; otherwise plain text. Exit status 0 (a report, not a check)."""
 import os, sys
@@ -37,15 +45,17 @@ PAPER = {"A": 3.5, "B": 11.4, "C": 2.4, "D": 2.7}
 SCEN = ["A", "B", "C", "D"]
 
 
-def read(dirs):
-    runs = {}
+def read(dirs, runs=None, rename=None):
+    runs = {} if runs is None else runs
     for d in dirs:
         path = d if d.endswith(".csv") else os.path.join(d, "summary.csv")
         if not os.path.isfile(path):
             sys.exit("issue12_targets.py: %s: no such file" % path)
         with open(path) as f:
             for r in csv.DictReader(f):
-                runs.setdefault(r["strategy"], {}).setdefault((r["scenario"], int(r["replicate"])), score(r))
+                if rename is not None and r["strategy"] != "oracle":
+                    continue
+                runs.setdefault(rename or r["strategy"], {}).setdefault((r["scenario"], int(r["replicate"])), score(r))
     return runs
 
 
@@ -96,16 +106,23 @@ def judge(runs, sc):
                   and runs[s][k] < runs["oracle"][k]]
         row["oracle bound"] = ("met (%d worlds)" % len(worlds) if not beaten else
                                "not met (%s)" % ", ".join("%s in %d" % (s, r) for r, s in beaten))
+    pe = paired(runs, "mctsjump", "oracle-expectation", sc)
+    if pe is not None:
+        r = pe[2] / pe[3]
+        verdict = "-" if sc == "A" else ("met" if r <= 1.2 else "not met")
+        row["mctsjump / expectation oracle <= 1.2"] = "%s (%.2f, n %d)" % (verdict, r, pe[4])
     pl = paired(runs, "lawnmower", "mctsjump", sc)
     if pl is None:
         row["lawnmower / mctsjump >= paper"] = "not run"
     else:
         r = pl[2] / pl[3]
-        lo = paired(runs, "lawnmower", "oracle", sc)
+        ref = "oracle-expectation" if "oracle-expectation" in runs else "oracle"
+        lo = paired(runs, "lawnmower", ref, sc)
         if r >= PAPER[sc]:
             verdict = "met"
         elif lo is not None and lo[2] / lo[3] < PAPER[sc]:
-            verdict = "impossible: lawnmower / oracle %.2f" % (lo[2] / lo[3])
+            verdict = "impossible: lawnmower / %s %.2f" % (ref.replace("oracle-expectation", "expectation oracle"),
+                                                          lo[2] / lo[3])
         else:
             verdict = "not met"
         row["lawnmower / mctsjump >= paper"] = "%s (%.2f vs %.1f)" % (verdict, r, PAPER[sc])
@@ -113,15 +130,32 @@ def judge(runs, sc):
 
 
 def main(argv):
-    md = "--md" in argv
-    maps = [a for a in argv if a != "--md"]
-    if not maps or any("=" not in m for m in maps):
+    md, maps, expectation = False, [], {}
+    i = 0
+    while i < len(argv):
+        if argv[i] == "--md":
+            md = True
+        elif argv[i] == "--expectation" and i + 1 < len(argv) and "=" in argv[i + 1]:
+            name, dirs = argv[i + 1].split("=", 1)
+            expectation[name] = dirs.split(",")
+            i += 1
+        else:
+            maps.append(argv[i])
+        i += 1
+    if not maps or any("=" not in m for m in maps) or set(expectation) - set(m.split("=", 1)[0] for m in maps):
         sys.exit(__doc__)
     for spec in maps:
         name, dirs = spec.split("=", 1)
         runs = read(dirs.split(","))
+        if name in expectation:
+            read(expectation[name], runs, "oracle-expectation")
         rows = {sc: judge(runs, sc) for sc in SCEN}
-        targets = list(rows["A"].keys())
+        targets = []
+        for sc in SCEN:
+            targets += [t for t in rows[sc] if t not in targets]
+        for sc in SCEN:
+            for t in targets:
+                rows[sc].setdefault(t, "not run")
         if md:
             print("**%s**\n" % name)
             print("| target | " + " | ".join(SCEN) + " |")

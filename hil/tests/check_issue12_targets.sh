@@ -58,4 +58,22 @@ expect "lawnmower / mctsjump >= paper  B  met (11.52 vs 11.4)"
 expect "oracle bound                   A  met (3 worlds)"
 expect "oracle bound                   C  not run"
 expect "oracle bound                   D  not met (mctsjump in 0, mctsjump in 2)"
+# --expectation: the expectation oracle's rows (only its oracle rows are read)
+# decide "impossible" and get a row of their own; the other rows are unchanged.
+mkdir -p "$out/e"
+{
+  echo scenario,replicate,strategy,total,t_half,t_end,decisions,found
+  for r in 0 1 2; do
+    echo "A,$r,oracle,100,350,350,10,50"; echo "B,$r,oracle,100,45$r,45$r,10,50"
+    echo "A,$r,greedy,100,1,1,10,50"   # not an oracle row: ignored
+  done
+} > "$out/e/summary.csv"
+/usr/bin/python3 "$tools/issue12_targets.py" --expectation syn="$out/e" syn="$out/a,$out/b" > "$out/report.txt"
+cat "$out/report.txt"
+expect "mctsjump < greedy              A  met (-104.0 +- "
+expect "mctsjump / expectation oracle <= 1.2 A  - (1.15, n 3)"
+expect "mctsjump / expectation oracle <= 1.2 B  met (1.16, n 3)"
+expect "mctsjump / expectation oracle <= 1.2 C  not run"
+expect "lawnmower / mctsjump >= paper  A  impossible: lawnmower / expectation oracle 2.86 (2.49 vs 3.5)"
+expect "mctsjump / oracle <= 1.2       B  not met (1.30, n 3)"
 echo "issue12_targets: every verdict as expected"
