@@ -5,7 +5,8 @@
 
   tools/paired_outcome.py DIR_A:STRATEGY_A DIR_B:STRATEGY_B [...more pairs]
 
-Reads DIR/summary.csv of sar-experiment; pairs the runs by (scenario,
+Reads DIR/summary.csv of sar-experiment (or DIR itself when it names a .csv
+file); pairs the runs by (scenario,
 replicate); prints per scenario the mean of A and B and the mean paired
 difference A - B with its 95 % t confidence interval, then the same over all
 pairs and the geometric-mean ratio A / B. A run that ended before half (t-max)
@@ -32,7 +33,7 @@ def score(r):
 def load(spec):
     d, s = spec.rsplit(":", 1)
     out = {}
-    with open(d + "/summary.csv") as f:
+    with open(d if d.endswith(".csv") else d + "/summary.csv") as f:
         for r in csv.DictReader(f):
             if r["strategy"] == s:
                 out[(r["scenario"], int(r["replicate"]))] = (score(r), float(r["t_half"]) < 0)
