@@ -7,6 +7,7 @@
   tools/pool_summaries.py OUT STRATEGY DIR[+OFFSET] [DIR[+OFFSET] ...]
 
 Writes OUT/summary.csv with the rows of STRATEGY from every DIR/summary.csv
+(or DIR itself when it names a .csv file)
 (header from the first), adding OFFSET (default 0) to the replicate number
 of DIR's rows, so that runs of different maps, whose (scenario, replicate)
 would collide, pair only within their map in tools/paired_outcome.py. A
@@ -21,7 +22,7 @@ out, strategy, dirs = sys.argv[1], sys.argv[2], sys.argv[3:]
 header, rows, seen = None, [], {}
 for spec in dirs:
     d, _, off = spec.partition("+")
-    with open(os.path.join(d, "summary.csv")) as f:
+    with open(d if d.endswith(".csv") else os.path.join(d, "summary.csv")) as f:
         lines = f.read().splitlines()
     header = header or lines[0]
     for line in lines[1:]:
