@@ -20,7 +20,8 @@ is judged per scenario:
   mctsjump / oracle     ratio of the means over the replicates both ran,
                         B-D: met at <= 1.2
   oracle bound          no strategy sooner than the oracle in any world
-                        (the score above): met, or the worlds where one is
+                        (the score above; the expectation oracle is not a
+                        strategy): met, or the worlds where one is
   lawnmower / mctsjump  ratio of the means: met at >= the paper's
                         (3.5 / 11.4 / 2.4 / 2.7); "impossible" when even
                         lawnmower / oracle is below the paper's ratio
@@ -102,7 +103,7 @@ def judge(runs, sc):
     if not worlds:
         row["oracle bound"] = "not run"
     else:
-        beaten = [(k[1], s) for k in worlds for s in sorted(runs) if s != "oracle" and k in runs[s]
+        beaten = [(k[1], s) for k in worlds for s in sorted(runs) if not s.startswith("oracle") and k in runs[s]
                   and runs[s][k] < runs["oracle"][k]]
         row["oracle bound"] = ("met (%d worlds)" % len(worlds) if not beaten else
                                "not met (%s)" % ", ".join("%s in %d" % (s, r) for r, s in beaten))

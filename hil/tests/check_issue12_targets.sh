@@ -67,6 +67,7 @@ mkdir -p "$out/e"
     echo "A,$r,oracle,100,350,350,10,50"; echo "B,$r,oracle,100,45$r,45$r,10,50"
     echo "A,$r,greedy,100,1,1,10,50"   # not an oracle row: ignored
   done
+  echo "D,0,oracle,100,90,90,10,50"    # sooner than the oracle, but not a strategy
 } > "$out/e/summary.csv"
 /usr/bin/python3 "$tools/issue12_targets.py" --expectation syn="$out/e" syn="$out/a,$out/b" > "$out/report.txt"
 cat "$out/report.txt"
@@ -76,4 +77,5 @@ expect "mctsjump / expectation oracle <= 1.2 B  met (1.16, n 3)"
 expect "mctsjump / expectation oracle <= 1.2 C  not run"
 expect "lawnmower / mctsjump >= paper  A  impossible: lawnmower / expectation oracle 2.86 (2.49 vs 3.5)"
 expect "mctsjump / oracle <= 1.2       B  not met (1.30, n 3)"
+expect "oracle bound                   D  not met (mctsjump in 0, mctsjump in 2)"
 echo "issue12_targets: every verdict as expected"
