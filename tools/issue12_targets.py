@@ -39,17 +39,17 @@ table per map; otherwise plain text. Exit status 0 (a report, not a check)."""
 import os, sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from paired_outcome import ci, score  # noqa: E402
+from paired_outcome import ci, score, summary_path  # noqa: E402
 import csv  # noqa: E402
 
-PAPER = {"A": 3.5, "B": 11.4, "C": 2.4, "D": 2.7}
+PAPER = {"A": 3.5, "B": 11.4, "C": 2.4, "D": 2.7}  # issue 12's targets: the paper's lawnmower / MCTSJump, rounded
 SCEN = ["A", "B", "C", "D"]
 
 
 def read(dirs, runs=None, rename=None):
     runs = {} if runs is None else runs
     for d in dirs:
-        path = d if d.endswith(".csv") else os.path.join(d, "summary.csv")
+        path = summary_path(d)
         if not os.path.isfile(path):
             sys.exit("issue12_targets.py: %s: no such file" % path)
         with open(path) as f:
@@ -87,18 +87,20 @@ def not_later(p):
     return "%s (%+.1f +- %.1f, n %d)" % ("met" if m - h <= 0 else "not met", m, h, n)
 
 
+def within(p, sc):  # the ratio of the means, B-D: met at <= 1.2
+    if p is None:
+        return "not run"
+    r = p[2] / p[3]
+    verdict = "-" if sc == "A" else ("met" if r <= 1.2 else "not met")
+    return "%s (%.2f, n %d)" % (verdict, r, p[4])
+
+
 def judge(runs, sc):
     row = {}
     row["mctsjump < greedy"] = sooner(paired(runs, "mctsjump", "greedy", sc))
     row["greedy < lawnmower"] = sooner(paired(runs, "greedy", "lawnmower", sc))
     row["mctsjump <= mcts"] = not_later(paired(runs, "mctsjump", "mcts", sc))
-    po = paired(runs, "mctsjump", "oracle", sc)
-    if po is None:
-        row["mctsjump / oracle <= 1.2"] = "not run"
-    else:
-        r = po[2] / po[3]
-        verdict = "-" if sc == "A" else ("met" if r <= 1.2 else "not met")
-        row["mctsjump / oracle <= 1.2"] = "%s (%.2f, n %d)" % (verdict, r, po[4])
+    row["mctsjump / oracle <= 1.2"] = within(paired(runs, "mctsjump", "oracle", sc), sc)
     worlds = sorted(k for k in runs.get("oracle", {}) if k[0] == sc)
     if not worlds:
         row["oracle bound"] = "not run"
@@ -107,11 +109,8 @@ def judge(runs, sc):
                   and runs[s][k] < runs["oracle"][k]]
         row["oracle bound"] = ("met (%d worlds)" % len(worlds) if not beaten else
                                "not met (%s)" % ", ".join("%s in %d" % (s, r) for r, s in beaten))
-    pe = paired(runs, "mctsjump", "oracle-expectation", sc)
-    if pe is not None:
-        r = pe[2] / pe[3]
-        verdict = "-" if sc == "A" else ("met" if r <= 1.2 else "not met")
-        row["mctsjump / expectation oracle <= 1.2"] = "%s (%.2f, n %d)" % (verdict, r, pe[4])
+    if "oracle-expectation" in runs:
+        row["mctsjump / expectation oracle <= 1.2"] = within(paired(runs, "mctsjump", "oracle-expectation", sc), sc)
     pl = paired(runs, "lawnmower", "mctsjump", sc)
     if pl is None:
         row["lawnmower / mctsjump >= paper"] = "not run"

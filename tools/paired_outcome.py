@@ -30,10 +30,15 @@ def score(r):
     return th if th >= 0 else te * max(1.0, 0.5 * tot / max(0.5, found))
 
 
+def summary_path(d):
+    """DIR/summary.csv, or DIR itself when it names a .csv file."""
+    return d if d.endswith(".csv") else d + "/summary.csv"
+
+
 def load(spec):
     d, s = spec.rsplit(":", 1)
     out = {}
-    with open(d if d.endswith(".csv") else d + "/summary.csv") as f:
+    with open(summary_path(d)) as f:
         for r in csv.DictReader(f):
             if r["strategy"] == s:
                 out[(r["scenario"], int(r["replicate"]))] = (score(r), float(r["t_half"]) < 0)

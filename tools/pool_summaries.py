@@ -16,13 +16,16 @@ would collide, pair only within their map in tools/paired_outcome.py. A
 keeps only STRATEGY's rows."""
 import os, sys
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from paired_outcome import summary_path  # noqa: E402
+
 if len(sys.argv) < 4:
     sys.exit(__doc__)
 out, strategy, dirs = sys.argv[1], sys.argv[2], sys.argv[3:]
 header, rows, seen = None, [], {}
 for spec in dirs:
     d, _, off = spec.partition("+")
-    with open(d if d.endswith(".csv") else os.path.join(d, "summary.csv")) as f:
+    with open(summary_path(d)) as f:
         lines = f.read().splitlines()
     header = header or lines[0]
     for line in lines[1:]:
